@@ -1,0 +1,416 @@
+"""Elimination: from the equations to one input-output ODE per output.
+
+The continuity and compatibility equations are substituted into the
+elemental (and two-port) equations, leaving one equation per passive
+branch in the primary variables. With ``s`` standing for d/dt these form a
+square polynomial system ``M(s) w = N(s) u``. By Cramer's rule an output
+``y = c w + d u`` obeys ``det M(s) y = -det [[M, N_k], [c, -d_k]] u_k`` for
+every source k; the common factor of both sides is cancelled.
+
+The determinants are computed without division in a sparse polynomial
+ring (``sympy.polys.rings``): a dynamic programme over the columns used so
+far, rows taken in an order that keeps the set of open columns small. For
+the banded matrices of chains and ladders this is the continuant
+recurrence; it never forms a rational function and never calls simplify.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import sympy
+from sympy.polys.domains import EX, ZZ
+from sympy.polys.rings import ring as poly_ring
+
+from .elements import Passive, TwoPort
+from .errors import LimitError
+
+__all__ = ["OperatorSystem", "ODE", "operator_system", "derive_ode", "sparse_det",
+           "MAX_DET_STATES"]
+
+#: The dynamic programme gives up past this many partial states.
+MAX_DET_STATES = 200_000
+
+
+@dataclass
+class Row:
+    """One equation in primary variables: ``sum coeffs[w] w = sum rhs[u] u``."""
+
+    label: str
+    kind: str
+    coeffs: dict
+    rhs: dict
+
+
+@dataclass
+class OperatorSystem:
+    """``M(s) w = N(s) u`` in a polynomial ring over the parameters."""
+
+    s: sympy.Symbol
+    unknowns: list
+    inputs: list
+    rows: list                 # list[Row] with sympy Expr coefficients (in s)
+    ring: object
+    gens: tuple
+    M: list                    # list[dict col -> PolyElement]
+    N: list                    # list[dict input -> PolyElement]
+    scale: list                # row multipliers used to clear denominators
+
+    def to_poly(self, expr):
+        return _to_ring(self.ring, expr)
+
+    def matrix(self):
+        """``(M(s), N(s))`` as sympy matrices (for the sheet)."""
+        n, m = len(self.unknowns), len(self.inputs)
+        Mx = sympy.zeros(len(self.rows), n)
+        Nx = sympy.zeros(len(self.rows), m)
+        col = {w: j for j, w in enumerate(self.unknowns)}
+        inp = {u: j for j, u in enumerate(self.inputs)}
+        for i, r in enumerate(self.rows):
+            for w, c in r.coeffs.items():
+                Mx[i, col[w]] = c
+            for u, c in r.rhs.items():
+                Nx[i, inp[u]] = c
+        return Mx, Nx
+
+
+def _to_ring(R, expr):
+    expr = sympy.expand(expr)
+    try:
+        return R.from_expr(expr)
+    except (ValueError, TypeError, sympy.PolynomialError, sympy.CoercionFailed):
+        raise ValueError(f"not a polynomial in {R.symbols}: {expr}") from None
+
+
+def _ring_for(exprs, s):
+    syms = set()
+    for e in exprs:
+        syms |= e.free_symbols
+    syms.discard(s)
+    gens = (s,) + tuple(sorted(syms, key=lambda x: x.name))
+    rational = all(a.is_Rational for e in exprs for a in sympy.preorder_traversal(e)
+                   if a.is_Number)
+    others = any(a.is_NumberSymbol or (a.is_Pow and a.exp.is_Rational and not a.exp.is_Integer
+                                       and a.base.is_Number)
+                 for e in exprs for a in sympy.preorder_traversal(e))
+    domain = ZZ if rational and not others else EX
+    R, *_ = poly_ring(gens, domain)
+    return R, gens
+
+
+def operator_system(lg, se, problem, s=None):
+    """Substitute continuity and compatibility into the elemental equations.
+
+    Returns the :class:`OperatorSystem` of the primary-variable equations.
+    """
+    s = s or sympy.Dummy("s")
+    rows = []
+    by = {b.name: b for b in lg.branches}
+
+    def add(label, kind, form):
+        coeffs, rhs = {}, {}
+        for (tag, name), c in form.items():
+            c = sympy.expand(c)
+            if c == 0:
+                continue
+            if tag == "w":
+                coeffs[name] = coeffs.get(name, 0) + c
+            else:
+                rhs[name] = rhs.get(name, 0) - c
+        rows.append(Row(label, kind, coeffs, rhs))
+
+    done = set()
+    for b in lg.branches:
+        el = b.element
+        if isinstance(el, Passive):
+            alpha, beta = el.operator_coefficients(s)
+            add(el.name, "elemental", se.through[b.name].scaled(alpha).plus(
+                se.drop[b.name], -beta))
+        elif isinstance(el, TwoPort) and el.name not in done:
+            done.add(el.name)
+            p1, p2 = [x for x in lg.branches if x.element is el]
+            n = el.modulus
+            f1, d1 = se.through[p1.name], se.drop[p1.name]
+            f2, d2 = se.through[p2.name], se.drop[p2.name]
+            if el.law == "transformer":
+                add(el.name, "two-port", d2.plus(d1, -n))
+                add(el.name, "two-port", f2.scaled(n).plus(f1))
+            else:
+                add(el.name, "two-port", d2.plus(f1, -n))
+                add(el.name, "two-port", f2.scaled(n).plus(d1))
+    unknowns = list(se.primaries)
+    inputs = [e.name for e in problem.sources]
+    exprs = [c for r in rows for c in list(r.coeffs.values()) + list(r.rhs.values())]
+    R, gens = _ring_for(exprs + [sympy.Integer(1)], s)
+    col = {w: j for j, w in enumerate(unknowns)}
+    M, N, scale = [], [], []
+    for r in rows:
+        entries = list(r.coeffs.items()) + list(r.rhs.items())
+        nums, dens = {}, {}
+        for k, c in entries:
+            num, den = sympy.fraction(sympy.together(c))
+            nums[k], dens[k] = _to_ring(R, num), _to_ring(R, den)
+        lcm = R.one
+        for d in dens.values():
+            lcm = lcm.lcm(d) if R.domain == ZZ else lcm * d
+        mrow, nrow = {}, {}
+        for k, _ in r.coeffs.items():
+            mrow[col[k]] = nums[k] * lcm.exquo(dens[k]) if R.domain == ZZ else \
+                nums[k] * lcm / dens[k]
+        for k, _ in r.rhs.items():
+            nrow[k] = nums[k] * lcm.exquo(dens[k]) if R.domain == ZZ else nums[k] * lcm / dens[k]
+        M.append(mrow)
+        N.append(nrow)
+        scale.append(lcm)
+    return OperatorSystem(s, unknowns, inputs, rows, R, gens, M, N, scale)
+
+
+def _row_order(rows):
+    """Rows in an order that keeps few columns open (greedy)."""
+    remaining = {}
+    for r in rows:
+        for c in r:
+            remaining[c] = remaining.get(c, 0) + 1
+    left = list(range(len(rows)))
+    opened = set()
+    order = []
+    while left:
+        best, best_cost = None, None
+        for i in left:
+            cols = rows[i].keys()
+            new = sum(1 for c in cols if c not in opened)
+            closes = sum(1 for c in cols if remaining[c] == 1)
+            cost = (new - closes, len(cols), i)
+            if best_cost is None or cost < best_cost:
+                best, best_cost = i, cost
+        order.append(best)
+        left.remove(best)
+        for c in rows[best]:
+            opened.add(c)
+            remaining[c] -= 1
+    return order
+
+
+def _perm_sign(order):
+    sign, seen = 1, [False] * len(order)
+    for i in range(len(order)):
+        if seen[i]:
+            continue
+        j, length = i, 0
+        while not seen[j]:
+            seen[j] = True
+            j = order[j]
+            length += 1
+        if length % 2 == 0:
+            sign = -sign
+    return sign
+
+
+def sparse_det(rows, ncols, R):
+    """Determinant of a square sparse matrix over the ring ``R``, division-free.
+
+    ``rows`` is a list of ``{column: entry}``. Partial products are summed
+    per set of columns used so far (a column no remaining row touches must
+    already be used).
+
+    >>> R, x, y = poly_ring("x,y", ZZ)
+    >>> sparse_det([{0: x, 1: y}, {0: y, 1: x}], 2, R) == x**2 - y**2
+    True
+    """
+    if len(rows) != ncols:
+        raise ValueError("the matrix is not square")
+    if ncols == 0:
+        return R.one
+    order = _row_order(rows)
+    remaining = {}
+    for r in rows:
+        for c in r:
+            remaining[c] = remaining.get(c, 0) + 1
+    if len(remaining) < ncols:
+        return R.zero
+    states = {0: R.one}                 # bitmask of used columns -> partial sum
+    for idx in order:
+        row = rows[idx]
+        closing = 0
+        for c in row:
+            remaining[c] -= 1
+            if remaining[c] == 0:
+                closing |= 1 << c
+        new = {}
+        for used, val in states.items():
+            for c, a in row.items():
+                bit = 1 << c
+                if used & bit:
+                    continue
+                key = used | bit
+                if key & closing != closing:
+                    continue
+                term = val * a
+                if bin(used >> (c + 1)).count("1") % 2:
+                    term = -term
+                prev = new.get(key)
+                new[key] = term if prev is None else prev + term
+        states = {k: v for k, v in new.items() if v}
+        if len(states) > MAX_DET_STATES:
+            raise LimitError(
+                f"the elimination grew past {MAX_DET_STATES} partial terms",
+                hint="give numbers for some parameters, or ask for fewer outputs")
+        if not states:
+            return R.zero
+    det = states.get((1 << ncols) - 1, R.zero)
+    return det if _perm_sign(order) > 0 else -det
+
+
+@dataclass
+class ODE:
+    """``sum lhs[k] d^k y/dt^k = sum_S sum rhs[S][k] d^k u_S/dt^k``.
+
+    ``lhs_poly`` and ``rhs_poly`` are elements of the operator ring (in
+    ``s`` and the parameters); ``full_lhs_poly``/``full_rhs_poly`` are the
+    same before the common factor ``cancelled`` was removed.
+    """
+
+    output: str
+    system: OperatorSystem = field(repr=False)
+    lhs_poly: object
+    rhs_poly: dict
+    full_lhs_poly: object
+    full_rhs_poly: dict
+    cancelled: object
+    displacement: bool = False
+
+    @property
+    def order(self):
+        return _s_degree(self.lhs_poly)
+
+    @cached_property
+    def lhs(self):
+        return coefficients(self.system, self.lhs_poly)
+
+    @cached_property
+    def rhs(self):
+        return {u: coefficients(self.system, p) for u, p in self.rhs_poly.items()}
+
+    def full(self):
+        """``(lhs, rhs)`` coefficient lists of the ODE before cancellation."""
+        return (coefficients(self.system, self.full_lhs_poly),
+                {u: coefficients(self.system, p) for u, p in self.full_rhs_poly.items()})
+
+
+def _s_degree(p):
+    return max((m[0] for m in p.itermonoms()), default=0) if p else 0
+
+
+def coefficients(system, p, degree=None):
+    """``[c_0, c_1, ...]``: the coefficients of the powers of ``s`` in ``p``."""
+    deg = _s_degree(p) if degree is None else degree
+    parts = [[] for _ in range(deg + 1)]
+    params = system.gens[1:]
+    dom = system.ring.domain
+    for monom, coeff in p.iterterms():
+        factors = [dom.to_sympy(coeff)]
+        factors += [g ** e for g, e in zip(params, monom[1:]) if e]
+        parts[monom[0]].append(sympy.Mul(*factors))
+    return [sympy.Add(*terms) for terms in parts]
+
+
+def coefficient_strings(system, p):
+    """The coefficients of the powers of ``s`` in ``p`` as sympy strings,
+    printed straight from the polynomial ring (fast for large ones)."""
+    deg = _s_degree(p) if p else 0
+    params = system.gens[1:]
+    if not params:
+        return [str(c) for c in coefficients(system, p, deg)]
+    R2, *_ = poly_ring(params, system.ring.domain)
+    parts = [dict() for _ in range(deg + 1)]
+    for monom, coeff in p.iterterms():
+        parts[monom[0]][monom[1:]] = coeff
+    return [str(R2.from_dict(d)) if d else "0" for d in parts]
+
+
+def _border(system, form):
+    """The output row ``c`` and ``d`` of ``y = c w + d u`` in the ring."""
+    col = {w: j for j, w in enumerate(system.unknowns)}
+    c, d = {}, {}
+    for (tag, name), coeff in form.items():
+        if tag == "w":
+            c[col[name]] = coeff
+        else:
+            d[name] = coeff
+    return c, d
+
+
+def derive_ode(system, form, output, *, displacement=False):
+    """The input-output ODE of ``y = form`` (a LinearForm) by Cramer's rule."""
+    R = system.ring
+    n = len(system.unknowns)
+    c, d = _border(system, form)
+    lam = R.one
+    cden = {}
+    for k, v in list(c.items()) + [(("u", k), v) for k, v in d.items()]:
+        vn, vd = sympy.fraction(sympy.together(v))
+        cden[k] = (_to_ring(R, vn), _to_ring(R, vd))
+        lam = lam.lcm(cden[k][1]) if R.domain == ZZ else lam * cden[k][1]
+
+    def scaled(k):
+        vn, vd = cden[k]
+        return vn * (lam.exquo(vd) if R.domain == ZZ else lam / vd)
+
+    crow = {j: scaled(j) for j in c}
+    den = sparse_det(system.M, n, R)
+    lhs = den * lam
+    if displacement:
+        lhs = lhs * R.gens[0]
+    rhs = {}
+    for u in system.inputs:
+        border_col = n
+        rows = []
+        for i, row in enumerate(system.M):
+            r = dict(row)
+            if u in system.N[i]:
+                r[border_col] = system.N[i][u]
+            rows.append(r)
+        last = dict(crow)
+        if ("u", u) in cden:
+            last[border_col] = -scaled(("u", u))
+        rows.append(last)
+        rhs[u] = -sparse_det(rows, n + 1, R)
+    full_lhs, full_rhs = lhs, dict(rhs)
+    lhs, rhs, g = _cancel(R, lhs, rhs)
+    return ODE(output, system, lhs, rhs, full_lhs, full_rhs, g, displacement)
+
+
+def _cancel(R, lhs, rhs):
+    """Divide both sides by their greatest common divisor; fix the sign."""
+    if not lhs:
+        return lhs, rhs, R.one
+    g = lhs
+    for p in rhs.values():
+        if p:
+            g = g.gcd(p)
+    if all(not p for p in rhs.values()):
+        g = _content_only(R, lhs)
+    if g != R.one and g:
+        lhs = lhs.exquo(g)
+        rhs = {u: (p.exquo(g) if p else p) for u, p in rhs.items()}
+    if R.domain == ZZ:
+        top = _s_degree(lhs)
+        lead = R.from_dict({m: c for m, c in lhs.iterterms() if m[0] == top})
+        if R.domain.is_negative(lead.LC):
+            lhs = -lhs
+            rhs = {u: -p for u, p in rhs.items()}
+            g = -g
+    return lhs, rhs, g
+
+
+def _content_only(R, p):
+    """The factor of p free of s (its content as a polynomial in s)."""
+    parts = {}
+    for m, c in p.iterterms():
+        parts.setdefault(m[0], {})[m] = c
+    g = None
+    for d in parts.values():
+        q = R.from_dict({(0,) + m[1:]: c for m, c in d.items()})
+        g = q if g is None else g.gcd(q)
+    return g or R.one
