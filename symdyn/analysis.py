@@ -91,9 +91,27 @@ def analyze(problem, outputs=None):
                                file=problem.file, key="solve.outputs") from None
         ode = derive_ode(system, form, name, displacement=disp)
         oeq = ss.output(name, form)
+        if disp and not any(ode.rhs_poly.values()) and _is_state_derivative(ss, oeq):
+            # x = w.x + const: the integrator the displacement adds is no mode
+            s = system.ring.gens[0]
+            if ode.lhs_poly and ode.lhs_poly.rem(s) == 0:
+                ode.lhs_poly = ode.lhs_poly.exquo(s)
+                ode.full_lhs_poly = ode.full_lhs_poly.exquo(s)
         outs[name] = OutputAnalysis(name, form, disp, ode, oeq, elname)
     steps = elimination_steps(lg, se, system, problem)
     return Analysis(problem, lg, se, system, ss, outs, steps)
+
+
+def _is_state_derivative(ss, oeq):
+    """True when y = C x + D u + F u' is d/dt (w x) for some row w."""
+    n = ss.A.rows
+    if n == 0:
+        return False
+    M = ss.A.row_join(ss.B).row_join(ss.E)
+    target = oeq.C.row_join(oeq.D).row_join(oeq.F)
+    w = sympy.symbols(f"w0:{n}")
+    eqs = list(sympy.Matrix([w]) * M - target)
+    return bool(sympy.linsolve(eqs, w))
 
 
 def form_expression(form, functions, power=0):

@@ -1,0 +1,18 @@
+"""symdyn: textbook-quality worked solutions for lumped-parameter system dynamics.
+
+>>> import symdyn
+>>> p = symdyn.load_problem("examples/ps3_problem1.toml")   # doctest: +SKIP
+>>> sol = symdyn.solve(p)                                     # doctest: +SKIP
+>>> sol.output("v_M").response                                # doctest: +SKIP
+5 - 5*exp(-2*t/5)
+"""
+
+from .analysis import analyze
+from .errors import SymdynError
+from .jsonout import to_json
+from .problem import Problem, ProblemBuilder, load_problem, problem_from_dict
+from .solution import solve
+
+__all__ = ["load_problem", "problem_from_dict", "Problem", "ProblemBuilder", "analyze",
+           "solve", "to_json", "SymdynError", "__version__"]
+__version__ = "0.1.0"

@@ -1,0 +1,290 @@
+"""Analytic responses for t > 0, by the textbook's route.
+
+For an output y with input-output ODE ``q(D) y = sum_k r_k(D) u_k``:
+
+1. the 0+ values ``y(0+), y'(0+), ...`` from the state at 0- carried across
+   t = 0 (DESIGN §4): states jump only through an impulse (``B``) or
+   through an input step reaching dependent storage (``E``); the output
+   itself may jump through its direct terms ``D u + F u'``;
+2. the characteristic roots: exact where ``q`` factors over the rationals
+   into factors of degree <= 2, otherwise numeric to 30 digits;
+3. the particular solution by undetermined coefficients, computed for each
+   forcing term ``P(t) e^{a t}`` with the shift rule ``q(D) e^{a t} Q(t) =
+   e^{a t} q(D + a) Q(t)``, so resonance needs no special case;
+4. the homogeneous solution (conjugate pairs as real ``e^{at} cos/sin``
+   terms) and its constants from one linear solve.
+
+Inputs are exponential polynomials for every shape but ``expression``;
+an expression input that is not one has no closed form here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import sympy
+
+from .elements import t
+from .errors import SolveError
+
+__all__ = ["Roots", "OdeSolution", "solve_linear_ode", "char_roots", "particular_solution",
+           "exp_poly_terms", "NUMERIC_DIGITS"]
+
+#: Digits of numeric characteristic roots.
+NUMERIC_DIGITS = 30
+
+
+@dataclass
+class Roots:
+    """Characteristic roots grouped as the homogeneous solution needs them.
+
+    ``real``: list of (root, multiplicity); ``pairs``: list of
+    ((alpha, beta), multiplicity) for alpha +- i beta, beta > 0;
+    ``exact``: False when any root is numeric.
+    """
+
+    real: list
+    pairs: list
+    exact: bool
+    symbolic: bool = False
+    generic: list = field(default_factory=list)   # symbolic roots whose sign is unknown
+
+    def all(self):
+        out = [(r, m) for r, m in self.real]
+        for (a, b), m in self.pairs:
+            out += [(a + sympy.I * b, m), (a - sympy.I * b, m)]
+        out += self.generic
+        return out
+
+    def basis(self):
+        """The homogeneous basis functions of t, in a fixed order."""
+        funcs = []
+        for r, m in self.real + self.generic:
+            for j in range(m):
+                funcs.append(t ** j * sympy.exp(r * t))
+        for (a, b), m in self.pairs:
+            for j in range(m):
+                funcs.append(t ** j * sympy.exp(a * t) * sympy.cos(b * t))
+                funcs.append(t ** j * sympy.exp(a * t) * sympy.sin(b * t))
+        return funcs
+
+
+@dataclass
+class OdeSolution:
+    """The pieces of a solved ODE, for the sheet and the checks."""
+
+    roots: Roots
+    particular: sympy.Expr
+    homogeneous: sympy.Expr          # with constants C1..Cn
+    constants: dict                  # Symbol -> value
+    response: sympy.Expr
+    forcing: sympy.Expr
+
+
+def _s():
+    return sympy.Dummy("s")
+
+
+def char_roots(coeffs, *, symbolic=False):
+    """The roots of ``sum coeffs[k] s^k``.
+
+    >>> r = char_roots([2, 3, 1])
+    >>> sorted(x for x, m in r.real)
+    [-2, -1]
+    """
+    s = _s()
+    q = sympy.Poly(sum(c * s ** k for k, c in enumerate(coeffs)), s)
+    real, pairs, generic = [], [], []
+    exact = True
+    if q.degree() <= 0:
+        return Roots([], [], True, symbolic)
+    if symbolic:
+        _, factors = sympy.factor_list(q.as_expr(), s)
+        for f, m in factors:
+            fp = sympy.Poly(f, s)
+            d = fp.degree()
+            if d == 0:
+                continue
+            if d == 1:
+                a1, a0 = fp.all_coeffs()
+                generic.append((sympy.cancel(-a0 / a1), m))
+            elif d == 2:
+                a, b, c = fp.all_coeffs()
+                disc = sympy.factor(b ** 2 - 4 * a * c)
+                if disc == 0:
+                    generic.append((sympy.cancel(-b / (2 * a)), 2 * m))
+                elif disc.is_negative:
+                    pairs.append(((sympy.cancel(-b / (2 * a)),
+                                   sympy.sqrt(-disc) / (2 * a)), m))
+                else:
+                    sq = sympy.sqrt(disc)
+                    generic.append(((-b + sq) / (2 * a), m))
+                    generic.append(((-b - sq) / (2 * a), m))
+            else:
+                raise SolveError("a characteristic factor of degree > 2 has no "
+                                 "closed-form roots in the parameters")
+        return Roots([], pairs, True, True, generic)
+    _, factors = q.factor_list()
+    for f, m in factors:
+        d = f.degree()
+        if d == 0:
+            continue
+        if d <= 2:
+            for r in sympy.roots(f, multiple=True):
+                _classify(sympy.nsimplify(r) if r.is_Float else r, m, real, pairs)
+        else:
+            exact = False
+            for r in f.nroots(n=NUMERIC_DIGITS, maxsteps=500):
+                _classify(r, m, real, pairs, numeric=True)
+    real.sort(key=lambda x: (-sympy.re(x[0]).evalf(), ))
+    pairs.sort(key=lambda x: (-sympy.N(x[0][0]), sympy.N(x[0][1])))
+    return Roots(real, pairs, exact, False)
+
+
+def _classify(r, m, real, pairs, numeric=False):
+    re, im = r.as_real_imag()
+    if numeric:
+        tol = sympy.Float(10) ** (-(NUMERIC_DIGITS - 8)) * max(1, abs(r))
+        if abs(im) < tol:
+            real.append((sympy.Float(re, NUMERIC_DIGITS), m))
+        elif im > 0:
+            pairs.append(((sympy.Float(re, NUMERIC_DIGITS), sympy.Float(im, NUMERIC_DIGITS)), m))
+        return
+    re, im = sympy.radsimp(sympy.nsimplify(re) if re.is_Float else re), sympy.radsimp(im)
+    if im == 0:
+        real.append((re, m))
+    elif (im > 0) is sympy.true or im.is_positive:
+        pairs.append(((re, im), m))
+
+
+def exp_poly_terms(expr):
+    """Split ``expr(t)`` into ``{a: P(t)}`` with ``expr = sum P(t) e^{a t}``.
+
+    Raises SolveError when expr is not an exponential polynomial.
+
+    >>> exp_poly_terms(3 + t * sympy.exp(-2 * t))
+    {0: 3, -2: t}
+    """
+    e = sympy.expand(sympy.sympify(expr).rewrite(sympy.exp), power_exp=True)
+    out = {}
+    for term in sympy.Add.make_args(e):
+        a = sympy.Integer(0)
+        poly = sympy.Integer(1)
+        for f in sympy.Mul.make_args(term):
+            if isinstance(f, sympy.exp) or (f.is_Pow and f.base == sympy.E):
+                arg = f.exp if f.is_Pow else f.args[0]
+                lin = sympy.Poly(sympy.expand(arg), t) if arg.has(t) else None
+                if lin is None:
+                    poly *= f
+                    continue
+                if lin.degree() > 1:
+                    raise SolveError(f"the input term {term} is not an exponential polynomial")
+                c1, c0 = (lin.all_coeffs() + [0])[:2] if lin.degree() == 1 else (0, arg)
+                a += c1
+                poly *= sympy.exp(c0)
+            else:
+                if f.has(t) and not (f.is_polynomial(t)):
+                    raise SolveError(f"the input term {term} is not an exponential polynomial")
+                poly *= f
+        out[a] = out.get(a, 0) + poly
+    return {a: sympy.expand(p) for a, p in out.items() if sympy.expand(p) != 0}
+
+
+def _shift_particular(coeffs, a, P):
+    """Q(t) with q(D + a) Q = P(t): the particular solution e^{a t} Q(t)."""
+    s = _s()
+    q = sum(c * (s + a) ** k for k, c in enumerate(coeffs))
+    cs = sympy.Poly(sympy.expand(q), s).all_coeffs()[::-1]     # c_0, c_1, ...
+    zero = [sympy.simplify(c) == 0 if not c.is_number else abs(sympy.N(c, 40)) < 1e-25
+            for c in cs]
+    m = 0
+    while m < len(cs) and zero[m]:
+        m += 1
+    if m == len(cs):
+        raise SolveError("the characteristic polynomial vanishes")
+    red = cs[m:]                                               # (c_m + c_{m+1} D + ...)
+    Pp = sympy.Poly(P, t)
+    deg = Pp.degree()
+    # series inverse of red up to D^deg
+    inv = [1 / red[0]]
+    for k in range(1, deg + 1):
+        acc = sum(red[j] * inv[k - j] for j in range(1, min(k, len(red) - 1) + 1))
+        inv.append(-acc / red[0])
+    Q1 = sympy.Integer(0)
+    dP = P
+    for k in range(deg + 1):
+        Q1 += inv[k] * dP
+        dP = sympy.diff(dP, t)
+    Q = sympy.expand(Q1)
+    for _ in range(m):
+        Q = sympy.integrate(Q, t)
+    return sympy.expand(Q)
+
+
+def particular_solution(coeffs, forcing):
+    """A particular solution of ``sum coeffs[k] y^(k) = forcing(t)`` (real)."""
+    terms = exp_poly_terms(forcing)
+    yp = sympy.Integer(0)
+    done = set()
+    for a, P in terms.items():
+        if a in done:
+            continue
+        re, im = sympy.re(a), sympy.im(a)
+        if im == 0:
+            yp += sympy.exp(a * t) * _shift_particular(coeffs, a, P)
+            done.add(a)
+            continue
+        conj = sympy.conjugate(a)
+        Q = _shift_particular(coeffs, a, P)
+        if conj in terms:
+            done.update({a, conj})
+            tr = sympy.Dummy("t", real=True)
+            Qr, Qi = [sympy.expand(x.subs(tr, t)) for x in
+                      sympy.expand_complex(Q.subs(t, tr)).as_real_imag()]
+            if im > 0:
+                yp += 2 * sympy.exp(re * t) * (Qr * sympy.cos(im * t) - Qi * sympy.sin(im * t))
+            else:
+                yp += 2 * sympy.exp(re * t) * (Qr * sympy.cos(-im * t) + Qi * sympy.sin(-im * t))
+        else:
+            raise SolveError("the input is complex")
+    return yp
+
+
+def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False):
+    """Solve ``sum coeffs[k] y^(k) = forcing`` on t > 0 with
+    ``y^(k)(0+) = initial[k]``.
+
+    >>> sol = solve_linear_ode([2, 5], 10, [0])
+    >>> sol.response
+    5 - 5*exp(-2*t/5)
+    """
+    n = len(coeffs) - 1
+    while n > 0 and coeffs[n] == 0:
+        n -= 1
+    coeffs = list(coeffs[:n + 1])
+    if n == 0:
+        y = sympy.expand(forcing / coeffs[0])
+        return OdeSolution(Roots([], [], True, symbolic), y, sympy.Integer(0), {}, y, forcing)
+    roots = char_roots(coeffs, symbolic=symbolic)
+    yp = particular_solution(coeffs, forcing) if forcing != 0 else sympy.Integer(0)
+    basis = roots.basis()
+    if len(basis) != n:
+        raise SolveError(f"found {len(basis)} characteristic roots for an order-{n} ODE")
+    consts = sympy.symbols(f"C1:{n + 1}")
+    yh = sum((c * f for c, f in zip(consts, basis)), sympy.Integer(0))
+    rows, rhs = [], []
+    for k in range(n):
+        rows.append([sympy.diff(f, t, k).subs(t, 0) for f in basis])
+        rhs.append(initial[k] - sympy.diff(yp, t, k).subs(t, 0))
+    A = sympy.Matrix(rows)
+    b = sympy.Matrix(rhs)
+    if roots.exact:
+        sol = A.LUsolve(b)
+        sol = [sympy.radsimp(sympy.cancel(x)) if not symbolic else sympy.simplify(x) for x in sol]
+    else:
+        A = A.evalf(NUMERIC_DIGITS)
+        b = b.evalf(NUMERIC_DIGITS)
+        sol = list(A.LUsolve(b))
+    constants = dict(zip(consts, sol))
+    y = yp + sum((c * f for c, f in zip(sol, basis)), sympy.Integer(0))
+    return OdeSolution(roots, yp, yh, constants, y, forcing)

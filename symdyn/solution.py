@@ -1,0 +1,165 @@
+"""The solution stage: 0+ conditions, responses, key figures.
+
+:func:`solve` analyses a problem, solves every requested output for
+t > 0 and verifies each response (:mod:`symdyn.verify`) before returning
+it: a response that fails a check raises
+:class:`~symdyn.errors.VerificationError` and is never printed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import sympy
+
+from .analysis import analyze
+from .elements import t
+from .errors import SolveError
+from .response import NUMERIC_DIGITS, solve_linear_ode
+from .initial import initial_values, numeric_system
+from .verify import verify_output
+
+__all__ = ["Solution", "OutputSolution", "solve"]
+
+#: Symbolic responses are attempted up to this order.
+MAX_SYMBOLIC_ORDER = 4
+
+
+@dataclass
+class OutputSolution:
+    """One output solved: the ODE used, 0+ values, the response, its checks."""
+
+    name: str
+    analysis: object
+    ode_lhs: list                  # coefficients used (values substituted)
+    ode_rhs: dict
+    full_order: bool               # True: the uncancelled ODE (initial energy present)
+    initial: list                  # y^(k)(0+), k = 0..n-1
+    jumps: list                    # [{"variable", "before", "after", "cause", "source"}]
+    forcing: sympy.Expr | None
+    solution: object | None        # OdeSolution with numbers
+    symbolic: object | None        # OdeSolution with symbols
+    response: sympy.Expr | None
+    response_symbolic: sympy.Expr | None
+    figures: dict = field(default_factory=dict)
+    checks: list = field(default_factory=list)
+    note: str | None = None
+
+    @property
+    def ode(self):
+        return self.analysis.ode
+
+
+@dataclass
+class Solution:
+    """A solved problem."""
+
+    problem: object
+    analysis: object
+    outputs: dict
+
+    @property
+    def order(self):
+        return self.analysis.order
+
+    @property
+    def state_variables(self):
+        return self.analysis.state_variables
+
+    @property
+    def state_space(self):
+        return self.analysis.state_space
+
+    def output(self, name):
+        return self.outputs[name]
+
+
+def _forcing(rhs, ns):
+    g = sympy.Integer(0)
+    for k, name in enumerate(ns.inputs):
+        for j, c in enumerate(rhs.get(name, [])):
+            if c != 0:
+                g += c * sympy.diff(ns.u[k], t, j)
+    return sympy.expand(g)
+
+
+def _ode_used(out, subs, full):
+    if full:
+        lhs, rhs = out.ode.full()
+    else:
+        lhs, rhs = out.ode.lhs, out.ode.rhs
+    lhs = [sympy.expand(c.xreplace(subs)) for c in lhs]
+    rhs = {u: [sympy.expand(c.xreplace(subs)) for c in cs] for u, cs in rhs.items()}
+    if full:
+        # a constant (parameter-only) common factor is no mode: divide it out
+        g = sympy.gcd_list([c for c in lhs + [x for cs in rhs.values() for x in cs] if c != 0])
+        if g != 0 and not g.has(t):
+            lhs = [sympy.cancel(c / g) for c in lhs]
+            rhs = {u: [sympy.cancel(c / g) for c in cs] for u, cs in rhs.items()}
+    return lhs, rhs
+
+
+def _solve_one(analysis, out, subs, symbolic):
+    problem = analysis.problem
+    full = any(v != 0 for v in problem.initial.values())
+    lhs, rhs = _ode_used(out, subs, full)
+    ns = numeric_system(analysis, out, subs)
+    order = len(lhs) - 1
+    while order > 0 and lhs[order] == 0:
+        order -= 1
+    y0, jumps, _ = initial_values(ns, order)
+    g = _forcing(rhs, ns)
+    sol = solve_linear_ode(lhs[:order + 1], g, y0, symbolic=symbolic)
+    return lhs, rhs, full, y0, jumps, g, sol
+
+
+def _has_values(problem, exprs):
+    names = set(problem.values)
+    for e in exprs:
+        for s in e.free_symbols:
+            if s != t and s.name not in names:
+                return False
+    return True
+
+
+def solve(problem, outputs=None, *, verify=True, symbolic=True):
+    """Analyse ``problem`` and solve each output for t > 0, verified.
+
+    Returns a :class:`Solution`; ``response`` is None for an output whose
+    parameters lack values, ``response_symbolic`` None where no closed
+    form was found.
+    """
+    analysis = analyze(problem, outputs)
+    subs = problem.substitutions
+    results = {}
+    for name, out in analysis.outputs.items():
+        res = OutputSolution(name, out, [], {}, False, [], [], None, None, None, None, None)
+        exprs = list(out.ode.lhs) + [c for cs in out.ode.rhs.values() for c in cs]
+        for src in problem.sources:
+            exprs.append(src.input.smooth_part())
+            exprs.append(src.input.impulse_area())
+        exprs += list(problem.initial.values())
+        numeric_ok = _has_values(problem, exprs)
+        if numeric_ok:
+            lhs, rhs, full, y0, jumps, g, sol = _solve_one(analysis, out, subs, False)
+            res.ode_lhs, res.ode_rhs, res.full_order = lhs, rhs, full
+            res.initial, res.jumps, res.forcing, res.solution = y0, jumps, g, sol
+            res.response = sol.response
+        if symbolic and out.ode.order <= MAX_SYMBOLIC_ORDER:
+            try:
+                _, _, full_s, y0s, jumps_s, gs, sols = _solve_one(analysis, out, {}, True)
+                res.symbolic = sols
+                res.response_symbolic = sols.response
+                if not numeric_ok:
+                    res.initial, res.jumps, res.forcing = y0s, jumps_s, gs
+                    res.full_order = full_s
+                    res.ode_lhs, res.ode_rhs = list(out.ode.lhs), dict(out.ode.rhs)
+            except (SolveError, NotImplementedError, ValueError, TypeError):
+                res.symbolic = res.response_symbolic = None
+        if verify:
+            verify_output(analysis, res, subs, numeric_ok)
+        results[name] = res
+    return Solution(problem, analysis, results)
+
+
+__all__ += ["MAX_SYMBOLIC_ORDER", "NUMERIC_DIGITS"]
