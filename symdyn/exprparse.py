@@ -53,7 +53,7 @@ _MATH = {f.__name__: f for f in (
     sympy.sinh, sympy.cosh, sympy.tanh, sympy.atan, sympy.asin, sympy.acos,
     sympy.Abs, sympy.Heaviside, sympy.DiracDelta)}
 #: Functions an expression may call unless told otherwise.
-DEFAULT_FUNCTIONS = tuple(_MATH)[:-2]
+DEFAULT_FUNCTIONS = tuple(n for n in _MATH if n not in ("Heaviside", "DiracDelta"))
 #: Every function the parser knows; an ODE may use all of them.
 KNOWN_FUNCTIONS = tuple(_MATH)
 
@@ -109,15 +109,14 @@ class _Context:
         self.text, self.prefix, self.fields = text, None, {}
         if isinstance(where, str):
             self.prefix = where
-        elif isinstance(where, Mapping):
-            if set(where) - {"file", "element", "key", "line"}:
-                raise TypeError(f"unknown where fields: {sorted(where)}")
+        elif isinstance(where, Mapping):   # file, element, key, line
             self.fields = dict(where)
         elif where is not None:
             raise TypeError("where must be None, a str or a mapping")
 
     def error(self, message, pos=None, hint=None):
-        text = self.text if len(self.text) <= 60 else self.text[:57] + "..."
+        text = str(self.text)   # text, or the sympy expression of linear_terms
+        text = text if len(text) <= 60 else text[:57] + "..."
         at = f" at character {pos + 1} of" if pos is not None else " in"
         message = f"{message}{at} {text!r}"
         if self.prefix:
@@ -204,11 +203,6 @@ def _function(name, order, ctx, pos=None):
     return sympy.Derivative(f, (TIME, order)) if order else f
 
 
-def _number(text):
-    frac = Fraction(text)
-    return sympy.Rational(frac.numerator, frac.denominator)
-
-
 def _tokenize(text, ctx):
     if not isinstance(text, str):
         raise ctx.error(f"expected text, got {type(text).__name__}")
@@ -264,7 +258,8 @@ def _words(toks, ctx):
             if not out or out[-1].kind != "name":
                 raise ctx.error("names may not start with '_'", tok.pos)
             inner, i = _group(toks, i, ctx, replace(tok, text="'_'"))
-            out[-1] = replace(out[-1], text=out[-1].text + "_" + _plain_text(_words(inner, ctx), ctx, tok))
+            sub = _plain_text(_words(inner, ctx), ctx, tok)
+            out[-1] = replace(out[-1], text=f"{out[-1].text}_{sub}")
         elif tok.text in _DOTS and cmd:
             inner, i = _group(toks, i, ctx, tok)
             inner = _words(inner, ctx)
@@ -316,7 +311,7 @@ def _match_numerator(toks, j, names):
             if _match_order(toks, j + 1) is None:
                 return None
             order, j = _match_order(toks, j + 1)
-        name = names.time_function(toks[j].text) if j < len(toks) and toks[j].kind == "name" else None
+        name = j < len(toks) and toks[j].kind == "name" and names.time_function(toks[j].text)
         if name and not toks[j].order:
             return order, name, _skip_call_t(toks, j + 1)
         return order, None, j
@@ -436,13 +431,6 @@ def _ode_tokens(toks, names, ctx):
     return out
 
 
-def _plain_tokens(toks, names, ctx):
-    for tok in toks:
-        if tok.kind in _NOT_IN_PLAIN or _op(tok, "="):
-            raise ctx.error(_NOT_IN_PLAIN.get(tok.kind, "'=' is not allowed here"), tok.pos)
-    return [names.resolve(t, ctx) if t.kind == "name" else t for t in toks]
-
-
 def _emit(toks, ctx, implicit):
     """Join tokens into Python source of placeholders; return (source, table)."""
     parts, table, depth, prev = [], {}, 0, None
@@ -511,7 +499,8 @@ class _Builder:
             value = self.build(node.operand)
             return -value if isinstance(node.op, ast.USub) else value
         if isinstance(node, ast.Constant) and type(node.value) in (int, float):
-            return _number(ast.get_source_segment(self.source, node))
+            exact = Fraction(ast.get_source_segment(self.source, node))  # "0.1" is 1/10
+            return sympy.Rational(exact.numerator, exact.denominator)
         if isinstance(node, ast.Name) and node.id in self.table:
             kind, value, text = self.table[node.id]
             if kind != "value":
@@ -621,14 +610,14 @@ def parse_expression(text, symbols, *, where=None, allow_t=False, functions=None
     Parameters
     ----------
     text : str, int or float
-        Python-like syntax; ``^`` is also a power.  Decimals are exact
-        (``"0.5"`` is ``1/2``).  Products need ``*``.
+        Python-like syntax, ``^`` also a power, products with ``*``.
+        Decimals are exact (``"0.5"`` is ``1/2``).
     symbols : Mapping[str, sympy.Symbol]
         Declared names.  A declared name always means its symbol, even
         ``I``, ``E``, ``N``, ``S``, ``Q``, ``gamma`` or ``lambda``.
     where : Mapping or str, optional
-        Where the text came from: ``ExpressionError`` fields (``file``,
-        ``element``, ``key``, ``line``), or a prefix of the message.
+        The ``file``, ``element``, ``key``, ``line`` fields of the error,
+        or a string put before its message.
     allow_t : bool
         Whether the undeclared name ``t`` means :data:`TIME`.
     functions : iterable of str, optional
@@ -648,11 +637,8 @@ def parse_expression(text, symbols, *, where=None, allow_t=False, functions=None
     Examples
     --------
     >>> import sympy
-    >>> lam, E = sympy.symbols("lambda E")
-    >>> parse_expression("lambda*E/3", {"lambda": lam, "E": E})
+    >>> parse_expression("lambda*E/3", {"lambda": sympy.Symbol("lambda"), "E": sympy.Symbol("E")})
     E*lambda/3
-    >>> parse_expression("exp(-2*t)", {}, allow_t=True)
-    exp(-2*t)
     """
     functions = DEFAULT_FUNCTIONS if functions is None else tuple(functions)
     if set(functions) - set(_MATH):
@@ -661,22 +647,26 @@ def parse_expression(text, symbols, *, where=None, allow_t=False, functions=None
         text = repr(text)
     ctx = _Context(text if isinstance(text, str) else repr(text), where)
     names = _Names(symbols, (), None, functions, allow_t=allow_t, ode=False)
-    return _to_sympy(_plain_tokens(_tokenize(text, ctx), names, ctx), ctx, implicit=False)
+    toks = _tokenize(text, ctx)
+    for tok in toks:
+        if tok.kind in _NOT_IN_PLAIN or _op(tok, "="):
+            raise ctx.error(_NOT_IN_PLAIN.get(tok.kind, "'=' is not allowed here"), tok.pos)
+    toks = [names.resolve(t, ctx) if t.kind == "name" else t for t in toks]
+    return _to_sympy(toks, ctx, implicit=False)
 
 
 def parse_ode(text, symbols, functions, *, aliases=None, where=None):
     """Parse a hand-derived ODE ``lhs = rhs`` and return ``lhs - rhs``.
 
-    Each time function ``f`` becomes ``f(t)``, its derivatives
-    ``Derivative(f(t), (t, k))``.  Accepted: primes (``x''``), calls
-    (``v_M(t)``, ``v_M'(t)``), Leibniz (``dv_M/dt``, ``d^2 x_M/dt^2``,
-    ``d2x/dt2``, ``d/dt (...)``), ``diff(x_M, t, 2)``, ``Derivative(x_M(t),
-    (t, 2))``, implicit products (``5v_M'``, ``2 b x``, ``bx``), and LaTeX
-    (``\\frac{d^2 x_M}{dt^2}``, ``\\frac{d}{dt} x``, ``\\dot{x}_M``,
-    ``\\ddot x``, ``\\Omega_J``, ``T_{b1}``, ``\\cdot``, ``\\left( \\right)``,
-    braces).  ``b_1`` finds the declared ``b1`` when that is the only match.
-    Leibniz forms are read as derivatives before names: with ``d`` declared,
-    ``d x/dt`` is still dx/dt.
+    A time function ``f`` becomes ``f(t)``, its derivatives
+    ``Derivative(f(t), (t, k))``, written as primes (``x''``), calls
+    (``v_M'(t)``), Leibniz (``dv_M/dt``, ``d^2 x_M/dt^2``, ``d2x/dt2``,
+    ``d/dt (...)``), ``diff(x_M, t, 2)``, ``Derivative(x_M(t), (t, 2))`` or
+    LaTeX (``\\frac{d^2 x_M}{dt^2}``, ``\\frac{d}{dt} x``, ``\\dot{x}_M``,
+    ``\\ddot x``).  Also read: implicit products (``5v_M'``, ``2 b x``,
+    ``bx``), ``\\Omega_J``, ``T_{b1}``, ``b_1`` for the declared ``b1``,
+    ``\\cdot``, ``\\left( \\right)`` and braces.  A Leibniz form is a
+    derivative even where ``d`` is declared.
 
     Parameters
     ----------
@@ -695,8 +685,7 @@ def parse_ode(text, symbols, functions, *, aliases=None, where=None):
     Returns
     -------
     sympy.Expr
-        ``lhs - rhs``, which may also hold ``t``, ``pi`` and the functions
-        of :data:`KNOWN_FUNCTIONS`.
+        ``lhs - rhs``; it may hold ``t``, ``pi`` and :data:`KNOWN_FUNCTIONS`.
 
     Raises
     ------
@@ -704,12 +693,8 @@ def parse_ode(text, symbols, functions, *, aliases=None, where=None):
 
     Examples
     --------
-    >>> import sympy
-    >>> M, b = sympy.symbols("M b")
-    >>> parse_ode(r"M \\frac{dv_M}{dt} + b v_M = F", {"M": M, "b": b}, ["v_M", "F"])
-    M*Derivative(v_M(t), t) + b*v_M(t) - F(t)
-    >>> parse_ode("5 x'' = F", {}, ["x_M", "F"], aliases={"x": "x_M"})
-    -F(t) + 5*Derivative(x_M(t), (t, 2))
+    >>> parse_ode(r"5 \\frac{dx}{dt} = F", {}, ["x_M", "F"], aliases={"x": "x_M"})
+    -F(t) + 5*Derivative(x_M(t), t)
     """
     ctx = _Context(text if isinstance(text, str) else repr(text), where)
     names = _Names(symbols, functions, aliases, KNOWN_FUNCTIONS, allow_t=True, ode=True)
@@ -739,9 +724,9 @@ def linear_terms(expr, functions, *, where=None):
     Returns
     -------
     dict
-        ``{(name, k): coefficient of d^k name/dt^k}`` for each nonzero
-        coefficient, in the order of ``functions`` then ``k``, and last
-        ``{(None, 0): the rest}``.  A coefficient may hold ``t``.
+        ``{(name, k): coefficient of d^k name/dt^k}`` for each nonzero one,
+        by ``functions`` then ``k``, and last ``{(None, 0): the rest}``.
+        A coefficient may hold ``t``.
 
     Raises
     ------
@@ -755,7 +740,7 @@ def linear_terms(expr, functions, *, where=None):
     """
     if not isinstance(expr, sympy.Expr):
         raise TypeError("linear_terms needs a sympy expression")
-    ctx = _Context(str(expr), where)
+    ctx = _Context(expr, where)
     names = list(dict.fromkeys(functions))
     classes = {sympy.Function(n): n for n in names}
     dummies, keys = {}, {}

@@ -108,8 +108,19 @@ def _solve_one(analysis, out, subs, symbolic):
     while order > 0 and lhs[order] == 0:
         order -= 1
     y0, jumps, _ = initial_values(ns, order)
+    if order == 0:
+        y0 = []
+    before = sympy.Integer(0)
+    if ns.states:
+        before += (ns.C * ns.x0)[0]
+    before += sum((ns.D[0, k] * ns.u_before[k] for k in range(len(ns.inputs))),
+                  sympy.Integer(0))
     g = _forcing(rhs, ns)
     sol = solve_linear_ode(lhs[:order + 1], g, y0, symbolic=symbolic)
+    after = sympy.expand(sol.response.subs(t, 0))
+    if sympy.expand(after - before) != 0:
+        jumps = jumps + [{"variable": out.name, "before": sympy.expand(before), "after": after,
+                          "cause": "output", "source": None}]
     return lhs, rhs, full, y0, jumps, g, sol
 
 

@@ -1,0 +1,223 @@
+"""Figures: the linear graph's geometry and drawing, and the response sketch.
+
+The geometry is computed once (:func:`graph_layout`) and drawn twice: as
+SVG with matplotlib (beside the Markdown sheet) and as TikZ by the LaTeX
+template, which only places the numbers it is given. Each domain's
+subgraph is drawn over its own ground plane; the nodes stand in a row
+above it, every branch is an arc (or, to ground, a drop) with an arrow in
+the positive direction of its through variable, and sources are drawn as
+circles.
+
+matplotlib is imported only when an SVG is drawn.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+
+import sympy
+
+from .elements import t
+
+__all__ = ["graph_layout", "graph_svg", "sketch_data", "sketch_svg"]
+
+NODE_GAP = 2.6
+HEIGHT = 2.0
+
+
+def graph_layout(lg):
+    """Positions of nodes, branches and labels (plain numbers)."""
+    import networkx as nx
+
+    comps = []
+    seen = set()
+    for b in lg.branches:          # components in declaration order
+        if b.tail in seen:
+            continue
+        comp = nx.node_connected_component(lg.graph.to_undirected(as_view=True), b.tail)
+        seen |= comp
+        comps.append(comp)
+    nodes, edges, planes = {}, [], []
+    x0 = 0.0
+    for comp in comps:
+        order = []
+        for b in lg.branches:
+            for n in (b.tail, b.head):
+                if n in comp and not n.startswith("g:") and n not in order:
+                    order.append(n)
+        ground = next(n for n in comp if n.startswith("g:"))
+        for i, n in enumerate(order):
+            nodes[n] = (x0 + NODE_GAP * (i + 0.5), HEIGHT)
+        width = NODE_GAP * max(len(order), 1)
+        planes.append({"x1": x0, "x2": x0 + width, "y": 0.0,
+                       "domain": ground.split(":", 1)[1]})
+        nodes[ground] = None
+        x0 += width + 1.4
+    # branches
+    to_ground = {}
+    between = {}
+    for b in lg.branches:
+        a, c = b.tail, b.head
+        if a.startswith("g:") or c.startswith("g:"):
+            top = c if a.startswith("g:") else a
+            to_ground.setdefault(top, []).append(b)
+        else:
+            key = tuple(sorted((a, c), key=lambda n: nodes[n][0]))
+            between.setdefault(key, []).append(b)
+    for top, bs in to_ground.items():
+        x, y = nodes[top]
+        k = len(bs)
+        for j, b in enumerate(bs):
+            dx = (j - (k - 1) / 2) * 0.8
+            up = b.head == top
+            p0 = (x + dx, 0.0)
+            p1 = (x + dx, y)
+            pts = [p0, p1] if up else [p1, p0]
+            edges.append(_edge(b, pts, (x + dx, y / 2), (x, y)))
+    for (a, c), bs in between.items():
+        (xa, ya), (xc, yc) = nodes[a], nodes[c]
+        span = abs(xc - xa) / NODE_GAP
+        k = len(bs)
+        for j, b in enumerate(bs):
+            bend = (j - (k - 1) / 2) * 0.9 + (0.45 * (span - 1) if span > 1 else 0)
+            mid = ((xa + xc) / 2, ya + bend)
+            start, end = ((xa, ya), (xc, yc)) if b.tail == a else ((xc, yc), (xa, ya))
+            ctrl = (mid[0], ya + 2 * bend)
+            edges.append(_edge(b, [start, ctrl, end], mid, None, curved=True))
+    node_list = [{"name": n, "x": p[0], "y": p[1]} for n, p in nodes.items() if p]
+    width = x0 - 1.4
+    return {"nodes": node_list, "edges": edges, "planes": planes, "width": width,
+            "height": HEIGHT + 1.2}
+
+
+def _edge(b, pts, mid, top, curved=False):
+    (x1, y1), (x2, y2) = pts[0], pts[-1]
+    if curved:
+        # direction at the midpoint of a quadratic Bezier: end - start
+        dx, dy = x2 - x1, y2 - y1
+    else:
+        dx, dy = x2 - x1, y2 - y1
+    norm = math.hypot(dx, dy) or 1.0
+    kind = {"across_source": "source", "through_source": "source",
+            "two_port": "two_port"}.get(b.category, "passive")
+    label = b.name if b.port is None else f"{b.element.name} ({b.port})"
+    off = (-dy / norm * 0.32, dx / norm * 0.32)
+    if not curved:
+        off = (0.3, 0.0)
+    return {"name": b.name, "label": label, "latex": b.name, "kind": kind,
+            "points": [list(p) for p in pts], "curved": curved,
+            "mid": list(mid), "direction": [dx / norm, dy / norm],
+            "label_at": [mid[0] + off[0], mid[1] + off[1]],
+            "symbol": b.element.kind}
+
+
+def graph_svg(layout, names_latex):
+    """The linear graph as an SVG string (deterministic)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle, FancyArrowPatch, PathPatch, Rectangle
+    from matplotlib.path import Path
+
+    w = max(layout["width"], 2.5)
+    fig, ax = plt.subplots(figsize=(1.2 + w * 0.9, 0.6 + layout["height"] * 0.9))
+    for pl in layout["planes"]:
+        ax.plot([pl["x1"], pl["x2"]], [pl["y"], pl["y"]], color="black", lw=2.2)
+        ax.text(pl["x1"], pl["y"] - 0.32, f"g ({pl['domain']})", fontsize=8, va="top")
+    for e in layout["edges"]:
+        pts = e["points"]
+        if e["curved"]:
+            path = Path(pts, [Path.MOVETO, Path.CURVE3, Path.CURVE3])
+        else:
+            path = Path(pts, [Path.MOVETO, Path.LINETO])
+        ax.add_patch(PathPatch(path, fill=False, lw=1.3,
+                               ls="--" if e["kind"] == "two_port" else "-"))
+        mx, my = e["mid"]
+        dx, dy = e["direction"]
+        if e["kind"] == "source":
+            ax.add_patch(Circle((mx, my), 0.2, fill=True, fc="white", ec="black", lw=1.3,
+                                zorder=3))
+        if e["kind"] == "two_port":
+            ax.add_patch(Rectangle((mx - 0.16, my - 0.16), 0.32, 0.32, fc="white",
+                                   ec="black", lw=1.3, zorder=3))
+        ax.add_patch(FancyArrowPatch((mx - dx * 0.45, my - dy * 0.45),
+                                     (mx + dx * 0.45, my + dy * 0.45),
+                                     arrowstyle="-|>", mutation_scale=11, lw=0, color="black",
+                                     zorder=4))
+        lx, ly = e["label_at"]
+        ax.text(lx + 0.05, ly, "$" + names_latex.get(e["name"], e["label"]) + "$",
+                fontsize=10, ha="left", va="center", zorder=5)
+    for n in layout["nodes"]:
+        ax.add_patch(Circle((n["x"], n["y"]), 0.07, color="black", zorder=5))
+        ax.text(n["x"], n["y"] + 0.22, n["name"], fontsize=10, ha="center", va="bottom")
+    ax.set_xlim(-0.6, w + 0.6)
+    ax.set_ylim(-0.8, layout["height"] + 0.6)
+    ax.set_aspect("equal")
+    ax.axis("off")
+    return _svg(fig)
+
+
+def _svg(fig):
+    import matplotlib.pyplot as plt
+    buf = io.StringIO()
+    with plt.rc_context({"svg.hashsalt": "symdyn", "svg.fonttype": "none"}):
+        fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None})
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def sketch_data(res, points=161):
+    """Samples of a response and its marks (final value, tau, peak)."""
+    import numpy as np
+    fig = res.figures
+    T = fig["t_end"]
+    f = sympy.lambdify(t, res.response, "numpy")
+    ts = np.linspace(0.0, T, points)
+    ys = np.real(np.asarray(f(ts), dtype=complex) * np.ones_like(ts))
+    marks = []
+    if fig.get("final_value") is not None:
+        marks.append({"kind": "final", "value": fig["final_value"]})
+    taus = fig.get("time_constants") or []
+    if fig.get("peak_time") is not None:
+        marks.append({"kind": "peak", "t": fig["peak_time"], "value": fig["peak_value"]})
+    elif len(taus) >= 1 and fig.get("final_value") is not None:
+        tau = max(taus)
+        if tau < T:
+            yt = float(np.real(complex(res.response.subs(t, tau).evalf(15))))
+            marks.append({"kind": "tau", "t": tau, "value": yt})
+    span = float(np.max(ys) - np.min(ys)) if len(ys) else 0.0
+    lo = float(np.min(ys)) - 0.08 * (span or 1.0)
+    hi = float(np.max(ys)) + 0.08 * (span or 1.0)
+    return {"t": [float(x) for x in ts], "y": [float(y) for y in ys], "marks": marks,
+            "t_end": float(T), "ymin": lo, "ymax": hi}
+
+
+def sketch_svg(data, ylabel, xlabel="$t$ (s)"):
+    """The sketch of a response as SVG."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.6, 3.2))
+    ax.plot(data["t"], data["y"], color="black", lw=1.6)
+    for m in data["marks"]:
+        if m["kind"] == "final":
+            ax.axhline(m["value"], color="gray", ls="--", lw=0.9)
+            ax.text(data["t_end"], m["value"], " final value", fontsize=8, va="bottom",
+                    ha="right", color="gray")
+        elif m["kind"] == "tau":
+            ax.plot([m["t"], m["t"]], [data["ymin"], m["value"]], color="gray", ls=":", lw=0.9)
+            ax.plot([m["t"]], [m["value"]], "o", color="black", ms=3.5)
+            ax.text(m["t"], m["value"], r"  $t=\tau$", fontsize=8, va="top")
+        elif m["kind"] == "peak":
+            ax.plot([m["t"]], [m["value"]], "o", color="black", ms=3.5)
+            ax.text(m["t"], m["value"], "  peak", fontsize=8, va="bottom")
+    ax.set_xlim(0, data["t_end"])
+    ax.set_ylim(data["ymin"], data["ymax"])
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, color="0.9", lw=0.6)
+    for side in ("top", "right"):
+        ax.spines[side].set_visible(False)
+    return _svg(fig)

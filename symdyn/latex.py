@@ -1,0 +1,184 @@
+"""LaTeX as a textbook prints it: one ``LatexPrinter`` subclass.
+
+* variables ``v_M``, ``Omega_J``, ``T_b1`` print as :math:`v_{M}`,
+  :math:`\\Omega_{J}`, :math:`T_{b_{1}}`; the functions of ``t`` print
+  without ``(t)``;
+* derivatives print as ``\\frac{d v_{M}}{dt}`` (or dots, ``style="dot"``);
+* floats print with 4 significant figures, exact numbers stay exact;
+* ``Heaviside(t)`` (t > 0) prints as 1.
+
+>>> import sympy
+>>> latex(sympy.Symbol("b1") * sympy.Symbol("Omega_J"))
+'\\\\Omega_{J} b_{1}'
+"""
+
+from __future__ import annotations
+
+import re
+
+import sympy
+from sympy.printing.latex import LatexPrinter
+
+__all__ = ["SheetPrinter", "latex", "name_latex", "number"]
+
+_GREEK = {"alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota",
+          "kappa", "lambda", "mu", "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon",
+          "phi", "chi", "psi", "omega", "Gamma", "Delta", "Theta", "Lambda", "Xi", "Pi",
+          "Sigma", "Upsilon", "Phi", "Psi", "Omega"}
+
+
+def _atom(word):
+    """``b1`` -> ``b_{1}``, ``Omega`` -> ``\\Omega``, ``fv3`` -> ``\\mathrm{fv}_{3}``."""
+    m = re.fullmatch(r"([A-Za-z]+?)(\d+)", word)
+    if m and m.group(1):
+        return f"{_atom(m.group(1))}_{{{m.group(2)}}}"
+    if word in _GREEK:
+        return "\\" + word
+    if len(word) > 1:
+        return "\\mathrm{" + word + "}"
+    return word
+
+
+def name_latex(name):
+    """LaTeX of a variable or parameter name.
+
+    >>> name_latex("v_M"), name_latex("Omega_J"), name_latex("T_b1"), name_latex("k_2")
+    ('v_{M}', '\\\\Omega_{J}', 'T_{b_{1}}', 'k_{2}')
+    """
+    parts = name.split("_")
+    head = parts[0]
+    rest = [p for p in parts[1:] if p]
+    if not rest:
+        return _atom(head)
+    m = re.fullmatch(r"([A-Za-z]+?)(\d+)", head)
+    sub = ",".join(_sub_atom(p) for p in rest)
+    return f"{_atom(head)}_{{{sub}}}"
+
+
+def _sub_atom(p):
+    m = re.fullmatch(r"([A-Za-z]+?)(\d+)", p)
+    if m:
+        return f"{_sub_atom(m.group(1))}_{{{m.group(2)}}}"
+    if p in _GREEK:
+        return "\\" + p
+    return p if len(p) <= 3 or p.isdigit() else "\\mathrm{" + p + "}"
+
+
+def number(x, digits=4):
+    """A number as text with ``digits`` significant figures (exact ints stay)."""
+    x = float(x)
+    if x == int(x) and abs(x) < 1e15:
+        return str(int(x))
+    s = f"{x:.{digits}g}"
+    if "e" in s:
+        mant, exp = s.split("e")
+        return f"{mant}\\times 10^{{{int(exp)}}}"
+    return s
+
+
+class SheetPrinter(LatexPrinter):
+    """The printer of every formula on a sheet."""
+
+    printmethod = "_symdyn_latex"
+
+    def __init__(self, settings=None):
+        settings = dict(settings or {})
+        self._dstyle = settings.pop("derivative", "frac")
+        settings.setdefault("mul_symbol", None)
+        settings.setdefault("ln_notation", False)
+        super().__init__(settings)
+
+    def _print_Symbol(self, expr, style="plain"):
+        return name_latex(expr.name)
+
+    def _print_Dummy(self, expr, style="plain"):
+        return name_latex(expr.name)
+
+    def _print_Function(self, expr, exp=None):
+        if isinstance(expr, sympy.core.function.AppliedUndef):
+            base = name_latex(expr.func.__name__)
+            return base if exp is None else f"{base}^{{{exp}}}"
+        return super()._print_Function(expr, exp)
+
+    def _print_Derivative(self, expr):
+        f = expr.expr
+        var_count = sum(c for _, c in expr.variable_count)
+        inner = self._print(f)
+        if self._dstyle == "dot" and var_count <= 3:
+            dots = {1: "\\dot", 2: "\\ddot", 3: "\\dddot"}[var_count]
+            return f"{dots}{{{inner}}}"
+        if not isinstance(f, (sympy.core.function.AppliedUndef, sympy.Symbol)):
+            inner = f"\\left({inner}\\right)"
+            if var_count == 1:
+                return f"\\frac{{d}}{{dt}}{inner}"
+            return f"\\frac{{d^{{{var_count}}}}}{{dt^{{{var_count}}}}}{inner}"
+        if var_count == 1:
+            return f"\\frac{{d {inner}}}{{dt}}"
+        return f"\\frac{{d^{{{var_count}}} {inner}}}{{dt^{{{var_count}}}}}"
+
+    def _print_Float(self, expr):
+        return number(expr)
+
+    def _print_Heaviside(self, expr, exp=None):
+        return "1"
+
+
+def latex(expr, **settings):
+    """LaTeX of a sympy object (or a plain number or string) for a sheet."""
+    if isinstance(expr, str):
+        return expr
+    if isinstance(expr, float):
+        return number(expr)
+    if isinstance(expr, sympy.Eq):
+        p = SheetPrinter(settings)
+        return f"{p.doprint(expr.lhs)} = {p.doprint(expr.rhs)}"
+    if isinstance(expr, int):
+        expr = sympy.Integer(expr)
+    return SheetPrinter(settings).doprint(expr)
+
+
+def _needs_parens(c):
+    return isinstance(c, sympy.Add) and len(c.args) > 1
+
+
+def term_list_latex(terms, width=None):
+    """Join ``[(coefficient, operand_latex)]`` in the given order, with signs.
+
+    ``operand_latex`` may be "" (a pure coefficient). With ``width`` the
+    result is a list of lines of at most about that many characters.
+
+    >>> term_list_latex([(sympy.Integer(5), r"\\dot{v}"), (sympy.Integer(-2), "v")])
+    '5 \\\\dot{v} - 2 v'
+    """
+    pieces = []
+    for coeff, operand in terms:
+        coeff = sympy.Integer(coeff) if isinstance(coeff, int) else coeff
+        if coeff == 0:
+            continue
+        neg = coeff.could_extract_minus_sign() and not _needs_parens(coeff)
+        c = -coeff if neg else coeff
+        if operand:
+            if c == 1:
+                body = operand
+            elif _needs_parens(c):
+                body = f"\\left({latex(c)}\\right) {operand}"
+            else:
+                body = f"{latex(c)} {operand}"
+        else:
+            body = latex(c)
+        pieces.append(("-" if neg else "+", body))
+    if not pieces:
+        return "0" if width is None else ["0"]
+    lines, cur = [], ""
+    for i, (sgn, body) in enumerate(pieces):
+        if i == 0:
+            piece = ("-" if sgn == "-" else "") + body
+        else:
+            piece = f" {sgn} {body}"
+        if width is not None and cur and len(cur) + len(piece) > width:
+            lines.append(cur)
+            cur = piece.strip() if piece.strip().startswith(("+", "-")) else "+ " + piece.strip()
+        else:
+            cur += piece
+    lines.append(cur)
+    return lines[0] if width is None else lines

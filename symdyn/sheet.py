@@ -1,0 +1,350 @@
+"""The sheet's content: a plain dict the templates lay out.
+
+Every formula is turned into LaTeX here with the one printer of
+:mod:`symdyn.latex`; the templates only place the pieces (Markdown and
+LaTeX share this content). Words that depend on the case (why an initial
+value jumps, what dependent storage does) are chosen here from the data
+the stages recorded.
+"""
+
+from __future__ import annotations
+
+import sympy
+
+from .elements import Passive, Source, TwoPort
+from .figures import graph_layout, sketch_data
+from .latex import latex, name_latex, number, term_list_latex
+
+__all__ = ["sheet_context", "ode_latex", "deriv_latex"]
+
+LINE = 64          # characters of LaTeX per displayed line, about
+
+
+def deriv_latex(name, k):
+    """``d^k y / dt^k`` of a named function."""
+    y = name_latex(name)
+    if k == 0:
+        return y
+    if k == 1:
+        return f"\\frac{{d {y}}}{{dt}}"
+    return f"\\frac{{d^{{{k}}} {y}}}{{dt^{{{k}}}}}"
+
+
+def ode_latex(y, lhs, rhs, width=None):
+    """``(lhs_lines, rhs_lines)`` of an input-output ODE, derivatives descending."""
+    left = [(lhs[k], deriv_latex(y, k)) for k in range(len(lhs) - 1, -1, -1)]
+    right = []
+    for u, cs in rhs.items():
+        right += [(cs[k], deriv_latex(u, k)) for k in range(len(cs) - 1, -1, -1)]
+    lw = term_list_latex(left, width)
+    rw = term_list_latex(right, width)
+    if width is None:
+        return [lw], [rw]
+    return lw, rw
+
+
+def ode_lines(lhs_lines, rhs_lines):
+    """Lines of an aligned display of an ODE (one line when it is short)."""
+    if len(lhs_lines) == 1 and len(rhs_lines) == 1 and \
+            len(lhs_lines[0]) + len(rhs_lines[0]) < LINE * 1.4:
+        return [f"{lhs_lines[0]} &= {rhs_lines[0]}"]
+    return ([f"&{lhs_lines[0]}"] + [f"&\\quad {x}" for x in lhs_lines[1:]] +
+            [f"&= {rhs_lines[0]}"] + [f"&\\quad {x}" for x in rhs_lines[1:]])
+
+
+def _subs(e, subs):
+    return sympy.expand(e.xreplace(subs)) if subs else e
+
+
+def _value_latex(v):
+    return latex(v)
+
+
+def _kind_word(el):
+    if isinstance(el, TwoPort):
+        return el.kind.replace("_", " ")
+    return el.info.word
+
+
+def _given(problem):
+    rows = []
+    for name in problem.parameter_order:
+        if name in problem.values:
+            rows.append({"name": name_latex(name), "value": latex(problem.values[name])})
+    for el in problem.elements:
+        if isinstance(el, Source):
+            inp = el.input
+            rows.append({"name": name_latex(el.name) + "(t)",
+                         "value": _input_latex(inp), "input": True})
+    return rows
+
+
+def _input_latex(inp):
+    a = latex(inp.amplitude)
+    match inp.shape:
+        case "step":
+            return f"{a}\\, u_s(t)"
+        case "impulse":
+            return f"{a}\\, \\delta(t)"
+        case "constant":
+            return a + " \\text{ (for all } t)"
+    return latex(inp.smooth_part()) + "\\quad (t > 0)"
+
+
+def _branch_rows(lg):
+    rows = []
+    for b in lg.branches:
+        el = b.element
+        def show(n):
+            return "g" if n.startswith("g:") else n
+        rows.append({"name": b.name if b.port is None else f"{el.name}, port {b.port}",
+                     "kind": _kind_word(el), "from": show(b.tail), "to": show(b.head),
+                     "through": name_latex(b.through), "across": name_latex(b.across),
+                     "tree": b.name in set(lg.tree), "domain": b.domain.name,
+                     "category": b.category})
+    return rows
+
+
+def _dependent(lg):
+    out = []
+    for name, related, kind in lg.dependent:
+        b = lg.branch(name)
+        if kind == "A":
+            out.append({"element": name, "kind": "A", "variable": name_latex(b.across),
+                        "related": ", ".join(related)})
+        else:
+            out.append({"element": name, "kind": "T", "variable": name_latex(b.through),
+                        "related": ", ".join(related)})
+    return out
+
+
+def _matrix_latex(M):
+    if M.rows == 0 or M.cols == 0:
+        return "[\\,]"
+    rows = [" & ".join(latex(sympy.factor(x)) for x in M.row(i)) for i in range(M.rows)]
+    return "\\begin{bmatrix} " + " \\\\ ".join(rows) + " \\end{bmatrix}"
+
+
+def _vector_latex(names):
+    if not names:
+        return "[\\,]"
+    return "\\begin{bmatrix} " + " \\\\ ".join(name_latex(n) for n in names) + \
+        " \\end{bmatrix}"
+
+
+def _operator(system):
+    n = len(system.unknowns)
+    if n > 6 or n == 0:
+        return None
+    D = sympy.Symbol("D")
+    Mx, Nx = system.matrix()
+    Mx = Mx.subs(system.s, D)
+    Nx = Nx.subs(system.s, D)
+    return {"M": _matrix_latex(Mx), "w": _vector_latex(system.unknowns),
+            "N": _matrix_latex(Nx), "u": _vector_latex(system.inputs), "size": n}
+
+
+def _state_space(ss):
+    if not ss.states:
+        return None
+    dx = "\\begin{bmatrix} " + " \\\\ ".join(f"\\dot{{{name_latex(x)}}}" for x in ss.states) + \
+        " \\end{bmatrix}"
+    return {"dx": dx, "x": _vector_latex(ss.states), "A": _matrix_latex(ss.A),
+            "B": _matrix_latex(ss.B), "E": _matrix_latex(ss.E),
+            "u": _vector_latex(ss.inputs), "du": "\\begin{bmatrix} " + " \\\\ ".join(
+                f"\\dot{{{name_latex(u)}}}" for u in ss.inputs) + " \\end{bmatrix}"
+            if ss.inputs else "", "has_E": ss.has_input_derivative,
+            "has_inputs": bool(ss.inputs)}
+
+
+def _output_equation(oe, ss, name):
+    terms = []
+    for i, x in enumerate(ss.states):
+        terms.append((sympy.factor(oe.C[0, i]), name_latex(x)))
+    for j, u in enumerate(ss.inputs):
+        terms.append((sympy.factor(oe.D[0, j]), name_latex(u)))
+        terms.append((sympy.factor(oe.F[0, j]), f"\\dot{{{name_latex(u)}}}"))
+    return f"{name_latex(name)} = {term_list_latex(terms)}"
+
+
+def _jump_words(j):
+    v = name_latex(j["variable"])
+    before, after = latex(j["before"]), latex(j["after"])
+    if j["cause"] == "output":
+        return (f"The output ${v}$ itself jumps from ${before}$ at $0^-$ to ${after}$ at "
+                "$0^+$: its output equation holds the input (or its derivative) directly, "
+                "so the naive $y(0^+) = y(0^-)$ does not hold.")
+    src = name_latex(j["source"])
+    if j["cause"] == "impulse":
+        why = f"the impulse in ${src}$ changes it at once"
+    else:
+        why = (f"the step in ${src}$ reaches dependent storage through the input-derivative "
+               "term $E\\dot{u}$ of the state equations")
+    return f"${v}$ jumps from ${before}$ at $0^-$ to ${after}$ at $0^+$: {why}."
+
+
+def _roots_latex(roots):
+    out = []
+    for r, m in roots.real + roots.generic:
+        out.append({"value": latex(r), "multiplicity": m})
+    for (a, b), m in roots.pairs:
+        out.append({"value": f"{latex(a)} \\pm {latex(b)}\\, j", "multiplicity": m})
+    return out
+
+
+def _char_eq(lhs):
+    lam = [(lhs[k], ("s" if k == 1 else f"s^{{{k}}}") if k else "")
+           for k in range(len(lhs) - 1, -1, -1)]
+    return term_list_latex(lam) + " = 0"
+
+
+def _figures_rows(fig):
+    rows = []
+    if fig.get("time_constants"):
+        rows.append(("time constant" + ("s" if len(fig["time_constants"]) > 1 else ""),
+                     ",\\ ".join(f"\\tau = {number(x)}\\ \\mathrm{{s}}"
+                                 for x in fig["time_constants"])))
+    if fig.get("wn") is not None:
+        rows.append(("natural frequency", f"\\omega_n = {number(fig['wn'])}\\ "
+                     "\\mathrm{rad/s}"))
+    if fig.get("zeta") is not None:
+        rows.append(("damping ratio", f"\\zeta = {number(fig['zeta'])}"))
+    if fig.get("wd") is not None:
+        rows.append(("damped frequency", f"\\omega_d = {number(fig['wd'])}\\ "
+                     "\\mathrm{rad/s}"))
+    for o in fig.get("oscillations", [])[1:] if fig.get("wn") is None else []:
+        rows.append(("mode", f"\\omega_n = {number(o['wn'])},\\ \\zeta = {number(o['zeta'])}"))
+    if fig.get("wn") is None and fig.get("oscillations"):
+        o = fig["oscillations"][0]
+        rows.append(("mode", f"\\omega_n = {number(o['wn'])},\\ \\zeta = {number(o['zeta'])}"))
+    rows.append(("value at $0^+$", number(fig["initial_value"])))
+    if fig.get("final_value") is not None:
+        rows.append(("final value", number(fig["final_value"])))
+    if fig.get("peak_time") is not None:
+        rows.append(("peak", f"{number(fig['peak_value'])} \\text{{ at }} t_p = "
+                     f"{number(fig['peak_time'])}\\ \\mathrm{{s}}"))
+        rows.append(("overshoot", f"{number(fig['overshoot'])}\\,\\%"))
+    return [{"name": a, "value": b} for a, b in rows]
+
+
+def _unit(problem, name, lg):
+    for b in lg.branches:
+        if name == b.through:
+            return b.domain.through_unit
+        if name == b.across:
+            return b.domain.across_unit
+        if b.domain.displacement and name == f"{b.domain.displacement}_{b.element.name}":
+            return b.domain.displacement_unit
+    return ""
+
+
+def _output(sol, res):
+    an = sol.analysis
+    problem = sol.problem
+    out = res.analysis
+    ode = out.ode
+    subs = problem.substitutions
+    y = res.name
+    lhs_l, rhs_l = ode_latex(y, ode.lhs, ode.rhs, LINE)
+    d = {"name": y, "latex": name_latex(y), "unit": _unit(problem, y, an.graph),
+         "hom": "{" + name_latex(y) + "}_h", "par": "{" + name_latex(y) + "}_p",
+         "ode": {"lines": ode_lines(lhs_l, rhs_l), "order": ode.order},
+         "displacement": out.displacement, "element": out.of_element,
+         "output_equation": _output_equation(out.output_equation, an.state_space, y)
+         if not out.displacement and y not in an.state_space.states else None,
+         "cancelled": None, "numeric_ode": None, "solution": None, "symbolic": None,
+         "figures": None, "checks": res.checks, "sketch": None, "note": res.note}
+    if out.displacement:
+        el = out.of_element
+        b = next(b for b in an.graph.branches if b.element.name == el)
+        d["velocity"] = name_latex(b.across)
+    g = ode.cancelled
+    if g is not None and g != 1 and g != -1:
+        gexpr = sympy.factor(g.as_expr().subs(dict(zip(ode.system.ring.symbols,
+                                                           ode.system.gens))))
+        gexpr = gexpr.subs(ode.system.s, sympy.Symbol("D"))
+        if gexpr.has(sympy.Symbol("D")):
+            d["cancelled"] = latex(gexpr)
+    if res.ode_lhs and problem.values:
+        nl, nr = ode_latex(y, res.ode_lhs, res.ode_rhs, LINE)
+        d["numeric_ode"] = {"lines": ode_lines(nl, nr), "full": res.full_order}
+    elif res.ode_lhs:
+        d["numeric_ode"] = None
+    solved = res.solution or res.symbolic
+    if solved is not None:
+        d["solution"] = _solution_part(res, solved, y, numeric=res.solution is not None)
+    if res.symbolic is not None and res.solution is not None:
+        d["symbolic"] = latex(res.response_symbolic)
+    if res.figures:
+        d["figures"] = _figures_rows(res.figures)
+        d["classification"] = res.figures["classification"]
+        d["sketch"] = sketch_data(res)
+    return d
+
+
+def _solution_part(res, solved, y, numeric):
+    lhs = res.ode_lhs
+    n = len(lhs) - 1
+    while n > 0 and lhs[n] == 0:
+        n -= 1
+    part = {"order": n, "char_eq": _char_eq(lhs[:n + 1]) if n else None,
+            "roots": _roots_latex(solved.roots), "exact": solved.roots.exact,
+            "homogeneous": latex(solved.homogeneous) if n else None,
+            "particular": latex(solved.particular),
+            "forcing": latex(res.forcing) if res.forcing is not None else None,
+            "initial": [{"k": k, "lhs": (name_latex(y) if k == 0 else
+                                         ("\\dot{" + name_latex(y) + "}" if k == 1 else
+                                          f"{name_latex(y)}^{{({k})}}")) + "(0^+)",
+                         "value": latex(v)} for k, v in enumerate(res.initial[:n])],
+            "jumps": [_jump_words(j) for j in res.jumps],
+            "constants": [{"name": latex(c), "value": latex(v)}
+                          for c, v in solved.constants.items()],
+            "response": latex(solved.response), "numeric": numeric,
+            "full_order": res.full_order}
+    return part
+
+
+def sheet_context(sol):
+    """Everything a sheet shows, as plain data (LaTeX strings and numbers)."""
+    an = sol.analysis
+    lg = an.graph
+    se = an.equations
+    problem = sol.problem
+    B, N, P = lg.counts()
+    n_src = len(problem.sources)
+    eqs = {k: [{"number": e.number, "lhs": latex(e.eq.lhs), "rhs": latex(e.eq.rhs),
+                "label": e.label}
+               for e in se.by_kind(k)]
+           for k in ("elemental", "two-port", "continuity", "compatibility")}
+    names = {b.name: (name_latex(b.name) if b.port is None else
+                      f"{name_latex(b.element.name)}_{{({b.port})}}") for b in lg.branches}
+    subst = [{"element": name_latex(s["element"]), "lhs": latex(s["eq"].lhs),
+              "rhs": latex(s["eq"].rhs),
+              "uses": s["uses"]} for s in an.steps[1]["equations"]]
+    ctx = {
+        "title": problem.title,
+        "statement": problem.statement,
+        "given": _given(problem),
+        "graph": {"layout": graph_layout(lg), "names": names, "branches": _branch_rows(lg),
+                  "B": B, "N": N, "P": P},
+        "tree": {"tree": [names[x] for x in lg.tree], "links": [names[x] for x in lg.links],
+                 "states": [name_latex(x) for x in lg.state_variables], "order": lg.order,
+                 "dependent": _dependent(lg), "storage": sum(
+                     1 for b in lg.branches if b.category in ("A", "T"))},
+        "equations": eqs,
+        "counts": {"branches": B, "nodes": N, "parts": P, "sources": n_src,
+                   "unknowns": se.unknowns, "elemental": len(eqs["elemental"]) +
+                   len(eqs["two-port"]), "continuity": len(eqs["continuity"]),
+                   "compatibility": len(eqs["compatibility"])},
+        "substituted": subst,
+        "operator": _operator(an.system),
+        "state_space": _state_space(an.state_space),
+        "outputs": [_output(sol, res) for res in sol.outputs.values()],
+        "two_ports": [{"name": name_latex(el.name), "kind": el.kind.replace("_", " "),
+                       "law": el.law, "modulus": latex(el.modulus),
+                       "description": el.description}
+                      for el in problem.elements if isinstance(el, TwoPort)],
+        "passives": [el.name for el in problem.elements if isinstance(el, Passive)],
+    }
+    return ctx
+
