@@ -21,8 +21,8 @@ from .jsonout import dumps
 from .latex import number
 from .sheet import sheet_context
 
-__all__ = ["environment", "render_solution", "render_key", "compile_pdf", "shipped_templates",
-           "tex_escape", "md_escape"]
+__all__ = ["environment", "render_solution", "render_markdown", "render_latex", "compile_pdf",
+           "shipped_templates", "tex_escape", "md_escape", "anchor"]
 
 
 def shipped_templates():
@@ -163,28 +163,6 @@ def render_solution(sol, fmt, output=None, templates=None):
     raise RenderError(f"unknown format {fmt!r}")
 
 
-def render_key(solutions, title, templates=None, fmt="md", folder=None, sheet_files=None):
-    """The combined answer key of several solved problems (md or tex text)."""
-    env = environment(templates)
-    ctxs = [sheet_context(s) for s in solutions]
-    if fmt == "md":
-        parts = []
-        files = {}
-        for i, (sol, ctx) in enumerate(zip(solutions, ctxs)):
-            stem = sheet_files[i] if sheet_files else f"problem-{i + 1}"
-            sub = render_markdown(sol, str(Path(folder) / f"{stem}.md") if folder else None,
-                                  templates, heading=2, ctx=ctx, prefix=stem)
-            for p, data in sub.items():
-                if p is not None and str(p).endswith(".svg"):
-                    files[p] = data
-                else:
-                    parts.append(data)
-        text = env.get_template("key.md.j2").render(title=title, problems=ctxs, parts=parts,
-                                                    anchors=[_anchor(c["title"]) for c in ctxs])
-        return text, files
-    bodies = [env.get_template("sheet.tex.j2").render(s=c, standalone=False) for c in ctxs]
-    return env.get_template("key.tex.j2").render(title=title, problems=ctxs, bodies=bodies), {}
-
-
-def _anchor(title):
+def anchor(title):
+    """The Markdown heading anchor GitHub gives a title."""
     return re.sub(r"[^a-z0-9 -]", "", title.lower()).strip().replace(" ", "-")

@@ -285,6 +285,30 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False):
         A = A.evalf(NUMERIC_DIGITS)
         b = b.evalf(NUMERIC_DIGITS)
         sol = list(A.LUsolve(b))
+    if not roots.exact:
+        sol = [_clean(x) for x in sol]
+        yp = _clean(yp)
+        basis = [_clean(f) for f in basis]
     constants = dict(zip(consts, sol))
     y = yp + sum((c * f for c, f in zip(sol, basis)), sympy.Integer(0))
+    if not roots.exact:
+        y = _clean(sympy.expand(y))
     return OdeSolution(roots, yp, yh, constants, y, forcing)
+
+
+def _clean(expr, digits=16):
+    """Numeric results: drop round-off below 1e-20 of the largest number and
+    keep ``digits`` significant figures."""
+    floats = [abs(f) for f in expr.atoms(sympy.Float)]
+    if not floats:
+        return expr
+    scale = max(floats)
+    tiny = scale * sympy.Float("1e-20")
+    terms = []
+    for term in sympy.Add.make_args(expr):
+        coeff = term.as_coeff_Mul()[0]
+        if coeff.is_Float and abs(coeff) < tiny:
+            continue
+        terms.append(term)
+    out = sympy.Add(*terms)
+    return out.xreplace({f: sympy.Float(f, digits) for f in out.atoms(sympy.Float)})

@@ -1,0 +1,247 @@
+"""Engine invariants and a second method: random networks checked against
+state equations formed independently here (nodal force balance), and a
+numeric simulation of those."""
+
+import numpy as np
+import pytest
+import sympy
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from scipy.integrate import solve_ivp
+
+from symdyn.analysis import analyze
+from symdyn.errors import IllPosedError, ProblemError, TopologyError
+from symdyn.graph import build_graph
+from symdyn.ode import sparse_det
+from symdyn.problem import problem_from_dict
+from symdyn.solution import solve
+
+
+def _problem(elements, outputs, params=None, initial=None):
+    return problem_from_dict({"title": "t", "parameters": params or {}, "element": elements,
+                              "solve": {"outputs": outputs}, "initial": initial or {}})
+
+
+@st.composite
+def networks(draw):
+    """A translational network: one mass on each node, springs and dampers
+    between random pairs of nodes (or to ground), a step force on one node."""
+    n = draw(st.integers(1, 3))
+    nodes = [str(i + 1) for i in range(n)]
+    els = [{"kind": "force_source", "name": "F", "nodes": ["g", draw(st.sampled_from(nodes))],
+            "input": "step", "amplitude": draw(st.integers(1, 5))}]
+    for i, nd in enumerate(nodes):
+        els.append({"kind": "mass", "name": f"M{i + 1}", "nodes": [nd],
+                    "value": draw(st.integers(1, 6))})
+    # keep every node joined to ground through springs or dampers
+    for i, nd in enumerate(nodes):
+        other = "g" if i == 0 else nodes[draw(st.integers(0, i - 1))]
+        kind = draw(st.sampled_from(["spring", "damper"]))
+        els.append({"kind": kind, "name": f"{kind[0]}{i + 1}", "nodes": [nd, other],
+                    "value": draw(st.integers(1, 9))})
+    extra = draw(st.integers(0, 2))
+    for j in range(extra):
+        a = draw(st.sampled_from(nodes))
+        b = draw(st.sampled_from(nodes + ["g"]))
+        if a == b:
+            continue
+        kind = draw(st.sampled_from(["spring", "damper"]))
+        els.append({"kind": kind, "name": f"{kind[0]}x{j}", "nodes": [a, b],
+                    "value": draw(st.integers(1, 9))})
+    return els
+
+
+def _nodal_model(els):
+    """Independent state equations: node velocities and spring forces."""
+    nodes = sorted({n for e in els for n in e["nodes"] if n != "g"})
+    idx = {n: i for i, n in enumerate(nodes)}
+    springs = [e for e in els if e["kind"] == "spring"]
+    nv, ns = len(nodes), len(springs)
+    A = np.zeros((nv + ns, nv + ns))
+    Bv = np.zeros(nv + ns)
+    mass = np.zeros(nv)
+    for e in els:
+        if e["kind"] == "mass":
+            mass[idx[e["nodes"][0]]] += e["value"]
+    for e in els:
+        if e["kind"] == "mass":
+            continue
+        a, b = e["nodes"]
+        if e["kind"] == "damper":
+            for p, q in ((a, b), (b, a)):
+                if p != "g":
+                    A[idx[p], idx[p]] -= e["value"]
+                    if q != "g":
+                        A[idx[p], idx[q]] += e["value"]
+        elif e["kind"] == "force_source":
+            Bv[idx[b]] += e["amplitude"]
+    for j, e in enumerate(springs):
+        a, b = e["nodes"]
+        row = nv + j            # F' = k (v_a - v_b); F pulls a back, pushes b
+        if a != "g":
+            A[row, idx[a]] += e["value"]
+            A[idx[a], row] -= 1
+        if b != "g":
+            A[row, idx[b]] -= e["value"]
+            A[idx[b], row] += 1
+    for i in range(nv):
+        A[i, :] /= mass[i]
+        Bv[i] /= mass[i]
+    return nodes, springs, A, Bv
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(networks())
+def test_random_networks_agree_with_nodal_simulation(els):
+    nodes, springs, A, Bv = _nodal_model(els)
+    out_mass = next(e for e in els if e["kind"] == "mass")
+    outputs = [f"v_{out_mass['name']}"] + ([f"F_{springs[0]['name']}"] if springs else [])
+    sol = solve(_problem(els, outputs))
+    # invariants of the graph
+    lg = sol.analysis.graph
+    B, N, P = lg.counts()
+    assert len(lg.links) == B - N + P
+    assert len(sol.analysis.equations.by_kind("continuity")) == N - P
+    # characteristic polynomial against the independent model
+    s = sympy.Symbol("s")
+    exact = sympy.Matrix(A).applyfunc(lambda x: sympy.nsimplify(x, rational=True))
+    char_nodal = sympy.Poly(exact.charpoly(s).as_expr(), s)
+    T = 6.0
+    sim = solve_ivp(lambda t, x: A @ x + Bv, (0, T), np.zeros(len(Bv)), rtol=1e-10,
+                    atol=1e-12, t_eval=[0.5, 1.5, 3.0, 6.0])
+    for name in outputs:
+        res = sol.output(name)
+        ode = res.analysis.ode
+        lhs = sympy.Poly(sum(c * s ** k for k, c in enumerate(ode.lhs)), s)
+        # the output's ODE divides the system's characteristic polynomial
+        assert sympy.div(char_nodal, lhs)[1].is_zero
+        full = sympy.Poly(sum(c * s ** k for k, c in enumerate(ode.full()[0])), s)
+        assert full.degree() == char_nodal.degree() or name.startswith("x_")
+        f = sympy.lambdify(sympy.Symbol("t"), res.response, "numpy")
+        if name.startswith("v_"):
+            ref = sim.y[nodes.index(out_mass["nodes"][0])]
+        else:
+            ref = sim.y[len(nodes)]
+        got = np.array([complex(f(x)).real for x in sim.t])
+        assert np.allclose(got, ref, rtol=1e-6, atol=1e-8 * (1 + np.max(np.abs(ref))))
+
+
+def test_sparse_det_matches_sympy_det():
+    from sympy.polys.domains import ZZ
+    from sympy.polys.rings import ring
+    R, a, b, c = ring("a,b,c", ZZ)
+    rows = [{0: a, 1: b, 3: c}, {0: b + 1, 2: a}, {1: c, 2: a * b, 3: 1}, {0: 2, 3: a - c}]
+    M = sympy.zeros(4, 4)
+    A, Bs, C = sympy.symbols("a b c")
+    for i, r in enumerate(rows):
+        for j, v in r.items():
+            M[i, j] = v.as_expr() if hasattr(v, "as_expr") else v
+    got = sparse_det([{k: (R(v) if not hasattr(v, "ring") else v) for k, v in r.items()}
+                      for r in rows], 4, R)
+    assert sympy.expand(got.as_expr() - M.det()) == 0
+
+
+def test_two_masses_on_one_node_are_dependent():
+    els = [{"kind": "force_source", "name": "F", "nodes": ["g", "1"]},
+           {"kind": "mass", "name": "M1", "nodes": ["1"]},
+           {"kind": "mass", "name": "M2", "nodes": ["1"]},
+           {"kind": "damper", "name": "b", "nodes": ["1", "g"]}]
+    lg = build_graph(_problem(els, ["v_M1"]))
+    assert lg.order == 1
+    assert [d[0] for d in lg.dependent] == ["M2"]
+
+
+def test_across_source_loop_and_through_source_cut_set():
+    loop = [{"kind": "velocity_source", "name": "V1", "nodes": ["g", "1"]},
+            {"kind": "velocity_source", "name": "V2", "nodes": ["g", "1"]},
+            {"kind": "damper", "name": "b", "nodes": ["1", "g"]}]
+    with pytest.raises(IllPosedError, match=r"V1, V2 .*loop"):
+        build_graph(_problem(loop, ["F_b"]))
+    cut = [{"kind": "force_source", "name": "F1", "nodes": ["g", "1"]},
+           {"kind": "force_source", "name": "F2", "nodes": ["1", "2"]},
+           {"kind": "mass", "name": "M", "nodes": ["2"]},
+           {"kind": "spring", "name": "K", "nodes": ["1", "g"]}]
+    # F2 alone carries flow into node 2's side only with M: fine; cut F2 off
+    build_graph(_problem(cut, ["v_M"]))
+    cut2 = [{"kind": "force_source", "name": "F1", "nodes": ["g", "1"]},
+            {"kind": "force_source", "name": "F2", "nodes": ["1", "g"]}]
+    with pytest.raises(IllPosedError, match="cut set"):
+        build_graph(_problem(cut2, ["v_F1"]))
+
+
+def test_floating_part_is_an_error():
+    els = [{"kind": "force_source", "name": "F", "nodes": ["g", "1"]},
+           {"kind": "mass", "name": "M", "nodes": ["1"]},
+           {"kind": "spring", "name": "K", "nodes": ["5", "6"]}]
+    with pytest.raises(TopologyError, match="not connected to the ground"):
+        build_graph(_problem(els, ["v_M"]))
+
+
+def test_unknown_output_is_named():
+    els = [{"kind": "force_source", "name": "F", "nodes": ["g", "1"]},
+           {"kind": "mass", "name": "M", "nodes": ["1"]}]
+    with pytest.raises(ProblemError, match="v_X"):
+        _problem(els, ["v_X"])
+
+
+def test_free_response_from_initial_displacement():
+    # M x'' + K x = 0, x(0) = 1: x = cos(sqrt(K/M) t)
+    els = [{"kind": "mass", "name": "M", "nodes": ["1"]},
+           {"kind": "spring", "name": "K", "nodes": ["1", "g"]}]
+    sol = solve(_problem(els, ["x_M"], {"M": 1, "K": 4}, {"x_M": 1}))
+    t = sympy.Symbol("t")
+    assert sympy.simplify(sol.output("x_M").response - sympy.cos(2 * t)) == 0
+    assert sol.output("x_M").analysis.ode.order == 2
+
+
+def test_impulse_changes_momentum():
+    # M v' + b v = A delta: v(0+) = A/M, v = (A/M) exp(-b t/M)
+    els = [{"kind": "force_source", "name": "F", "nodes": ["g", "1"], "input": "impulse"},
+           {"kind": "mass", "name": "M", "nodes": ["1"]},
+           {"kind": "damper", "name": "b", "nodes": ["1", "g"]}]
+    sol = solve(_problem(els, ["v_M"], {"M": 2, "b": 4, "F": 6}))
+    t = sympy.Symbol("t")
+    assert sympy.simplify(sol.output("v_M").response - 3 * sympy.exp(-2 * t)) == 0
+
+
+def test_dependent_storage_jump_through_input_derivative():
+    # velocity source V step on a capacitor-like mass through nothing: a mass
+    # driven directly by a velocity source is dependent; its force is M V' (an
+    # impulse at 0) and zero for t > 0; the damper in parallel carries b V.
+    els = [{"kind": "velocity_source", "name": "V", "nodes": ["g", "1"]},
+           {"kind": "mass", "name": "M", "nodes": ["1"]},
+           {"kind": "damper", "name": "b", "nodes": ["1", "g"]}]
+    sol = solve(_problem(els, ["F_b", "F_V"], {"M": 2, "b": 3, "V": 5}))
+    assert sol.order == 0
+    assert sympy.simplify(sol.output("F_b").response - 15) == 0
+    assert sympy.simplify(sol.output("F_V").response - 15) == 0
+
+
+def test_series_springs_state_jump_through_E():
+    # V step -> K1 -> node 2 -> K2 -> node 3 -> b to ground; K1 and K2 in series
+    # (dependent). keq = K1 K2 / (K1 + K2); F = V b (1 - exp(-keq t / b)).
+    els = [{"kind": "velocity_source", "name": "V", "nodes": ["g", "1"]},
+           {"kind": "spring", "name": "K1", "nodes": ["1", "2"]},
+           {"kind": "spring", "name": "K2", "nodes": ["2", "3"]},
+           {"kind": "damper", "name": "b", "nodes": ["3", "g"]}]
+    sol = solve(_problem(els, ["F_K1", "v_K1"], {"K1": 3, "K2": 6, "b": 1, "V": 2}))
+    t = sympy.Symbol("t")
+    assert sol.order == 1
+    F = sol.output("F_K1").response
+    assert sympy.simplify(F - 2 * (1 - sympy.exp(-2 * t))) == 0
+    # the spring K1 takes its share of the velocity step at once: v_K1(0+) = V K2/(K1+K2)
+    assert sympy.simplify(sol.output("v_K1").response.subs(t, 0) - sympy.Rational(4, 3)) == 0
+
+
+def test_symbolic_ode_has_no_common_factor():
+    els = [{"kind": "force_source", "name": "F", "nodes": ["g", "1"]},
+           {"kind": "mass", "name": "M", "nodes": ["1"]},
+           {"kind": "spring", "name": "K", "nodes": ["1", "g"]},
+           {"kind": "damper", "name": "b", "nodes": ["1", "g"]}]
+    an = analyze(_problem(els, ["x_M", "F_K"]))
+    ode = an.output("x_M").ode
+    assert [str(c) for c in ode.lhs] == ["K", "b", "M"]
+    assert [str(c) for c in ode.rhs["F"]] == ["1"]
+    ode = an.output("F_K").ode
+    assert [str(c) for c in ode.lhs] == ["K", "b", "M"]
+    assert [str(c) for c in ode.rhs["F"]] == ["K"]
