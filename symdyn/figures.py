@@ -40,6 +40,12 @@ def graph_layout(lg):
         comps.append(comp)
     nodes, edges, planes = {}, [], []
     x0 = 0.0
+    drops = {}
+    for b in lg.branches:
+        for n, m in ((b.tail, b.head), (b.head, b.tail)):
+            if m.startswith("g:") and not n.startswith("g:"):
+                drops[n] = drops.get(n, 0) + 1
+    gap = max(NODE_GAP, 0.9 * max(drops.values(), default=1) + 1.0)
     for comp in comps:
         order = []
         for b in lg.branches:
@@ -48,8 +54,8 @@ def graph_layout(lg):
                     order.append(n)
         ground = next(n for n in comp if n.startswith("g:"))
         for i, n in enumerate(order):
-            nodes[n] = (x0 + NODE_GAP * (i + 0.5), HEIGHT)
-        width = NODE_GAP * max(len(order), 1)
+            nodes[n] = (x0 + gap * (i + 0.5), HEIGHT)
+        width = gap * max(len(order), 1)
         planes.append({"x1": x0, "x2": x0 + width, "y": 0.0,
                        "domain": ground.split(":", 1)[1]})
         nodes[ground] = None
@@ -69,7 +75,7 @@ def graph_layout(lg):
         x, y = nodes[top]
         k = len(bs)
         for j, b in enumerate(bs):
-            dx = (j - (k - 1) / 2) * 0.8
+            dx = (j - (k - 1) / 2) * 0.9
             up = b.head == top
             p0 = (x + dx, 0.0)
             p1 = (x + dx, y)
@@ -77,7 +83,7 @@ def graph_layout(lg):
             edges.append(_edge(b, pts, (x + dx, y / 2), (x, y)))
     for (a, c), bs in between.items():
         (xa, ya), (xc, yc) = nodes[a], nodes[c]
-        span = abs(xc - xa) / NODE_GAP
+        span = abs(xc - xa) / gap
         k = len(bs)
         for j, b in enumerate(bs):
             bend = (j - (k - 1) / 2) * 0.9 + (0.45 * (span - 1) if span > 1 else 0)

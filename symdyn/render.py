@@ -8,6 +8,7 @@ package as ``symdyn/templates``.
 
 from __future__ import annotations
 
+import hashlib
 import os
 import re
 import shutil
@@ -22,7 +23,7 @@ from .latex import number
 from .sheet import sheet_context
 
 __all__ = ["environment", "render_solution", "render_markdown", "render_latex", "compile_pdf",
-           "shipped_templates", "tex_escape", "md_escape", "anchor"]
+           "shipped_templates", "tex_escape", "md_escape", "anchor", "tex_digest", "pdf_digest"]
 
 
 def shipped_templates():
@@ -125,13 +126,18 @@ def render_latex(sol, templates=None, standalone=True, ctx=None):
     return env.get_template("sheet.tex.j2").render(s=ctx, standalone=standalone)
 
 
-def compile_pdf(tex, name="sheet"):
-    """Compile LaTeX to PDF bytes with latexmk (pdflatex); deterministic."""
+def compile_pdf(tex, name="sheet", *, with_log=False):
+    """Compile LaTeX to PDF bytes with latexmk (pdflatex); deterministic.
+
+    With ``with_log`` returns ``(pdf, log_text)``.
+    """
     exe = shutil.which("latexmk")
     if exe is None:
         raise RenderError("PDF needs latexmk and pdflatex (TeX Live); install them, e.g. "
                           "apt-get install texlive-latex-base texlive-latex-extra "
                           "texlive-pictures latexmk")
+    stamp = f"\\pdfinfo{{/Keywords (symdyn-tex-sha256:{tex_digest(tex)})}}\n"
+    tex = tex.replace("\\begin{document}", stamp + "\\begin{document}", 1)
     with tempfile.TemporaryDirectory(prefix="symdyn-") as tmp:
         src = Path(tmp) / f"{name}.tex"
         src.write_text(tex, encoding="utf-8")
@@ -146,7 +152,22 @@ def compile_pdf(tex, name="sheet"):
             errs = [ln for ln in text.splitlines() if ln.startswith("!") or ":" in ln and
                     "error" in ln.lower()][:5]
             raise RenderError("LaTeX failed: " + (" | ".join(errs) or "see the log"))
-        return pdf.read_bytes()
+        data = pdf.read_bytes()
+        if with_log:
+            log = Path(tmp) / f"{name}.log"
+            return data, log.read_text(errors="replace") if log.is_file() else ""
+        return data
+
+
+def tex_digest(tex):
+    """The SHA-256 of a sheet's LaTeX, stamped into its PDF (to spot stale PDFs)."""
+    return hashlib.sha256(tex.encode("utf-8")).hexdigest()
+
+
+def pdf_digest(pdf):
+    """The LaTeX digest stamped into a PDF by :func:`compile_pdf`, or None."""
+    m = re.search(rb"symdyn-tex-sha256:([0-9a-f]{64})", pdf)
+    return m.group(1).decode() if m else None
 
 
 def render_solution(sol, fmt, output=None, templates=None):

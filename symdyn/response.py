@@ -286,7 +286,9 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False):
         b = b.evalf(NUMERIC_DIGITS)
         sol = list(A.LUsolve(b))
     if not roots.exact:
-        sol = [_clean(x) for x in sol]
+        big = max([abs(x) for x in sol] + [sympy.Integer(1)])
+        sol = [sympy.Integer(0) if abs(x) < big * sympy.Float("1e-20") else _clean(x)
+               for x in sol]
         yp = _clean(yp)
         basis = [_clean(f) for f in basis]
     constants = dict(zip(consts, sol))

@@ -195,7 +195,9 @@ def _roots_latex(roots):
 def _char_eq(lhs):
     lam = [(lhs[k], ("s" if k == 1 else f"s^{{{k}}}") if k else "")
            for k in range(len(lhs) - 1, -1, -1)]
-    return term_list_latex(lam) + " = 0"
+    lines = term_list_latex(lam, LINE)
+    lines[-1] += " = 0"
+    return lines
 
 
 def _figures_rows(fig):
@@ -253,6 +255,7 @@ def _output(sol, res):
          "output_equation": _output_equation(out.output_equation, an.state_space, y)
          if not out.displacement and y not in an.state_space.states else None,
          "cancelled": None, "numeric_ode": None, "solution": None, "symbolic": None,
+         "symbolic_lines": None,
          "figures": None, "checks": res.checks, "sketch": None, "note": res.note}
     if out.displacement:
         el = out.of_element
@@ -270,16 +273,47 @@ def _output(sol, res):
         d["numeric_ode"] = {"lines": ode_lines(nl, nr), "full": res.full_order}
     elif res.ode_lhs:
         d["numeric_ode"] = None
+    d["transfer"] = [x for x in (_transfer_latex(y, tf) for tf in res.transfer)
+                     if len(x["latex"]) < 6 * LINE]
     solved = res.solution or res.symbolic
     if solved is not None:
         d["solution"] = _solution_part(res, solved, y, numeric=res.solution is not None)
     if res.symbolic is not None and res.solution is not None:
         d["symbolic"] = latex(res.response_symbolic)
+        d["symbolic_lines"] = response_lines(res.response_symbolic)
     if res.figures:
         d["figures"] = _figures_rows(res.figures)
         d["classification"] = res.figures["classification"]
         d["sketch"] = sketch_data(res)
     return d
+
+
+def _poly_latex(coeffs, var="s"):
+    terms = [(coeffs[k], (var if k == 1 else f"{var}^{{{k}}}") if k else "")
+             for k in range(len(coeffs) - 1, -1, -1)]
+    return term_list_latex([(sympy.factor(c), o) for c, o in terms])
+
+
+def _transfer_latex(y, tf):
+    num = _poly_latex(tf["num"])
+    den = _poly_latex(tf["den"])
+    g = f"\\frac{{{name_latex(y)}(s)}}{{{name_latex(tf['input'])}(s)}} = " \
+        f"\\frac{{{num}}}{{{den}}}"
+    out = {"input": name_latex(tf["input"]), "latex": g, "poles": None, "zeros": None}
+    if tf["poles"] is not None:
+        out["poles"] = [r["value"] for r in _roots_latex(tf["poles"]) for _ in
+                        range(r["multiplicity"])]
+        out["zeros"] = [r["value"] for r in _roots_latex(tf["zeros"]) for _ in
+                        range(r["multiplicity"])]
+    return out
+
+
+def response_lines(expr, width=LINE):
+    """The terms of a response, broken into display lines."""
+    terms = [(term, "") for term in sympy.Add.make_args(expr)]
+    if len(terms) > 1:
+        terms = [(term, "") for term in expr.as_ordered_terms()]
+    return term_list_latex(terms, width)
 
 
 def _solution_part(res, solved, y, numeric):
@@ -289,9 +323,10 @@ def _solution_part(res, solved, y, numeric):
         n -= 1
     part = {"order": n, "char_eq": _char_eq(lhs[:n + 1]) if n else None,
             "roots": _roots_latex(solved.roots), "exact": solved.roots.exact,
-            "homogeneous": latex(solved.homogeneous) if n else None,
-            "particular": latex(solved.particular),
-            "forcing": latex(res.forcing) if res.forcing is not None else None,
+            "homogeneous": response_lines(solved.homogeneous) if n else None,
+            "particular": response_lines(solved.particular),
+            "forcing": response_lines(res.forcing) if res.forcing is not None and
+            res.forcing != 0 else None,
             "initial": [{"k": k, "lhs": (name_latex(y) if k == 0 else
                                          ("\\dot{" + name_latex(y) + "}" if k == 1 else
                                           f"{name_latex(y)}^{{({k})}}")) + "(0^+)",
@@ -300,6 +335,7 @@ def _solution_part(res, solved, y, numeric):
             "constants": [{"name": latex(c), "value": latex(v)}
                           for c, v in solved.constants.items()],
             "response": latex(solved.response), "numeric": numeric,
+            "response_lines": response_lines(solved.response),
             "full_order": res.full_order}
     return part
 

@@ -15,7 +15,7 @@ import sympy
 from .analysis import analyze
 from .elements import t
 from .errors import SolveError
-from .response import NUMERIC_DIGITS, solve_linear_ode
+from .response import NUMERIC_DIGITS, char_roots, solve_linear_ode
 from .initial import initial_values, numeric_system
 from .verify import verify_output
 
@@ -44,6 +44,7 @@ class OutputSolution:
     figures: dict = field(default_factory=dict)
     checks: list = field(default_factory=list)
     note: str | None = None
+    transfer: list = field(default_factory=list)
 
     @property
     def ode(self):
@@ -90,8 +91,9 @@ def _ode_used(out, subs, full):
         lhs, rhs = out.ode.lhs, out.ode.rhs
     lhs = [sympy.expand(c.xreplace(subs)) for c in lhs]
     rhs = {u: [sympy.expand(c.xreplace(subs)) for c in cs] for u, cs in rhs.items()}
-    if full:
-        # a constant (parameter-only) common factor is no mode: divide it out
+    if full or subs:
+        # a constant common factor is no mode: divide it out (with numbers,
+        # the integer content, so that 12500 s^5 + 300000 s^4 reads s^5 + 24 s^4)
         g = sympy.gcd_list([c for c in lhs + [x for cs in rhs.values() for x in cs] if c != 0])
         if g != 0 and not g.has(t):
             lhs = [sympy.cancel(c / g) for c in lhs]
@@ -122,6 +124,24 @@ def _solve_one(analysis, out, subs, symbolic):
         jumps = jumps + [{"variable": out.name, "before": sympy.expand(before), "after": after,
                           "cause": "output", "source": None}]
     return lhs, rhs, full, y0, jumps, g, sol
+
+
+def _transfer(out, subs):
+    """The transfer function of the output for each input, with its poles
+    and zeros (numbers when every parameter has a value)."""
+    ode = out.ode
+    items = []
+    lhs = list(ode.lhs)
+    for u, rhs in ode.rhs.items():
+        item = {"input": u, "num": list(rhs), "den": lhs, "poles": None, "zeros": None,
+                "displacement": out.displacement}
+        if subs is not None and any(c != 0 for c in rhs):
+            den = [sympy.expand(c.xreplace(subs)) for c in lhs]
+            num = [sympy.expand(c.xreplace(subs)) for c in rhs]
+            item["poles"] = char_roots(den)
+            item["zeros"] = char_roots(num)
+        items.append(item)
+    return items
 
 
 def _has_values(problem, exprs):
@@ -167,6 +187,7 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
                     res.ode_lhs, res.ode_rhs = list(out.ode.lhs), dict(out.ode.rhs)
             except (SolveError, NotImplementedError, ValueError, TypeError):
                 res.symbolic = res.response_symbolic = None
+        res.transfer = _transfer(out, subs if numeric_ok else None)
         if verify:
             verify_output(analysis, res, subs, numeric_ok)
         results[name] = res

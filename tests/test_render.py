@@ -1,0 +1,96 @@
+"""Sheets: templates, Markdown, LaTeX and PDF, the answer key, solutions/."""
+
+import re
+import shutil
+from pathlib import Path
+
+import pytest
+
+from symdyn.build import build_answer_key
+from symdyn.latex import latex, name_latex
+from symdyn.problem import load_problem
+from symdyn.render import (compile_pdf, environment, pdf_digest, render_latex,
+                           render_markdown, tex_digest)
+from symdyn.solution import solve
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+SOLUTIONS = ROOT / "solutions"
+needs_tex = pytest.mark.skipif(shutil.which("latexmk") is None, reason="TeX Live missing")
+
+
+def _sol(name):
+    return solve(load_problem(EXAMPLES / f"{name}.toml"))
+
+
+def test_names_print_as_a_textbook_does():
+    assert name_latex("Omega_J") == r"\Omega_{J}"
+    assert name_latex("T_b1") == r"T_{b_{1}}"
+    assert name_latex("b1") == "b_{1}"
+
+
+def test_markdown_sheet_has_every_part(tmp_path):
+    files = render_markdown(_sol("ps3_problem1"), str(tmp_path / "p1.md"))
+    md = files[tmp_path / "p1.md"]
+    for part in ("Linear graph", "Normal tree", "Elemental equations", "Continuity",
+                 "Compatibility", "Elimination", "Solution", "Key figures", "Checks"):
+        assert part in md
+    # the answer, printed as a textbook prints it
+    assert r"M \frac{d v_{M}}{dt} + b v_{M} &= F" in md
+    assert "5 - 5 e^{- \\frac{2 t}{5}}" in md
+    assert (tmp_path / "p1-graph.svg") in files and (tmp_path / "p1-v_M.svg") in files
+    # no sympy artefacts
+    assert "Heaviside" not in md and "1.0 " not in md and "Derivative" not in md
+    assert not re.search(r"\d\.\d{6,}", md)
+
+
+def test_problem2_sheet_explains_the_jump():
+    md = render_markdown(_sol("ps3_problem2"), None)[None]
+    assert "jumps from $0$ at $0^-$ to $10$" in md
+
+
+def test_user_templates_override_the_shipped_ones(tmp_path):
+    (tmp_path / "sheet.md.j2").write_text("custom {{ s.title }}\n")
+    md = render_markdown(_sol("ps3_problem1"), None, templates=str(tmp_path))[None]
+    assert md.startswith("custom ")
+
+
+def test_templates_are_strict():
+    import jinja2
+    env = environment()
+    with pytest.raises(jinja2.UndefinedError):
+        env.from_string("{{ nothing.here }}").render()
+
+
+def test_output_is_deterministic():
+    a = render_latex(_sol("ps3_problem3"))
+    b = render_latex(_sol("ps3_problem3"))
+    assert a == b
+
+
+@needs_tex
+@pytest.mark.parametrize("name", ["ps3_problem2", "quarter_car", "nise_2dof",
+                                  "dependent_series_springs", "rlc_series"])
+def test_pdf_compiles_without_overfull_boxes(name):
+    pdf, log = compile_pdf(render_latex(_sol(name)), name, with_log=True)
+    assert pdf.startswith(b"%PDF")
+    assert "Overfull \\hbox" not in log, re.findall(r"Overfull \\hbox.*", log)[:3]
+
+
+def test_committed_solutions_are_fresh(tmp_path):
+    """solutions/ is what `symdyn build examples -o solutions` writes."""
+    build_answer_key(EXAMPLES, tmp_path, formats=("md", "tex", "json"))
+    fresh = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    committed = {p.name: p.read_bytes() for p in SOLUTIONS.iterdir()
+                 if p.suffix in (".md", ".tex", ".svg", ".json")}
+    assert sorted(fresh) == sorted(committed), "regenerate: symdyn build examples -o solutions"
+    stale = [n for n in fresh if fresh[n] != committed[n]]
+    assert not stale, f"stale sheets (regenerate them): {stale}"
+
+
+def test_committed_pdfs_match_their_latex():
+    pdfs = sorted(SOLUTIONS.glob("*.pdf"))
+    assert pdfs
+    for pdf in pdfs:
+        tex = (SOLUTIONS / f"{pdf.stem}.tex").read_text(encoding="utf-8")
+        assert pdf_digest(pdf.read_bytes()) == tex_digest(tex), f"{pdf.name} is stale"
