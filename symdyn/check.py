@@ -1,18 +1,18 @@
 """Checking a hand-derived ODE or response against the right one (DESIGN §3).
 
-:func:`check_ode` reads a student's ODE with the safe parser, splits it
-into the coefficients of the output, its derivatives and the inputs, and
-compares them with the engine's ODE up to a nonzero factor.  The student
-may write the problem's symbols, its numbers, or a mix: a parameter the
-student never writes takes its value in the right ODE before comparing.
-An explicit right-hand side (``= 10`` for a step ``F`` of 10, ``20 δ(t)``)
-is read back as a combination of the inputs and their derivatives, the
-inputs taken as distributions from t = 0-.  :func:`check_response` compares
-a hand-solved y(t) with the engine's at sample times t > 0.
+:func:`check_ode` reads a student's ODE with the safe parser, splits it into
+the coefficients of the output, its derivatives and the inputs, and compares
+them with the engine's ODE up to a nonzero factor.  The student may write the
+problem's symbols, its numbers, or a mix: a parameter the student never
+writes takes its value in the right ODE before comparing.  An explicit
+right-hand side (``= 10`` for a step ``F`` of 10, ``20*DiracDelta(t)``) is
+read back as a combination of the inputs and their derivatives, the inputs
+taken as distributions from t = 0-.  :func:`check_response` compares a
+hand-solved y(t) with the engine's at sample times t > 0.
 
-Each difference is a :class:`Finding` with a ``kind`` (see
-:data:`FINDING_KINDS`), the ``term`` it is about, ``expected`` and
-``given`` strings and a ``message`` for the student.
+Each difference is a :class:`Finding` with a ``kind`` (one of
+:data:`FINDING_KINDS`), the ``term`` it is about, ``expected`` and ``given``
+strings and a ``message`` for the student.
 
 >>> from symdyn.problem import problem_from_dict
 >>> p = problem_from_dict({"parameters": {"M": 5, "b": 2, "F": 10}, "element": [
@@ -23,7 +23,7 @@ Each difference is a :class:`Finding` with a ``kind`` (see
 'correct'
 >>> print(check_ode(p, "v_M", "M v_M' - b v_M = F").text())
 incorrect: 1 issue with your ODE for v_M
-- The term in v_M has the wrong sign: it should be +b*v_M (v_M and its derivatives on the left, the inputs on the right). [sign]
+- The term in v_M has the wrong sign: it should be +b*v_M. [sign]
 """
 
 from __future__ import annotations
@@ -62,7 +62,7 @@ FINDING_KINDS = {
     "initial_value": "the response starts at the wrong value",
     "initial_slope": "the response starts with the wrong slope",
     "final_value": "the response settles at the wrong value",
-    "time_constant": "the response has wrong exponents (time constants, frequencies)",
+    "time_constant": "the response has the wrong exponentials (time constants, frequencies)",
     "value": "the response has wrong values",
     "symbolic": "right with the problem's numbers, wrong as a formula in its symbols",
 }
@@ -88,12 +88,13 @@ class Finding:
 
 @dataclass(frozen=True)
 class Verdict:
-    """Whether a hand-derived ODE (``checked="ode"``) or response is right."""
+    """Whether a hand-derived ODE (``checked="ode"``) or response is right;
+    ``scale`` is the factor of the student's ODE over the right one."""
 
     output: str
     checked: str
     findings: tuple = ()
-    scale: str | None = None      # the student's ODE = scale * the right one
+    scale: str | None = None
     correct: bool = field(init=False)
 
     def __post_init__(self):
@@ -104,8 +105,7 @@ class Verdict:
         """``correct``, or ``incorrect: ...`` and one line per finding."""
         if self.correct:
             return "correct"
-        n = len(self.findings)
-        what = "ODE" if self.checked == "ode" else "response"
+        n, what = len(self.findings), "ODE" if self.checked == "ode" else "response"
         lines = [f"incorrect: {n} issue{'s' * (n > 1)} with your {what} for {self.output}"]
         return "\n".join(lines + [f"- {f.message} [{f.kind}]" for f in self.findings])
 
@@ -114,7 +114,7 @@ class Verdict:
                 "scale": self.scale, "findings": [f.as_dict() for f in self.findings]}
 
 
-# --- names ----------------------------------------------------------------------
+# --- names ------------------------------------------------------------------------
 
 @dataclass
 class _Vocabulary:
@@ -122,10 +122,10 @@ class _Vocabulary:
 
     output: str
     symbols: dict       # parameters and element names
-    functions: list     # every variable, the inputs
+    functions: list     # the output first, every other variable, the inputs
     inputs: list
     aliases: dict       # short names: x for x_M, y for the output, u for the input
-    definitions: dict   # element-name symbol -> its value (M -> 5 when M is no parameter)
+    definitions: dict   # element symbol -> its value (M -> 5 when M is no parameter)
 
 
 def _vocabulary(problem, output):
@@ -137,28 +137,25 @@ def _vocabulary(problem, output):
     inputs = [s.name for s in problem.sources]
     functions = list(dict.fromkeys([output, *names, *inputs]))
     taken = set(functions) | set(problem.symbols)
-    aliases = {}
+    aliases, definitions = {}, {}
     for el in problem.elements:
-        own = [v for v in names if v.endswith(f"_{el.name}") and not el.is_two_port]
-        if output in own:
-            for v in own:
-                if v[:-len(el.name) - 1] not in taken:
-                    aliases.setdefault(v[:-len(el.name) - 1], v)
-    for short, target in (("y", output), ("u", inputs[0] if len(inputs) == 1 else None)):
-        if target and short not in taken:
-            aliases[short] = target
-    definitions = {}
-    for el in problem.elements:
+        own = [] if el.is_two_port else [v for v in names if v.endswith(f"_{el.name}")]
+        for v in own if output in own else ():
+            if v[:-len(el.name) - 1] not in taken:
+                aliases.setdefault(v[:-len(el.name) - 1], v)
         sym = problem.symbols.get(el.name)
         if (isinstance(el, Passive) and sym is not None and el.name not in problem.values
                 and el.value is not None and el.value != sym):
             definitions[sym] = el.value
+    for short, target in (("y", output), ("u", inputs[0] if len(inputs) == 1 else None)):
+        if target and short not in taken:
+            aliases[short] = target
     return _Vocabulary(output, dict(problem.symbols), functions, inputs, aliases, definitions)
 
 
 def _unknown_findings(unknown, vocab):
     own = [f"{a} for {v}" for a, v in vocab.aliases.items()]
-    listing = (f"parameters {', '.join(vocab.symbols) or '(none)'}; the output "
+    listing = (f"parameters and elements {', '.join(vocab.symbols) or '(none)'}; the output "
                f"{vocab.output}; inputs {', '.join(vocab.inputs) or '(none)'}"
                + (f"; short names {', '.join(own)}" if own else "") + "; and t")
     everything = [*vocab.symbols, *vocab.functions, *vocab.aliases]
@@ -192,33 +189,31 @@ def _read(parse):
     raise first
 
 
-# --- comparing coefficients -------------------------------------------------------
+# --- comparing coefficients and right-hand sides ------------------------------------
 
 def _number(x):
     return complex(sympy.N(x, 30))
 
 
-def _same(a, b, rtol=1e-12, samples=None):
-    """``a == b`` symbolically, or at random values of their symbols."""
+def _same(a, b, rtol=1e-12, sampler=None):
+    """``a == b`` symbolically, or at three sets of values of their symbols."""
     a, b = sympy.sympify(a), sympy.sympify(b)
     d = sympy.expand(a - b)
-    if d == 0:
-        return True
     try:
-        if sympy.cancel(sympy.together(d)) == 0:
+        if d == 0 or sympy.cancel(sympy.together(d)) == 0:
             return True
     except (sympy.PolynomialError, TypeError, ValueError):
         pass
     rng = random.Random(1)
     syms = sorted(d.free_symbols, key=str)
     for _ in range(3 if syms else 1):
-        vals = samples() if samples else {s: sympy.Rational(rng.randint(50, 300), 100)
+        vals = sampler() if sampler else {s: sympy.Rational(rng.randint(50, 300), 100)
                                           for s in syms}
         try:
-            dv, av, bv = (_number(x.xreplace(vals)) for x in (d, a, b))
+            dv, av, bv = (abs(_number(x.xreplace(vals))) for x in (d, a, b))
         except (TypeError, ValueError, ZeroDivisionError):
             return False
-        if not abs(dv) <= rtol * max(abs(av), abs(bv), 1e-300) + 1e-300 * (dv != 0):
+        if not dv <= rtol * max(av, bv):
             return False
     return True
 
@@ -231,17 +226,10 @@ def _term(name, k):
 
 def _show(c, key):
     """``c`` times the term ``key``, as a student writes it."""
-    name, k = key
-    c = sympy.factor_terms(c)
-    tail = "" if name is None else _term(name, k)
-    if c == 1 and tail:
-        return tail
-    if c == -1 and tail:
-        return f"-{tail}"
-    text = str(c)
-    if c.is_Add and tail:
-        text = f"({text})"
-    return f"{text}*{tail}" if tail else text
+    c, tail = sympy.factor_terms(c), _term(*key)
+    if c in (1, -1):
+        return f"{'-' * (c == -1)}{tail}"
+    return f"({c})*{tail}" if c.is_Add else f"{c}*{tail}"
 
 
 def _input_derivatives(src, order, subs):
@@ -316,8 +304,8 @@ def _lift(f, basis):
 
 
 def _scale(G, X, keys):
-    """The factor with ``G = scale * X`` on most terms (the highest derivative
-    of the output first on ties), with the sign making it positive."""
+    """The factor with ``G = scale * X`` on most terms (on ties, the one
+    from the highest derivative of the output)."""
     best, score = sympy.S.One, -1
     for key in keys:
         if G.get(key) and X.get(key):
@@ -328,15 +316,14 @@ def _scale(G, X, keys):
     return best
 
 
-def _positive(x, subs):
+def _negative(x, subs):
     try:
-        v = _number(x.xreplace(subs).xreplace({s: 1 for s in x.free_symbols}))
+        return _number(x.xreplace(subs).xreplace({s: 1 for s in x.free_symbols})).real < 0
     except (TypeError, ValueError):
-        return True
-    return v.real >= 0
+        return False
 
 
-# --- the ODE ----------------------------------------------------------------------
+# --- the ODE ------------------------------------------------------------------------
 
 def check_ode(problem, output, text):
     """Check a hand-derived input-output ODE for ``output``.
@@ -347,7 +334,9 @@ def check_ode(problem, output, text):
     output : str
         The variable the ODE is for, e.g. ``"v_M"``.
     text : str
-        The ODE in any notation :func:`~symdyn.exprparse.parse_ode` reads.
+        The ODE in any notation :func:`~symdyn.exprparse.parse_ode` reads;
+        ``x``, ``v``, ``F`` stand for the variables of the output's element,
+        ``y`` for the output and ``u`` for a single input.
 
     Returns
     -------
@@ -356,7 +345,7 @@ def check_ode(problem, output, text):
     Raises
     ------
     ExpressionError
-        When the text cannot be read (never for unknown names, a finding).
+        When the text cannot be read (an unknown name is a finding instead).
     ProblemError
         When ``output`` is no variable of the problem.
     """
@@ -367,80 +356,81 @@ def check_ode(problem, output, text):
         return Verdict(output, "ode", _unknown_findings(unknown, vocab))
     expr = expr.xreplace(vocab.definitions)
     try:
-        terms = linear_terms(expr, vocab.functions + vocab.inputs)
+        terms = linear_terms(expr, vocab.functions)
     except ExpressionError:
         return Verdict(output, "ode", [Finding(
-            "not_linear", f"Your equation is not linear: a lumped linear system gives an ODE "
-            f"with {output}, its derivatives and the inputs each multiplied by a constant "
-            "and added, never multiplied together or inside a function.")])
+            "not_linear", f"Your equation is not linear: in an ODE of a lumped linear system, "
+            f"{output}, its derivatives and the inputs are each multiplied by a constant and "
+            "added, never multiplied together or put inside a function.")])
     return _compare_ode(problem, vocab, terms, expr)
 
 
 def _compare_ode(problem, vocab, terms, expr):
     output = vocab.output
     ode = analyze(problem, outputs=[output]).output(output).ode
-    rest = -terms.get((None, 0), sympy.S.Zero)
-    G, others = {}, {}
+    rest = -terms.get((None, 0), sympy.S.Zero)     # an explicit right-hand side
+    G, others = {}, []          # the student's terms: output on the left, inputs on the right
     for (name, k), c in terms.items():
-        if name is None:
-            continue
         if name == output or name in vocab.inputs:
             G[(name, k)] = c if name == output else -c
-        else:
-            others.setdefault(name, []).append(k)
+        elif name is not None and name not in others:
+            others.append(name)
     verdict = lambda fs, scale=None: Verdict(output, "ode", fs, scale)  # noqa: E731
     findings = [Finding("coefficient", f"The coefficient of {_term(*key)} depends on t; the "
                         "coefficients of a lumped linear system are constants.",
-                        term=_term(*key), given=str(c))
-                for key, c in G.items() if c.has(t)]
+                        term=_term(*key), given=str(c)) for key, c in G.items() if c.has(t)]
     if findings:
         return verdict(findings)
-    has_output = any(name == output for name, _ in G)
-    if others and not has_output:
+    if not any(name == output for name, _ in G):
         return verdict(_wrong_output(problem, vocab, terms, expr, others))
-    if not has_output:
-        return verdict([Finding("missing_term", f"Your equation does not contain {output}; "
-                                f"an ODE for {output} must.", term=output)])
     findings = [Finding("extra_term", f"Your ODE still contains {name}: eliminate it, so "
                         f"that only {output}, its derivatives and the inputs remain.",
                         term=name, given=name) for name in others]
     # the right ODE, with the values of the parameters the student did not write
-    params = set(problem.symbols.values())
     subs = {s: v for s, v in problem.substitutions.items() if s not in expr.free_symbols}
     X_sym = {(output, k): c for k, c in enumerate(ode.lhs) if c != 0}
     X_sym.update({(u, k): c for u, cs in ode.rhs.items() for k, c in enumerate(cs) if c != 0})
     X = {k: sympy.expand(c.xreplace(subs)) for k, c in X_sym.items()}
     explicit, basis = set(), {}
     if rest != 0:
-        top = max([k for (_, k) in list(X) + list(G)] + [0]) + 1
+        top = max(k for _, k in [*X, *G]) + 1
         for src in problem.sources:
             for k, part in enumerate(_input_derivatives(src, top, subs)):
                 basis[(src.name, k)] = part
         lifted = _lift(rest, basis)
-        if lifted is None:
-            lam = _scale(G, X, _keys(G, X, output))
-            findings += _forcing(rest, G, X, lam, basis)
-            G = {k: c for k, c in G.items() if k[0] == output}
-            X = {k: c for k, c in X.items() if k[0] == output}
-        else:
-            for key, c in lifted.items():
-                G[key] = G.get(key, 0) + c
-                explicit.add(key)
-    keys = _keys(G, X, output)
+        if lifted is None:      # compare the whole right-hand side instead
+            findings += _forcing(rest, G, X, _scale(G, X, _keys(G, X, vocab)), basis)
+            G, X = ({k: c for k, c in d.items() if k[0] == output} for d in (G, X))
+        for key, c in (lifted or {}).items():
+            G[key] = G.get(key, 0) + c
+            explicit.add(key)
+    keys = _keys(G, X, vocab)
     lam = _scale(G, X, keys)
-    flipped = not _positive(lam, problem.substitutions)
+    flipped = _negative(lam, problem.substitutions)
     if flipped:
         lam, G = -lam, {k: -c for k, c in G.items()}
-    findings += _shifted(G, X, lam, output) or _term_findings(
-        G, X, X_sym, lam, keys, explicit, basis, problem.substitutions, params, output, flipped)
-    scale = None if lam == 1 else str(lam)
-    return verdict(findings, scale)
+    context = _Context(problem, vocab, X_sym, lam, explicit, basis, flipped)
+    findings += _shifted(G, X, lam, output) or _term_findings(G, X, keys, context)
+    return verdict(findings, None if lam == 1 else str(lam))
 
 
-def _keys(G, X, output):
-    keys = set(G) | set(X)
-    return sorted(keys, key=lambda k: (k[0] != output, -k[1] if k[0] == output else k[1],
-                                       str(k[0])))
+@dataclass
+class _Context:
+    """What the term findings need besides the coefficients."""
+
+    problem: object
+    vocab: _Vocabulary
+    X_sym: dict         # the right coefficients in symbols
+    lam: sympy.Expr     # the student's scale
+    explicit: set       # input terms read from an explicit right-hand side
+    basis: dict         # (input, k) -> its k-th derivative as a distribution
+    flipped: bool       # the student wrote the output's terms on the right
+
+
+def _keys(G, X, vocab):
+    order = {name: i for i, name in enumerate(vocab.functions)}
+    return sorted(set(G) | set(X), key=lambda k: (
+        k[0] != vocab.output, -k[1] if k[0] == vocab.output else 0, order[k[0]], k[1]))
 
 
 def _order(d, output):
@@ -451,26 +441,24 @@ def _shifted(G, X, lam, output):
     """An order finding when the student's ODE is the right one differentiated."""
     for m in (1, 2, -1, -2):
         Xm = {(n, k + m): c for (n, k), c in X.items()}
-        if any(k < 0 for _, k in Xm) or not Xm:
-            continue
         keys = set(G) | set(Xm)
         ref = next((k for k in keys if G.get(k) and Xm.get(k)), None)
-        if ref is None:
+        if any(k < 0 for _, k in Xm) or ref is None:
             continue
         lm = sympy.cancel(G[ref] / Xm[ref])
         if all(_same(G.get(k, 0), lm * Xm.get(k, 0)) for k in keys):
             n = _order(X, output)
-            how = (f"the right one differentiated {m} time{'s' * (m > 1)}" if m > 0 else
-                   f"the right one integrated {-m} time{'s' * (m < -1)}")
-            return [Finding("order", f"Your ODE is {how}: it is of order {n + m} in {output}, "
-                            f"the right one is of order {n}. Do not differentiate (or integrate) "
-                            "both sides; the lowest-order ODE is the answer.",
+            how = "differentiated" if m > 0 else "integrated"
+            return [Finding("order", f"Your ODE is the right one {how} {abs(m)} time"
+                            f"{'s' * (abs(m) > 1)}: it is of order {n + m} in {output}, the "
+                            f"right one is of order {n}. Do not differentiate or integrate both "
+                            "sides: the lowest-order ODE is the answer.",
                             term=_term(output, n + m), expected=str(n), given=str(n + m))]
     return []
 
 
-def _term_findings(G, X, X_sym, lam, keys, explicit, basis, values, params, output,
-                   flipped):
+def _term_findings(G, X, keys, cx):
+    output, lam, values = cx.vocab.output, cx.lam, cx.problem.substitutions
     findings = []
     n, n_given = _order(X, output), _order(G, output)
     if n != n_given:
@@ -478,43 +466,42 @@ def _term_findings(G, X, X_sym, lam, keys, explicit, basis, values, params, outp
             "order", f"Your ODE is of order {n_given} in {output}; the right one is of order "
             f"{n} (its highest derivative is {_term(output, n)}).",
             term=_term(output, n), expected=str(n), given=str(n_given)))
-    at = "" if lam == 1 else f", at your scale (your ODE is the right one times {lam})"
-    side = f" (with {output} and its derivatives on the left, the inputs on the right{at})"
-    note = side if flipped else at and f" ({at[2:]})"
+    notes = ([f"with {output} and its derivatives on the left, the inputs on the right"]
+             * cx.flipped + [f"at your scale: your ODE is the right one times {lam}"] * (lam != 1))
+    note = f" ({'; '.join(notes)})" if notes else ""
     for key in keys:
-        g = sympy.expand(G.get(key, 0))
-        x = sympy.expand(lam * X.get(key, 0))
+        g, x = sympy.expand(G.get(key, 0)), sympy.expand(lam * X.get(key, 0))
         if (g == 0 and x == 0) or _same(g, x):
             continue
-        name, k = key
-        term = _term(*key)
-        is_input = name != output
-        wrote = ""
-        if key in explicit:
-            u, mine = (_as_expr(_combine([basis[b]], [c])) for b, c in (((name, 0), 1), (key, g)))
-            wrote = f" (your {mine} on the right, with {name} = {u})"
-        formula = sympy.factor_terms(sympy.cancel(lam * X_sym.get(key, 0)))
+        (name, k), term = key, _term(*key)
+        formula = sympy.factor_terms(sympy.cancel(lam * cx.X_sym.get(key, 0)))
         should = _show(x, key) + ("" if _same(formula, x) else f", that is {_show(formula, key)}")
+        wrote = ""
+        if key in cx.explicit:
+            u, mine = (_as_expr(_combine([cx.basis[b]], [c])) for b, c in (((name, 0), 1), (key, g)))
+            wrote = f" (your {mine} on the right, with {name} = {u})"
         if x == 0:
             findings.append(Finding("extra_term", f"The term {_show(g, key)}{wrote} should not "
                                     "be in the ODE.", term=term, expected="0", given=str(g)))
-        elif g == 0 and is_input and k > 0:
+        elif g == 0 and name != output and k > 0:
+            step = cx.problem.element(name).input.shape == "step"
             findings.append(Finding(
-                "input_derivative_missing", f"The right-hand side is missing the term "
-                f"{should}: the derivative of the input {name} enters this ODE. Keep the "
-                f"derivative of {name} when you eliminate; for a step {name}, it is an "
-                "impulse at t = 0.", term=term, expected=str(x), given="0"))
+                "input_derivative_missing", f"The right-hand side is missing the term {should}: "
+                f"the derivative of the input {name} enters this ODE, so keep it when you "
+                "eliminate" + (f" (for a step {name} it is an impulse at t = 0)." if step else "."),
+                term=term, expected=str(x), given="0"))
         elif g == 0:
-            place = "right-hand side" if is_input else "ODE"
+            place = "ODE" if name == output else "right-hand side"
             findings.append(Finding("missing_term", f"The {place} is missing the term {should}.",
                                     term=term, expected=str(x), given="0"))
         elif _same(g, -x):
             findings.append(Finding("sign", f"The term in {term} has the wrong sign: it should "
-                                    f"be +{_show(x, key)}{side}.".replace("+-", "-"),
+                                    f"be +{_show(x, key)}{note}.".replace("+-", "-"),
                                     term=term, expected=str(x), given=str(g)))
         else:
             coincide = ""
-            if (g.free_symbols & params) and _same(g.xreplace(values), x.xreplace(values)):
+            if (g.free_symbols & set(cx.vocab.symbols.values())
+                    and _same(g.xreplace(values), x.xreplace(values))):
                 coincide = (" Your coefficient has the right value with the problem's numbers, "
                             "but it is not the right formula in the symbols.")
             findings.append(Finding(
@@ -540,27 +527,27 @@ def _forcing(rest, G, X, lam, basis):
 
 
 def _wrong_output(problem, vocab, terms, expr, others):
-    if len(others) > 1:
-        return [Finding("missing_term", f"Your equation does not contain {vocab.output} but "
-                        f"{', '.join(others)}: eliminate them to get an ODE in {vocab.output}.",
-                        term=vocab.output, given=", ".join(others))]
+    output = vocab.output
+    if len(others) != 1:
+        listed = f" but {', '.join(others)}: eliminate them to get an ODE in {output}" * bool(others)
+        return [Finding("missing_term", f"Your equation does not contain {output}{listed}.",
+                        term=output, given=", ".join(others) or None)]
     (name,) = others
     other = _Vocabulary(name, vocab.symbols, vocab.functions, vocab.inputs, {}, vocab.definitions)
-    right = not _compare_ode(problem, other, dict(terms), expr).findings
-    note = (f" It is the right ODE for {name}, but the question asks for {vocab.output}."
-            if right else "")
-    return [Finding("wrong_output", f"Your ODE is written for {name}, not for {vocab.output}."
-                    + note, term=name, expected=vocab.output, given=name)]
+    right = not _compare_ode(problem, other, terms, expr).findings
+    note = f" It is the right ODE for {name}, but the question asks for {output}." * right
+    return [Finding("wrong_output", f"Your ODE is written for {name}, not for {output}." + note,
+                    term=name, expected=output, given=name)]
 
 
-# --- the response -----------------------------------------------------------------
+# --- the response -------------------------------------------------------------------
 
 def check_response(problem, output, text):
     """Check a hand-solved response ``y(t)`` for ``t > 0``.
 
     ``text`` is an expression in ``t`` and the problem's symbols or numbers
     (``5 - 5*exp(-2*t/5)``, ``5(1 - e^{-0.4t})``, ``v_M(t) = ...``).  It is
-    compared with the engine's response at sample times, with the relative
+    compared with the engine's response at sample times, within the relative
     tolerance :data:`RESPONSE_TOLERANCE`, and as a formula when it holds
     symbols.
 
@@ -589,10 +576,8 @@ def check_response(problem, output, text):
             first = exc
         try:    # LaTeX, implicit products, "v_M(t) = ..."
             expr = parse_ode(text, symbols, [output], aliases=aliases, where="the response")
-        except UnknownNameError:
-            raise
-        except ExpressionError:
-            if isinstance(first, UnknownNameError):
+        except ExpressionError as exc:
+            if isinstance(first, UnknownNameError) and not isinstance(exc, UnknownNameError):
                 raise first from None
             raise
         return _solved_for(expr, output, text)
@@ -600,10 +585,8 @@ def check_response(problem, output, text):
     y, unknown = _read(parse)
     if unknown:
         return Verdict(output, "response", _unknown_findings(unknown, vocab))
-    if "e" not in vocab.symbols:
-        y = y.xreplace({e: sympy.E})
-    y = y.xreplace(vocab.definitions).xreplace(
-        {sympy.Heaviside(t): sympy.S.One, sympy.DiracDelta(t): sympy.S.Zero})
+    y = y.xreplace({} if "e" in vocab.symbols else {e: sympy.E}).xreplace(vocab.definitions)
+    y = y.xreplace({sympy.Heaviside(t): sympy.S.One, sympy.DiracDelta(t): sympy.S.Zero})
     res = solve(problem, outputs=[output]).output(output)
     return Verdict(output, "response", _compare_response(problem, output, y, res))
 
@@ -616,8 +599,7 @@ def _solved_for(expr, output, text):
                                   "expression in t alone")
         return expr
     terms = linear_terms(expr, [output], where="the response")
-    c = terms.pop((output, 0), 0)
-    rest = terms.pop((None, 0))
+    c, rest = terms.pop((output, 0), 0), terms.pop((None, 0))
     if terms or c == 0 or c.has(t):
         raise ExpressionError(f"the response: write it as {output}(t) = an expression in t, "
                               "without derivatives")
@@ -671,8 +653,8 @@ def _times(ref):
     rates = [abs(v.real) for v, _ in modes if abs(v.real) > 1e-9]
     freqs = [abs(v.imag) for v, _ in modes if abs(v.imag) > 1e-9]
     span = 1 / min(rates) if rates else (6.3 / max(freqs) if freqs else 1.0)
-    return [sympy.nsimplify(round(span * f, 6)) for f in (0.01, 0.1, 0.25, 0.5, 0.8, 1, 1.4,
-                                                          2, 3, 5)]
+    return [sympy.nsimplify(round(span * f, 6))
+            for f in (0.01, 0.1, 0.25, 0.5, 0.8, 1, 1.4, 2, 3, 5)]
 
 
 def _close(y, ref, sampler):
@@ -697,12 +679,10 @@ def _at_zero(expr, k=0):
 
 
 def _exponential(a, value):
-    if isinstance(a, sympy.Float) or a.atoms(sympy.Float):
-        a = sympy.N(a, 4)
+    a = sympy.N(a, 4) if a.atoms(sympy.Float) else a
     if abs(value.imag) > 1e-12 and not a.free_symbols:
         return f"{sympy.exp(sympy.re(a) * t)}*cos({abs(sympy.im(a)) * t})"
-    tau = (f" (time constant {sympy.cancel(-1 / a)})"
-           if value.real < 0 and abs(value.imag) <= 1e-12 else "")
+    tau = f" (time constant {sympy.cancel(-1 / a)})" * (value.real < 0 and value.imag == 0)
     return f"{sympy.exp(a * t)}{tau}"
 
 
@@ -712,21 +692,19 @@ def _mode_findings(y, ref, output, vals, same):
         return []
     near = lambda v, modes: any(abs(v - w) <= 1e-3 * max(abs(v), abs(w), 1e-9)  # noqa: E731
                                 for w, _ in modes.values())
-    want = [_exponential(a, v) for a, (v, _) in mr.items()
-            if a != 0 and v.imag >= 0 and not near(v, my)]
-    have = [_exponential(a, v) for a, (v, _) in my.items()
-            if a != 0 and v.imag >= 0 and not near(v, mr)]
+    want, have = ([_exponential(a, v) for a, (v, _) in m1.items()
+                   if a != 0 and v.imag >= 0 and not near(v, m2)] for m1, m2 in ((mr, my), (my, mr)))
     findings = []
     if want or have:
-        parts = ([f"it should have {', '.join(want)}"] if want else []) + (
-            [f"it has {', '.join(have)}, which the right one does not"] if have else [])
+        parts = [f"it should have {', '.join(want)}"] * bool(want) + [
+            f"it has {', '.join(have)}, which the right one does not"] * bool(have)
         findings.append(Finding(
             "time_constant", f"The exponentials of your response are wrong: {'; '.join(parts)}.",
             term=f"exponentials of {output}", expected=", ".join(want) or None,
             given=", ".join(have) or None))
-    final = mr.get(0, (0, sympy.S.Zero))[1]
+    final = sympy.sympify(mr.get(0, (0, 0))[1])
     if all(v.real < -1e-12 for a, (v, _) in mr.items() if a != 0) and not final.has(t):
-        got = my.get(0, (0, sympy.S.Zero))[1]
+        got = sympy.sympify(my.get(0, (0, 0))[1])
         if any(v.real > -1e-12 for a, (v, _) in my.items() if a != 0) or got.has(t):
             got = "no value (it does not settle)"
         if isinstance(got, str) or not same(got, final):

@@ -135,11 +135,17 @@ def build_graph(problem):
         g.add_edge(b.tail, b.head, key=b.name)
     _check_grounded(g, branches, problem)
 
-    forced = set()
-    for _ in range(len(branches) + 1):
-        result = _normal_tree(g, branches, forced, problem)
-        if isinstance(result, str):          # a transformer that must go first
-            forced.add(result)
+    level = {}                   # transformer -> 2 (after D-types), 1 (after A), 0 (first)
+    for _ in range(3 * len(branches) + 1):
+        result = _normal_tree(g, branches, level, problem)
+        if isinstance(result, str):          # a transformer blocked at its level
+            new = level.get(result, 2) - 1
+            if new < 0:
+                raise IllPosedError(
+                    f"across sources fix both ports of the transformer {result}: "
+                    "their values cannot all hold (an across-source loop)",
+                    file=problem.file, element=result)
+            level[result] = new
             continue
         tree = result
         break
@@ -203,9 +209,14 @@ def _check_grounded(g, branches, problem):
             hint='connect the part to "g", or give a mass or capacitor on one of its nodes')
 
 
-def _normal_tree(g, branches, forced, problem):
+def _normal_tree(g, branches, level, problem):
     """Greedy tree by category priority; returns the list of tree branches,
-    or the name of a transformer that must be placed before the A-types."""
+    or the name of a transformer both of whose ports its level finds joined.
+
+    A transformer puts exactly one port in the tree. It is placed after the
+    D-types (so that neither an A-type nor a T-type is displaced), or, when
+    both its ports are already joined there, after the A-types, or first.
+    """
     uf = UnionFind(g.nodes)
     tree = []
     by_element = {}
@@ -219,8 +230,28 @@ def _normal_tree(g, branches, forced, problem):
         uf.union(b.tail, b.head)
         tree.append(b.name)
 
-    # 1. across sources
-    for b in branches:
+    def two_ports(at):
+        for b in branches:
+            el = b.element
+            if b.category != "two_port" or b.port != 1:
+                continue
+            p1, p2 = by_element[el.name]
+            if el.law == "transformer":
+                if level.get(el.name, 2) != at:
+                    continue
+                if not joined(p1):
+                    add(p1)
+                elif not joined(p2):
+                    add(p2)
+                else:
+                    return el.name
+            elif at == 2 and not joined(p1) and not joined(p2) and \
+                    {uf[p1.tail], uf[p1.head]} != {uf[p2.tail], uf[p2.head]}:
+                add(p1)          # a gyrator: both ports or neither
+                add(p2)
+        return None
+
+    for b in branches:           # 1. across sources
         if b.category == "across_source":
             if joined(b):
                 loop = _source_loop(tree, branches, b)
@@ -228,42 +259,16 @@ def _normal_tree(g, branches, forced, problem):
                     f"across sources {', '.join(loop)} form a loop: their values cannot "
                     "all hold (an across-source loop)", file=problem.file, element=b.name)
             add(b)
-    # 2. transformers forced ahead of the A-types
-    for name in forced:
-        ports = by_element[name]
-        for p in ports:
-            if not joined(p):
-                add(p)
-                break
-    # 3. A-types
-    for b in branches:
-        if b.category == "A" and not joined(b):
-            add(b)
-    # 4. two-ports
-    done = set(forced)
-    for b in branches:
-        if b.category != "two_port" or b.element.name in done:
+    for step in (0, "A", 1, "D", 2, "T"):
+        if isinstance(step, int):
+            blocked = two_ports(step)
+            if blocked:
+                return blocked
             continue
-        done.add(b.element.name)
-        p1, p2 = by_element[b.element.name]
-        if b.element.law == "transformer":
-            if not joined(p1):
-                add(p1)
-            elif not joined(p2):
-                add(p2)
-            else:
-                return b.element.name
-        elif not joined(p1) and not joined(p2) and \
-                {uf[p1.tail], uf[p1.head]} != {uf[p2.tail], uf[p2.head]}:
-            add(p1)          # a gyrator: both ports or neither
-            add(p2)
-    # 5. D-types, 6. T-types
-    for cat in ("D", "T"):
         for b in branches:
-            if b.category == cat and not joined(b):
+            if b.category == step and not joined(b):
                 add(b)
-    # 7. through sources must all be links
-    for b in branches:
+    for b in branches:           # through sources must all be links
         if b.category == "through_source" and not joined(b):
             cut = _source_cut(g, branches, b)
             raise IllPosedError(
