@@ -42,7 +42,8 @@ def is_op(tok, text):
 
 
 def _group(toks, i, ctx, cmd):
-    """Read a ``{...}`` group or a single token at ``i``; return (tokens, next)."""
+    """Read a ``{...}`` group or a single token (a name, a number, a Greek
+    letter) at ``i``; return (tokens, next)."""
     if i < len(toks) and toks[i].kind == "lbrace":
         depth = 0
         for j in range(i, len(toks)):
@@ -50,7 +51,8 @@ def _group(toks, i, ctx, cmd):
             if depth == 0:
                 return toks[i + 1:j], j + 1
         raise ctx.error("unbalanced braces", toks[i].pos)
-    if i < len(toks) and toks[i].kind in ("name", "num"):
+    if i < len(toks) and (toks[i].kind in ("name", "num")
+                          or (toks[i].kind == "cmd" and toks[i].text[1:] in _GREEK)):
         return [toks[i]], i + 1
     raise ctx.error(f"{cmd.text} needs an argument in braces", cmd.pos)
 

@@ -160,7 +160,7 @@ def elimination_steps(lg, se, system, problem):
                 uses += [cont[b.name]]
             else:
                 uses += [comp[b.name]]
-            subst.append({"element": el.name, "eq": sympy.Eq(lhs, rhs), "uses": uses})
+            subst.append({"element": el.name, "eq": sympy.Eq(lhs, rhs, evaluate=False), "uses": uses})
         elif isinstance(el, TwoPort) and el.name not in done:
             done.add(el.name)
             p1, p2 = [x for x in lg.branches if x.element is el]

@@ -29,6 +29,7 @@ incorrect: 1 issue with your ODE for v_M
 from __future__ import annotations
 
 import difflib
+import math
 import random
 from dataclasses import dataclass, field
 
@@ -195,15 +196,18 @@ def _number(x):
     return complex(sympy.N(x, 30))
 
 
+def _expr(x):
+    """A sympy number or expression (never from text: no sympify)."""
+    return sympy.Integer(x) if isinstance(x, int) else x
+
+
 def _same(a, b, rtol=1e-12, sampler=None):
-    """``a == b`` symbolically, or at three sets of values of their symbols."""
-    a, b = sympy.sympify(a), sympy.sympify(b)
-    d = sympy.expand(a - b)
-    try:
-        if d == 0 or sympy.cancel(sympy.together(d)) == 0:
-            return True
-    except (sympy.PolynomialError, TypeError, ValueError):
-        pass
+    """``a == b`` at three sets of values of their symbols (exactly, where
+    a set of values hits a pole)."""
+    a, b = _expr(a), _expr(b)
+    d = a - b
+    if d == 0:
+        return True
     rng = random.Random(1)
     syms = sorted(d.free_symbols, key=str)
     for _ in range(3 if syms else 1):
@@ -212,10 +216,17 @@ def _same(a, b, rtol=1e-12, sampler=None):
         try:
             dv, av, bv = (abs(_number(x.xreplace(vals))) for x in (d, a, b))
         except (TypeError, ValueError, ZeroDivisionError):
-            return False
+            break
+        if not all(map(math.isfinite, (dv, av, bv))):
+            break
         if not dv <= rtol * max(av, bv):
             return False
-    return True
+    else:
+        return True
+    try:
+        return sympy.cancel(sympy.together(sympy.expand(d))) == 0
+    except (sympy.PolynomialError, TypeError, ValueError):
+        return False
 
 
 def _term(name, k):
@@ -237,8 +248,8 @@ def _input_derivatives(src, order, subs):
     the source's input, k = 0..order, as a distribution from t = 0-."""
     inp = src.input
     if inp.shape == "constant":
-        return [(sympy.sympify(inp.amplitude).xreplace(subs), {})] + [(sympy.S.Zero, {})] * order
-    s, a = (sympy.sympify(x).xreplace(subs) for x in (inp.smooth_part(), inp.impulse_area()))
+        return [(_expr(inp.amplitude).xreplace(subs), {})] + [(sympy.S.Zero, {})] * order
+    s, a = (_expr(x).xreplace(subs) for x in (inp.smooth_part(), inp.impulse_area()))
     out = []
     for k in range(order + 1):
         imp = {j: sympy.diff(s, t, k - 1 - j).subs(t, 0) for j in range(k)}
@@ -304,15 +315,15 @@ def _lift(f, basis):
 
 
 def _scale(G, X, keys):
-    """The factor with ``G = scale * X`` on most terms (on ties, the one
-    from the highest derivative of the output)."""
-    best, score = sympy.S.One, -1
+    """The factor with ``G = scale * X`` on most terms (on ties 1, else the
+    one from the highest derivative of the output)."""
+    best, score = sympy.S.One, (-1, False)
     for key in keys:
         if G.get(key) and X.get(key):
             lam = sympy.cancel(G[key] / X[key])
             n = sum(1 for k in keys if G.get(k) and X.get(k) and _same(G[k], lam * X[k]))
-            if n > score:
-                best, score = lam, n
+            if (n, lam == 1) > score:
+                best, score = lam, (n, lam == 1)
     return best
 
 
@@ -375,6 +386,9 @@ def _compare_ode(problem, vocab, terms, expr):
             G[(name, k)] = c if name == output else -c
         elif name is not None and name not in others:
             others.append(name)
+    for src in problem.sources:     # "F sin(w t)": there F is the amplitude, not F(t)
+        if G.get((src.name, 0), sympy.S.Zero).has(t):
+            rest += G.pop((src.name, 0)) * src.input.amplitude
     verdict = lambda fs, scale=None: Verdict(output, "ode", fs, scale)  # noqa: E731
     findings = [Finding("coefficient", f"The coefficient of {_term(*key)} depends on t; the "
                         "coefficients of a lumped linear system are constants.",
@@ -397,7 +411,7 @@ def _compare_ode(problem, vocab, terms, expr):
         for src in problem.sources:
             for k, part in enumerate(_input_derivatives(src, top, subs)):
                 basis[(src.name, k)] = part
-        lifted = _lift(rest, basis)
+        lifted = _lift(rest.xreplace(subs), basis)
         if lifted is None:      # compare the whole right-hand side instead
             findings += _forcing(rest, G, X, _scale(G, X, _keys(G, X, vocab)), basis)
             G, X = ({k: c for k, c in d.items() if k[0] == output} for d in (G, X))
@@ -410,7 +424,7 @@ def _compare_ode(problem, vocab, terms, expr):
     if flipped:
         lam, G = -lam, {k: -c for k, c in G.items()}
     context = _Context(problem, vocab, X_sym, lam, explicit, basis, flipped)
-    findings += _shifted(G, X, lam, output) or _term_findings(G, X, keys, context)
+    findings += _shifted(G, X, output) or _term_findings(G, X, keys, context)
     return verdict(findings, None if lam == 1 else str(lam))
 
 
@@ -437,7 +451,7 @@ def _order(d, output):
     return max((k for name, k in d if name == output), default=0)
 
 
-def _shifted(G, X, lam, output):
+def _shifted(G, X, output):
     """An order finding when the student's ODE is the right one differentiated."""
     for m in (1, 2, -1, -2):
         Xm = {(n, k + m): c for (n, k), c in X.items()}
@@ -478,7 +492,8 @@ def _term_findings(G, X, keys, cx):
         should = _show(x, key) + ("" if _same(formula, x) else f", that is {_show(formula, key)}")
         wrote = ""
         if key in cx.explicit:
-            u, mine = (_as_expr(_combine([cx.basis[b]], [c])) for b, c in (((name, 0), 1), (key, g)))
+            u, mine = (_as_expr(_combine([cx.basis[b]], [c]))
+                       for b, c in (((name, 0), 1), (key, g)))
             wrote = f" (your {mine} on the right, with {name} = {u})"
         if x == 0:
             findings.append(Finding("extra_term", f"The term {_show(g, key)}{wrote} should not "
@@ -488,7 +503,7 @@ def _term_findings(G, X, keys, cx):
             findings.append(Finding(
                 "input_derivative_missing", f"The right-hand side is missing the term {should}: "
                 f"the derivative of the input {name} enters this ODE, so keep it when you "
-                "eliminate" + (f" (for a step {name} it is an impulse at t = 0)." if step else "."),
+                "eliminate" + (f" (for a step {name} it is an impulse at t = 0)." * step or "."),
                 term=term, expected=str(x), given="0"))
         elif g == 0:
             place = "ODE" if name == output else "right-hand side"
@@ -529,7 +544,8 @@ def _forcing(rest, G, X, lam, basis):
 def _wrong_output(problem, vocab, terms, expr, others):
     output = vocab.output
     if len(others) != 1:
-        listed = f" but {', '.join(others)}: eliminate them to get an ODE in {output}" * bool(others)
+        listed = (f" but {', '.join(others)}: eliminate them to get an ODE in {output}"
+                  * bool(others))
         return [Finding("missing_term", f"Your equation does not contain {output}{listed}.",
                         term=output, given=", ".join(others) or None)]
     (name,) = others
@@ -615,7 +631,7 @@ def _compare_response(problem, output, y, res):
         ref_num = ref_sym.xreplace(values)
     numeric = ref_num is not None and not y.xreplace(values).free_symbols - {t}
     right = numeric and _close(y.xreplace(values), ref_num, None)
-    if ref_sym is not None and used:    # compare the formulas, and say how they differ
+    if ref_sym is not None and (used or not numeric):   # compare the formulas
         ref = ref_sym.xreplace(subs)
         findings = _diagnose(y, ref, output, _sampler(problem, ref.free_symbols | y.free_symbols))
         if findings and right:
@@ -626,22 +642,21 @@ def _compare_response(problem, output, y, res):
         return findings
     if numeric:
         return [] if right else _diagnose(y.xreplace(values), ref_num, output, None)
-    raise SolveError(f"cannot check this response of {output}: the engine has no response "
-                     "in the symbols it uses")
+    raise SolveError(f"cannot check a response of {output}: the engine found no closed form")
 
 
 def _sampler(problem, symbols):
     """Values for ``symbols`` near the problem's own (near 1 where it has none)."""
     rng, values = random.Random(2), problem.substitutions
     syms = sorted(symbols - {t}, key=str)
-    return lambda: {s: sympy.nsimplify(values.get(s, 1)) * sympy.Rational(rng.randint(85, 115), 100)
+    return lambda: {s: values.get(s, sympy.S.One) * sympy.Rational(rng.randint(85, 115), 100)
                     for s in syms}
 
 
 def _modes(expr, vals):
     """``{exponent: (its value, P(t))}`` of ``expr = sum P(t) e^{a t}``, or None."""
     try:
-        return {a: (_number(sympy.sympify(a).xreplace(vals)), p)
+        return {a: (_number(_expr(a).xreplace(vals)), p)
                 for a, p in exp_poly_terms(expr).items()}
     except (SolveError, TypeError, ValueError, sympy.PolynomialError):
         return None
@@ -653,7 +668,7 @@ def _times(ref):
     rates = [abs(v.real) for v, _ in modes if abs(v.real) > 1e-9]
     freqs = [abs(v.imag) for v, _ in modes if abs(v.imag) > 1e-9]
     span = 1 / min(rates) if rates else (6.3 / max(freqs) if freqs else 1.0)
-    return [sympy.nsimplify(round(span * f, 6))
+    return [sympy.Rational(round(span * f * 10**6), 10**6)
             for f in (0.01, 0.1, 0.25, 0.5, 0.8, 1, 1.4, 2, 3, 5)]
 
 
@@ -693,7 +708,8 @@ def _mode_findings(y, ref, output, vals, same):
     near = lambda v, modes: any(abs(v - w) <= 1e-3 * max(abs(v), abs(w), 1e-9)  # noqa: E731
                                 for w, _ in modes.values())
     want, have = ([_exponential(a, v) for a, (v, _) in m1.items()
-                   if a != 0 and v.imag >= 0 and not near(v, m2)] for m1, m2 in ((mr, my), (my, mr)))
+                   if a != 0 and v.imag >= 0 and not near(v, m2)]
+                  for m1, m2 in ((mr, my), (my, mr)))
     findings = []
     if want or have:
         parts = [f"it should have {', '.join(want)}"] * bool(want) + [
@@ -702,9 +718,9 @@ def _mode_findings(y, ref, output, vals, same):
             "time_constant", f"The exponentials of your response are wrong: {'; '.join(parts)}.",
             term=f"exponentials of {output}", expected=", ".join(want) or None,
             given=", ".join(have) or None))
-    final = sympy.sympify(mr.get(0, (0, 0))[1])
+    final = _expr(mr.get(0, (0, 0))[1])
     if all(v.real < -1e-12 for a, (v, _) in mr.items() if a != 0) and not final.has(t):
-        got = sympy.sympify(my.get(0, (0, 0))[1])
+        got = _expr(my.get(0, (0, 0))[1])
         if any(v.real > -1e-12 for a, (v, _) in my.items() if a != 0) or got.has(t):
             got = "no value (it does not settle)"
         if isinstance(got, str) or not same(got, final):

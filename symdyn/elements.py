@@ -164,15 +164,15 @@ class Passive(Element):
         p = self.value
         match self.info.form:
             case "f=p s v":
-                return sympy.Eq(f, p * sympy.Derivative(v, t))
+                return sympy.Eq(f, p * sympy.Derivative(v, t), evaluate=False)
             case "s f=p v":
-                return sympy.Eq(sympy.Derivative(f, t), p * v)
+                return sympy.Eq(sympy.Derivative(f, t), p * v, evaluate=False)
             case "v=p s f":
-                return sympy.Eq(v, p * sympy.Derivative(f, t))
+                return sympy.Eq(v, p * sympy.Derivative(f, t), evaluate=False)
             case "f=p v":
-                return sympy.Eq(f, p * v)
+                return sympy.Eq(f, p * v, evaluate=False)
             case "v=p f":
-                return sympy.Eq(v, p * f)
+                return sympy.Eq(v, p * f, evaluate=False)
         raise ValueError(self.info.form)
 
     def energy_variable(self):
@@ -241,5 +241,5 @@ class TwoPort(Element):
         """The two two-port equations as sympy ``Eq``."""
         n = self.modulus
         if self.law == "transformer":
-            return [sympy.Eq(v2, n * v1), sympy.Eq(f2, -f1 / n)]
-        return [sympy.Eq(v2, n * f1), sympy.Eq(f2, -v1 / n)]
+            return [sympy.Eq(v2, n * v1, evaluate=False), sympy.Eq(f2, -f1 / n, evaluate=False)]
+        return [sympy.Eq(v2, n * f1, evaluate=False), sympy.Eq(f2, -v1 / n, evaluate=False)]

@@ -136,7 +136,7 @@ def build_equations(lg, problem):
         b = by[name]
         rhs = sum((sgn * value(by[lk], "through") for lk, sgn in lg.cutsets[name]),
                   sympy.Integer(0))
-        eqs.append(Equation("continuity", sympy.Eq(value(b, "through"), rhs),
+        eqs.append(Equation("continuity", sympy.Eq(value(b, "through"), rhs, evaluate=False),
                             _cut_label(lg, b), branch=name))
     # compatibility: one equation per link (its fundamental loop)
     for name in lg.links:
@@ -146,7 +146,7 @@ def build_equations(lg, problem):
                   sympy.Integer(0))
         if b.sign < 0:
             lhs, rhs = -lhs, -rhs
-        eqs.append(Equation("compatibility", sympy.Eq(lhs, rhs), f"loop of {name}",
+        eqs.append(Equation("compatibility", sympy.Eq(lhs, rhs, evaluate=False), f"loop of {name}",
                             branch=name))
     order = {"elemental": 0, "two-port": 1, "continuity": 2, "compatibility": 3}
     eqs.sort(key=lambda e: order[e.kind])

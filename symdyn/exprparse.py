@@ -2,15 +2,17 @@
 
 This is the only place where text from a problem file or a hand-derived ODE
 becomes a sympy expression.  No Python is ever evaluated: the text is split
-into tokens here, rewritten (``^`` to ``**``, LaTeX, derivative notations,
-implicit products) into a string of numbers, operators and placeholder
+into tokens here, rewritten (``^`` to ``**``; for an ODE, LaTeX, derivative
+notations and implicit products, by the private :mod:`symdyn._odetext`)
+into a string of numbers, operators and placeholder
 names only, parsed with ``ast.parse(..., mode="eval")``, and the tree is
 walked with an allow-list of node types that builds sympy objects directly.
 Sizes are bounded by :data:`MAX_LENGTH`, :data:`MAX_DEPTH`,
 :data:`MAX_NODES`, :data:`MAX_EXPONENT`, :data:`MAX_DIGITS` and
 :data:`MAX_ORDER`.
 
-Every fault raises :class:`~symdyn.errors.ExpressionError`.  ``where`` says
+Every fault raises :class:`~symdyn.errors.ExpressionError` (an undeclared
+name: its subclass :class:`UnknownNameError`, which holds the name).  ``where`` says
 where the text came from: a mapping of that error's fields (``file``,
 ``element``, ``key``, ``line``), or a string put before the message.
 

@@ -20,14 +20,15 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import sympy
-from sympy.polys.domains import EX, ZZ
+from sympy.polys.domains import EX, QQ, ZZ
 from sympy.polys.rings import ring as poly_ring
 
 from .elements import Passive, TwoPort
 from .errors import LimitError
 
 __all__ = ["OperatorSystem", "ODE", "operator_system", "derive_ode", "sparse_det",
-           "MAX_DET_STATES"]
+           "MAX_DET_STATES", "evaluate", "coefficients", "coefficient_strings",
+           "numeric_coefficients"]
 
 #: The dynamic programme gives up past this many partial states.
 MAX_DET_STATES = 200_000
@@ -317,16 +318,38 @@ def coefficients(system, p, degree=None):
 
 def coefficient_strings(system, p):
     """The coefficients of the powers of ``s`` in ``p`` as sympy strings,
-    printed straight from the polynomial ring (fast for large ones)."""
+    printed straight from the polynomial ring (terms in lex order, as
+    ``str`` of a ring element prints them; fast for large ones)."""
     deg = _s_degree(p) if p else 0
-    params = system.gens[1:]
-    if not params:
-        return [str(c) for c in coefficients(system, p, deg)]
-    R2, *_ = poly_ring(params, system.ring.domain)
+    names = [str(g) for g in system.gens[1:]]
     parts = [dict() for _ in range(deg + 1)]
     for monom, coeff in p.iterterms():
         parts[monom[0]][monom[1:]] = coeff
-    return [str(R2.from_dict(d)) if d else "0" for d in parts]
+    to = system.ring.domain.to_sympy
+    return [_poly_string(d, names, to) for d in parts]
+
+
+def _poly_string(terms, names, to):
+    if not terms:
+        return "0"
+    out = []
+    for monom in sorted(terms, reverse=True):
+        c = to(terms[monom])
+        factors = [n if e == 1 else f"{n}**{e}" for n, e in zip(names, monom) if e]
+        neg = c.is_Number and c < 0
+        a = -c if neg else c
+        if not factors:
+            body = str(a)
+        elif a == 1:
+            body = "*".join(factors)
+        else:
+            text = str(a)
+            if not (a.is_Integer or a.is_Symbol):
+                text = f"({text})" if not a.is_Rational else text
+            body = text + "*" + "*".join(factors)
+        out.append(("-" if neg else "+", body))
+    first = ("-" if out[0][0] == "-" else "") + out[0][1]
+    return first + "".join(f" {sg} {b}" for sg, b in out[1:])
 
 
 def _border(system, form):
@@ -382,18 +405,36 @@ def derive_ode(system, form, output, *, displacement=False):
 
 
 def _cancel(R, lhs, rhs):
-    """Divide both sides by their greatest common divisor; fix the sign."""
+    """Divide both sides by their greatest common divisor; fix the sign.
+
+    The common factor of Cramer's numerators and determinant is nearly always
+    a power of ``s`` and a factor free of ``s``; a specialisation of the
+    parameters to numbers tells cheaply whether anything else is shared (the
+    gcd of the specialised polynomials can only be larger), and only then is
+    the full multivariate gcd computed.
+    """
     if not lhs:
         return lhs, rhs, R.one
-    g = lhs
-    for p in rhs.values():
-        if p:
-            g = g.gcd(p)
-    if all(not p for p in rhs.values()):
+    nonzero = [p for p in rhs.values() if p]
+    if not nonzero:
         g = _content_only(R, lhs)
-    if g != R.one and g:
+    else:
+        polys = [lhs] + nonzero
+        k = min(min(m[0] for m in p.itermonoms()) for p in polys)
+        if k:
+            lhs = _shift(R, lhs, k)
+            rhs = {u: _shift(R, p, k) for u, p in rhs.items()}
+            polys = [lhs] + [p for p in rhs.values() if p]
+        if _share_s_factor(R, polys):
+            c = _gcd_all(polys)
+        else:
+            c = _common_content(R, polys)
+        if c != R.one and c:
+            lhs = lhs.exquo(c)
+            rhs = {u: (p.exquo(c) if p else p) for u, p in rhs.items()}
+        g = c * R.gens[0] ** k
+    if not nonzero and g != R.one and g:
         lhs = lhs.exquo(g)
-        rhs = {u: (p.exquo(g) if p else p) for u, p in rhs.items()}
     if R.domain == ZZ:
         top = _s_degree(lhs)
         lead = R.from_dict({m: c for m, c in lhs.iterterms() if m[0] == top})
@@ -402,6 +443,107 @@ def _cancel(R, lhs, rhs):
             rhs = {u: -p for u, p in rhs.items()}
             g = -g
     return lhs, rhs, g
+
+
+def _shift(R, p, k):
+    """p / s^k for p divisible by s^k (exponent arithmetic, no division)."""
+    if not p:
+        return p
+    return R.from_dict({(m[0] - k,) + m[1:]: c for m, c in p.iterterms()})
+
+
+def evaluate(system, p, s_value, values):
+    """The number p(s_value, values...) with values in generator order (floats or
+    complex); fast for large polynomials."""
+    vals = [s_value] + list(values)
+    total = 0
+    to = system.ring.domain.to_sympy
+    for m, c in p.iterterms():
+        v = float(to(c)) if not isinstance(c, int) else float(c)
+        for e, x in zip(m, vals):
+            if e:
+                v *= x ** e
+        total += v
+    return total
+
+
+def numeric_coefficients(system, p, subs):
+    """``[c_0, c_1, ...]`` of the powers of s in p with every parameter given a
+    value in ``subs`` ({Symbol: number}); exact for rational values."""
+    from fractions import Fraction
+    params = system.gens[1:]
+    vals = [subs[g] for g in params]
+    exact = all(v.is_Rational for v in vals) and system.ring.domain == ZZ
+    if not exact:
+        return [sympy.expand(c.xreplace(subs)) for c in coefficients(system, p)]
+    fv = [Fraction(int(v.p), int(v.q)) for v in vals]
+    out = {}
+    for m, c in p.iterterms():
+        v = Fraction(int(c))
+        for e, x in zip(m[1:], fv):
+            if e:
+                v *= x ** e
+        out[m[0]] = out.get(m[0], 0) + v
+    deg = max(out, default=0)
+    return [sympy.Rational(out.get(k, 0).numerator, out.get(k, 0).denominator)
+            if k in out else sympy.Integer(0) for k in range(deg + 1)]
+
+
+def _gcd_all(polys):
+    g = polys[0]
+    for p in sorted(polys[1:], key=len):
+        g = g.gcd(p)
+        if g == 1:
+            break
+    return g
+
+
+def _specialise(R, p, values):
+    """The univariate polynomial in s of p with the parameters set to values."""
+    out = {}
+    for m, c in p.iterterms():
+        v = c
+        for e, x in zip(m[1:], values):
+            if e:
+                v *= x ** e
+        out[m[0]] = out.get(m[0], 0) + v
+    return out
+
+
+def _share_s_factor(R, polys):
+    """False when a specialisation proves the polynomials share no factor in s."""
+    if len(R.gens) == 1 or R.domain != ZZ:
+        return True
+    U, _ = poly_ring("x", QQ)
+    for seed in (0, 1):
+        vals = [((7919 * (i + 3) + 104729 * seed) % 997) + 2 for i in range(len(R.gens) - 1)]
+        g = None
+        for p in polys:
+            d = _specialise(R, p, vals)
+            u = U.from_dict({(k,): QQ(v) for k, v in d.items() if v})
+            if not u:
+                continue
+            g = u if g is None else g.gcd(u)
+            if g.degree() == 0:
+                return False
+    return True
+
+
+def _common_content(R, polys):
+    """The common factor free of s (parameters and integers) of all polys."""
+    parts = []
+    for p in polys:
+        by = {}
+        for m, c in p.iterterms():
+            by.setdefault(m[0], {})[(0,) + m[1:]] = c
+        parts += [R.from_dict(d) for d in by.values()]
+    parts.sort(key=len)
+    g = parts[0]
+    for q in parts[1:]:
+        if g == 1 or g == -1:
+            break
+        g = g.gcd(q)
+    return g
 
 
 def _content_only(R, p):

@@ -295,8 +295,9 @@ def _poly_latex(coeffs, var="s"):
 
 
 def _transfer_latex(y, tf):
-    num = _poly_latex(tf["num"])
-    den = _poly_latex(tf["den"])
+    ode = tf["ode"]
+    num = _poly_latex(ode.rhs[tf["input"]])
+    den = _poly_latex(ode.lhs)
     g = f"\\frac{{{name_latex(y)}(s)}}{{{name_latex(tf['input'])}(s)}} = " \
         f"\\frac{{{num}}}{{{den}}}"
     out = {"input": name_latex(tf["input"]), "latex": g, "poles": None, "zeros": None}

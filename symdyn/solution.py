@@ -17,6 +17,7 @@ from .elements import t
 from .errors import SolveError
 from .response import NUMERIC_DIGITS, char_roots, solve_linear_ode
 from .initial import initial_values, numeric_system
+from .ode import numeric_coefficients
 from .verify import verify_output
 
 __all__ = ["Solution", "OutputSolution", "solve"]
@@ -85,12 +86,17 @@ def _forcing(rhs, ns):
 
 
 def _ode_used(out, subs, full):
-    if full:
-        lhs, rhs = out.ode.full()
+    ode = out.ode
+    lhs_p, rhs_p = (ode.full_lhs_poly, ode.full_rhs_poly) if full else \
+        (ode.lhs_poly, ode.rhs_poly)
+    if subs and all(g in subs for g in ode.system.gens[1:]):
+        lhs = numeric_coefficients(ode.system, lhs_p, subs)
+        rhs = {u: numeric_coefficients(ode.system, p, subs) if p else [sympy.Integer(0)]
+               for u, p in rhs_p.items()}
     else:
-        lhs, rhs = out.ode.lhs, out.ode.rhs
-    lhs = [sympy.expand(c.xreplace(subs)) for c in lhs]
-    rhs = {u: [sympy.expand(c.xreplace(subs)) for c in cs] for u, cs in rhs.items()}
+        lhs, rhs = ode.full() if full else (ode.lhs, ode.rhs)
+        lhs = [sympy.expand(c.xreplace(subs)) for c in lhs]
+        rhs = {u: [sympy.expand(c.xreplace(subs)) for c in cs] for u, cs in rhs.items()}
     if full or subs:
         # a constant common factor is no mode: divide it out (with numbers,
         # the integer content, so that 12500 s^5 + 300000 s^4 reads s^5 + 24 s^4)
@@ -131,15 +137,12 @@ def _transfer(out, subs):
     and zeros (numbers when every parameter has a value)."""
     ode = out.ode
     items = []
-    lhs = list(ode.lhs)
-    for u, rhs in ode.rhs.items():
-        item = {"input": u, "num": list(rhs), "den": lhs, "poles": None, "zeros": None,
+    for u, rhs in ode.rhs_poly.items():
+        item = {"input": u, "ode": ode, "poles": None, "zeros": None,
                 "displacement": out.displacement}
-        if subs is not None and any(c != 0 for c in rhs):
-            den = [sympy.expand(c.xreplace(subs)) for c in lhs]
-            num = [sympy.expand(c.xreplace(subs)) for c in rhs]
-            item["poles"] = char_roots(den)
-            item["zeros"] = char_roots(num)
+        if subs is not None and rhs:
+            item["poles"] = char_roots(numeric_coefficients(ode.system, ode.lhs_poly, subs))
+            item["zeros"] = char_roots(numeric_coefficients(ode.system, rhs, subs))
         items.append(item)
     return items
 
@@ -165,7 +168,7 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
     results = {}
     for name, out in analysis.outputs.items():
         res = OutputSolution(name, out, [], {}, False, [], [], None, None, None, None, None)
-        exprs = list(out.ode.lhs) + [c for cs in out.ode.rhs.values() for c in cs]
+        exprs = list(out.ode.system.gens[1:])
         for src in problem.sources:
             exprs.append(src.input.smooth_part())
             exprs.append(src.input.impulse_area())

@@ -20,6 +20,7 @@ from .elements import t
 from .errors import VerificationError
 from .initial import initial_values, numeric_system
 from .keyfigures import key_figures
+from .ode import evaluate
 
 __all__ = ["verify_output", "RESIDUAL_TOL", "SIMULATION_TOL"]
 
@@ -50,8 +51,8 @@ def _transfer_check(analysis, res, subs):
               out.output_equation.F):
         syms |= M.free_symbols
     ode = out.ode
-    for c in ode.lhs + [x for cs in ode.rhs.values() for x in cs]:
-        syms |= c.free_symbols
+    system = ode.system
+    syms |= set(system.gens[1:])
     vals = dict(subs)
     vals.update(_probe_values([s for s in syms if s not in vals]))
     s0 = complex(0.37, 1.13)
@@ -70,10 +71,11 @@ def _transfer_check(analysis, res, subs):
         G = D + F * s0
     if out.displacement:
         G = G / s0
-    q = sum(complex(c.xreplace(vals)) * s0 ** k for k, c in enumerate(ode.lhs))
+    pvals = [complex(sympy.N(vals[g], 20)) for g in system.gens[1:]]
+    q = evaluate(system, ode.lhs_poly, s0, pvals)
     worst = 0.0
     for j, u in enumerate(ss.inputs):
-        r = sum(complex(c.xreplace(vals)) * s0 ** k for k, c in enumerate(ode.rhs.get(u, [])))
+        r = evaluate(system, ode.rhs_poly[u], s0, pvals) if ode.rhs_poly.get(u) else 0
         lhs = q * G[0, j]
         scale = max(abs(lhs), abs(r), 1e-300)
         worst = max(worst, abs(lhs - r) / scale)
