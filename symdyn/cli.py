@@ -41,7 +41,7 @@ def _parser():
                    help="output format (default: from -o's suffix, else md)")
     s.add_argument("-o", "--output", help="the output file (default: stdout; pdf needs -o)")
     s.add_argument("--templates", help="a folder of templates that override the shipped ones")
-    s.add_argument("--debug", action="store_true", help=argparse.SUPPRESS)
+    s.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
     c = sub.add_parser("check", help="check a hand-derived ODE or response")
     c.add_argument("problem")
     c.add_argument("--output", required=True, help="the output variable, e.g. v_M")
@@ -49,7 +49,7 @@ def _parser():
     g.add_argument("--ode", help="the hand-derived ODE, e.g. \"5*v_M' + 2*v_M = F\"")
     g.add_argument("--response", help="the hand-solved response y(t) for t > 0")
     c.add_argument("--format", choices=("text", "json"), default="text")
-    c.add_argument("--debug", action="store_true", help=argparse.SUPPRESS)
+    c.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
     b = sub.add_parser("build", help="solve every problem in a folder into an answer key")
     b.add_argument("folder")
     b.add_argument("-o", "--output", required=True, help="the output folder")
@@ -58,7 +58,7 @@ def _parser():
                    help="comma-separated formats (md, tex, pdf, json)")
     b.add_argument("--templates", help="a folder of templates that override the shipped ones")
     b.add_argument("--title", default=None, help="the answer key's title")
-    b.add_argument("--debug", action="store_true", help=argparse.SUPPRESS)
+    b.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
     return p
 
 
@@ -127,7 +127,7 @@ def _build(args):
 def main(argv=None):
     """Run the command line; returns the exit code."""
     args = _parser().parse_args(argv)
-    debug = args.debug
+    debug = args.debug or getattr(args, "debug_here", False)
     try:
         if args.command == "solve":
             return _solve(args)

@@ -296,8 +296,13 @@ class _Builder:
                           hint=_nearest(kind, list(KINDS) + list(TWO_PORTS)))
                 continue
             nodes = e.get("nodes")
-            nnodes = 4 if kind in TWO_PORTS else (2 if KINDS[kind].is_source else (1, 2))
-            if not (isinstance(nodes, list) and all(isinstance(n, (str, int)) for n in nodes)):
+            nnodes = 4 if kind in TWO_PORTS else ((1, 2) if KINDS[kind].role == "A" else 2)
+            if nodes is None:
+                self.fail("the element has no nodes", element=name, key="nodes",
+                          line=self.loc.element(i), hint='give nodes = ["1", "g"]')
+                continue
+            if not (isinstance(nodes, list) and all(isinstance(n, (str, int)) and
+                                                    not isinstance(n, bool) for n in nodes)):
                 self.fail("nodes must be a list of node names", element=name, key="nodes",
                           line=self.loc.element(i, "nodes"))
                 continue
@@ -537,8 +542,9 @@ def output_names(elements):
     names = []
     for el in elements:
         if el.is_two_port:
-            for k in (1, 2):
-                names.extend(el.port_variables(k))
+            if el.domains and None not in el.domains:
+                for k in (1, 2):
+                    names.extend(el.port_variables(k))
             continue
         names += [el.through, el.across]
         if el.domain.displacement:

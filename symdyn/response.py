@@ -165,7 +165,8 @@ def exp_poly_terms(expr):
     >>> exp_poly_terms(3 + t * sympy.exp(-2 * t))
     {0: 3, -2: t}
     """
-    e = sympy.expand(sympy.sympify(expr).rewrite(sympy.exp), power_exp=True)
+    expr = sympy.Integer(expr) if isinstance(expr, int) else expr
+    e = sympy.expand(expr.rewrite(sympy.exp), power_exp=True)
     out = {}
     for term in sympy.Add.make_args(e):
         a = sympy.Integer(0)

@@ -83,7 +83,7 @@ def _transfer_check(analysis, res, subs):
            "(input-output ODE against the state equations)")
 
 
-def _eval(expr, times):
+def _values_at(expr, times):
     f = expr
     return [complex(f.subs(t, sympy.Float(x, 30)).evalf(30)) for x in times]
 
@@ -124,7 +124,7 @@ def verify_output(analysis, res, subs, numeric_ok):
     # 4. the symbolic response against the numeric one
     if res.response_symbolic is not None:
         ys = res.response_symbolic.xreplace(subs)
-        a, b = _eval(ys, times), _eval(y, times)
+        a, b = _values_at(ys, times), _values_at(y, times)
         scale = max([abs(v) for v in b] + [1e-30])
         worst = max(abs(p - q) for p, q in zip(a, b)) / scale
         if worst >= 1e-8:
@@ -173,6 +173,6 @@ def _simulate(analysis, res, subs, times):
         xs = sol.y[:, i] + (E @ uvec(x, ufun) if m else 0)
         yv = (C @ xs)[0] + ((D @ uvec(x, ufun))[0] + (F @ uvec(x, dufun))[0] if m else 0)
         sim.append(yv)
-    an = [v.real for v in _eval(res.response, times)]
+    an = [v.real for v in _values_at(res.response, times)]
     scale = max([abs(v) for v in an] + [abs(complex(v.evalf(20))) for v in res.initial] + [1e-12])
     return max(abs(a - b) for a, b in zip(an, sim)) / scale
