@@ -37,7 +37,7 @@ import sympy
 
 from .analysis import analyze
 from .elements import Passive
-from .errors import ExpressionError, ProblemError, SolveError
+from .errors import ExpressionError, ProblemError, SolveError, SymdynError
 from .exprparse import (KNOWN_FUNCTIONS, TIME, UnknownNameError, linear_terms,
                         parse_expression, parse_ode)
 from .problem import output_names
@@ -197,7 +197,7 @@ def _number(x):
 
 
 def _expr(x):
-    """A sympy number or expression (never from text: no sympify)."""
+    """A sympy number or expression (never from text)."""
     return sympy.Integer(x) if isinstance(x, int) else x
 
 
@@ -550,7 +550,10 @@ def _wrong_output(problem, vocab, terms, expr, others):
                         term=output, given=", ".join(others) or None)]
     (name,) = others
     other = _Vocabulary(name, vocab.symbols, vocab.functions, vocab.inputs, {}, vocab.definitions)
-    right = not _compare_ode(problem, other, terms, expr).findings
+    try:
+        right = not _compare_ode(problem, other, terms, expr).findings
+    except SymdynError:     # a variable the engine derives no ODE for
+        right = False
     note = f" It is the right ODE for {name}, but the question asks for {output}." * right
     return [Finding("wrong_output", f"Your ODE is written for {name}, not for {output}." + note,
                     term=name, expected=output, given=name)]
