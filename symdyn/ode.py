@@ -469,24 +469,33 @@ def evaluate(system, p, s_value, values):
 
 def numeric_coefficients(system, p, subs):
     """``[c_0, c_1, ...]`` of the powers of s in p with every parameter given a
-    value in ``subs`` ({Symbol: number}); exact for rational values."""
-    from fractions import Fraction
+    value in ``subs`` ({Symbol: number}); exact for rational values, in
+    integer arithmetic (a common denominator per parameter)."""
     params = system.gens[1:]
     vals = [subs[g] for g in params]
-    exact = all(v.is_Rational for v in vals) and system.ring.domain == ZZ
-    if not exact:
+    if not (all(v.is_Rational for v in vals) and system.ring.domain == ZZ):
         return [sympy.expand(c.xreplace(subs)) for c in coefficients(system, p)]
-    fv = [Fraction(int(v.p), int(v.q)) for v in vals]
+    top = [0] * len(params)
+    for m in p.itermonoms():
+        for i, e in enumerate(m[1:]):
+            if e > top[i]:
+                top[i] = e
+    tables = []
+    denom = 1
+    for v, d in zip(vals, top):
+        num, den = int(v.p), int(v.q)
+        tables.append([num ** e * den ** (d - e) for e in range(d + 1)])
+        denom *= den ** d
     out = {}
     for m, c in p.iterterms():
-        v = Fraction(int(c))
-        for e, x in zip(m[1:], fv):
-            if e:
-                v *= x ** e
-        out[m[0]] = out.get(m[0], 0) + v
+        a = int(c)
+        for i, e in enumerate(m[1:]):
+            tab = tables[i]
+            if len(tab) > 1:
+                a *= tab[e]
+        out[m[0]] = out.get(m[0], 0) + a
     deg = max(out, default=0)
-    return [sympy.Rational(out.get(k, 0).numerator, out.get(k, 0).denominator)
-            if k in out else sympy.Integer(0) for k in range(deg + 1)]
+    return [sympy.Rational(out.get(k, 0), denom) for k in range(deg + 1)]
 
 
 def _gcd_all(polys):

@@ -28,7 +28,7 @@ from .elements import t
 from .errors import SolveError
 
 __all__ = ["Roots", "OdeSolution", "solve_linear_ode", "char_roots", "particular_solution",
-           "exp_poly_terms", "NUMERIC_DIGITS"]
+           "exp_poly_terms", "derivative_values", "NUMERIC_DIGITS"]
 
 #: Digits of numeric characteristic roots.
 NUMERIC_DIGITS = 30
@@ -56,6 +56,35 @@ class Roots:
         out += self.generic
         return out
 
+    def derivatives_at_zero(self, n):
+        """Rows k = 0..n-1 of the k-th derivatives at t = 0 of :meth:`basis`.
+
+        ``d^k/dt^k [t^j e^{z t}]`` at 0 is ``k!/(k-j)! z^(k-j)``; cosine and sine
+        terms are its real and imaginary parts for ``z = a + i b``.
+        """
+        cols = []
+        for r, m in self.real + self.generic:
+            for j in range(m):
+                cols.append([_falling(k, j) * r ** (k - j) if k >= j else 0
+                             for k in range(n)])
+        for (a, b), m in self.pairs:
+            for j in range(m):
+                if self.exact:
+                    z = a + sympy.I * b
+                    vals = [sympy.expand_complex(_falling(k, j) * z ** (k - j)) if k >= j
+                            else sympy.Integer(0) for k in range(n)]
+                    cols.append([sympy.re(v) for v in vals])
+                    cols.append([sympy.im(v) for v in vals])
+                    continue
+                import mpmath      # numeric roots: powers in 30-digit complex arithmetic
+                mpmath.mp.dps = NUMERIC_DIGITS
+                z = mpmath.mpc(str(a), str(b))
+                vals = [int(_falling(k, j)) * z ** (k - j) if k >= j else mpmath.mpc(0)
+                        for k in range(n)]
+                cols.append([sympy.Float(v.real, NUMERIC_DIGITS) for v in vals])
+                cols.append([sympy.Float(v.imag, NUMERIC_DIGITS) for v in vals])
+        return [[sympy.expand(col[k]) for col in cols] for k in range(n)]
+
     def basis(self):
         """The homogeneous basis functions of t, in a fixed order."""
         funcs = []
@@ -79,6 +108,48 @@ class OdeSolution:
     constants: dict                  # Symbol -> value
     response: sympy.Expr
     forcing: sympy.Expr
+
+
+def _falling(k, j):
+    """k (k-1) ... (k-j+1): the factor of d^k/dt^k t^j at 0."""
+    out = 1
+    for i in range(j):
+        out *= k - i
+    return sympy.Integer(out)
+
+
+def derivative_values(expr, kmax, times, digits=30):
+    """``[[y^(k)(t) for k in 0..kmax] for t in times]`` of an exponential
+    polynomial, in closed form: d^k (P e^{a t}) = e^{a t} sum_m C(k,m)
+    a^(k-m) P^(m)."""
+    import mpmath
+    mpmath.mp.dps = digits
+    terms = exp_poly_terms(expr)
+    prepared = []
+    for a, P in terms.items():
+        coeffs = sympy.Poly(P, t).all_coeffs()[::-1]
+        prepared.append((mpmath.mpc(complex(sympy.N(a, digits))) if not a.is_real else
+                         mpmath.mpf(sympy.N(a, digits)),
+                         [mpmath.mpc(*[mpmath.mpf(str(sympy.N(x, digits))) for x in
+                                       c.as_real_imag()]) for c in coeffs]))
+    out = []
+    for x in times:
+        xt = mpmath.mpf(x)
+        row = []
+        for k in range(kmax + 1):
+            total = mpmath.mpc(0)
+            for a, cs in prepared:
+                # P^(m)(x) for the polynomial with coefficients cs
+                val = mpmath.mpc(0)
+                for m in range(0, min(k, len(cs) - 1) + 1):
+                    pm = mpmath.mpc(0)
+                    for i in range(m, len(cs)):
+                        pm += cs[i] * _falling(i, m) * xt ** (i - m)
+                    val += mpmath.binomial(k, m) * a ** (k - m) * pm
+                total += val * mpmath.exp(a * xt)
+            row.append(complex(total))
+        out.append(row)
+    return out
 
 
 def _s():
@@ -273,10 +344,12 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False):
         raise SolveError(f"found {len(basis)} characteristic roots for an order-{n} ODE")
     consts = sympy.symbols(f"C1:{n + 1}")
     yh = sum((c * f for c, f in zip(consts, basis)), sympy.Integer(0))
-    rows, rhs = [], []
+    rows = roots.derivatives_at_zero(n)
+    rhs = []
+    d = yp
     for k in range(n):
-        rows.append([sympy.diff(f, t, k).subs(t, 0) for f in basis])
-        rhs.append(initial[k] - sympy.diff(yp, t, k).subs(t, 0))
+        rhs.append(initial[k] - d.subs(t, 0))
+        d = sympy.diff(d, t)
     A = sympy.Matrix(rows)
     b = sympy.Matrix(rhs)
     if roots.exact:

@@ -90,8 +90,8 @@ def _ode_used(out, subs, full):
     lhs_p, rhs_p = (ode.full_lhs_poly, ode.full_rhs_poly) if full else \
         (ode.lhs_poly, ode.rhs_poly)
     if subs and all(g in subs for g in ode.system.gens[1:]):
-        lhs = numeric_coefficients(ode.system, lhs_p, subs)
-        rhs = {u: numeric_coefficients(ode.system, p, subs) if p else [sympy.Integer(0)]
+        lhs = _numeric(ode, lhs_p, subs)
+        rhs = {u: _numeric(ode, p, subs) if p else [sympy.Integer(0)]
                for u, p in rhs_p.items()}
     else:
         lhs, rhs = ode.full() if full else (ode.lhs, ode.rhs)
@@ -132,7 +132,16 @@ def _solve_one(analysis, out, subs, symbolic):
     return lhs, rhs, full, y0, jumps, g, sol
 
 
-def _transfer(out, subs):
+def _numeric(ode, p, subs):
+    """numeric_coefficients, computed once per polynomial of an ODE."""
+    cache = ode.__dict__.setdefault("_numeric_cache", {})
+    key = id(p)
+    if key not in cache:
+        cache[key] = (p, numeric_coefficients(ode.system, p, subs))
+    return cache[key][1]
+
+
+def _transfer(out, subs, poles=None):
     """The transfer function of the output for each input, with its poles
     and zeros (numbers when every parameter has a value)."""
     ode = out.ode
@@ -141,8 +150,8 @@ def _transfer(out, subs):
         item = {"input": u, "ode": ode, "poles": None, "zeros": None,
                 "displacement": out.displacement}
         if subs is not None and rhs:
-            item["poles"] = char_roots(numeric_coefficients(ode.system, ode.lhs_poly, subs))
-            item["zeros"] = char_roots(numeric_coefficients(ode.system, rhs, subs))
+            item["poles"] = poles or char_roots(_numeric(ode, ode.lhs_poly, subs))
+            item["zeros"] = char_roots(_numeric(ode, rhs, subs))
         items.append(item)
     return items
 
@@ -190,7 +199,10 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
                     res.ode_lhs, res.ode_rhs = list(out.ode.lhs), dict(out.ode.rhs)
             except (SolveError, NotImplementedError, ValueError, TypeError):
                 res.symbolic = res.response_symbolic = None
-        res.transfer = _transfer(out, subs if numeric_ok else None)
+        same = res.solution is not None and not res.full_order and \
+            len(res.ode_lhs) - 1 == out.ode.order
+        res.transfer = _transfer(out, subs if numeric_ok else None,
+                                 res.solution.roots if same else None)
         if verify:
             verify_output(analysis, res, subs, numeric_ok)
         results[name] = res

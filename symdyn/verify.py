@@ -21,6 +21,7 @@ from .errors import VerificationError
 from .initial import initial_values, numeric_system
 from .keyfigures import key_figures
 from .ode import evaluate
+from .response import derivative_values
 
 __all__ = ["verify_output", "RESIDUAL_TOL", "SIMULATION_TOL"]
 
@@ -98,14 +99,12 @@ def verify_output(analysis, res, subs, numeric_ok):
     T = res.figures["t_end"]
     times = [T * f for f in (0.05, 0.2, 0.4, 0.6, 0.8, 1.0)]
     lhs = res.ode_lhs
-    # 1. ODE residual
-    derivs = [y] + [None] * (len(lhs) - 1)
-    for k in range(1, len(lhs)):
-        derivs[k] = sympy.diff(derivs[k - 1], t)
-    resid_terms = [c * d for c, d in zip(lhs, derivs) if c != 0]
+    # 1. ODE residual, with the derivatives in closed form
+    n = len(lhs) - 1
+    table = derivative_values(y, n, [0.0] + times)
     worst = 0.0
-    for x in times:
-        vals = [complex(term.subs(t, sympy.Float(x, 30)).evalf(30)) for term in resid_terms]
+    for x, row in zip(times, table[1:]):
+        vals = [complex(sympy.N(c, 30)) * row[k] for k, c in enumerate(lhs) if c != 0]
         g = complex(res.forcing.subs(t, sympy.Float(x, 30)).evalf(30))
         scale = max([abs(v) for v in vals] + [abs(g), 1e-30])
         worst = max(worst, abs(sum(vals) - g) / scale)
@@ -114,7 +113,7 @@ def verify_output(analysis, res, subs, numeric_ok):
     worst = 0.0
     scale0 = max([abs(complex(v.evalf(30))) for v in res.initial] + [1.0])
     for k, v in enumerate(res.initial):
-        got = complex(derivs[k].subs(t, 0).evalf(30)) if k < len(derivs) else 0
+        got = table[0][k] if k <= n else 0
         worst = max(worst, abs(got - complex(v.evalf(30))) / scale0)
     _check(res, "initial_conditions", worst < RESIDUAL_TOL, worst, RESIDUAL_TOL)
     # 3. numeric simulation of the state equations
