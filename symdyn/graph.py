@@ -18,12 +18,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import networkx as nx
-from networkx.utils import UnionFind
-
+from ._lazy import lazy
 from .domains import GROUND_NAMES
 from .elements import Passive, Source, TwoPort
 from .errors import IllPosedError, TopologyError
+
+nx = lazy("networkx")
 
 __all__ = ["Branch", "LinearGraph", "build_graph", "CATEGORY_ORDER"]
 
@@ -217,7 +217,7 @@ def _normal_tree(g, branches, level, problem):
     D-types (so that neither an A-type nor a T-type is displaced), or, when
     both its ports are already joined there, after the A-types, or first.
     """
-    uf = UnionFind(g.nodes)
+    uf = nx.utils.UnionFind(g.nodes)
     tree = []
     by_element = {}
     for b in branches:

@@ -13,15 +13,17 @@ A failed check raises :class:`~symdyn.errors.VerificationError`.
 
 from __future__ import annotations
 
-import numpy as np
 import sympy
 
+from ._lazy import lazy
 from .elements import t
 from .errors import VerificationError
 from .initial import initial_values, numeric_system
 from .keyfigures import key_figures
 from .ode import evaluate
 from .response import derivative_values
+
+np = lazy("numpy")
 
 __all__ = ["verify_output", "RESIDUAL_TOL", "SIMULATION_TOL"]
 
