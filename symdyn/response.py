@@ -78,7 +78,7 @@ class Roots:
                     continue
                 import mpmath      # numeric roots: powers in 30-digit complex arithmetic
                 mpmath.mp.dps = NUMERIC_DIGITS
-                z = mpmath.mpc(str(a), str(b))
+                z = mpmath.mpc(str(sympy.N(a, NUMERIC_DIGITS)), str(sympy.N(b, NUMERIC_DIGITS)))
                 vals = [int(_falling(k, j)) * z ** (k - j) if k >= j else mpmath.mpc(0)
                         for k in range(n)]
                 cols.append([sympy.Float(v.real, NUMERIC_DIGITS) for v in vals])

@@ -245,3 +245,17 @@ def test_symbolic_ode_has_no_common_factor():
     ode = an.output("F_K").ode
     assert [str(c) for c in ode.lhs] == ["K", "b", "M"]
     assert [str(c) for c in ode.rhs["F"]] == ["K"]
+
+
+def test_mixed_exact_and_numeric_roots():
+    """Regression: a quadratic factor (exact radicals) beside a cubic (numeric
+    roots) in one characteristic polynomial."""
+    els = [{"kind": "force_source", "name": "F", "nodes": ["g", "1"], "amplitude": 1},
+           {"kind": "mass", "name": "M1", "nodes": ["1"], "value": 1},
+           {"kind": "mass", "name": "M2", "nodes": ["2"], "value": 1},
+           {"kind": "mass", "name": "M3", "nodes": ["3"], "value": 2},
+           {"kind": "spring", "name": "s1", "nodes": ["1", "g"], "value": 1},
+           {"kind": "spring", "name": "s2", "nodes": ["2", "1"], "value": 2},
+           {"kind": "spring", "name": "s3", "nodes": ["3", "2"], "value": 2}]
+    sol = solve(_problem(els, ["v_M1"]))
+    assert all(c["passed"] for c in sol.output("v_M1").checks)
