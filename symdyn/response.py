@@ -28,7 +28,7 @@ from .elements import t
 from .errors import SolveError
 
 __all__ = ["Roots", "OdeSolution", "solve_linear_ode", "char_roots", "particular_solution",
-           "exp_poly_terms", "derivative_values", "NUMERIC_DIGITS"]
+           "exp_poly_terms", "derivative_values", "tidy", "NUMERIC_DIGITS"]
 
 #: Digits of numeric characteristic roots.
 NUMERIC_DIGITS = 30
@@ -369,7 +369,28 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False):
     y = yp + sum((c * f for c, f in zip(sol, basis)), sympy.Integer(0))
     if not roots.exact:
         y = _clean(sympy.expand(y))
+    if symbolic:
+        y = tidy(y)
+        yp = tidy(yp)
     return OdeSolution(roots, yp, yh, constants, y, forcing)
+
+
+def tidy(expr):
+    """A symbolic response as a textbook prints it: one factored coefficient
+    per exponential (and sine, cosine) of t, exponents factored too."""
+    expr = sympy.expand(expr, power_exp=False)
+    expr = expr.replace(lambda e: isinstance(e, sympy.exp),
+                        lambda e: sympy.exp(sympy.factor(sympy.together(e.args[0]))))
+    groups = {}
+    for term in sympy.Add.make_args(expr):
+        coeff, funcs = sympy.Integer(1), sympy.Integer(1)
+        for f in sympy.Mul.make_args(term):
+            if f.has(t):
+                funcs *= f
+            else:
+                coeff *= f
+        groups[funcs] = groups.get(funcs, 0) + coeff
+    return sympy.Add(*[sympy.factor(sympy.cancel(c)) * f for f, c in groups.items()])
 
 
 def _clean(expr, digits=16):

@@ -36,17 +36,15 @@ def ode_latex(y, lhs, rhs, width=None):
     right = []
     for u, cs in rhs.items():
         right += [(cs[k], deriv_latex(u, k)) for k in range(len(cs) - 1, -1, -1)]
-    lw = term_list_latex(left, width)
-    rw = term_list_latex(right, width)
-    if width is None:
-        return [lw], [rw]
-    return lw, rw
+    whole_l, whole_r = term_list_latex(left), term_list_latex(right)
+    if width is None or len(whole_l) + len(whole_r) < 2.2 * width:
+        return [whole_l], [whole_r]
+    return term_list_latex(left, width), term_list_latex(right, width)
 
 
 def ode_lines(lhs_lines, rhs_lines):
     """Lines of an aligned display of an ODE (one line when it is short)."""
-    if len(lhs_lines) == 1 and len(rhs_lines) == 1 and \
-            len(lhs_lines[0]) + len(rhs_lines[0]) < LINE * 1.4:
+    if len(lhs_lines) == 1 and len(rhs_lines) == 1:
         return [f"{lhs_lines[0]} &= {rhs_lines[0]}"]
     return ([f"&{lhs_lines[0]}"] + [f"&\\quad {x}" for x in lhs_lines[1:]] +
             [f"&= {rhs_lines[0]}"] + [f"&\\quad {x}" for x in rhs_lines[1:]])
