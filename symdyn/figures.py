@@ -77,9 +77,8 @@ def graph_layout(lg):
         for j, b in enumerate(bs):
             dx = (j - (k - 1) / 2) * 0.9
             up = b.head == top
-            p0 = (x + dx, 0.0)
-            p1 = (x + dx, y)
-            pts = [p0, p1] if up else [p1, p0]
+            down_pts = [(x, y), (x + dx, y), (x + dx, 0.0)] if dx else [(x, y), (x, 0.0)]
+            pts = down_pts[::-1] if up else down_pts
             edges.append(_edge(b, pts, (x + dx, y / 2), (x, y)))
     for (a, c), bs in between.items():
         (xa, ya), (xc, yc) = nodes[a], nodes[c]
@@ -99,11 +98,9 @@ def graph_layout(lg):
 
 def _edge(b, pts, mid, top, curved=False):
     (x1, y1), (x2, y2) = pts[0], pts[-1]
-    if curved:
-        # direction at the midpoint of a quadratic Bezier: end - start
-        dx, dy = x2 - x1, y2 - y1
-    else:
-        dx, dy = x2 - x1, y2 - y1
+    # the direction along the branch at its midpoint: for an arc (quadratic
+    # Bezier) end minus start; for a drop to ground, along its vertical run
+    dx, dy = (x2 - x1, y2 - y1) if curved else (0.0, y2 - y1)
     norm = math.hypot(dx, dy) or 1.0
     kind = {"across_source": "source", "through_source": "source",
             "two_port": "two_port"}.get(b.category, "passive")
@@ -127,7 +124,10 @@ def graph_svg(layout, names_latex):
     from matplotlib.path import Path
 
     w = max(layout["width"], 2.5)
-    fig, ax = plt.subplots(figsize=(1.2 + w * 0.9, 0.6 + layout["height"] * 0.9))
+    xlim, ylim = (-0.6, w + 0.9), (-0.8, layout["height"] + 0.6)
+    scale = 0.62                      # inches per unit of the layout
+    fig = plt.figure(figsize=((xlim[1] - xlim[0]) * scale, (ylim[1] - ylim[0]) * scale))
+    ax = fig.add_axes([0, 0, 1, 1])
     for pl in layout["planes"]:
         ax.plot([pl["x1"], pl["x2"]], [pl["y"], pl["y"]], color="black", lw=2.2)
         ax.text(pl["x1"], pl["y"] - 0.32, f"g ({pl['domain']})", fontsize=8, va="top")
@@ -136,7 +136,7 @@ def graph_svg(layout, names_latex):
         if e["curved"]:
             path = Path(pts, [Path.MOVETO, Path.CURVE3, Path.CURVE3])
         else:
-            path = Path(pts, [Path.MOVETO, Path.LINETO])
+            path = Path(pts, [Path.MOVETO] + [Path.LINETO] * (len(pts) - 1))
         ax.add_patch(PathPatch(path, fill=False, lw=1.3,
                                ls="--" if e["kind"] == "two_port" else "-"))
         mx, my = e["mid"]
@@ -157,9 +157,8 @@ def graph_svg(layout, names_latex):
     for n in layout["nodes"]:
         ax.add_patch(Circle((n["x"], n["y"]), 0.07, color="black", zorder=5))
         ax.text(n["x"], n["y"] + 0.22, n["name"], fontsize=10, ha="center", va="bottom")
-    ax.set_xlim(-0.6, w + 0.6)
-    ax.set_ylim(-0.8, layout["height"] + 0.6)
-    ax.set_aspect("equal")
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
     ax.axis("off")
     return _svg(fig)
 
@@ -168,7 +167,7 @@ def _svg(fig):
     import matplotlib.pyplot as plt
     buf = io.StringIO()
     with plt.rc_context({"svg.hashsalt": "symdyn", "svg.fonttype": "none"}):
-        fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None})
+        fig.savefig(buf, format="svg", metadata={"Date": None})
     plt.close(fig)
     return buf.getvalue()
 
@@ -206,6 +205,7 @@ def sketch_svg(data, ylabel, xlabel="$t$ (s)"):
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(5.6, 3.2))
+    fig.subplots_adjust(left=0.14, right=0.97, bottom=0.16, top=0.95)
     ax.plot(data["t"], data["y"], color="black", lw=1.6)
     for m in data["marks"]:
         if m["kind"] == "final":

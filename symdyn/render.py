@@ -8,6 +8,7 @@ package as ``symdyn/templates``.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import re
@@ -58,7 +59,13 @@ def md_escape(text):
 
 
 def environment(templates=None):
-    """The jinja2 Environment of symdyn's sheets."""
+    """The jinja2 Environment of symdyn's sheets (one per template folder,
+    so each template is compiled once per process)."""
+    return _environment(str(Path(templates).resolve()) if templates else None)
+
+
+@functools.lru_cache(maxsize=8)
+def _environment(templates):
     import jinja2
 
     paths = []

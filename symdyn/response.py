@@ -354,7 +354,8 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False):
     b = sympy.Matrix(rhs)
     if roots.exact:
         sol = A.LUsolve(b)
-        sol = [sympy.radsimp(sympy.cancel(x)) if not symbolic else sympy.simplify(x) for x in sol]
+        sol = [sympy.radsimp(sympy.cancel(x)) if not symbolic else sympy.factor(sympy.cancel(x))
+               for x in sol]
     else:
         A = A.evalf(NUMERIC_DIGITS)
         b = b.evalf(NUMERIC_DIGITS)

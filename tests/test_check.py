@@ -439,14 +439,16 @@ def test_names_only_injections_are_unknown_names(text, names, monkeypatch):
 
 
 def test_check_never_evaluates_text():
-    tree = ast.parse(Path(check_module.__file__).read_text())
+    here = Path(check_module.__file__).parent
     banned = {"eval", "exec", "compile", "sympify", "parse_expr", "__import__", "S",
               "lambdify", "parse_latex"}
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Call):
-            func = node.func
-            name = func.id if isinstance(func, ast.Name) else getattr(func, "attr", None)
-            assert name not in banned, f"{name} called at line {node.lineno}"
+    for name in ("check.py", "checkresponse.py", "_verdict.py"):
+        tree = ast.parse((here / name).read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Call):
+                func = node.func
+                called = func.id if isinstance(func, ast.Name) else getattr(func, "attr", None)
+                assert called not in banned, f"{name}: {called} called at line {node.lineno}"
 
 
 # --- the command line ----------------------------------------------------------------
