@@ -144,6 +144,12 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("symdyn: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:             # a bug, not bad input: say so briefly
+        if debug:
+            traceback.print_exc()
+        print(f"symdyn: internal error ({type(exc).__name__}: {exc}); please report it "
+              "with the problem file (--debug shows the traceback)", file=sys.stderr)
+        return 2 if args.command == "check" else 1
 
 
 if __name__ == "__main__":  # pragma: no cover

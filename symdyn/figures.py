@@ -172,30 +172,38 @@ def _svg(fig):
     return buf.getvalue()
 
 
-def sketch_data(res, points=161):
-    """Samples of a response and its marks (final value, tau, peak)."""
+def sketch_data(res, points=241):
+    """Samples of a response and its marks (final value, tau, peak), with a
+    short stretch before t = 0 at the value y(0-), so a jump shows."""
     import numpy as np
     fig = res.figures
     T = fig["t_end"]
     f = sympy.lambdify(t, res.response, "numpy")
     ts = np.linspace(0.0, T, points)
     ys = np.real(np.asarray(f(ts), dtype=complex) * np.ones_like(ts))
+    before = fig["initial_value"]
+    for j in res.jumps:
+        if j.get("cause") == "output" and j["variable"] == res.name:
+            before = float(sympy.N(j["before"]))
+    t0 = -0.06 * T
     marks = []
     if fig.get("final_value") is not None:
         marks.append({"kind": "final", "value": fig["final_value"]})
     taus = fig.get("time_constants") or []
     if fig.get("peak_time") is not None:
         marks.append({"kind": "peak", "t": fig["peak_time"], "value": fig["peak_value"]})
-    elif len(taus) >= 1 and fig.get("final_value") is not None:
-        tau = max(taus)
+    elif fig.get("order") == 1 and len(taus) == 1 and fig.get("final_value") is not None:
+        tau = taus[0]
         if tau < T:
             yt = float(np.real(complex(res.response.subs(t, tau).evalf(15))))
             marks.append({"kind": "tau", "t": tau, "value": yt})
-    span = float(np.max(ys) - np.min(ys)) if len(ys) else 0.0
-    lo = float(np.min(ys)) - 0.08 * (span or 1.0)
-    hi = float(np.max(ys)) + 0.08 * (span or 1.0)
+    lo = min(float(np.min(ys)), before, 0.0)
+    hi = max(float(np.max(ys)), before, 0.0)
+    span = (hi - lo) or 1.0
     return {"t": [float(x) for x in ts], "y": [float(y) for y in ys], "marks": marks,
-            "t_end": float(T), "ymin": lo, "ymax": hi}
+            "t_end": float(T), "t_start": float(t0), "before": float(before),
+            "ymin": lo - 0.06 * span, "ymax": hi + 0.12 * span,
+            "rising": float(ys[-1]) >= float(ys[0])}
 
 
 def sketch_svg(data, ylabel, xlabel="$t$ (s)"):
@@ -206,20 +214,25 @@ def sketch_svg(data, ylabel, xlabel="$t$ (s)"):
 
     fig, ax = plt.subplots(figsize=(5.6, 3.2))
     fig.subplots_adjust(left=0.14, right=0.97, bottom=0.16, top=0.95)
+    ax.plot([data["t_start"], 0.0], [data["before"], data["before"]], color="black", lw=1.6)
+    ax.plot([0.0, 0.0], [data["before"], data["y"][0]], color="black", lw=1.0, ls=":")
     ax.plot(data["t"], data["y"], color="black", lw=1.6)
+    ax.axvline(0.0, color="0.6", lw=0.6)
     for m in data["marks"]:
         if m["kind"] == "final":
             ax.axhline(m["value"], color="gray", ls="--", lw=0.9)
-            ax.text(data["t_end"], m["value"], " final value", fontsize=8, va="bottom",
-                    ha="right", color="gray")
+            ax.text(data["t_end"], m["value"], "final value ",
+                    fontsize=8, va="top" if data["rising"] else "bottom", ha="right",
+                    color="gray")
         elif m["kind"] == "tau":
             ax.plot([m["t"], m["t"]], [data["ymin"], m["value"]], color="gray", ls=":", lw=0.9)
             ax.plot([m["t"]], [m["value"]], "o", color="black", ms=3.5)
-            ax.text(m["t"], m["value"], r"  $t=\tau$", fontsize=8, va="top")
+            ax.text(m["t"], m["value"], r"  $t=\tau$", fontsize=8,
+                    va="bottom" if not data["rising"] else "top", ha="left")
         elif m["kind"] == "peak":
             ax.plot([m["t"]], [m["value"]], "o", color="black", ms=3.5)
             ax.text(m["t"], m["value"], "  peak", fontsize=8, va="bottom")
-    ax.set_xlim(0, data["t_end"])
+    ax.set_xlim(data["t_start"], data["t_end"])
     ax.set_ylim(data["ymin"], data["ymax"])
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)

@@ -38,7 +38,7 @@ def classify(roots):
         if any(m == 2 for _, m in real):
             return "critically damped"
         return "overdamped"
-    return "underdamped (oscillatory modes)" if pairs else "overdamped (real modes)"
+    return "oscillatory modes" if pairs else "non-oscillatory modes"
 
 
 def key_figures(res, t_end=None):

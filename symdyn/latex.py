@@ -19,7 +19,7 @@ import re
 import sympy
 from sympy.printing.latex import LatexPrinter
 
-__all__ = ["SheetPrinter", "latex", "name_latex", "number"]
+__all__ = ["SheetPrinter", "latex", "name_latex", "number", "dot_latex", "term_list_latex"]
 
 _GREEK = {"alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota",
           "kappa", "lambda", "mu", "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon",
@@ -28,15 +28,21 @@ _GREEK = {"alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", 
 
 
 def _atom(word):
-    """``b1`` -> ``b_{1}``, ``Omega`` -> ``\\Omega``, ``fv3`` -> ``\\mathrm{fv}_{3}``."""
-    m = re.fullmatch(r"([A-Za-z]+?)(\d+)", word)
-    if m and m.group(1):
-        return f"{_atom(m.group(1))}_{{{m.group(2)}}}"
-    if word in _GREEK:
-        return "\\" + word
-    if len(word) > 1:
-        return "\\mathrm{" + word + "}"
-    return word
+    """One name part: ``b1`` -> ``b_{1}``, ``Omega`` -> ``\\Omega``,
+    ``fv3`` -> ``f_{v3}``, ``Km`` -> ``K_{m}``, ``beam`` -> ``\\mathrm{beam}``."""
+    m = re.fullmatch(r"([A-Za-z]+?)(\d*)", word)
+    if not m:
+        return word
+    letters, digits = m.group(1), m.group(2)
+    if letters in _GREEK:
+        head = "\\" + letters
+        return f"{head}_{{{digits}}}" if digits else head
+    if len(letters) == 1:
+        return f"{letters}_{{{digits}}}" if digits else letters
+    if len(letters) == 2:
+        return f"{letters[0]}_{{{letters[1]}{digits}}}"
+    head = "\\mathrm{" + letters + "}"
+    return f"{head}_{{{digits}}}" if digits else head
 
 
 def name_latex(name):
@@ -56,18 +62,30 @@ def name_latex(name):
 
 
 def _sub_atom(p):
-    m = re.fullmatch(r"([A-Za-z]+?)(\d+)", p)
-    if m:
-        return f"{_sub_atom(m.group(1))}_{{{m.group(2)}}}"
-    if p in _GREEK:
-        return "\\" + p
-    return p if len(p) <= 3 or p.isdigit() else "\\mathrm{" + p + "}"
+    """A part of a subscript: as :func:`_atom`, but short words stay words."""
+    if p.isdigit():
+        return p
+    m = re.fullmatch(r"([A-Za-z]+?)(\d*)", p)
+    if m and len(m.group(1)) >= 3 and m.group(1) not in _GREEK and len(p) <= 4:
+        return p if not m.group(2) else f"{m.group(1)}_{{{m.group(2)}}}"
+    return _atom(p)
+
+
+def dot_latex(name, k=1):
+    """``\\dot{v}_{M}``: the dots on the letter, not on its subscript."""
+    dots = {1: "\\dot", 2: "\\ddot", 3: "\\dddot"}[k]
+    parts = name.split("_", 1)
+    head = _atom(parts[0])
+    if len(parts) == 1 or not parts[1]:
+        return f"{dots}{{{head}}}"
+    sub = name_latex(name)[len(head):]
+    return f"{dots}{{{head}}}{sub}"
 
 
 def number(x, digits=4):
     """A number as text with ``digits`` significant figures (exact ints stay)."""
     x = float(x)
-    if x == int(x) and abs(x) < 1e15:
+    if x == int(x) and abs(x) < 1e6:
         return str(int(x))
     s = f"{x:.{digits}g}"
     if "e" in s:
@@ -104,9 +122,9 @@ class SheetPrinter(LatexPrinter):
         f = expr.expr
         var_count = sum(c for _, c in expr.variable_count)
         inner = self._print(f)
-        if self._dstyle == "dot" and var_count <= 3:
-            dots = {1: "\\dot", 2: "\\ddot", 3: "\\dddot"}[var_count]
-            return f"{dots}{{{inner}}}"
+        if self._dstyle == "dot" and var_count <= 3 and \
+                isinstance(f, sympy.core.function.AppliedUndef):
+            return dot_latex(f.func.__name__, var_count)
         if not isinstance(f, (sympy.core.function.AppliedUndef, sympy.Symbol)):
             inner = f"\\left({inner}\\right)"
             if var_count == 1:

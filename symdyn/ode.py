@@ -400,6 +400,11 @@ def derive_ode(system, form, output, *, displacement=False):
         rows.append(last)
         rhs[u] = -sparse_det(rows, n + 1, R)
     full_lhs, full_rhs = lhs, dict(rhs)
+    if R.domain == ZZ and full_lhs:
+        top = _s_degree(full_lhs)
+        lead = R.from_dict({m: c for m, c in full_lhs.iterterms() if m[0] == top})
+        if R.domain.is_negative(lead.LC):
+            full_lhs, full_rhs = -full_lhs, {u: -p for u, p in full_rhs.items()}
     lhs, rhs, g = _cancel(R, lhs, rhs)
     return ODE(output, system, lhs, rhs, full_lhs, full_rhs, g, displacement)
 

@@ -81,6 +81,7 @@ def _environment(templates):
                              autoescape=False)
     env.filters["tex"] = tex_escape
     env.filters["md"] = md_escape
+    env.filters["mdtext"] = lambda x: str(x).replace("_", "\\_")
     env.filters["num"] = number
     env.filters["fixed"] = lambda x, d=3: f"{float(x):.{d}f}"
     env.filters["coord"] = lambda x: f"{float(x):.6g}"

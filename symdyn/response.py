@@ -70,11 +70,8 @@ class Roots:
         for (a, b), m in self.pairs:
             for j in range(m):
                 if self.exact:
-                    z = a + sympy.I * b
-                    vals = [sympy.expand_complex(_falling(k, j) * z ** (k - j)) if k >= j
-                            else sympy.Integer(0) for k in range(n)]
-                    cols.append([sympy.re(v) for v in vals])
-                    cols.append([sympy.im(v) for v in vals])
+                    # D (e^{at} t^j cos, sin): real recursion, no complex powers
+                    cols += _pair_derivatives(a, b, j, n)
                     continue
                 import mpmath      # numeric roots: powers in 30-digit complex arithmetic
                 mpmath.mp.dps = NUMERIC_DIGITS
@@ -108,6 +105,28 @@ class OdeSolution:
     constants: dict                  # Symbol -> value
     response: sympy.Expr
     forcing: sympy.Expr
+
+
+def _pair_derivatives(a, b, j, n):
+    """Columns of the k-th derivatives at 0 (k < n) of t^j e^{at} cos bt and
+    t^j e^{at} sin bt, by the Leibniz rule on t^j and a real recursion for
+    D^m of e^{at} (cos bt, sin bt) = e^{at} (p_m cos + q_m sin)."""
+    pc, qc = [sympy.Integer(1)], [sympy.Integer(0)]      # for cos
+    ps, qs = [sympy.Integer(0)], [sympy.Integer(1)]      # for sin
+    for _ in range(n):
+        p, q = pc[-1], qc[-1]
+        pc.append(sympy.expand(a * p + b * q))
+        qc.append(sympy.expand(a * q - b * p))
+        p, q = ps[-1], qs[-1]
+        ps.append(sympy.expand(a * p + b * q))
+        qs.append(sympy.expand(a * q - b * p))
+    # at t = 0 only the term where t^j is differentiated j times survives:
+    # d^k [t^j g] (0) = C(k, j) j! g^{(k-j)}(0), and g^{(m)}(0) = p_m
+    cos_col = [sympy.binomial(k, j) * sympy.factorial(j) * pc[k - j] if k >= j else 0
+               for k in range(n)]
+    sin_col = [sympy.binomial(k, j) * sympy.factorial(j) * ps[k - j] if k >= j else 0
+               for k in range(n)]
+    return [cos_col, sin_col]
 
 
 def _falling(k, j):
@@ -156,7 +175,7 @@ def _s():
     return sympy.Dummy("s")
 
 
-def char_roots(coeffs, *, symbolic=False):
+def char_roots(coeffs, *, symbolic=False, hint=None):
     """The roots of ``sum coeffs[k] s^k``.
 
     >>> r = char_roots([2, 3, 1])
@@ -182,9 +201,12 @@ def char_roots(coeffs, *, symbolic=False):
             elif d == 2:
                 a, b, c = fp.all_coeffs()
                 disc = sympy.factor(b ** 2 - 4 * a * c)
+                # the sign of the discriminant for the given values (if any)
+                # picks the form: real exponentials or a damped oscillation
+                sign = disc.xreplace(hint) if hint else disc
                 if disc == 0:
                     generic.append((sympy.cancel(-b / (2 * a)), 2 * m))
-                elif disc.is_negative:
+                elif sign.is_negative:
                     pairs.append(((sympy.cancel(-b / (2 * a)),
                                    sympy.sqrt(-disc) / (2 * a)), m))
                 else:
@@ -322,7 +344,7 @@ def particular_solution(coeffs, forcing):
     return yp
 
 
-def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False):
+def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None):
     """Solve ``sum coeffs[k] y^(k) = forcing`` on t > 0 with
     ``y^(k)(0+) = initial[k]``.
 
@@ -337,7 +359,7 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False):
     if n == 0:
         y = sympy.expand(forcing / coeffs[0])
         return OdeSolution(Roots([], [], True, symbolic), y, sympy.Integer(0), {}, y, forcing)
-    roots = char_roots(coeffs, symbolic=symbolic)
+    roots = char_roots(coeffs, symbolic=symbolic, hint=hint)
     yp = particular_solution(coeffs, forcing) if forcing != 0 else sympy.Integer(0)
     basis = roots.basis()
     if len(basis) != n:
@@ -379,14 +401,19 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False):
 def tidy(expr):
     """A symbolic response as a textbook prints it: one factored coefficient
     per exponential (and sine, cosine) of t, exponents factored too."""
-    expr = sympy.expand(expr, power_exp=False)
-    expr = expr.replace(lambda e: isinstance(e, sympy.exp),
-                        lambda e: sympy.exp(sympy.factor(sympy.together(e.args[0]))))
-    groups = {}
+    terms = []
     for term in sympy.Add.make_args(expr):
+        if any(isinstance(f, sympy.Add) and f.has(t) for f in sympy.Mul.make_args(term)):
+            terms += sympy.Add.make_args(sympy.expand_mul(term))
+        else:
+            terms.append(term)
+    groups = {}
+    for term in terms:
         coeff, funcs = sympy.Integer(1), sympy.Integer(1)
         for f in sympy.Mul.make_args(term):
-            if f.has(t):
+            if isinstance(f, sympy.exp):
+                funcs *= sympy.exp(sympy.factor(sympy.together(f.args[0])))
+            elif f.has(t):
                 funcs *= f
             else:
                 coeff *= f

@@ -13,7 +13,7 @@ import sympy
 
 from .elements import Passive, Source, TwoPort
 from .figures import graph_layout, sketch_data
-from .latex import latex, name_latex, number, term_list_latex
+from .latex import dot_latex, latex, name_latex, number, term_list_latex
 
 __all__ = ["sheet_context", "ode_latex", "deriv_latex"]
 
@@ -68,22 +68,31 @@ def _given(problem):
     rows = []
     for name in problem.parameter_order:
         if name in problem.values:
-            rows.append({"name": name_latex(name), "value": latex(problem.values[name])})
+            rows.append({"name": name_latex(name), "value": _given_number(problem.values[name])})
     for el in problem.elements:
         if isinstance(el, Source):
             inp = el.input
             rows.append({"name": name_latex(el.name) + "(t)",
                          "value": _input_latex(inp), "input": True})
+    for var, val in problem.initial.items():
+        rows.append({"name": name_latex(var) + "(0^-)", "value": _given_number(val)})
     return rows
+
+
+def _given_number(v):
+    """Exact values as given; very large or small ones in powers of ten."""
+    if v.is_Rational and v != 0 and (abs(v) >= 10 ** 6 or abs(v) < sympy.Rational(1, 10 ** 4)):
+        return number(v, 6)
+    return latex(v)
 
 
 def _input_latex(inp):
     a = latex(inp.amplitude)
     match inp.shape:
         case "step":
-            return f"{a}\\, u_s(t)"
+            return f"{a}\\ u_s(t)"
         case "impulse":
-            return f"{a}\\, \\delta(t)"
+            return f"{a}\\ \\delta(t)"
         case "constant":
             return a + " \\text{ (for all } t)"
     return latex(inp.smooth_part()) + "\\quad (t > 0)"
@@ -103,29 +112,44 @@ def _branch_rows(lg):
     return rows
 
 
+def port_latex(element, port):
+    """Port k of a two-port: ``{G}_{(1)}``, braced so that a subscripted name
+    (``T_{r}``) takes the port number without a double subscript."""
+    return f"{{{name_latex(element)}}}_{{({port})}}"
+
+
+def _branch_latex(lg, name):
+    b = lg.branch(name)
+    if b.port is None:
+        return name_latex(name)
+    return port_latex(b.element.name, b.port)
+
+
 def _dependent(lg):
     out = []
     for name, related, kind in lg.dependent:
         b = lg.branch(name)
         if kind == "A":
-            out.append({"element": name, "kind": "A", "variable": name_latex(b.across),
-                        "related": ", ".join(related)})
+            out.append({"element": name_latex(name), "kind": "A",
+                        "variable": name_latex(b.across),
+                        "related": [_branch_latex(lg, r) for r in related]})
         else:
-            out.append({"element": name, "kind": "T", "variable": name_latex(b.through),
-                        "related": ", ".join(related)})
+            out.append({"element": name_latex(name), "kind": "T",
+                        "variable": name_latex(b.through),
+                        "related": [_branch_latex(lg, r) for r in related]})
     return out
 
 
 def _matrix_latex(M):
     if M.rows == 0 or M.cols == 0:
-        return "[\\,]"
+        return "[\\ ]"
     rows = [" & ".join(latex(sympy.factor(x)) for x in M.row(i)) for i in range(M.rows)]
     return "\\begin{bmatrix} " + " \\\\ ".join(rows) + " \\end{bmatrix}"
 
 
 def _vector_latex(names):
     if not names:
-        return "[\\,]"
+        return "[\\ ]"
     return "\\begin{bmatrix} " + " \\\\ ".join(name_latex(n) for n in names) + \
         " \\end{bmatrix}"
 
@@ -145,12 +169,12 @@ def _operator(system):
 def _state_space(ss):
     if not ss.states:
         return None
-    dx = "\\begin{bmatrix} " + " \\\\ ".join(f"\\dot{{{name_latex(x)}}}" for x in ss.states) + \
+    dx = "\\begin{bmatrix} " + " \\\\ ".join(dot_latex(x) for x in ss.states) + \
         " \\end{bmatrix}"
     return {"dx": dx, "x": _vector_latex(ss.states), "A": _matrix_latex(ss.A),
             "B": _matrix_latex(ss.B), "E": _matrix_latex(ss.E),
             "u": _vector_latex(ss.inputs), "du": "\\begin{bmatrix} " + " \\\\ ".join(
-                f"\\dot{{{name_latex(u)}}}" for u in ss.inputs) + " \\end{bmatrix}"
+                dot_latex(u) for u in ss.inputs) + " \\end{bmatrix}"
             if ss.inputs else "", "has_E": ss.has_input_derivative,
             "has_inputs": bool(ss.inputs)}
 
@@ -161,7 +185,7 @@ def _output_equation(oe, ss, name):
         terms.append((sympy.factor(oe.C[0, i]), name_latex(x)))
     for j, u in enumerate(ss.inputs):
         terms.append((sympy.factor(oe.D[0, j]), name_latex(u)))
-        terms.append((sympy.factor(oe.F[0, j]), f"\\dot{{{name_latex(u)}}}"))
+        terms.append((sympy.factor(oe.F[0, j]), dot_latex(u)))
     return f"{name_latex(name)} = {term_list_latex(terms)}"
 
 
@@ -186,7 +210,7 @@ def _roots_latex(roots):
     for r, m in roots.real + roots.generic:
         out.append({"value": latex(r), "multiplicity": m})
     for (a, b), m in roots.pairs:
-        out.append({"value": f"{latex(a)} \\pm {latex(b)}\\, j", "multiplicity": m})
+        out.append({"value": f"{latex(a)} \\pm {latex(b)}\\ j", "multiplicity": m})
     return out
 
 
@@ -223,7 +247,7 @@ def _figures_rows(fig):
     if fig.get("peak_time") is not None:
         rows.append(("peak", f"{number(fig['peak_value'])} \\text{{ at }} t_p = "
                      f"{number(fig['peak_time'])}\\ \\mathrm{{s}}"))
-        rows.append(("overshoot", f"{number(fig['overshoot'])}\\,\\%"))
+        rows.append(("overshoot (percent)", number(fig["overshoot"])))
     return [{"name": a, "value": b} for a, b in rows]
 
 
@@ -253,7 +277,7 @@ def _output(sol, res):
          "output_equation": _output_equation(out.output_equation, an.state_space, y)
          if not out.displacement and y not in an.state_space.states else None,
          "cancelled": None, "numeric_ode": None, "solution": None, "symbolic": None,
-         "symbolic_lines": None,
+         "symbolic_lines": None, "cancelled_zero": False,
          "figures": None, "checks": res.checks, "sketch": None, "note": res.note}
     if out.displacement:
         el = out.of_element
@@ -265,20 +289,25 @@ def _output(sol, res):
                                                            ode.system.gens))))
         gexpr = gexpr.subs(ode.system.s, sympy.Symbol("D"))
         if gexpr.has(sympy.Symbol("D")):
+            gexpr = sympy.factor(gexpr)
+            if gexpr.could_extract_minus_sign():
+                gexpr = -gexpr
             d["cancelled"] = latex(gexpr)
+            d["cancelled_zero"] = bool(sympy.Poly(gexpr, sympy.Symbol("D")).as_expr().subs(
+                sympy.Symbol("D"), 0) == 0 and sympy.Poly(gexpr, sympy.Symbol("D")).is_monomial)
     if res.ode_lhs and problem.values:
         nl, nr = ode_latex(y, res.ode_lhs, res.ode_rhs, LINE)
         d["numeric_ode"] = {"lines": ode_lines(nl, nr), "full": res.full_order}
     elif res.ode_lhs:
         d["numeric_ode"] = None
-    d["transfer"] = [x for x in (_transfer_latex(y, tf) for tf in res.transfer)
-                     if len(x["latex"]) < 6 * LINE]
+    d["transfer"] = [_transfer_latex(y, tf) for tf in res.transfer]
     solved = res.solution or res.symbolic
     if solved is not None:
         d["solution"] = _solution_part(res, solved, y, numeric=res.solution is not None)
     if res.symbolic is not None and res.solution is not None:
         d["symbolic"] = latex(res.response_symbolic)
-        d["symbolic_lines"] = response_lines(res.response_symbolic)
+        lines = response_lines(res.response_symbolic)
+        d["symbolic_lines"] = lines if len(lines) <= 3 else None
     if res.figures:
         d["figures"] = _figures_rows(res.figures)
         d["classification"] = res.figures["classification"]
@@ -292,13 +321,26 @@ def _poly_latex(coeffs, var="s"):
     return term_list_latex([(sympy.factor(c), o) for c, o in terms])
 
 
+def _poly_lines(coeffs, var="s"):
+    terms = [(sympy.factor(coeffs[k]), (var if k == 1 else f"{var}^{{{k}}}") if k else "")
+             for k in range(len(coeffs) - 1, -1, -1)]
+    return term_list_latex(terms, LINE)
+
+
 def _transfer_latex(y, tf):
     ode = tf["ode"]
     num = _poly_latex(ode.rhs[tf["input"]])
     den = _poly_latex(ode.lhs)
-    g = f"\\frac{{{name_latex(y)}(s)}}{{{name_latex(tf['input'])}(s)}} = " \
-        f"\\frac{{{num}}}{{{den}}}"
-    out = {"input": name_latex(tf["input"]), "latex": g, "poles": None, "zeros": None}
+    ratio = f"\\frac{{{name_latex(y)}(s)}}{{{name_latex(tf['input'])}(s)}}"
+    out = {"input": name_latex(tf["input"]), "poles": None, "zeros": None}
+    if len(num) + len(den) < 2 * LINE:
+        out["lines"] = [f"{ratio} &= \\frac{{{num}}}{{{den}}}"]
+    else:
+        nl = _poly_lines(ode.rhs[tf["input"]])
+        dl = _poly_lines(ode.lhs)
+        out["lines"] = ([f"{ratio} &= \\frac{{N(s)}}{{\\Delta(s)}}", f"N(s) &= {nl[0]}"] +
+                        [f"&\\quad {x}" for x in nl[1:]] + [f"\\Delta(s) &= {dl[0]}"] +
+                        [f"&\\quad {x}" for x in dl[1:]])
     if tf["poles"] is not None:
         out["poles"] = [r["value"] for r in _roots_latex(tf["poles"]) for _ in
                         range(r["multiplicity"])]
@@ -327,7 +369,7 @@ def _solution_part(res, solved, y, numeric):
             "forcing": response_lines(res.forcing) if res.forcing is not None and
             res.forcing != 0 else None,
             "initial": [{"k": k, "lhs": (name_latex(y) if k == 0 else
-                                         ("\\dot{" + name_latex(y) + "}" if k == 1 else
+                                         (dot_latex(y) if k == 1 else
                                           f"{name_latex(y)}^{{({k})}}")) + "(0^+)",
                          "value": latex(v)} for k, v in enumerate(res.initial[:n])],
             "jumps": [_jump_words(j) for j in res.jumps],
@@ -352,7 +394,7 @@ def sheet_context(sol):
                for e in se.by_kind(k)]
            for k in ("elemental", "two-port", "continuity", "compatibility")}
     names = {b.name: (name_latex(b.name) if b.port is None else
-                      f"{name_latex(b.element.name)}_{{({b.port})}}") for b in lg.branches}
+                      port_latex(b.element.name, b.port)) for b in lg.branches}
     subst = [{"element": name_latex(s["element"]), "lhs": latex(s["eq"].lhs),
               "rhs": latex(s["eq"].rhs),
               "uses": s["uses"]} for s in an.steps[1]["equations"]]

@@ -101,7 +101,10 @@ def _ode_used(out, subs, full):
         # a constant common factor is no mode: divide it out (with numbers,
         # the integer content, so that 12500 s^5 + 300000 s^4 reads s^5 + 24 s^4)
         g = sympy.gcd_list([c for c in lhs + [x for cs in rhs.values() for x in cs] if c != 0])
+        top = next((c for c in reversed(lhs) if c != 0), 1)
         if g != 0 and not g.has(t):
+            if top.could_extract_minus_sign():
+                g = -g
             lhs = [sympy.cancel(c / g) for c in lhs]
             rhs = {u: [sympy.cancel(c / g) for c in cs] for u, cs in rhs.items()}
     return lhs, rhs
@@ -109,7 +112,10 @@ def _ode_used(out, subs, full):
 
 def _solve_one(analysis, out, subs, symbolic):
     problem = analysis.problem
-    full = any(v != 0 for v in problem.initial.values())
+    # with energy stored at 0-, every mode may appear: the ODE before
+    # cancellation (when cancelling removed a factor in s)
+    full = any(v != 0 for v in problem.initial.values()) and \
+        _s_order(out.ode.full_lhs_poly) > out.ode.order
     lhs, rhs = _ode_used(out, subs, full)
     ns = numeric_system(analysis, out, subs)
     order = len(lhs) - 1
@@ -124,12 +130,17 @@ def _solve_one(analysis, out, subs, symbolic):
     before += sum((ns.D[0, k] * ns.u_before[k] for k in range(len(ns.inputs))),
                   sympy.Integer(0))
     g = _forcing(rhs, ns)
-    sol = solve_linear_ode(lhs[:order + 1], g, y0, symbolic=symbolic)
+    sol = solve_linear_ode(lhs[:order + 1], g, y0, symbolic=symbolic,
+                           hint=problem.substitutions if symbolic else None)
     after = sympy.expand(sol.response.subs(t, 0))
     if sympy.expand(after - before) != 0:
         jumps = jumps + [{"variable": out.name, "before": sympy.expand(before), "after": after,
                           "cause": "output", "source": None}]
     return lhs, rhs, full, y0, jumps, g, sol
+
+
+def _s_order(p):
+    return max((m[0] for m in p.itermonoms()), default=0) if p else 0
 
 
 def _numeric(ode, p, subs):

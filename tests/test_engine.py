@@ -259,3 +259,18 @@ def test_mixed_exact_and_numeric_roots():
            {"kind": "spring", "name": "s3", "nodes": ["3", "2"], "value": 2}]
     sol = solve(_problem(els, ["v_M1"]))
     assert all(c["passed"] for c in sol.output("v_M1").checks)
+
+
+def test_basis_derivatives_at_zero_against_differentiation():
+    """Regression: the closed-form derivative matrix of the homogeneous basis
+    (a real recursion for e^{at} cos/sin bt) against sympy's diff."""
+    from symdyn.response import char_roots
+    t = sympy.Symbol("t")
+    for coeffs in ([0, 5, 2, 1], [10, 0, 7, 0, 1], [4, 4, 5, 2, 1]):
+        roots = char_roots(coeffs)
+        n = len(coeffs) - 1
+        rows = roots.derivatives_at_zero(n)
+        for k in range(n):
+            for f, got in zip(roots.basis(), rows[k]):
+                want = sympy.diff(f, t, k).subs(t, 0)
+                assert sympy.N(got - want, 20) == 0 or abs(sympy.N(got - want)) < 1e-12

@@ -16,6 +16,8 @@ from symdyn.solution import solve
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 SOLUTIONS = ROOT / "solutions"
+#: the title solutions/ is built with (README: how to regenerate solutions/)
+KEY_TITLE = "symdyn worked examples: answer key"
 needs_tex = pytest.mark.skipif(shutil.which("latexmk") is None, reason="TeX Live missing")
 
 
@@ -79,11 +81,11 @@ def test_pdf_compiles_without_overfull_boxes(name):
 
 def test_committed_solutions_are_fresh(tmp_path):
     """solutions/ is what `symdyn build examples -o solutions` writes."""
-    build_answer_key(EXAMPLES, tmp_path, formats=("md", "tex", "json"))
+    build_answer_key(EXAMPLES, tmp_path, formats=("md", "tex", "json"), title=KEY_TITLE)
     fresh = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
     committed = {p.name: p.read_bytes() for p in SOLUTIONS.iterdir()
                  if p.suffix in (".md", ".tex", ".svg", ".json")}
-    assert sorted(fresh) == sorted(committed), "regenerate: symdyn build examples -o solutions"
+    assert sorted(fresh) == sorted(committed), "regenerate solutions/ (see the README)"
     stale = [n for n in fresh if fresh[n] != committed[n]]
     assert not stale, f"stale sheets (regenerate them): {stale}"
 
