@@ -23,6 +23,7 @@ from .elements import t
 __all__ = ["graph_layout", "graph_svg", "sketch_data", "sketch_svg"]
 
 NODE_GAP = 2.6
+DROP_GAP = 1.3          # between branches that drop from one node to ground
 HEIGHT = 2.0
 
 
@@ -45,7 +46,7 @@ def graph_layout(lg):
         for n, m in ((b.tail, b.head), (b.head, b.tail)):
             if m.startswith("g:") and not n.startswith("g:"):
                 drops[n] = drops.get(n, 0) + 1
-    gap = max(NODE_GAP, 0.9 * max(drops.values(), default=1) + 1.0)
+    gap = max(NODE_GAP, DROP_GAP * max(drops.values(), default=1) + 1.2)
     for comp in comps:
         order = []
         for b in lg.branches:
@@ -75,7 +76,7 @@ def graph_layout(lg):
         x, y = nodes[top]
         k = len(bs)
         for j, b in enumerate(bs):
-            dx = (j - (k - 1) / 2) * 0.9
+            dx = (j - (k - 1) / 2) * DROP_GAP
             up = b.head == top
             down_pts = [(x, y), (x + dx, y), (x + dx, 0.0)] if dx else [(x, y), (x, 0.0)]
             pts = down_pts[::-1] if up else down_pts
