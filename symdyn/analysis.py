@@ -6,7 +6,8 @@ solution stage and the sheet read.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from functools import cached_property
 
 import sympy
 
@@ -42,7 +43,11 @@ class Analysis:
     system: object
     state_space: object
     outputs: dict
-    steps: list = field(default_factory=list)
+
+    @cached_property
+    def steps(self):
+        """The elimination's step records (made when a sheet asks for them)."""
+        return elimination_steps(self.graph, self.equations, self.system, self.problem)
 
     @property
     def order(self):
@@ -98,8 +103,7 @@ def analyze(problem, outputs=None):
                 ode.lhs_poly = ode.lhs_poly.exquo(s)
                 ode.full_lhs_poly = ode.full_lhs_poly.exquo(s)
         outs[name] = OutputAnalysis(name, form, disp, ode, oeq, elname)
-    steps = elimination_steps(lg, se, system, problem)
-    return Analysis(problem, lg, se, system, ss, outs, steps)
+    return Analysis(problem, lg, se, system, ss, outs)
 
 
 def _is_state_derivative(ss, oeq):

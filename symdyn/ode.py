@@ -20,11 +20,14 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import sympy
-from sympy.polys.domains import EX, QQ, ZZ
+from sympy.polys.domains import EX, GF, QQ, ZZ
 from sympy.polys.rings import ring as poly_ring
 
+from ._lazy import lazy
 from .elements import Passive, TwoPort
 from .errors import LimitError
+
+np = lazy("numpy")
 
 __all__ = ["OperatorSystem", "ODE", "operator_system", "derive_ode", "sparse_det",
            "MAX_DET_STATES", "evaluate", "coefficients", "coefficient_strings",
@@ -332,24 +335,34 @@ def coefficient_strings(system, p):
 def _poly_string(terms, names, to):
     if not terms:
         return "0"
+    powers = [{} for _ in names]
     out = []
     for monom in sorted(terms, reverse=True):
-        c = to(terms[monom])
-        factors = [n if e == 1 else f"{n}**{e}" for n, e in zip(names, monom) if e]
-        neg = c.is_Number and c < 0
-        a = -c if neg else c
+        c = terms[monom]
+        c = int(c) if isinstance(c, int) or type(c).__name__ == "mpz" else to(c)
+        factors = []
+        for i, e in enumerate(monom):
+            if e:
+                f = powers[i].get(e)
+                if f is None:
+                    f = powers[i][e] = names[i] if e == 1 else f"{names[i]}**{e}"
+                factors.append(f)
+        if isinstance(c, int):
+            neg, a = c < 0, abs(c)
+            text = str(a)
+        else:
+            neg = c.is_Number and c < 0
+            a = -c if neg else c
+            text = str(a) if (a.is_Rational or a.is_Symbol) else f"({a})"
         if not factors:
-            body = str(a)
+            body = text
         elif a == 1:
             body = "*".join(factors)
         else:
-            text = str(a)
-            if not (a.is_Integer or a.is_Symbol):
-                text = f"({text})" if not a.is_Rational else text
             body = text + "*" + "*".join(factors)
-        out.append(("-" if neg else "+", body))
-    first = ("-" if out[0][0] == "-" else "") + out[0][1]
-    return first + "".join(f" {sg} {b}" for sg, b in out[1:])
+        out.append((neg, body))
+    first = ("-" if out[0][0] else "") + out[0][1]
+    return first + "".join((" - " if neg else " + ") + b for neg, b in out[1:])
 
 
 def _border(system, form):
@@ -457,19 +470,38 @@ def _shift(R, p, k):
     return R.from_dict({(m[0] - k,) + m[1:]: c for m, c in p.iterterms()})
 
 
+def _exponents(p):
+    """``(exps, coeffs)``: the exponent matrix and the integer coefficients."""
+    exps = np.array(list(p.itermonoms()), dtype=np.int64)
+    return exps, [int(c) for c in p.itercoeffs()]
+
+
 def evaluate(system, p, s_value, values):
     """The number p(s_value, values...) with values in generator order (floats or
-    complex); fast for large polynomials."""
-    vals = [s_value] + list(values)
-    total = 0
-    to = system.ring.domain.to_sympy
-    for m, c in p.iterterms():
-        v = float(to(c)) if not isinstance(c, int) else float(c)
-        for e, x in zip(m, vals):
-            if e:
-                v *= x ** e
-        total += v
-    return total
+    complex); vectorised over the terms, fast for large polynomials."""
+    if not p:
+        return 0.0
+    if system.ring.domain != ZZ:
+        vals = [s_value] + list(values)
+        to = system.ring.domain.to_sympy
+        return sum(complex(to(c)) * _prod(x ** e for e, x in zip(m, vals) if e)
+                   for m, c in p.iterterms())
+    exps, coeffs = _exponents(p)
+    acc = np.array([float(c) for c in coeffs], dtype=complex)
+    for i, x in enumerate([s_value] + list(values)):
+        col = exps[:, i]
+        top = int(col.max())
+        if top:
+            table = np.array([complex(x) ** e for e in range(top + 1)])
+            acc = acc * table[col]
+    return complex(acc.sum())
+
+
+def _prod(items):
+    out = 1
+    for x in items:
+        out *= x
+    return out
 
 
 def numeric_coefficients(system, p, subs):
@@ -512,34 +544,51 @@ def _gcd_all(polys):
     return g
 
 
-def _specialise(R, p, values):
-    """The univariate polynomial in s of p with the parameters set to values."""
+_PRIME = 2_147_483_629          # a prime below 2**31: products fit in int64 after reduction
+
+
+def _specialise(p, values):
+    """``{k: c}``: p with the parameters set to ``values`` (mod a prime), as a
+    polynomial in s; vectorised over the terms."""
+    exps, coeffs = _exponents(p)
+    acc = np.array([c % _PRIME for c in coeffs], dtype=np.int64)
+    for i, x in enumerate(values, start=1):
+        col = exps[:, i]
+        top = int(col.max())
+        if top:
+            table = np.array([pow(x, e, _PRIME) for e in range(top + 1)], dtype=np.int64)
+            acc = acc * table[col] % _PRIME
     out = {}
-    for m, c in p.iterterms():
-        v = c
-        for e, x in zip(m[1:], values):
-            if e:
-                v *= x ** e
-        out[m[0]] = out.get(m[0], 0) + v
+    for k, v in zip(exps[:, 0].tolist(), acc.tolist()):
+        out[k] = (out.get(k, 0) + v) % _PRIME
     return out
 
 
 def _share_s_factor(R, polys):
-    """False when a specialisation proves the polynomials share no factor in s."""
+    """False when a specialisation proves the polynomials share no factor in s.
+
+    The parameters are set to numbers and the polynomials reduced modulo a
+    prime; their gcd in s can only be larger than the specialised true gcd,
+    so degree 0 there proves there is no common factor in s (provided no
+    leading coefficient vanished).
+    """
     if len(R.gens) == 1 or R.domain != ZZ:
         return True
-    U, _ = poly_ring("x", QQ)
-    for seed in (0, 1):
-        vals = [((7919 * (i + 3) + 104729 * seed) % 997) + 2 for i in range(len(R.gens) - 1)]
+    F = GF(_PRIME)
+    U, _ = poly_ring("x", F)
+    for seed in (0, 1, 2):
+        vals = [((7919 * (i + 3) + 104729 * seed) % 99991) + 2 for i in range(len(R.gens) - 1)]
         g = None
+        lost = False
         for p in polys:
-            d = _specialise(R, p, vals)
-            u = U.from_dict({(k,): QQ(v) for k, v in d.items() if v})
-            if not u:
-                continue
+            d = _specialise(p, vals)
+            u = U.from_dict({(k,): F(v) for k, v in d.items() if v})
+            if not u or u.degree() != _s_degree(p):
+                lost = True
+                break
             g = u if g is None else g.gcd(u)
-            if g.degree() == 0:
-                return False
+        if not lost:
+            return g.degree() > 0
     return True
 
 
