@@ -27,8 +27,13 @@ import sympy
 from .elements import t
 from .errors import SolveError
 
+
+class NoClosedForm(SolveError):
+    """The input has no closed-form particular solution here (it is not an
+    exponential polynomial)."""
+
 __all__ = ["Roots", "OdeSolution", "solve_linear_ode", "char_roots", "particular_solution",
-           "exp_poly_terms", "derivative_values", "tidy", "NUMERIC_DIGITS"]
+           "exp_poly_terms", "derivative_values", "tidy", "NoClosedForm", "NUMERIC_DIGITS"]
 
 #: Digits of numeric characteristic roots.
 NUMERIC_DIGITS = 30
@@ -272,13 +277,13 @@ def exp_poly_terms(expr):
                     poly *= f
                     continue
                 if lin.degree() > 1:
-                    raise SolveError(f"the input term {term} is not an exponential polynomial")
+                    raise NoClosedForm(f"the input term {term} is not an exponential polynomial")
                 c1, c0 = (lin.all_coeffs() + [0])[:2] if lin.degree() == 1 else (0, arg)
                 a += c1
                 poly *= sympy.exp(c0)
             else:
                 if f.has(t) and not (f.is_polynomial(t)):
-                    raise SolveError(f"the input term {term} is not an exponential polynomial")
+                    raise NoClosedForm(f"the input term {term} is not an exponential polynomial")
                 poly *= f
         out[a] = out.get(a, 0) + poly
     return {a: sympy.expand(p) for a, p in out.items() if sympy.expand(p) != 0}

@@ -15,6 +15,7 @@ import sympy
 from .analysis import analyze
 from .elements import t
 from .errors import SolveError
+from .response import NoClosedForm
 from .response import NUMERIC_DIGITS, char_roots, solve_linear_ode
 from .initial import initial_values, numeric_system
 from .ode import numeric_coefficients
@@ -74,6 +75,20 @@ class Solution:
 
     def output(self, name):
         return self.outputs[name]
+
+    def _repr_markdown_(self):
+        """The worked solution in a notebook (Markdown, figures left out)."""
+        from .render import render_markdown     # rendering is the last stage
+        return render_markdown(self, None)[None]
+
+    def _repr_latex_(self):
+        """The input-output equations, as LaTeX for a notebook."""
+        from .sheet import ode_latex
+        lines = []
+        for name, res in self.outputs.items():
+            lhs, rhs = ode_latex(name, res.analysis.ode.lhs, res.analysis.ode.rhs)
+            lines.append(f"{lhs[0]} &= {rhs[0]}")
+        return "$$\\begin{aligned}" + " \\\\ ".join(lines) + "\\end{aligned}$$"
 
 
 def _forcing(rhs, ns):
@@ -195,10 +210,17 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
         exprs += list(problem.initial.values())
         numeric_ok = _has_values(problem, exprs)
         if numeric_ok:
-            lhs, rhs, full, y0, jumps, g, sol = _solve_one(analysis, out, subs, False)
-            res.ode_lhs, res.ode_rhs, res.full_order = lhs, rhs, full
-            res.initial, res.jumps, res.forcing, res.solution = y0, jumps, g, sol
-            res.response = sol.response
+            try:
+                lhs, rhs, full, y0, jumps, g, sol = _solve_one(analysis, out, subs, False)
+            except NoClosedForm as exc:
+                # an input with no closed-form particular solution: the ODE and
+                # the state equations stand, the response is not given
+                res.note = f"no closed-form response: {exc.message}"
+                numeric_ok = False
+            else:
+                res.ode_lhs, res.ode_rhs, res.full_order = lhs, rhs, full
+                res.initial, res.jumps, res.forcing, res.solution = y0, jumps, g, sol
+                res.response = sol.response
         if symbolic and out.ode.order <= MAX_SYMBOLIC_ORDER:
             try:
                 _, _, full_s, y0s, jumps_s, gs, sols = _solve_one(analysis, out, {}, True)
@@ -210,6 +232,8 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
                     res.ode_lhs, res.ode_rhs = list(out.ode.lhs), dict(out.ode.rhs)
             except (SolveError, NotImplementedError, ValueError, TypeError):
                 res.symbolic = res.response_symbolic = None
+        if res.response is None and res.response_symbolic is None and not numeric_ok:
+            res.figures = {}
         same = res.solution is not None and not res.full_order and \
             len(res.ode_lhs) - 1 == out.ode.order
         res.transfer = _transfer(out, subs if numeric_ok else None,

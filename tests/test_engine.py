@@ -274,3 +274,74 @@ def test_basis_derivatives_at_zero_against_differentiation():
             for f, got in zip(roots.basis(), rows[k]):
                 want = sympy.diff(f, t, k).subs(t, 0)
                 assert sympy.N(got - want, 20) == 0 or abs(sympy.N(got - want)) < 1e-12
+
+
+def _md(inputs, values):
+    """Mass M and damper b to ground, driven by the given force sources."""
+    els = [dict(src) for src in inputs] + [
+        {"kind": "mass", "name": "M", "nodes": ["1"]},
+        {"kind": "damper", "name": "b", "nodes": ["1", "g"]}]
+    return _problem(els, ["v_M"], values)
+
+
+def test_sinusoidal_input():
+    # v' + v = sin t, v(0) = 0: v_p = (sin t - cos t)/2, v = v_p + e^{-t}/2
+    t = sympy.Symbol("t")
+    p = _md([{"kind": "force_source", "name": "F", "nodes": ["g", "1"], "input": "sin",
+              "frequency": "w"}], {"M": 1, "b": 1, "F": 1, "w": 1})
+    v = solve(p).output("v_M").response
+    want = (sympy.sin(t) - sympy.cos(t)) / 2 + sympy.exp(-t) / 2
+    assert sympy.simplify(v - want) == 0
+
+
+def test_ramp_input():
+    # v' + v = 2 t: v = 2 t - 2 + 2 e^{-t}
+    t = sympy.Symbol("t")
+    p = _md([{"kind": "force_source", "name": "F", "nodes": ["g", "1"], "input": "ramp"}],
+            {"M": 1, "b": 1, "F": 2})
+    assert sympy.simplify(solve(p).output("v_M").response - (2 * t - 2 + 2 * sympy.exp(-t))) \
+        == 0
+
+
+def test_two_sources_superpose_with_their_signs():
+    # F1 pushes node 1 (g -> 1), F2 on [1, g] pulls it: v' + 2 v = F1 - F2 = 2 - 4
+    t = sympy.Symbol("t")
+    p = _md([{"kind": "force_source", "name": "F1", "nodes": ["g", "1"]},
+             {"kind": "force_source", "name": "F2", "nodes": ["1", "g"]}],
+            {"M": 1, "b": 2, "F1": 2, "F2": 4})
+    out = solve(p).output("v_M")
+    assert [str(c) for c in out.analysis.ode.rhs["F1"]] == ["1"]
+    assert [str(c) for c in out.analysis.ode.rhs["F2"]] == ["-1"]
+    assert sympy.simplify(out.response - (-1 + sympy.exp(-2 * t))) == 0
+
+
+def test_input_without_closed_form_keeps_the_ode():
+    p = _md([{"kind": "force_source", "name": "F", "nodes": ["g", "1"], "input": "expression",
+              "expression": "sqrt(t)"}], {"M": 1, "b": 1})
+    out = solve(p).output("v_M")
+    assert out.response is None and "closed-form" in out.note
+    assert [str(c) for c in out.analysis.ode.lhs] == ["b", "M"]
+
+
+def test_eighth_order_chain_against_nodal_simulation():
+    els = [{"kind": "force_source", "name": "F", "nodes": ["g", "1"], "amplitude": 1}]
+    for i in range(1, 5):
+        nxt = str(i + 1) if i < 4 else "g"
+        els += [{"kind": "mass", "name": f"M{i}", "nodes": [str(i)], "value": 1 + i % 2},
+                {"kind": "spring", "name": f"s{i}", "nodes": [str(i), nxt], "value": 3 * i},
+                {"kind": "damper", "name": f"d{i}", "nodes": [str(i), nxt], "value": 1}]
+    sol = solve(_problem(els, ["v_M4"]))
+    assert sol.order == 8
+    nodes, springs, A, Bv = _nodal_model(els)
+    sim = solve_ivp(lambda t, x: A @ x + Bv, (0, 8), np.zeros(len(Bv)), rtol=1e-11,
+                    atol=1e-13, t_eval=[1.0, 3.0, 8.0])
+    f = sympy.lambdify(sympy.Symbol("t"), sol.output("v_M4").response, "numpy")
+    got = np.array([complex(f(x)).real for x in sim.t])
+    assert np.allclose(got, sim.y[nodes.index("4")], rtol=1e-7, atol=1e-10)
+
+
+def test_notebook_display():
+    sol = solve(_md([{"kind": "force_source", "name": "F", "nodes": ["g", "1"]}],
+                    {"M": 5, "b": 2, "F": 10}))
+    assert "Linear graph" in sol._repr_markdown_()
+    assert r"\frac{d v_{M}}{dt}" in sol._repr_latex_()
