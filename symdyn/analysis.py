@@ -13,6 +13,7 @@ import sympy
 
 from .elements import Passive, TwoPort, t
 from .equations import LinearForm, build_equations
+from .equivalents import equivalent_elements
 from .errors import ProblemError
 from .graph import build_graph
 from .ode import derive_ode, operator_system
@@ -43,6 +44,11 @@ class Analysis:
     system: object
     state_space: object
     outputs: dict
+
+    @cached_property
+    def equivalents(self):
+        """Like elements in series or in parallel, with their equivalent value."""
+        return equivalent_elements(self.problem)
 
     @cached_property
     def steps(self):

@@ -381,6 +381,15 @@ def _solution_part(res, solved, y, numeric):
     return part
 
 
+def _equivalent(e, problem):
+    from .domains import KINDS
+    value = e.value.xreplace(problem.substitutions)
+    return {"how": e.how, "kind": KINDS[e.kind].word + "s",
+            "elements": [name_latex(n) for n in e.elements],
+            "value": latex(e.value), "number": latex(value) if value != e.value and
+            not value.free_symbols else None}
+
+
 def sheet_context(sol):
     """Everything a sheet shows, as plain data (LaTeX strings and numbers)."""
     an = sol.analysis
@@ -422,6 +431,7 @@ def sheet_context(sol):
                        "description": el.description}
                       for el in problem.elements if isinstance(el, TwoPort)],
         "passives": [el.name for el in problem.elements if isinstance(el, Passive)],
+        "equivalents": [_equivalent(e, problem) for e in an.equivalents],
     }
     return ctx
 

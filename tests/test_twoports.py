@@ -152,3 +152,29 @@ def test_power_is_conserved(path):
             power = ev(se.through[p1.name]) * ev(se.drop[p1.name]) + \
                 ev(se.through[p2.name]) * ev(se.drop[p2.name])
             assert sympy.simplify(power) == 0
+
+
+def test_equivalent_springs_dampers_and_resistors():
+    """Modeling chapter section B: parallel springs add, series springs combine
+    as reciprocals; resistors the other way round."""
+    from symdyn.equivalents import equivalent_elements
+    p = problem_from_dict({"title": "eq", "element": [
+        {"kind": "velocity_source", "name": "V", "nodes": ["g", "1"]},
+        {"kind": "spring", "name": "K1", "nodes": ["1", "2"]},
+        {"kind": "spring", "name": "K2", "nodes": ["2", "3"]},
+        {"kind": "damper", "name": "b1", "nodes": ["3", "g"]},
+        {"kind": "damper", "name": "b2", "nodes": ["3", "g"]}], "solve": {"outputs": []}})
+    got = {(e.how, e.elements): e.value for e in equivalent_elements(p)}
+    K1, K2, b1, b2 = (p.symbols[n] for n in ("K1", "K2", "b1", "b2"))
+    assert sympy.simplify(got[("series", ("K1", "K2"))] - K1 * K2 / (K1 + K2)) == 0
+    assert sympy.simplify(got[("parallel", ("b1", "b2"))] - (b1 + b2)) == 0
+    q = problem_from_dict({"title": "eq", "element": [
+        {"kind": "voltage_source", "name": "V", "nodes": ["g", "1"]},
+        {"kind": "resistor", "name": "R1", "nodes": ["1", "2"]},
+        {"kind": "resistor", "name": "R2", "nodes": ["2", "g"]},
+        {"kind": "resistor", "name": "R3", "nodes": ["1", "g"]},
+        {"kind": "resistor", "name": "R4", "nodes": ["1", "g"]}], "solve": {"outputs": []}})
+    got = {(e.how, e.elements): e.value for e in equivalent_elements(q)}
+    R1, R2, R3, R4 = (q.symbols[n] for n in ("R1", "R2", "R3", "R4"))
+    assert sympy.simplify(got[("series", ("R1", "R2"))] - (R1 + R2)) == 0
+    assert sympy.simplify(got[("parallel", ("R3", "R4"))] - R3 * R4 / (R3 + R4)) == 0
