@@ -93,8 +93,21 @@ def graph_layout(lg):
             edges.append(_edge(b, [start, ctrl, end], mid, None, curved=True))
     node_list = [{"name": n, "x": p[0], "y": p[1]} for n, p in nodes.items() if p]
     width = x0 - 1.4
+    # each two-port drawn between its two ports: a dashed link over the top
+    couplings = []
+    mids = {e["name"]: e["mid"] for e in edges if e["kind"] == "two_port"}
+    for b in lg.branches:
+        if b.port == 1:
+            other = next(x for x in lg.branches if x.element is b.element and x.port == 2)
+            (xa, ya), (xb, yb) = mids[b.name], mids[other.name]
+            top = HEIGHT + 0.8
+            couplings.append({"name": b.element.name, "points": [[xa, ya], [xa, top],
+                                                                  [xb, top], [xb, yb]],
+                              "label_at": [(xa + xb) / 2, top + 0.12]})
     return {"nodes": node_list, "edges": edges, "planes": planes, "width": width,
-            "height": HEIGHT + 1.2}
+            "height": HEIGHT + 1.2, "couplings": couplings,
+            "unit_cm": min(0.9, 15.0 / max(width + 1.5, 1.0)),
+            "text_scale": max(0.6, min(0.9, 15.0 / max(width + 1.5, 1.0)) / 0.9)}
 
 
 def _edge(b, pts, mid, top, curved=False):
@@ -155,6 +168,11 @@ def graph_svg(layout, names_latex):
         lx, ly = e["label_at"]
         ax.text(lx + 0.05, ly, "$" + names_latex.get(e["name"], e["label"]) + "$",
                 fontsize=10, ha="left", va="center", zorder=5)
+    for c in layout["couplings"]:
+        xs, ys = zip(*c["points"])
+        ax.plot(xs, ys, color="0.45", lw=1.0, ls="--", zorder=2)
+        ax.text(c["label_at"][0], c["label_at"][1], "$" + names_latex.get(c["name"], c["name"])
+                + "$", fontsize=9, ha="center", va="bottom", color="0.3")
     for n in layout["nodes"]:
         ax.add_patch(Circle((n["x"], n["y"]), 0.07, color="black", zorder=5))
         ax.text(n["x"], n["y"] + 0.22, n["name"], fontsize=10, ha="center", va="bottom")
