@@ -186,7 +186,7 @@ def _svg(fig):
     import matplotlib.pyplot as plt
     buf = io.StringIO()
     with plt.rc_context({"svg.hashsalt": "symdyn", "svg.fonttype": "none"}):
-        fig.savefig(buf, format="svg", metadata={"Date": None})
+        fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": "symdyn"})
     plt.close(fig)
     return buf.getvalue()
 
