@@ -105,12 +105,9 @@ class Element:
         return False
 
 
-@dataclass(frozen=True)
-class Passive(Element):
-    """An A-, T- or D-type one-port with its parameter ``value``."""
-
-    info: Kind = field(default=None, repr=False)
-    value: sympy.Expr = None
+class _OnePort:
+    """What a one-port reads from its :class:`~symdyn.domains.Kind`: its domain,
+    role and the names of its through and across variables."""
 
     @property
     def domain(self) -> Domain:
@@ -127,6 +124,14 @@ class Passive(Element):
     @property
     def across(self):
         return variable_name(self.domain.across, self.name)
+
+
+@dataclass(frozen=True)
+class Passive(_OnePort, Element):
+    """An A-, T- or D-type one-port with its parameter ``value``."""
+
+    info: Kind = field(default=None, repr=False)
+    value: sympy.Expr = None
 
     def operator_coefficients(self, s):
         """``(alpha, beta)`` with the elemental equation ``alpha f = beta v``.
@@ -181,27 +186,11 @@ class Passive(Element):
 
 
 @dataclass(frozen=True)
-class Source(Element):
+class Source(_OnePort, Element):
     """A through or across source with its input function."""
 
     info: Kind = field(default=None, repr=False)
     input: Input = None
-
-    @property
-    def domain(self) -> Domain:
-        return self.info.domain
-
-    @property
-    def role(self):
-        return self.info.role
-
-    @property
-    def through(self):
-        return variable_name(self.domain.through, self.name)
-
-    @property
-    def across(self):
-        return variable_name(self.domain.across, self.name)
 
     @property
     def given(self):
