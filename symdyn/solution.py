@@ -19,7 +19,7 @@ from .response import NoClosedForm
 from .response import NUMERIC_DIGITS, char_roots, solve_linear_ode
 from .initial import initial_values, numeric_system
 from .ode import numeric_coefficients
-from .verify import verify_output
+from .verify import probe_values, verify_output
 
 __all__ = ["Solution", "OutputSolution", "solve"]
 
@@ -158,6 +158,37 @@ def _s_order(p):
     return max((m[0] for m in p.itermonoms()), default=0) if p else 0
 
 
+def _verify_symbolic_by_probe(analysis, out, res):
+    """A symbolic-only response, checked like a numeric one: give every
+    parameter a generic value, solve with numbers by the independent numeric
+    route (state equations, numeric roots) and compare at several times."""
+    syms = set()
+    for g in out.ode.system.gens[1:]:
+        syms.add(g)
+    syms |= {s_ for s_ in res.response_symbolic.free_symbols if s_ != t}
+    for src in analysis.problem.sources:
+        syms |= src.input.smooth_part().free_symbols - {t}
+    probe = probe_values(sorted(syms, key=str))
+    try:
+        *_, sol = _solve_one(analysis, out, probe, False)
+    except SolveError:
+        return
+    y_num = sol.response
+    y_sym = res.response_symbolic.xreplace(probe)
+    worst = 0.0
+    for x in (0.3, 0.9, 1.7, 3.1):
+        a = complex(sympy.N(y_sym.subs(t, x), 20))
+        b = complex(sympy.N(y_num.subs(t, x), 20))
+        worst = max(worst, abs(a - b) / max(abs(b), 1e-12))
+    if not worst < 1e-8:
+        res.response_symbolic = res.symbolic = None
+        res.note = "the symbolic response failed its check at generic values and was dropped"
+    else:
+        res.checks.append({"name": "symbolic_response_generic_values", "passed": True,
+                           "value": float(worst), "tolerance": 1e-8,
+                           "detail": "(against the numeric route at generic parameter values)"})
+
+
 def _numeric(ode, p, subs):
     """numeric_coefficients, computed once per polynomial of an ODE."""
     cache = ode.__dict__.setdefault("_numeric_cache", {})
@@ -240,6 +271,8 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
                                  res.solution.roots if same else None)
         if verify:
             verify_output(analysis, res, subs, numeric_ok)
+            if not numeric_ok and res.response_symbolic is not None:
+                _verify_symbolic_by_probe(analysis, out, res)
         results[name] = res
     return Solution(problem, analysis, results)
 

@@ -25,7 +25,7 @@ from .response import derivative_values
 
 np = lazy("numpy")
 
-__all__ = ["verify_output", "RESIDUAL_TOL", "SIMULATION_TOL"]
+__all__ = ["verify_output", "probe_values", "RESIDUAL_TOL", "SIMULATION_TOL"]
 
 RESIDUAL_TOL = 1e-9
 SIMULATION_TOL = 1e-6
@@ -39,7 +39,7 @@ def _check(res, name, passed, value, tol, detail=""):
                                 f"({value:.3g} > {tol:g}) {detail}".rstrip())
 
 
-def _probe_values(symbols):
+def probe_values(symbols):
     """Deterministic, generic positive values for symbols without a value."""
     primes = [sympy.Rational(p, q) for p, q in
               ((13, 7), (17, 11), (19, 5), (23, 13), (29, 17), (31, 19), (37, 23), (41, 9))]
@@ -57,7 +57,7 @@ def _transfer_check(analysis, res, subs):
     system = ode.system
     syms |= set(system.gens[1:])
     vals = dict(subs)
-    vals.update(_probe_values([s for s in syms if s not in vals]))
+    vals.update(probe_values([s for s in syms if s not in vals]))
     s0 = complex(0.37, 1.13)
 
     def num(M):
@@ -125,10 +125,16 @@ def verify_output(analysis, res, subs, numeric_ok):
     # 4. the symbolic response against the numeric one
     if res.response_symbolic is not None:
         ys = res.response_symbolic.xreplace(subs)
-        a, b = _values_at(ys, times), _values_at(y, times)
-        scale = max([abs(v) for v in b] + [1e-30])
-        worst = max(abs(p - q) for p, q in zip(a, b)) / scale
-        if worst >= 1e-8:
+        if ys.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo):
+            worst = float("inf")         # e.g. a formula singular at these values
+        else:
+            try:
+                a, b = _values_at(ys, times), _values_at(y, times)
+            except (TypeError, ValueError, ZeroDivisionError):
+                a, b = [float("nan")], [0.0]
+            scale = max([abs(v) for v in b] + [1e-30])
+            worst = max(abs(p - q) for p, q in zip(a, b)) / scale
+        if not worst < 1e-8:             # NaN too: never keep an unchecked formula
             res.response_symbolic = None
             res.symbolic = None
             res.note = "the symbolic response did not agree with the numeric one and was dropped"

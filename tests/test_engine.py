@@ -345,3 +345,15 @@ def test_notebook_display():
                     {"M": 5, "b": 2, "F": 10}))
     assert "Linear graph" in sol._repr_markdown_()
     assert r"\frac{d v_{M}}{dt}" in sol._repr_latex_()
+
+
+def test_symbolic_response_singular_at_the_values_is_dropped():
+    """Regression: exp input whose rate equals the pole (resonance): the
+    generic symbolic formula divides by M a - b = 0 and must not be printed;
+    the numeric response is t e^{-2t} (v' + 2 v = e^{-2t})."""
+    t = sympy.Symbol("t")
+    p = _md([{"kind": "force_source", "name": "F", "nodes": ["g", "1"], "input": "exp",
+              "rate": "a"}], {"M": 1, "b": 2, "F": 1, "a": 2})
+    out = solve(p).output("v_M")
+    assert sympy.simplify(out.response - t * sympy.exp(-2 * t)) == 0
+    assert out.response_symbolic is None
