@@ -56,7 +56,6 @@ def name_latex(name):
     rest = [p for p in parts[1:] if p]
     if not rest:
         return _atom(head)
-    m = re.fullmatch(r"([A-Za-z]+?)(\d+)", head)
     sub = ",".join(_sub_atom(p) for p in rest)
     return f"{_atom(head)}_{{{sub}}}"
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import sympy
-from sympy.polys.domains import EX, GF, QQ, ZZ
+from sympy.polys.domains import EX, GF, ZZ
 from sympy.polys.rings import ring as poly_ring
 
 from ._lazy import lazy
@@ -110,7 +110,6 @@ def operator_system(lg, se, problem, s=None):
     """
     s = s or sympy.Dummy("s")
     rows = []
-    by = {b.name: b for b in lg.branches}
 
     def add(label, kind, form):
         coeffs, rhs = {}, {}

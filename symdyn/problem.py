@@ -27,7 +27,7 @@ from pathlib import Path
 import sympy
 
 from .domains import DOMAINS, GROUND_NAMES, KINDS
-from .elements import Input, Passive, Source, TwoPort, t
+from .elements import Input, Passive, Source, TwoPort
 from .errors import ExpressionError, ProblemError, ProblemErrors
 from .exprparse import parse_expression
 from .twoports import FLAG_KEYS, TWO_PORTS, two_port_law
@@ -277,7 +277,6 @@ class _Builder:
         for i, e in enumerate(raw_elements):
             name = e.get("name")
             label = name if isinstance(name, str) else f"#{i + 1}"
-            line = self.loc.element(i)
             kind = e.get("kind")
             if not isinstance(name, str) or not _IDENT.match(name):
                 self.fail(f"the name {name!r} is not an identifier (letters, digits, "

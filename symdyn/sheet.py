@@ -267,7 +267,6 @@ def _output(sol, res):
     problem = sol.problem
     out = res.analysis
     ode = out.ode
-    subs = problem.substitutions
     y = res.name
     lhs_l, rhs_l = ode_latex(y, ode.lhs, ode.rhs, LINE)
     d = {"name": y, "latex": name_latex(y), "unit": _unit(problem, y, an.graph),

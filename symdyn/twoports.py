@@ -30,7 +30,7 @@ electrical_transformer        electrical, electrical      n = n2/n1 (or ratio)
 
 from __future__ import annotations
 
-import sympy
+import sympy  # noqa: F401  (used by the doctests)
 
 from .domains import DOMAINS
 
