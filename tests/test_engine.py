@@ -90,7 +90,8 @@ def _nodal_model(els):
     return nodes, springs, A, Bv
 
 
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=12, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(networks())
 def test_random_networks_agree_with_nodal_simulation(els):
     nodes, springs, A, Bv = _nodal_model(els)

@@ -400,7 +400,8 @@ def test_large_but_allowed_numbers():
 
 # --- fuzz ------------------------------------------------------------------------
 
-FUZZ = settings(max_examples=200, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
+FUZZ = settings(max_examples=200, deadline=None, database=None, derandomize=True,
+                suppress_health_check=[HealthCheck.too_slow])
 ALPHABET = "0123456789.+-*/^()=,' xvbMkdtFe_\\{}[]fracdotsinexp"
 
 

@@ -178,7 +178,8 @@ def raw_problems(draw):
     return data
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=60, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(raw_problems())
 def test_fuzzed_problems_end_in_a_result_or_a_clean_error(data):
     try:
@@ -189,7 +190,7 @@ def test_fuzzed_problems_end_in_a_result_or_a_clean_error(data):
     assert sol.order >= 0
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, derandomize=True)
 @given(st.binary(max_size=200) | st.text(alphabet=string.printable, max_size=200))
 def test_fuzzed_bytes_end_in_a_clean_error(tmp_path_factory, blob):
     p = tmp_path_factory.mktemp("fz") / "f.toml"
