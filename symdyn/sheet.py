@@ -50,14 +50,6 @@ def ode_lines(lhs_lines, rhs_lines):
             [f"&= {rhs_lines[0]}"] + [f"&\\quad {x}" for x in rhs_lines[1:]])
 
 
-def _subs(e, subs):
-    return sympy.expand(e.xreplace(subs)) if subs else e
-
-
-def _value_latex(v):
-    return latex(v)
-
-
 def _kind_word(el):
     if isinstance(el, TwoPort):
         return el.kind.replace("_", " ")

@@ -24,10 +24,13 @@ solved(name)                     -> cached symdyn.solve(symdyn.load_problem(exam
 
 from __future__ import annotations
 
-import cmath
+import ast
+import builtins
 import functools
+import os
 import random
 import re
+import subprocess
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence
 
@@ -241,3 +244,40 @@ def solved(name: str):
 @pytest.fixture
 def examples_dir() -> Path:
     return EXAMPLES
+
+
+# -- a trap on every way of running code (injection tests) --------------------
+
+class Trap:
+    """Make every way of running code fail the test while parsing or checking."""
+
+    def __init__(self, monkeypatch):
+        self.monkeypatch, self.calls = monkeypatch, []
+
+    def boom(self, *args, **kwargs):
+        self.calls.append(args)
+        raise AssertionError("must not be called")
+
+    def only_ast(self, source, filename, mode, flags=0, *args, **kwargs):
+        if not flags & ast.PyCF_ONLY_AST:      # ast.parse may compile to a tree only
+            self.boom(source)
+        return REAL_COMPILE(source, filename, mode, flags, *args, **kwargs)
+
+    def __call__(self, func, *args, **kwargs):
+        with self.monkeypatch.context() as mp:
+            for owner, name in [(os, "system"), (os, "popen"), (subprocess, "Popen"),
+                                (builtins, "open"), (builtins, "eval"), (builtins, "exec"),
+                                (sp, "sympify")]:
+                mp.setattr(owner, name, self.boom)
+            mp.setattr(builtins, "compile", self.only_ast)
+            return func(*args, **kwargs)
+
+
+REAL_COMPILE = builtins.compile
+
+
+@pytest.fixture
+def trap(monkeypatch):
+    """Call ``trap(func, *args)``: any eval, exec, compile (but to a tree),
+    sympify, open, os.system or subprocess during the call fails the test."""
+    return Trap(monkeypatch)

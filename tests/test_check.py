@@ -23,14 +23,10 @@ the engine:
 """
 
 import ast
-import builtins
 import json
-import os
-import subprocess
 from pathlib import Path
 
 import pytest
-import sympy
 
 from symdyn import check as check_module
 from symdyn.check import FINDING_KINDS, Finding, Verdict, check_ode, check_response
@@ -386,37 +382,10 @@ INJECTIONS = [
 ]
 
 
-class Trap:
-    """Make every way of running code fail the test while checking."""
-
-    def __init__(self, monkeypatch):
-        self.monkeypatch, self.calls = monkeypatch, []
-
-    def boom(self, *args, **kwargs):
-        self.calls.append(args)
-        raise AssertionError("must not be called")
-
-    def only_ast(self, source, filename, mode, flags=0, *args, **kwargs):
-        if not flags & ast.PyCF_ONLY_AST:
-            self.boom(source)
-        return REAL_COMPILE(source, filename, mode, flags, *args, **kwargs)
-
-    def __call__(self, func, *args):
-        with self.monkeypatch.context() as mp:
-            for owner, name in [(os, "system"), (os, "popen"), (subprocess, "Popen"),
-                                (builtins, "open"), (builtins, "eval"), (builtins, "exec"),
-                                (sympy, "sympify")]:
-                mp.setattr(owner, name, self.boom)
-            mp.setattr(builtins, "compile", self.only_ast)
-            return func(*args)
-
-
-REAL_COMPILE = builtins.compile
 
 
 @pytest.mark.parametrize("text", INJECTIONS)
-def test_injections_refused(text, monkeypatch):
-    trap = Trap(monkeypatch)
+def test_injections_refused(text, trap):
     for check in (check_ode, check_response):
         with pytest.raises(ExpressionError):
             trap(check, PROBLEMS["P1"], "v_M", text)
@@ -426,8 +395,7 @@ def test_injections_refused(text, monkeypatch):
 @pytest.mark.parametrize("text, names", [
     ("b if M else F", ["if", "else"]), ("globals", ["globals"]), ("v_M' = __builtins__x", None),
 ])
-def test_names_only_injections_are_unknown_names(text, names, monkeypatch):
-    trap = Trap(monkeypatch)
+def test_names_only_injections_are_unknown_names(text, names, trap):
     if names is None:
         with pytest.raises(ExpressionError):
             trap(check_ode, PROBLEMS["P1"], "v_M", text)

@@ -1,9 +1,6 @@
 """Tests of the safe expression and ODE parser."""
 
 import ast
-import builtins
-import os
-import subprocess
 import time
 from pathlib import Path
 
@@ -300,37 +297,6 @@ INJECTIONS = [
 ]
 
 
-class Trap:
-    """Make every way of running code fail the test while parsing."""
-
-    def __init__(self, monkeypatch):
-        self.monkeypatch, self.calls = monkeypatch, []
-
-    def boom(self, *args, **kwargs):
-        self.calls.append(args)
-        raise AssertionError("must not be called")
-
-    def only_ast(self, source, filename, mode, flags=0, *args, **kwargs):
-        if not flags & ast.PyCF_ONLY_AST:      # ast.parse may compile to a tree only
-            self.boom(source)
-        return REAL_COMPILE(source, filename, mode, flags, *args, **kwargs)
-
-    def __call__(self, func, *args, **kwargs):
-        with self.monkeypatch.context() as mp:
-            for owner, name in [(os, "system"), (os, "popen"), (subprocess, "Popen"),
-                                (builtins, "open"), (builtins, "eval"), (builtins, "exec"),
-                                (sympy, "sympify")]:
-                mp.setattr(owner, name, self.boom)
-            mp.setattr(builtins, "compile", self.only_ast)
-            return func(*args, **kwargs)
-
-
-REAL_COMPILE = builtins.compile
-
-
-@pytest.fixture
-def trap(monkeypatch):
-    return Trap(monkeypatch)
 
 
 @pytest.mark.parametrize("text", INJECTIONS)

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from symdyn.build import build_answer_key
-from symdyn.latex import latex, name_latex
+from symdyn.latex import name_latex
 from symdyn.problem import load_problem
 from symdyn.render import (compile_pdf, environment, pdf_digest, render_latex,
                            render_markdown, tex_digest)
