@@ -210,12 +210,88 @@ def _perm_sign(order):
     return sign
 
 
+def _is_unit(a):
+    """True for the constant entries +1 and -1 (pivots needing no division)."""
+    if len(a) != 1:
+        return False
+    (m, c), = a.iterterms()
+    return not any(m) and (c == 1 or c == -1)
+
+
+def _reduce(rows, ncols):
+    """Eliminate the columns that need no division, keeping the determinant.
+
+    A column is removed with a pivot ``a`` at (i, j) when ``a`` is +1 or -1
+    (row r -= b a row i) or when column j has only one other entry ``b``, at
+    row r (row r := a row r - b row i, which multiplies the determinant by
+    ``a``; expanding along column j divides it out again). Either way
+    ``det M = (-1)^(i+j) a^[unit] det(minor)``. Pivots are taken in
+    Markowitz order (least fill-in first).
+
+    Returns ``(rows, ncols, sign)`` of the smaller matrix, columns renumbered.
+    """
+    rows = [dict(r) for r in rows]
+    active = list(range(len(rows)))
+    cols = {}
+    for i, r in enumerate(rows):
+        for j in r:
+            cols.setdefault(j, set()).add(i)
+    sign = 1
+    while len(active) > 1:
+        best = None
+        for i in active:
+            r = rows[i]
+            for j, a in r.items():
+                unit = _is_unit(a)
+                if not unit and len(cols[j]) != 2:
+                    continue
+                cost = ((len(r) - 1) * (len(cols[j]) - 1), not unit, len(a), i, j)
+                if best is None or cost < best[0]:
+                    best = (cost, i, j, unit)
+        if best is None:
+            break
+        _, i, j, unit = best
+        pos_i = active.index(i)
+        pos_j = sorted(cols).index(j)
+        piv_row = rows[i]
+        a = piv_row[j]
+        if (pos_i + pos_j) % 2:
+            sign = -sign
+        if unit and a != 1:
+            sign = -sign
+        for r_idx in cols[j] - {i}:
+            r = rows[r_idx]
+            b = r.pop(j)
+            if unit:
+                f = b if a == 1 else -b           # b / a for a = +-1
+                updates = {k: r.get(k, 0) - f * v for k, v in piv_row.items() if k != j}
+            else:
+                updates = {k: a * r.get(k, 0) - b * v for k, v in piv_row.items() if k != j}
+                for k in r:
+                    if k not in updates:
+                        updates[k] = a * r[k]
+            for k, v in updates.items():
+                if v:
+                    r[k] = v
+                    cols[k].add(r_idx)
+                else:
+                    r.pop(k, None)
+                    cols[k].discard(r_idx)
+        for k in piv_row:
+            cols[k].discard(i)
+        del cols[j]
+        active.remove(i)
+    relabel = {j: n for n, j in enumerate(sorted(cols))}
+    out = [{relabel[j]: v for j, v in rows[i].items()} for i in active]
+    return out, len(relabel), sign
+
+
 def sparse_det(rows, ncols, R):
     """Determinant of a square sparse matrix over the ring ``R``, division-free.
 
-    ``rows`` is a list of ``{column: entry}``. Partial products are summed
-    per set of columns used so far (a column no remaining row touches must
-    already be used).
+    The columns that need no division are eliminated first (:func:`_reduce`);
+    for the rest, partial products are summed per set of columns used so far
+    (a column no remaining row touches must already be used).
 
     >>> R, x, y = poly_ring("x,y", ZZ)
     >>> sparse_det([{0: x, 1: y}, {0: y, 1: x}], 2, R) == x**2 - y**2
@@ -223,6 +299,18 @@ def sparse_det(rows, ncols, R):
     """
     if len(rows) != ncols:
         raise ValueError("the matrix is not square")
+    if ncols == 0:
+        return R.one
+    if sum(1 for c in set().union(*rows)) < ncols:
+        return R.zero
+    rows, ncols, sign = _reduce(rows, ncols)
+    if len(rows) != ncols:                   # an emptied row: singular
+        return R.zero
+    det = _dp_det(rows, ncols, R)
+    return det if sign > 0 else -det
+
+
+def _dp_det(rows, ncols, R):
     if ncols == 0:
         return R.one
     order = _row_order(rows)
@@ -393,40 +481,90 @@ def derive_ode(system, form, output, *, displacement=False):
         return vn * (lam.exquo(vd) if R.domain == ZZ else lam / vd)
 
     crow = {j: scaled(j) for j in c}
-    den = sparse_det(system.M, n, R)
-    lhs = den * lam
-    if displacement:
-        lhs = lhs * R.gens[0]
-    rhs = {}
+    bordered = {}
     for u in system.inputs:
-        border_col = n
         rows = []
         for i, row in enumerate(system.M):
             r = dict(row)
             if u in system.N[i]:
-                r[border_col] = system.N[i][u]
+                r[n] = system.N[i][u]
             rows.append(r)
         last = dict(crow)
         if ("u", u) in cden:
-            last[border_col] = -scaled(("u", u))
+            last[n] = -scaled(("u", u))
         rows.append(last)
-        rhs[u] = -sparse_det(rows, n + 1, R)
+        bordered[u] = rows
+    den = sparse_det(system.M, n, R)
+    lhs = den if lam == R.one else den * lam
+    if displacement:
+        lhs = _shift(R, lhs, -1)             # y = x = v / s: one more s on the left
+    rhs = {u: -sparse_det(rows, n + 1, R) for u, rows in bordered.items()}
+
+    def specialised(U, values):
+        """The same determinants with the parameters set to ``values``, in the
+        univariate ring ``U`` (cheap: the entries are small)."""
+        q = sparse_det(_specialise_rows(system.M, U, values), n, U)
+        q = q * _specialise_poly(lam, U, values)
+        if displacement:
+            q = q * U.gens[0]
+        return q, {u: -sparse_det(_specialise_rows(rows, U, values), n + 1, U)
+                   for u, rows in bordered.items()}
+
     full_lhs, full_rhs = lhs, dict(rhs)
-    if R.domain == ZZ and full_lhs:
-        top = _s_degree(full_lhs)
-        lead = R.from_dict({m: c for m, c in full_lhs.iterterms() if m[0] == top})
-        if R.domain.is_negative(lead.LC):
-            full_lhs, full_rhs = -full_lhs, {u: -p for u, p in full_rhs.items()}
-    lhs, rhs, g = _cancel(R, lhs, rhs)
+    if R.domain == ZZ and full_lhs and R.domain.is_negative(_leading_s_coeff(full_lhs)):
+        full_lhs, full_rhs = -full_lhs, {u: -p for u, p in full_rhs.items()}
+    lhs, rhs, g = _cancel(R, full_lhs, full_rhs, specialised)
     return ODE(output, system, lhs, rhs, full_lhs, full_rhs, g, displacement)
 
 
-def _cancel(R, lhs, rhs):
+def _leading_s_coeff(p):
+    """The integer leading coefficient of p's top power of s (lex order)."""
+    top = _s_degree(p)
+    best = None
+    for m, c in p.iterterms():
+        if m[0] == top and (best is None or m > best[0]):
+            best = (m, c)
+    return best[1]
+
+
+def _specialise_poly(p, U, values):
+    """p (in s and the parameters) with the parameters set to ``values``, as
+    an element of the univariate ring ``U``."""
+    dom = U.domain
+    out = {}
+    for m, c in p.iterterms():
+        a = dom.convert(c)
+        for x, e in zip(values, m[1:]):
+            if e:
+                a *= x ** e
+        key = (m[0],)
+        out[key] = out.get(key, dom.zero) + a
+    return U.from_dict({k: v for k, v in out.items() if v})
+
+
+def _specialise_rows(rows, U, values):
+    out = []
+    for row in rows:
+        r = {}
+        for j, a in row.items():
+            v = _specialise_poly(a, U, values)
+            if v:
+                r[j] = v
+        out.append(r)
+    return out
+
+
+def _s_low(p):
+    return min(m[0] for m in p.itermonoms())
+
+
+def _cancel(R, lhs, rhs, specialised=None):
     """Divide both sides by their greatest common divisor; fix the sign.
 
     The common factor of Cramer's numerators and determinant is nearly always
     a power of ``s`` and a factor free of ``s``; a specialisation of the
-    parameters to numbers tells cheaply whether anything else is shared (the
+    parameters to numbers (the determinants of the specialised matrices,
+    from ``specialised``) tells cheaply whether anything else is shared (the
     gcd of the specialised polynomials can only be larger), and only then is
     the full multivariate gcd computed.
     """
@@ -437,12 +575,13 @@ def _cancel(R, lhs, rhs):
         g = _content_only(R, lhs)
     else:
         polys = [lhs] + nonzero
-        k = min(min(m[0] for m in p.itermonoms()) for p in polys)
+        k = min(_s_low(p) for p in polys)
         if k:
             lhs = _shift(R, lhs, k)
             rhs = {u: _shift(R, p, k) for u, p in rhs.items()}
             polys = [lhs] + [p for p in rhs.values() if p]
-        if _share_s_factor(R, polys):
+        keys = [u for u, p in rhs.items() if p]
+        if _share_s_factor(R, polys, specialised, k, keys):
             c = _gcd_all(polys)
         else:
             c = _common_content(R, polys)
@@ -452,18 +591,16 @@ def _cancel(R, lhs, rhs):
         g = c * R.gens[0] ** k
     if not nonzero and g != R.one and g:
         lhs = lhs.exquo(g)
-    if R.domain == ZZ:
-        top = _s_degree(lhs)
-        lead = R.from_dict({m: c for m, c in lhs.iterterms() if m[0] == top})
-        if R.domain.is_negative(lead.LC):
-            lhs = -lhs
-            rhs = {u: -p for u, p in rhs.items()}
-            g = -g
+    if R.domain == ZZ and R.domain.is_negative(_leading_s_coeff(lhs)):
+        lhs = -lhs
+        rhs = {u: -p for u, p in rhs.items()}
+        g = -g
     return lhs, rhs, g
 
 
 def _shift(R, p, k):
-    """p / s^k for p divisible by s^k (exponent arithmetic, no division)."""
+    """p / s^k for p divisible by s^k, or p * s^-k for k < 0 (exponent
+    arithmetic, no division)."""
     if not p:
         return p
     return R.from_dict({(m[0] - k,) + m[1:]: c for m, c in p.iterterms()})
@@ -546,65 +683,53 @@ def _gcd_all(polys):
 _PRIME = 2_147_483_629          # a prime below 2**31: products fit in int64 after reduction
 
 
-def _specialise(p, values):
-    """``{k: c}``: p with the parameters set to ``values`` (mod a prime), as a
-    polynomial in s; vectorised over the terms."""
-    exps, coeffs = _exponents(p)
-    acc = np.array([c % _PRIME for c in coeffs], dtype=np.int64)
-    for i, x in enumerate(values, start=1):
-        col = exps[:, i]
-        top = int(col.max())
-        if top:
-            table = np.array([pow(x, e, _PRIME) for e in range(top + 1)], dtype=np.int64)
-            acc = acc * table[col] % _PRIME
-    out = {}
-    for k, v in zip(exps[:, 0].tolist(), acc.tolist()):
-        out[k] = (out.get(k, 0) + v) % _PRIME
-    return out
-
-
-def _share_s_factor(R, polys):
+def _share_s_factor(R, polys, specialised=None, k=0, keys=()):
     """False when a specialisation proves the polynomials share no factor in s.
 
-    The parameters are set to numbers and the polynomials reduced modulo a
-    prime; their gcd in s can only be larger than the specialised true gcd,
-    so degree 0 there proves there is no common factor in s (provided no
-    leading coefficient vanished).
+    The parameters are set to numbers modulo a prime; the gcd in s of the
+    specialised polynomials can only be larger than the specialised true
+    gcd, so degree 0 there proves there is no common factor in s (provided
+    no leading coefficient vanished). ``specialised(U, values)``, when
+    given, computes the specialisations from the (small) matrix entries
+    instead of from the expanded polynomials; ``polys`` are then
+    ``[lhs] + [rhs[u] for u in keys]`` divided by ``s**k``.
     """
     if len(R.gens) == 1 or R.domain != ZZ:
         return True
     F = GF(_PRIME)
-    U, _ = poly_ring("x", F)
+    U, x = poly_ring("x", F)
+    degrees = [_s_degree(p) for p in polys]
     for seed in (0, 1, 2):
-        vals = [((7919 * (i + 3) + 104729 * seed) % 99991) + 2 for i in range(len(R.gens) - 1)]
-        g = None
-        lost = False
-        for p in polys:
-            d = _specialise(p, vals)
-            u = U.from_dict({(k,): F(v) for k, v in d.items() if v})
-            if not u or u.degree() != _s_degree(p):
-                lost = True
-                break
-            g = u if g is None else g.gcd(u)
-        if not lost:
-            return g.degree() > 0
+        vals = [F(((7919 * (i + 3) + 104729 * seed) % 99991) + 2)
+                for i in range(len(R.gens) - 1)]
+        if specialised is not None:
+            q, r = specialised(U, vals)
+            specs = [q] + [r[u] for u in keys]
+            specs = [_shift(U, p, k) if p and k else p for p in specs]
+        else:
+            specs = [_specialise_poly(p, U, vals) for p in polys]
+        if any(not u or u.degree() != d for u, d in zip(specs, degrees)):
+            continue                      # a leading coefficient vanished: another point
+        g = specs[0]
+        for u in specs[1:]:
+            g = g.gcd(u)
+        return g.degree() > 0
     return True
 
 
 def _common_content(R, polys):
-    """The common factor free of s (parameters and integers) of all polys."""
-    parts = []
-    for p in polys:
+    """The common factor free of s (parameters and integers) of all polys,
+    the smallest first (the gcd is nearly always 1 before a large one is
+    reached)."""
+    g = None
+    for p in sorted(polys, key=len):
         by = {}
         for m, c in p.iterterms():
             by.setdefault(m[0], {})[(0,) + m[1:]] = c
-        parts += [R.from_dict(d) for d in by.values()]
-    parts.sort(key=len)
-    g = parts[0]
-    for q in parts[1:]:
-        if g == 1 or g == -1:
-            break
-        g = g.gcd(q)
+        for q in sorted((R.from_dict(d) for d in by.values()), key=len):
+            g = q if g is None else g.gcd(q)
+            if g == 1 or g == -1:
+                return R.one
     return g
 
 

@@ -142,6 +142,35 @@ def test_sparse_det_matches_sympy_det():
     assert sympy.expand(got.as_expr() - M.det()) == 0
 
 
+def _det_entries():
+    from sympy.polys.domains import ZZ
+    from sympy.polys.rings import ring
+    R, s, a, b, c = ring("s,a,b,c", ZZ)
+    return R, [R.one, -R.one, a, -b, a * s + 1, s, R(2), s ** 2 + b, -c * s, 3 * a - c]
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(st.integers(2, 6).flatmap(lambda n: st.tuples(
+    st.just(n), st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1),
+                                   st.integers(0, 9)), min_size=n, max_size=3 * n))))
+def test_sparse_det_with_pivoting_matches_berkowitz(case):
+    """Unit pivots and two-entry columns are eliminated before the dynamic
+    programme; the determinant must still be sympy's (Berkowitz)."""
+    n, entries = case
+    R, pool = _det_entries()
+    S = sympy.symbols("s a b c")
+    rows = [{} for _ in range(n)]
+    for i, j, k in entries:
+        rows[i][j] = pool[k]
+    M = sympy.zeros(n, n)
+    for i, r in enumerate(rows):
+        for j, v in r.items():
+            M[i, j] = v.as_expr(*S)
+    got = sparse_det(rows, n, R)
+    want = sympy.expand(M.det(method="berkowitz"))
+    assert sympy.expand(got.as_expr(*S) - want) == 0
+
+
 def test_two_masses_on_one_node_are_dependent():
     els = [{"kind": "force_source", "name": "F", "nodes": ["g", "1"]},
            {"kind": "mass", "name": "M1", "nodes": ["1"]},
