@@ -106,8 +106,7 @@ def analyze(problem, outputs=None):
             # x = w.x + const: the integrator the displacement adds is no mode
             s = system.ring.gens[0]
             if ode.lhs_poly and ode.lhs_poly.rem(s) == 0:
-                ode.lhs_poly = ode.lhs_poly.exquo(s)
-                ode.full_lhs_poly = ode.full_lhs_poly.exquo(s)
+                ode.drop_integrator()
         outs[name] = OutputAnalysis(name, form, disp, ode, oeq, elname)
     return Analysis(problem, lg, se, system, ss, outs)
 

@@ -366,10 +366,29 @@ class ODE:
     system: OperatorSystem = field(repr=False)
     lhs_poly: object
     rhs_poly: dict
-    full_lhs_poly: object
+    full_lhs_base: object = field(repr=False)
     full_rhs_poly: dict
     cancelled: object
     displacement: bool = False
+    full_lhs_shift: int = 0            # full_lhs_poly = s**full_lhs_shift * full_lhs_base
+
+    @cached_property
+    def full_lhs_poly(self):
+        if not self.full_lhs_shift:
+            return self.full_lhs_base
+        return _shift(self.system.ring, self.full_lhs_base, -self.full_lhs_shift)
+
+    def drop_integrator(self):
+        """Divide both forms of the left side by s (a displacement's
+        integrator that is no mode)."""
+        s = self.system.ring.gens[0]
+        self.lhs_poly = self.lhs_poly.exquo(s)
+        if self.full_lhs_shift:
+            self.full_lhs_shift -= 1
+        else:
+            self.full_lhs_base = self.full_lhs_base.exquo(s)
+        self.__dict__.pop("full_lhs_poly", None)
+        self.__dict__.pop("lhs", None)
 
     @property
     def order(self):
@@ -422,34 +441,29 @@ def coefficient_strings(system, p):
 def _poly_string(terms, names, to):
     if not terms:
         return "0"
-    powers = [{} for _ in names]
+    integer = all(isinstance(c, int) or type(c).__name__ == "mpz" for c in terms.values())
+    top = [max(col) for col in zip(*terms)]
+    power = [[""] + [n] + [f"{n}**{e}" for e in range(2, d + 1)] for n, d in zip(names, top)]
     out = []
     for monom in sorted(terms, reverse=True):
         c = terms[monom]
-        c = int(c) if isinstance(c, int) or type(c).__name__ == "mpz" else to(c)
-        factors = []
-        for i, e in enumerate(monom):
-            if e:
-                f = powers[i].get(e)
-                if f is None:
-                    f = powers[i][e] = names[i] if e == 1 else f"{names[i]}**{e}"
-                factors.append(f)
-        if isinstance(c, int):
-            neg, a = c < 0, abs(c)
+        body = "*".join([p[e] for p, e in zip(power, monom) if e])
+        if integer:
+            neg = c < 0
+            a = -c if neg else c
             text = str(a)
         else:
+            c = to(c)
             neg = c.is_Number and c < 0
             a = -c if neg else c
             text = str(a) if (a.is_Rational or a.is_Symbol) else f"({a})"
-        if not factors:
+        if not body:
             body = text
-        elif a == 1:
-            body = "*".join(factors)
-        else:
-            body = text + "*" + "*".join(factors)
-        out.append((neg, body))
-    first = ("-" if out[0][0] else "") + out[0][1]
-    return first + "".join((" - " if neg else " + ") + b for neg, b in out[1:])
+        elif a != 1:
+            body = text + "*" + body
+        out.append(" - " + body if neg else " + " + body)
+    first = ("-" + out[0][3:]) if out[0].startswith(" - ") else out[0][3:]
+    return first + "".join(out[1:])
 
 
 def _border(system, form):
@@ -496,8 +510,7 @@ def derive_ode(system, form, output, *, displacement=False):
         bordered[u] = rows
     den = sparse_det(system.M, n, R)
     lhs = den if lam == R.one else den * lam
-    if displacement:
-        lhs = _shift(R, lhs, -1)             # y = x = v / s: one more s on the left
+    extra = 1 if displacement else 0        # y = x = v / s: one more s on the left
     rhs = {u: -sparse_det(rows, n + 1, R) for u, rows in bordered.items()}
 
     def specialised(U, values):
@@ -513,8 +526,8 @@ def derive_ode(system, form, output, *, displacement=False):
     full_lhs, full_rhs = lhs, dict(rhs)
     if R.domain == ZZ and full_lhs and R.domain.is_negative(_leading_s_coeff(full_lhs)):
         full_lhs, full_rhs = -full_lhs, {u: -p for u, p in full_rhs.items()}
-    lhs, rhs, g = _cancel(R, full_lhs, full_rhs, specialised)
-    return ODE(output, system, lhs, rhs, full_lhs, full_rhs, g, displacement)
+    lhs, rhs, g = _cancel(R, full_lhs, full_rhs, specialised, extra)
+    return ODE(output, system, lhs, rhs, full_lhs, full_rhs, g, displacement, extra)
 
 
 def _leading_s_coeff(p):
@@ -558,28 +571,32 @@ def _s_low(p):
     return min(m[0] for m in p.itermonoms())
 
 
-def _cancel(R, lhs, rhs, specialised=None):
-    """Divide both sides by their greatest common divisor; fix the sign.
+def _cancel(R, lhs, rhs, specialised=None, extra=0):
+    """Divide ``s**extra * lhs`` and ``rhs`` by their greatest common divisor;
+    fix the sign.
 
     The common factor of Cramer's numerators and determinant is nearly always
     a power of ``s`` and a factor free of ``s``; a specialisation of the
     parameters to numbers (the determinants of the specialised matrices,
     from ``specialised``) tells cheaply whether anything else is shared (the
     gcd of the specialised polynomials can only be larger), and only then is
-    the full multivariate gcd computed.
+    the full multivariate gcd computed. Powers of s are moved by exponent
+    arithmetic, and not at all when none cancels.
     """
     if not lhs:
         return lhs, rhs, R.one
     nonzero = [p for p in rhs.values() if p]
     if not nonzero:
+        if extra:
+            lhs = _shift(R, lhs, -extra)
         g = _content_only(R, lhs)
     else:
-        polys = [lhs] + nonzero
-        k = min(_s_low(p) for p in polys)
+        k = min([_s_low(lhs) + extra] + [_s_low(p) for p in nonzero])
+        if k != extra:
+            lhs = _shift(R, lhs, k - extra)
         if k:
-            lhs = _shift(R, lhs, k)
             rhs = {u: _shift(R, p, k) for u, p in rhs.items()}
-            polys = [lhs] + [p for p in rhs.values() if p]
+        polys = [lhs] + [p for p in rhs.values() if p]
         keys = [u for u, p in rhs.items() if p]
         if _share_s_factor(R, polys, specialised, k, keys):
             c = _gcd_all(polys)
@@ -608,7 +625,11 @@ def _shift(R, p, k):
 
 def _exponents(p):
     """``(exps, coeffs)``: the exponent matrix and the integer coefficients."""
-    exps = np.array(list(p.itermonoms()), dtype=np.int64)
+    import itertools
+    monoms = list(p.itermonoms())
+    width = len(monoms[0]) if monoms else 0
+    exps = np.fromiter(itertools.chain.from_iterable(monoms), dtype=np.int64,
+                       count=len(monoms) * width).reshape(len(monoms), width)
     return exps, [int(c) for c in p.itercoeffs()]
 
 
