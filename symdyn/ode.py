@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import sympy
-from sympy.polys.domains import EX, GF, ZZ
+from sympy.polys.domains import EX, GF, QQ, ZZ
 from sympy.polys.rings import ring as poly_ring
 
 from ._lazy import lazy
@@ -371,12 +371,54 @@ class ODE:
     cancelled: object
     displacement: bool = False
     full_lhs_shift: int = 0            # full_lhs_poly = s**full_lhs_shift * full_lhs_base
+    _dropped: int = field(default=0, repr=False)     # integrators divided out
 
     @cached_property
     def full_lhs_poly(self):
         if not self.full_lhs_shift:
             return self.full_lhs_base
         return _shift(self.system.ring, self.full_lhs_base, -self.full_lhs_shift)
+
+    def numeric(self, subs, full=False):
+        """``(lhs, {u: rhs})`` coefficient lists (sympy Rationals, lowest power
+        first) with every parameter given its value in ``subs``; the same as
+        :func:`numeric_coefficients` of each side, but computed from the
+        determinants of the specialised matrices (their entries are small),
+        not by substituting into the expanded polynomials."""
+        params = self.system.gens[1:]
+        vals = [subs[g] for g in params]
+        key = (full, tuple(vals))
+        cache = self.__dict__.setdefault("_numeric_cache", {})
+        if key not in cache:
+            cache[key] = self._numeric(subs, vals, full)
+        return cache[key]
+
+    def _numeric(self, subs, vals, full):
+        lhs_p = self.full_lhs_poly if full else self.lhs_poly
+        rhs_p = self.full_rhs_poly if full else self.rhs_poly
+        spec = getattr(self, "_specialised", None)
+        exact = all(v.is_Rational for v in vals) and self.system.ring.domain == ZZ
+        if spec is not None and exact:
+            specialised, sign = spec
+            U, _ = poly_ring("x", QQ)
+            qv = [QQ(int(v.p), int(v.q)) for v in vals]
+            q, r = specialised(U, qv)
+            if self._dropped:
+                q = _shift(U, q, self._dropped)
+            g = U.one if full else _specialise_poly(self.cancelled, U, qv)
+            if g:
+                def coeffs(p, poly):
+                    p = p * sign
+                    p = p if full else p.exquo(g)
+                    deg = _s_degree(poly) if poly else 0
+                    return [sympy.Rational(int(c.numerator), int(c.denominator))
+                            for c in (_coeff(p, k) for k in range(deg + 1))]
+                return (coeffs(q, lhs_p),
+                        {u: coeffs(r[u], p) if p else [sympy.Integer(0)]
+                         for u, p in rhs_p.items()})
+        return (numeric_coefficients(self.system, lhs_p, subs),
+                {u: numeric_coefficients(self.system, p, subs) if p else [sympy.Integer(0)]
+                 for u, p in rhs_p.items()})
 
     def drop_integrator(self):
         """Divide both forms of the left side by s (a displacement's
@@ -389,6 +431,7 @@ class ODE:
             self.full_lhs_base = self.full_lhs_base.exquo(s)
         self.__dict__.pop("full_lhs_poly", None)
         self.__dict__.pop("lhs", None)
+        self._dropped += 1
 
     @property
     def order(self):
@@ -526,8 +569,17 @@ def derive_ode(system, form, output, *, displacement=False):
     full_lhs, full_rhs = lhs, dict(rhs)
     if R.domain == ZZ and full_lhs and R.domain.is_negative(_leading_s_coeff(full_lhs)):
         full_lhs, full_rhs = -full_lhs, {u: -p for u, p in full_rhs.items()}
+    sign = -1 if full_lhs is not lhs else 1
     lhs, rhs, g = _cancel(R, full_lhs, full_rhs, specialised, extra)
-    return ODE(output, system, lhs, rhs, full_lhs, full_rhs, g, displacement, extra)
+    ode = ODE(output, system, lhs, rhs, full_lhs, full_rhs, g, displacement, extra)
+    ode._specialised = (specialised, sign)
+    return ode
+
+
+def _coeff(p, k):
+    """The coefficient of x**k of a univariate ring element (its domain's zero
+    when absent)."""
+    return p.get((k,), p.ring.domain.zero) if p else p.ring.domain.zero
 
 
 def _leading_s_coeff(p):

@@ -18,7 +18,6 @@ from .errors import SolveError
 from .response import NoClosedForm
 from .response import NUMERIC_DIGITS, char_roots, solve_linear_ode
 from .initial import initial_values, numeric_system
-from .ode import numeric_coefficients
 from .verify import probe_values, verify_output
 
 __all__ = ["Solution", "OutputSolution", "solve"]
@@ -102,12 +101,8 @@ def _forcing(rhs, ns):
 
 def _ode_used(out, subs, full):
     ode = out.ode
-    lhs_p, rhs_p = (ode.full_lhs_poly, ode.full_rhs_poly) if full else \
-        (ode.lhs_poly, ode.rhs_poly)
     if subs and all(g in subs for g in ode.system.gens[1:]):
-        lhs = _numeric(ode, lhs_p, subs)
-        rhs = {u: _numeric(ode, p, subs) if p else [sympy.Integer(0)]
-               for u, p in rhs_p.items()}
+        lhs, rhs = ode.numeric(subs, full)
     else:
         lhs, rhs = ode.full() if full else (ode.lhs, ode.rhs)
         lhs = [sympy.expand(c.xreplace(subs)) for c in lhs]
@@ -189,15 +184,6 @@ def _verify_symbolic_by_probe(analysis, out, res):
                            "detail": "(against the numeric route at generic parameter values)"})
 
 
-def _numeric(ode, p, subs):
-    """numeric_coefficients, computed once per polynomial of an ODE."""
-    cache = ode.__dict__.setdefault("_numeric_cache", {})
-    key = id(p)
-    if key not in cache:
-        cache[key] = (p, numeric_coefficients(ode.system, p, subs))
-    return cache[key][1]
-
-
 def _transfer(out, subs, poles=None):
     """The transfer function of the output for each input, with its poles
     and zeros (numbers when every parameter has a value)."""
@@ -207,8 +193,9 @@ def _transfer(out, subs, poles=None):
         item = {"input": u, "ode": ode, "poles": None, "zeros": None,
                 "displacement": out.displacement}
         if subs is not None and rhs:
-            item["poles"] = poles or char_roots(_numeric(ode, ode.lhs_poly, subs))
-            item["zeros"] = char_roots(_numeric(ode, rhs, subs))
+            lhs_n, rhs_n = ode.numeric(subs)
+            item["poles"] = poles or char_roots(lhs_n)
+            item["zeros"] = char_roots(rhs_n[u])
         items.append(item)
     return items
 

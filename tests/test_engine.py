@@ -2,6 +2,8 @@
 state equations formed independently here (nodal force balance), and a
 numeric simulation of those."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import sympy
@@ -13,7 +15,7 @@ from symdyn.analysis import analyze
 from symdyn.errors import IllPosedError, ProblemError, TopologyError
 from symdyn.graph import build_graph
 from symdyn.ode import sparse_det
-from symdyn.problem import problem_from_dict
+from symdyn.problem import load_problem, problem_from_dict
 from symdyn.solution import solve
 
 
@@ -387,3 +389,29 @@ def test_symbolic_response_singular_at_the_values_is_dropped():
     out = solve(p).output("v_M")
     assert sympy.simplify(out.response - t * sympy.exp(-2 * t)) == 0
     assert out.response_symbolic is None
+
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in EXAMPLES.glob("*.toml")))
+def test_numeric_ode_from_specialised_matrices(name):
+    """The numeric ODE comes from the determinants of the matrices with the
+    values put in; it must equal the symbolic polynomials with the values put
+    in (both sides, before and after cancellation)."""
+    from symdyn.ode import numeric_coefficients
+    problem = load_problem(EXAMPLES / f"{name}.toml")
+    subs = problem.substitutions
+    an = analyze(problem)
+    for out in an.outputs.values():
+        ode = out.ode
+        if not all(g in subs for g in ode.system.gens[1:]):
+            continue
+        for full in (False, True):
+            lhs_p = ode.full_lhs_poly if full else ode.lhs_poly
+            rhs_p = ode.full_rhs_poly if full else ode.rhs_poly
+            lhs, rhs = ode.numeric(subs, full)
+            assert lhs == numeric_coefficients(ode.system, lhs_p, subs)
+            for u, p in rhs_p.items():
+                want = numeric_coefficients(ode.system, p, subs) if p else [0]
+                assert rhs[u] == want
