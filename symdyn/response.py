@@ -20,8 +20,10 @@ an expression input that is not one has no closed form here.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
+import mpmath
 import sympy
 
 from .elements import t
@@ -78,7 +80,6 @@ class Roots:
                     # D (e^{at} t^j cos, sin): real recursion, no complex powers
                     cols += _pair_derivatives(a, b, j, n)
                     continue
-                import mpmath      # numeric roots: powers in 30-digit complex arithmetic
                 mpmath.mp.dps = NUMERIC_DIGITS
                 z = mpmath.mpc(str(sympy.N(a, NUMERIC_DIGITS)), str(sympy.N(b, NUMERIC_DIGITS)))
                 vals = [int(_falling(k, j)) * z ** (k - j) if k >= j else mpmath.mpc(0)
@@ -144,36 +145,114 @@ def _falling(k, j):
 
 def derivative_values(expr, kmax, times, digits=30):
     """``[[y^(k)(t) for k in 0..kmax] for t in times]`` of an exponential
-    polynomial, in closed form: d^k (P e^{a t}) = e^{a t} sum_m C(k,m)
-    a^(k-m) P^(m)."""
-    import mpmath
+    polynomial, in closed form and ``digits``-digit arithmetic:
+    d^k (P e^{a t}) = e^{a t} sum_m C(k,m) a^(k-m) P^(m)."""
     mpmath.mp.dps = digits
-    terms = exp_poly_terms(expr)
-    prepared = []
-    for a, P in terms.items():
-        coeffs = sympy.Poly(P, t).all_coeffs()[::-1]
-        prepared.append((mpmath.mpc(complex(sympy.N(a, digits))) if not a.is_real else
-                         mpmath.mpf(sympy.N(a, digits)),
-                         [mpmath.mpc(*[mpmath.mpf(str(sympy.N(x, digits))) for x in
-                                       c.as_real_imag()]) for c in coeffs]))
+    groups = numeric_exp_terms(expr, digits)
     out = []
     for x in times:
         xt = mpmath.mpf(x)
-        row = []
-        for k in range(kmax + 1):
-            total = mpmath.mpc(0)
-            for a, cs in prepared:
-                # P^(m)(x) for the polynomial with coefficients cs
-                val = mpmath.mpc(0)
-                for m in range(0, min(k, len(cs) - 1) + 1):
-                    pm = mpmath.mpc(0)
-                    for i in range(m, len(cs)):
-                        pm += cs[i] * _falling(i, m) * xt ** (i - m)
-                    val += mpmath.binomial(k, m) * a ** (k - m) * pm
-                total += val * mpmath.exp(a * xt)
-            row.append(complex(total))
-        out.append(row)
+        row = [mpmath.mpc(0)] * (kmax + 1)
+        for a, poly in groups.items():
+            e = mpmath.exp(a * xt)
+            deg = max(poly)
+            top = min(kmax, deg)
+            # P^(m)(x), m = 0..top
+            pm = [mpmath.fsum(c * math.perm(k, m) * xt ** (k - m)
+                              for k, c in poly.items() if k >= m) for m in range(top + 1)]
+            apow = [mpmath.mpf(1)]
+            for _ in range(kmax):
+                apow.append(apow[-1] * a)
+            for n in range(kmax + 1):
+                v = mpmath.fsum(math.comb(n, m) * apow[n - m] * pm[m]
+                                for m in range(min(n, top) + 1))
+                row[n] += v * e
+        out.append([complex(v) for v in row])
     return out
+
+
+class _NotFast(Exception):
+    pass
+
+
+def _mp(x, digits):
+    """A t-free sympy number as an mpmath number."""
+    if x.is_Float:
+        return mpmath.mpf(x._mpf_)
+    if x.is_Rational:
+        return mpmath.mpf(x.p) / x.q
+    v = sympy.N(x, digits)
+    re, im = v.as_real_imag()
+    if not (re.is_Number and im.is_Number):
+        raise _NotFast
+    re = mpmath.mpf(re._mpf_) if re.is_Float else mpmath.mpf(int(re.p)) / int(re.q)
+    if im == 0:
+        return re
+    im = mpmath.mpf(im._mpf_) if im.is_Float else mpmath.mpf(int(im.p)) / int(im.q)
+    return mpmath.mpc(re, im)
+
+
+def _rate(arg):
+    """c of an argument ``c*t`` (a sympy number), else _NotFast."""
+    if arg == t:
+        return sympy.Integer(1)
+    c, rest = arg.as_coeff_Mul()
+    if rest != t or not c.is_Number:
+        raise _NotFast
+    return c
+
+
+def _fast_exp_terms(expr, digits):
+    groups = {}
+    for term in sympy.Add.make_args(expr):
+        k = 0
+        parts = [(sympy.Integer(0), mpmath.mpf(1))]       # (exponent, coefficient)
+        for f in sympy.Mul.make_args(term):
+            if not f.has(t):
+                c = _mp(f, digits)
+                parts = [(a, v * c) for a, v in parts]
+            elif f == t:
+                k += 1
+            elif f.is_Pow and f.base == t and f.exp.is_Integer and f.exp > 0:
+                k += int(f.exp)
+            elif isinstance(f, sympy.exp):
+                r = _rate(f.args[0])
+                parts = [(a + r, v) for a, v in parts]
+            elif isinstance(f, (sympy.cos, sympy.sin)):
+                w = _rate(f.args[0])
+                h = mpmath.mpf(1) / 2 if isinstance(f, sympy.cos) else mpmath.mpc(0, -0.5)
+                parts = [(a + sympy.I * w, v * h) for a, v in parts] + \
+                    [(a - sympy.I * w, v * (h if isinstance(f, sympy.cos) else -h))
+                     for a, v in parts]
+            else:
+                raise _NotFast
+        for a, v in parts:
+            group = groups.setdefault(a, {})
+            group[k] = group.get(k, 0) + v
+    return {_mp(a, digits): p for a, p in groups.items()}
+
+
+def numeric_exp_terms(expr, digits=30):
+    """``{a: {k: c}}`` with ``expr = sum c t^k e^{a t}``, as mpmath numbers.
+
+    A fast reading of the forms a response takes (numbers times powers of t,
+    exponentials, sines and cosines of multiples of t); anything else goes
+    through :func:`exp_poly_terms`.
+    """
+    mpmath.mp.dps = digits
+    if isinstance(expr, int):
+        expr = sympy.Integer(expr)
+    elif isinstance(expr, float):
+        expr = sympy.Float(expr, digits)
+    try:
+        return _fast_exp_terms(expr, digits)
+    except _NotFast:
+        pass
+    groups = {}
+    for a, P in exp_poly_terms(expr).items():
+        coeffs = sympy.Poly(P, t).all_coeffs()[::-1]
+        groups[_mp(a, digits)] = {k: _mp(c, digits) for k, c in enumerate(coeffs) if c != 0}
+    return {a: p for a, p in groups.items() if p}
 
 
 def _s():

@@ -5,7 +5,8 @@
    (two independent routes from the same graph);
 2. the ODE residual of the response at several times;
 3. its 0+ values against the conditions carried from 0-;
-4. a numeric integration of the state equations (scipy) at several times;
+4. the state equations solved numerically (the inputs as the output of a
+   linear exosystem, the joint system by its matrix exponential) at several times;
 5. the symbolic response, with the values put in, against the numeric one.
 
 A failed check raises :class:`~symdyn.errors.VerificationError`.
@@ -13,15 +14,17 @@ A failed check raises :class:`~symdyn.errors.VerificationError`.
 
 from __future__ import annotations
 
+import math
+
 import sympy
 
 from ._lazy import lazy
 from .elements import t
-from .errors import VerificationError
+from .errors import SolveError, VerificationError
 from .initial import initial_values, numeric_system
 from .keyfigures import key_figures
 from .ode import evaluate
-from .response import derivative_values
+from .response import derivative_values, numeric_exp_terms
 
 np = lazy("numpy")
 
@@ -86,11 +89,6 @@ def _transfer_check(analysis, res, subs):
            "(input-output ODE against the state equations)")
 
 
-def _values_at(expr, times):
-    f = expr
-    return [complex(f.subs(t, sympy.Float(x, 30)).evalf(30)) for x in times]
-
-
 def verify_output(analysis, res, subs, numeric_ok):
     """Run the checks on one :class:`~symdyn.solution.OutputSolution`."""
     _transfer_check(analysis, res, subs)
@@ -118,10 +116,10 @@ def verify_output(analysis, res, subs, numeric_ok):
         got = table[0][k] if k <= n else 0
         worst = max(worst, abs(got - complex(v.evalf(30))) / scale0)
     _check(res, "initial_conditions", worst < RESIDUAL_TOL, worst, RESIDUAL_TOL)
-    # 3. numeric simulation of the state equations
-    worst = _simulate(analysis, res, subs, times)
+    # 3. the state equations solved numerically (matrix exponential)
+    worst = _simulate(analysis, res, subs, times, [row[0] for row in table[1:]])
     _check(res, "simulation", worst < SIMULATION_TOL, worst, SIMULATION_TOL,
-           "(numeric integration of the state equations)")
+           "(the state equations solved by their matrix exponential)")
     # 4. the symbolic response against the numeric one
     if res.response_symbolic is not None:
         ys = res.response_symbolic.xreplace(subs)
@@ -129,8 +127,9 @@ def verify_output(analysis, res, subs, numeric_ok):
             worst = float("inf")         # e.g. a formula singular at these values
         else:
             try:
-                a, b = _values_at(ys, times), _values_at(y, times)
-            except (TypeError, ValueError, ZeroDivisionError):
+                a = [r[0] for r in derivative_values(ys, 0, times)]
+                b = [r[0] for r in table[1:]]
+            except (TypeError, ValueError, ZeroDivisionError, SolveError):
                 a, b = [float("nan")], [0.0]
             scale = max([abs(v) for v in b] + [1e-30])
             worst = max(abs(p - q) for p, q in zip(a, b)) / scale
@@ -142,9 +141,55 @@ def verify_output(analysis, res, subs, numeric_ok):
             _check(res, "symbolic_response", True, worst, 1e-8)
 
 
-def _simulate(analysis, res, subs, times):
-    from scipy.integrate import solve_ivp   # imported here: scipy is slow to import
+def _expm(M):
+    """e^M by scaling and squaring with a degree-18 Taylor polynomial.
 
+    ``M / 2^s`` has 1-norm at most 1/4, where the Taylor remainder is below
+    1e-28 of the sum. (Hand-written over numpy because importing
+    ``scipy.linalg`` alone would cost more than the whole check.)"""
+    n = M.shape[0]
+    norm = float(np.linalg.norm(M, 1)) if n else 0.0
+    s = max(0, int(np.ceil(np.log2(norm / 0.25)))) if norm > 0.25 else 0
+    X = M / 2.0 ** s
+    term = np.eye(n, dtype=M.dtype)
+    out = term.copy()
+    for k in range(1, 19):
+        term = term @ X / k
+        out = out + term
+    for _ in range(s):
+        out = out @ out
+    return out
+
+
+def _exosystem(inputs, digits=30):
+    """``(S, Cu, w0)``: a linear system ``w' = S w``, ``u = Cu w``, ``w(0) = w0``
+    whose output is each exponential-polynomial input ``u_k`` (blocks
+    ``w_j = t^j e^{a t} / j!``)."""
+    blocks = []                                  # (input k, a, {j: c})
+    for k, u in enumerate(inputs):
+        for a, poly in numeric_exp_terms(u, digits).items():
+            blocks.append((k, complex(a), {j: complex(c) for j, c in poly.items()}))
+    size = sum(max(p) + 1 for _, _, p in blocks)
+    S = np.zeros((size, size), dtype=complex)
+    Cu = np.zeros((len(inputs), size), dtype=complex)
+    w0 = np.zeros(size, dtype=complex)
+    at = 0
+    for k, a, poly in blocks:
+        d = max(poly)
+        for j in range(d + 1):
+            S[at + j, at + j] = a
+            if j:
+                S[at + j, at + j - 1] = 1.0
+            Cu[k, at + j] = poly.get(j, 0) * math.factorial(j)
+        w0[at] = 1.0
+        at += d + 1
+    return S, Cu, w0
+
+
+def _simulate(analysis, res, subs, times, response_values):
+    """The output from the state equations, independently of the ODE: the
+    inputs as the output of a linear exosystem, and the joint linear system
+    solved exactly by its matrix exponential at each time."""
     ns = numeric_system(analysis, res.analysis, subs)
     _, _, x0p = initial_values(ns, 1)
     n = len(ns.states)
@@ -153,33 +198,42 @@ def _simulate(analysis, res, subs, times):
         return 0.0
 
     def fl(M):
-        return np.array(M.evalf(20).tolist(), dtype=float) if M.shape[0] * M.shape[1] else \
-            np.zeros(M.shape)
+        return np.array(M.evalf(20).tolist(), dtype=complex) if M.shape[0] * M.shape[1] else \
+            np.zeros(M.shape, dtype=complex)
 
     A, B, E, C, D, F = (fl(M) for M in (ns.A, ns.B, ns.E, ns.C, ns.D, ns.F))
-    ufun = [sympy.lambdify(t, u, "numpy") for u in ns.u]
-    dufun = [sympy.lambdify(t, sympy.diff(u, t), "numpy") for u in ns.u]
-
-    def uvec(x, funcs):
-        return np.array([float(np.real(f(x))) * np.ones(()) for f in funcs]) if m else \
-            np.zeros(0)
-
-    K = A @ E + B
-    z0 = fl(x0p).reshape(-1) - (E @ uvec(0.0, ufun) if m else 0)
-
-    def rhs(x, z):
-        return A @ z + (K @ uvec(x, ufun) if m else 0)
-
-    sol = solve_ivp(rhs, (0.0, float(times[-1])), z0, method="LSODA", t_eval=[float(x) for x in
-                    times], rtol=1e-11, atol=1e-13 * max(1.0, float(np.max(np.abs(z0)))))
-    if not sol.success:
-        raise VerificationError(f"output {res.name}: the numeric simulation failed: "
-                                f"{sol.message}")
+    S, Cu, w0 = _exosystem(ns.u) if m else (np.zeros((0, 0)), np.zeros((0, 0)), np.zeros(0))
+    # the exosystem must reproduce the inputs (checked against sympy's values)
+    for x in (0.0, float(times[2])):
+        wx = _expm(S * x) @ w0 if m else w0
+        for k, u in enumerate(ns.u):
+            want = complex(u.subs(t, sympy.Float(x, 30)).evalf(30)) if u.has(t) else \
+                complex(u.evalf(30))
+            got = complex((Cu @ wx)[k])
+            if not abs(got - want) <= 1e-9 * max(1.0, abs(want)):
+                raise VerificationError(f"output {res.name}: the input {ns.inputs[k]} could "
+                                        "not be modelled for the simulation")
+    # z = x - E u obeys z' = A z + (A E + B) u
+    K = (A @ E + B) @ Cu if m else np.zeros((n, 0))
+    q = S.shape[0]
+    M = np.zeros((n + q, n + q), dtype=complex)
+    M[:n, :n] = A
+    M[:n, n:] = K
+    M[n:, n:] = S
+    z0 = fl(x0p).reshape(-1) - (E @ Cu @ w0 if m else 0)
+    X0 = np.concatenate([z0, w0])
     sim = []
-    for i, x in enumerate(sol.t):
-        xs = sol.y[:, i] + (E @ uvec(x, ufun) if m else 0)
-        yv = (C @ xs)[0] + ((D @ uvec(x, ufun))[0] + (F @ uvec(x, dufun))[0] if m else 0)
-        sim.append(yv)
-    an = [v.real for v in _values_at(res.response, times)]
-    scale = max([abs(v) for v in an] + [abs(complex(v.evalf(20))) for v in res.initial] + [1e-12])
+    for x in times:
+        X = _expm(M * float(x)) @ X0
+        z, w = X[:n], X[n:]
+        u = Cu @ w if m else np.zeros(0)
+        du = Cu @ (S @ w) if m else np.zeros(0)
+        xs = z + (E @ u if m else 0)
+        yv = (C @ xs)[0] + ((D @ u)[0] + (F @ du)[0] if m else 0)
+        sim.append(yv.real)
+    an = [v.real for v in response_values]
+    # the scale is the output's own size (not that of its derivatives at 0+,
+    # which may be larger by orders of magnitude and hide a wrong response)
+    scale = max([abs(v) for v in an] + [abs(complex(v.evalf(20))) for v in res.initial[:1]]
+                + [1e-12])
     return max(abs(a - b) for a, b in zip(an, sim)) / scale

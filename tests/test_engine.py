@@ -415,3 +415,57 @@ def test_numeric_ode_from_specialised_matrices(name):
             for u, p in rhs_p.items():
                 want = numeric_coefficients(ode.system, p, subs) if p else [0]
                 assert rhs[u] == want
+
+
+@pytest.mark.parametrize("text", [
+    "3 - 2*t*exp(-t/2)*cos(3*t) + 0.5*exp(-2*t)*sin(t/3) + t**2",
+    "exp(1 - t)*cos(2*t + 1)",                       # not the fast form: general reading
+    "sqrt(2)*exp(-pi*t)*sin(sqrt(3)*t)*t**3 - 7",
+    "0",
+])
+def test_derivative_values_match_sympy_diff(text):
+    """Closed-form derivatives of a response against sympy's diff and evalf."""
+    from symdyn.elements import t as T
+    from symdyn.response import derivative_values
+    expr = sympy.parse_expr(text, local_dict={"t": T})      # test data, not user text
+    times = [0.0, 0.3, 1.7]
+    got = derivative_values(expr, 4, times)
+    for row, x in zip(got, times):
+        for k, v in enumerate(row):
+            want = complex(sympy.diff(expr, T, k).subs(T, sympy.Float(x, 30)).evalf(30))
+            assert abs(v - want) <= 1e-12 * max(1.0, abs(want))
+
+
+from symdyn.elements import t as T_  # noqa: E402
+
+
+def test_expm_matches_scipy():
+    from scipy.linalg import expm
+    from symdyn.verify import _expm
+    rng = np.random.default_rng(7)
+    cases = [rng.normal(size=(6, 6)) * 40,                       # large norm: many squarings
+             np.array([[-3.0, 1.0, 0.0], [0.0, -3.0, 1.0], [0.0, 0.0, -3.0]]) * 5,  # a Jordan block
+             np.array([[0.0, 1.0], [-400.0, -0.2]]) * 3,          # lightly damped oscillator
+             rng.normal(size=(5, 5)) + 1j * rng.normal(size=(5, 5))]
+    for M in cases:
+        want = expm(M)
+        assert np.allclose(_expm(M), want, rtol=1e-9, atol=1e-12 * np.abs(want).max())
+
+
+@pytest.mark.parametrize("name", ["ps3_problem1", "rlc_series", "dependent_series_springs",
+                                  "quarter_car", "nise_2dof", "thermal_heater"])
+def test_state_space_check_tells_a_wrong_response(name):
+    """The independent state-space route agrees with the response, and tells
+    one that is wrong by a small decaying term."""
+    from symdyn.verify import SIMULATION_TOL, _simulate
+    problem = load_problem(EXAMPLES / f"{name}.toml")
+    sol = solve(problem)
+    for res in sol.outputs.values():
+        if res.response is None:
+            continue
+        times = [res.figures["t_end"] * f for f in (0.05, 0.2, 0.4, 0.6, 0.8, 1.0)]
+        vals = [complex(res.response.subs(T_, x).evalf(30)) for x in times]
+        scale = max(abs(v) for v in vals)
+        assert _simulate(sol.analysis, res, problem.substitutions, times, vals) < SIMULATION_TOL
+        wrong = [v + 1e-3 * scale * np.exp(-x / times[-1]) for v, x in zip(vals, times)]
+        assert _simulate(sol.analysis, res, problem.substitutions, times, wrong) > 1e-4
