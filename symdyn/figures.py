@@ -19,6 +19,7 @@ import math
 import sympy
 
 from .elements import t
+from .response import sample
 
 __all__ = ["graph_layout", "graph_svg", "sketch_data", "sketch_svg"]
 
@@ -197,9 +198,10 @@ def sketch_data(res, points=241):
     import numpy as np
     fig = res.figures
     T = fig["t_end"]
-    f = sympy.lambdify(t, res.response, "numpy")
     ts = np.linspace(0.0, T, points)
-    ys = np.real(np.asarray(f(ts), dtype=complex) * np.ones_like(ts))
+    ys = sample(res.response, ts)
+    big = float(np.max(np.abs(ys))) if len(ys) else 0.0
+    ys[np.abs(ys) <= 1e-12 * big] = 0.0          # round-off, not a value
     before = fig["initial_value"]
     for j in res.jumps:
         if j.get("cause") == "output" and j["variable"] == res.name:

@@ -10,6 +10,7 @@ import math
 import sympy
 
 from .elements import t
+from .response import sample
 
 __all__ = ["key_figures", "classify"]
 
@@ -98,9 +99,8 @@ def key_figures(res, t_end=None):
     out["peak_time"] = out["peak_value"] = out["overshoot"] = None
     if final is not None and osc:
         import numpy as np      # numpy is imported only when a peak is sought
-        f = sympy.lambdify(t, y, "numpy")
         ts = np.linspace(0, span, 4001)
-        vals = np.real(np.asarray(f(ts), dtype=complex)) * np.ones_like(ts)
+        vals = sample(y, ts)
         step = final - y0
         if abs(step) > 1e-12:
             k = int(np.argmax(vals * np.sign(step)))

@@ -35,7 +35,7 @@ class NoClosedForm(SolveError):
     exponential polynomial)."""
 
 __all__ = ["Roots", "OdeSolution", "solve_linear_ode", "char_roots", "particular_solution",
-           "exp_poly_terms", "derivative_values", "tidy", "NoClosedForm", "NUMERIC_DIGITS"]
+           "exp_poly_terms", "derivative_values", "numeric_exp_terms", "sample", "tidy", "NoClosedForm", "NUMERIC_DIGITS"]
 
 #: Digits of numeric characteristic roots.
 NUMERIC_DIGITS = 30
@@ -255,6 +255,21 @@ def numeric_exp_terms(expr, digits=30):
     return {a: p for a, p in groups.items() if p}
 
 
+def sample(expr, ts):
+    """Values (a real numpy array) of an exponential polynomial at the times
+    ``ts``, in double precision: for sketches and peak search."""
+    import numpy as np
+    ts = np.asarray(ts, dtype=float)
+    total = np.zeros(ts.shape, dtype=complex)
+    for a, poly in numeric_exp_terms(expr).items():
+        p = np.zeros(ts.shape, dtype=complex)
+        top = max(poly)
+        for k in range(top, -1, -1):              # Horner in t
+            p = p * ts + complex(poly.get(k, 0))
+        total += p * np.exp(complex(a) * ts)
+    return total.real
+
+
 def _s():
     return sympy.Dummy("s")
 
@@ -311,11 +326,72 @@ def char_roots(coeffs, *, symbolic=False, hint=None):
                 _classify(sympy.nsimplify(r) if r.is_Float else r, m, real, pairs)
         else:
             exact = False
-            for r in f.nroots(n=NUMERIC_DIGITS, maxsteps=500):
-                _classify(r, m, real, pairs, numeric=True)
+            found = _polished_roots(f)
+            if found is None:              # clustered roots: mpmath's own iteration
+                for r in f.nroots(n=NUMERIC_DIGITS, maxsteps=500):
+                    _classify(r, m, real, pairs, numeric=True)
+            else:
+                rs, ps = found
+                real += [(x, m) for x in rs]
+                pairs += [(p, m) for p in ps]
     real.sort(key=lambda x: (-sympy.re(x[0]).evalf(), ))
     pairs.sort(key=lambda x: (-sympy.N(x[0][0]), sympy.N(x[0][1])))
     return Roots(real, pairs, exact, False)
+
+
+def _polished_roots(f):
+    """The roots of a square-free rational polynomial of degree > 2 to
+    NUMERIC_DIGITS digits: numpy's eigenvalue estimates, each polished by
+    Newton's method in extended precision. Returns ``(real, pairs)`` as sympy
+    Floats, or None when the estimates do not lead to distinct, converged
+    roots (then mpmath's simultaneous iteration is used instead)."""
+    import numpy as np
+    coeffs = f.all_coeffs()
+    try:
+        approx = np.roots([float(c) for c in coeffs])
+    except (OverflowError, ValueError, np.linalg.LinAlgError):
+        return None
+    if len(approx) != f.degree() or not np.all(np.isfinite(approx)):
+        return None
+    with mpmath.workdps(NUMERIC_DIGITS + 15):
+        cs = [mpmath.mpf(int(c.p)) / int(c.q) for c in coeffs]
+        n = len(cs) - 1
+        ds = [c * (n - i) for i, c in enumerate(cs[:-1])]
+        eps = mpmath.mpf(10) ** (-(NUMERIC_DIGITS + 8))
+        roots = []
+        for r0 in approx:
+            z = mpmath.mpc(float(r0.real), float(r0.imag))
+            for _ in range(80):
+                p = mpmath.polyval(cs, z)
+                dp = mpmath.polyval(ds, z)
+                if dp == 0:
+                    return None
+                step = p / dp
+                z -= step
+                if abs(step) <= eps * max(1, abs(z)):
+                    break
+            else:
+                return None
+            roots.append(z)
+        sep = mpmath.mpf(10) ** (-(NUMERIC_DIGITS - 10))
+        for i in range(n):
+            for j in range(i):
+                if abs(roots[i] - roots[j]) <= sep * max(1, abs(roots[i])):
+                    return None
+        tol = mpmath.mpf(10) ** (-(NUMERIC_DIGITS - 8))
+        real, upper, lower = [], [], []
+        for z in roots:
+            if abs(z.imag) < tol * max(1, abs(z)):
+                real.append(sympy.Float(z.real, NUMERIC_DIGITS))
+            elif z.imag > 0:
+                upper.append(z)
+            else:
+                lower.append(z)
+        if len(upper) != len(lower):
+            return None
+        pairs = [(sympy.Float(z.real, NUMERIC_DIGITS), sympy.Float(z.imag, NUMERIC_DIGITS))
+                 for z in upper]
+    return real, pairs
 
 
 def _classify(r, m, real, pairs, numeric=False):

@@ -469,3 +469,35 @@ def test_state_space_check_tells_a_wrong_response(name):
         assert _simulate(sol.analysis, res, problem.substitutions, times, vals) < SIMULATION_TOL
         wrong = [v + 1e-3 * scale * np.exp(-x / times[-1]) for v, x in zip(vals, times)]
         assert _simulate(sol.analysis, res, problem.substitutions, times, wrong) > 1e-4
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(st.lists(st.integers(-40, 40), min_size=4, max_size=12).filter(lambda c: c[-1] != 0))
+def test_polished_roots_match_mpmath(coeffs):
+    """Newton-polished numpy roots against mpmath's own polyroots (30 digits)."""
+    import mpmath
+    from symdyn.response import NUMERIC_DIGITS, _polished_roots
+    s = sympy.Symbol("s")
+    q = sympy.Poly(sum(c * s ** k for k, c in enumerate(coeffs)), s)
+    for f, _ in q.factor_list()[1]:
+        if f.degree() <= 2:
+            continue
+        found = _polished_roots(f)
+        if found is None:
+            continue
+        real, pairs = found
+        got = sorted([complex(x) for x in real] + [complex(a, b) for a, b in pairs]
+                     + [complex(a, -b) for a, b in pairs], key=lambda z: (z.real, z.imag))
+        with mpmath.workdps(40):
+            want = mpmath.polyroots([int(c) for c in f.all_coeffs()], maxsteps=400, extraprec=200)
+        want = sorted((complex(z) for z in want), key=lambda z: (z.real, z.imag))
+        assert len(got) == len(want)
+        for a, b in zip(got, want):
+            assert abs(a - b) <= 1e-12 * max(1, abs(b))
+        for x in real:        # 30 digits: the residual in high precision is tiny
+            with mpmath.workdps(NUMERIC_DIGITS + 10):
+                cs = [mpmath.mpf(int(c)) for c in f.all_coeffs()]
+                ds = [c * (len(cs) - 1 - i) for i, c in enumerate(cs[:-1])]
+                r = mpmath.mpf(str(x))
+                assert abs(mpmath.polyval(cs, r)) <= mpmath.mpf(10) ** (-NUMERIC_DIGITS + 6) * \
+                    max(1, abs(mpmath.polyval(ds, r)) * abs(r))
