@@ -177,6 +177,8 @@ class _NotFast(Exception):
 
 def _mp(x, digits):
     """A t-free sympy number as an mpmath number."""
+    if isinstance(x, (int, float)):
+        return mpmath.mpf(x)
     if x.is_Float:
         return mpmath.mpf(x._mpf_)
     if x.is_Rational:
@@ -190,6 +192,11 @@ def _mp(x, digits):
         return re
     im = mpmath.mpf(im._mpf_) if im.is_Float else mpmath.mpf(int(im.p)) / int(im.q)
     return mpmath.mpc(re, im)
+
+
+def _real(x):
+    """The real part of an mpmath number (the constants of a real basis)."""
+    return x.real if isinstance(x, mpmath.mpc) else x
 
 
 def _rate(arg):
@@ -539,9 +546,16 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None):
         sol = [sympy.radsimp(sympy.cancel(x)) if not symbolic else sympy.factor(sympy.cancel(x))
                for x in sol]
     else:
-        A = A.evalf(NUMERIC_DIGITS)
-        b = b.evalf(NUMERIC_DIGITS)
-        sol = list(A.LUsolve(b))
+        # numeric roots: one LU solve in extended precision (the matrix is a
+        # confluent Vandermonde one and may be ill-conditioned)
+        with mpmath.workdps(NUMERIC_DIGITS + 15):
+            try:
+                Am = mpmath.matrix([[_mp(x, NUMERIC_DIGITS + 15) for x in r] for r in rows])
+                bm = mpmath.matrix([_mp(x, NUMERIC_DIGITS + 15) for x in rhs])
+                xm = mpmath.lu_solve(Am, bm)
+            except (_NotFast, ZeroDivisionError):
+                raise SolveError("the initial conditions give a singular system") from None
+            sol = [sympy.Float(_real(xm[i]), NUMERIC_DIGITS) for i in range(n)]
     if not roots.exact:
         big = max([abs(x) for x in sol] + [sympy.Integer(1)])
         sol = [sympy.Integer(0) if abs(x) < big * sympy.Float("1e-20") else _clean(x)
