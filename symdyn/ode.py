@@ -313,7 +313,14 @@ def sparse_det(rows, ncols, R):
 def _dp_det(rows, ncols, R):
     if ncols == 0:
         return R.one
-    order = _row_order(rows)
+    if ncols <= 8:
+        # few columns: the states stay few whatever the order, so take the
+        # rows with the largest entries last (each is multiplied only once,
+        # by the small partial sums of the others)
+        order = sorted(range(len(rows)), key=lambda i: (max(len(a) for a in rows[i].values())
+                                                       if rows[i] else 0, i))
+    else:
+        order = _row_order(rows)
     remaining = {}
     for r in rows:
         for c in r:
@@ -452,7 +459,8 @@ class ODE:
 
 
 def _s_degree(p):
-    return max((m[0] for m in p.itermonoms()), default=0) if p else 0
+    """The degree in s (the first generator): that of the lex-largest monomial."""
+    return max(p.itermonoms())[0] if p else 0
 
 
 def coefficients(system, p, degree=None):
@@ -584,12 +592,7 @@ def _coeff(p, k):
 
 def _leading_s_coeff(p):
     """The integer leading coefficient of p's top power of s (lex order)."""
-    top = _s_degree(p)
-    best = None
-    for m, c in p.iterterms():
-        if m[0] == top and (best is None or m > best[0]):
-            best = (m, c)
-    return best[1]
+    return p[max(p.itermonoms())]
 
 
 def _specialise_poly(p, U, values):
@@ -620,7 +623,8 @@ def _specialise_rows(rows, U, values):
 
 
 def _s_low(p):
-    return min(m[0] for m in p.itermonoms())
+    """The lowest power of s in p: that of the lex-smallest monomial."""
+    return min(p.itermonoms())[0]
 
 
 def _cancel(R, lhs, rhs, specialised=None, extra=0):

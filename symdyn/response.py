@@ -149,6 +149,12 @@ def derivative_values(expr, kmax, times, digits=30):
     d^k (P e^{a t}) = e^{a t} sum_m C(k,m) a^(k-m) P^(m)."""
     mpmath.mp.dps = digits
     groups = numeric_exp_terms(expr, digits)
+    powers = {}
+    for a in groups:
+        p = [mpmath.mpf(1)]
+        for _ in range(kmax):
+            p.append(p[-1] * a)
+        powers[a] = p
     out = []
     for x in times:
         xt = mpmath.mpf(x)
@@ -158,15 +164,14 @@ def derivative_values(expr, kmax, times, digits=30):
             deg = max(poly)
             top = min(kmax, deg)
             # P^(m)(x), m = 0..top
-            pm = [mpmath.fsum(c * math.perm(k, m) * xt ** (k - m)
-                              for k, c in poly.items() if k >= m) for m in range(top + 1)]
-            apow = [mpmath.mpf(1)]
-            for _ in range(kmax):
-                apow.append(apow[-1] * a)
+            pm = [e * sum(c * math.perm(k, m) * xt ** (k - m)
+                          for k, c in poly.items() if k >= m) for m in range(top + 1)]
+            apow = powers[a]
             for n in range(kmax + 1):
-                v = mpmath.fsum(math.comb(n, m) * apow[n - m] * pm[m]
-                                for m in range(min(n, top) + 1))
-                row[n] += v * e
+                v = apow[n] * pm[0]
+                for m in range(1, min(n, top) + 1):
+                    v += math.comb(n, m) * apow[n - m] * pm[m]
+                row[n] += v
         out.append([complex(v) for v in row])
     return out
 
