@@ -456,15 +456,32 @@ def exp_poly_terms(expr):
     return {a: sympy.expand(p) for a, p in out.items() if sympy.expand(p) != 0}
 
 
+def _is_zero(c):
+    """True when the coefficient vanishes identically. A symbolic one is first
+    evaluated at a generic point of its parameters: a value clearly away
+    from zero proves it nonzero; only otherwise does simplify decide."""
+    if c.is_number:
+        return abs(sympy.N(c, 40)) < 1e-25
+    syms = sorted(c.free_symbols, key=str)
+    point = {x: sympy.Rational(13 + 4 * i, 7 + 2 * i) for i, x in enumerate(syms)}
+    try:
+        terms = [complex(sympy.N(x.xreplace(point), 30)) for x in sympy.Add.make_args(c)]
+        v = complex(sympy.N(c.xreplace(point), 30))
+    except (TypeError, ValueError, ZeroDivisionError):
+        terms, v = [], 0.0
+    scale = max([abs(x) for x in terms if x == x] + [0.0])
+    if v == v and abs(v) > 1e-15 * scale:      # 30-digit evaluation: a zero is ~1e-28
+        return False
+    return sympy.simplify(c) == 0
+
+
 def _shift_particular(coeffs, a, P):
     """Q(t) with q(D + a) Q = P(t): the particular solution e^{a t} Q(t)."""
     s = _s()
     q = sum(c * (s + a) ** k for k, c in enumerate(coeffs))
     cs = sympy.Poly(sympy.expand(q), s).all_coeffs()[::-1]     # c_0, c_1, ...
-    zero = [sympy.simplify(c) == 0 if not c.is_number else abs(sympy.N(c, 40)) < 1e-25
-            for c in cs]
     m = 0
-    while m < len(cs) and zero[m]:
+    while m < len(cs) and _is_zero(cs[m]):
         m += 1
     if m == len(cs):
         raise SolveError("the characteristic polynomial vanishes")
