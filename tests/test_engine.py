@@ -501,3 +501,21 @@ def test_polished_roots_match_mpmath(coeffs):
                 r = mpmath.mpf(str(x))
                 assert abs(mpmath.polyval(cs, r)) <= mpmath.mpf(10) ** (-NUMERIC_DIGITS + 6) * \
                     max(1, abs(mpmath.polyval(ds, r)) * abs(r))
+
+
+def test_symbolic_undamped_resonance():
+    """M x'' + k x = F cos(w t) with w = sqrt(k/M), from rest: by hand,
+    x = F t sin(w t) / (2 M w) (the secular term; no special case)."""
+    els = [{"kind": "force_source", "name": "F", "nodes": ["g", "1"], "input": "cos",
+            "frequency": "sqrt(k/M)"},
+           {"kind": "mass", "name": "M", "nodes": ["1"]},
+           {"kind": "spring", "name": "k", "nodes": ["1", "g"]}]
+    sol = solve(_problem(els, ["x_M"], {"M": "M", "k": "k", "F": "F"}))
+    y = sol.outputs["x_M"].response_symbolic
+    M, k, F = (sympy.Symbol(n, positive=True) for n in "MkF")
+    w = sympy.sqrt(k / M)
+    want = F * T_ * sympy.sin(w * T_) / (2 * M * w)
+    byname = {s: {"M": M, "k": k, "F": F}.get(s.name, s) for s in y.free_symbols}
+    for x in (0.3, 1.1, 2.9):
+        vals = {M: 2, k: 3, F: 5, T_: x}
+        assert abs(complex(y.xreplace(byname).subs(vals)) - complex(want.subs(vals))) < 1e-12
