@@ -1,25 +1,23 @@
 """Figures: the linear graph's geometry and drawing, and the response sketch.
 
 The geometry is computed once (:func:`graph_layout`) and drawn twice: as
-SVG with matplotlib (beside the Markdown sheet) and as TikZ by the LaTeX
+SVG (:mod:`symdyn.svg`, beside the Markdown sheet) and as TikZ by the LaTeX
 template, which only places the numbers it is given. Each domain's
 subgraph is drawn over its own ground plane; the nodes stand in a row
 above it, every branch is an arc (or, to ground, a drop) with an arrow in
 the positive direction of its through variable, and sources are drawn as
 circles.
-
-matplotlib is imported only when an SVG is drawn.
 """
 
 from __future__ import annotations
 
-import io
 import math
 
 import sympy
 
 from .elements import t
 from .response import sample
+from .svg import Canvas, Run, label_runs, math_runs, nice_ticks, text_width, tick_text
 
 __all__ = ["graph_layout", "graph_svg", "sketch_data", "sketch_svg"]
 
@@ -132,64 +130,48 @@ def _edge(b, pts, mid, top, curved=False):
 
 def graph_svg(layout, names_latex):
     """The linear graph as an SVG string (deterministic)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.patches import Circle, FancyArrowPatch, PathPatch, Rectangle
-    from matplotlib.path import Path
-
     w = max(layout["width"], 2.5)
     xlim, ylim = (-0.6, w + 0.9), (-0.8, layout["height"] + 0.6)
-    scale = 0.62                      # inches per unit of the layout
-    fig = plt.figure(figsize=((xlim[1] - xlim[0]) * scale, (ylim[1] - ylim[0]) * scale))
-    ax = fig.add_axes([0, 0, 1, 1])
+    unit = 0.62 * 72                    # pixels (points) per unit of the layout
+    cv = Canvas((xlim[1] - xlim[0]) * unit, (ylim[1] - ylim[0]) * unit)
+
+    def px(p):
+        return ((p[0] - xlim[0]) * unit, (ylim[1] - p[1]) * unit)
+
     for pl in layout["planes"]:
-        ax.plot([pl["x1"], pl["x2"]], [pl["y"], pl["y"]], color="black", lw=2.2)
-        ax.text(pl["x1"], pl["y"] - 0.32, f"g ({pl['domain']})", fontsize=8, va="top")
+        cv.polyline([px((pl["x1"], pl["y"])), px((pl["x2"], pl["y"]))], width=2.2)
+        x, y = px((pl["x1"], pl["y"] - 0.32))
+        cv.text(x, y, [Run(f"g ({pl['domain']})", False, 0)], size=8, valign="top")
     for e in layout["edges"]:
-        pts = e["points"]
+        pts = [px(p) for p in e["points"]]
+        dash = (5, 3) if e["kind"] == "two_port" else None
         if e["curved"]:
-            path = Path(pts, [Path.MOVETO, Path.CURVE3, Path.CURVE3])
+            cv.quad(pts[0], pts[1], pts[2], width=1.3, dash=dash)
         else:
-            path = Path(pts, [Path.MOVETO] + [Path.LINETO] * (len(pts) - 1))
-        ax.add_patch(PathPatch(path, fill=False, lw=1.3,
-                               ls="--" if e["kind"] == "two_port" else "-"))
+            cv.polyline(pts, width=1.3, dash=dash)
         mx, my = e["mid"]
         dx, dy = e["direction"]
         if e["kind"] == "source":
-            ax.add_patch(Circle((mx, my), 0.2, fill=True, fc="white", ec="black", lw=1.3,
-                                zorder=3))
+            cx, cy = px((mx, my))
+            cv.circle(cx, cy, 0.2 * unit, fill="#fff", stroke="#000", width=1.3)
         if e["kind"] == "two_port":
-            ax.add_patch(Rectangle((mx - 0.16, my - 0.16), 0.32, 0.32, fc="white",
-                                   ec="black", lw=1.3, zorder=3))
-        ax.add_patch(FancyArrowPatch((mx - dx * 0.45, my - dy * 0.45),
-                                     (mx + dx * 0.45, my + dy * 0.45),
-                                     arrowstyle="-|>", mutation_scale=11, lw=0, color="black",
-                                     zorder=4))
-        lx, ly = e["label_at"]
-        ax.text(lx + 0.05, ly, "$" + names_latex.get(e["name"], e["label"]) + "$",
-                fontsize=10, ha="left", va="center", zorder=5)
+            x0, y0 = px((mx - 0.16, my + 0.16))
+            cv.rect(x0, y0, 0.32 * unit, 0.32 * unit, width=1.3)
+        cv.arrowhead(px((mx + dx * 0.45, my + dy * 0.45)), (dx, -dy))
+        lx, ly = px(e["label_at"])
+        cv.text(lx + 0.05 * unit, ly, math_runs(names_latex.get(e["name"], e["label"])),
+                size=11, valign="center")
     for c in layout["couplings"]:
-        xs, ys = zip(*c["points"])
-        ax.plot(xs, ys, color="0.45", lw=1.0, ls="--", zorder=2)
-        ax.text(c["label_at"][0], c["label_at"][1], "$" + names_latex.get(c["name"], c["name"])
-                + "$", fontsize=9, ha="center", va="bottom", color="0.3")
+        cv.polyline([px(p) for p in c["points"]], color="#737373", width=1.0, dash=(4, 2.5))
+        x, y = px(c["label_at"])
+        cv.text(x, y, math_runs(names_latex.get(c["name"], c["name"])), size=10,
+                anchor="middle", valign="bottom", color="#4d4d4d")
     for n in layout["nodes"]:
-        ax.add_patch(Circle((n["x"], n["y"]), 0.07, color="black", zorder=5))
-        ax.text(n["x"], n["y"] + 0.22, n["name"], fontsize=10, ha="center", va="bottom")
-    ax.set_xlim(*xlim)
-    ax.set_ylim(*ylim)
-    ax.axis("off")
-    return _svg(fig)
-
-
-def _svg(fig):
-    import matplotlib.pyplot as plt
-    buf = io.StringIO()
-    with plt.rc_context({"svg.hashsalt": "symdyn", "svg.fonttype": "none"}):
-        fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": "symdyn"})
-    plt.close(fig)
-    return buf.getvalue()
+        x, y = px((n["x"], n["y"]))
+        cv.circle(x, y, 0.07 * unit)
+        cv.text(x, y - 0.22 * unit, [Run(n["name"], False, 0)], size=10, anchor="middle",
+                valign="bottom")
+    return cv.svg()
 
 
 def sketch_data(res, points=241):
@@ -228,36 +210,63 @@ def sketch_data(res, points=241):
 
 
 def sketch_svg(data, ylabel, xlabel="$t$ (s)"):
-    """The sketch of a response as SVG."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """The sketch of a response as SVG: the curve with its stretch before
+    t = 0, the jump, the final value, tau or the peak, on round ticks."""
+    W, H = 403.0, 230.0
+    yt = nice_ticks(data["ymin"], data["ymax"])
+    ylabels = tick_text(yt)
+    label_w = max(text_width([Run(s, False, 0)], 9) for s in ylabels)
+    left, right, top, bottom = 30 + label_w, W - 12, 10.0, H - 36
+    x0, x1, y0, y1 = data["t_start"], data["t_end"], data["ymin"], data["ymax"]
+    cv = Canvas(W, H)
 
-    fig, ax = plt.subplots(figsize=(5.6, 3.2))
-    fig.subplots_adjust(left=0.14, right=0.97, bottom=0.16, top=0.95)
-    ax.plot([data["t_start"], 0.0], [data["before"], data["before"]], color="black", lw=1.6)
-    ax.plot([0.0, 0.0], [data["before"], data["y"][0]], color="black", lw=1.0, ls=":")
-    ax.plot(data["t"], data["y"], color="black", lw=1.6)
-    ax.axvline(0.0, color="0.6", lw=0.6)
+    def px(x, y):
+        return (left + (x - x0) / (x1 - x0) * (right - left),
+                bottom - (y - y0) / (y1 - y0) * (bottom - top))
+
+    xt = [v for v in nice_ticks(0.0, x1) if v >= x0]
+    grid = "#e6e6e6"
+    for v in xt:
+        cv.polyline([px(v, y0), px(v, y1)], color=grid, width=0.6)
+    for v in yt:
+        cv.polyline([px(x0, v), px(x1, v)], color=grid, width=0.6)
+    cv.polyline([px(0.0, y0), px(0.0, y1)], color="#999", width=0.6)
+    # axes, ticks and their labels
+    cv.polyline([px(x0, y1), px(x0, y0), px(x1, y0)], width=0.8)
+    for v, s in zip(xt, tick_text(xt)):
+        x, y = px(v, y0)
+        cv.polyline([(x, y), (x, y + 3.5)], width=0.8)
+        cv.text(x, y + 5, [Run(s, False, 0)], size=9, anchor="middle", valign="top")
+    for v, s in zip(yt, ylabels):
+        x, y = px(x0, v)
+        cv.polyline([(x, y), (x - 3.5, y)], width=0.8)
+        cv.text(x - 5, y, [Run(s, False, 0)], size=9, anchor="end", valign="center")
+    cv.text((left + right) / 2, H - 6, label_runs(xlabel), size=10, anchor="middle")
+    cv.text(12, (top + bottom) / 2, label_runs(ylabel), size=10, anchor="middle",
+            valign="center", rotate=-90)
+    # marks under the curve
     for m in data["marks"]:
         if m["kind"] == "final":
-            ax.axhline(m["value"], color="gray", ls="--", lw=0.9)
-            ax.text(data["t_end"], m["value"], "final value ",
-                    fontsize=8, va="top" if data["rising"] else "bottom", ha="right",
-                    color="gray")
+            a, b = px(x0, m["value"]), px(x1, m["value"])
+            cv.polyline([a, b], color="#808080", width=0.9, dash=(4, 2.5))
+            cv.text(b[0] - 2, b[1] + (10 if data["rising"] else -4), label_runs("final value"),
+                    size=8, anchor="end", color="#808080",
+                    valign="top" if data["rising"] else "bottom")
         elif m["kind"] == "tau":
-            ax.plot([m["t"], m["t"]], [data["ymin"], m["value"]], color="gray", ls=":", lw=0.9)
-            ax.plot([m["t"]], [m["value"]], "o", color="black", ms=3.5)
-            ax.text(m["t"], m["value"], r"  $t=\tau$", fontsize=8,
-                    va="bottom" if not data["rising"] else "top", ha="left")
+            cv.polyline([px(m["t"], y0), px(m["t"], m["value"])], color="#808080", width=0.9,
+                        dash=(1.2, 2))
+    # the curve: at y(0-) before t = 0, the jump dotted, then y(t)
+    cv.polyline([px(data["t_start"], data["before"]), px(0.0, data["before"])], width=1.6)
+    cv.polyline([px(0.0, data["before"]), px(0.0, data["y"][0])], width=1.0, dash=(1.2, 2))
+    cv.polyline([px(a, b) for a, b in zip(data["t"], data["y"])], width=1.6, cap="round")
+    for m in data["marks"]:
+        if m["kind"] == "tau":
+            x, y = px(m["t"], m["value"])
+            cv.circle(x, y, 2.2)
+            cv.text(x + 6, y + (4 if data["rising"] else -4), math_runs(r"t=\tau"), size=9,
+                    valign="top" if data["rising"] else "bottom")
         elif m["kind"] == "peak":
-            ax.plot([m["t"]], [m["value"]], "o", color="black", ms=3.5)
-            ax.text(m["t"], m["value"], "  peak", fontsize=8, va="bottom")
-    ax.set_xlim(data["t_start"], data["t_end"])
-    ax.set_ylim(data["ymin"], data["ymax"])
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.grid(True, color="0.9", lw=0.6)
-    for side in ("top", "right"):
-        ax.spines[side].set_visible(False)
-    return _svg(fig)
+            x, y = px(m["t"], m["value"])
+            cv.circle(x, y, 2.2)
+            cv.text(x + 6, y - 4, label_runs("peak"), size=9, valign="bottom")
+    return cv.svg()

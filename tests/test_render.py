@@ -96,3 +96,38 @@ def test_committed_pdfs_match_their_latex():
     for pdf in pdfs:
         tex = (SOLUTIONS / f"{pdf.stem}.tex").read_text(encoding="utf-8")
         assert pdf_digest(pdf.read_bytes()) == tex_digest(tex), f"{pdf.name} is stale"
+
+
+def test_svg_labels_and_ticks():
+    """The SVG writer's pieces, against hand-written expectations."""
+    import xml.etree.ElementTree as ET
+
+    from symdyn.svg import Canvas, label_runs, math_runs, nice_ticks, tick_text
+    runs = math_runs(r"\Omega_{J}")
+    assert [(r.text, r.italic, r.level) for r in runs] == [("Ω", False, 0), ("J", True, -1)]
+    runs = math_runs(r"\dot{x}_{\mathrm{in}}")
+    assert [(r.text, r.italic, r.level) for r in runs] == [("x\u0307", True, 0), ("in", False, -1)]
+    assert [r.text for r in label_runs("$v_{M}$ (m/s)")] == ["v", "M", " (m/s)"]
+    assert nice_ticks(0, 3.6) == [0, 0.5, 1, 1.5, 2, 2.5, 3, 3.5]
+    assert tick_text([0, 0.5, 1.0]) == ["0.0", "0.5", "1.0"]
+    assert tick_text([-2, 0, 2]) == ["\u22122", "0", "2"]
+    cv = Canvas(100, 50)
+    cv.text(10, 20, label_runs("$a < b$ & c"), anchor="middle")
+    root = ET.fromstring(cv.svg())            # well-formed, text escaped
+    assert "a" in "".join(root.itertext()) and "&" in "".join(root.itertext())
+
+
+def test_figures_are_well_formed_svg(tmp_path):
+    import xml.etree.ElementTree as ET
+    from symdyn.problem import load_problem
+    from symdyn.render import render_markdown
+    from symdyn.solution import solve
+    sol = solve(load_problem(EXAMPLES / "quarter_car.toml"))
+    files = render_markdown(sol, tmp_path / "q.md")
+    svgs = [p for p in files if str(p).endswith(".svg")]
+    assert len(svgs) == 3                     # the graph and two sketches
+    for p in svgs:
+        root = ET.fromstring(files[p])
+        assert root.tag.endswith("svg")
+        texts = "".join(root.itertext())
+        assert ("t (s)" in texts) if "-x_" in str(p) or "-v_" in str(p) else ("g (" in texts)
