@@ -519,3 +519,34 @@ def test_symbolic_undamped_resonance():
     for x in (0.3, 1.1, 2.9):
         vals = {M: 2, k: 3, F: 5, T_: x}
         assert abs(complex(y.xreplace(byname).subs(vals)) - complex(want.subs(vals))) < 1e-12
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 5])
+def test_chain_characteristic_polynomial_is_the_continuant(n):
+    """The benchmark chain: symdyn's ODE for the last mass's displacement has
+    the continuant of M s^2 + B s + K (benchmarks/floor_charpoly.py, written
+    from the physics) as its left side, and k1..kn-... on the right."""
+    import sys
+    bench = Path(__file__).resolve().parent.parent / "benchmarks"
+    sys.path.insert(0, str(bench))
+    try:
+        from chain import chain_toml
+        from floor_charpoly import charpoly
+    finally:
+        sys.path.remove(str(bench))
+    import tomllib
+    problem = problem_from_dict(tomllib.loads(chain_toml(n)))
+    ode = analyze(problem).outputs[f"x_m{n}"].ode
+    s = sympy.Symbol("s")
+    lhs = sum(c * s ** k for k, c in enumerate(ode.lhs))
+    want = charpoly(n).as_expr()
+    names = {x.name: x for x in want.free_symbols}
+    lhs = lhs.xreplace({x: names.get(x.name, x) for x in lhs.free_symbols})
+    want = want.xreplace({names["s"]: s}) if "s" in names else want
+    ratio = sympy.cancel(lhs / want)
+    assert ratio.is_number and ratio != 0
+    # the right side: the product of the couplings b_i s + k_i
+    rhs = sum(c * s ** k for k, c in enumerate(ode.rhs["F"]))
+    rhs = rhs.xreplace({x: names.get(x.name, x) for x in rhs.free_symbols})
+    prod = sympy.Mul(*[names[f"b{i}"] * s + names[f"k{i}"] for i in range(1, n)])
+    assert sympy.cancel(rhs / prod / ratio) == 1
