@@ -176,8 +176,8 @@ def derivative_values(expr, kmax, times, digits=30):
     return out
 
 
-class _NotFast(Exception):
-    pass
+class _NotFast(SolveError):
+    """Not a form the fast reading of an exponential polynomial handles."""
 
 
 def _mp(x, digits):
