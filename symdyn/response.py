@@ -179,6 +179,9 @@ def derivative_values(expr, kmax, times, digits=30):
 class _NotFast(SolveError):
     """Not a form the fast reading of an exponential polynomial handles."""
 
+    def __init__(self, message="not an exponential polynomial with numeric exponents"):
+        super().__init__(message)
+
 
 def _mp(x, digits):
     """A t-free sympy number as an mpmath number."""
@@ -208,8 +211,8 @@ def _rate(arg):
     """c of an argument ``c*t`` (a sympy number), else _NotFast."""
     if arg == t:
         return sympy.Integer(1)
-    c, rest = arg.as_coeff_Mul()
-    if rest != t or not c.is_Number:
+    c, rest = arg.as_independent(t, as_Add=False)
+    if rest != t or not c.is_number:
         raise _NotFast
     return c
 
