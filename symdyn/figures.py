@@ -182,8 +182,9 @@ def sketch_data(res, points=241):
     T = fig["t_end"]
     ts = np.linspace(0.0, T, points)
     ys = sample(res.response, ts)
-    big = float(np.max(np.abs(ys))) if len(ys) else 0.0
-    ys[np.abs(ys) <= 1e-12 * big] = 0.0          # round-off, not a value
+    finite = np.isfinite(ys)
+    big = float(np.max(np.abs(ys[finite]))) if finite.any() else 0.0
+    ys[finite & (np.abs(ys) <= 1e-12 * big)] = 0.0    # round-off, not a value
     before = fig["initial_value"]
     for j in res.jumps:
         if j.get("cause") == "output" and j["variable"] == res.name:

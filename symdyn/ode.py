@@ -436,8 +436,8 @@ class ODE:
             self.full_lhs_shift -= 1
         else:
             self.full_lhs_base = self.full_lhs_base.exquo(s)
-        self.__dict__.pop("full_lhs_poly", None)
-        self.__dict__.pop("lhs", None)
+        for cached in ("full_lhs_poly", "lhs", "_numeric_cache"):
+            self.__dict__.pop(cached, None)
         self._dropped += 1
 
     @property

@@ -244,10 +244,37 @@ def _fast_exp_terms(expr, digits):
         for a, v in parts:
             group = groups.setdefault(a, {})
             group[k] = group.get(k, 0) + v
-    return {_mp(a, digits): p for a, p in groups.items()}
+    return _merged((_mp(a, digits), p) for a, p in groups.items())
+
+
+def _merged(pairs):
+    """``{a: {k: c}}`` from (a, {k: c}) pairs, adding the coefficients of
+    exponents that are equal as numbers (as ``-1`` and ``-1.0``)."""
+    out = {}
+    for a, p in pairs:
+        q = out.setdefault(a, {})
+        for k, c in p.items():
+            q[k] = q.get(k, 0) + c
+    return out
+
+
+_TERMS_CACHE = {}
 
 
 def numeric_exp_terms(expr, digits=30):
+    """``{a: {k: c}}`` with ``expr = sum c t^k e^{a t}``, as mpmath numbers
+    (memoised: a response is read by several checks)."""
+    key = (expr, digits)
+    hit = _TERMS_CACHE.get(key)
+    if hit is None:
+        if len(_TERMS_CACHE) > 256:
+            _TERMS_CACHE.clear()
+        hit = _TERMS_CACHE[key] = _numeric_exp_terms(expr, digits)
+    mpmath.mp.dps = digits
+    return {a: dict(p) for a, p in hit.items()}
+
+
+def _numeric_exp_terms(expr, digits=30):
     """``{a: {k: c}}`` with ``expr = sum c t^k e^{a t}``, as mpmath numbers.
 
     A fast reading of the forms a response takes (numbers times powers of t,
@@ -263,11 +290,12 @@ def numeric_exp_terms(expr, digits=30):
         return _fast_exp_terms(expr, digits)
     except _NotFast:
         pass
-    groups = {}
+    pairs = []
     for a, P in exp_poly_terms(expr).items():
         coeffs = sympy.Poly(P, t).all_coeffs()[::-1]
-        groups[_mp(a, digits)] = {k: _mp(c, digits) for k, c in enumerate(coeffs) if c != 0}
-    return {a: p for a, p in groups.items() if p}
+        pairs.append((_mp(a, digits), {k: _mp(c, digits) for k, c in enumerate(coeffs)
+                                       if c != 0}))
+    return {a: p for a, p in _merged(pairs).items() if p}
 
 
 def sample(expr, ts):
@@ -369,7 +397,12 @@ def _polished_roots(f):
     if len(approx) != f.degree() or not np.all(np.isfinite(approx)):
         return None
     with mpmath.workdps(NUMERIC_DIGITS + 15):
-        cs = [mpmath.mpf(int(c.p)) / int(c.q) for c in coeffs]
+        try:
+            cs = [_mp(c, NUMERIC_DIGITS + 15) for c in coeffs]
+        except _NotFast:
+            return None
+        if any(isinstance(c, mpmath.mpc) for c in cs):
+            return None
         n = len(cs) - 1
         ds = [c * (n - i) for i, c in enumerate(cs[:-1])]
         eps = mpmath.mpf(10) ** (-(NUMERIC_DIGITS + 8))
@@ -585,8 +618,7 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None):
         big = max([abs(x) for x in sol] + [sympy.Integer(1)])
         sol = [sympy.Integer(0) if abs(x) < big * sympy.Float("1e-20") else _clean(x)
                for x in sol]
-        yp = _clean(yp)
-        basis = [_clean(f) for f in basis]
+        yp = _clean(yp)           # (the basis functions are rounded with y below)
     constants = dict(zip(consts, sol))
     y = yp + sum((c * f for c, f in zip(sol, basis)), sympy.Integer(0))
     if not roots.exact:

@@ -550,3 +550,36 @@ def test_chain_characteristic_polynomial_is_the_continuant(n):
     rhs = rhs.xreplace({x: names.get(x.name, x) for x in rhs.free_symbols})
     prod = sympy.Mul(*[names[f"b{i}"] * s + names[f"k{i}"] for i in range(1, n)])
     assert sympy.cancel(rhs / prod / ratio) == 1
+
+
+def test_irrational_parameter_values_solve(tmp_path):
+    """Regression (review): a value given as an irrational expression made the
+    numeric root polishing read a coefficient as a fraction and crash."""
+    text = (EXAMPLES / "quarter_car.toml").read_text().replace("b = 1000", 'b = "1000*sqrt(2)"')
+    path = tmp_path / "q.toml"
+    path.write_text(text)
+    sol = solve(load_problem(path))
+    res = sol.outputs["v_m2"]
+    assert res.response is not None
+    assert all(c["passed"] for c in res.checks)
+
+
+def test_exponents_equal_as_numbers_are_merged():
+    """Regression (review): e^{-t} + e^{-1.0 t} read as one exponent lost a term."""
+    from symdyn.response import derivative_values, sample
+    expr = sympy.exp(-T_) + sympy.exp(sympy.Float(-1.0) * T_)
+    assert abs(sample(expr, [0.7])[0] - 2 * np.exp(-0.7)) < 1e-12
+    assert abs(derivative_values(expr, 1, [0.7])[0][1] + 2 * np.exp(-0.7)) < 1e-12
+
+
+def test_drop_integrator_forgets_numeric_values():
+    """Regression (review): numeric values cached before the integrator of a
+    displacement output was divided out were returned stale."""
+    problem = load_problem(EXAMPLES / "quarter_car.toml")
+    ode = analyze(problem).outputs["x_m2"].ode
+    subs = problem.substitutions
+    before = ode.numeric(subs)[0]
+    ode.drop_integrator()
+    after = ode.numeric(subs)[0]
+    from symdyn.ode import numeric_coefficients
+    assert after == numeric_coefficients(ode.system, ode.lhs_poly, subs) and after != before
