@@ -9,6 +9,7 @@ problem.
 
 from __future__ import annotations
 
+import gc
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -23,6 +24,7 @@ from .solution import solve
 __all__ = ["build_answer_key", "KEY_NAME"]
 
 KEY_NAME = "answer-key"
+_SOLVED = [0]                  # problems solved in this process
 
 
 def _one(args):
@@ -48,6 +50,9 @@ def _one(args):
         sketch_files={o["name"]: f"{stem}-{o['name']}.svg" for o in ctx["outputs"]
                       if o["sketch"] is not None}, h="##")
     body = render_latex(sol, templates, standalone=False, ctx=ctx)
+    _SOLVED[0] += 1
+    if _SOLVED[0] % 8 == 0 and not gc.isenabled():
+        gc.collect()           # the command line runs without the automatic collector
     return {"stem": stem, "title": ctx["title"], "files": files, "md": part_md, "tex": body}
 
 

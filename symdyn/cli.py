@@ -13,6 +13,7 @@ Bad input gets a one-line message on stderr and no traceback
 from __future__ import annotations
 
 import argparse
+import gc
 import sys
 import traceback
 from pathlib import Path
@@ -128,6 +129,12 @@ def main(argv=None):
     """Run the command line; returns the exit code."""
     args = _parser().parse_args(argv)
     debug = args.debug or getattr(args, "debug_here", False)
+    # A command is a short process that builds large polynomials: the cyclic
+    # garbage collector would rescan them again and again (about a tenth of
+    # the time of a large problem) for little memory (peak +1% measured on
+    # the 8-mass chain; `build` collects every few problems).
+    collecting = gc.isenabled()
+    gc.disable()
     try:
         if args.command == "solve":
             return _solve(args)
@@ -150,6 +157,9 @@ def main(argv=None):
         print(f"symdyn: internal error ({type(exc).__name__}: {exc}); please report it "
               "with the problem file (--debug shows the traceback)", file=sys.stderr)
         return 2 if args.command == "check" else 1
+    finally:
+        if collecting:
+            gc.enable()
 
 
 if __name__ == "__main__":  # pragma: no cover

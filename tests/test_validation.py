@@ -199,3 +199,18 @@ def test_fuzzed_bytes_end_in_a_clean_error(tmp_path_factory, blob):
         load_problem(p)
     except SymdynError as exc:
         assert "f.toml" in str(exc)
+
+
+def test_cli_leaves_the_garbage_collector_as_it_found_it(tmp_path):
+    """The command line runs without the cyclic collector; called in-process
+    (as here) it must switch it back on, even after an error."""
+    import gc
+
+    from symdyn.cli import main
+    root = Path(__file__).resolve().parent.parent
+    assert gc.isenabled()
+    assert main(["solve", str(root / "examples" / "ps3_problem1.toml"), "--format", "json",
+                 "-o", str(tmp_path / "a.json")]) == 0
+    assert gc.isenabled()
+    assert main(["solve", str(tmp_path / "missing.toml")]) == 1
+    assert gc.isenabled()
