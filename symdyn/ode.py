@@ -242,7 +242,7 @@ def _reduce(rows, ncols):
         for i in active:
             r = rows[i]
             for j, a in r.items():
-                unit = _is_unit(a)
+                unit = len(a) == 1 and _is_unit(a)
                 if not unit and len(cols[j]) != 2:
                     continue
                 cost = ((len(r) - 1) * (len(cols[j]) - 1), not unit, len(a), i, j)
