@@ -131,3 +131,21 @@ def test_figures_are_well_formed_svg(tmp_path):
         assert root.tag.endswith("svg")
         texts = "".join(root.itertext())
         assert ("t (s)" in texts) if "-x_" in str(p) or "-v_" in str(p) else ("g (" in texts)
+
+
+def test_build_in_parallel_writes_the_same_key(tmp_path):
+    """`symdyn build --jobs 2` solves the problems in worker processes; the
+    answer key and every sheet are the same bytes as with one process."""
+    import shutil
+
+    from symdyn.build import build_answer_key
+    src = tmp_path / "set"
+    src.mkdir()
+    for name in ("ps3_problem1", "ps3_problem2", "rc_parallel"):
+        shutil.copy(EXAMPLES / f"{name}.toml", src)
+    one = build_answer_key(src, tmp_path / "one", formats=("md", "json"), jobs=1)
+    two = build_answer_key(src, tmp_path / "two", formats=("md", "json"), jobs=2)
+    names = sorted(Path(p).name for p in one)
+    assert names == sorted(Path(p).name for p in two) and "answer-key.md" in names
+    for n in names:
+        assert (tmp_path / "one" / n).read_bytes() == (tmp_path / "two" / n).read_bytes(), n
