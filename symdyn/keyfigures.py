@@ -92,6 +92,17 @@ def key_figures(res, t_end=None):
         span = 3 * max(periods) if periods else 10.0
     if forcing_periods:
         span = max(span, 3 * max(forcing_periods))
+    # a growing response (an unstable mode, or an input that grows like
+    # e^{a t}, a > 0) is sketched over three of its growth times
+    growth = [r for r, _ in real if r > 1e-12] + [a for (a, _), _ in pairs if a > 1e-12]
+    for f in sympy.preorder_traversal(res.forcing):
+        if isinstance(f, sympy.exp) and f.args[0].has(t):
+            rate = sympy.Poly(sympy.expand(f.args[0]), t)
+            if rate.degree() == 1 and rate.coeff_monomial(t).is_real and \
+                    _f(rate.coeff_monomial(t)) > 1e-12:
+                growth.append(_f(rate.coeff_monomial(t)))
+    if growth:
+        span = min(span, 3 / max(growth))
     if t_end is not None:
         span = _f(t_end)
     out["t_end"] = float(span)

@@ -583,3 +583,21 @@ def test_drop_integrator_forgets_numeric_values():
     after = ode.numeric(subs)[0]
     from symdyn.ode import numeric_coefficients
     assert after == numeric_coefficients(ode.system, ode.lhs_poly, subs) and after != before
+
+
+def test_growing_response_is_sketched_over_its_growth_time():
+    """M v' + b v = e^{100 t} (a growing input): by hand v = (e^{100t} - e^{-bt/M}) /
+    (100 M + b); the sketch spans three growth times, 0.03 s, not 10 s where
+    the samples would overflow."""
+    els = [{"kind": "force_source", "name": "F", "nodes": ["g", "1"], "input": "exp",
+            "rate": -100},
+           {"kind": "mass", "name": "M", "nodes": ["1"]},
+           {"kind": "damper", "name": "b", "nodes": ["1", "g"]}]
+    sol = solve(_problem(els, ["v_M"], {"M": 1, "b": 2, "F": 1}))
+    res = sol.outputs["v_M"]
+    assert abs(res.figures["t_end"] - 0.03) < 1e-12
+    want = (np.exp(3.0) - np.exp(-0.06)) / 102
+    assert abs(complex(res.response.subs(T_, 0.03)) - want) < 1e-12
+    from symdyn.figures import sketch_data
+    data = sketch_data(res)
+    assert all(np.isfinite(data["y"])) and abs(data["y"][-1] - want) < 1e-9
