@@ -82,25 +82,26 @@ def key_figures(res, t_end=None):
     # time span of the sketch
     span = 5 * max(slow) if slow else None
     periods = [2 * math.pi / o["wd"] for o in osc if o["wd"] > 0]
+    # the forcing's frequencies, and its growth rates (e^{a t}, a > 0)
     forcing_periods = []
+    growth = [r for r, _ in real if r > 1e-12] + [a for (a, _), _ in pairs if a > 1e-12]
     for a in sympy.preorder_traversal(res.forcing):
-        if isinstance(a, (sympy.sin, sympy.cos)):
-            w = sympy.Poly(a.args[0], t).coeff_monomial(t) if a.args[0].has(t) else 0
-            if w:
-                forcing_periods.append(2 * math.pi / abs(_f(w)))
+        if isinstance(a, (sympy.sin, sympy.cos, sympy.exp)) and a.args[0].has(t):
+            rate = sympy.Poly(sympy.expand(a.args[0]), t)
+            c = rate.coeff_monomial(t) if rate.degree() == 1 else 0
+            if not c:
+                continue
+            if isinstance(a, sympy.exp):
+                if c.is_real and _f(c) > 1e-12:
+                    growth.append(_f(c))
+            else:
+                forcing_periods.append(2 * math.pi / abs(_f(c)))
     if span is None:
         span = 3 * max(periods) if periods else 10.0
     if forcing_periods:
         span = max(span, 3 * max(forcing_periods))
-    # a growing response (an unstable mode, or an input that grows like
-    # e^{a t}, a > 0) is sketched over three of its growth times
-    growth = [r for r, _ in real if r > 1e-12] + [a for (a, _), _ in pairs if a > 1e-12]
-    for f in sympy.preorder_traversal(res.forcing):
-        if isinstance(f, sympy.exp) and f.args[0].has(t):
-            rate = sympy.Poly(sympy.expand(f.args[0]), t)
-            if rate.degree() == 1 and rate.coeff_monomial(t).is_real and \
-                    _f(rate.coeff_monomial(t)) > 1e-12:
-                growth.append(_f(rate.coeff_monomial(t)))
+    # a growing response (an unstable mode, or a growing input) is sketched
+    # over three of its growth times
     if growth:
         span = min(span, 3 / max(growth))
     if t_end is not None:

@@ -16,6 +16,7 @@ recurrence; it never forms a rational function and never calls simplify.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -378,6 +379,7 @@ class ODE:
     cancelled: object
     displacement: bool = False
     full_lhs_shift: int = 0            # full_lhs_poly = s**full_lhs_shift * full_lhs_base
+    specialised: object = field(default=None, repr=False)   # derive_ode's, for numeric()
     _dropped: int = field(default=0, repr=False)     # integrators divided out
 
     @cached_property
@@ -403,19 +405,16 @@ class ODE:
     def _numeric(self, subs, vals, full):
         lhs_p = self.full_lhs_poly if full else self.lhs_poly
         rhs_p = self.full_rhs_poly if full else self.rhs_poly
-        spec = getattr(self, "_specialised", None)
         exact = all(v.is_Rational for v in vals) and self.system.ring.domain == ZZ
-        if spec is not None and exact:
-            specialised, sign = spec
+        if self.specialised is not None and exact:
             U, _ = poly_ring("x", QQ)
             qv = [QQ(int(v.p), int(v.q)) for v in vals]
-            q, r = specialised(U, qv)
+            q, r = self.specialised(U, qv)
             if self._dropped:
                 q = _shift(U, q, self._dropped)
             g = U.one if full else _specialise_poly(self.cancelled, U, qv)
             if g:
                 def coeffs(p, poly):
-                    p = p * sign
                     p = p if full else p.exquo(g)
                     deg = _s_degree(poly) if poly else 0
                     return [sympy.Rational(int(c.numerator), int(c.denominator))
@@ -563,36 +562,31 @@ def derive_ode(system, form, output, *, displacement=False):
     lhs = den if lam == R.one else den * lam
     extra = 1 if displacement else 0        # y = x = v / s: one more s on the left
     rhs = {u: -sparse_det(rows, n + 1, R) for u, rows in bordered.items()}
+    # the full sides, with a positive leading coefficient
+    sign = -1 if R.domain == ZZ and lhs and R.domain.is_negative(lhs.LC) else 1
+    if sign < 0:
+        lhs, rhs = -lhs, {u: -p for u, p in rhs.items()}
 
     def specialised(U, values):
-        """The same determinants with the parameters set to ``values``, in the
-        univariate ring ``U`` (cheap: the entries are small)."""
+        """The full sides (``s**extra`` included) with the parameters set to
+        ``values``, in the univariate ring ``U``: determinants of the
+        specialised matrices (cheap: the entries are small)."""
         q = sparse_det(_specialise_rows(system.M, U, values), n, U)
-        q = q * _specialise_poly(lam, U, values)
+        q = q * _specialise_poly(lam, U, values) * sign
         if displacement:
             q = q * U.gens[0]
-        return q, {u: -sparse_det(_specialise_rows(rows, U, values), n + 1, U)
+        return q, {u: -sign * sparse_det(_specialise_rows(rows, U, values), n + 1, U)
                    for u, rows in bordered.items()}
 
-    full_lhs, full_rhs = lhs, dict(rhs)
-    if R.domain == ZZ and full_lhs and R.domain.is_negative(_leading_s_coeff(full_lhs)):
-        full_lhs, full_rhs = -full_lhs, {u: -p for u, p in full_rhs.items()}
-    sign = -1 if full_lhs is not lhs else 1
-    lhs, rhs, g = _cancel(R, full_lhs, full_rhs, specialised, extra)
-    ode = ODE(output, system, lhs, rhs, full_lhs, full_rhs, g, displacement, extra)
-    ode._specialised = (specialised, sign)
-    return ode
+    low, low_rhs, g = _cancel(R, lhs, rhs, specialised, extra)
+    return ODE(output, system, low, low_rhs, lhs, rhs, g, displacement, extra,
+               specialised=specialised)
 
 
 def _coeff(p, k):
     """The coefficient of x**k of a univariate ring element (its domain's zero
     when absent)."""
     return p.get((k,), p.ring.domain.zero) if p else p.ring.domain.zero
-
-
-def _leading_s_coeff(p):
-    """The integer leading coefficient of p's top power of s (lex order)."""
-    return p[max(p.itermonoms())]
 
 
 def _specialise_poly(p, U, values):
@@ -627,7 +621,7 @@ def _s_low(p):
     return min(p.itermonoms())[0]
 
 
-def _cancel(R, lhs, rhs, specialised=None, extra=0):
+def _cancel(R, lhs, rhs, specialised, extra=0):
     """Divide ``s**extra * lhs`` and ``rhs`` by their greatest common divisor;
     fix the sign.
 
@@ -664,7 +658,7 @@ def _cancel(R, lhs, rhs, specialised=None, extra=0):
         g = c * R.gens[0] ** k
     if not nonzero and g != R.one and g:
         lhs = lhs.exquo(g)
-    if R.domain == ZZ and R.domain.is_negative(_leading_s_coeff(lhs)):
+    if R.domain == ZZ and R.domain.is_negative(lhs.LC):
         lhs = -lhs
         rhs = {u: -p for u, p in rhs.items()}
         g = -g
@@ -681,7 +675,6 @@ def _shift(R, p, k):
 
 def _exponents(p):
     """``(exps, coeffs)``: the exponent matrix and the integer coefficients."""
-    import itertools
     monoms = list(p.itermonoms())
     width = len(monoms[0]) if monoms else 0
     exps = np.fromiter(itertools.chain.from_iterable(monoms), dtype=np.int64,
@@ -760,31 +753,27 @@ def _gcd_all(polys):
 _PRIME = 2_147_483_629          # a prime below 2**31: products fit in int64 after reduction
 
 
-def _share_s_factor(R, polys, specialised=None, k=0, keys=()):
+def _share_s_factor(R, polys, specialised, k, keys):
     """False when a specialisation proves the polynomials share no factor in s.
 
     The parameters are set to numbers modulo a prime; the gcd in s of the
     specialised polynomials can only be larger than the specialised true
     gcd, so degree 0 there proves there is no common factor in s (provided
-    no leading coefficient vanished). ``specialised(U, values)``, when
-    given, computes the specialisations from the (small) matrix entries
-    instead of from the expanded polynomials; ``polys`` are then
-    ``[lhs] + [rhs[u] for u in keys]`` divided by ``s**k``.
+    no leading coefficient vanished). ``specialised(U, values)`` computes
+    the specialisations from the (small) matrix entries, not from the
+    expanded polynomials; ``polys`` are ``[lhs] + [rhs[u] for u in keys]``
+    divided by ``s**k``.
     """
     if len(R.gens) == 1 or R.domain != ZZ:
         return True
     F = GF(_PRIME)
-    U, x = poly_ring("x", F)
+    U, _ = poly_ring("x", F)
     degrees = [_s_degree(p) for p in polys]
     for seed in (0, 1, 2):
         vals = [F(((7919 * (i + 3) + 104729 * seed) % 99991) + 2)
                 for i in range(len(R.gens) - 1)]
-        if specialised is not None:
-            q, r = specialised(U, vals)
-            specs = [q] + [r[u] for u in keys]
-            specs = [_shift(U, p, k) if p and k else p for p in specs]
-        else:
-            specs = [_specialise_poly(p, U, vals) for p in polys]
+        q, r = specialised(U, vals)
+        specs = [_shift(U, p, k) if p and k else p for p in [q] + [r[u] for u in keys]]
         if any(not u or u.degree() != d for u, d in zip(specs, degrees)):
             continue                      # a leading coefficient vanished: another point
         g = specs[0]

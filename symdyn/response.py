@@ -20,6 +20,7 @@ an expression input that is not one has no closed form here.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -234,11 +235,12 @@ def _fast_exp_terms(expr, digits):
                 r = _rate(f.args[0])
                 parts = [(a + r, v) for a, v in parts]
             elif isinstance(f, (sympy.cos, sympy.sin)):
+                # Euler: cos wt = (e^{iwt} + e^{-iwt})/2, sin wt = (e^{iwt} - e^{-iwt})/(2i)
                 w = _rate(f.args[0])
-                h = mpmath.mpf(1) / 2 if isinstance(f, sympy.cos) else mpmath.mpc(0, -0.5)
-                parts = [(a + sympy.I * w, v * h) for a, v in parts] + \
-                    [(a - sympy.I * w, v * (h if isinstance(f, sympy.cos) else -h))
-                     for a, v in parts]
+                up, down = (mpmath.mpf(0.5), mpmath.mpf(0.5)) if isinstance(f, sympy.cos) \
+                    else (mpmath.mpc(0, -0.5), mpmath.mpc(0, 0.5))
+                parts = [(a + sympy.I * w, v * up) for a, v in parts] + \
+                    [(a - sympy.I * w, v * down) for a, v in parts]
             else:
                 raise _NotFast
         for a, v in parts:
@@ -258,23 +260,16 @@ def _merged(pairs):
     return out
 
 
-_TERMS_CACHE = {}
-
-
 def numeric_exp_terms(expr, digits=30):
     """``{a: {k: c}}`` with ``expr = sum c t^k e^{a t}``, as mpmath numbers
-    (memoised: a response is read by several checks)."""
-    key = (expr, digits)
-    hit = _TERMS_CACHE.get(key)
-    if hit is None:
-        if len(_TERMS_CACHE) > 256:
-            _TERMS_CACHE.clear()
-        hit = _TERMS_CACHE[key] = _numeric_exp_terms(expr, digits)
+    (memoised: a response is read by several checks; the caller gets copies)."""
+    hit = _numeric_exp_terms(expr, digits)
     mpmath.mp.dps = digits
     return {a: dict(p) for a, p in hit.items()}
 
 
-def _numeric_exp_terms(expr, digits=30):
+@functools.lru_cache(maxsize=256)
+def _numeric_exp_terms(expr, digits):
     """``{a: {k: c}}`` with ``expr = sum c t^k e^{a t}``, as mpmath numbers.
 
     A fast reading of the forms a response takes (numbers times powers of t,

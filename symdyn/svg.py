@@ -200,8 +200,9 @@ class Canvas:
              rotate=None):
         """Runs of text at (x, y); ``valign`` is baseline, center, top or bottom."""
         shift = {"baseline": 0.0, "center": 0.35, "top": 0.78, "bottom": -0.22}[valign] * size
-        attrs = (f'x="{_f(x)}" y="{_f(y + shift)}" font-size="{_f(size)}" '
-                 f'text-anchor="{ {"start": "start", "middle": "middle", "end": "end"}[anchor] }"')
+        if anchor not in ("start", "middle", "end"):
+            raise ValueError(f"text anchor {anchor!r}")
+        attrs = f'x="{_f(x)}" y="{_f(y + shift)}" font-size="{_f(size)}" text-anchor="{anchor}"'
         if color != "#000":
             attrs += f' fill="{color}"'
         if rotate is not None:
