@@ -17,6 +17,7 @@ from .equivalents import equivalent_elements
 from .errors import ProblemError
 from .graph import build_graph
 from .ode import derive_ode, operator_system
+from .prestate import prestate
 from .statespace import state_space
 
 __all__ = ["Analysis", "OutputAnalysis", "analyze", "output_form"]
@@ -49,6 +50,11 @@ class Analysis:
     def equivalents(self):
         """Like elements in series or in parallel, with their equivalent value."""
         return equivalent_elements(self.problem)
+
+    @cached_property
+    def prestate(self):
+        """The state at t = 0- (:class:`~symdyn.prestate.PreState`)."""
+        return prestate(self)
 
     @cached_property
     def steps(self):

@@ -113,62 +113,6 @@ def initial_values(ns, order):
 
 
 def initial_state(analysis):
-    """The values at t = 0- of the states and of every displacement output.
-
-    ``[initial]`` gives storage variables directly (``v_M``, ``F_K``,
-    ``i_L``...) and displacements of elements (``x_M``, ``theta_J``). A
-    displacement is the difference of its nodes' displacements; the node
-    displacements are found from the given ones (nodes not fixed by them
-    stay at 0), and a spring not given a force starts with ``K`` times its
-    deflection. A value for dependent storage, which is no state, must be
-    zero.
-    """
-    problem = analysis.problem
-    lg = analysis.graph
-    given = dict(problem.initial)
-    states = set(lg.state_variables)
-    out = {}
-    # node displacements, per domain that has them
-    disp = {}
-    for b in lg.branches:
-        d = b.domain.displacement
-        if d and f"{d}_{b.element.name}" in given and not b.element.is_two_port:
-            disp[b.name] = given[f"{d}_{b.element.name}"]
-    nodes = []
-    for b in lg.branches:
-        for n in (b.tail, b.head):
-            if not n.startswith("g:") and n not in nodes and b.domain.displacement:
-                nodes.append(n)
-    X = {n: sympy.Integer(0) for n in nodes}
-    if disp:
-        syms = sympy.symbols(f"X0:{len(nodes)}")
-        sym = dict(zip(nodes, syms))
-        eqs = []
-        by = {b.name: b for b in lg.branches}
-        for name, val in disp.items():
-            b = by[name]
-            eqs.append(sym.get(b.tail, 0) - sym.get(b.head, 0) - val)
-        sol = sympy.linsolve(eqs, syms)
-        if not sol:
-            raise SolveError("the initial displacements contradict each other")
-        vals = next(iter(sol))
-        free = set().union(*(v.free_symbols for v in vals)) & set(syms)
-        X = {n: sympy.expand(v.subs({f: 0 for f in free})) for n, v in zip(nodes, vals)}
-    for b in lg.branches:
-        el = b.element
-        deflection = X.get(b.tail, 0) - X.get(b.head, 0)
-        if b.domain.displacement and not el.is_two_port:
-            out[f"{b.domain.displacement}_{el.name}"] = sympy.expand(deflection)
-        if b.category == "T" and b.domain.displacement and b.through not in given:
-            out[b.through] = sympy.expand(el.value * deflection)
-    for var, val in given.items():
-        out[var] = val
-    for name, related, _ in lg.dependent:
-        b = lg.branch(name)
-        var = b.across if b.category == "A" else b.through
-        if var in given and given[var] != 0:
-            raise SolveError(f"{var} is not a state variable: {name} is dependent storage "
-                             f"(with {', '.join(related)}); give the initial values of the "
-                             "independent ones instead")
-    del states
-    return out
+    """The values at t = 0- of the states and of every displacement output
+    (see :mod:`symdyn.prestate` for the rules)."""
+    return analysis.prestate.values

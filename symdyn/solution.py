@@ -124,8 +124,8 @@ def _solve_one(analysis, out, subs, symbolic):
     problem = analysis.problem
     # with energy stored at 0-, every mode may appear: the ODE before
     # cancellation (when cancelling removed a factor in s)
-    full = any(v != 0 for v in problem.initial.values()) and \
-        _s_order(out.ode.full_lhs_poly) > out.ode.order
+    stored = any(v != 0 for v in analysis.prestate.values.values())
+    full = stored and _s_order(out.ode.full_lhs_poly) > out.ode.order
     lhs, rhs = _ode_used(out, subs, full)
     ns = numeric_system(analysis, out, subs)
     order = len(lhs) - 1

@@ -222,23 +222,26 @@ def _simulate(analysis, res, subs, times, response_values):
     M[n:, n:] = S
     z0 = fl(x0p).reshape(-1) - (E @ Cu @ w0 if m else 0)
     X0 = np.concatenate([z0, w0])
+    # the output read from the joint vector (z, w): y = Cj X
+    Cj = np.zeros((1, n + q), dtype=complex)
+    Cj[:, :n] = C
+    if m:
+        Cj[:, n:] = C @ E @ Cu + D @ Cu + F @ Cu @ S
+    gain = float(np.abs(Cj).sum())
     sim, parts = [], 0.0
     for x in times:
         X = _expm(M * float(x)) @ X0
-        z, w = X[:n], X[n:]
-        u = Cu @ w if m else np.zeros(0)
-        du = Cu @ (S @ w) if m else np.zeros(0)
-        xs = z + (E @ u if m else 0)
-        terms = [np.abs(C) @ np.abs(xs)] + ([np.abs(D) @ np.abs(u), np.abs(F) @ np.abs(du)]
-                                            if m else [])
-        parts = max(parts, float(sum(a[0] for a in terms)))
-        yv = (C @ xs)[0] + ((D @ u)[0] + (F @ du)[0] if m else 0)
+        # the round-off of the simulated output: its gains times the largest
+        # part of the joint vector (the matrix exponential mixes them all)
+        parts = max(parts, gain * float(np.abs(X).max(initial=0.0)))
+        yv = (Cj @ X)[0]
         sim.append(yv.real)
     an = [v.real for v in response_values]
     # the scale is the output's own size (not that of its derivatives at 0+,
     # which may be larger by orders of magnitude and hide a wrong response);
-    # an output much smaller than the terms it is summed from is judged
-    # against a millionth of those (the round-off of the sum)
+    # an output much smaller than the system it is read from (one that is
+    # identically zero, say) is judged against a millionth of that system's
+    # size as seen through the output's gains (the round-off of the sum)
     scale = max([abs(v) for v in an] + [abs(complex(v.evalf(20))) for v in res.initial[:1]]
                 + [1e-6 * parts, 1e-12])
     return max(abs(a - b) for a, b in zip(an, sim)) / scale
