@@ -31,7 +31,7 @@ import sympy
 
 from .errors import ProblemError
 
-__all__ = ["PreState", "prestate"]
+__all__ = ["PreState", "prestate", "column"]
 
 
 @dataclass(frozen=True)
@@ -61,10 +61,15 @@ class PreState:
                          self._input_vector(analysis))
 
     def _state_vector(self, analysis):
-        return sympy.Matrix([self.values[x] for x in analysis.state_space.states])
+        return column([self.values[x] for x in analysis.state_space.states])
 
     def _input_vector(self, analysis):
-        return sympy.Matrix([self.inputs_before[u] for u in analysis.state_space.inputs])
+        return column([self.inputs_before[u] for u in analysis.state_space.inputs])
+
+
+def column(items):
+    """A column vector, (0, 1) when empty."""
+    return sympy.Matrix(len(items), 1, list(items))
 
 
 def _variable(analysis, name, x, u0):
@@ -110,9 +115,9 @@ def prestate(analysis):
     states = list(ss.states)
     sources = {src.name: src for src in problem.sources}
     inputs_before = {u: sources[u].input.value_before() for u in ss.inputs}
-    u0 = sympy.Matrix([inputs_before[u] for u in ss.inputs])
+    u0 = column([inputs_before[u] for u in ss.inputs])
     xs = [sympy.Dummy(f"x{i}") for i in range(len(states))]
-    x = sympy.Matrix(xs)
+    x = column(xs)
     disp = _displacement_branches(lg)
     measured = "unstretched" if any(k in disp for k in given) else "0-"
 
@@ -257,7 +262,7 @@ def _steady_state(ss, xs, u0):
     n = len(xs)
     if all(v == 0 for v in u0) or n == 0:
         return [sympy.Integer(0)] * n
-    rhs = ss.A * sympy.Matrix(xs) + ss.B * u0
+    rhs = ss.A * column(xs) + ss.B * u0
     family = _solve_affine(list(rhs), xs)
     if family is None:
         return None

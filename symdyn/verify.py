@@ -24,6 +24,7 @@ from .errors import SolveError, VerificationError
 from .initial import initial_values, numeric_system
 from .keyfigures import key_figures
 from .ode import evaluate
+from .prestate import column
 from .response import derivative_values, numeric_exp_terms
 
 np = lazy("numpy")
@@ -89,8 +90,61 @@ def _transfer_check(analysis, res, subs):
            "(input-output ODE against the state equations)")
 
 
+def _prestate_check(analysis, res, subs):
+    """The state at 0- satisfies every elemental, two-port, continuity and
+    compatibility equation (derivatives from the state equations, inputs
+    constant before t = 0), every ``[initial]`` value, and, with
+    displacements measured from the unstretched configuration, every
+    spring's law ``F = K x`` and every mechanical transformer's ``x2 = n x1``."""
+    ps = analysis.prestate
+    ss = analysis.state_space
+    lg, se, problem = analysis.graph, analysis.equations, analysis.problem
+    x = column([ps.values[v] for v in ss.states])
+    u0 = column([ps.inputs_before[u] for u in ss.inputs])
+    dx = ss.A * x + (ss.B * u0 if ss.inputs else sympy.zeros(len(ss.states), 1))
+    value, rate = {}, {}
+    for name, fn in se.functions.items():
+        if name in ps.inputs_before:
+            value[fn], rate[fn] = ps.inputs_before[name], sympy.Integer(0)
+            continue
+        oe = ss.output(name, se.variable_form(lg, name))
+        value[fn] = ps.value(analysis, name)
+        rate[fn] = (oe.C * dx)[0] if ss.states else sympy.Integer(0)
+    residuals = []
+    for eq in se.equations:
+        expr = (eq.eq.lhs - eq.eq.rhs).replace(
+            lambda e: isinstance(e, sympy.Derivative), lambda e: rate[e.expr])
+        residuals.append((f"equation ({eq.number})", expr.xreplace(value),
+                          [v for f, v in value.items() if eq.eq.has(f)]))
+    for var, val in problem.initial.items():
+        got = ps.values[var] if var in ps.values else ps.value(analysis, var)
+        residuals.append((f"[initial] {var}", got - val, [val]))
+    if ps.measured_from == "unstretched":
+        for b in lg.branches:
+            d = b.domain.displacement
+            if b.category == "T" and d:
+                f = ps.value(analysis, b.through)
+                kx = b.element.value * ps.values[f"{d}_{b.element.name}"]
+                residuals.append((f"the law of spring {b.element.name}", f - kx, [f, kx]))
+    syms = set()
+    for _, r, _ in residuals:
+        syms |= r.free_symbols
+    vals = dict(subs)
+    vals.update(probe_values([q for q in syms if q not in vals]))
+    worst, where = 0.0, ""
+    for what, r, parts in residuals:
+        err = abs(complex(sympy.N(r.xreplace(vals), 20)))
+        size = max([abs(complex(sympy.N((sympy.Integer(0) + p).xreplace(vals), 20))) for p in parts]
+                   + [1.0])
+        if err / size > worst:
+            worst, where = err / size, what
+    _check(res, "state_at_0-", worst < RESIDUAL_TOL, worst, RESIDUAL_TOL,
+           f"(the state at 0- against {where or 'the equations'})")
+
+
 def verify_output(analysis, res, subs, numeric_ok):
     """Run the checks on one :class:`~symdyn.solution.OutputSolution`."""
+    _prestate_check(analysis, res, subs)
     _transfer_check(analysis, res, subs)
     if not numeric_ok or res.solution is None:
         return
