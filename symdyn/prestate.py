@@ -196,8 +196,9 @@ def prestate(analysis):
     for var, b in disp.items():
         d = b.sign * (node_values.get(b.tail, 0) - node_values.get(b.head, 0))
         values[var] = sympy.expand(d)
-    from_steady = tuple(states[i] for i in target if i < len(xs) and i in moving and
-                        z[i] != 0)
+    from_steady = tuple(states[i] for i in target if i < len(xs) and (
+        i in moving or not any(var == states[i] for var, _ in hard))) \
+        if any(v != 0 for v in inputs_before.values()) else ()
     balanced = ()
     if measured == "unstretched":
         fixed = {n for n in nodes if _touched(given, disp, n)}

@@ -197,6 +197,66 @@ def _jump_words(j):
     return f"${v}$ jumps from ${before}$ at $0^-$ to ${after}$ at $0^+$: {why}."
 
 
+def _prestate_words(an, problem):
+    """Sentences on the state at 0-: where each value comes from."""
+    ps = an.prestate
+    subs = problem.substitutions
+
+    def val(v):
+        return latex(sympy.expand(v.xreplace(subs)) if subs else v)
+
+    words = []
+    if ps.measured_from == "unstretched":
+        words.append("Displacements are measured from the unstretched configuration (a "
+                     "displacement is given in [initial]): each spring's force at $0^-$ is its "
+                     "stiffness times its deflection.")
+        for n in ps.balanced:
+            words.append(f"Node {n} carries no mass: at $0^-$ it sits where the forces on it "
+                         f"balance, displaced by ${val(ps.nodes[n])}$.")
+    if ps.steady:
+        names = [name_latex(u) for u, v in ps.inputs_before.items() if v != 0]
+        plural = len(names) > 1
+        words.append(f"The constant input{'s' if plural else ''} "
+                     f"{', '.join(f'${x}$' for x in names)} act{'' if plural else 's'} "
+                     "before $t = 0$: storage not given in [initial] starts in "
+                     f"{'their' if plural else 'its'} steady state.")
+    storage = [b.element.energy_variable() for b in an.graph.branches
+               if b.category in ("A", "T")]
+    values = {x: ps.value(an, x) for x in storage}
+    if any(v != 0 for v in values.values()) or ps.steady:
+        words.append("The energy-storage variables at $0^-$: " + ", ".join(
+            f"${name_latex(x)}(0^-) = {val(v)}$" for x, v in values.items()) + ".")
+    else:
+        words.append("The system is at rest at $0^-$.")
+    return " ".join(words)
+
+
+def _no_forcing_reason(res, problem):
+    """Why the right-hand side of the ODE vanishes for t > 0."""
+    rhs = res.ode_rhs or res.analysis.ode.rhs
+    if not problem.sources:
+        return "there is no input"
+    driving = [src for src in problem.sources if any(c != 0 for c in rhs.get(src.name, []))]
+    if not driving:
+        return "no input reaches this output"
+    why = []
+    for src in driving:
+        name = f"${name_latex(src.name)}$"
+        inp = src.input
+        smooth = inp.smooth_part().xreplace(problem.substitutions)
+        if inp.shape == "impulse":
+            why.append(f"the impulse {name} acts at $t = 0$ only (its effect is carried by the "
+                       "$0^+$ values)")
+        elif smooth == 0:
+            why.append(f"the input {name} is zero")
+        elif rhs[src.name] and rhs[src.name][0] == 0:
+            why.append(f"the input {name} is constant for $t > 0$ and the right-hand side holds "
+                       "only its derivatives")
+        else:
+            why.append(f"the terms of the input {name} cancel")
+    return "; ".join(why)
+
+
 def _roots_latex(roots):
     out = []
     for r, m in roots.real + roots.generic:
@@ -294,7 +354,7 @@ def _output(sol, res):
     d["transfer"] = [_transfer_latex(y, tf) for tf in res.transfer]
     solved = res.solution or res.symbolic
     if solved is not None:
-        d["solution"] = _solution_part(res, solved, y, numeric=res.solution is not None)
+        d["solution"] = _solution_part(res, solved, y, res.solution is not None, problem)
     if res.symbolic is not None and res.solution is not None:
         d["symbolic"] = latex(res.response_symbolic)
         lines = response_lines(res.response_symbolic)
@@ -348,7 +408,7 @@ def response_lines(expr, width=LINE):
     return term_list_latex(terms, width)
 
 
-def _solution_part(res, solved, y, numeric):
+def _solution_part(res, solved, y, numeric, problem):
     lhs = res.ode_lhs
     n = len(lhs) - 1
     while n > 0 and lhs[n] == 0:
@@ -368,7 +428,9 @@ def _solution_part(res, solved, y, numeric):
                           for c, v in solved.constants.items()],
             "response": latex(solved.response), "numeric": numeric,
             "response_lines": response_lines(solved.response),
-            "full_order": res.full_order}
+            "full_order": res.full_order,
+            "no_forcing_reason": _no_forcing_reason(res, problem)
+            if res.forcing is None or res.forcing == 0 else None}
     return part
 
 
@@ -424,6 +486,7 @@ def sheet_context(sol):
                       for el in problem.elements if isinstance(el, TwoPort)],
         "passives": [el.name for el in problem.elements if isinstance(el, Passive)],
         "equivalents": [_equivalent(e, problem) for e in an.equivalents],
+        "prestate": _prestate_words(an, problem),
     }
     return ctx
 
