@@ -124,7 +124,9 @@ def _solve_one(analysis, out, subs, symbolic):
     problem = analysis.problem
     # with energy stored at 0-, every mode may appear: the ODE before
     # cancellation (when cancelling removed a factor in s)
-    stored = any(v != 0 for v in analysis.prestate.values.values())
+    ps = analysis.prestate
+    stored = any(v != 0 for v in ps.values.values()) or \
+        any(v != 0 for v in ps.inputs_before.values())
     full = stored and _s_order(out.ode.full_lhs_poly) > out.ode.order
     lhs, rhs = _ode_used(out, subs, full)
     ns = numeric_system(analysis, out, subs)
