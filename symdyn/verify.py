@@ -127,8 +127,10 @@ def _prestate_check(analysis, res, subs):
                 kx = b.element.value * ps.values[f"{d}_{b.element.name}"]
                 residuals.append((f"the law of spring {b.element.name}", f - kx, [f, kx]))
     syms = set()
-    for _, r, _ in residuals:
+    for _, r, parts in residuals:
         syms |= r.free_symbols
+        for q in parts:
+            syms |= getattr(q, "free_symbols", set())
     vals = dict(subs)
     vals.update(probe_values([q for q in syms if q not in vals]))
     worst, where = 0.0, ""
