@@ -7,11 +7,11 @@
 5 - 5*exp(-2*t/5)
 """
 
-from .analysis import analyze
+from .derivation.analysis import analyze
 from .errors import SymdynError
-from .jsonout import to_json
-from .problem import Problem, ProblemBuilder, load_problem, problem_from_dict
-from .solution import solve
+from .presentation.jsonout import to_json
+from .model.problem import Problem, ProblemBuilder, load_problem, problem_from_dict
+from .solution.solve import solve
 
 __all__ = ["load_problem", "problem_from_dict", "Problem", "ProblemBuilder", "analyze",
            "solve", "to_json", "SymdynError", "__version__"]

@@ -19,7 +19,7 @@ import traceback
 from pathlib import Path
 
 from .errors import SymdynError
-from .files import write_atomic
+from .presentation.files import write_atomic
 
 __all__ = ["main", "write_atomic"]
 
@@ -74,9 +74,9 @@ def _fmt(args):
 
 
 def _solve(args):
-    from .problem import load_problem
-    from .render import render_solution
-    from .solution import solve
+    from .model.problem import load_problem
+    from .presentation.render import render_solution
+    from .solution.solve import solve
 
     fmt = _fmt(args)
     if fmt == "pdf" and not args.output:
@@ -94,8 +94,8 @@ def _solve(args):
 
 
 def _check(args):
-    from .check import check_ode, check_response
-    from .problem import load_problem
+    from .checker.ode import check_ode, check_response
+    from .model.problem import load_problem
 
     problem = load_problem(args.problem)
     if args.ode is not None:
@@ -111,7 +111,7 @@ def _check(args):
 
 
 def _build(args):
-    from .build import build_answer_key
+    from .presentation.build import build_answer_key
 
     formats = [f.strip() for f in args.formats.split(",") if f.strip()]
     bad = [f for f in formats if f not in ("md", "tex", "pdf", "json")]

@@ -28,11 +28,11 @@ from pathlib import Path
 
 import pytest
 
-from symdyn import check as check_module
-from symdyn.check import FINDING_KINDS, Finding, Verdict, check_ode, check_response
+from symdyn.checker import ode as check_module
+from symdyn.checker.ode import FINDING_KINDS, Finding, Verdict, check_ode, check_response
 from symdyn.cli import main
 from symdyn.errors import ExpressionError, ProblemError, SymdynError
-from symdyn.problem import problem_from_dict
+from symdyn.model.problem import problem_from_dict
 
 STEP = {"input": "step"}
 RAW = {
@@ -410,7 +410,7 @@ def test_check_never_evaluates_text():
     here = Path(check_module.__file__).parent
     banned = {"eval", "exec", "compile", "sympify", "parse_expr", "__import__", "S",
               "lambdify", "parse_latex"}
-    for name in ("check.py", "checkresponse.py", "_verdict.py"):
+    for name in ("ode.py", "response.py", "verdict.py"):
         tree = ast.parse((here / name).read_text())
         for node in ast.walk(tree):
             if isinstance(node, ast.Call):

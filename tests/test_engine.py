@@ -11,12 +11,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from symdyn.analysis import analyze
+from symdyn.derivation.analysis import analyze
 from symdyn.errors import IllPosedError, ProblemError, TopologyError
-from symdyn.graph import build_graph
-from symdyn.ode import sparse_det
-from symdyn.problem import load_problem, problem_from_dict
-from symdyn.solution import solve
+from symdyn.derivation.graph import build_graph
+from symdyn.derivation.ode import sparse_det
+from symdyn.model.problem import load_problem, problem_from_dict
+from symdyn.solution.solve import solve
 
 
 def _problem(elements, outputs, params=None, initial=None):
@@ -296,7 +296,7 @@ def test_mixed_exact_and_numeric_roots():
 def test_basis_derivatives_at_zero_against_differentiation():
     """Regression: the closed-form derivative matrix of the homogeneous basis
     (a real recursion for e^{at} cos/sin bt) against sympy's diff."""
-    from symdyn.response import char_roots
+    from symdyn.solution.response import char_roots
     t = sympy.Symbol("t")
     for coeffs in ([0, 5, 2, 1], [10, 0, 7, 0, 1], [4, 4, 5, 2, 1]):
         roots = char_roots(coeffs)
@@ -399,7 +399,7 @@ def test_numeric_ode_from_specialised_matrices(name):
     """The numeric ODE comes from the determinants of the matrices with the
     values put in; it must equal the symbolic polynomials with the values put
     in (both sides, before and after cancellation)."""
-    from symdyn.ode import numeric_coefficients
+    from symdyn.derivation.ode import numeric_coefficients
     problem = load_problem(EXAMPLES / f"{name}.toml")
     subs = problem.substitutions
     an = analyze(problem)
@@ -425,8 +425,8 @@ def test_numeric_ode_from_specialised_matrices(name):
 ])
 def test_derivative_values_match_sympy_diff(text):
     """Closed-form derivatives of a response against sympy's diff and evalf."""
-    from symdyn.elements import t as T
-    from symdyn.response import derivative_values
+    from symdyn.model.elements import t as T
+    from symdyn.solution.response import derivative_values
     expr = sympy.parse_expr(text, local_dict={"t": T})      # test data, not user text
     times = [0.0, 0.3, 1.7]
     got = derivative_values(expr, 4, times)
@@ -436,12 +436,12 @@ def test_derivative_values_match_sympy_diff(text):
             assert abs(v - want) <= 1e-12 * max(1.0, abs(want))
 
 
-from symdyn.elements import t as T_  # noqa: E402
+from symdyn.model.elements import t as T_  # noqa: E402
 
 
 def test_expm_matches_scipy():
     from scipy.linalg import expm
-    from symdyn.verify import _expm
+    from symdyn.solution.verify import _expm
     rng = np.random.default_rng(7)
     cases = [rng.normal(size=(6, 6)) * 40,                       # large norm: many squarings
              np.array([[-3.0, 1.0, 0.0], [0.0, -3.0, 1.0], [0.0, 0.0, -3.0]]) * 5,  # a Jordan block
@@ -457,7 +457,7 @@ def test_expm_matches_scipy():
 def test_state_space_check_tells_a_wrong_response(name):
     """The independent state-space route agrees with the response, and tells
     one that is wrong by a small decaying term."""
-    from symdyn.verify import SIMULATION_TOL, _simulate
+    from symdyn.solution.verify import SIMULATION_TOL, _simulate
     problem = load_problem(EXAMPLES / f"{name}.toml")
     sol = solve(problem)
     for res in sol.outputs.values():
@@ -476,7 +476,7 @@ def test_state_space_check_tells_a_wrong_response(name):
 def test_polished_roots_match_mpmath(coeffs):
     """Newton-polished numpy roots against mpmath's own polyroots (30 digits)."""
     import mpmath
-    from symdyn.response import NUMERIC_DIGITS, _polished_roots
+    from symdyn.solution.response import NUMERIC_DIGITS, _polished_roots
     s = sympy.Symbol("s")
     q = sympy.Poly(sum(c * s ** k for k, c in enumerate(coeffs)), s)
     for f, _ in q.factor_list()[1]:
@@ -566,7 +566,7 @@ def test_irrational_parameter_values_solve(tmp_path):
 
 def test_exponents_equal_as_numbers_are_merged():
     """Regression (review): e^{-t} + e^{-1.0 t} read as one exponent lost a term."""
-    from symdyn.response import derivative_values, sample
+    from symdyn.solution.response import derivative_values, sample
     expr = sympy.exp(-T_) + sympy.exp(sympy.Float(-1.0) * T_)
     assert abs(sample(expr, [0.7])[0] - 2 * np.exp(-0.7)) < 1e-12
     assert abs(derivative_values(expr, 1, [0.7])[0][1] + 2 * np.exp(-0.7)) < 1e-12
@@ -581,7 +581,7 @@ def test_drop_integrator_forgets_numeric_values():
     before = ode.numeric(subs)[0]
     ode.drop_integrator()
     after = ode.numeric(subs)[0]
-    from symdyn.ode import numeric_coefficients
+    from symdyn.derivation.ode import numeric_coefficients
     assert after == numeric_coefficients(ode.system, ode.lhs_poly, subs) and after != before
 
 
@@ -598,6 +598,6 @@ def test_growing_response_is_sketched_over_its_growth_time():
     assert abs(res.figures["t_end"] - 0.03) < 1e-12
     want = (np.exp(3.0) - np.exp(-0.06)) / 102
     assert abs(complex(res.response.subs(T_, 0.03)) - want) < 1e-12
-    from symdyn.figures import sketch_data
+    from symdyn.presentation.figures import sketch_data
     data = sketch_data(res)
     assert all(np.isfinite(data["y"])) and abs(data["y"][-1] - want) < 1e-9

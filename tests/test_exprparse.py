@@ -9,9 +9,9 @@ import sympy
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from symdyn import exprparse
+from symdyn.parsing import expressions as exprparse
 from symdyn.errors import ExpressionError
-from symdyn.exprparse import TIME, linear_terms, parse_expression, parse_ode
+from symdyn.parsing.expressions import TIME, linear_terms, parse_expression, parse_ode
 
 t = TIME
 M, b, k, b1, T_b1, omega = sympy.symbols("M b k b1 T_b1 omega")
@@ -125,12 +125,12 @@ def test_unknown_name_error_holds_the_name():
 
 def test_odetext_is_private_and_below():
     """exprparse imports the ODE rewriting; the rewriting never imports exprparse."""
-    text = Path(exprparse.__file__).with_name("_odetext.py").read_text()
+    text = Path(exprparse.__file__).with_name("notation.py").read_text()
     tree = ast.parse(text)
     imported = [n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
     assert not any("exprparse" in (m or "") for m in imported)
     assert "symdyn" not in str(imported).replace("__future__", "")
-    for module in (exprparse.__file__, Path(exprparse.__file__).with_name("_odetext.py")):
+    for module in (exprparse.__file__, Path(exprparse.__file__).with_name("notation.py")):
         assert len(Path(module).read_text().splitlines()) <= 600
 
 

@@ -6,12 +6,12 @@ from pathlib import Path
 
 import pytest
 
-from symdyn.build import build_answer_key
-from symdyn.latex import name_latex
-from symdyn.problem import load_problem
-from symdyn.render import (compile_pdf, environment, pdf_digest, render_latex,
+from symdyn.presentation.build import build_answer_key
+from symdyn.presentation.latex import name_latex
+from symdyn.model.problem import load_problem
+from symdyn.presentation.render import (compile_pdf, environment, pdf_digest, render_latex,
                            render_markdown, tex_digest)
-from symdyn.solution import solve
+from symdyn.solution.solve import solve
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
@@ -102,7 +102,7 @@ def test_svg_labels_and_ticks():
     """The SVG writer's pieces, against hand-written expectations."""
     import xml.etree.ElementTree as ET
 
-    from symdyn.svg import Canvas, label_runs, math_runs, nice_ticks, tick_text
+    from symdyn.presentation.svg import Canvas, label_runs, math_runs, nice_ticks, tick_text
     runs = math_runs(r"\Omega_{J}")
     assert [(r.text, r.italic, r.level) for r in runs] == [("Ω", False, 0), ("J", True, -1)]
     runs = math_runs(r"\dot{x}_{\mathrm{in}}")
@@ -119,9 +119,9 @@ def test_svg_labels_and_ticks():
 
 def test_figures_are_well_formed_svg(tmp_path):
     import xml.etree.ElementTree as ET
-    from symdyn.problem import load_problem
-    from symdyn.render import render_markdown
-    from symdyn.solution import solve
+    from symdyn.model.problem import load_problem
+    from symdyn.presentation.render import render_markdown
+    from symdyn.solution.solve import solve
     sol = solve(load_problem(EXAMPLES / "quarter_car.toml"))
     files = render_markdown(sol, tmp_path / "q.md")
     svgs = [p for p in files if str(p).endswith(".svg")]
@@ -138,7 +138,7 @@ def test_build_in_parallel_writes_the_same_key(tmp_path):
     answer key and every sheet are the same bytes as with one process."""
     import shutil
 
-    from symdyn.build import build_answer_key
+    from symdyn.presentation.build import build_answer_key
     src = tmp_path / "set"
     src.mkdir()
     for name in ("ps3_problem1", "ps3_problem2", "rc_parallel"):

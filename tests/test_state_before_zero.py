@@ -8,7 +8,7 @@ import pytest
 
 from symdyn import problem_from_dict, solve
 from symdyn.errors import ProblemError
-from symdyn.render import render_markdown
+from symdyn.presentation.render import render_markdown
 
 from conftest import assert_response
 

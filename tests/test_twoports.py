@@ -6,10 +6,10 @@ from pathlib import Path
 import pytest
 import sympy
 
-from symdyn.analysis import analyze
+from symdyn.derivation.analysis import analyze
 from symdyn.errors import ProblemError
-from symdyn.problem import load_problem, problem_from_dict
-from symdyn.solution import solve
+from symdyn.model.problem import load_problem, problem_from_dict
+from symdyn.solution.solve import solve
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
@@ -157,7 +157,7 @@ def test_power_is_conserved(path):
 def test_equivalent_springs_dampers_and_resistors():
     """Modeling chapter section B: parallel springs add, series springs combine
     as reciprocals; resistors the other way round."""
-    from symdyn.equivalents import equivalent_elements
+    from symdyn.derivation.equivalents import equivalent_elements
     p = problem_from_dict({"title": "eq", "element": [
         {"kind": "velocity_source", "name": "V", "nodes": ["g", "1"]},
         {"kind": "spring", "name": "K1", "nodes": ["1", "2"]},

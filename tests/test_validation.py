@@ -11,8 +11,8 @@ from hypothesis import strategies as st
 
 from symdyn.cli import main
 from symdyn.errors import ProblemError, ProblemErrors, SymdynError
-from symdyn.problem import load_problem, problem_from_dict
-from symdyn.solution import solve
+from symdyn.model.problem import load_problem, problem_from_dict
+from symdyn.solution.solve import solve
 
 ROOT = Path(__file__).resolve().parent.parent
 GOOD = (ROOT / "examples" / "ps3_problem1.toml").read_text()
@@ -131,7 +131,7 @@ def test_debug_shows_the_traceback(tmp_path, capsys):
 
 def test_the_package_never_evaluates_text():
     """No eval/exec, and sympify/parse_expr nowhere in the package."""
-    for path in (ROOT / "symdyn").glob("*.py"):
+    for path in (ROOT / "symdyn").rglob("*.py"):
         src = path.read_text()
         code = re.sub(r'"""(.|\n)*?"""', "", src)
         code = re.sub(r"#.*", "", code)

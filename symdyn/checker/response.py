@@ -1,0 +1,234 @@
+"""Checking a hand-solved response against the engine's (DESIGN §3).
+
+:func:`check_response` reads a student's y(t) with the safe parser and
+compares it with the engine's response at sample times t > 0, within
+:data:`RESPONSE_TOLERANCE`, and as a formula in the problem's symbols when
+the student writes them.  A wrong response gets findings on its initial
+value, exponentials (time constants, frequencies), final value, initial
+slope or values, each a :class:`~symdyn.checker.ode.Finding`.
+
+>>> from symdyn.model.problem import problem_from_dict
+>>> p = problem_from_dict({"parameters": {"M": 5, "b": 2, "F": 10}, "element": [
+...     {"kind": "force_source", "name": "F", "nodes": ["g", "1"], "input": "step"},
+...     {"kind": "mass", "name": "M", "nodes": ["1"]},
+...     {"kind": "damper", "name": "b", "nodes": ["1", "g"]}]})
+>>> check_response(p, "v_M", "5 - 5*exp(-2*t/5)").text()
+'correct'
+"""
+
+from __future__ import annotations
+
+import random
+
+import sympy
+
+from .verdict import (Finding, Verdict, _expr, _number, _read, _same, _unknown_findings,
+                       _vocabulary)
+from ..errors import ExpressionError, SolveError
+from ..parsing.expressions import (KNOWN_FUNCTIONS, TIME, UnknownNameError, linear_terms,
+                        parse_expression, parse_ode)
+from ..solution.response import exp_poly_terms
+from ..solution.solve import solve
+
+__all__ = ["check_response", "RESPONSE_TOLERANCE"]
+
+t = TIME
+#: Relative tolerance of a response's values (hand-rounded decimals pass).
+RESPONSE_TOLERANCE = 1e-3
+
+
+def check_response(problem, output, text):
+    """Check a hand-solved response ``y(t)`` for ``t > 0``.
+
+    ``text`` is an expression in ``t`` and the problem's symbols or numbers
+    (``5 - 5*exp(-2*t/5)``, ``5(1 - e^{-0.4t})``, ``v_M(t) = ...``).  It is
+    compared with the engine's response at sample times, within the relative
+    tolerance :data:`RESPONSE_TOLERANCE`, and as a formula when it holds
+    symbols.
+
+    Returns
+    -------
+    Verdict
+
+    Raises
+    ------
+    ExpressionError
+        When the text cannot be read.
+    SolveError
+        When the engine has no response to compare with.
+    """
+    vocab = _vocabulary(problem, output)
+    e = sympy.Symbol("e")
+    aliases = {a: v for a, v in vocab.aliases.items() if v == output}
+
+    def parse(unknown):
+        symbols = {**({} if "e" in vocab.symbols else {"e": e}), **vocab.symbols,
+                   **{n: sympy.Symbol(n) for n in unknown}}
+        try:
+            return parse_expression(text, symbols, allow_t=True, functions=KNOWN_FUNCTIONS,
+                                    where="the response")
+        except ExpressionError as exc:
+            first = exc
+        try:    # LaTeX, implicit products, "v_M(t) = ..."
+            expr = parse_ode(text, symbols, [output], aliases=aliases, where="the response")
+        except ExpressionError as exc:
+            if isinstance(first, UnknownNameError) and not isinstance(exc, UnknownNameError):
+                raise first from None
+            raise
+        return _solved_for(expr, output, text)
+
+    y, unknown = _read(parse)
+    if unknown:
+        return Verdict(output, "response", _unknown_findings(unknown, vocab))
+    y = y.xreplace({} if "e" in vocab.symbols else {e: sympy.E}).xreplace(vocab.definitions)
+    y = y.xreplace({sympy.Heaviside(t): sympy.S.One, sympy.DiracDelta(t): sympy.S.Zero})
+    res = solve(problem, outputs=[output]).output(output)
+    return Verdict(output, "response", _compare_response(problem, output, y, res))
+
+
+def _solved_for(expr, output, text):
+    f = sympy.Function(output)(t)
+    if not expr.has(f):
+        if "=" in text:
+            raise ExpressionError(f"the response: write it as {output}(t) = ... or as the "
+                                  "expression in t alone")
+        return expr
+    terms = linear_terms(expr, [output], where="the response")
+    c, rest = terms.pop((output, 0), 0), terms.pop((None, 0))
+    if terms or c == 0 or c.has(t):
+        raise ExpressionError(f"the response: write it as {output}(t) = an expression in t, "
+                              "without derivatives")
+    return sympy.expand(-rest / c)
+
+
+def _compare_response(problem, output, y, res):
+    values = problem.substitutions
+    used = y.free_symbols & set(problem.symbols.values())
+    subs = {s: v for s, v in values.items() if s not in used}
+    ref_sym, ref_num = res.response_symbolic, res.response
+    if ref_num is None and ref_sym is not None and not ref_sym.xreplace(values).free_symbols - {t}:
+        ref_num = ref_sym.xreplace(values)
+    numeric = ref_num is not None and not y.xreplace(values).free_symbols - {t}
+    right = numeric and _close(y.xreplace(values), ref_num, None)
+    if ref_sym is not None and (used or not numeric):   # compare the formulas
+        ref = ref_sym.xreplace(subs)
+        findings = _diagnose(y, ref, output, _sampler(problem, ref.free_symbols | y.free_symbols))
+        if findings and right:
+            findings = [Finding("symbolic", "Your response has the right values with the "
+                                "problem's numbers, but as a formula in the symbols it is not "
+                                "the right one.", term=output, expected=str(ref), given=str(y))
+                        ] + [f for f in findings if f.kind != "value"]
+        return findings
+    if numeric:
+        return [] if right else _diagnose(y.xreplace(values), ref_num, output, None)
+    raise SolveError(f"cannot check a response of {output}: the engine found no closed form")
+
+
+def _sampler(problem, symbols):
+    """Values for ``symbols`` near the problem's own (near 1 where it has none)."""
+    rng, values = random.Random(2), problem.substitutions
+    syms = sorted(symbols - {t}, key=str)
+    return lambda: {s: values.get(s, sympy.S.One) * sympy.Rational(rng.randint(85, 115), 100)
+                    for s in syms}
+
+
+def _modes(expr, vals):
+    """``{exponent: (its value, P(t))}`` of ``expr = sum P(t) e^{a t}``, or None."""
+    try:
+        return {a: (_number(_expr(a).xreplace(vals)), p)
+                for a, p in exp_poly_terms(expr).items()}
+    except (SolveError, TypeError, ValueError, sympy.PolynomialError):
+        return None
+
+
+def _times(ref):
+    """Sample times over the span of the slowest mode of ``ref`` (numeric)."""
+    modes = (_modes(ref, {}) or {}).values()
+    rates = [abs(v.real) for v, _ in modes if abs(v.real) > 1e-9]
+    freqs = [abs(v.imag) for v, _ in modes if abs(v.imag) > 1e-9]
+    span = 1 / min(rates) if rates else (6.3 / max(freqs) if freqs else 1.0)
+    return [sympy.Rational(round(span * f * 10**6), 10**6)
+            for f in (0.01, 0.1, 0.25, 0.5, 0.8, 1, 1.4, 2, 3, 5)]
+
+
+def _close(y, ref, sampler):
+    for _ in range(3 if sampler else 1):
+        vals = sampler() if sampler else {}
+        yv, rv = y.xreplace(vals), ref.xreplace(vals)
+        try:
+            pairs = [(_number(yv.xreplace({t: x})), _number(rv.xreplace({t: x})))
+                     for x in _times(rv)]
+        except (TypeError, ValueError, ZeroDivisionError):
+            return False
+        size = max(abs(r) for _, r in pairs)
+        if any(not abs(a - r) <= RESPONSE_TOLERANCE * size + 1e-12 for a, r in pairs):
+            return False
+    return True
+
+
+def _at_zero(expr, k=0):
+    d = sympy.diff(expr, t, k) if k else expr
+    v = d.subs(t, 0)
+    return sympy.limit(d, t, 0, "+") if v.has(sympy.nan, sympy.zoo, sympy.oo) else v
+
+
+def _exponential(a, value):
+    a = sympy.N(a, 4) if a.atoms(sympy.Float) else a
+    if abs(value.imag) > 1e-12 and not a.free_symbols:
+        return f"{sympy.exp(sympy.re(a) * t)}*cos({abs(sympy.im(a)) * t})"
+    tau = f" (time constant {sympy.cancel(-1 / a)})" * (value.real < 0 and value.imag == 0)
+    return f"{sympy.exp(a * t)}{tau}"
+
+
+def _mode_findings(y, ref, output, vals, same):
+    my, mr = _modes(y, vals), _modes(ref, vals)
+    if my is None or mr is None:
+        return []
+    near = lambda v, modes: any(abs(v - w) <= 1e-3 * max(abs(v), abs(w), 1e-9)  # noqa: E731
+                                for w, _ in modes.values())
+    want, have = ([_exponential(a, v) for a, (v, _) in m1.items()
+                   if a != 0 and v.imag >= 0 and not near(v, m2)]
+                  for m1, m2 in ((mr, my), (my, mr)))
+    findings = []
+    if want or have:
+        parts = [f"it should have {', '.join(want)}"] * bool(want) + [
+            f"it has {', '.join(have)}, which the right one does not"] * bool(have)
+        findings.append(Finding(
+            "time_constant", f"The exponentials of your response are wrong: {'; '.join(parts)}.",
+            term=f"exponentials of {output}", expected=", ".join(want) or None,
+            given=", ".join(have) or None))
+    final = _expr(mr.get(0, (0, 0))[1])
+    if all(v.real < -1e-12 for a, (v, _) in mr.items() if a != 0) and not final.has(t):
+        got = _expr(my.get(0, (0, 0))[1])
+        if any(v.real > -1e-12 for a, (v, _) in my.items() if a != 0) or got.has(t):
+            got = "no value (it does not settle)"
+        if isinstance(got, str) or not same(got, final):
+            findings.append(Finding("final_value", f"Your response settles at {got} as "
+                                    f"t -> oo; it should settle at {final}.",
+                                    term=f"{output}(oo)", expected=str(final), given=str(got)))
+    return findings
+
+
+def _diagnose(y, ref, output, sampler):
+    """Findings on how ``y`` differs from ``ref`` (none when they agree)."""
+    if _close(y, ref, sampler):
+        return []
+    same = lambda a, b: _same(a, b, RESPONSE_TOLERANCE, sampler)  # noqa: E731
+    vals = sampler() if sampler else {}
+    y0, r0 = _at_zero(y), _at_zero(ref)
+    findings = [] if same(y0, r0) else [Finding(
+        "initial_value", f"Your response starts at {output}(0+) = {y0}; it should start at {r0}.",
+        term=f"{output}(0+)", expected=str(r0), given=str(y0))]
+    findings += _mode_findings(y, ref, output, vals, same)
+    y1, r1 = _at_zero(y, 1), _at_zero(ref, 1)
+    if not findings and not same(y1, r1):
+        findings.append(Finding(
+            "initial_slope", f"Your response starts with the slope d{output}/dt(0+) = {y1}; "
+            f"it should be {r1}.", term=f"d{output}/dt(0+)", expected=str(r1), given=str(y1)))
+    if not findings:
+        x = _times(ref.xreplace(vals))[5]
+        given, expected = (sympy.N(e.xreplace(vals).xreplace({t: x}), 6) for e in (y, ref))
+        findings.append(Finding("value", f"Your response differs from the right one: at "
+                                f"t = {x} it gives {given}, the right one {expected}.",
+                                term=output, expected=str(expected), given=str(given)))
+    return findings

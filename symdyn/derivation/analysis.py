@@ -1,0 +1,193 @@
+"""The analysis stage: graph, equations, elimination and state equations.
+
+:func:`analyze` runs the stages in order and returns plain data that the
+solution stage and the sheet read.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import sympy
+
+from ..model.elements import Passive, TwoPort, t
+from .equations import LinearForm, build_equations
+from .equivalents import equivalent_elements
+from ..errors import ProblemError
+from .graph import build_graph
+from .ode import derive_ode, operator_system
+from ..solution.prestate import prestate
+from .statespace import state_space
+
+__all__ = ["Analysis", "OutputAnalysis", "analyze", "output_form"]
+
+
+@dataclass
+class OutputAnalysis:
+    """One requested output: its linear form, ODE and output equation."""
+
+    name: str
+    form: LinearForm
+    displacement: bool
+    ode: object
+    output_equation: object
+    of_element: str | None = None
+
+
+@dataclass
+class Analysis:
+    """Everything derived before solving."""
+
+    problem: object
+    graph: object
+    equations: object
+    system: object
+    state_space: object
+    outputs: dict
+
+    @cached_property
+    def equivalents(self):
+        """Like elements in series or in parallel, with their equivalent value."""
+        return equivalent_elements(self.problem)
+
+    @cached_property
+    def prestate(self):
+        """The state at t = 0- (:class:`~symdyn.solution.prestate.PreState`)."""
+        return prestate(self)
+
+    @cached_property
+    def steps(self):
+        """The elimination's step records (made when a sheet asks for them)."""
+        return elimination_steps(self.graph, self.equations, self.system, self.problem)
+
+    @property
+    def order(self):
+        return self.graph.order
+
+    @property
+    def state_variables(self):
+        return self.graph.state_variables
+
+    def output(self, name):
+        return self.outputs[name]
+
+
+def output_form(lg, se, name):
+    """``(form, displacement, element)`` of an output variable name."""
+    for b in lg.branches:
+        d = b.domain.displacement
+        if d and name == f"{d}_{b.element.name}" and not isinstance(b.element, TwoPort):
+            return se.drop[b.name].scaled(b.sign), True, b.element.name
+    for b in lg.branches:
+        if name in (b.through, b.across):
+            return se.variable_form(lg, name), False, b.element.name
+    raise KeyError(name)
+
+
+def analyze(problem, outputs=None):
+    """Derive the equations, ODEs and state equations of a problem.
+
+    Parameters
+    ----------
+    problem : Problem
+    outputs : list of str, optional
+        The outputs (default: the problem's ``[solve] outputs``).
+    """
+    lg = build_graph(problem)
+    se = build_equations(lg, problem)
+    system = operator_system(lg, se, problem)
+    ss = state_space(system, lg, problem)
+    names = list(outputs if outputs is not None else problem.outputs)
+    outs = {}
+    for name in names:
+        try:
+            form, disp, elname = output_form(lg, se, name)
+        except KeyError:
+            raise ProblemError(f"the output {name!r} names nothing in the problem",
+                               file=problem.file, key="solve.outputs") from None
+        ode = derive_ode(system, form, name, displacement=disp)
+        oeq = ss.output(name, form)
+        if disp and not any(ode.rhs_poly.values()) and _is_state_derivative(ss, oeq):
+            # x = w.x + const: the integrator the displacement adds is no mode
+            s = system.ring.gens[0]
+            if ode.lhs_poly and ode.lhs_poly.rem(s) == 0:
+                ode.drop_integrator()
+        outs[name] = OutputAnalysis(name, form, disp, ode, oeq, elname)
+    return Analysis(problem, lg, se, system, ss, outs)
+
+
+def _is_state_derivative(ss, oeq):
+    """True when y = C x + D u + F u' is d/dt (w x) for some row w."""
+    n = ss.A.rows
+    if n == 0:
+        return False
+    M = ss.A.row_join(ss.B).row_join(ss.E)
+    target = oeq.C.row_join(oeq.D).row_join(oeq.F)
+    w = sympy.symbols(f"w0:{n}")
+    eqs = list(sympy.Matrix([w]) * M - target)
+    return bool(sympy.linsolve(eqs, w))
+
+
+def form_expression(form, functions, power=0):
+    """The expression of a LinearForm in the functions of t, differentiated
+    ``power`` times (termwise, as a textbook writes it)."""
+    terms = []
+    for (tag, name), c in form.items():
+        f = functions.get(name) or sympy.Function(name)(t)
+        terms.append(c * (sympy.Derivative(f, (t, power)) if power else f))
+    return sympy.Add(*terms)
+
+
+def _times(coeff, form, functions, s):
+    """coeff(s) * form with s^k read as the k-th derivative."""
+    p = sympy.Poly(sympy.expand(coeff), s)
+    out = sympy.Integer(0)
+    for (k,), c in p.terms():
+        out += c * form_expression(form, functions, k)
+    return out
+
+
+def elimination_steps(lg, se, system, problem):
+    """Records of the elimination for the sheet (no text formatting here)."""
+    s = system.s
+    fns = dict(se.functions)
+    for b in lg.branches:
+        for v in (b.through, b.across):
+            fns.setdefault(v, sympy.Function(v)(t))
+    for src in problem.sources:
+        fns[src.name] = sympy.Function(src.name)(t)
+    # the primary-variable equations, written as the elemental law
+    subst = []
+    done = set()
+    numbers = {(e.kind, e.label): e.number for e in se.equations}
+    cont = {e.branch: e.number for e in se.by_kind("continuity")}
+    comp = {e.branch: e.number for e in se.by_kind("compatibility")}
+    tree = set(lg.tree)
+    for b in lg.branches:
+        el = b.element
+        if isinstance(el, Passive):
+            alpha, beta = el.operator_coefficients(s)
+            lhs = _times(alpha, se.through[b.name], fns, s)
+            rhs = _times(beta, se.drop[b.name], fns, s)
+            uses = [numbers[("elemental", el.name)]]
+            if b.name in tree:
+                uses += [cont[b.name]]
+            else:
+                uses += [comp[b.name]]
+            subst.append({"element": el.name, "eq": sympy.Eq(lhs, rhs, evaluate=False), "uses": uses})
+        elif isinstance(el, TwoPort) and el.name not in done:
+            done.add(el.name)
+            p1, p2 = [x for x in lg.branches if x.element is el]
+            f1 = form_expression(se.through[p1.name], fns)
+            d1 = form_expression(se.drop[p1.name], fns)
+            f2 = form_expression(se.through[p2.name], fns)
+            d2 = form_expression(se.drop[p2.name], fns)
+            for eq in el.equations(f1, d1, f2, d2):
+                subst.append({"element": el.name, "eq": eq, "uses": []})
+    return [
+        {"kind": "primary", "tree": list(lg.tree), "links": list(lg.links),
+         "primaries": list(se.primaries)},
+        {"kind": "substitute", "equations": subst},
+        {"kind": "operator", "unknowns": list(system.unknowns), "inputs": list(system.inputs)},
+    ]

@@ -1,0 +1,300 @@
+"""The linear graph, its normal tree, and the fundamental loops and cut sets.
+
+Every one-port element is a branch; a two-port is two branches (its ports).
+The graph is an ``nx.MultiDiGraph`` keyed by branch name, oriented from
+``nodes[0]`` to ``nodes[1]`` (the positive direction of the through
+variable). Each domain has its own ground, so the ``g`` of the electrical
+subgraph and the ``g`` of the rotational subgraph are different nodes.
+
+The normal tree follows Rowell and Wormley's priority: across sources, then
+A-types, then two-port branches (a transformer puts exactly one port in the
+tree, a gyrator both or neither), then D-types, then T-types; through
+sources are never in the tree. An across source that closes a loop of
+across sources, or a through source whose ends the rest of the graph does
+not join (a cut set of through sources), makes the problem ill-posed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .._lazy import lazy
+from ..model.domains import GROUND_NAMES
+from ..model.elements import Passive, Source, TwoPort
+from ..errors import IllPosedError, TopologyError
+
+nx = lazy("networkx")
+
+__all__ = ["Branch", "LinearGraph", "build_graph", "CATEGORY_ORDER"]
+
+#: Tree priority of the branch categories (lower is taken first).
+CATEGORY_ORDER = {"across_source": 0, "A": 1, "two_port": 2, "D": 3, "T": 4,
+                  "through_source": 5}
+
+
+@dataclass(frozen=True)
+class Branch:
+    """One edge of the linear graph.
+
+    ``tail``/``head`` are graph nodes (grounds qualified by domain);
+    ``through``/``across`` are variable names; ``sign`` is +1 when the
+    across variable is the drop tail-to-head (passive elements, two-port
+    ports) and -1 when it is the rise (sources report what they deliver).
+    """
+
+    name: str
+    element: object
+    category: str
+    tail: str
+    head: str
+    through: str
+    across: str
+    domain: object
+    port: int | None = None
+
+    @property
+    def sign(self):
+        return -1 if self.category in ("across_source", "through_source") else 1
+
+
+@dataclass
+class LinearGraph:
+    """The graph, its normal tree and what follows from it."""
+
+    graph: nx.MultiDiGraph
+    branches: list
+    tree: list                 # names of tree branches, in order of choice
+    links: list
+    loops: dict = field(default_factory=dict)      # link -> [(branch, +1/-1)]
+    cutsets: dict = field(default_factory=dict)    # tree branch -> [(link, +1/-1)]: f = sum
+    states: list = field(default_factory=list)     # branch names of independent storage
+    dependent: list = field(default_factory=list)  # (branch, [related branches], "A"/"T")
+    nodes: list = field(default_factory=list)
+
+    def branch(self, name):
+        return self._by_name[name]
+
+    def __post_init__(self):
+        self._by_name = {b.name: b for b in self.branches}
+
+    @property
+    def state_variables(self):
+        out = []
+        for name in self.states:
+            b = self._by_name[name]
+            out.append(b.across if b.category == "A" else b.through)
+        return out
+
+    @property
+    def order(self):
+        return len(self.states)
+
+    def counts(self):
+        """``(B, N, P)``: branches, nodes and separate parts (components)."""
+        return (len(self.branches), self.graph.number_of_nodes(),
+                nx.number_weakly_connected_components(self.graph))
+
+
+def _node(name, domain):
+    return f"g:{domain.name}" if name in GROUND_NAMES else name
+
+
+def _branches(problem):
+    out = []
+    for el in problem.elements:
+        if isinstance(el, TwoPort):
+            for k, (a, b) in ((1, el.nodes[0:2]), (2, el.nodes[2:4])):
+                dom = el.domains[k - 1]
+                f, v = el.port_variables(k)
+                out.append(Branch(el.port_name(k), el, "two_port", _node(a, dom),
+                                  _node(b, dom), f, v, dom, port=k))
+        else:
+            a, b = el.nodes
+            cat = el.role if isinstance(el, (Passive, Source)) else None
+            out.append(Branch(el.name, el, cat, _node(a, el.domain), _node(b, el.domain),
+                              el.through, el.across, el.domain))
+    return out
+
+
+def build_graph(problem):
+    """The :class:`LinearGraph` of a validated problem, with its normal tree.
+
+    Raises
+    ------
+    IllPosedError
+        for an across-source loop or a through-source cut set.
+    TopologyError
+        for a part of the graph that is not connected to its ground.
+    """
+    branches = _branches(problem)
+    g = nx.MultiDiGraph()
+    for b in branches:
+        g.add_node(b.tail)
+        g.add_node(b.head)
+    for b in branches:
+        g.add_edge(b.tail, b.head, key=b.name)
+    _check_grounded(g, branches, problem)
+
+    level = {}                   # transformer -> 2 (after D-types), 1 (after A), 0 (first)
+    for _ in range(3 * len(branches) + 1):
+        result = _normal_tree(g, branches, level, problem)
+        if isinstance(result, str):          # a transformer blocked at its level
+            new = level.get(result, 2) - 1
+            if new < 0:
+                raise IllPosedError(
+                    f"across sources fix both ports of the transformer {result}: "
+                    "their values cannot all hold (an across-source loop)",
+                    file=problem.file, element=result)
+            level[result] = new
+            continue
+        tree = result
+        break
+    else:  # pragma: no cover - each pass forces one more transformer
+        raise TopologyError("could not form a normal tree", file=problem.file)
+
+    tree_set = set(tree)
+    links = [b.name for b in branches if b.name not in tree_set]
+    by_name = {b.name: b for b in branches}
+    tg = nx.Graph()
+    tg.add_nodes_from(g.nodes)
+    for name in tree:
+        b = by_name[name]
+        tg.add_edge(b.tail, b.head, name=name)
+
+    loops = {}
+    for name in links:
+        b = by_name[name]
+        path = nx.shortest_path(tg, b.tail, b.head)
+        loop = []
+        for p, q in zip(path, path[1:]):
+            e = by_name[tg.edges[p, q]["name"]]
+            loop.append((e.name, 1 if (e.tail, e.head) == (p, q) else -1))
+        loops[name] = loop          # drop(link) = sum(sign * drop(tree branch))
+    cutsets = {name: [] for name in tree}
+    for link, loop in loops.items():
+        for e, sgn in loop:
+            # power balance (Tellegen) with drop(link) = sum(sign * drop(e))
+            # gives continuity f_e = -sum(sign * f_link) over e's cut set
+            cutsets[e].append((link, -sgn))
+
+    states, dependent = [], []
+    for b in branches:
+        if b.category == "A":
+            if b.name in tree_set:
+                states.append(b.name)
+            else:
+                dependent.append((b.name, [e for e, _ in loops[b.name]], "A"))
+        elif b.category == "T":
+            if b.name not in tree_set:
+                states.append(b.name)
+            else:
+                dependent.append((b.name, [lk for lk, _ in cutsets[b.name]], "T"))
+    return LinearGraph(g, branches, tree, links, loops, cutsets, states, dependent,
+                       list(g.nodes))
+
+
+def _check_grounded(g, branches, problem):
+    by_node = {}
+    for b in branches:
+        by_node.setdefault(b.tail, []).append(b.name)
+        by_node.setdefault(b.head, []).append(b.name)
+    for comp in nx.weakly_connected_components(g):
+        if any(n.startswith("g:") for n in comp):
+            continue
+        names = sorted({x for n in comp for x in by_node[n]},
+                       key=[b.name for b in branches].index)
+        raise TopologyError(
+            f"elements {', '.join(names)} are not connected to the ground g of their "
+            "domain (a floating part of the graph)", file=problem.file, element=names[0],
+            hint='connect the part to "g", or give a mass or capacitor on one of its nodes')
+
+
+def _normal_tree(g, branches, level, problem):
+    """Greedy tree by category priority; returns the list of tree branches,
+    or the name of a transformer both of whose ports its level finds joined.
+
+    A transformer puts exactly one port in the tree. It is placed after the
+    D-types (so that neither an A-type nor a T-type is displaced), or, when
+    both its ports are already joined there, after the A-types, or first.
+    """
+    uf = nx.utils.UnionFind(g.nodes)
+    tree = []
+    by_element = {}
+    for b in branches:
+        by_element.setdefault(b.element.name, []).append(b)
+
+    def joined(b):
+        return uf[b.tail] == uf[b.head]
+
+    def add(b):
+        uf.union(b.tail, b.head)
+        tree.append(b.name)
+
+    def two_ports(at):
+        for b in branches:
+            el = b.element
+            if b.category != "two_port" or b.port != 1:
+                continue
+            p1, p2 = by_element[el.name]
+            if el.law == "transformer":
+                if level.get(el.name, 2) != at:
+                    continue
+                if not joined(p1):
+                    add(p1)
+                elif not joined(p2):
+                    add(p2)
+                else:
+                    return el.name
+            elif at == 2 and not joined(p1) and not joined(p2) and \
+                    {uf[p1.tail], uf[p1.head]} != {uf[p2.tail], uf[p2.head]}:
+                add(p1)          # a gyrator: both ports or neither
+                add(p2)
+        return None
+
+    for b in branches:           # 1. across sources
+        if b.category == "across_source":
+            if joined(b):
+                loop = _source_loop(tree, branches, b)
+                raise IllPosedError(
+                    f"across sources {', '.join(loop)} form a loop: their values cannot "
+                    "all hold (an across-source loop)", file=problem.file, element=b.name)
+            add(b)
+    for step in (0, "A", 1, "D", 2, "T"):
+        if isinstance(step, int):
+            blocked = two_ports(step)
+            if blocked:
+                return blocked
+            continue
+        for b in branches:
+            if b.category == step and not joined(b):
+                add(b)
+    for b in branches:           # through sources must all be links
+        if b.category == "through_source" and not joined(b):
+            cut = _source_cut(g, branches, b)
+            raise IllPosedError(
+                f"through sources {', '.join(cut)} form a cut set: nothing else carries "
+                "their flow (a through-source cut set)", file=problem.file, element=b.name)
+    return tree
+
+
+def _source_loop(tree, branches, b):
+    by_name = {x.name: x for x in branches}
+    tg = nx.Graph()
+    for name in tree:
+        x = by_name[name]
+        tg.add_edge(x.tail, x.head, name=name)
+    path = nx.shortest_path(tg, b.tail, b.head)
+    names = [tg.edges[p, q]["name"] for p, q in zip(path, path[1:])]
+    return names + [b.name]
+
+
+def _source_cut(g, branches, b):
+    """The through sources crossing the cut that separates b's two ends."""
+    h = nx.Graph()
+    h.add_nodes_from(g.nodes)
+    for x in branches:
+        if x.category != "through_source":
+            h.add_edge(x.tail, x.head)
+    side = nx.node_connected_component(h, b.tail)
+    return [x.name for x in branches if x.category == "through_source"
+            and ((x.tail in side) != (x.head in side))]

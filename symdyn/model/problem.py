@@ -1,0 +1,628 @@
+"""Problem files: TOML in, a validated :class:`Problem` out.
+
+The format is fixed by DESIGN §2. Validation reports every fault at once,
+each with the file, the line where it can be found, the element or key,
+and what is wrong.
+
+>>> p = problem_from_dict({
+...     "title": "RC", "parameters": {"R": 2, "C": "1/4", "V": 1},
+...     "element": [
+...         {"kind": "voltage_source", "name": "V", "nodes": ["g", "1"], "input": "step"},
+...         {"kind": "resistor", "name": "R", "nodes": ["1", "2"]},
+...         {"kind": "capacitor", "name": "C", "nodes": ["2"]}],
+...     "solve": {"outputs": ["v_C"]}})
+>>> [e.name for e in p.elements], p.values["C"]
+(['V', 'R', 'C'], 1/4)
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import sympy
+
+from .domains import DOMAINS, GROUND_NAMES, KINDS
+from .elements import Input, Passive, Source, TwoPort
+from ..errors import ExpressionError, ProblemError, ProblemErrors
+from ..parsing.expressions import parse_expression
+from .twoports import FLAG_KEYS, TWO_PORTS, two_port_law
+
+__all__ = ["Problem", "load_problem", "problem_from_dict", "ProblemBuilder",
+           "INPUT_SHAPES", "MAX_FILE_SIZE"]
+
+INPUT_SHAPES = ("step", "impulse", "ramp", "sin", "cos", "exp", "constant", "expression")
+TOP_KEYS = ("title", "statement", "parameters", "element", "initial", "solve")
+SOLVE_KEYS = ("outputs", "t_end")
+COMMON_KEYS = ("kind", "name", "nodes", "value", "description")
+SOURCE_KEYS = ("kind", "name", "nodes", "input", "amplitude", "frequency", "rate",
+               "expression", "description")
+MAX_FILE_SIZE = 1_000_000
+MAX_ELEMENTS = 400
+_IDENT = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A validated problem: what the file says, with expressions parsed.
+
+    ``symbols`` maps every declared name (parameters and element names used
+    as values) to its sympy symbol; ``values`` maps parameter names to
+    their numeric values (only those that have one).
+    """
+
+    title: str
+    statement: str
+    elements: tuple
+    symbols: dict
+    values: dict
+    initial: dict
+    outputs: tuple
+    t_end: sympy.Expr | None = None
+    file: str | None = None
+    parameter_order: tuple = ()
+    text: str | None = field(default=None, repr=False)
+
+    @property
+    def sources(self):
+        return tuple(e for e in self.elements if isinstance(e, Source))
+
+    @property
+    def substitutions(self):
+        """``{Symbol: value}`` for every parameter that has a value."""
+        return {self.symbols[k]: v for k, v in self.values.items()}
+
+    def element(self, name):
+        for e in self.elements:
+            if e.name == name:
+                return e
+        raise KeyError(name)
+
+
+def _nearest(word, choices):
+    m = difflib.get_close_matches(str(word), list(choices), n=1, cutoff=0.6)
+    return f"did you mean {m[0]!r}?" if m else None
+
+
+class _Locator:
+    """Finds the line of an element or key in the TOML text (best effort)."""
+
+    def __init__(self, text):
+        self.lines = (text or "").splitlines()
+        self.headers = [i + 1 for i, ln in enumerate(self.lines)
+                        if ln.strip().startswith("[[element]]")]
+
+    def element(self, index, key=None):
+        if index >= len(self.headers):
+            return None
+        start = self.headers[index]
+        end = self.headers[index + 1] if index + 1 < len(self.headers) else len(self.lines) + 1
+        if key is None:
+            return start
+        pat = re.compile(rf"^\s*{re.escape(key)}\s*=")
+        for n in range(start, end):
+            if n - 1 < len(self.lines) and pat.match(self.lines[n - 1]):
+                return n
+        return start
+
+    def key(self, section, key=None):
+        sect = None
+        pat = re.compile(rf"^\s*{re.escape(key)}\s*=") if key else None
+        for n, ln in enumerate(self.lines, 1):
+            s = ln.strip()
+            if s.startswith("["):
+                sect = s.strip("[]").strip()
+                if key is None and sect == section:
+                    return n
+                continue
+            if pat and (sect or "") == (section or "") and pat.match(ln):
+                return n
+        return None
+
+
+class _Builder:
+    """Turns the raw dict of a problem file into a Problem, collecting faults."""
+
+    def __init__(self, data, file=None, text=None):
+        self.data = data
+        self.file = file
+        self.text = text
+        self.loc = _Locator(text)
+        self.errors = []
+
+    def fail(self, message, *, element=None, key=None, line=None, hint=None):
+        self.errors.append(ProblemError(message, file=self.file, element=element, key=key,
+                                        line=line, hint=hint))
+
+    # -- expressions --------------------------------------------------------
+    def expr(self, raw, *, element=None, key=None, line=None, allow_t=False):
+        """Parse a number or an expression string; None (after a fault) if bad."""
+        if isinstance(raw, bool):
+            self.fail(f"expected a number or an expression, not {raw!r}", element=element,
+                      key=key, line=line)
+            return None
+        if isinstance(raw, int):
+            if abs(raw) > 10 ** 30:
+                self.fail("the number is too large", element=element, key=key, line=line)
+                return None
+            return sympy.Integer(raw)
+        if isinstance(raw, float):
+            if not math.isfinite(raw):
+                self.fail(f"the value {raw} is not finite", element=element, key=key, line=line)
+                return None
+            return sympy.Rational(repr(raw))
+        if isinstance(raw, str):
+            try:
+                return parse_expression(raw, self.symbols, allow_t=allow_t)
+            except ExpressionError as exc:
+                self.fail(f"cannot read {raw!r}: {exc.message}", element=element, key=key,
+                          line=line, hint=exc.hint)
+                return None
+        self.fail(f"expected a number or an expression, not {type(raw).__name__}",
+                  element=element, key=key, line=line)
+        return None
+
+    # -- the whole file -----------------------------------------------------
+    def build(self):
+        d = self.data
+        if not isinstance(d, dict):
+            raise ProblemError("the problem is not a table", file=self.file)
+        for k in d:
+            if k not in TOP_KEYS:
+                self.fail(f"unknown key {k!r}", key=k, line=self.loc.key(None, k) or self.loc.key(k),
+                          hint=_nearest(k, TOP_KEYS))
+        title = d.get("title", "")
+        statement = d.get("statement", "")
+        for key, val in (("title", title), ("statement", statement)):
+            if not isinstance(val, str):
+                self.fail("expected a string", key=key, line=self.loc.key(None, key))
+        title = title if isinstance(title, str) else ""
+        statement = statement if isinstance(statement, str) else ""
+        if not title:
+            title = Path(self.file).stem if self.file else "Problem"
+
+        raw_elements = d.get("element", [])
+        if not isinstance(raw_elements, list) or not all(isinstance(e, dict) for e in raw_elements):
+            self.fail("expected [[element]] tables", key="element")
+            raw_elements = []
+        if not raw_elements:
+            self.fail("the problem has no elements", key="element",
+                      hint="add [[element]] tables with kind, name and nodes")
+        if len(raw_elements) > MAX_ELEMENTS:
+            raise ProblemError(f"{len(raw_elements)} elements is more than the limit of "
+                               f"{MAX_ELEMENTS}", file=self.file, key="element")
+
+        params = d.get("parameters", {})
+        if not isinstance(params, dict):
+            self.fail("expected a table of parameters", key="parameters")
+            params = {}
+        self._symbols(params, raw_elements)
+        values = self._values(params)
+        self._pv = values
+        elements = self._elements(raw_elements)
+        self._check_nodes(elements, raw_elements)
+        initial = self._initial(d.get("initial", {}), elements)
+        outputs, t_end = self._solve(d.get("solve", {}), elements)
+        if self.errors:
+            if len(self.errors) == 1:
+                raise self.errors[0]
+            raise ProblemErrors(self.errors, file=self.file)
+        return Problem(title=title, statement=statement, elements=tuple(elements),
+                       symbols=dict(self.symbols), values=values, initial=initial,
+                       outputs=tuple(outputs), t_end=t_end, file=self.file,
+                       parameter_order=tuple(params), text=self.text)
+
+    def _symbols(self, params, raw_elements):
+        """Every declared name becomes a plain symbol (never a built-in meaning)."""
+        self.symbols = {}
+        for name, val in params.items():
+            if not _IDENT.match(str(name)):
+                self.fail(f"{name!r} is not a name (letters, digits, underscore, starting "
+                          "with a letter)", key=str(name), line=self.loc.key("parameters", name))
+                continue
+            positive = not (isinstance(val, (int, float)) and not isinstance(val, bool)
+                            and val <= 0)
+            self.symbols[name] = sympy.Symbol(name, positive=True) if positive else \
+                sympy.Symbol(name, real=True)
+        for e in raw_elements:
+            name = e.get("name")
+            if isinstance(name, str) and _IDENT.match(name) and name not in self.symbols:
+                self.symbols[name] = sympy.Symbol(name, positive=True)
+
+    def _values(self, params):
+        exprs = {}
+        for name, raw in params.items():
+            if name not in self.symbols:
+                continue
+            line = self.loc.key("parameters", name)
+            e = self.expr(raw, key=f"parameters.{name}", line=line)
+            if e is not None:
+                exprs[name] = e
+        values = {}
+        # resolve parameters defined in terms of others (no cycles)
+        for _ in range(len(exprs) + 1):
+            progress = False
+            for name, e in exprs.items():
+                if name in values:
+                    continue
+                subs = {self.symbols[k]: v for k, v in values.items()}
+                v = e.xreplace(subs)
+                if not v.free_symbols:
+                    values[name] = v
+                    progress = True
+            if not progress:
+                break
+        for name, e in exprs.items():
+            if name in values:
+                v = values[name]
+                if v.has(sympy.zoo, sympy.oo, -sympy.oo, sympy.nan) or not v.is_real:
+                    self.fail(f"the value {v} is not a finite real number",
+                              key=f"parameters.{name}", line=self.loc.key("parameters", name))
+                    del values[name]
+            else:
+                missing = sorted(s.name for s in e.free_symbols if s.name not in values)
+                if e != self.symbols[name]:
+                    self.fail(f"the value depends on {', '.join(missing)}, which "
+                              "have no value (or depend on each other)",
+                              key=f"parameters.{name}", line=self.loc.key("parameters", name))
+        return values
+
+    def _elements(self, raw_elements):
+        elements = []
+        seen = {}
+        for i, e in enumerate(raw_elements):
+            name = e.get("name")
+            label = name if isinstance(name, str) else f"#{i + 1}"
+            kind = e.get("kind")
+            if not isinstance(name, str) or not _IDENT.match(name):
+                self.fail(f"the name {name!r} is not an identifier (letters, digits, "
+                          "underscore, starting with a letter)" if name is not None else
+                          "the element has no name", element=label, key="name",
+                          line=self.loc.element(i, "name"))
+                continue
+            if name in seen:
+                self.fail(f"the name {name!r} is used twice (also element {seen[name]})",
+                          element=name, key="name", line=self.loc.element(i, "name"))
+                continue
+            seen[name] = f"#{i + 1}"
+            if not isinstance(kind, str) or (kind not in KINDS and kind not in TWO_PORTS):
+                self.fail(f"unknown kind {kind!r}", element=name, key="kind",
+                          line=self.loc.element(i, "kind"),
+                          hint=_nearest(kind, list(KINDS) + list(TWO_PORTS)))
+                continue
+            nodes = e.get("nodes")
+            nnodes = 4 if kind in TWO_PORTS else ((1, 2) if KINDS[kind].role == "A" else 2)
+            if nodes is None:
+                self.fail("the element has no nodes", element=name, key="nodes",
+                          line=self.loc.element(i), hint='give nodes = ["1", "g"]')
+                continue
+            if not (isinstance(nodes, list) and all(isinstance(n, (str, int)) and
+                                                    not isinstance(n, bool) for n in nodes)):
+                self.fail("nodes must be a list of node names", element=name, key="nodes",
+                          line=self.loc.element(i, "nodes"))
+                continue
+            nodes = tuple(str(n) for n in nodes)
+            ok = len(nodes) in nnodes if isinstance(nnodes, tuple) else len(nodes) == nnodes
+            if not ok:
+                want = "1 or 2" if isinstance(nnodes, tuple) else str(nnodes)
+                self.fail(f"a {kind} takes {want} nodes, not {len(nodes)}", element=name,
+                          key="nodes", line=self.loc.element(i, "nodes"))
+                continue
+            if kind in TWO_PORTS:
+                el = self._two_port(i, name, kind, nodes, e)
+            elif KINDS[kind].is_source:
+                el = self._source(i, name, kind, nodes, e)
+            else:
+                el = self._passive(i, name, kind, nodes, e)
+            if el is not None:
+                elements.append(el)
+        return elements
+
+    def _unknown_keys(self, i, name, e, allowed):
+        for k in e:
+            if k not in allowed:
+                self.fail(f"unknown key {k!r}", element=name, key=k,
+                          line=self.loc.element(i, k), hint=_nearest(k, allowed))
+
+    def _passive(self, i, name, kind, nodes, e):
+        info = KINDS[kind]
+        self._unknown_keys(i, name, e, COMMON_KEYS)
+        if len(nodes) == 1:
+            if info.role != "A":
+                self.fail(f"a {kind} needs two nodes (only masses, inertias and capacitors "
+                          "may be written with one node, to ground)", element=name,
+                          key="nodes", line=self.loc.element(i, "nodes"))
+                return None
+            nodes = (nodes[0], "g")
+        raw = e.get("value", name)
+        value = self.expr(raw, element=name, key="value", line=self.loc.element(i, "value"))
+        if value is None:
+            return None
+        num = value.xreplace({self.symbols[k]: v for k, v in self._pv.items()})
+        if not num.free_symbols and num.is_number and not (num > 0):
+            self.fail(f"the {info.word} value is {num}; it must be positive", element=name,
+                      key="value", line=self.loc.element(i, "value"),
+                      hint="physical parameters of passive elements are positive")
+            return None
+        return Passive(name, kind, nodes, info, value)
+
+    def _source(self, i, name, kind, nodes, e):
+        info = KINDS[kind]
+        self._unknown_keys(i, name, e, SOURCE_KEYS)
+        shape = e.get("input", "step")
+        if shape not in INPUT_SHAPES:
+            self.fail(f"unknown input {shape!r}", element=name, key="input",
+                      line=self.loc.element(i, "input"),
+                      hint=_nearest(shape, INPUT_SHAPES) or "one of " + ", ".join(INPUT_SHAPES))
+            return None
+        amp = self.expr(e.get("amplitude", name), element=name, key="amplitude",
+                        line=self.loc.element(i, "amplitude"))
+        freq = rate = expr = None
+        if shape in ("sin", "cos"):
+            if "frequency" not in e:
+                self.fail(f"a {shape} input needs frequency", element=name, key="frequency",
+                          line=self.loc.element(i))
+                return None
+            freq = self.expr(e["frequency"], element=name, key="frequency",
+                             line=self.loc.element(i, "frequency"))
+        if shape == "exp":
+            if "rate" not in e:
+                self.fail("an exp input needs rate (u = A exp(-rate t))", element=name,
+                          key="rate", line=self.loc.element(i))
+                return None
+            rate = self.expr(e["rate"], element=name, key="rate", line=self.loc.element(i, "rate"))
+        if shape == "expression":
+            if "expression" not in e:
+                self.fail("an expression input needs expression (a function of t)",
+                          element=name, key="expression", line=self.loc.element(i))
+                return None
+            expr = self.expr(e["expression"], element=name, key="expression",
+                             line=self.loc.element(i, "expression"), allow_t=True)
+            if "amplitude" not in e:
+                amp = sympy.Integer(1)
+        for k, extra in (("frequency", freq), ("rate", rate), ("expression", expr)):
+            if k in e and extra is None and not self.errors:
+                self.fail(f"{k} is not used by a {shape} input", element=name, key=k,
+                          line=self.loc.element(i, k))
+        if amp is None or (shape in ("sin", "cos") and freq is None) or \
+                (shape == "exp" and rate is None) or (shape == "expression" and expr is None):
+            return None
+        return Source(name, kind, nodes, info, Input(shape, amp, freq, rate, expr))
+
+    def _two_port(self, i, name, kind, nodes, e):
+        spec = TWO_PORTS[kind]
+        allowed = ("kind", "name", "nodes", "description") + spec.keys
+        self._unknown_keys(i, name, e, allowed)
+        values = {}
+        for k in spec.keys:
+            if k not in e:
+                continue
+            if k in FLAG_KEYS:
+                want = FLAG_KEYS[k]
+                if not isinstance(e[k], want):
+                    self.fail(f"expected {want.__name__}", element=name, key=k,
+                              line=self.loc.element(i, k))
+                    return None
+                if k == "domains":
+                    if len(e[k]) != 2 or any(d not in DOMAINS for d in e[k]):
+                        self.fail("domains must list two of " + ", ".join(DOMAINS),
+                                  element=name, key=k, line=self.loc.element(i, k))
+                        return None
+                values[k] = e[k]
+            else:
+                v = self.expr(e[k], element=name, key=k, line=self.loc.element(i, k))
+                if v is None:
+                    return None
+                values[k] = v
+        if kind in ("transformer", "gyrator") and "modulus" not in values:
+            values["modulus"] = self.symbols.get(name, sympy.Symbol(name))
+        try:
+            law, modulus, text, doms = two_port_law(kind, values)
+        except KeyError as exc:
+            self.fail(str(exc.args[0]), element=name, key="kind", line=self.loc.element(i))
+            return None
+        if modulus == 0:
+            self.fail("the modulus is zero", element=name, key="modulus",
+                      line=self.loc.element(i))
+            return None
+        return TwoPort(name, kind, nodes, law, modulus, doms, text,
+                       tuple(sorted((k, v) for k, v in values.items() if k != "domains")))
+
+    def _check_nodes(self, elements, raw_elements):
+        """Each node belongs to one domain; two-port ports get their domains."""
+        node_domain = {}
+        for el in elements:
+            if el.is_two_port:
+                continue
+            for n in el.nodes:
+                if n in GROUND_NAMES:
+                    continue
+                d = el.domain.name
+                prev = node_domain.setdefault(n, (d, el.name))
+                if prev[0] != d:
+                    self.fail(f"node {n!r} is a {d} node here but a {prev[0]} node of "
+                              f"element {prev[1]}; join domains with a two-port",
+                              element=el.name, key="nodes")
+        for idx, el in enumerate(elements):
+            if not el.is_two_port:
+                continue
+            doms = list(el.domains) if el.domains else [None, None]
+            for k, port in enumerate((el.nodes[0:2], el.nodes[2:4])):
+                seen = {node_domain[n][0] for n in port if n in node_domain}
+                if all(n in GROUND_NAMES for n in port):
+                    self.fail(f"port {k + 1} joins ground to ground", element=el.name,
+                              key="nodes")
+                    continue
+                if doms[k] is None:
+                    if len(seen) == 1:
+                        doms[k] = DOMAINS[seen.pop()]
+                    else:
+                        self.fail(f"the domain of port {k + 1} cannot be inferred from its "
+                                  "nodes", element=el.name, key="nodes",
+                                  hint='give domains = ["electrical", "rotational"]')
+                        continue
+                else:
+                    for n in port:
+                        if n in node_domain and node_domain[n][0] != doms[k].name:
+                            self.fail(f"node {n!r} of port {k + 1} is a {node_domain[n][0]} "
+                                      f"node, but port {k + 1} of a {el.kind} is "
+                                      f"{doms[k].name}", element=el.name, key="nodes")
+                for n in port:
+                    if n not in GROUND_NAMES:
+                        node_domain.setdefault(n, (doms[k].name, el.name))
+            if None not in doms and el.domains is None:
+                object.__setattr__(el, "domains", tuple(doms))
+        self.node_domain = node_domain
+
+    def _storage_variables(self, elements):
+        names = {}
+        for el in elements:
+            if isinstance(el, Passive):
+                if el.role in ("A", "T"):
+                    names[el.energy_variable()] = el
+                if el.domain.displacement:
+                    names[f"{el.domain.displacement}_{el.name}"] = el
+        return names
+
+    def _initial(self, raw, elements):
+        if not isinstance(raw, dict):
+            self.fail("expected a table of initial values", key="initial")
+            return {}
+        allowed = self._storage_variables(elements)
+        out = {}
+        for var, val in raw.items():
+            line = self.loc.key("initial", var)
+            if var not in allowed:
+                self.fail(f"{var!r} is not an energy-storage variable or displacement of "
+                          "this problem", key=f"initial.{var}", line=line,
+                          hint=_nearest(var, allowed) or "one of " + ", ".join(allowed))
+                continue
+            v = self.expr(val, key=f"initial.{var}", line=line)
+            if v is not None:
+                out[var] = v
+        return out
+
+    def _solve(self, raw, elements):
+        if not isinstance(raw, dict):
+            self.fail("expected a [solve] table", key="solve")
+            return [], None
+        for k in raw:
+            if k not in SOLVE_KEYS:
+                self.fail(f"unknown key {k!r}", key=f"solve.{k}", line=self.loc.key("solve", k),
+                          hint=_nearest(k, SOLVE_KEYS))
+        outs = raw.get("outputs", [])
+        if isinstance(outs, str):
+            outs = [outs]
+        if not isinstance(outs, list) or not all(isinstance(o, str) for o in outs):
+            self.fail("outputs must be a list of variable names", key="solve.outputs")
+            return [], None
+        known = output_names(elements)
+        good = []
+        for o in outs:
+            if o not in known:
+                self.fail(f"the output {o!r} names nothing in the problem",
+                          key="solve.outputs", line=self.loc.key("solve", "outputs"),
+                          hint=_nearest(o, known) or "outputs are variables such as "
+                          + ", ".join(list(known)[:6]))
+            elif o not in good:
+                good.append(o)
+        t_end = None
+        if "t_end" in raw:
+            t_end = self.expr(raw["t_end"], key="solve.t_end", line=self.loc.key("solve", "t_end"))
+        return good, t_end
+
+
+def output_names(elements):
+    """Every variable a problem can ask for, in declaration order."""
+    names = []
+    for el in elements:
+        if el.is_two_port:
+            if el.domains and None not in el.domains:
+                for k in (1, 2):
+                    names.extend(el.port_variables(k))
+            continue
+        names += [el.through, el.across]
+        if el.domain.displacement:
+            names.append(f"{el.domain.displacement}_{el.name}")
+    return names
+
+
+def problem_from_dict(data, *, file=None, text=None):
+    """Validate a problem given as a dict (the parsed TOML) into a Problem."""
+    return _Builder(data, file=file, text=text).build()
+
+
+def load_problem(path):
+    """Read and validate a problem file (TOML, DESIGN §2).
+
+    Raises
+    ------
+    ProblemError
+        naming the file, the line, the element or key, and what is wrong.
+    """
+    path = Path(path)
+    name = str(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ProblemError(f"cannot read the file: {exc.strerror}", file=name) from None
+    if len(raw) > MAX_FILE_SIZE:
+        raise ProblemError(f"the file is larger than {MAX_FILE_SIZE} bytes", file=name)
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ProblemError(f"the file is not UTF-8 text (byte {exc.start})", file=name) from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        msg = str(exc)
+        m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
+        line = int(m.group(1)) if m else None
+        msg = re.sub(r"\s*\(at line \d+, column \d+\)", "", msg)
+        raise ProblemError(f"TOML syntax error: {msg}", file=name, line=line) from None
+    return problem_from_dict(data, file=name, text=text)
+
+
+class ProblemBuilder:
+    """Build a problem in Python code; validated exactly like a file.
+
+    >>> b = ProblemBuilder("Mass and damper", "A step force.")
+    >>> b.parameter("M", 5).parameter("b", 2).parameter("F", 10)  # doctest: +ELLIPSIS
+    <...>
+    >>> b.element("force_source", "F", ["g", "1"], input="step")  # doctest: +ELLIPSIS
+    <...>
+    >>> b.element("mass", "M", ["1"]).element("damper", "b", ["1", "g"])  # doctest: +ELLIPSIS
+    <...>
+    >>> p = b.output("v_M").build()
+    >>> p.outputs
+    ('v_M',)
+    """
+
+    def __init__(self, title="", statement=""):
+        self.data = {"title": title, "statement": statement, "parameters": {},
+                     "element": [], "initial": {}, "solve": {"outputs": []}}
+
+    def parameter(self, name, value=None):
+        """Declare a parameter (``value`` None keeps it symbolic)."""
+        self.data["parameters"][name] = name if value is None else value
+        return self
+
+    def element(self, kind, name, nodes, **keys):
+        """Add an element: ``kind``, ``name``, ``nodes`` and any DESIGN §2 keys."""
+        self.data["element"].append({"kind": kind, "name": name, "nodes": list(nodes), **keys})
+        return self
+
+    def initial(self, variable, value):
+        self.data["initial"][variable] = value
+        return self
+
+    def output(self, *names):
+        self.data["solve"]["outputs"].extend(names)
+        return self
+
+    def build(self):
+        return problem_from_dict(self.data)

@@ -1,0 +1,273 @@
+"""Figures: the linear graph's geometry and drawing, and the response sketch.
+
+The geometry is computed once (:func:`graph_layout`) and drawn twice: as
+SVG (:mod:`symdyn.presentation.svg`, beside the Markdown sheet) and as TikZ by the LaTeX
+template, which only places the numbers it is given. Each domain's
+subgraph is drawn over its own ground plane; the nodes stand in a row
+above it, every branch is an arc (or, to ground, a drop) with an arrow in
+the positive direction of its through variable, and sources are drawn as
+circles.
+"""
+
+from __future__ import annotations
+
+import math
+
+import sympy
+
+from ..model.elements import t
+from ..solution.response import sample
+from .svg import Canvas, Run, label_runs, math_runs, nice_ticks, text_width, tick_text
+
+__all__ = ["graph_layout", "graph_svg", "sketch_data", "sketch_svg"]
+
+NODE_GAP = 2.6
+DROP_GAP = 1.3          # between branches that drop from one node to ground
+HEIGHT = 2.0
+
+
+def graph_layout(lg):
+    """Positions of nodes, branches and labels (plain numbers)."""
+    import networkx as nx
+
+    comps = []
+    seen = set()
+    for b in lg.branches:          # components in declaration order
+        if b.tail in seen:
+            continue
+        comp = nx.node_connected_component(lg.graph.to_undirected(as_view=True), b.tail)
+        seen |= comp
+        comps.append(comp)
+    nodes, edges, planes = {}, [], []
+    x0 = 0.0
+    drops = {}
+    for b in lg.branches:
+        for n, m in ((b.tail, b.head), (b.head, b.tail)):
+            if m.startswith("g:") and not n.startswith("g:"):
+                drops[n] = drops.get(n, 0) + 1
+    gap = max(NODE_GAP, DROP_GAP * max(drops.values(), default=1) + 1.2)
+    for comp in comps:
+        order = []
+        for b in lg.branches:
+            for n in (b.tail, b.head):
+                if n in comp and not n.startswith("g:") and n not in order:
+                    order.append(n)
+        ground = next(n for n in comp if n.startswith("g:"))
+        for i, n in enumerate(order):
+            nodes[n] = (x0 + gap * (i + 0.5), HEIGHT)
+        width = gap * max(len(order), 1)
+        planes.append({"x1": x0, "x2": x0 + width, "y": 0.0,
+                       "domain": ground.split(":", 1)[1]})
+        nodes[ground] = None
+        x0 += width + 1.4
+    # branches
+    to_ground = {}
+    between = {}
+    for b in lg.branches:
+        a, c = b.tail, b.head
+        if a.startswith("g:") or c.startswith("g:"):
+            top = c if a.startswith("g:") else a
+            to_ground.setdefault(top, []).append(b)
+        else:
+            key = tuple(sorted((a, c), key=lambda n: nodes[n][0]))
+            between.setdefault(key, []).append(b)
+    for top, bs in to_ground.items():
+        x, y = nodes[top]
+        k = len(bs)
+        for j, b in enumerate(bs):
+            dx = (j - (k - 1) / 2) * DROP_GAP
+            up = b.head == top
+            down_pts = [(x, y), (x + dx, y), (x + dx, 0.0)] if dx else [(x, y), (x, 0.0)]
+            pts = down_pts[::-1] if up else down_pts
+            edges.append(_edge(b, pts, (x + dx, y / 2), (x, y)))
+    for (a, c), bs in between.items():
+        (xa, ya), (xc, yc) = nodes[a], nodes[c]
+        span = abs(xc - xa) / gap
+        k = len(bs)
+        for j, b in enumerate(bs):
+            bend = (j - (k - 1) / 2) * 0.9 + (0.45 * (span - 1) if span > 1 else 0)
+            mid = ((xa + xc) / 2, ya + bend)
+            start, end = ((xa, ya), (xc, yc)) if b.tail == a else ((xc, yc), (xa, ya))
+            ctrl = (mid[0], ya + 2 * bend)
+            edges.append(_edge(b, [start, ctrl, end], mid, None, curved=True))
+    node_list = [{"name": n, "x": p[0], "y": p[1]} for n, p in nodes.items() if p]
+    width = x0 - 1.4
+    # each two-port drawn between its two ports: a dashed link over the top
+    couplings = []
+    mids = {e["name"]: e["mid"] for e in edges if e["kind"] == "two_port"}
+    for b in lg.branches:
+        if b.port == 1:
+            other = next(x for x in lg.branches if x.element is b.element and x.port == 2)
+            (xa, ya), (xb, yb) = mids[b.name], mids[other.name]
+            top = HEIGHT + 0.8
+            couplings.append({"name": b.element.name, "points": [[xa, ya], [xa, top],
+                                                                  [xb, top], [xb, yb]],
+                              "label_at": [(xa + xb) / 2, top + 0.12]})
+    return {"nodes": node_list, "edges": edges, "planes": planes, "width": width,
+            "height": HEIGHT + 1.2, "couplings": couplings,
+            "unit_cm": min(0.9, 15.0 / max(width + 1.5, 1.0)),
+            "text_scale": max(0.6, min(0.9, 15.0 / max(width + 1.5, 1.0)) / 0.9)}
+
+
+def _edge(b, pts, mid, top, curved=False):
+    (x1, y1), (x2, y2) = pts[0], pts[-1]
+    # the direction along the branch at its midpoint: for an arc (quadratic
+    # Bezier) end minus start; for a drop to ground, along its vertical run
+    dx, dy = (x2 - x1, y2 - y1) if curved else (0.0, y2 - y1)
+    norm = math.hypot(dx, dy) or 1.0
+    kind = {"across_source": "source", "through_source": "source",
+            "two_port": "two_port"}.get(b.category, "passive")
+    label = b.name if b.port is None else f"{b.element.name} ({b.port})"
+    off = (-dy / norm * 0.32, dx / norm * 0.32)
+    if not curved:
+        off = (0.3, 0.0)
+    return {"name": b.name, "label": label, "latex": b.name, "kind": kind,
+            "points": [list(p) for p in pts], "curved": curved,
+            "mid": list(mid), "direction": [dx / norm, dy / norm],
+            "label_at": [mid[0] + off[0], mid[1] + off[1]],
+            "symbol": b.element.kind}
+
+
+def graph_svg(layout, names_latex):
+    """The linear graph as an SVG string (deterministic)."""
+    w = max(layout["width"], 2.5)
+    xlim, ylim = (-0.6, w + 0.9), (-0.8, layout["height"] + 0.6)
+    unit = 0.62 * 72                    # pixels (points) per unit of the layout
+    cv = Canvas((xlim[1] - xlim[0]) * unit, (ylim[1] - ylim[0]) * unit)
+
+    def px(p):
+        return ((p[0] - xlim[0]) * unit, (ylim[1] - p[1]) * unit)
+
+    for pl in layout["planes"]:
+        cv.polyline([px((pl["x1"], pl["y"])), px((pl["x2"], pl["y"]))], width=2.2)
+        x, y = px((pl["x1"], pl["y"] - 0.32))
+        cv.text(x, y, [Run(f"g ({pl['domain']})", False, 0)], size=8, valign="top")
+    for e in layout["edges"]:
+        pts = [px(p) for p in e["points"]]
+        dash = (5, 3) if e["kind"] == "two_port" else None
+        if e["curved"]:
+            cv.quad(pts[0], pts[1], pts[2], width=1.3, dash=dash)
+        else:
+            cv.polyline(pts, width=1.3, dash=dash)
+        mx, my = e["mid"]
+        dx, dy = e["direction"]
+        if e["kind"] == "source":
+            cx, cy = px((mx, my))
+            cv.circle(cx, cy, 0.2 * unit, fill="#fff", stroke="#000", width=1.3)
+        if e["kind"] == "two_port":
+            x0, y0 = px((mx - 0.16, my + 0.16))
+            cv.rect(x0, y0, 0.32 * unit, 0.32 * unit, width=1.3)
+        cv.arrowhead(px((mx + dx * 0.45, my + dy * 0.45)), (dx, -dy))
+        lx, ly = px(e["label_at"])
+        cv.text(lx + 0.05 * unit, ly, math_runs(names_latex.get(e["name"], e["label"])),
+                size=11, valign="center")
+    for c in layout["couplings"]:
+        cv.polyline([px(p) for p in c["points"]], color="#737373", width=1.0, dash=(4, 2.5))
+        x, y = px(c["label_at"])
+        cv.text(x, y, math_runs(names_latex.get(c["name"], c["name"])), size=10,
+                anchor="middle", valign="bottom", color="#4d4d4d")
+    for n in layout["nodes"]:
+        x, y = px((n["x"], n["y"]))
+        cv.circle(x, y, 0.07 * unit)
+        cv.text(x, y - 0.22 * unit, [Run(n["name"], False, 0)], size=10, anchor="middle",
+                valign="bottom")
+    return cv.svg()
+
+
+def sketch_data(res, points=241):
+    """Samples of a response and its marks (final value, tau, peak), with a
+    short stretch before t = 0 at the value y(0-), so a jump shows."""
+    import numpy as np
+    fig = res.figures
+    T = fig["t_end"]
+    ts = np.linspace(0.0, T, points)
+    ys = sample(res.response, ts)
+    finite = np.isfinite(ys)
+    big = float(np.max(np.abs(ys[finite]))) if finite.any() else 0.0
+    ys[finite & (np.abs(ys) <= 1e-12 * big)] = 0.0    # round-off, not a value
+    before = fig["initial_value"]
+    for j in res.jumps:
+        if j.get("cause") == "output" and j["variable"] == res.name:
+            before = float(sympy.N(j["before"]))
+    t0 = -0.06 * T
+    marks = []
+    if fig.get("final_value") is not None:
+        marks.append({"kind": "final", "value": fig["final_value"]})
+    taus = fig.get("time_constants") or []
+    if fig.get("peak_time") is not None:
+        marks.append({"kind": "peak", "t": fig["peak_time"], "value": fig["peak_value"]})
+    elif fig.get("order") == 1 and len(taus) == 1 and fig.get("final_value") is not None:
+        tau = taus[0]
+        if tau < T:
+            yt = float(np.real(complex(res.response.subs(t, tau).evalf(15))))
+            marks.append({"kind": "tau", "t": tau, "value": yt})
+    lo = min(float(np.min(ys)), before, 0.0)
+    hi = max(float(np.max(ys)), before, 0.0)
+    span = (hi - lo) or 1.0
+    return {"t": [float(x) for x in ts], "y": [float(y) for y in ys], "marks": marks,
+            "t_end": float(T), "t_start": float(t0), "before": float(before),
+            "ymin": lo - 0.06 * span, "ymax": hi + 0.12 * span,
+            "rising": float(ys[-1]) >= float(ys[0])}
+
+
+def sketch_svg(data, ylabel, xlabel="$t$ (s)"):
+    """The sketch of a response as SVG: the curve with its stretch before
+    t = 0, the jump, the final value, tau or the peak, on round ticks."""
+    W, H = 403.0, 230.0
+    yt = nice_ticks(data["ymin"], data["ymax"])
+    ylabels = tick_text(yt)
+    label_w = max(text_width([Run(s, False, 0)], 9) for s in ylabels)
+    left, right, top, bottom = 30 + label_w, W - 12, 10.0, H - 36
+    x0, x1, y0, y1 = data["t_start"], data["t_end"], data["ymin"], data["ymax"]
+    cv = Canvas(W, H)
+
+    def px(x, y):
+        return (left + (x - x0) / (x1 - x0) * (right - left),
+                bottom - (y - y0) / (y1 - y0) * (bottom - top))
+
+    xt = [v for v in nice_ticks(0.0, x1) if v >= x0]
+    grid = "#e6e6e6"
+    for v in xt:
+        cv.polyline([px(v, y0), px(v, y1)], color=grid, width=0.6)
+    for v in yt:
+        cv.polyline([px(x0, v), px(x1, v)], color=grid, width=0.6)
+    cv.polyline([px(0.0, y0), px(0.0, y1)], color="#999", width=0.6)
+    # axes, ticks and their labels
+    cv.polyline([px(x0, y1), px(x0, y0), px(x1, y0)], width=0.8)
+    for v, s in zip(xt, tick_text(xt)):
+        x, y = px(v, y0)
+        cv.polyline([(x, y), (x, y + 3.5)], width=0.8)
+        cv.text(x, y + 5, [Run(s, False, 0)], size=9, anchor="middle", valign="top")
+    for v, s in zip(yt, ylabels):
+        x, y = px(x0, v)
+        cv.polyline([(x, y), (x - 3.5, y)], width=0.8)
+        cv.text(x - 5, y, [Run(s, False, 0)], size=9, anchor="end", valign="center")
+    cv.text((left + right) / 2, H - 6, label_runs(xlabel), size=10, anchor="middle")
+    cv.text(12, (top + bottom) / 2, label_runs(ylabel), size=10, anchor="middle",
+            valign="center", rotate=-90)
+    # marks under the curve
+    for m in data["marks"]:
+        if m["kind"] == "final":
+            a, b = px(x0, m["value"]), px(x1, m["value"])
+            cv.polyline([a, b], color="#808080", width=0.9, dash=(4, 2.5))
+            cv.text(b[0] - 2, b[1] + (10 if data["rising"] else -4), label_runs("final value"),
+                    size=8, anchor="end", color="#808080",
+                    valign="top" if data["rising"] else "bottom")
+        elif m["kind"] == "tau":
+            cv.polyline([px(m["t"], y0), px(m["t"], m["value"])], color="#808080", width=0.9,
+                        dash=(1.2, 2))
+    # the curve: at y(0-) before t = 0, the jump dotted, then y(t)
+    cv.polyline([px(data["t_start"], data["before"]), px(0.0, data["before"])], width=1.6)
+    cv.polyline([px(0.0, data["before"]), px(0.0, data["y"][0])], width=1.0, dash=(1.2, 2))
+    cv.polyline([px(a, b) for a, b in zip(data["t"], data["y"])], width=1.6, cap="round")
+    for m in data["marks"]:
+        if m["kind"] == "tau":
+            x, y = px(m["t"], m["value"])
+            cv.circle(x, y, 2.2)
+            cv.text(x + 6, y + (4 if data["rising"] else -4), math_runs(r"t=\tau"), size=9,
+                    valign="top" if data["rising"] else "bottom")
+        elif m["kind"] == "peak":
+            x, y = px(m["t"], m["value"])
+            cv.circle(x, y, 2.2)
+            cv.text(x + 6, y - 4, label_runs("peak"), size=9, valign="bottom")
+    return cv.svg()

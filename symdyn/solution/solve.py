@@ -1,0 +1,269 @@
+"""The solution stage: 0+ conditions, responses, key figures.
+
+:func:`solve` analyses a problem, solves every requested output for
+t > 0 and verifies each response (:mod:`symdyn.solution.verify`) before returning
+it: a response that fails a check raises
+:class:`~symdyn.errors.VerificationError` and is never printed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import sympy
+
+from ..derivation.analysis import analyze
+from ..model.elements import t
+from ..errors import SolveError
+from .response import NoClosedForm
+from .response import NUMERIC_DIGITS, char_roots, solve_linear_ode
+from .initial import initial_values, numeric_system
+from .verify import probe_values, verify_output
+
+__all__ = ["Solution", "OutputSolution", "solve"]
+
+#: Symbolic responses are attempted up to this order.
+MAX_SYMBOLIC_ORDER = 4
+
+
+@dataclass
+class OutputSolution:
+    """One output solved: the ODE used, 0+ values, the response, its checks."""
+
+    name: str
+    analysis: object
+    ode_lhs: list                  # coefficients used (values substituted)
+    ode_rhs: dict
+    full_order: bool               # True: the uncancelled ODE (initial energy present)
+    initial: list                  # y^(k)(0+), k = 0..n-1
+    jumps: list                    # [{"variable", "before", "after", "cause", "source"}]
+    forcing: sympy.Expr | None
+    solution: object | None        # OdeSolution with numbers
+    symbolic: object | None        # OdeSolution with symbols
+    response: sympy.Expr | None
+    response_symbolic: sympy.Expr | None
+    figures: dict = field(default_factory=dict)
+    checks: list = field(default_factory=list)
+    note: str | None = None
+    transfer: list = field(default_factory=list)
+
+    @property
+    def ode(self):
+        return self.analysis.ode
+
+
+@dataclass
+class Solution:
+    """A solved problem."""
+
+    problem: object
+    analysis: object
+    outputs: dict
+
+    @property
+    def order(self):
+        return self.analysis.order
+
+    @property
+    def state_variables(self):
+        return self.analysis.state_variables
+
+    @property
+    def state_space(self):
+        return self.analysis.state_space
+
+    def output(self, name):
+        return self.outputs[name]
+
+    def _repr_markdown_(self):
+        """The worked solution in a notebook (Markdown, figures left out)."""
+        from ..presentation.render import render_markdown     # rendering is the last stage
+        return render_markdown(self, None)[None]
+
+    def _repr_latex_(self):
+        """The input-output equations, as LaTeX for a notebook."""
+        from ..presentation.sheet import ode_latex
+        lines = []
+        for name, res in self.outputs.items():
+            lhs, rhs = ode_latex(name, res.analysis.ode.lhs, res.analysis.ode.rhs)
+            lines.append(f"{lhs[0]} &= {rhs[0]}")
+        return "$$\\begin{aligned}" + " \\\\ ".join(lines) + "\\end{aligned}$$"
+
+
+def _forcing(rhs, ns):
+    g = sympy.Integer(0)
+    for k, name in enumerate(ns.inputs):
+        for j, c in enumerate(rhs.get(name, [])):
+            if c != 0:
+                g += c * sympy.diff(ns.u[k], t, j)
+    return sympy.expand(g)
+
+
+def _ode_used(out, subs, full):
+    ode = out.ode
+    if subs and all(g in subs for g in ode.system.gens[1:]):
+        lhs, rhs = ode.numeric(subs, full)
+    else:
+        lhs, rhs = ode.full() if full else (ode.lhs, ode.rhs)
+        lhs = [sympy.expand(c.xreplace(subs)) for c in lhs]
+        rhs = {u: [sympy.expand(c.xreplace(subs)) for c in cs] for u, cs in rhs.items()}
+    if full or subs:
+        # a constant common factor is no mode: divide it out (with numbers,
+        # the integer content, so that 12500 s^5 + 300000 s^4 reads s^5 + 24 s^4)
+        g = sympy.gcd_list([c for c in lhs + [x for cs in rhs.values() for x in cs] if c != 0])
+        top = next((c for c in reversed(lhs) if c != 0), 1)
+        if g != 0 and not g.has(t):
+            if top.could_extract_minus_sign():
+                g = -g
+            lhs = [sympy.cancel(c / g) for c in lhs]
+            rhs = {u: [sympy.cancel(c / g) for c in cs] for u, cs in rhs.items()}
+    return lhs, rhs
+
+
+def _solve_one(analysis, out, subs, symbolic):
+    problem = analysis.problem
+    # with energy stored at 0-, every mode may appear: the ODE before
+    # cancellation (when cancelling removed a factor in s)
+    ps = analysis.prestate
+    stored = any(v != 0 for v in ps.values.values()) or \
+        any(v != 0 for v in ps.inputs_before.values())
+    full = stored and _s_order(out.ode.full_lhs_poly) > out.ode.order
+    lhs, rhs = _ode_used(out, subs, full)
+    ns = numeric_system(analysis, out, subs)
+    order = len(lhs) - 1
+    while order > 0 and lhs[order] == 0:
+        order -= 1
+    y0, jumps, _ = initial_values(ns, order)
+    if order == 0:
+        y0 = []
+    before = sympy.Integer(0)
+    if ns.states:
+        before += (ns.C * ns.x0)[0]
+    before += sum((ns.D[0, k] * ns.u_before[k] for k in range(len(ns.inputs))),
+                  sympy.Integer(0))
+    g = _forcing(rhs, ns)
+    sol = solve_linear_ode(lhs[:order + 1], g, y0, symbolic=symbolic,
+                           hint=problem.substitutions if symbolic else None)
+    after = sympy.expand(sol.response.subs(t, 0))
+    if sympy.expand(after - before) != 0:
+        jumps = jumps + [{"variable": out.name, "before": sympy.expand(before), "after": after,
+                          "cause": "output", "source": None}]
+    return lhs, rhs, full, y0, jumps, g, sol
+
+
+def _s_order(p):
+    return max((m[0] for m in p.itermonoms()), default=0) if p else 0
+
+
+def _verify_symbolic_by_probe(analysis, out, res):
+    """A symbolic-only response, checked like a numeric one: give every
+    parameter a generic value, solve with numbers by the independent numeric
+    route (state equations, numeric roots) and compare at several times."""
+    syms = set()
+    for g in out.ode.system.gens[1:]:
+        syms.add(g)
+    syms |= {s_ for s_ in res.response_symbolic.free_symbols if s_ != t}
+    for src in analysis.problem.sources:
+        syms |= src.input.smooth_part().free_symbols - {t}
+    probe = probe_values(sorted(syms, key=str))
+    try:
+        *_, sol = _solve_one(analysis, out, probe, False)
+    except SolveError:
+        return
+    y_num = sol.response
+    y_sym = res.response_symbolic.xreplace(probe)
+    worst = 0.0
+    for x in (0.3, 0.9, 1.7, 3.1):
+        a = complex(sympy.N(y_sym.subs(t, x), 20))
+        b = complex(sympy.N(y_num.subs(t, x), 20))
+        worst = max(worst, abs(a - b) / max(abs(b), 1e-12))
+    if not worst < 1e-8:
+        res.response_symbolic = res.symbolic = None
+        res.note = "the symbolic response failed its check at generic values and was dropped"
+    else:
+        res.checks.append({"name": "symbolic_response_generic_values", "passed": True,
+                           "value": float(worst), "tolerance": 1e-8,
+                           "detail": "(against the numeric route at generic parameter values)"})
+
+
+def _transfer(out, subs, poles=None):
+    """The transfer function of the output for each input, with its poles
+    and zeros (numbers when every parameter has a value)."""
+    ode = out.ode
+    items = []
+    for u, rhs in ode.rhs_poly.items():
+        item = {"input": u, "ode": ode, "poles": None, "zeros": None,
+                "displacement": out.displacement}
+        if subs is not None and rhs:
+            lhs_n, rhs_n = ode.numeric(subs)
+            item["poles"] = poles or char_roots(lhs_n)
+            item["zeros"] = char_roots(rhs_n[u])
+        items.append(item)
+    return items
+
+
+def _has_values(problem, exprs):
+    names = set(problem.values)
+    for e in exprs:
+        for s in e.free_symbols:
+            if s != t and s.name not in names:
+                return False
+    return True
+
+
+def solve(problem, outputs=None, *, verify=True, symbolic=True):
+    """Analyse ``problem`` and solve each output for t > 0, verified.
+
+    Returns a :class:`Solution`; ``response`` is None for an output whose
+    parameters lack values, ``response_symbolic`` None where no closed
+    form was found.
+    """
+    analysis = analyze(problem, outputs)
+    subs = problem.substitutions
+    results = {}
+    for name, out in analysis.outputs.items():
+        res = OutputSolution(name, out, [], {}, False, [], [], None, None, None, None, None)
+        exprs = list(out.ode.system.gens[1:])
+        for src in problem.sources:
+            exprs.append(src.input.smooth_part())
+            exprs.append(src.input.impulse_area())
+        exprs += list(problem.initial.values())
+        numeric_ok = _has_values(problem, exprs)
+        if numeric_ok:
+            try:
+                lhs, rhs, full, y0, jumps, g, sol = _solve_one(analysis, out, subs, False)
+            except NoClosedForm as exc:
+                # an input with no closed-form particular solution: the ODE and
+                # the state equations stand, the response is not given
+                res.note = f"no closed-form response: {exc.message}"
+                numeric_ok = False
+            else:
+                res.ode_lhs, res.ode_rhs, res.full_order = lhs, rhs, full
+                res.initial, res.jumps, res.forcing, res.solution = y0, jumps, g, sol
+                res.response = sol.response
+        if symbolic and out.ode.order <= MAX_SYMBOLIC_ORDER:
+            try:
+                _, _, full_s, y0s, jumps_s, gs, sols = _solve_one(analysis, out, {}, True)
+                res.symbolic = sols
+                res.response_symbolic = sols.response
+                if not numeric_ok:
+                    res.initial, res.jumps, res.forcing = y0s, jumps_s, gs
+                    res.full_order = full_s
+                    res.ode_lhs, res.ode_rhs = list(out.ode.lhs), dict(out.ode.rhs)
+            except (SolveError, NotImplementedError, ValueError, TypeError):
+                res.symbolic = res.response_symbolic = None
+        if res.response is None and res.response_symbolic is None and not numeric_ok:
+            res.figures = {}
+        same = res.solution is not None and not res.full_order and \
+            len(res.ode_lhs) - 1 == out.ode.order
+        res.transfer = _transfer(out, subs if numeric_ok else None,
+                                 res.solution.roots if same else None)
+        if verify:
+            verify_output(analysis, res, subs, numeric_ok)
+            if not numeric_ok and res.response_symbolic is not None:
+                _verify_symbolic_by_probe(analysis, out, res)
+        results[name] = res
+    return Solution(problem, analysis, results)
+
+
+__all__ += ["MAX_SYMBOLIC_ORDER", "NUMERIC_DIGITS"]

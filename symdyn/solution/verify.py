@@ -1,0 +1,303 @@
+"""Checks every response passes before it is printed.
+
+1. the input-output ODE against the state equations: ``q(s) G(s) = r(s)``
+   at a complex point, where ``G = C (sI - A)^{-1} (B + E s) + D + F s``
+   (two independent routes from the same graph);
+2. the ODE residual of the response at several times;
+3. its 0+ values against the conditions carried from 0-;
+4. the state equations solved numerically (the inputs as the output of a
+   linear exosystem, the joint system by its matrix exponential) at several times;
+5. the symbolic response, with the values put in, against the numeric one.
+
+A failed check raises :class:`~symdyn.errors.VerificationError`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import sympy
+
+from .._lazy import lazy
+from ..model.elements import t
+from ..errors import SolveError, VerificationError
+from .initial import initial_values, numeric_system
+from .keyfigures import key_figures
+from ..derivation.ode import evaluate
+from .prestate import column
+from .response import derivative_values, numeric_exp_terms
+
+np = lazy("numpy")
+
+__all__ = ["verify_output", "probe_values", "RESIDUAL_TOL", "SIMULATION_TOL"]
+
+RESIDUAL_TOL = 1e-9
+SIMULATION_TOL = 1e-6
+
+
+def _check(res, name, passed, value, tol, detail=""):
+    res.checks.append({"name": name, "passed": bool(passed), "value": float(value),
+                       "tolerance": tol, "detail": detail})
+    if not passed:
+        raise VerificationError(f"output {res.name}: the {name.replace('_', ' ')} check failed "
+                                f"({value:.3g} > {tol:g}) {detail}".rstrip())
+
+
+def probe_values(symbols):
+    """Deterministic, generic positive values for symbols without a value."""
+    primes = [sympy.Rational(p, q) for p, q in
+              ((13, 7), (17, 11), (19, 5), (23, 13), (29, 17), (31, 19), (37, 23), (41, 9))]
+    return {s: primes[i % len(primes)] + i for i, s in enumerate(sorted(symbols, key=str))}
+
+
+def _transfer_check(analysis, res, subs):
+    out = res.analysis
+    ss = analysis.state_space
+    syms = set()
+    for M in (ss.A, ss.B, ss.E, out.output_equation.C, out.output_equation.D,
+              out.output_equation.F):
+        syms |= M.free_symbols
+    ode = out.ode
+    system = ode.system
+    syms |= set(system.gens[1:])
+    vals = dict(subs)
+    vals.update(probe_values([s for s in syms if s not in vals]))
+    s0 = complex(0.37, 1.13)
+
+    def num(M):
+        return np.array(M.xreplace(vals).evalf(20).tolist(), dtype=complex) if M.shape[0] * \
+            M.shape[1] else np.zeros(M.shape, dtype=complex)
+
+    A, B, E = num(ss.A), num(ss.B), num(ss.E)
+    oe = out.output_equation
+    C, D, F = num(oe.C), num(oe.D), num(oe.F)
+    n = A.shape[0]
+    if n:
+        G = C @ np.linalg.solve(s0 * np.eye(n) - A, B + E * s0) + D + F * s0
+    else:
+        G = D + F * s0
+    if out.displacement:
+        G = G / s0
+    pvals = [complex(sympy.N(vals[g], 20)) for g in system.gens[1:]]
+    q = evaluate(system, ode.lhs_poly, s0, pvals)
+    worst = 0.0
+    for j, u in enumerate(ss.inputs):
+        r = evaluate(system, ode.rhs_poly[u], s0, pvals) if ode.rhs_poly.get(u) else 0
+        lhs = q * G[0, j]
+        scale = max(abs(lhs), abs(r), 1e-300)
+        worst = max(worst, abs(lhs - r) / scale)
+    _check(res, "transfer_function", worst < 1e-8, worst, 1e-8,
+           "(input-output ODE against the state equations)")
+
+
+def _prestate_check(analysis, res, subs):
+    """The state at 0- satisfies every elemental, two-port, continuity and
+    compatibility equation (derivatives from the state equations, inputs
+    constant before t = 0), every ``[initial]`` value, and, with
+    displacements measured from the unstretched configuration, every
+    spring's law ``F = K x`` and every mechanical transformer's ``x2 = n x1``."""
+    ps = analysis.prestate
+    ss = analysis.state_space
+    lg, se, problem = analysis.graph, analysis.equations, analysis.problem
+    x = column([ps.values[v] for v in ss.states])
+    u0 = column([ps.inputs_before[u] for u in ss.inputs])
+    dx = ss.A * x + (ss.B * u0 if ss.inputs else sympy.zeros(len(ss.states), 1))
+    value, rate = {}, {}
+    for name, fn in se.functions.items():
+        if name in ps.inputs_before:
+            value[fn], rate[fn] = ps.inputs_before[name], sympy.Integer(0)
+            continue
+        oe = ss.output(name, se.variable_form(lg, name))
+        value[fn] = ps.value(analysis, name)
+        rate[fn] = (oe.C * dx)[0] if ss.states else sympy.Integer(0)
+    residuals = []
+    for eq in se.equations:
+        expr = (eq.eq.lhs - eq.eq.rhs).replace(
+            lambda e: isinstance(e, sympy.Derivative), lambda e: rate[e.expr])
+        residuals.append((f"equation ({eq.number})", expr.xreplace(value),
+                          [v for f, v in value.items() if eq.eq.has(f)]))
+    for var, val in problem.initial.items():
+        got = ps.values[var] if var in ps.values else ps.value(analysis, var)
+        residuals.append((f"[initial] {var}", got - val, [val]))
+    if ps.measured_from == "unstretched":
+        for b in lg.branches:
+            d = b.domain.displacement
+            if b.category == "T" and d:
+                f = ps.value(analysis, b.through)
+                kx = b.element.value * ps.values[f"{d}_{b.element.name}"]
+                residuals.append((f"the law of spring {b.element.name}", f - kx, [f, kx]))
+    syms = set()
+    for _, r, parts in residuals:
+        syms |= r.free_symbols
+        for q in parts:
+            syms |= getattr(q, "free_symbols", set())
+    vals = dict(subs)
+    vals.update(probe_values([q for q in syms if q not in vals]))
+    worst, where = 0.0, ""
+    for what, r, parts in residuals:
+        err = abs(complex(sympy.N(r.xreplace(vals), 20)))
+        size = max([abs(complex(sympy.N((sympy.Integer(0) + p).xreplace(vals), 20))) for p in parts]
+                   + [1.0])
+        if err / size > worst:
+            worst, where = err / size, what
+    _check(res, "state_at_0-", worst < RESIDUAL_TOL, worst, RESIDUAL_TOL,
+           f"(the state at 0- against {where or 'the equations'})")
+
+
+def verify_output(analysis, res, subs, numeric_ok):
+    """Run the checks on one :class:`~symdyn.solution.solve.OutputSolution`."""
+    _prestate_check(analysis, res, subs)
+    _transfer_check(analysis, res, subs)
+    if not numeric_ok or res.solution is None:
+        return
+    y = res.response
+    res.figures = key_figures(res, analysis.problem.t_end)
+    T = res.figures["t_end"]
+    times = [T * f for f in (0.05, 0.2, 0.4, 0.6, 0.8, 1.0)]
+    lhs = res.ode_lhs
+    # 1. ODE residual, with the derivatives in closed form
+    n = len(lhs) - 1
+    table = derivative_values(y, n, [0.0] + times)
+    worst = 0.0
+    for x, row in zip(times, table[1:]):
+        vals = [complex(sympy.N(c, 30)) * row[k] for k, c in enumerate(lhs) if c != 0]
+        g = complex(res.forcing.subs(t, sympy.Float(x, 30)).evalf(30))
+        scale = max([abs(v) for v in vals] + [abs(g), 1e-30])
+        worst = max(worst, abs(sum(vals) - g) / scale)
+    _check(res, "ode_residual", worst < RESIDUAL_TOL, worst, RESIDUAL_TOL)
+    # 2. 0+ values
+    worst = 0.0
+    scale0 = max([abs(complex(v.evalf(30))) for v in res.initial] + [1.0])
+    for k, v in enumerate(res.initial):
+        got = table[0][k] if k <= n else 0
+        worst = max(worst, abs(got - complex(v.evalf(30))) / scale0)
+    _check(res, "initial_conditions", worst < RESIDUAL_TOL, worst, RESIDUAL_TOL)
+    # 3. the state equations solved numerically (matrix exponential)
+    worst = _simulate(analysis, res, subs, times, [row[0] for row in table[1:]])
+    _check(res, "simulation", worst < SIMULATION_TOL, worst, SIMULATION_TOL,
+           "(the state equations solved by their matrix exponential)")
+    # 4. the symbolic response against the numeric one
+    if res.response_symbolic is not None:
+        ys = res.response_symbolic.xreplace(subs)
+        if ys.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo):
+            worst = float("inf")         # e.g. a formula singular at these values
+        else:
+            try:
+                a = [r[0] for r in derivative_values(ys, 0, times)]
+                b = [r[0] for r in table[1:]]
+            except (TypeError, ValueError, ZeroDivisionError, SolveError):
+                a, b = [float("nan")], [0.0]
+            scale = max([abs(v) for v in b] + [1e-30])
+            worst = max(abs(p - q) for p, q in zip(a, b)) / scale
+        if not worst < 1e-8:             # NaN too: never keep an unchecked formula
+            res.response_symbolic = None
+            res.symbolic = None
+            res.note = "the symbolic response did not agree with the numeric one and was dropped"
+        else:
+            _check(res, "symbolic_response", True, worst, 1e-8)
+
+
+def _expm(M):
+    """e^M by scaling and squaring with a degree-18 Taylor polynomial.
+
+    ``M / 2^s`` has 1-norm at most 1/4, where the Taylor remainder is below
+    1e-28 of the sum. (Hand-written over numpy because importing
+    ``scipy.linalg`` alone would cost more than the whole check.)"""
+    n = M.shape[0]
+    norm = float(np.linalg.norm(M, 1)) if n else 0.0
+    s = max(0, int(np.ceil(np.log2(norm / 0.25)))) if norm > 0.25 else 0
+    X = M / 2.0 ** s
+    term = np.eye(n, dtype=M.dtype)
+    out = term.copy()
+    for k in range(1, 19):
+        term = term @ X / k
+        out = out + term
+    for _ in range(s):
+        out = out @ out
+    return out
+
+
+def _exosystem(inputs, digits=30):
+    """``(S, Cu, w0)``: a linear system ``w' = S w``, ``u = Cu w``, ``w(0) = w0``
+    whose output is each exponential-polynomial input ``u_k`` (blocks
+    ``w_j = t^j e^{a t} / j!``)."""
+    blocks = []                                  # (input k, a, {j: c})
+    for k, u in enumerate(inputs):
+        for a, poly in numeric_exp_terms(u, digits).items():
+            blocks.append((k, complex(a), {j: complex(c) for j, c in poly.items()}))
+    size = sum(max(p) + 1 for _, _, p in blocks)
+    S = np.zeros((size, size), dtype=complex)
+    Cu = np.zeros((len(inputs), size), dtype=complex)
+    w0 = np.zeros(size, dtype=complex)
+    at = 0
+    for k, a, poly in blocks:
+        d = max(poly)
+        for j in range(d + 1):
+            S[at + j, at + j] = a
+            if j:
+                S[at + j, at + j - 1] = 1.0
+            Cu[k, at + j] = poly.get(j, 0) * math.factorial(j)
+        w0[at] = 1.0
+        at += d + 1
+    return S, Cu, w0
+
+
+def _simulate(analysis, res, subs, times, response_values):
+    """The output from the state equations, independently of the ODE: the
+    inputs as the output of a linear exosystem, and the joint linear system
+    solved exactly by its matrix exponential at each time."""
+    ns = numeric_system(analysis, res.analysis, subs)
+    _, _, x0p = initial_values(ns, 1)
+    n = len(ns.states)
+    m = len(ns.inputs)
+    if n == 0:
+        return 0.0
+
+    def fl(M):
+        return np.array(M.evalf(20).tolist(), dtype=complex) if M.shape[0] * M.shape[1] else \
+            np.zeros(M.shape, dtype=complex)
+
+    A, B, E, C, D, F = (fl(M) for M in (ns.A, ns.B, ns.E, ns.C, ns.D, ns.F))
+    S, Cu, w0 = _exosystem(ns.u) if m else (np.zeros((0, 0)), np.zeros((0, 0)), np.zeros(0))
+    # the exosystem must reproduce the inputs (checked against sympy's values)
+    for x in (0.0, float(times[2])):
+        wx = _expm(S * x) @ w0 if m else w0
+        for k, u in enumerate(ns.u):
+            want = complex(u.subs(t, sympy.Float(x, 30)).evalf(30)) if u.has(t) else \
+                complex(u.evalf(30))
+            got = complex((Cu @ wx)[k])
+            if not abs(got - want) <= 1e-9 * max(1.0, abs(want)):
+                raise VerificationError(f"output {res.name}: the input {ns.inputs[k]} could "
+                                        "not be modelled for the simulation")
+    # z = x - E u obeys z' = A z + (A E + B) u
+    K = (A @ E + B) @ Cu if m else np.zeros((n, 0))
+    q = S.shape[0]
+    M = np.zeros((n + q, n + q), dtype=complex)
+    M[:n, :n] = A
+    M[:n, n:] = K
+    M[n:, n:] = S
+    z0 = fl(x0p).reshape(-1) - (E @ Cu @ w0 if m else 0)
+    X0 = np.concatenate([z0, w0])
+    # the output read from the joint vector (z, w): y = Cj X
+    Cj = np.zeros((1, n + q), dtype=complex)
+    Cj[:, :n] = C
+    if m:
+        Cj[:, n:] = C @ E @ Cu + D @ Cu + F @ Cu @ S
+    gain = float(np.abs(Cj).sum())
+    sim, parts = [], 0.0
+    for x in times:
+        X = _expm(M * float(x)) @ X0
+        # the round-off of the simulated output: its gains times the largest
+        # part of the joint vector (the matrix exponential mixes them all)
+        parts = max(parts, gain * float(np.abs(X).max(initial=0.0)))
+        yv = (Cj @ X)[0]
+        sim.append(yv.real)
+    an = [v.real for v in response_values]
+    # the scale is the output's own size (not that of its derivatives at 0+,
+    # which may be larger by orders of magnitude and hide a wrong response);
+    # an output much smaller than the system it is read from (one that is
+    # identically zero, say) is judged against a millionth of that system's
+    # size as seen through the output's gains (the round-off of the sum)
+    scale = max([abs(v) for v in an] + [abs(complex(v.evalf(20))) for v in res.initial[:1]]
+                + [1e-6 * parts, 1e-12])
+    return max(abs(a - b) for a, b in zip(an, sim)) / scale
