@@ -288,18 +288,36 @@ def _figures_rows(fig):
     if fig.get("wd") is not None:
         rows.append(("damped frequency", f"\\omega_d = {number(fig['wd'])}\\ "
                      "\\mathrm{rad/s}"))
-    for o in fig.get("oscillations", [])[1:] if fig.get("wn") is None else []:
-        rows.append(("mode", f"\\omega_n = {number(o['wn'])},\\ \\zeta = {number(o['zeta'])}"))
-    if fig.get("wn") is None and fig.get("oscillations"):
-        o = fig["oscillations"][0]
-        rows.append(("mode", f"\\omega_n = {number(o['wn'])},\\ \\zeta = {number(o['zeta'])}"))
+    for o in fig.get("oscillations", []) if fig.get("wn") is None else []:
+        rows.append(("mode", f"\\omega_n = {number(o['wn'])}\\ \\mathrm{{rad/s}},\\ "
+                     f"\\zeta = {number(o['zeta'])}"))
     rows.append(("value at $0^+$", number(fig["initial_value"])))
     if fig.get("final_value") is not None:
         rows.append(("final value", number(fig["final_value"])))
+    how = fig.get("how", {})
+
+    def word(key):
+        text = how.get(key, "")
+        return f"\\quad \\text{{({text.split(' (')[0]})}}" if text else ""
+
     if fig.get("peak_time") is not None:
-        rows.append(("peak", f"{number(fig['peak_value'])} \\text{{ at }} t_p = "
-                     f"{number(fig['peak_time'])}\\ \\mathrm{{s}}"))
-        rows.append(("overshoot (percent)", number(fig["overshoot"])))
+        rows.append(("peak" if fig.get("overshoot") is not None else "first peak",
+                     f"{number(fig['peak_value'])} \\text{{ at }} t_p = "
+                     f"{number(fig['peak_time'])}\\ \\mathrm{{s}}" + word("peak")))
+    if fig.get("overshoot") is not None:
+        rows.append(("overshoot (percent)", number(fig["overshoot"]) + word("overshoot")))
+    if fig.get("decrement") is not None:
+        rows.append(("logarithmic decrement", f"\\delta = {number(fig['decrement'])}"))
+    if fig.get("rise_time") is not None:
+        rows.append(("rise time (10 to 90 percent)", f"t_r = {number(fig['rise_time'])}\\ "
+                     "\\mathrm{s}" + word("rise_time")))
+    if fig.get("settling_time") is not None:
+        est = ""
+        if fig.get("settling_estimate") is not None:
+            est = (f";\\ \\text{{estimate }} 4/(\\zeta\\omega_n) = "
+                   f"{number(fig['settling_estimate'])}\\ \\mathrm{{s}}")
+        rows.append(("settling time (2 percent band)", f"t_s = {number(fig['settling_time'])}\\ "
+                     "\\mathrm{s}" + word("settling_time") + est))
     return [{"name": a, "value": b} for a, b in rows]
 
 
