@@ -19,6 +19,7 @@ __all__ = [
     "TopologyError",
     "IllPosedError",
     "SolveError",
+    "UnknownOutputError",
     "VerificationError",
     "RenderError",
     "LimitError",
@@ -99,6 +100,13 @@ class TopologyError(ProblemError):
 
 class IllPosedError(TopologyError):
     """An across-source loop or a through-source cut set."""
+
+
+class UnknownOutputError(SymdynError, KeyError):
+    """An output asked of a solution that was not solved."""
+
+    def __str__(self):
+        return SymdynError.__str__(self)
 
 
 class SolveError(SymdynError, RuntimeError):

@@ -466,9 +466,9 @@ def test_state_space_check_tells_a_wrong_response(name):
         times = [res.figures["t_end"] * f for f in (0.05, 0.2, 0.4, 0.6, 0.8, 1.0)]
         vals = [complex(res.response.subs(T_, x).evalf(30)) for x in times]
         scale = max(abs(v) for v in vals)
-        assert _simulate(sol.analysis, res, problem.substitutions, times, vals) < SIMULATION_TOL
+        assert _simulate(sol.analysis, sol.prestate, res, problem.substitutions, times, vals) < SIMULATION_TOL
         wrong = [v + 1e-3 * scale * np.exp(-x / times[-1]) for v, x in zip(vals, times)]
-        assert _simulate(sol.analysis, res, problem.substitutions, times, wrong) > 1e-4
+        assert _simulate(sol.analysis, sol.prestate, res, problem.substitutions, times, wrong) > 1e-4
 
 
 @settings(max_examples=40, deadline=None, derandomize=True)

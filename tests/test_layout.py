@@ -54,14 +54,24 @@ def test_stages_import_only_earlier_stages():
     assert not bad, "a stage imports a later one:\n" + "\n".join(bad)
 
 
+#: A module's size limit, and the modules still over it (each to be split at
+#: its seams; the list may only shrink).
+MAX_LINES = 500
+NOT_YET_SPLIT = {"derivation/ode.py", "solution/response.py", "model/problem.py",
+                 "parsing/expressions.py", "presentation/sheet.py"}
+
+
 def test_every_module_is_in_a_stage_and_small():
     top = {p.name for p in PACKAGE.glob("*.py")}
     assert top <= {"__init__.py", "__main__.py", "errors.py", "cli.py", "_lazy.py"}, top
+    over = set()
     for path in PACKAGE.rglob("*.py"):
         assert not path.name.startswith("_") or path.name in ("__init__.py", "__main__.py",
                                                                "_lazy.py"), path
-        lines = len(path.read_text().splitlines())
-        assert lines <= 600, f"{path.relative_to(PACKAGE)} has {lines} lines"
+        if len(path.read_text().splitlines()) > MAX_LINES:
+            over.add(path.relative_to(PACKAGE).as_posix())
+    assert over <= NOT_YET_SPLIT, f"modules over {MAX_LINES} lines: {over - NOT_YET_SPLIT}"
+    assert NOT_YET_SPLIT <= over, f"split already, drop from the list: {NOT_YET_SPLIT - over}"
 
 
 def test_the_stage_packages_say_what_they_take_and_return():

@@ -17,7 +17,6 @@ from .equivalents import equivalent_elements
 from ..errors import ProblemError
 from .graph import build_graph
 from .ode import derive_ode, operator_system
-from ..solution.prestate import prestate
 from .statespace import state_space
 
 __all__ = ["Analysis", "OutputAnalysis", "analyze", "output_form"]
@@ -50,11 +49,6 @@ class Analysis:
     def equivalents(self):
         """Like elements in series or in parallel, with their equivalent value."""
         return equivalent_elements(self.problem)
-
-    @cached_property
-    def prestate(self):
-        """The state at t = 0- (:class:`~symdyn.solution.prestate.PreState`)."""
-        return prestate(self)
 
     @cached_property
     def steps(self):

@@ -197,9 +197,8 @@ def _jump_words(j):
     return f"${v}$ jumps from ${before}$ at $0^-$ to ${after}$ at $0^+$: {why}."
 
 
-def _prestate_words(an, problem):
+def _prestate_words(an, ps, problem):
     """Sentences on the state at 0-: where each value comes from."""
-    ps = an.prestate
     subs = problem.substitutions
 
     def val(v):
@@ -504,7 +503,7 @@ def sheet_context(sol):
                       for el in problem.elements if isinstance(el, TwoPort)],
         "passives": [el.name for el in problem.elements if isinstance(el, Passive)],
         "equivalents": [_equivalent(e, problem) for e in an.equivalents],
-        "prestate": _prestate_words(an, problem),
+        "prestate": _prestate_words(an, sol.prestate, problem),
     }
     return ctx
 

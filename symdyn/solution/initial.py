@@ -16,7 +16,7 @@ import sympy
 from ..model.elements import t
 from ..errors import SolveError
 
-__all__ = ["NumericSystem", "numeric_system", "initial_values", "initial_state"]
+__all__ = ["NumericSystem", "numeric_system", "initial_values"]
 
 
 @dataclass
@@ -37,7 +37,7 @@ class NumericSystem:
     impulses: list               # impulse areas at t = 0
 
 
-def numeric_system(analysis, out, subs):
+def numeric_system(analysis, prestate, out, subs):
     """The state equations behind output ``out`` with ``subs`` applied."""
     ss = analysis.state_space
     problem = analysis.problem
@@ -53,7 +53,7 @@ def numeric_system(analysis, out, subs):
         C = sympy.zeros(1, n).row_join(sympy.ones(1, 1))
         D, F = sympy.zeros(1, m), sympy.zeros(1, m)
         states.append(out.name)
-    init = initial_state(analysis)
+    init = prestate.values
     x0 = sympy.Matrix([init.get(x, 0) for x in states]) if states else \
         sympy.zeros(0, 1)
 
@@ -108,11 +108,3 @@ def initial_values(ns, order):
                    sympy.Integer(0))
         y0.append(sympy.expand(val))
     return y0, jumps, x
-
-
-
-
-def initial_state(analysis):
-    """The values at t = 0- of the states and of every displacement output
-    (see :mod:`symdyn.solution.prestate` for the rules)."""
-    return analysis.prestate.values

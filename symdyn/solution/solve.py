@@ -14,10 +14,11 @@ import sympy
 
 from ..derivation.analysis import analyze
 from ..model.elements import t
-from ..errors import SolveError
+from ..errors import SolveError, UnknownOutputError
 from .response import NoClosedForm
 from .response import NUMERIC_DIGITS, char_roots, solve_linear_ode
 from .initial import initial_values, numeric_system
+from .prestate import PreState, prestate
 from .verify import probe_values, verify_output
 
 __all__ = ["Solution", "OutputSolution", "solve"]
@@ -59,6 +60,7 @@ class Solution:
     problem: object
     analysis: object
     outputs: dict
+    prestate: PreState
 
     @property
     def order(self):
@@ -73,21 +75,19 @@ class Solution:
         return self.analysis.state_space
 
     def output(self, name):
-        return self.outputs[name]
+        """The :class:`OutputSolution` of one solved output.
 
-    def _repr_markdown_(self):
-        """The worked solution in a notebook (Markdown, figures left out)."""
-        from ..presentation.render import render_markdown     # rendering is the last stage
-        return render_markdown(self, None)[None]
-
-    def _repr_latex_(self):
-        """The input-output equations, as LaTeX for a notebook."""
-        from ..presentation.sheet import ode_latex
-        lines = []
-        for name, res in self.outputs.items():
-            lhs, rhs = ode_latex(name, res.analysis.ode.lhs, res.analysis.ode.rhs)
-            lines.append(f"{lhs[0]} &= {rhs[0]}")
-        return "$$\\begin{aligned}" + " \\\\ ".join(lines) + "\\end{aligned}$$"
+        Raises
+        ------
+        UnknownOutputError
+            naming the outputs that were solved.
+        """
+        try:
+            return self.outputs[name]
+        except KeyError:
+            raise UnknownOutputError(
+                f"{name!r} was not solved; the solved outputs are "
+                f"{', '.join(self.outputs) or 'none'}", file=self.problem.file) from None
 
 
 def _forcing(rhs, ns):
@@ -120,16 +120,15 @@ def _ode_used(out, subs, full):
     return lhs, rhs
 
 
-def _solve_one(analysis, out, subs, symbolic):
+def _solve_one(analysis, ps, out, subs, symbolic):
     problem = analysis.problem
     # with energy stored at 0-, every mode may appear: the ODE before
     # cancellation (when cancelling removed a factor in s)
-    ps = analysis.prestate
     stored = any(v != 0 for v in ps.values.values()) or \
         any(v != 0 for v in ps.inputs_before.values())
     full = stored and _s_order(out.ode.full_lhs_poly) > out.ode.order
     lhs, rhs = _ode_used(out, subs, full)
-    ns = numeric_system(analysis, out, subs)
+    ns = numeric_system(analysis, ps, out, subs)
     order = len(lhs) - 1
     while order > 0 and lhs[order] == 0:
         order -= 1
@@ -155,7 +154,7 @@ def _s_order(p):
     return max((m[0] for m in p.itermonoms()), default=0) if p else 0
 
 
-def _verify_symbolic_by_probe(analysis, out, res):
+def _verify_symbolic_by_probe(analysis, ps, out, res):
     """A symbolic-only response, checked like a numeric one: give every
     parameter a generic value, solve with numbers by the independent numeric
     route (state equations, numeric roots) and compare at several times."""
@@ -167,7 +166,7 @@ def _verify_symbolic_by_probe(analysis, out, res):
         syms |= src.input.smooth_part().free_symbols - {t}
     probe = probe_values(sorted(syms, key=str))
     try:
-        *_, sol = _solve_one(analysis, out, probe, False)
+        *_, sol = _solve_one(analysis, ps, out, probe, False)
     except SolveError:
         return
     y_num = sol.response
@@ -219,6 +218,7 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
     form was found.
     """
     analysis = analyze(problem, outputs)
+    ps = prestate(analysis)
     subs = problem.substitutions
     results = {}
     for name, out in analysis.outputs.items():
@@ -231,7 +231,7 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
         numeric_ok = _has_values(problem, exprs)
         if numeric_ok:
             try:
-                lhs, rhs, full, y0, jumps, g, sol = _solve_one(analysis, out, subs, False)
+                lhs, rhs, full, y0, jumps, g, sol = _solve_one(analysis, ps, out, subs, False)
             except NoClosedForm as exc:
                 # an input with no closed-form particular solution: the ODE and
                 # the state equations stand, the response is not given
@@ -243,7 +243,7 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
                 res.response = sol.response
         if symbolic and out.ode.order <= MAX_SYMBOLIC_ORDER:
             try:
-                _, _, full_s, y0s, jumps_s, gs, sols = _solve_one(analysis, out, {}, True)
+                _, _, full_s, y0s, jumps_s, gs, sols = _solve_one(analysis, ps, out, {}, True)
                 res.symbolic = sols
                 res.response_symbolic = sols.response
                 if not numeric_ok:
@@ -259,11 +259,11 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
         res.transfer = _transfer(out, subs if numeric_ok else None,
                                  res.solution.roots if same else None)
         if verify:
-            verify_output(analysis, res, subs, numeric_ok)
+            verify_output(analysis, ps, res, subs, numeric_ok)
             if not numeric_ok and res.response_symbolic is not None:
-                _verify_symbolic_by_probe(analysis, out, res)
+                _verify_symbolic_by_probe(analysis, ps, out, res)
         results[name] = res
-    return Solution(problem, analysis, results)
+    return Solution(problem, analysis, results, ps)
 
 
 __all__ += ["MAX_SYMBOLIC_ORDER", "NUMERIC_DIGITS"]

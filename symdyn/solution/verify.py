@@ -90,13 +90,12 @@ def _transfer_check(analysis, res, subs):
            "(input-output ODE against the state equations)")
 
 
-def _prestate_check(analysis, res, subs):
+def _prestate_check(analysis, ps, res, subs):
     """The state at 0- satisfies every elemental, two-port, continuity and
     compatibility equation (derivatives from the state equations, inputs
     constant before t = 0), every ``[initial]`` value, and, with
     displacements measured from the unstretched configuration, every
     spring's law ``F = K x`` and every mechanical transformer's ``x2 = n x1``."""
-    ps = analysis.prestate
     ss = analysis.state_space
     lg, se, problem = analysis.graph, analysis.equations, analysis.problem
     x = column([ps.values[v] for v in ss.states])
@@ -144,9 +143,9 @@ def _prestate_check(analysis, res, subs):
            f"(the state at 0- against {where or 'the equations'})")
 
 
-def verify_output(analysis, res, subs, numeric_ok):
+def verify_output(analysis, ps, res, subs, numeric_ok):
     """Run the checks on one :class:`~symdyn.solution.solve.OutputSolution`."""
-    _prestate_check(analysis, res, subs)
+    _prestate_check(analysis, ps, res, subs)
     _transfer_check(analysis, res, subs)
     if not numeric_ok or res.solution is None:
         return
@@ -173,7 +172,7 @@ def verify_output(analysis, res, subs, numeric_ok):
         worst = max(worst, abs(got - complex(v.evalf(30))) / scale0)
     _check(res, "initial_conditions", worst < RESIDUAL_TOL, worst, RESIDUAL_TOL)
     # 3. the state equations solved numerically (matrix exponential)
-    worst = _simulate(analysis, res, subs, times, [row[0] for row in table[1:]])
+    worst = _simulate(analysis, ps, res, subs, times, [row[0] for row in table[1:]])
     _check(res, "simulation", worst < SIMULATION_TOL, worst, SIMULATION_TOL,
            "(the state equations solved by their matrix exponential)")
     # 4. the symbolic response against the numeric one
@@ -242,11 +241,11 @@ def _exosystem(inputs, digits=30):
     return S, Cu, w0
 
 
-def _simulate(analysis, res, subs, times, response_values):
+def _simulate(analysis, ps, res, subs, times, response_values):
     """The output from the state equations, independently of the ODE: the
     inputs as the output of a linear exosystem, and the joint linear system
     solved exactly by its matrix exponential at each time."""
-    ns = numeric_system(analysis, res.analysis, subs)
+    ns = numeric_system(analysis, ps, res.analysis, subs)
     _, _, x0p = initial_values(ns, 1)
     n = len(ns.states)
     m = len(ns.inputs)
