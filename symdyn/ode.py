@@ -61,9 +61,36 @@ class OperatorSystem:
     M: list                    # list[dict col -> PolyElement]
     N: list                    # list[dict input -> PolyElement]
     scale: list                # row multipliers used to clear denominators
+    generators: object = None  # _Generators when a value is no polynomial in the parameters
 
     def to_poly(self, expr):
-        return _to_ring(self.ring, expr)
+        return _to_ring(self.ring, expr, self.generators)
+
+    @property
+    def stands_for(self):
+        """What each ring generator after ``s`` stands for (an expression in the
+        parameters ``gens[1:]``); the parameters themselves in the common case."""
+        return self.gens[1:] if self.generators is None else self.generators.exprs
+
+    def ring_values(self, values):
+        """The values of the ring generators after ``s`` given ``values`` of the
+        parameters ``gens[1:]`` (sympy numbers, or floats and complex numbers)."""
+        values = list(values)
+        if self.generators is None:
+            return values
+        subs = dict(zip(self.gens[1:], values))
+        if all(isinstance(v, sympy.Basic) for v in values):
+            return [sympy.expand(e.xreplace(subs)) for e in self.generators.exprs]
+        subs = {k: sympy.Float(complex(v).real, 20) + sympy.I * sympy.Float(complex(v).imag, 20)
+                for k, v in subs.items()}
+        return [complex(sympy.N(e.xreplace(subs), 20)) for e in self.generators.exprs]
+
+    def as_expr(self, p):
+        """A ring element as a sympy expression in ``s`` and the parameters."""
+        e = p.as_expr()
+        if self.generators is not None:
+            e = e.xreplace(dict(zip(self.ring.symbols[1:], self.generators.exprs)))
+        return e
 
     def matrix(self):
         """``(M(s), N(s))`` as sympy matrices (for the sheet)."""
@@ -80,12 +107,65 @@ class OperatorSystem:
         return Mx, Nx
 
 
-def _to_ring(R, expr):
+def _to_ring(R, expr, generators=None):
     expr = sympy.expand(expr)
+    if generators is not None:
+        expr = sympy.expand(generators.rewrite(expr))
     try:
         return R.from_expr(expr)
     except (ValueError, TypeError, sympy.PolynomialError, sympy.CoercionFailed):
         raise ValueError(f"not a polynomial in {R.symbols}: {expr}") from None
+
+
+@dataclass(frozen=True)
+class _Generators:
+    """Ring generators for values that are no polynomials in the parameters.
+
+    A parameter ``p`` that appears under a root ``p**(a/q)`` is replaced by a
+    generator ``r = p**(1/L)`` (L the least common multiple of the q), so that
+    ``p = r**L`` and ``p**(a/q) = r**(a L/q)``: the ring stays a polynomial
+    ring with no relation between its generators, and a common factor such as
+    ``sqrt(M) s + sqrt(k)`` is still found. Any other sub-expression that is
+    no polynomial (``exp(a)``, ``sqrt(k + M)``, ``sin(w)``) is one more
+    generator, a constant of the ODE. ``exprs`` says what each generator after
+    ``s`` stands for.
+    """
+
+    roots: dict            # parameter -> (generator, L)
+    atoms: dict            # sub-expression -> generator
+    exprs: tuple           # per generator after s: the expression it stands for
+
+    def rewrite(self, expr):
+        if not expr.free_symbols:
+            return expr
+        if expr in self.atoms:
+            return self.atoms[expr]
+        if expr.is_Symbol:
+            r = self.roots.get(expr)
+            return r[0] ** r[1] if r else expr
+        if expr.is_Pow and expr.base in self.roots and expr.exp.is_Rational:
+            g, L = self.roots[expr.base]
+            return g ** (expr.exp * L)
+        return expr.func(*[self.rewrite(a) for a in expr.args])
+
+
+def _scan(e, s, plain, roots, atoms):
+    """Sort the parameters of ``e`` into those it holds as polynomials
+    (``plain``), under roots (``roots``: parameter -> lcm of the root
+    orders) and the other non-polynomial sub-expressions (``atoms``)."""
+    if not e.free_symbols - {s}:
+        return
+    if e.is_Symbol:
+        plain.add(e)
+    elif e.is_Add or e.is_Mul:
+        for a in e.args:
+            _scan(a, s, plain, roots, atoms)
+    elif e.is_Pow and e.exp.is_Integer and not e.base.is_Number:
+        _scan(e.base, s, plain, roots, atoms)
+    elif e.is_Pow and e.exp.is_Rational and e.base.is_Symbol:
+        roots[e.base] = sympy.ilcm(roots.get(e.base, 1), e.exp.q)
+    else:
+        atoms.setdefault(e, None)
 
 
 def _ring_for(exprs, s):
@@ -93,15 +173,41 @@ def _ring_for(exprs, s):
     for e in exprs:
         syms |= e.free_symbols
     syms.discard(s)
-    gens = (s,) + tuple(sorted(syms, key=lambda x: x.name))
+    params = tuple(sorted(syms, key=lambda x: x.name))
+    gens = (s,) + params
+    plain, roots, atoms = set(), {}, {}
+    for e in exprs:
+        _scan(e, s, plain, roots, atoms)
+    generators = None
+    if roots or atoms:
+        ring_syms, exprs_of, root_map, atom_map = [s], [], {}, {}
+        for p in params:
+            if p in roots:
+                g = sympy.Dummy(f"{p.name}_root{roots[p]}")
+                root_map[p] = (g, roots[p])
+                ring_syms.append(g)
+                exprs_of.append(p ** sympy.Rational(1, roots[p]))
+            elif p in plain:
+                ring_syms.append(p)
+                exprs_of.append(p)
+        for k, a in enumerate(sorted(atoms, key=sympy.default_sort_key)):
+            g = sympy.Dummy(f"c{k}")
+            atom_map[a] = g
+            ring_syms.append(g)
+            exprs_of.append(a)
+        generators = _Generators(root_map, atom_map, tuple(exprs_of))
+        exprs = [sympy.expand(generators.rewrite(e)) for e in exprs]
+        ring_gens = tuple(ring_syms)
+    else:
+        ring_gens = gens
     rational = all(a.is_Rational for e in exprs for a in sympy.preorder_traversal(e)
                    if a.is_Number)
     others = any(a.is_NumberSymbol or (a.is_Pow and a.exp.is_Rational and not a.exp.is_Integer
                                        and a.base.is_Number)
                  for e in exprs for a in sympy.preorder_traversal(e))
     domain = ZZ if rational and not others else EX
-    R, *_ = poly_ring(gens, domain)
-    return R, gens
+    R, *_ = poly_ring(ring_gens, domain)
+    return R, gens, generators
 
 
 def operator_system(lg, se, problem, s=None):
@@ -145,16 +251,16 @@ def operator_system(lg, se, problem, s=None):
                 add(el.name, "two-port", f2.scaled(n).plus(d1))
     unknowns = list(se.primaries)
     inputs = [e.name for e in problem.sources]
-    exprs = [c for r in rows for c in list(r.coeffs.values()) + list(r.rhs.values())]
-    R, gens = _ring_for(exprs + [sympy.Integer(1)], s)
+    fractions = [{k: sympy.fraction(sympy.together(c))
+                  for k, c in list(r.coeffs.items()) + list(r.rhs.items())} for r in rows]
+    exprs = [x for fr in fractions for pair in fr.values() for x in pair]
+    R, gens, generators = _ring_for(exprs + [sympy.Integer(1)], s)
     col = {w: j for j, w in enumerate(unknowns)}
     M, N, scale = [], [], []
-    for r in rows:
-        entries = list(r.coeffs.items()) + list(r.rhs.items())
+    for r, fr in zip(rows, fractions):
         nums, dens = {}, {}
-        for k, c in entries:
-            num, den = sympy.fraction(sympy.together(c))
-            nums[k], dens[k] = _to_ring(R, num), _to_ring(R, den)
+        for k, (num, den) in fr.items():
+            nums[k], dens[k] = _to_ring(R, num, generators), _to_ring(R, den, generators)
         lcm = R.one
         for d in dens.values():
             lcm = lcm.lcm(d) if R.domain == ZZ else lcm * d
@@ -167,7 +273,7 @@ def operator_system(lg, se, problem, s=None):
         M.append(mrow)
         N.append(nrow)
         scale.append(lcm)
-    return OperatorSystem(s, unknowns, inputs, rows, R, gens, M, N, scale)
+    return OperatorSystem(s, unknowns, inputs, rows, R, gens, M, N, scale, generators)
 
 
 def _row_order(rows):
@@ -395,7 +501,7 @@ class ODE:
         determinants of the specialised matrices (their entries are small),
         not by substituting into the expanded polynomials."""
         params = self.system.gens[1:]
-        vals = [subs[g] for g in params]
+        vals = self.system.ring_values([subs[g] for g in params])
         key = (full, tuple(vals))
         cache = self.__dict__.setdefault("_numeric_cache", {})
         if key not in cache:
@@ -466,7 +572,7 @@ def coefficients(system, p, degree=None):
     """``[c_0, c_1, ...]``: the coefficients of the powers of ``s`` in ``p``."""
     deg = _s_degree(p) if degree is None else degree
     parts = [[] for _ in range(deg + 1)]
-    params = system.gens[1:]
+    params = system.stands_for
     dom = system.ring.domain
     for monom, coeff in p.iterterms():
         factors = [dom.to_sympy(coeff)]
@@ -479,6 +585,8 @@ def coefficient_strings(system, p):
     """The coefficients of the powers of ``s`` in ``p`` as sympy strings,
     printed straight from the polynomial ring (terms in lex order, as
     ``str`` of a ring element prints them; fast for large ones)."""
+    if system.generators is not None:      # generators that stand for sqrt(M), exp(a)...
+        return [str(c) for c in coefficients(system, p)] if p else ["0"]
     deg = _s_degree(p) if p else 0
     names = [str(g) for g in system.gens[1:]]
     parts = [dict() for _ in range(deg + 1)]
@@ -537,7 +645,7 @@ def derive_ode(system, form, output, *, displacement=False):
     cden = {}
     for k, v in list(c.items()) + [(("u", k), v) for k, v in d.items()]:
         vn, vd = sympy.fraction(sympy.together(v))
-        cden[k] = (_to_ring(R, vn), _to_ring(R, vd))
+        cden[k] = (system.to_poly(vn), system.to_poly(vd))
         lam = lam.lcm(cden[k][1]) if R.domain == ZZ else lam * cden[k][1]
 
     def scaled(k):
@@ -563,7 +671,7 @@ def derive_ode(system, form, output, *, displacement=False):
     extra = 1 if displacement else 0        # y = x = v / s: one more s on the left
     rhs = {u: -sparse_det(rows, n + 1, R) for u, rows in bordered.items()}
     # the full sides, with a positive leading coefficient
-    sign = -1 if R.domain == ZZ and lhs and R.domain.is_negative(lhs.LC) else 1
+    sign = -1 if lhs and R.domain.is_negative(lhs.LC) else 1
     if sign < 0:
         lhs, rhs = -lhs, {u: -p for u, p in rhs.items()}
 
@@ -658,7 +766,7 @@ def _cancel(R, lhs, rhs, specialised, extra=0):
         g = c * R.gens[0] ** k
     if not nonzero and g != R.one and g:
         lhs = lhs.exquo(g)
-    if R.domain == ZZ and R.domain.is_negative(lhs.LC):
+    if R.domain.is_negative(lhs.LC):
         lhs = -lhs
         rhs = {u: -p for u, p in rhs.items()}
         g = -g
@@ -687,6 +795,7 @@ def evaluate(system, p, s_value, values):
     complex); vectorised over the terms, fast for large polynomials."""
     if not p:
         return 0.0
+    values = system.ring_values(values)
     if system.ring.domain != ZZ:
         vals = [s_value] + list(values)
         to = system.ring.domain.to_sympy
@@ -714,11 +823,10 @@ def numeric_coefficients(system, p, subs):
     """``[c_0, c_1, ...]`` of the powers of s in p with every parameter given a
     value in ``subs`` ({Symbol: number}); exact for rational values, in
     integer arithmetic (a common denominator per parameter)."""
-    params = system.gens[1:]
-    vals = [subs[g] for g in params]
+    vals = system.ring_values([subs[g] for g in system.gens[1:]])
     if not (all(v.is_Rational for v in vals) and system.ring.domain == ZZ):
         return [sympy.expand(c.xreplace(subs)) for c in coefficients(system, p)]
-    top = [0] * len(params)
+    top = [0] * len(vals)
     for m in p.itermonoms():
         for i, e in enumerate(m[1:]):
             if e > top[i]:

@@ -360,8 +360,10 @@ def char_roots(coeffs, *, symbolic=False, hint=None):
         if d == 0:
             continue
         if d <= 2:
-            for r in sympy.roots(f, multiple=True):
-                _classify(sympy.nsimplify(r) if r.is_Float else r, m, real, pairs)
+            # roots with their multiplicities: over an expression domain (sqrt
+            # of the parameters' values) factor_list may miss a square
+            for r, mult in sympy.roots(f).items():
+                _classify(sympy.nsimplify(r) if r.is_Float else r, m * mult, real, pairs)
         else:
             exact = False
             found = _polished_roots(f)

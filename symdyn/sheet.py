@@ -276,8 +276,7 @@ def _output(sol, res):
         d["velocity"] = name_latex(b.across)
     g = ode.cancelled
     if g is not None and g != 1 and g != -1:
-        gexpr = sympy.factor(g.as_expr().subs(dict(zip(ode.system.ring.symbols,
-                                                           ode.system.gens))))
+        gexpr = sympy.factor(ode.system.as_expr(g))
         gexpr = gexpr.subs(ode.system.s, sympy.Symbol("D"))
         if gexpr.has(sympy.Symbol("D")):
             gexpr = sympy.factor(gexpr)

@@ -1,0 +1,250 @@
+"""Issue #20: input the engine refused or misread.
+
+Every expected answer below is derived here from the physics, by hand or by
+integrating hand-written state equations with scipy; none is taken from
+symdyn's output.
+
+1. Values that are no ratio of polynomials in the parameters (roots,
+   exponentials) are constants of the ODE.
+   Mass M, spring k and damper b = 2 sqrt(k M) on node 1, force F on it:
+   M v'' + b v' + k v = F' and M x'' + b x' + k x = F, characteristic
+   polynomial M (s + w)^2 with w = sqrt(k/M) (critical damping). With
+   M, k, F = 1, 4, 1 (w = 2):
+   * impulse of area F: v(0+) = F/M = 1, x(0+) = 0, so x = A t e^{-2t} with
+     x'(0+) = 1: x = t e^{-2t}, v = x' = (1 - 2t) e^{-2t};
+     symbolically x = (F/M) t e^{-w t}, v = (F/M)(1 - w t) e^{-w t};
+   * step F: x = F/k + (C1 + C2 t) e^{-2t} with x(0) = x'(0) = 0:
+     x = 1/4 - (1/4 + t/2) e^{-2t}, v = t e^{-2t}.
+2. A branch whose two nodes are one node (after the aliases 0 and ground of
+   g) is refused, as is a two-port port on one node.
+3. ``t`` is the time: no parameter or element may be called t.
+4. ``symdyn check`` reads the D operator (D = d/dt) unless the problem
+   declares a symbol D.
+5. Messages name a two-port as the problem file writes it, never one of its
+   port branches.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+import symdyn
+from symdyn.check import check_ode
+from symdyn.cli import main
+from symdyn.errors import ProblemError
+from symdyn.problem import problem_from_dict
+
+try:
+    from conftest import assert_ode, assert_response, parse, subs_by_name
+except ImportError:  # tests imported as a package
+    from .conftest import assert_ode, assert_response, parse, subs_by_name  # type: ignore
+
+TIMES = [0.05, 0.3, 0.8, 1.5, 2.5, 4.0]
+
+
+def _simulate(f, y0, times, args=()):
+    """Integrate hand-written state equations y' = f(t, y)."""
+    sol = solve_ivp(f, (0.0, max(times)), y0, t_eval=sorted(times), args=args,
+                    rtol=1e-11, atol=1e-13, method="LSODA")
+    assert sol.success
+    return dict(zip(sorted(times), sol.y.T))
+
+
+def _critical(shape="impulse", values=True, b="2*sqrt(k*M)"):
+    params = {"M": 1, "k": 4, "F": 1} if values else {"M": "M", "k": "k", "F": "F"}
+    return {"title": "Critically damped", "parameters": params, "element": [
+        {"kind": "force_source", "name": "F", "nodes": ["g", "1"], "input": shape},
+        {"kind": "mass", "name": "M", "nodes": ["1"]},
+        {"kind": "spring", "name": "k", "nodes": ["1", "g"]},
+        {"kind": "damper", "name": "b", "nodes": ["1", "g"], "value": b}],
+        "solve": {"outputs": ["v_M", "x_M"]}}
+
+
+def _toml(data):
+    """A problem dict as TOML text (flat values, [[element]] tables)."""
+    def val(v):
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, (int, float)):
+            return repr(v)
+        if isinstance(v, list):
+            return "[" + ", ".join(val(x) for x in v) + "]"
+        return json.dumps(v)
+    lines = [f"title = {val(data.get('title', 'p'))}", "[parameters]"]
+    lines += [f"{k} = {val(v)}" for k, v in data.get("parameters", {}).items()]
+    for el in data["element"]:
+        lines.append("[[element]]")
+        lines += [f"{k} = {val(v)}" for k, v in el.items()]
+    lines += ["[solve]", f"outputs = {val(data['solve']['outputs'])}"]
+    return "\n".join(lines) + "\n"
+
+
+def _file(tmp_path, data, name="p.toml"):
+    path = tmp_path / name
+    path.write_text(_toml(data))
+    return path
+
+
+# --- 1. values that are no polynomials ------------------------------------------------
+
+def _msd(t, y, M, b, k):
+    """x' = v, M v' = F - b v - k x with F = 0 for t > 0 (state equations by hand)."""
+    x, v = y
+    return [v, (-b * v - k * x) / M]
+
+
+def test_critical_damping_impulse_response():
+    sol = symdyn.solve(problem_from_dict(_critical("impulse")))
+    # by hand: v = (1 - 2t) e^{-2t}, x = t e^{-2t}
+    assert_response(sol.output("v_M").response, lambda t: (1 - 2 * t) * math.exp(-2 * t), TIMES)
+    assert_response(sol.output("x_M").response, lambda t: t * math.exp(-2 * t), TIMES)
+    # independently: the impulse F gives v(0+) = F/M = 1, then free motion
+    sim = _simulate(_msd, [0.0, 1.0], TIMES, args=(1.0, 4.0, 4.0))
+    assert_response(sol.output("v_M").response, lambda t: sim[t][1], TIMES, rtol=1e-7)
+    # the ODE in the symbols: M v'' + 2 sqrt(k M) v' + k v = F'
+    assert_ode(sol.output("v_M").ode, ["k", "2*sqrt(k*M)", "M"], {"F": ["0", "1"]})
+    assert_ode(sol.output("x_M").ode, ["k", "2*sqrt(k*M)", "M"], {"F": ["1"]})
+    # symbolically: v = (F/M)(1 - w t) e^{-w t}, w = sqrt(k/M)
+    for values in ({"M": 1, "k": 4, "F": 1}, {"M": 3, "k": 5, "F": 2}):
+        w = math.sqrt(values["k"] / values["M"])
+        a = values["F"] / values["M"]
+        assert_response(sol.output("v_M").response_symbolic,
+                        lambda t: a * (1 - w * t) * math.exp(-w * t), TIMES, values=values)
+        assert_response(sol.output("x_M").response_symbolic,
+                        lambda t: a * t * math.exp(-w * t), TIMES, values=values)
+
+
+def test_critical_damping_step_response():
+    sol = symdyn.solve(problem_from_dict(_critical("step")))
+    assert_response(sol.output("x_M").response,
+                    lambda t: 0.25 - (0.25 + t / 2) * math.exp(-2 * t), TIMES)
+    assert_response(sol.output("v_M").response, lambda t: t * math.exp(-2 * t), TIMES)
+
+
+def test_critical_damping_symbolic_only():
+    sol = symdyn.solve(problem_from_dict(_critical("impulse", values=False)))
+    out = sol.output("v_M")
+    assert out.response is None           # no numbers to give
+    assert_ode(out.ode, ["k", "2*sqrt(k*M)", "M"], {"F": ["0", "1"]})
+    values = {"M": 2, "k": 7, "F": 3}
+    w, a = math.sqrt(7 / 2), 3 / 2
+    assert_response(out.response_symbolic, lambda t: a * (1 - w * t) * math.exp(-w * t),
+                    TIMES, values=values)
+
+
+@pytest.mark.parametrize("fmt", ["md", "json", "tex"])
+def test_critical_damping_every_format(tmp_path, fmt):
+    path = _file(tmp_path, _critical("impulse"))
+    out = tmp_path / f"sheet.{fmt}"
+    assert main(["solve", str(path), "-o", str(out)]) == 0
+    text = out.read_text()
+    if fmt == "json":
+        data = json.loads(text)
+        v = next(o for o in data["outputs"] if o["variable"] == "v_M")
+        assert_ode(v["ode"], ["k", "2*sqrt(k*M)", "M"], {"F": ["0", "1"]})
+        assert_response(v["response"], lambda t: (1 - 2 * t) * math.exp(-2 * t), TIMES)
+    else:
+        assert "sqrt" in text
+
+
+@pytest.mark.parametrize("ode, code", [
+    ("M*v_M'' + 2*sqrt(M*k)*v_M' + k*v_M = F'", 0),
+    ("v_M'' + 4*v_M' + 4*v_M = F'", 0),
+    ("M*v_M'' + 2*sqrt(M)*v_M' + k*v_M = F'", 1),
+    ("v_M'' + 2*v_M' + 4*v_M = F'", 1),
+])
+def test_critical_damping_check(tmp_path, capsys, ode, code):
+    path = _file(tmp_path, _critical("impulse"))
+    assert main(["check", str(path), "--output", "v_M", "--ode", ode]) == code
+    assert ("incorrect" in capsys.readouterr().out) == bool(code)
+    sym = _file(tmp_path, _critical("impulse", values=False), "sym.toml")
+    if "4*v_M'" not in ode and "2*v_M'" not in ode:
+        assert main(["check", str(sym), "--output", "v_M", "--ode", ode]) == code
+
+
+def test_root_of_a_ratio():
+    """b = sqrt(k/M): M x'' + sqrt(k/M) x' + k x = F; with M, k, F = 2, 3, 1 the
+    step response against the state equations integrated."""
+    data = _critical("step", b="sqrt(k/M)")
+    data["parameters"] = {"M": 2, "k": 3, "F": 1}
+    sol = symdyn.solve(problem_from_dict(data))
+    assert_ode(sol.output("x_M").ode, ["k", "sqrt(k/M)", "M"], {"F": ["1"]})
+    b = math.sqrt(3 / 2)
+
+    def forced(t, y):
+        x, v = y
+        return [v, (1.0 - b * v - 3.0 * x) / 2.0]
+    sim = _simulate(forced, [0.0, 0.0], TIMES)
+    assert_response(sol.output("x_M").response, lambda t: sim[t][0], TIMES, rtol=1e-7)
+    assert_response(sol.output("v_M").response, lambda t: sim[t][1], TIMES, rtol=1e-7)
+
+
+def test_exponential_of_a_parameter():
+    """R = exp(a) in an RC circuit: R C v_C' + v_C = V, v_C = V (1 - e^{-t/(R C)})."""
+    data = {"parameters": {"a": "1/2", "C": 2, "V": 3}, "element": [
+        {"kind": "voltage_source", "name": "V", "nodes": ["g", "1"], "input": "step"},
+        {"kind": "resistor", "name": "R", "nodes": ["1", "2"], "value": "exp(a)"},
+        {"kind": "capacitor", "name": "C", "nodes": ["2"]}], "solve": {"outputs": ["v_C"]}}
+    sol = symdyn.solve(problem_from_dict(data))
+    out = sol.output("v_C")
+    assert_ode(out.ode, ["1", "exp(a)*C"], {"V": ["1"]})
+    tau = math.exp(0.5) * 2
+    assert_response(out.response, lambda t: 3 * (1 - math.exp(-t / tau)), TIMES)
+    values = {"a": 1, "C": 1, "V": 1}
+    assert_response(out.response_symbolic, lambda t: 1 - math.exp(-t / math.e), TIMES,
+                    values=values)
+    assert not check_ode(problem_from_dict(data), "v_C", "exp(a)*C*v_C' + v_C = V").findings
+
+
+def test_root_in_a_two_port_modulus():
+    """A transformer of modulus n' = sqrt(n M1) between M1 (with the force F) and
+    M2, b. By hand: M1 v1' = F - f1, v2 = n' v1, f1 = -n' f2, f2 = -(M2 v2' + b v2):
+    (M1 + n'^2 M2) v2' + n'^2 b v2 = n' F, n'^2 = n M1."""
+    data = {"parameters": {"M1": 1, "M2": 2, "b": 3, "F": 1, "n": 2}, "element": [
+        {"kind": "force_source", "name": "F", "nodes": ["g", "1"], "input": "step"},
+        {"kind": "mass", "name": "M1", "nodes": ["1"]},
+        {"kind": "transformer", "name": "T1", "nodes": ["1", "g", "2", "g"],
+         "modulus": "sqrt(n*M1)"},
+        {"kind": "mass", "name": "M2", "nodes": ["2"]},
+        {"kind": "damper", "name": "b", "nodes": ["2", "g"]}],
+        "solve": {"outputs": ["v_M2", "v_M1"]}}
+    sol = symdyn.solve(problem_from_dict(data))
+    assert_ode(sol.output("v_M2").ode, ["n*M1*b", "M1 + n*M1*M2"], {"F": ["sqrt(n*M1)"]})
+    # with numbers: 5 v2' + 6 v2 = sqrt(2): v2 = sqrt(2)/6 (1 - e^{-6t/5}), v1 = v2/sqrt(2)
+    assert_response(sol.output("v_M2").response,
+                    lambda t: math.sqrt(2) / 6 * (1 - math.exp(-1.2 * t)), TIMES)
+    assert_response(sol.output("v_M1").response,
+                    lambda t: (1 - math.exp(-1.2 * t)) / 6, TIMES)
+
+
+@pytest.mark.parametrize("b", ["sqrt(k + M)", "M**(1/3) + sqrt(M)", "sqrt(2*M)"])
+def test_other_shapes_against_simulation(b):
+    """Any value: M x'' + b x' + k x = F, the step response integrated."""
+    data = _critical("step", b=b)
+    data["parameters"] = {"M": 2, "k": 3, "F": 1}
+    sol = symdyn.solve(problem_from_dict(data))
+    bv = float(subs_by_name(parse(b), {"k": 3, "M": 2}))
+    assert_ode(sol.output("x_M").ode, ["k", b, "M"], {"F": ["1"]})
+
+    def forced(t, y):
+        x, v = y
+        return [v, (1.0 - bv * v - 3.0 * x) / 2.0]
+    sim = _simulate(forced, [0.0, 0.0], TIMES)
+    assert_response(sol.output("x_M").response, lambda t: sim[t][0], TIMES, rtol=1e-7)
+
+
+def test_a_double_root_with_irrational_coefficients():
+    """(sqrt(a) s + sqrt(b))^2 = a s^2 + 2 sqrt(a b) s + b has the double root
+    -sqrt(b/a), even where factoring over the coefficients' domain misses the
+    square (the generic values the symbolic response is checked at)."""
+    from symdyn.response import char_roots
+    a, b = sp.Rational(28, 11), sp.Rational(29, 5)
+    roots = char_roots([b, 2 * sp.sqrt(a) * sp.sqrt(b), a])
+    assert len(roots.real) == 1 and not roots.pairs
+    (r, m), = roots.real
+    assert m == 2 and abs(complex(r) + math.sqrt(b / a)) < 1e-12
