@@ -432,8 +432,38 @@ class _Builder:
         return TwoPort(name, kind, nodes, law, modulus, doms, text,
                        tuple(sorted((k, v) for k, v in values.items() if k != "domains")))
 
+    def _same_node(self, el, raw_elements):
+        """A fault for each branch of ``el`` (a one-port, or a two-port's port)
+        whose two nodes are one node once the ground aliases are read as g;
+        True when there was one."""
+        index = next((i for i, e in enumerate(raw_elements) if e.get("name") == el.name), None)
+        line = self.loc.element(index, "nodes") if index is not None else None
+        ports = [el.nodes[0:2], el.nodes[2:4]] if el.is_two_port else [el.nodes]
+        found = False
+        for k, (a, b) in enumerate(ports):
+            if _canonical_node(a) != _canonical_node(b):
+                continue
+            found = True
+            one = not el.is_two_port and index is not None and \
+                len(raw_elements[index].get("nodes", ())) == 1
+            if one:
+                what = (f"its one node {a!r} is the ground g, where a one-node {el.kind} is "
+                        "also joined: its two ends are the same node")
+            else:
+                port = f" of port {k + 1}" if el.is_two_port else ""
+                what = f"its nodes {a!r} and {b!r}{port} are the same node"
+            if a != b and not one:
+                what += f" ({' and '.join(repr(n) for n in GROUND_NAMES[1:])} are names of " \
+                    "the ground g)"
+            self.fail(f"{what}; a branch must join two different nodes", element=el.name,
+                      key="nodes", line=line)
+        return found
+
     def _check_nodes(self, elements, raw_elements):
-        """Each node belongs to one domain; two-port ports get their domains."""
+        """Each branch joins two different nodes; each node belongs to one
+        domain; two-port ports get their domains."""
+        bad = {el.name for el in elements if self._same_node(el, raw_elements)}
+        elements = [el for el in elements if el.name not in bad]
         node_domain = {}
         for el in elements:
             if el.is_two_port:
@@ -453,10 +483,6 @@ class _Builder:
             doms = list(el.domains) if el.domains else [None, None]
             for k, port in enumerate((el.nodes[0:2], el.nodes[2:4])):
                 seen = {node_domain[n][0] for n in port if n in node_domain}
-                if all(n in GROUND_NAMES for n in port):
-                    self.fail(f"port {k + 1} joins ground to ground", element=el.name,
-                              key="nodes")
-                    continue
                 if doms[k] is None:
                     if len(seen) == 1:
                         doms[k] = DOMAINS[seen.pop()]
@@ -534,6 +560,11 @@ class _Builder:
         if "t_end" in raw:
             t_end = self.expr(raw["t_end"], key="solve.t_end", line=self.loc.key("solve", "t_end"))
         return good, t_end
+
+
+def _canonical_node(name):
+    """A node name with the ground aliases read as g."""
+    return "g" if name in GROUND_NAMES else name
 
 
 def output_names(elements):

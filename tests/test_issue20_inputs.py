@@ -248,3 +248,64 @@ def test_a_double_root_with_irrational_coefficients():
     assert len(roots.real) == 1 and not roots.pairs
     (r, m), = roots.real
     assert m == 2 and abs(complex(r) + math.sqrt(b / a)) < 1e-12
+
+
+# --- 2. a branch on one node ----------------------------------------------------------
+
+def _msd_elements():
+    return [{"kind": "force_source", "name": "F", "nodes": ["g", "1"]},
+            {"kind": "mass", "name": "M", "nodes": ["1"]},
+            {"kind": "damper", "name": "b", "nodes": ["1", "g"]}]
+
+
+@pytest.mark.parametrize("element, words", [
+    ({"kind": "velocity_source", "name": "V", "nodes": ["g", "0"]},
+     r"element V: key nodes: its nodes 'g' and '0' are the same node"),
+    ({"kind": "velocity_source", "name": "V", "nodes": ["ground", "0"]},
+     r"element V: key nodes: its nodes 'ground' and '0' are the same node"),
+    ({"kind": "force_source", "name": "F2", "nodes": ["1", "1"]},
+     r"element F2: key nodes: its nodes '1' and '1' are the same node"),
+    ({"kind": "damper", "name": "b2", "nodes": ["1", "1"]},
+     r"element b2: key nodes: its nodes '1' and '1' are the same node"),
+    ({"kind": "mass", "name": "M2", "nodes": ["0"]},
+     r"element M2: key nodes: its one node '0' is the ground g.*same node"),
+    ({"kind": "transformer", "name": "T1", "nodes": ["1", "g", "2", "2"], "modulus": 2},
+     r"element T1: key nodes: its nodes '2' and '2' of port 2 are the same node"),
+    ({"kind": "transformer", "name": "T1", "nodes": ["0", "g", "2", "g"], "modulus": 2},
+     r"element T1: key nodes: its nodes '0' and 'g' of port 1 are the same node"),
+])
+def test_a_branch_on_one_node_is_refused(tmp_path, capsys, element, words):
+    data = {"title": "loop", "parameters": {"M": 1, "b": 2, "F": 1},
+            "element": _msd_elements() + [element], "solve": {"outputs": ["v_M"]}}
+    with pytest.raises(ProblemError, match=words):
+        problem_from_dict(data)
+    path = _file(tmp_path, data)
+    assert main(["solve", str(path)]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and str(path) in err and "same node" in err
+    assert "internal error" not in err
+
+
+def test_every_branch_on_one_node_is_reported_at_once():
+    data = {"title": "loops", "parameters": {"M": 1, "b": 2, "F": 1},
+            "element": _msd_elements() + [
+                {"kind": "velocity_source", "name": "V", "nodes": ["g", "0"]},
+                {"kind": "damper", "name": "b2", "nodes": ["1", "1"], "value": 3}],
+            "solve": {"outputs": ["v_M"]}}
+    with pytest.raises(ProblemError) as exc:
+        problem_from_dict(data)
+    lines = str(exc.value).splitlines()
+    assert len(lines) == 2
+    assert "element V" in lines[0] and "element b2" in lines[1]
+
+
+def test_the_ground_aliases_still_join_the_ground():
+    """'0' and 'ground' on different elements are the one ground g:
+    M v' + (b1 + b2) v = F, v = F/(b1 + b2) (1 - e^{-(b1 + b2) t/M})."""
+    data = {"parameters": {"M": 1, "b1": 2, "b2": 3, "F": 5}, "element": [
+        {"kind": "force_source", "name": "F", "nodes": ["0", "1"]},
+        {"kind": "mass", "name": "M", "nodes": ["1"]},
+        {"kind": "damper", "name": "b1", "nodes": ["1", "ground"]},
+        {"kind": "damper", "name": "b2", "nodes": ["1", "g"]}], "solve": {"outputs": ["v_M"]}}
+    out = symdyn.solve(problem_from_dict(data)).output("v_M")
+    assert_response(out.response, lambda t: 1 - math.exp(-5 * t), TIMES)
