@@ -33,7 +33,7 @@ from .exprparse import parse_expression
 from .twoports import FLAG_KEYS, TWO_PORTS, two_port_law
 
 __all__ = ["Problem", "load_problem", "problem_from_dict", "ProblemBuilder",
-           "INPUT_SHAPES", "MAX_FILE_SIZE"]
+           "INPUT_SHAPES", "MAX_FILE_SIZE", "RESERVED_NAMES"]
 
 INPUT_SHAPES = ("step", "impulse", "ramp", "sin", "cos", "exp", "constant", "expression")
 TOP_KEYS = ("title", "statement", "parameters", "element", "initial", "solve")
@@ -44,6 +44,8 @@ SOURCE_KEYS = ("kind", "name", "nodes", "input", "amplitude", "frequency", "rate
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
 _IDENT = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+#: Names no problem may declare: ``t`` is the time of every expression.
+RESERVED_NAMES = ("t",)
 
 
 @dataclass(frozen=True)
@@ -224,13 +226,18 @@ class _Builder:
                 self.fail(f"{name!r} is not a name (letters, digits, underscore, starting "
                           "with a letter)", key=str(name), line=self.loc.key("parameters", name))
                 continue
+            if name in RESERVED_NAMES:
+                self.fail(_reserved(name, "parameter"), key=f"parameters.{name}",
+                          line=self.loc.key("parameters", name))
+                continue
             positive = not (isinstance(val, (int, float)) and not isinstance(val, bool)
                             and val <= 0)
             self.symbols[name] = sympy.Symbol(name, positive=True) if positive else \
                 sympy.Symbol(name, real=True)
         for e in raw_elements:
             name = e.get("name")
-            if isinstance(name, str) and _IDENT.match(name) and name not in self.symbols:
+            if isinstance(name, str) and _IDENT.match(name) and name not in self.symbols \
+                    and name not in RESERVED_NAMES:
                 self.symbols[name] = sympy.Symbol(name, positive=True)
 
     def _values(self, params):
@@ -282,6 +289,10 @@ class _Builder:
                 self.fail(f"the name {name!r} is not an identifier (letters, digits, "
                           "underscore, starting with a letter)" if name is not None else
                           "the element has no name", element=label, key="name",
+                          line=self.loc.element(i, "name"))
+                continue
+            if name in RESERVED_NAMES:
+                self.fail(_reserved(name, "element"), element=name, key="name",
                           line=self.loc.element(i, "name"))
                 continue
             if name in seen:
@@ -560,6 +571,11 @@ class _Builder:
         if "t_end" in raw:
             t_end = self.expr(raw["t_end"], key="solve.t_end", line=self.loc.key("solve", "t_end"))
         return good, t_end
+
+
+def _reserved(name, what):
+    return (f"the name {name!r} is reserved for time (t is the time variable of every "
+            f"expression); give the {what} another name")
 
 
 def _canonical_node(name):

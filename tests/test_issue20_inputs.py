@@ -309,3 +309,38 @@ def test_the_ground_aliases_still_join_the_ground():
         {"kind": "damper", "name": "b2", "nodes": ["1", "g"]}], "solve": {"outputs": ["v_M"]}}
     out = symdyn.solve(problem_from_dict(data)).output("v_M")
     assert_response(out.response, lambda t: 1 - math.exp(-5 * t), TIMES)
+
+
+# --- 3. t is the time ------------------------------------------------------------------
+
+@pytest.mark.parametrize("params, elements, where", [
+    ({"M": 5, "t": 2, "F": 10}, [{"kind": "damper", "name": "b", "nodes": ["1", "g"],
+                                  "value": 2}], r"key parameters\.t"),
+    ({"M": 5, "F": 10}, [{"kind": "damper", "name": "t", "nodes": ["1", "g"], "value": 2}],
+     r"element t: key name"),
+    ({"M": 5, "F": 10, "t": "t"}, [{"kind": "damper", "name": "b", "nodes": ["1", "g"],
+                                    "value": 2}], r"key parameters\.t"),
+])
+def test_t_is_reserved_for_time(tmp_path, capsys, params, elements, where):
+    data = {"title": "t", "parameters": params, "element": [
+        {"kind": "force_source", "name": "F", "nodes": ["g", "1"]},
+        {"kind": "mass", "name": "M", "nodes": ["1"]}] + elements,
+        "solve": {"outputs": ["v_M"]}}
+    with pytest.raises(ProblemError, match=where + r": the name 't' is reserved for time"):
+        problem_from_dict(data)
+    path = _file(tmp_path, data)
+    assert main(["solve", str(path)]) == 1
+    err = capsys.readouterr().err
+    assert str(path) in err and "'t' is reserved for time" in err
+
+
+def test_a_name_containing_t_is_a_name():
+    """tau, t1 are ordinary names: M v' + t1 v = F, v = F/t1 (1 - e^{-t1 t/M})."""
+    data = {"parameters": {"M": 2, "t1": 4, "F": 8}, "element": [
+        {"kind": "force_source", "name": "F", "nodes": ["g", "1"]},
+        {"kind": "mass", "name": "M", "nodes": ["1"]},
+        {"kind": "damper", "name": "t1", "nodes": ["1", "g"]}], "solve": {"outputs": ["v_M"]}}
+    out = symdyn.solve(problem_from_dict(data)).output("v_M")
+    assert_response(out.response, lambda t: 2 * (1 - math.exp(-2 * t)), TIMES)
+    assert_response(out.response_symbolic, lambda t: 8 / 4 * (1 - math.exp(-4 * t / 2)), TIMES,
+                    values={"M": 2, "t1": 4, "F": 8})
