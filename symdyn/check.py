@@ -45,6 +45,9 @@ __all__ = ["Finding", "Verdict", "check_ode", "check_response", "FINDING_KINDS",
            "RESPONSE_TOLERANCE"]
 
 t = TIME
+#: The name of d/dt in an ODE (``(D^2 + 2 D + 4) v_R = 2 D V``), unless the
+#: problem declares it (a declared name is a plain symbol).
+D_OPERATOR = "D"
 
 
 # --- comparing coefficients and right-hand sides ------------------------------------
@@ -165,7 +168,8 @@ def check_ode(problem, output, text):
     output : str
         The variable the ODE is for, e.g. ``"v_M"``.
     text : str
-        The ODE in any notation :func:`~symdyn.exprparse.parse_ode` reads;
+        The ODE in any notation :func:`~symdyn.exprparse.parse_ode` reads, the
+        operator D = d/dt included when the problem declares no name D;
         ``x``, ``v``, ``F`` stand for the variables of the output's element,
         ``y`` for the output and ``u`` for a single input.
 
@@ -182,7 +186,8 @@ def check_ode(problem, output, text):
     """
     vocab = _vocabulary(problem, output)
     expr, unknown = _read(lambda extra: parse_ode(
-        text, vocab.symbols, vocab.functions + extra, aliases=vocab.aliases, where="the ODE"))
+        text, vocab.symbols, vocab.functions + extra, aliases=vocab.aliases, where="the ODE",
+        operator=D_OPERATOR))
     if unknown:
         return Verdict(output, "ode", _unknown_findings(unknown, vocab))
     expr = expr.xreplace(vocab.definitions)

@@ -32,6 +32,7 @@ import sympy
 from sympy.core.function import AppliedUndef
 
 from symdyn._odetext import Tok, is_op, ode_tokens
+from symdyn._operator import OperatorMisuse, operator_terms
 from symdyn.errors import ExpressionError
 
 __all__ = [
@@ -115,7 +116,7 @@ class _Names:
     """Resolves names: time functions, then declared symbols, aliases, ``t``,
     functions, ``pi``, and last a unique match ignoring underscores."""
 
-    def __init__(self, symbols, functions, aliases, math, *, allow_t, ode):
+    def __init__(self, symbols, functions, aliases, math, *, allow_t, ode, operator=None):
         self.symbols, self.aliases = dict(symbols or {}), dict(aliases or {})
         if not all(isinstance(n, str) and isinstance(s, sympy.Basic)
                    for n, s in self.symbols.items()):
@@ -125,8 +126,13 @@ class _Names:
         for alias, target in self.aliases.items():
             if target not in self.functions and target not in self.symbols:
                 raise ValueError(f"alias {alias!r} names unknown {target!r}")
+        # the operator d/dt, unless the name is declared (a declared name is a plain symbol)
+        declared = (*self.functions, *self.symbols, *self.aliases)
+        self.operator = operator if operator and operator not in declared else None
+        self.operator_symbol = sympy.Dummy(operator) if self.operator else None
         self.known = [*self.functions, *self.symbols, *self.aliases, *self.math,
-                      "pi", *(["t"] if allow_t else [])]
+                      "pi", *(["t"] if allow_t else []),
+                      *([self.operator] if self.operator else [])]
         self.atoms = sorted(set(self.known), key=len, reverse=True)
 
     def atom(self, text):
@@ -139,6 +145,8 @@ class _Names:
             return self.atom(self.aliases[text])
         if text == "t" and self.allow_t:
             return "sym", TIME
+        if text == self.operator:
+            return "sym", self.operator_symbol
         if text in self.math:
             return "math", text
         if text == "pi":
@@ -246,7 +254,7 @@ class _Builder:
 
     def __init__(self, source, table, ctx):
         self.source, self.table, self.ctx = source, table, ctx
-        self.budget = 2 * MAX_ORDER   # total order of diff() and d/dt (...)
+        self.budget = 2 * MAX_ORDER   # total order of diff(), d/dt (...) and D
 
     def check(self, tree):
         count, stack = 0, [(tree, 1)]
@@ -368,8 +376,22 @@ class _Builder:
         raise self.ctx.error(f"cannot differentiate {dep}: only sums of variables "
                              "times constants")
 
+    def operate(self, expr, dop, name):
+        """Apply the operator ``dop`` (D = d/dt) where ``expr`` holds it:
+        ``sum_k D^k c_k`` becomes ``sum_k d^k c_k/dt^k``."""
+        try:
+            terms = operator_terms(expr, dop, MAX_ORDER)
+        except OperatorMisuse as exc:
+            raise self.ctx.error(exc.message(name)) from None
+        out = []
+        for k, c in terms:
+            if k and not c.atoms(AppliedUndef):
+                raise self.ctx.error(OperatorMisuse("unapplied").message(name))
+            out.append(self.differentiate(c, k) if k else c)
+        return sympy.Add(*out)
 
-def _to_sympy(toks, ctx, implicit):
+
+def _to_sympy(toks, ctx, implicit, names=None):
     source, table = _emit(toks, ctx, implicit)
     try:
         tree = ast.parse(source, mode="eval")
@@ -380,6 +402,9 @@ def _to_sympy(toks, ctx, implicit):
     expr = builder.build(tree)
     if not isinstance(expr, sympy.Expr):
         raise ctx.error("not an expression")
+    dop = names.operator_symbol if names is not None else None
+    if dop is not None and expr.has(dop):
+        expr = builder.operate(expr, dop, names.operator)
     if expr.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo):
         raise ctx.error("division by zero or an infinite value")
     if any(max(abs(r.p).bit_length(), r.q.bit_length()) > _MAX_BITS
@@ -439,7 +464,7 @@ def parse_expression(text, symbols, *, where=None, allow_t=False, functions=None
     return _to_sympy(toks, ctx, implicit=False)
 
 
-def parse_ode(text, symbols, functions, *, aliases=None, where=None):
+def parse_ode(text, symbols, functions, *, aliases=None, where=None, operator=None):
     """Parse a hand-derived ODE ``lhs = rhs`` and return ``lhs - rhs``.
 
     A time function ``f`` becomes ``f(t)``, its derivatives
@@ -465,6 +490,12 @@ def parse_ode(text, symbols, functions, *, aliases=None, where=None):
         Short names, e.g. ``{"x": "x_M"}``; ``x`` is unknown without one.
     where : Mapping or str, optional
         As in :func:`parse_expression`.
+    operator : str, optional
+        A name for the operator d/dt, e.g. ``"D"``: ``D^k`` applied to the
+        variable or input it multiplies (``D^2 x + 3 D x = F``,
+        ``(M D^2 + b D + k) x_M = F``).  Ignored when the name is declared
+        (a symbol, a time function or an alias): a declared name is a plain
+        symbol.
 
     Returns
     -------
@@ -479,9 +510,12 @@ def parse_ode(text, symbols, functions, *, aliases=None, where=None):
     --------
     >>> parse_ode(r"5 \\frac{dx}{dt} = F", {}, ["x_M", "F"], aliases={"x": "x_M"})
     -F(t) + 5*Derivative(x_M(t), t)
+    >>> parse_ode("(D^2 + 2D + 4) v = 2 D V", {}, ["v", "V"], operator="D")
+    4*v(t) - 2*Derivative(V(t), t) + 2*Derivative(v(t), t) + Derivative(v(t), (t, 2))
     """
     ctx = _Context(text if isinstance(text, str) else repr(text), where)
-    names = _Names(symbols, functions, aliases, KNOWN_FUNCTIONS, allow_t=True, ode=True)
+    names = _Names(symbols, functions, aliases, KNOWN_FUNCTIONS, allow_t=True, ode=True,
+                   operator=operator)
     toks = _tokenize(text, ctx)
     cuts = [i for i, tok in enumerate(toks) if is_op(tok, "=")]
     if len(cuts) > 1:
@@ -489,7 +523,8 @@ def parse_ode(text, symbols, functions, *, aliases=None, where=None):
     sides = [toks[:cuts[0]], toks[cuts[0] + 1:]] if cuts else [toks]
     if not all(sides):
         raise ctx.error("one side of '=' is empty")
-    values = [_to_sympy(ode_tokens(s, names, ctx), ctx, implicit=True) for s in sides]
+    values = [_to_sympy(ode_tokens(s, names, ctx), ctx, implicit=True, names=names)
+              for s in sides]
     return values[0] - values[1] if cuts else values[0]
 
 

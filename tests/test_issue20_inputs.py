@@ -344,3 +344,71 @@ def test_a_name_containing_t_is_a_name():
     assert_response(out.response, lambda t: 2 * (1 - math.exp(-2 * t)), TIMES)
     assert_response(out.response_symbolic, lambda t: 8 / 4 * (1 - math.exp(-4 * t / 2)), TIMES,
                     values={"M": 2, "t1": 4, "F": 8})
+
+
+# --- 4. the D operator in symdyn check ---------------------------------------------
+
+def _rlc(extra_params=None):
+    """Series loop Vs, R, L, C. By hand: i the loop current, v_R = R i, i = C v_C',
+    v_L = L i', Vs = v_R + v_L + v_C; differentiating and multiplying by R C:
+    L C v_R'' + R C v_R' + v_R = R C Vs'. With R, L, C = 2, 1, 1/4:
+    v_R'' + 2 v_R' + 4 v_R = 2 Vs'."""
+    params = {"R": 2, "L": 1, "C": "1/4", "Vs": 1, **(extra_params or {})}
+    return {"title": "RLC", "parameters": params, "element": [
+        {"kind": "voltage_source", "name": "Vs", "nodes": ["g", "1"], "input": "step"},
+        {"kind": "resistor", "name": "R", "nodes": ["1", "2"]},
+        {"kind": "inductor", "name": "L", "nodes": ["2", "3"]},
+        {"kind": "capacitor", "name": "C", "nodes": ["3"]}], "solve": {"outputs": ["v_R"]}}
+
+
+def _mck():
+    """M x'' + b x' + k x = F (mass, spring, damper on node 1, force F); with
+    M, b, k = 1, 3, 2: x'' + 3 x' + 2 x = F."""
+    return {"title": "MCK", "parameters": {"M": 1, "b": 3, "k": 2, "F": 1}, "element": [
+        {"kind": "force_source", "name": "F", "nodes": ["g", "1"], "input": "step"},
+        {"kind": "mass", "name": "M", "nodes": ["1"]},
+        {"kind": "spring", "name": "k", "nodes": ["1", "g"]},
+        {"kind": "damper", "name": "b", "nodes": ["1", "g"]}], "solve": {"outputs": ["x_M"]}}
+
+
+@pytest.mark.parametrize("make, output, ode, code", [
+    (_rlc, "v_R", "(D^2 + 2D + 4) v_R = 2 D Vs", 0),
+    (_rlc, "v_R", "(L*C*D^2 + R*C*D + 1) v_R = R*C*D Vs", 0),
+    (_rlc, "v_R", "D^2 v_R + 2 D v_R + 4 v_R = 2 D Vs", 0),
+    (_rlc, "v_R", "(D^2 + 2D + 4) v_R = 2 Vs", 1),          # the D of the input dropped
+    (_rlc, "v_R", "(D^2 + 4D + 4) v_R = 2 D Vs", 1),
+    (_mck, "x_M", "D^2 x + 3 D x + 2 x = F", 0),
+    (_mck, "x_M", "(M D^2 + b D + k) x_M = F", 0),
+    (_mck, "x_M", "D^{2} x_M + 3 Dx_M + 2 x_M = F", 0),
+    (_mck, "x_M", "(D + 1)(D + 2) x_M = F", 0),
+    (_mck, "x_M", "D^2 x + 2 D x + 3 x = F", 1),
+    (_mck, "x_M", "(M D^2 + k D + b) x_M = F", 1),
+])
+def test_the_d_operator(tmp_path, capsys, make, output, ode, code):
+    path = _file(tmp_path, make())
+    assert main(["check", str(path), "--output", output, "--ode", ode]) == code
+    out = capsys.readouterr().out
+    assert ("incorrect" in out) == bool(code) and ("correct" in out)
+
+
+@pytest.mark.parametrize("ode", ["x + D = F", "x/D = F", "sin(D) x = F", "D^11 x = F"])
+def test_a_misused_d_operator_is_unreadable(tmp_path, capsys, ode):
+    path = _file(tmp_path, _mck())
+    assert main(["check", str(path), "--output", "x_M", "--ode", ode]) == 2
+    assert "D" in capsys.readouterr().err
+
+
+def test_a_declared_d_is_a_plain_symbol():
+    """With a parameter D the text D x is D times x: x'' + 3 x' + D x = F is the
+    right ODE for the spring k = D, and D x' means D times x' there."""
+    data = _mck()
+    data["parameters"] = {"M": 1, "b": 3, "D": 2, "F": 1}
+    data["element"][2]["value"] = "D"
+    problem = problem_from_dict(data)
+    assert check_ode(problem, "x_M", "x'' + 3 x' + D x = F").correct
+    assert not check_ode(problem, "x_M", "D^2 x + 3 D x + 2 x = F").correct
+    # an element named D is declared too
+    data = _mck()
+    data["element"][2]["name"] = "D"
+    data["parameters"] = {"M": 1, "b": 3, "D": 2, "F": 1}
+    assert check_ode(problem_from_dict(data), "x_M", "x'' + 3 x' + D x = F").correct
