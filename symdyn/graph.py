@@ -193,19 +193,30 @@ def build_graph(problem):
                        list(g.nodes))
 
 
+def _label(b):
+    """A branch as a message names it: its element as the problem file writes
+    it, and for a two-port which port (never the internal branch name)."""
+    return b.name if b.port is None else f"port {b.port} of {b.element.name}"
+
+
 def _check_grounded(g, branches, problem):
     by_node = {}
     for b in branches:
-        by_node.setdefault(b.tail, []).append(b.name)
-        by_node.setdefault(b.head, []).append(b.name)
+        by_node.setdefault(b.tail, []).append(b)
+        by_node.setdefault(b.head, []).append(b)
     for comp in nx.weakly_connected_components(g):
         if any(n.startswith("g:") for n in comp):
             continue
-        names = sorted({x for n in comp for x in by_node[n]},
+        names = sorted({x.name for n in comp for x in by_node[n]},
                        key=[b.name for b in branches].index)
+        part = [b for b in branches if b.name in names]
+        one = [b.name for b in part if b.port is None]
+        ports = [_label(b) for b in part if b.port is not None]
+        listing = " and ".join(([f"elements {', '.join(one)}"] if one else []) + ports)
         raise TopologyError(
-            f"elements {', '.join(names)} are not connected to the ground g of their "
-            "domain (a floating part of the graph)", file=problem.file, element=names[0],
+            f"{listing} {'is' if len(part) == 1 else 'are'} not connected to the ground g "
+            "of their domain (a floating part of the graph)", file=problem.file,
+            element=part[0].element.name,
             hint='connect the part to "g", or give a mass or capacitor on one of its nodes')
 
 
@@ -270,10 +281,16 @@ def _normal_tree(g, branches, level, problem):
                 add(b)
     for b in branches:           # through sources must all be links
         if b.category == "through_source" and not joined(b):
-            cut = _source_cut(g, branches, b)
+            cut = _source_cut(branches, b, uf)
+            sources = [x.name for x in cut if x.port is None]
+            ports = [x for x in cut if x.port is not None]
+            what = f"through source{'s' * (len(sources) > 1)} {', '.join(sources)}" + "".join(
+                f" and {_label(x)}" for x in ports)
+            why = "".join(f"{x.element.name} fixes the flow of its port {x.port} from its "
+                          "other port; " for x in ports)
             raise IllPosedError(
-                f"through sources {', '.join(cut)} form a cut set: nothing else carries "
-                "their flow (a through-source cut set)", file=problem.file, element=b.name)
+                f"{what} form a cut set: nothing else carries their flow ({why}a "
+                "through-source cut set)", file=problem.file, element=b.name)
     return tree
 
 
@@ -284,17 +301,14 @@ def _source_loop(tree, branches, b):
         x = by_name[name]
         tg.add_edge(x.tail, x.head, name=name)
     path = nx.shortest_path(tg, b.tail, b.head)
-    names = [tg.edges[p, q]["name"] for p, q in zip(path, path[1:])]
+    names = [_label(by_name[tg.edges[p, q]["name"]]) for p, q in zip(path, path[1:])]
     return names + [b.name]
 
 
-def _source_cut(g, branches, b):
-    """The through sources crossing the cut that separates b's two ends."""
-    h = nx.Graph()
-    h.add_nodes_from(g.nodes)
-    for x in branches:
-        if x.category != "through_source":
-            h.add_edge(x.tail, x.head)
-    side = nx.node_connected_component(h, b.tail)
-    return [x.name for x in branches if x.category == "through_source"
-            and ((x.tail in side) != (x.head in side))]
+def _source_cut(branches, b, uf):
+    """The branches crossing the cut that separates b's two ends in the
+    finished tree (``uf``, its union-find): the through sources, and the
+    ports of two-ports whose law kept them out of the tree (a transformer
+    fixes the flow of one port from the other)."""
+    side = uf[b.tail]
+    return [x for x in branches if (uf[x.tail] == side) != (uf[x.head] == side)]

@@ -36,7 +36,7 @@ from scipy.integrate import solve_ivp
 import symdyn
 from symdyn.check import check_ode
 from symdyn.cli import main
-from symdyn.errors import ProblemError
+from symdyn.errors import IllPosedError, ProblemError, TopologyError
 from symdyn.problem import problem_from_dict
 
 try:
@@ -412,3 +412,50 @@ def test_a_declared_d_is_a_plain_symbol():
     data["element"][2]["name"] = "D"
     data["parameters"] = {"M": 1, "b": 3, "D": 2, "F": 1}
     assert check_ode(problem_from_dict(data), "x_M", "x'' + 3 x' + D x = F").correct
+
+
+# --- 5. messages name a two-port as the problem file writes it -----------------------
+
+def _no_port_branch_names(text, name):
+    for k in (1, 2):
+        for internal in (f"{name}_{k}", f"{name}.{k}", f"{name}:port{k}"):
+            assert f"{internal} " not in text + " " and f"{internal}," not in text, text
+
+
+@pytest.mark.parametrize("kind, name", [("transformer", "T1"), ("gyrator", "G1")])
+def test_a_through_source_cut_set_through_a_two_port(tmp_path, capsys, kind, name):
+    """Force F1 on port 1, force F2 on port 2, nothing else. A transformer
+    gives f2 = -f1/n = -F1/n while F2 sets f2 = -F2: both cannot hold. A gyrator
+    behind the velocity source V1 gives f2 = -v1/r = -V1/r against F2 likewise."""
+    first = ({"kind": "force_source", "name": "F1", "nodes": ["g", "1"]} if kind == "transformer"
+             else {"kind": "velocity_source", "name": "V1", "nodes": ["g", "1"]})
+    data = {"title": "cut", "parameters": {first["name"]: 1, "F2": 2}, "element": [
+        first, {"kind": kind, "name": name, "nodes": ["1", "g", "2", "g"], "modulus": 2},
+        {"kind": "force_source", "name": "F2", "nodes": ["g", "2"]}],
+        "solve": {"outputs": [f"v_{name}_2"]}}
+    with pytest.raises(IllPosedError) as info:
+        symdyn.solve(problem_from_dict(data))
+    text = str(info.value)
+    assert "through source F2 and port 2 of " + name + " form a cut set" in text
+    assert f"{name} fixes the flow of its port 2" in text
+    _no_port_branch_names(text, name)
+    path = _file(tmp_path, data)
+    assert main(["solve", str(path)]) == 1
+    err = capsys.readouterr().err
+    assert "cut set" in err and str(path) in err
+    _no_port_branch_names(err, name)
+
+
+def test_a_floating_two_port_port_is_named_by_its_element():
+    """Port 2 of T1 on nodes 2, 3 with only the damper b between them: nothing
+    joins that part to the ground."""
+    data = {"title": "float", "parameters": {"F1": 1, "M": 1, "b": 2}, "element": [
+        {"kind": "force_source", "name": "F1", "nodes": ["g", "1"]},
+        {"kind": "mass", "name": "M", "nodes": ["1"]},
+        {"kind": "transformer", "name": "T1", "nodes": ["1", "g", "2", "3"], "modulus": 2},
+        {"kind": "damper", "name": "b", "nodes": ["2", "3"]}], "solve": {"outputs": ["v_M"]}}
+    with pytest.raises(TopologyError, match="not connected to the ground") as info:
+        symdyn.solve(problem_from_dict(data))
+    assert "elements b and port 2 of T1 are" in str(info.value)
+    assert info.value.element in ("b", "T1")
+    _no_port_branch_names(str(info.value), "T1")
