@@ -309,6 +309,8 @@ def _source_cut(branches, b, uf):
     """The branches crossing the cut that separates b's two ends in the
     finished tree (``uf``, its union-find): the through sources, and the
     ports of two-ports whose law kept them out of the tree (a transformer
-    fixes the flow of one port from the other)."""
-    side = uf[b.tail]
-    return [x for x in branches if (uf[x.tail] == side) != (uf[x.head] == side)]
+    fixes the flow of one port from the other). Of the two ends' parts, the
+    one with fewer crossings (the other may hold cut sets elsewhere too)."""
+    cuts = [[x for x in branches if (uf[x.tail] == side) != (uf[x.head] == side)]
+            for side in (uf[b.head], uf[b.tail])]
+    return min(cuts, key=len)

@@ -459,3 +459,18 @@ def test_a_floating_two_port_port_is_named_by_its_element():
     assert "elements b and port 2 of T1 are" in str(info.value)
     assert info.value.element in ("b", "T1")
     _no_port_branch_names(str(info.value), "T1")
+
+
+def test_a_cut_set_lists_its_own_sources_only():
+    """Node 5 holds only F5 and F6 (continuity: F5 = F6), node 1 only F1 and F2:
+    two separate cut sets; the message names the one it found, not both."""
+    data = {"title": "cuts", "parameters": {"F1": 1, "F2": 1, "F5": 1, "F6": 1, "M": 1},
+            "element": [
+                {"kind": "force_source", "name": "F5", "nodes": ["g", "5"]},
+                {"kind": "force_source", "name": "F6", "nodes": ["5", "6"]},
+                {"kind": "mass", "name": "M6", "nodes": ["6"]},
+                {"kind": "force_source", "name": "F1", "nodes": ["g", "1"]},
+                {"kind": "force_source", "name": "F2", "nodes": ["1", "2"]},
+                {"kind": "mass", "name": "M", "nodes": ["2"]}], "solve": {"outputs": ["v_M"]}}
+    with pytest.raises(IllPosedError, match=r"through sources F5, F6 form a cut set"):
+        symdyn.solve(problem_from_dict(data))
