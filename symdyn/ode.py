@@ -24,6 +24,7 @@ import sympy
 from sympy.polys.domains import EX, GF, QQ, ZZ
 from sympy.polys.rings import ring as poly_ring
 
+from ._generators import ring_generators
 from ._lazy import lazy
 from .elements import Passive, TwoPort
 from .errors import LimitError
@@ -61,7 +62,7 @@ class OperatorSystem:
     M: list                    # list[dict col -> PolyElement]
     N: list                    # list[dict input -> PolyElement]
     scale: list                # row multipliers used to clear denominators
-    generators: object = None  # _Generators when a value is no polynomial in the parameters
+    generators: object = None  # Generators when a value is no polynomial in the parameters
 
     def to_poly(self, expr):
         return _to_ring(self.ring, expr, self.generators)
@@ -117,57 +118,6 @@ def _to_ring(R, expr, generators=None):
         raise ValueError(f"not a polynomial in {R.symbols}: {expr}") from None
 
 
-@dataclass(frozen=True)
-class _Generators:
-    """Ring generators for values that are no polynomials in the parameters.
-
-    A parameter ``p`` that appears under a root ``p**(a/q)`` is replaced by a
-    generator ``r = p**(1/L)`` (L the least common multiple of the q), so that
-    ``p = r**L`` and ``p**(a/q) = r**(a L/q)``: the ring stays a polynomial
-    ring with no relation between its generators, and a common factor such as
-    ``sqrt(M) s + sqrt(k)`` is still found. Any other sub-expression that is
-    no polynomial (``exp(a)``, ``sqrt(k + M)``, ``sin(w)``) is one more
-    generator, a constant of the ODE. ``exprs`` says what each generator after
-    ``s`` stands for.
-    """
-
-    roots: dict            # parameter -> (generator, L)
-    atoms: dict            # sub-expression -> generator
-    exprs: tuple           # per generator after s: the expression it stands for
-
-    def rewrite(self, expr):
-        if not expr.free_symbols:
-            return expr
-        if expr in self.atoms:
-            return self.atoms[expr]
-        if expr.is_Symbol:
-            r = self.roots.get(expr)
-            return r[0] ** r[1] if r else expr
-        if expr.is_Pow and expr.base in self.roots and expr.exp.is_Rational:
-            g, L = self.roots[expr.base]
-            return g ** (expr.exp * L)
-        return expr.func(*[self.rewrite(a) for a in expr.args])
-
-
-def _scan(e, s, plain, roots, atoms):
-    """Sort the parameters of ``e`` into those it holds as polynomials
-    (``plain``), under roots (``roots``: parameter -> lcm of the root
-    orders) and the other non-polynomial sub-expressions (``atoms``)."""
-    if not e.free_symbols - {s}:
-        return
-    if e.is_Symbol:
-        plain.add(e)
-    elif e.is_Add or e.is_Mul:
-        for a in e.args:
-            _scan(a, s, plain, roots, atoms)
-    elif e.is_Pow and e.exp.is_Integer and not e.base.is_Number:
-        _scan(e.base, s, plain, roots, atoms)
-    elif e.is_Pow and e.exp.is_Rational and e.base.is_Symbol:
-        roots[e.base] = sympy.ilcm(roots.get(e.base, 1), e.exp.q)
-    else:
-        atoms.setdefault(e, None)
-
-
 def _ring_for(exprs, s):
     syms = set()
     for e in exprs:
@@ -175,29 +125,10 @@ def _ring_for(exprs, s):
     syms.discard(s)
     params = tuple(sorted(syms, key=lambda x: x.name))
     gens = (s,) + params
-    plain, roots, atoms = set(), {}, {}
-    for e in exprs:
-        _scan(e, s, plain, roots, atoms)
-    generators = None
-    if roots or atoms:
-        ring_syms, exprs_of, root_map, atom_map = [s], [], {}, {}
-        for p in params:
-            if p in roots:
-                g = sympy.Dummy(f"{p.name}_root{roots[p]}")
-                root_map[p] = (g, roots[p])
-                ring_syms.append(g)
-                exprs_of.append(p ** sympy.Rational(1, roots[p]))
-            elif p in plain:
-                ring_syms.append(p)
-                exprs_of.append(p)
-        for k, a in enumerate(sorted(atoms, key=sympy.default_sort_key)):
-            g = sympy.Dummy(f"c{k}")
-            atom_map[a] = g
-            ring_syms.append(g)
-            exprs_of.append(a)
-        generators = _Generators(root_map, atom_map, tuple(exprs_of))
+    generators = ring_generators(exprs, s, params)
+    if generators is not None:      # a value with sqrt(M), exp(a), ...
         exprs = [sympy.expand(generators.rewrite(e)) for e in exprs]
-        ring_gens = tuple(ring_syms)
+        ring_gens = (s,) + generators.symbols
     else:
         ring_gens = gens
     rational = all(a.is_Rational for e in exprs for a in sympy.preorder_traversal(e)
