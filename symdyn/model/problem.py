@@ -33,7 +33,7 @@ from ..parsing.expressions import parse_expression
 from .twoports import FLAG_KEYS, TWO_PORTS, two_port_law
 
 __all__ = ["Problem", "load_problem", "problem_from_dict", "ProblemBuilder",
-           "INPUT_SHAPES", "MAX_FILE_SIZE"]
+           "INPUT_SHAPES", "MAX_FILE_SIZE", "RESERVED_NAMES"]
 
 INPUT_SHAPES = ("step", "impulse", "ramp", "sin", "cos", "exp", "constant", "expression")
 TOP_KEYS = ("title", "statement", "parameters", "element", "initial", "solve")
@@ -44,6 +44,8 @@ SOURCE_KEYS = ("kind", "name", "nodes", "input", "amplitude", "frequency", "rate
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
 _IDENT = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+#: Names no problem may declare: ``t`` is the time of every expression.
+RESERVED_NAMES = ("t",)
 
 
 @dataclass(frozen=True)
@@ -224,13 +226,18 @@ class _Builder:
                 self.fail(f"{name!r} is not a name (letters, digits, underscore, starting "
                           "with a letter)", key=str(name), line=self.loc.key("parameters", name))
                 continue
+            if name in RESERVED_NAMES:
+                self.fail(_reserved(name, "parameter"), key=f"parameters.{name}",
+                          line=self.loc.key("parameters", name))
+                continue
             positive = not (isinstance(val, (int, float)) and not isinstance(val, bool)
                             and val <= 0)
             self.symbols[name] = sympy.Symbol(name, positive=True) if positive else \
                 sympy.Symbol(name, real=True)
         for e in raw_elements:
             name = e.get("name")
-            if isinstance(name, str) and _IDENT.match(name) and name not in self.symbols:
+            if isinstance(name, str) and _IDENT.match(name) and name not in self.symbols \
+                    and name not in RESERVED_NAMES:
                 self.symbols[name] = sympy.Symbol(name, positive=True)
 
     def _values(self, params):
@@ -282,6 +289,10 @@ class _Builder:
                 self.fail(f"the name {name!r} is not an identifier (letters, digits, "
                           "underscore, starting with a letter)" if name is not None else
                           "the element has no name", element=label, key="name",
+                          line=self.loc.element(i, "name"))
+                continue
+            if name in RESERVED_NAMES:
+                self.fail(_reserved(name, "element"), element=name, key="name",
                           line=self.loc.element(i, "name"))
                 continue
             if name in seen:
@@ -432,8 +443,38 @@ class _Builder:
         return TwoPort(name, kind, nodes, law, modulus, doms, text,
                        tuple(sorted((k, v) for k, v in values.items() if k != "domains")))
 
+    def _same_node(self, el, raw_elements):
+        """A fault for each branch of ``el`` (a one-port, or a two-port's port)
+        whose two nodes are one node once the ground aliases are read as g;
+        True when there was one."""
+        index = next((i for i, e in enumerate(raw_elements) if e.get("name") == el.name), None)
+        line = self.loc.element(index, "nodes") if index is not None else None
+        ports = [el.nodes[0:2], el.nodes[2:4]] if el.is_two_port else [el.nodes]
+        found = False
+        for k, (a, b) in enumerate(ports):
+            if _canonical_node(a) != _canonical_node(b):
+                continue
+            found = True
+            one = not el.is_two_port and index is not None and \
+                len(raw_elements[index].get("nodes", ())) == 1
+            if one:
+                what = (f"its one node {a!r} is the ground g, where a one-node {el.kind} is "
+                        "also joined: its two ends are the same node")
+            else:
+                port = f" of port {k + 1}" if el.is_two_port else ""
+                what = f"its nodes {a!r} and {b!r}{port} are the same node"
+            if a != b and not one:
+                what += f" ({' and '.join(repr(n) for n in GROUND_NAMES[1:])} are names of " \
+                    "the ground g)"
+            self.fail(f"{what}; a branch must join two different nodes", element=el.name,
+                      key="nodes", line=line)
+        return found
+
     def _check_nodes(self, elements, raw_elements):
-        """Each node belongs to one domain; two-port ports get their domains."""
+        """Each branch joins two different nodes; each node belongs to one
+        domain; two-port ports get their domains."""
+        bad = {el.name for el in elements if self._same_node(el, raw_elements)}
+        elements = [el for el in elements if el.name not in bad]
         node_domain = {}
         for el in elements:
             if el.is_two_port:
@@ -453,10 +494,6 @@ class _Builder:
             doms = list(el.domains) if el.domains else [None, None]
             for k, port in enumerate((el.nodes[0:2], el.nodes[2:4])):
                 seen = {node_domain[n][0] for n in port if n in node_domain}
-                if all(n in GROUND_NAMES for n in port):
-                    self.fail(f"port {k + 1} joins ground to ground", element=el.name,
-                              key="nodes")
-                    continue
                 if doms[k] is None:
                     if len(seen) == 1:
                         doms[k] = DOMAINS[seen.pop()]
@@ -534,6 +571,16 @@ class _Builder:
         if "t_end" in raw:
             t_end = self.expr(raw["t_end"], key="solve.t_end", line=self.loc.key("solve", "t_end"))
         return good, t_end
+
+
+def _reserved(name, what):
+    return (f"the name {name!r} is reserved for time (t is the time variable of every "
+            f"expression); give the {what} another name")
+
+
+def _canonical_node(name):
+    """A node name with the ground aliases read as g."""
+    return "g" if name in GROUND_NAMES else name
 
 
 def output_names(elements):
