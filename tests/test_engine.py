@@ -14,7 +14,7 @@ from scipy.integrate import solve_ivp
 from symdyn.derivation.analysis import analyze
 from symdyn.errors import IllPosedError, ProblemError, TopologyError
 from symdyn.derivation.graph import build_graph
-from symdyn.derivation.ode import sparse_det
+from symdyn.derivation.determinant import sparse_det
 from symdyn.model.problem import load_problem, problem_from_dict
 from symdyn.solution.solve import solve
 
@@ -399,7 +399,7 @@ def test_numeric_ode_from_specialised_matrices(name):
     """The numeric ODE comes from the determinants of the matrices with the
     values put in; it must equal the symbolic polynomials with the values put
     in (both sides, before and after cancellation)."""
-    from symdyn.derivation.ode import numeric_coefficients
+    from symdyn.derivation.specialise import numeric_coefficients
     problem = load_problem(EXAMPLES / f"{name}.toml")
     subs = problem.substitutions
     an = analyze(problem)
@@ -572,16 +572,17 @@ def test_exponents_equal_as_numbers_are_merged():
     assert abs(derivative_values(expr, 1, [0.7])[0][1] + 2 * np.exp(-0.7)) < 1e-12
 
 
-def test_drop_integrator_forgets_numeric_values():
+def test_without_integrator_forgets_numeric_values():
     """Regression (review): numeric values cached before the integrator of a
     displacement output was divided out were returned stale."""
     problem = load_problem(EXAMPLES / "quarter_car.toml")
-    ode = analyze(problem).outputs["x_m2"].ode
+    full = analyze(problem).outputs["x_m2"].ode
     subs = problem.substitutions
-    before = ode.numeric(subs)[0]
-    ode.drop_integrator()
+    before = full.numeric(subs)[0]
+    ode = full.without_integrator()
     after = ode.numeric(subs)[0]
-    from symdyn.derivation.ode import numeric_coefficients
+    assert full.numeric(subs)[0] == before
+    from symdyn.derivation.specialise import numeric_coefficients
     assert after == numeric_coefficients(ode.system, ode.lhs_poly, subs) and after != before
 
 

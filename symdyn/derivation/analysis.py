@@ -16,7 +16,8 @@ from .equations import LinearForm, build_equations
 from .equivalents import equivalent_elements
 from ..errors import ProblemError
 from .graph import build_graph
-from .ode import derive_ode, operator_system
+from .ode import derive_ode
+from .operators import operator_system
 from .statespace import state_space
 
 __all__ = ["Analysis", "OutputAnalysis", "analyze", "output_form"]
@@ -106,7 +107,7 @@ def analyze(problem, outputs=None):
             # x = w.x + const: the integrator the displacement adds is no mode
             s = system.ring.gens[0]
             if ode.lhs_poly and ode.lhs_poly.rem(s) == 0:
-                ode.drop_integrator()
+                ode = ode.without_integrator()
         outs[name] = OutputAnalysis(name, form, disp, ode, oeq, elname)
     return Analysis(problem, lg, se, system, ss, outs)
 

@@ -79,7 +79,7 @@ def _split(expr, s):
 
 
 def state_space(system, lg, problem):
-    """The :class:`StateSpace` of an :class:`~symdyn.derivation.ode.OperatorSystem`."""
+    """The :class:`StateSpace` of an :class:`~symdyn.derivation.operators.OperatorSystem`."""
     s = system.s
     states = [v for v in lg.state_variables]
     state_set = set(states)

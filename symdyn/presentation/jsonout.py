@@ -6,13 +6,56 @@ import json
 
 import sympy
 
-from ..derivation.ode import coefficient_strings
+from ..derivation.operators import coefficients, s_degree
 
-__all__ = ["to_json", "dumps"]
+__all__ = ["to_json", "dumps", "coefficient_strings"]
 
 
 def _str(e):
     return None if e is None else sympy.sstr(e)
+
+
+def coefficient_strings(system, p):
+    """The coefficients of the powers of ``s`` in ``p`` as sympy strings,
+    printed straight from the polynomial ring (terms in lex order, as
+    ``str`` of a ring element prints them; fast for large ones)."""
+    if system.generators is not None:      # generators that stand for sqrt(M), exp(a)...
+        return [str(c) for c in coefficients(system, p)] if p else ["0"]
+    deg = s_degree(p) if p else 0
+    names = [str(g) for g in system.gens[1:]]
+    parts = [dict() for _ in range(deg + 1)]
+    for monom, coeff in p.iterterms():
+        parts[monom[0]][monom[1:]] = coeff
+    to = system.ring.domain.to_sympy
+    return [_poly_string(d, names, to) for d in parts]
+
+
+def _poly_string(terms, names, to):
+    if not terms:
+        return "0"
+    integer = all(isinstance(c, int) or type(c).__name__ == "mpz" for c in terms.values())
+    top = [max(col) for col in zip(*terms)]
+    power = [[""] + [n] + [f"{n}**{e}" for e in range(2, d + 1)] for n, d in zip(names, top)]
+    out = []
+    for monom in sorted(terms, reverse=True):
+        c = terms[monom]
+        body = "*".join([p[e] for p, e in zip(power, monom) if e])
+        if integer:
+            neg = c < 0
+            a = -c if neg else c
+            text = str(a)
+        else:
+            c = to(c)
+            neg = c.is_Number and c < 0
+            a = -c if neg else c
+            text = str(a) if (a.is_Rational or a.is_Symbol) else f"({a})"
+        if not body:
+            body = text
+        elif a != 1:
+            body = text + "*" + body
+        out.append(" - " + body if neg else " + " + body)
+    first = ("-" + out[0][3:]) if out[0].startswith(" - ") else out[0][3:]
+    return first + "".join(out[1:])
 
 
 def to_json(solution):

@@ -23,7 +23,7 @@ from ..model.elements import t
 from ..errors import SolveError, VerificationError
 from .initial import initial_values, numeric_system
 from .keyfigures import key_figures
-from ..derivation.ode import evaluate
+from ..derivation.specialise import evaluate
 from .prestate import column
 from .response import derivative_values, numeric_exp_terms
 

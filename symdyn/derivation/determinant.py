@@ -1,0 +1,213 @@
+"""The division-free sparse determinant of a polynomial matrix.
+
+Pure functions over a matrix given as rows (``{column: ring element}``):
+first the columns that need no division are eliminated (a unit pivot, or
+a column with two entries, in Markowitz order), then a dynamic programme
+over the sets of columns used so far, rows taken in an order that keeps
+the set of open columns small. For the banded matrices of chains and
+ladders this is the continuant recurrence; it never forms a rational
+function and never calls simplify.
+"""
+
+from __future__ import annotations
+
+from ..errors import LimitError
+
+__all__ = ["sparse_det", "MAX_DET_STATES"]
+
+
+#: The dynamic programme gives up past this many partial states.
+MAX_DET_STATES = 200_000
+
+
+def _row_order(rows):
+    """Rows in an order that keeps few columns open (greedy)."""
+    remaining = {}
+    for r in rows:
+        for c in r:
+            remaining[c] = remaining.get(c, 0) + 1
+    left = list(range(len(rows)))
+    opened = set()
+    order = []
+    while left:
+        best, best_cost = None, None
+        for i in left:
+            cols = rows[i].keys()
+            new = sum(1 for c in cols if c not in opened)
+            closes = sum(1 for c in cols if remaining[c] == 1)
+            cost = (new - closes, len(cols), i)
+            if best_cost is None or cost < best_cost:
+                best, best_cost = i, cost
+        order.append(best)
+        left.remove(best)
+        for c in rows[best]:
+            opened.add(c)
+            remaining[c] -= 1
+    return order
+
+
+def _perm_sign(order):
+    sign, seen = 1, [False] * len(order)
+    for i in range(len(order)):
+        if seen[i]:
+            continue
+        j, length = i, 0
+        while not seen[j]:
+            seen[j] = True
+            j = order[j]
+            length += 1
+        if length % 2 == 0:
+            sign = -sign
+    return sign
+
+
+def _is_unit(a):
+    """True for the constant entries +1 and -1 (pivots needing no division)."""
+    if len(a) != 1:
+        return False
+    (m, c), = a.iterterms()
+    return not any(m) and (c == 1 or c == -1)
+
+
+def _reduce(rows, ncols):
+    """Eliminate the columns that need no division, keeping the determinant.
+
+    A column is removed with a pivot ``a`` at (i, j) when ``a`` is +1 or -1
+    (row r -= b a row i) or when column j has only one other entry ``b``, at
+    row r (row r := a row r - b row i, which multiplies the determinant by
+    ``a``; expanding along column j divides it out again). Either way
+    ``det M = (-1)^(i+j) a^[unit] det(minor)``. Pivots are taken in
+    Markowitz order (least fill-in first).
+
+    Returns ``(rows, ncols, sign)`` of the smaller matrix, columns renumbered.
+    """
+    rows = [dict(r) for r in rows]
+    active = list(range(len(rows)))
+    cols = {}
+    for i, r in enumerate(rows):
+        for j in r:
+            cols.setdefault(j, set()).add(i)
+    sign = 1
+    while len(active) > 1:
+        best = None
+        for i in active:
+            r = rows[i]
+            for j, a in r.items():
+                unit = len(a) == 1 and _is_unit(a)
+                if not unit and len(cols[j]) != 2:
+                    continue
+                cost = ((len(r) - 1) * (len(cols[j]) - 1), not unit, len(a), i, j)
+                if best is None or cost < best[0]:
+                    best = (cost, i, j, unit)
+        if best is None:
+            break
+        _, i, j, unit = best
+        pos_i = active.index(i)
+        pos_j = sorted(cols).index(j)
+        piv_row = rows[i]
+        a = piv_row[j]
+        if (pos_i + pos_j) % 2:
+            sign = -sign
+        if unit and a != 1:
+            sign = -sign
+        for r_idx in cols[j] - {i}:
+            r = rows[r_idx]
+            b = r.pop(j)
+            if unit:
+                f = b if a == 1 else -b           # b / a for a = +-1
+                updates = {k: r.get(k, 0) - f * v for k, v in piv_row.items() if k != j}
+            else:
+                updates = {k: a * r.get(k, 0) - b * v for k, v in piv_row.items() if k != j}
+                for k in r:
+                    if k not in updates:
+                        updates[k] = a * r[k]
+            for k, v in updates.items():
+                if v:
+                    r[k] = v
+                    cols[k].add(r_idx)
+                else:
+                    r.pop(k, None)
+                    cols[k].discard(r_idx)
+        for k in piv_row:
+            cols[k].discard(i)
+        del cols[j]
+        active.remove(i)
+    relabel = {j: n for n, j in enumerate(sorted(cols))}
+    out = [{relabel[j]: v for j, v in rows[i].items()} for i in active]
+    return out, len(relabel), sign
+
+
+def sparse_det(rows, ncols, R):
+    """Determinant of a square sparse matrix over the ring ``R``, division-free.
+
+    The columns that need no division are eliminated first (:func:`_reduce`);
+    for the rest, partial products are summed per set of columns used so far
+    (a column no remaining row touches must already be used).
+
+    >>> from sympy.polys.domains import ZZ
+    >>> from sympy.polys.rings import ring as poly_ring
+    >>> R, x, y = poly_ring("x,y", ZZ)
+    >>> sparse_det([{0: x, 1: y}, {0: y, 1: x}], 2, R) == x**2 - y**2
+    True
+    """
+    if len(rows) != ncols:
+        raise ValueError("the matrix is not square")
+    if ncols == 0:
+        return R.one
+    if sum(1 for c in set().union(*rows)) < ncols:
+        return R.zero
+    rows, ncols, sign = _reduce(rows, ncols)
+    if len(rows) != ncols:                   # an emptied row: singular
+        return R.zero
+    det = _dp_det(rows, ncols, R)
+    return det if sign > 0 else -det
+
+
+def _dp_det(rows, ncols, R):
+    if ncols == 0:
+        return R.one
+    if ncols <= 8:
+        # few columns: the states stay few whatever the order, so take the
+        # rows with the largest entries last (each is multiplied only once,
+        # by the small partial sums of the others)
+        order = sorted(range(len(rows)), key=lambda i: (max(len(a) for a in rows[i].values())
+                                                       if rows[i] else 0, i))
+    else:
+        order = _row_order(rows)
+    remaining = {}
+    for r in rows:
+        for c in r:
+            remaining[c] = remaining.get(c, 0) + 1
+    if len(remaining) < ncols:
+        return R.zero
+    states = {0: R.one}                 # bitmask of used columns -> partial sum
+    for idx in order:
+        row = rows[idx]
+        closing = 0
+        for c in row:
+            remaining[c] -= 1
+            if remaining[c] == 0:
+                closing |= 1 << c
+        new = {}
+        for used, val in states.items():
+            for c, a in row.items():
+                bit = 1 << c
+                if used & bit:
+                    continue
+                key = used | bit
+                if key & closing != closing:
+                    continue
+                term = val * a
+                if bin(used >> (c + 1)).count("1") % 2:
+                    term = -term
+                prev = new.get(key)
+                new[key] = term if prev is None else prev + term
+        states = {k: v for k, v in new.items() if v}
+        if len(states) > MAX_DET_STATES:
+            raise LimitError(
+                f"the elimination grew past {MAX_DET_STATES} partial terms",
+                hint="give numbers for some parameters, or ask for fewer outputs")
+        if not states:
+            return R.zero
+    det = states.get((1 << ncols) - 1, R.zero)
+    return det if _perm_sign(order) > 0 else -det
