@@ -173,7 +173,7 @@ def elimination_steps(lg, se, system, problem):
             subst.append({"element": el.name, "eq": sympy.Eq(lhs, rhs, evaluate=False), "uses": uses})
         elif isinstance(el, TwoPort) and el.name not in done:
             done.add(el.name)
-            p1, p2 = [x for x in lg.branches if x.element is el]
+            p1, p2 = lg.ports(el)
             f1 = form_expression(se.through[p1.name], fns)
             d1 = form_expression(se.drop[p1.name], fns)
             f2 = form_expression(se.through[p2.name], fns)

@@ -15,8 +15,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import networkx as nx
 import sympy
 
+from ..model.domains import Role, is_ground
 from ..model.elements import Passive, TwoPort, t
 
 __all__ = ["Equation", "SystemEquations", "build_equations", "LinearForm"]
@@ -38,6 +40,15 @@ class LinearForm(dict):
 
     def scaled(self, c):
         return LinearForm({k: c * v for k, v in self.items()})
+
+    def __add__(self, other):
+        return self.plus(other)
+
+    def __sub__(self, other):
+        return self.plus(other, -1)
+
+    def __rmul__(self, c):
+        return self.scaled(c)
 
     def plus(self, other, c=1):
         out = LinearForm(self)
@@ -85,13 +96,13 @@ def build_equations(lg, problem):
     through, drop, primaries = {}, {}, []
     for b in lg.branches:
         if b.name in tree:
-            if b.category == "across_source":
+            if b.category == Role.ACROSS_SOURCE:
                 drop[b.name] = LinearForm({("u", b.element.name): -1})
             else:
                 drop[b.name] = LinearForm({("w", b.across): 1})
                 primaries.append(b.across)
         else:
-            if b.category == "through_source":
+            if b.category == Role.THROUGH_SOURCE:
                 through[b.name] = LinearForm({("u", b.element.name): 1})
             else:
                 through[b.name] = LinearForm({("w", b.through): 1})
@@ -110,10 +121,10 @@ def build_equations(lg, problem):
     def value(b, which):
         """The displayed function of a branch variable (inputs by source name)."""
         if which == "through":
-            if b.category == "through_source":
+            if b.category == Role.THROUGH_SOURCE:
                 return _fn(functions, b.element.name)
             return _fn(functions, b.through)
-        if b.category == "across_source":
+        if b.category == Role.ACROSS_SOURCE:
             return _fn(functions, b.element.name)
         return _fn(functions, b.across)
 
@@ -126,7 +137,7 @@ def build_equations(lg, problem):
                                                                    value(b, "across")), el.name))
         elif isinstance(el, TwoPort) and el.name not in done_tp:
             done_tp.add(el.name)
-            p1, p2 = [x for x in lg.branches if x.element is el]
+            p1, p2 = lg.ports(el)
             for eq in el.equations(value(p1, "through"), value(p1, "across"),
                                    value(p2, "through"), value(p2, "across")):
                 eqs.append(Equation("two-port", eq, el.name))
@@ -151,7 +162,7 @@ def build_equations(lg, problem):
     order = {"elemental": 0, "two-port": 1, "continuity": 2, "compatibility": 3}
     eqs.sort(key=lambda e: order[e.kind])
     eqs = [Equation(e.kind, e.eq, e.label, i + 1, e.branch) for i, e in enumerate(eqs)]
-    n_sources = sum(1 for b in lg.branches if b.category in ("across_source", "through_source"))
+    n_sources = sum(1 for b in lg.branches if b.category.is_source)
     return SystemEquations(eqs, primaries, through, drop, functions,
                            2 * len(lg.branches) - n_sources)
 
@@ -159,7 +170,7 @@ def build_equations(lg, problem):
 def _cut_label(lg, b):
     """``"node 1"`` when the cut set of tree branch b isolates one node."""
     side = _tree_side(lg, b)
-    inner = [n for n in side if not n.startswith("g:")]
+    inner = [n for n in side if not is_ground(n)]
     if len(inner) == 1 and len(side) == 1:
         return f"node {inner[0]}"
     return f"cut set of {b.name}"
@@ -167,24 +178,12 @@ def _cut_label(lg, b):
 
 def _tree_side(lg, b):
     """The nodes on the smaller side of the tree when branch b is removed."""
-    adj = {}
-    by = {x.name: x for x in lg.branches}
-    for name in lg.tree:
-        if name == b.name:
-            continue
-        x = by[name]
-        adj.setdefault(x.tail, []).append(x.head)
-        adj.setdefault(x.head, []).append(x.tail)
-    sides = []
-    for start in (b.tail, b.head):
-        seen, stack = {start}, [start]
-        while stack:
-            for m in adj.get(stack.pop(), []):
-                if m not in seen:
-                    seen.add(m)
-                    stack.append(m)
-        sides.append(seen)
-    grounded = [any(n.startswith("g:") for n in side) for side in sides]
+    forest = nx.Graph()
+    forest.add_nodes_from(lg.graph.nodes)
+    forest.add_edges_from((lg.branch(name).tail, lg.branch(name).head) for name in lg.tree
+                          if name != b.name)
+    sides = [nx.node_connected_component(forest, end) for end in (b.tail, b.head)]
+    grounded = [any(is_ground(n) for n in side) for side in sides]
     if grounded[0] != grounded[1]:
         return sorted(sides[1] if grounded[0] else sides[0])
     return sorted(min(sides, key=len))

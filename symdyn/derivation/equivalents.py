@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import sympy
 
-from ..model.domains import GROUND_NAMES
+from ..model.domains import GROUND_NAMES, Role
 from ..model.elements import Passive
 
 __all__ = ["Equivalent", "equivalent_elements"]
@@ -40,9 +40,8 @@ class Equivalent:
     value: sympy.Expr
 
 
-def _combine(kind_form, how, values):
-    flow_law = not kind_form.startswith("v=")       # the law gives f from v
-    adds = (how == "parallel") == flow_law
+def _combine(law, how, values):
+    adds = (how == "parallel") == law.adds_in_parallel
     if adds:
         return sympy.Add(*values)
     return sympy.factor(1 / sympy.Add(*[1 / v for v in values]))
@@ -62,9 +61,9 @@ def equivalent_elements(problem):
         key = (e.kind, frozenset(_ground(n) for n in e.nodes))
         groups.setdefault(key, []).append(e)
     for (kind, _), els in groups.items():
-        if len(els) > 1 and els[0].role != "A":     # like masses on a node: dependent
+        if len(els) > 1 and els[0].role != Role.A:     # like masses on a node: dependent
             out.append(Equivalent("parallel", kind, tuple(e.name for e in els),
-                                  _combine(els[0].info.form, "parallel",
+                                  _combine(els[0].info.law, "parallel",
                                            [e.value for e in els])))
     # series: a node touched by exactly two elements of one kind and nothing else
     touching = {}
@@ -76,7 +75,7 @@ def equivalent_elements(problem):
     chains = []
     for n, els in touching.items():
         if len(els) == 2 and all(isinstance(e, Passive) for e in els) and \
-                els[0].kind == els[1].kind and els[0].role != "A":
+                els[0].kind == els[1].kind and els[0].role != Role.A:
             for chain in chains:
                 if chain[-1] is els[0] or chain[0] is els[1] or chain[-1] is els[1] or \
                         chain[0] is els[0]:
@@ -89,6 +88,6 @@ def equivalent_elements(problem):
     for chain in chains:
         order = sorted(chain, key=passives.index)
         out.append(Equivalent("series", order[0].kind, tuple(e.name for e in order),
-                              _combine(order[0].info.form, "series",
+                              _combine(order[0].info.law, "series",
                                        [e.value for e in order])))
     return out

@@ -19,17 +19,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from .._lazy import lazy
-from ..model.domains import GROUND_NAMES
-from ..model.elements import Passive, Source, TwoPort
+from ..model.domains import GROUND_NAMES, Role, ground_node, is_ground
+from ..model.elements import Passive, PortLaw, Source, TwoPort
 from ..errors import IllPosedError, TopologyError
 
 nx = lazy("networkx")
 
-__all__ = ["Branch", "LinearGraph", "build_graph", "CATEGORY_ORDER"]
-
-#: Tree priority of the branch categories (lower is taken first).
-CATEGORY_ORDER = {"across_source": 0, "A": 1, "two_port": 2, "D": 3, "T": 4,
-                  "through_source": 5}
+__all__ = ["Branch", "LinearGraph", "build_graph"]
 
 
 @dataclass(frozen=True)
@@ -44,7 +40,7 @@ class Branch:
 
     name: str
     element: object
-    category: str
+    category: Role
     tail: str
     head: str
     through: str
@@ -54,7 +50,7 @@ class Branch:
 
     @property
     def sign(self):
-        return -1 if self.category in ("across_source", "through_source") else 1
+        return -1 if self.category.is_source else 1
 
 
 @dataclass
@@ -68,21 +64,34 @@ class LinearGraph:
     loops: dict = field(default_factory=dict)      # link -> [(branch, +1/-1)]
     cutsets: dict = field(default_factory=dict)    # tree branch -> [(link, +1/-1)]: f = sum
     states: list = field(default_factory=list)     # branch names of independent storage
-    dependent: list = field(default_factory=list)  # (branch, [related branches], "A"/"T")
+    dependent: list = field(default_factory=list)  # (branch, [related branches], Role)
     nodes: list = field(default_factory=list)
 
     def branch(self, name):
         return self._by_name[name]
 
+    def ports(self, element):
+        """The two port branches of a two-port element, port 1 first."""
+        return self._ports[element.name]
+
+    def two_ports(self):
+        """``[(element, port1, port2)]`` in declaration order."""
+        return [(p1.element, p1, p2) for p1, p2 in self._ports.values()]
+
     def __post_init__(self):
         self._by_name = {b.name: b for b in self.branches}
+        ports = {}
+        for b in self.branches:
+            if b.port is not None:
+                ports.setdefault(b.element.name, [None, None])[b.port - 1] = b
+        self._ports = {name: tuple(pair) for name, pair in ports.items()}
 
     @property
     def state_variables(self):
         out = []
         for name in self.states:
             b = self._by_name[name]
-            out.append(b.across if b.category == "A" else b.through)
+            out.append(b.across if b.category == Role.A else b.through)
         return out
 
     @property
@@ -96,7 +105,7 @@ class LinearGraph:
 
 
 def _node(name, domain):
-    return f"g:{domain.name}" if name in GROUND_NAMES else name
+    return ground_node(domain) if name in GROUND_NAMES else name
 
 
 def _branches(problem):
@@ -106,7 +115,7 @@ def _branches(problem):
             for k, (a, b) in ((1, el.nodes[0:2]), (2, el.nodes[2:4])):
                 dom = el.domains[k - 1]
                 f, v = el.port_variables(k)
-                out.append(Branch(el.port_name(k), el, "two_port", _node(a, dom),
+                out.append(Branch(el.port_name(k), el, Role.PORT, _node(a, dom),
                                   _node(b, dom), f, v, dom, port=k))
         else:
             a, b = el.nodes
@@ -138,16 +147,16 @@ def build_graph(problem):
     level = {}                   # transformer -> 2 (after D-types), 1 (after A), 0 (first)
     for _ in range(3 * len(branches) + 1):
         result = _normal_tree(g, branches, level, problem)
-        if isinstance(result, str):          # a transformer blocked at its level
-            new = level.get(result, 2) - 1
+        if result.blocked is not None:       # a transformer blocked at its level
+            new = level.get(result.blocked, 2) - 1
             if new < 0:
                 raise IllPosedError(
-                    f"across sources fix both ports of the transformer {result}: "
+                    f"across sources fix both ports of the transformer {result.blocked}: "
                     "their values cannot all hold (an across-source loop)",
-                    file=problem.file, element=result)
-            level[result] = new
+                    file=problem.file, element=result.blocked)
+            level[result.blocked] = new
             continue
-        tree = result
+        tree = result.tree
         break
     else:  # pragma: no cover - each pass forces one more transformer
         raise TopologyError("could not form a normal tree", file=problem.file)
@@ -179,16 +188,16 @@ def build_graph(problem):
 
     states, dependent = [], []
     for b in branches:
-        if b.category == "A":
+        if b.category == Role.A:
             if b.name in tree_set:
                 states.append(b.name)
             else:
-                dependent.append((b.name, [e for e, _ in loops[b.name]], "A"))
-        elif b.category == "T":
+                dependent.append((b.name, [e for e, _ in loops[b.name]], Role.A))
+        elif b.category == Role.T:
             if b.name not in tree_set:
                 states.append(b.name)
             else:
-                dependent.append((b.name, [lk for lk, _ in cutsets[b.name]], "T"))
+                dependent.append((b.name, [lk for lk, _ in cutsets[b.name]], Role.T))
     return LinearGraph(g, branches, tree, links, loops, cutsets, states, dependent,
                        list(g.nodes))
 
@@ -205,7 +214,7 @@ def _check_grounded(g, branches, problem):
         by_node.setdefault(b.tail, []).append(b)
         by_node.setdefault(b.head, []).append(b)
     for comp in nx.weakly_connected_components(g):
-        if any(n.startswith("g:") for n in comp):
+        if any(is_ground(n) for n in comp):
             continue
         names = sorted({x.name for n in comp for x in by_node[n]},
                        key=[b.name for b in branches].index)
@@ -218,6 +227,14 @@ def _check_grounded(g, branches, problem):
             "of their domain (a floating part of the graph)", file=problem.file,
             element=part[0].element.name,
             hint='connect the part to "g", or give a mass or capacitor on one of its nodes')
+
+
+@dataclass(frozen=True)
+class _Tree:
+    """A normal tree, or the transformer whose level found both ports joined."""
+
+    tree: list
+    blocked: str | None = None
 
 
 def _normal_tree(g, branches, level, problem):
@@ -244,10 +261,10 @@ def _normal_tree(g, branches, level, problem):
     def two_ports(at):
         for b in branches:
             el = b.element
-            if b.category != "two_port" or b.port != 1:
+            if b.category != Role.PORT or b.port != 1:
                 continue
             p1, p2 = by_element[el.name]
-            if el.law == "transformer":
+            if el.law == PortLaw.TRANSFORMER:
                 if level.get(el.name, 2) != at:
                     continue
                 if not joined(p1):
@@ -263,24 +280,24 @@ def _normal_tree(g, branches, level, problem):
         return None
 
     for b in branches:           # 1. across sources
-        if b.category == "across_source":
+        if b.category == Role.ACROSS_SOURCE:
             if joined(b):
                 loop = _source_loop(tree, branches, b)
                 raise IllPosedError(
                     f"across sources {', '.join(loop)} form a loop: their values cannot "
                     "all hold (an across-source loop)", file=problem.file, element=b.name)
             add(b)
-    for step in (0, "A", 1, "D", 2, "T"):
+    for step in (0, Role.A, 1, Role.D, 2, Role.T):
         if isinstance(step, int):
             blocked = two_ports(step)
             if blocked:
-                return blocked
+                return _Tree(tree, blocked)
             continue
         for b in branches:
             if b.category == step and not joined(b):
                 add(b)
     for b in branches:           # through sources must all be links
-        if b.category == "through_source" and not joined(b):
+        if b.category == Role.THROUGH_SOURCE and not joined(b):
             cut = _source_cut(branches, b, uf)
             sources = [x.name for x in cut if x.port is None]
             ports = [x for x in cut if x.port is not None]
@@ -291,7 +308,7 @@ def _normal_tree(g, branches, level, problem):
             raise IllPosedError(
                 f"{what} form a cut set: nothing else carries their flow ({why}a "
                 "through-source cut set)", file=problem.file, element=b.name)
-    return tree
+    return _Tree(tree)
 
 
 def _source_loop(tree, branches, b):

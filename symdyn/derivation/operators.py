@@ -153,16 +153,10 @@ def operator_system(lg, se, problem, s=None):
                 se.drop[b.name], -beta))
         elif isinstance(el, TwoPort) and el.name not in done:
             done.add(el.name)
-            p1, p2 = [x for x in lg.branches if x.element is el]
-            n = el.modulus
-            f1, d1 = se.through[p1.name], se.drop[p1.name]
-            f2, d2 = se.through[p2.name], se.drop[p2.name]
-            if el.law == "transformer":
-                add(el.name, "two-port", d2.plus(d1, -n))
-                add(el.name, "two-port", f2.scaled(n).plus(f1))
-            else:
-                add(el.name, "two-port", d2.plus(f1, -n))
-                add(el.name, "two-port", f2.scaled(n).plus(d1))
+            p1, p2 = lg.ports(el)
+            for r in el.law.residuals(el.modulus, se.through[p1.name], se.drop[p1.name],
+                                      se.through[p2.name], se.drop[p2.name]):
+                add(el.name, "two-port", r)
     unknowns = list(se.primaries)
     inputs = [e.name for e in problem.sources]
     fractions = [{k: sympy.fraction(sympy.together(c))

@@ -7,85 +7,125 @@ Nothing else in symdyn hard-codes ``"F"`` or ``"v"``: it asks this table.
 
 >>> DOMAINS["translational"].through, DOMAINS["translational"].across
 ('F', 'v')
->>> KINDS["inductor"].domain.name, KINDS["inductor"].role
+>>> KINDS["inductor"].domain.name, str(KINDS["inductor"].role)
 ('electrical', 'T')
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 
-__all__ = ["Domain", "Kind", "DOMAINS", "KINDS", "ROLES", "TWO_PORT_KINDS",
-           "kind_of", "GROUND_NAMES"]
+import sympy
 
-#: Element roles: A-, T-, D-type stores/dissipators, and the two sources.
-ROLES = ("A", "T", "D", "through_source", "across_source")
+__all__ = ["Domain", "Kind", "Role", "Law", "DOMAINS", "KINDS", "GROUND_NAMES", "ground_node", "is_ground"]
 
 #: The names that mean "the ground node of this domain".
 GROUND_NAMES = ("g", "0", "ground")
 
 
+def ground_node(domain):
+    """The graph node of a domain's ground (each domain has its own)."""
+    return f"g:{domain.name}"
+
+
+def is_ground(node):
+    """True for a graph node that is a domain's ground (see :func:`ground_node`)."""
+    return node.startswith("g:")
+
+
+class Role(StrEnum):
+    """What a branch is in the linear graph: an element's type, or a port."""
+
+    A = "A"                          # across storage: mass, inertia, capacitors
+    T = "T"                          # through storage: springs, inductor, inertor
+    D = "D"                          # dissipator: dampers, resistors
+    THROUGH_SOURCE = "through_source"
+    ACROSS_SOURCE = "across_source"
+    PORT = "two_port"                # a port of a transformer or gyrator
+
+    @property
+    def is_source(self):
+        return self in (Role.THROUGH_SOURCE, Role.ACROSS_SOURCE)
+
+    @property
+    def is_storage(self):
+        return self in (Role.A, Role.T)
+
+
+@dataclass(frozen=True)
+class Law:
+    """An elemental law ``alpha f = beta v`` of a passive kind, with ``f`` the
+    through and ``v`` the across variable: its parameter multiplies one side
+    and d/dt (``s``) acts on one side, or on none.
+
+    >>> s, p = sympy.symbols("s p")
+    >>> Law("across", "across").coefficients(p, s)       # a mass: f = p dv/dt
+    (1, p*s)
+    """
+
+    parameter_on: str                # "through" or "across"
+    derivative_on: str | None        # "through", "across" or None
+
+    def coefficients(self, p, s):
+        """``(alpha, beta)`` of ``alpha f = beta v``."""
+        one = sympy.Integer(1)
+        alpha = (p if self.parameter_on == "through" else one) * \
+            (s if self.derivative_on == "through" else one)
+        beta = (p if self.parameter_on == "across" else one) * \
+            (s if self.derivative_on == "across" else one)
+        return alpha, beta
+
+    def equation(self, p, f, v, t):
+        """The law as a textbook writes it: the side without the parameter on
+        the left (``F = M dv/dt``, ``dF/dt = K v``, ``v = L di/dt``)."""
+        def side(x, which):
+            return sympy.Derivative(x, t) if self.derivative_on == which else x
+        if self.parameter_on == "across":
+            return sympy.Eq(side(f, "through"), p * side(v, "across"), evaluate=False)
+        return sympy.Eq(side(v, "across"), p * side(f, "through"), evaluate=False)
+
+    @property
+    def adds_in_parallel(self):
+        """True when the parameters of like elements in parallel add (they
+        multiply the across side: masses, springs, dampers, capacitors)."""
+        return self.parameter_on == "across"
+
+
 @dataclass(frozen=True)
 class Domain:
-    """One energy domain and how its variables are named and printed."""
+    """One energy domain and how its variables are named."""
 
     name: str
     through: str            # variable letter: F, T, i, Q, q
     across: str             # variable letter: v, Omega, v, P, T
-    through_name: str       # in words
-    across_name: str
     through_unit: str
     across_unit: str
-    through_latex: str
-    across_latex: str
     displacement: str | None = None      # x / theta: integral of the across variable
-    displacement_latex: str | None = None
     displacement_unit: str | None = None
 
 
 @dataclass(frozen=True)
 class Kind:
-    """One element kind: its domain, its role and how its parameter enters.
-
-    The elemental equation of every passive kind is written
-    ``alpha * f = beta * v`` with ``f`` the through and ``v`` the across
-    variable and ``s`` standing for d/dt; ``form`` says which:
-
-    ``"f=p s v"``  A-type (mass, inertia, capacitors): f = p dv/dt
-    ``"s f=p v"``  mechanical T-type (springs):        df/dt = p v
-    ``"v=p s f"``  other T-types (inductor, inertor):  v = p df/dt
-    ``"f=p v"``    mechanical D-type (dampers):        f = p v
-    ``"v=p f"``    other D-types (resistors):          v = p f
-    """
+    """One element kind: its domain, its role, its law and its name in words."""
 
     name: str
     domain: Domain
-    role: str
-    form: str | None = None
+    role: Role
+    law: Law | None = None
     word: str = ""
 
     @property
     def is_source(self):
-        return self.role in ("through_source", "across_source")
-
-    @property
-    def is_storage(self):
-        return self.role in ("A", "T")
+        return self.role.is_source
 
 
 DOMAINS = {
-    "translational": Domain(
-        "translational", "F", "v", "force", "velocity", "N", "m/s",
-        "F", "v", "x", "x", "m"),
-    "rotational": Domain(
-        "rotational", "T", "Omega", "torque", "angular velocity", "N m", "rad/s",
-        "T", r"\Omega", "theta", r"\theta", "rad"),
-    "electrical": Domain(
-        "electrical", "i", "v", "current", "voltage", "A", "V", "i", "v"),
-    "fluid": Domain(
-        "fluid", "Q", "P", "volume flow rate", "pressure", "m^3/s", "Pa", "Q", "P"),
-    "thermal": Domain(
-        "thermal", "q", "T", "heat flow rate", "temperature", "W", "K", "q", "T"),
+    "translational": Domain("translational", "F", "v", "N", "m/s", "x", "m"),
+    "rotational": Domain("rotational", "T", "Omega", "N m", "rad/s", "theta", "rad"),
+    "electrical": Domain("electrical", "i", "v", "A", "V"),
+    "fluid": Domain("fluid", "Q", "P", "m^3/s", "Pa"),
+    "thermal": Domain("thermal", "q", "T", "W", "K"),
 }
 
 _TABLE = [
@@ -117,14 +157,14 @@ _TABLE = [
     ("temperature_source", "thermal", "across_source", None, "temperature source"),
 ]
 
-KINDS = {name: Kind(name, DOMAINS[dom], role, form, word)
+#: The laws by the short names the table uses.
+_LAWS = {
+    "f=p s v": Law("across", "across"),       # A-types: f = p dv/dt
+    "s f=p v": Law("across", "through"),      # mechanical T-types: df/dt = p v
+    "v=p s f": Law("through", "through"),     # other T-types: v = p df/dt
+    "f=p v": Law("across", None),             # mechanical D-types: f = p v
+    "v=p f": Law("through", None),            # other D-types: v = p f
+}
+
+KINDS = {name: Kind(name, DOMAINS[dom], Role(role), _LAWS.get(form), word)
          for name, dom, role, form, word in _TABLE}
-
-#: Two-port kinds (their physics lives in :mod:`symdyn.model.twoports`).
-TWO_PORT_KINDS = ("transformer", "gyrator", "lever", "gear_pair", "belt",
-                  "rack_pinion", "piston", "dc_motor", "electrical_transformer")
-
-
-def kind_of(name):
-    """The :class:`Kind` called ``name``, or None."""
-    return KINDS.get(name)

@@ -23,12 +23,13 @@ with the passive convention above; it conserves power
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 import sympy
 
-from .domains import Domain, Kind
+from .domains import Domain, Kind, Role
 
-__all__ = ["Element", "Passive", "Source", "TwoPort", "Input", "t", "variable_name"]
+__all__ = ["Element", "Passive", "Source", "TwoPort", "PortLaw", "Input", "t", "variable_name"]
 
 #: The time variable of every expression symdyn produces.
 t = sympy.Symbol("t")
@@ -82,14 +83,6 @@ class Input:
     def value_before(self):
         """u(0-): the input just before t = 0 (only a constant is on before)."""
         return self.amplitude if self.shape == "constant" else sympy.Integer(0)
-
-    def as_distribution(self):
-        """The input as a function of all t (Heaviside and DiracDelta)."""
-        if self.shape == "impulse":
-            return self.amplitude * sympy.DiracDelta(t)
-        if self.shape == "constant":
-            return self.amplitude
-        return self.smooth_part() * sympy.Heaviside(t)
 
 
 @dataclass(frozen=True)
@@ -145,20 +138,7 @@ class Passive(_OnePort, Element):
         >>> Passive("M", "mass", ("1",), KINDS["mass"], M).operator_coefficients(s)
         (1, M*s)
         """
-        p = self.value
-        one = sympy.Integer(1)
-        match self.info.form:
-            case "f=p s v":
-                return one, p * s
-            case "s f=p v":
-                return s, p
-            case "v=p s f":
-                return p * s, one
-            case "f=p v":
-                return one, p
-            case "v=p f":
-                return p, one
-        raise ValueError(self.info.form)
+        return self.info.law.coefficients(self.value, s)
 
     def elemental_equation(self, f, v):
         """The elemental equation as a sympy ``Eq`` in the functions f(t), v(t).
@@ -166,23 +146,11 @@ class Passive(_OnePort, Element):
         Written as a textbook does: ``F = M dv/dt``, ``dF/dt = K v``,
         ``v = L di/dt``, ``F = b v``, ``v = R i``.
         """
-        p = self.value
-        match self.info.form:
-            case "f=p s v":
-                return sympy.Eq(f, p * sympy.Derivative(v, t), evaluate=False)
-            case "s f=p v":
-                return sympy.Eq(sympy.Derivative(f, t), p * v, evaluate=False)
-            case "v=p s f":
-                return sympy.Eq(v, p * sympy.Derivative(f, t), evaluate=False)
-            case "f=p v":
-                return sympy.Eq(f, p * v, evaluate=False)
-            case "v=p f":
-                return sympy.Eq(v, p * f, evaluate=False)
-        raise ValueError(self.info.form)
+        return self.info.law.equation(self.value, f, v, t)
 
     def energy_variable(self):
         """The variable whose value is the stored energy's (A: across, T: through)."""
-        return self.across if self.role == "A" else self.through
+        return self.across if self.role == Role.A else self.through
 
 
 @dataclass(frozen=True)
@@ -195,19 +163,48 @@ class Source(_OnePort, Element):
     @property
     def given(self):
         """The variable the source fixes (its through or its across)."""
-        return self.through if self.role == "through_source" else self.across
+        return self.through if self.role == Role.THROUGH_SOURCE else self.across
+
+
+class PortLaw(StrEnum):
+    """The law of a two-port (power-conserving, passive sign convention)::
+
+        transformer, modulus n:  v2 = n v1,  f2 = -f1 / n
+        gyrator, modulus r:      v2 = r f1,  f2 = -v1 / r
+    """
+
+    TRANSFORMER = "transformer"
+    GYRATOR = "gyrator"
+
+    def equations(self, n, f1, v1, f2, v2):
+        """The two laws as sympy ``Eq``, as a textbook writes them."""
+        if self is PortLaw.TRANSFORMER:
+            return [sympy.Eq(v2, n * v1, evaluate=False), sympy.Eq(f2, -f1 / n, evaluate=False)]
+        return [sympy.Eq(v2, n * f1, evaluate=False), sympy.Eq(f2, -v1 / n, evaluate=False)]
+
+    def residuals(self, n, f1, v1, f2, v2):
+        """The two laws as expressions that vanish, linear in the port
+        variables (which may be sympy expressions or linear forms)."""
+        if self is PortLaw.TRANSFORMER:
+            return [v2 - n * v1, n * f2 + f1]
+        return [v2 - n * f1, n * f2 + v1]
+
+    @property
+    def relates_displacements(self):
+        """A transformer relates its ports' displacements as their velocities."""
+        return self is PortLaw.TRANSFORMER
 
 
 @dataclass(frozen=True)
 class TwoPort(Element):
     """A transformer or gyrator between two ports, possibly of two domains.
 
-    ``law`` is ``"transformer"`` or ``"gyrator"``; ``modulus`` is n or r;
+    ``law`` is a :class:`PortLaw`; ``modulus`` is n or r;
     ``domains`` the domains of port 1 and port 2; ``description`` records
     the physical parameterisation (for the sheet).
     """
 
-    law: str = "transformer"
+    law: PortLaw = PortLaw.TRANSFORMER
     modulus: sympy.Expr = None
     domains: tuple[Domain, Domain] = None
     description: str = ""
@@ -228,7 +225,4 @@ class TwoPort(Element):
 
     def equations(self, f1, v1, f2, v2):
         """The two two-port equations as sympy ``Eq``."""
-        n = self.modulus
-        if self.law == "transformer":
-            return [sympy.Eq(v2, n * v1, evaluate=False), sympy.Eq(f2, -f1 / n, evaluate=False)]
-        return [sympy.Eq(v2, n * f1, evaluate=False), sympy.Eq(f2, -v1 / n, evaluate=False)]
+        return self.law.equations(self.modulus, f1, v1, f2, v2)

@@ -21,12 +21,12 @@ import difflib
 import math
 import re
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import sympy
 
-from .domains import DOMAINS, GROUND_NAMES, KINDS
+from .domains import DOMAINS, GROUND_NAMES, KINDS, Role
 from .elements import Input, Passive, Source, TwoPort
 from ..errors import ExpressionError, ProblemError, ProblemErrors
 from ..parsing.expressions import parse_expression
@@ -206,7 +206,7 @@ class _Builder:
         values = self._values(params)
         self._pv = values
         elements = self._elements(raw_elements)
-        self._check_nodes(elements, raw_elements)
+        elements = self._check_nodes(elements, raw_elements)
         initial = self._initial(d.get("initial", {}), elements)
         outputs, t_end = self._solve(d.get("solve", {}), elements)
         if self.errors:
@@ -306,7 +306,7 @@ class _Builder:
                           hint=_nearest(kind, list(KINDS) + list(TWO_PORTS)))
                 continue
             nodes = e.get("nodes")
-            nnodes = 4 if kind in TWO_PORTS else ((1, 2) if KINDS[kind].role == "A" else 2)
+            nnodes = 4 if kind in TWO_PORTS else ((1, 2) if KINDS[kind].role == Role.A else 2)
             if nodes is None:
                 self.fail("the element has no nodes", element=name, key="nodes",
                           line=self.loc.element(i), hint='give nodes = ["1", "g"]')
@@ -343,7 +343,7 @@ class _Builder:
         info = KINDS[kind]
         self._unknown_keys(i, name, e, COMMON_KEYS)
         if len(nodes) == 1:
-            if info.role != "A":
+            if info.role != Role.A:
                 self.fail(f"a {kind} needs two nodes (only masses, inertias and capacitors "
                           "may be written with one node, to ground)", element=name,
                           key="nodes", line=self.loc.element(i, "nodes"))
@@ -472,9 +472,12 @@ class _Builder:
 
     def _check_nodes(self, elements, raw_elements):
         """Each branch joins two different nodes; each node belongs to one
-        domain; two-port ports get their domains."""
+        domain. Returns the elements, each two-port with the domains of its
+        ports (inferred from their nodes where not given)."""
         bad = {el.name for el in elements if self._same_node(el, raw_elements)}
+        given = elements
         elements = [el for el in elements if el.name not in bad]
+        inferred = {}
         node_domain = {}
         for el in elements:
             if el.is_two_port:
@@ -512,14 +515,14 @@ class _Builder:
                     if n not in GROUND_NAMES:
                         node_domain.setdefault(n, (doms[k].name, el.name))
             if None not in doms and el.domains is None:
-                object.__setattr__(el, "domains", tuple(doms))
-        self.node_domain = node_domain
+                inferred[el.name] = replace(el, domains=tuple(doms))
+        return [inferred.get(el.name, el) for el in given]
 
     def _storage_variables(self, elements):
         names = {}
         for el in elements:
             if isinstance(el, Passive):
-                if el.role in ("A", "T"):
+                if el.role.is_storage:
                     names[el.energy_variable()] = el
                 if el.domain.displacement:
                     names[f"{el.domain.displacement}_{el.name}"] = el

@@ -33,6 +33,7 @@ from __future__ import annotations
 import sympy  # noqa: F401  (used by the doctests)
 
 from .domains import DOMAINS
+from .elements import PortLaw
 
 __all__ = ["TWO_PORTS", "TwoPortSpec", "two_port_law"]
 
@@ -40,12 +41,11 @@ __all__ = ["TWO_PORTS", "TwoPortSpec", "two_port_law"]
 class TwoPortSpec:
     """How one named two-port kind is parameterised."""
 
-    def __init__(self, kind, domains, keys, law, doc):
+    def __init__(self, kind, domains, keys, law):
         self.kind = kind
         self.domains = domains            # (port1, port2) domain names or None
         self.keys = keys                  # accepted parameter keys
         self.law = law                    # function(values: dict) -> (law, modulus, text)
-        self.doc = doc
 
 
 def _ratio(values, a, b, what):
@@ -55,11 +55,11 @@ def _ratio(values, a, b, what):
 
 
 def _transformer(v):
-    return "transformer", v["modulus"], "v_2 = n v_1,\\ f_2 = -f_1/n"
+    return PortLaw.TRANSFORMER, v["modulus"], "v_2 = n v_1,\\ f_2 = -f_1/n"
 
 
 def _gyrator(v):
-    return "gyrator", v["modulus"], "v_2 = r f_1,\\ f_2 = -v_1/r"
+    return PortLaw.GYRATOR, v["modulus"], "v_2 = r f_1,\\ f_2 = -v_1/r"
 
 
 def _lever(v):
@@ -68,7 +68,7 @@ def _lever(v):
     if pivot not in ("between", "end"):
         raise KeyError('pivot must be "between" or "end"')
     n = -ratio if pivot == "between" else ratio
-    return "transformer", n, f"lever, pivot {pivot}: v_2 = {'-' if pivot == 'between' else ''}(l_2/l_1) v_1"
+    return PortLaw.TRANSFORMER, n, f"lever, pivot {pivot}: v_2 = {'-' if pivot == 'between' else ''}(l_2/l_1) v_1"
 
 
 def _gear(v):
@@ -78,31 +78,31 @@ def _gear(v):
         ratio = _ratio(v, "r1", "r2", "the pitch radii")
     reverse = v.get("reverse", True)
     n = -ratio if reverse else ratio
-    return "transformer", n, "gear pair" + (" (the mesh reverses the direction)" if reverse else "")
+    return PortLaw.TRANSFORMER, n, "gear pair" + (" (the mesh reverses the direction)" if reverse else "")
 
 
 def _belt(v):
     ratio = _ratio(v, "r1", "r2", "the pulley radii")
     crossed = v.get("crossed", False)
-    return "transformer", (-ratio if crossed else ratio), "belt drive" + (" (crossed)" if crossed else "")
+    return PortLaw.TRANSFORMER, (-ratio if crossed else ratio), "belt drive" + (" (crossed)" if crossed else "")
 
 
 def _rack(v):
     if "radius" not in v:
         raise KeyError("give radius (the pinion's pitch radius)")
-    return "transformer", v["radius"], "rack and pinion: v = r Omega"
+    return PortLaw.TRANSFORMER, v["radius"], "rack and pinion: v = r Omega"
 
 
 def _piston(v):
     if "area" not in v:
         raise KeyError("give area (the piston area)")
-    return "gyrator", 1 / v["area"], "piston: v = Q/A, F = A P"
+    return PortLaw.GYRATOR, 1 / v["area"], "piston: v = Q/A, F = A P"
 
 
 def _motor(v):
     if "constant" not in v:
         raise KeyError("give constant (the motor constant K: T = K i, e = K Omega)")
-    return "transformer", 1 / v["constant"], "DC motor: T = K i, e = K Omega"
+    return PortLaw.TRANSFORMER, 1 / v["constant"], "DC motor: T = K i, e = K Omega"
 
 
 def _etrans(v):
@@ -110,28 +110,24 @@ def _etrans(v):
         n = v["ratio"]
     else:
         n = _ratio(v, "n2", "n1", "the numbers of turns")
-    return "transformer", n, "electrical transformer: v_2 = (N_2/N_1) v_1"
+    return PortLaw.TRANSFORMER, n, "electrical transformer: v_2 = (N_2/N_1) v_1"
 
 
 TWO_PORTS = {
-    "transformer": TwoPortSpec("transformer", None, ("modulus", "domains"), _transformer,
-                               "ideal transformer"),
-    "gyrator": TwoPortSpec("gyrator", None, ("modulus", "domains"), _gyrator, "ideal gyrator"),
+    "transformer": TwoPortSpec("transformer", None, ("modulus", "domains"), _transformer),
+    "gyrator": TwoPortSpec("gyrator", None, ("modulus", "domains"), _gyrator),
     "lever": TwoPortSpec("lever", ("translational", "translational"),
-                         ("l1", "l2", "pivot"), _lever, "lever"),
+                         ("l1", "l2", "pivot"), _lever),
     "gear_pair": TwoPortSpec("gear_pair", ("rotational", "rotational"),
-                             ("n1", "n2", "r1", "r2", "reverse"), _gear, "gear pair"),
-    "belt": TwoPortSpec("belt", ("rotational", "rotational"),
-                        ("r1", "r2", "crossed"), _belt, "belt drive"),
-    "rack_pinion": TwoPortSpec("rack_pinion", ("rotational", "translational"),
-                               ("radius",), _rack, "rack and pinion"),
-    "piston": TwoPortSpec("piston", ("fluid", "translational"), ("area",), _piston, "piston"),
-    "dc_motor": TwoPortSpec("dc_motor", ("electrical", "rotational"), ("constant",),
-                            _motor, "DC motor"),
+                             ("n1", "n2", "r1", "r2", "reverse"), _gear),
+    "belt": TwoPortSpec("belt", ("rotational", "rotational"), ("r1", "r2", "crossed"), _belt),
+    "rack_pinion": TwoPortSpec("rack_pinion", ("rotational", "translational"), ("radius",),
+                               _rack),
+    "piston": TwoPortSpec("piston", ("fluid", "translational"), ("area",), _piston),
+    "dc_motor": TwoPortSpec("dc_motor", ("electrical", "rotational"), ("constant",), _motor),
     "electrical_transformer": TwoPortSpec("electrical_transformer",
                                           ("electrical", "electrical"),
-                                          ("n1", "n2", "ratio"), _etrans,
-                                          "electrical transformer"),
+                                          ("n1", "n2", "ratio"), _etrans),
 }
 
 #: keys of two-ports whose value is a flag or word, not an expression
@@ -142,7 +138,8 @@ def two_port_law(kind, values):
     """``(law, modulus, description, domains)`` of a named two-port.
 
     >>> l1, l2 = sympy.symbols("l1 l2")
-    >>> two_port_law("lever", {"l1": l1, "l2": l2})[:2]
+    >>> law, n = two_port_law("lever", {"l1": l1, "l2": l2})[:2]
+    >>> str(law), n
     ('transformer', -l2/l1)
     """
     spec = TWO_PORTS[kind]

@@ -15,6 +15,7 @@ import math
 
 import sympy
 
+from ..model.domains import Role, is_ground
 from ..model.elements import t
 from ..solution.response import sample
 from .svg import Canvas, Run, label_runs, math_runs, nice_ticks, text_width, tick_text
@@ -43,16 +44,16 @@ def graph_layout(lg):
     drops = {}
     for b in lg.branches:
         for n, m in ((b.tail, b.head), (b.head, b.tail)):
-            if m.startswith("g:") and not n.startswith("g:"):
+            if is_ground(m) and not is_ground(n):
                 drops[n] = drops.get(n, 0) + 1
     gap = max(NODE_GAP, DROP_GAP * max(drops.values(), default=1) + 1.2)
     for comp in comps:
         order = []
         for b in lg.branches:
             for n in (b.tail, b.head):
-                if n in comp and not n.startswith("g:") and n not in order:
+                if n in comp and not is_ground(n) and n not in order:
                     order.append(n)
-        ground = next(n for n in comp if n.startswith("g:"))
+        ground = next(n for n in comp if is_ground(n))
         for i, n in enumerate(order):
             nodes[n] = (x0 + gap * (i + 0.5), HEIGHT)
         width = gap * max(len(order), 1)
@@ -65,8 +66,8 @@ def graph_layout(lg):
     between = {}
     for b in lg.branches:
         a, c = b.tail, b.head
-        if a.startswith("g:") or c.startswith("g:"):
-            top = c if a.startswith("g:") else a
+        if is_ground(a) or is_ground(c):
+            top = c if is_ground(a) else a
             to_ground.setdefault(top, []).append(b)
         else:
             key = tuple(sorted((a, c), key=lambda n: nodes[n][0]))
@@ -115,8 +116,8 @@ def _edge(b, pts, mid, top, curved=False):
     # Bezier) end minus start; for a drop to ground, along its vertical run
     dx, dy = (x2 - x1, y2 - y1) if curved else (0.0, y2 - y1)
     norm = math.hypot(dx, dy) or 1.0
-    kind = {"across_source": "source", "through_source": "source",
-            "two_port": "two_port"}.get(b.category, "passive")
+    kind = {Role.ACROSS_SOURCE: "source", Role.THROUGH_SOURCE: "source",
+            Role.PORT: "two_port"}.get(b.category, "passive")
     label = b.name if b.port is None else f"{b.element.name} ({b.port})"
     off = (-dy / norm * 0.32, dx / norm * 0.32)
     if not curved:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import sympy
 
+from ..model.domains import is_ground
 from ..model.elements import Passive, Source, TwoPort
 from .figures import graph_layout, sketch_data
 from .latex import dot_latex, latex, name_latex, number, term_list_latex
@@ -95,7 +96,7 @@ def _branch_rows(lg):
     for b in lg.branches:
         el = b.element
         def show(n):
-            return "g" if n.startswith("g:") else n
+            return "g" if is_ground(n) else n
         rows.append({"name": b.name if b.port is None else f"{el.name}, port {b.port}",
                      "kind": _kind_word(el), "from": show(b.tail), "to": show(b.head),
                      "through": name_latex(b.through), "across": name_latex(b.across),
@@ -220,7 +221,7 @@ def _prestate_words(an, ps, problem):
                      "before $t = 0$: storage not given in [initial] starts in "
                      f"{'their' if plural else 'its'} steady state.")
     storage = [b.element.energy_variable() for b in an.graph.branches
-               if b.category in ("A", "T")]
+               if b.category.is_storage]
     values = {x: ps.value(an, x) for x in storage}
     if any(v != 0 for v in values.values()) or ps.steady:
         words.append("The energy-storage variables at $0^-$: " + ", ".join(
@@ -486,7 +487,7 @@ def sheet_context(sol):
         "tree": {"tree": [names[x] for x in lg.tree], "links": [names[x] for x in lg.links],
                  "states": [name_latex(x) for x in lg.state_variables], "order": lg.order,
                  "dependent": _dependent(lg), "storage": sum(
-                     1 for b in lg.branches if b.category in ("A", "T"))},
+                     1 for b in lg.branches if b.category.is_storage)},
         "equations": eqs,
         "counts": {"branches": B, "nodes": N, "parts": P, "sources": n_src,
                    "unknowns": se.unknowns, "elemental": len(eqs["elemental"]) +

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import sympy
 
 from ..errors import ProblemError
+from ..model.domains import Role, is_ground
 
 __all__ = ["PreState", "prestate", "column"]
 
@@ -97,10 +98,6 @@ def _displacement_branches(lg):
     return out
 
 
-def _is_ground(node):
-    return node.startswith("g:")
-
-
 def prestate(analysis):
     """The :class:`PreState` of an analysed problem.
 
@@ -126,7 +123,7 @@ def prestate(analysis):
         for b in lg.branches:
             if b.domain.displacement:
                 for n in (b.tail, b.head):
-                    if not _is_ground(n) and n not in nodes:
+                    if not is_ground(n) and n not in nodes:
                         nodes.append(n)
     X = {n: sympy.Dummy(f"X_{n}") for n in nodes}
 
@@ -144,16 +141,11 @@ def prestate(analysis):
     laws = []
     if measured == "unstretched":
         for b in lg.branches:
-            if b.category == "T" and b.domain.displacement:
+            if b.category == Role.T and b.domain.displacement:
                 laws.append(_variable(analysis, b.through, x, u0) - b.element.value * drop(b))
-        done = set()
-        for b in lg.branches:
-            el = b.element
-            if not el.is_two_port or el.name in done or el.law != "transformer":
-                continue
-            done.add(el.name)
-            p1, p2 = [p for p in lg.branches if p.element is el]
-            if p1.domain.displacement and p2.domain.displacement:
+        for el, p1, p2 in lg.two_ports():
+            if el.law.relates_displacements and p1.domain.displacement and \
+                    p2.domain.displacement:
                 laws.append(drop(p2) - el.modulus * drop(p1))
 
     unknowns = xs + [X[n] for n in nodes]
@@ -168,7 +160,7 @@ def prestate(analysis):
     if measured == "unstretched":
         for i, name in enumerate(states):
             b = _branch_of(lg, name)
-            if b.category == "T" and b.domain.displacement:
+            if b.category == Role.T and b.domain.displacement:
                 spring_states.add(i)       # fixed by the displacements
     zp, N = family
     moving = [i for i in range(len(unknowns)) if any(N[i, j] != 0 for j in range(N.cols))]

@@ -19,6 +19,7 @@ import math
 import sympy
 
 from .._lazy import lazy
+from ..model.domains import Role
 from ..model.elements import t
 from ..errors import SolveError, VerificationError
 from .initial import initial_values, numeric_system
@@ -121,7 +122,7 @@ def _prestate_check(analysis, ps, res, subs):
     if ps.measured_from == "unstretched":
         for b in lg.branches:
             d = b.domain.displacement
-            if b.category == "T" and d:
+            if b.category == Role.T and d:
                 f = ps.value(analysis, b.through)
                 kx = b.element.value * ps.values[f"{d}_{b.element.name}"]
                 residuals.append((f"the law of spring {b.element.name}", f - kx, [f, kx]))
