@@ -33,13 +33,13 @@ from dataclasses import dataclass
 
 import sympy
 
-from .verdict import (FINDING_KINDS, Finding, Verdict, _Vocabulary, _expr, _number, _read,
-                       _same, _unknown_findings, _vocabulary)
 from ..derivation.analysis import analyze
-from .response import RESPONSE_TOLERANCE, check_response
 from ..errors import ExpressionError, SolveError, SymdynError
 from ..parsing.expressions import TIME, linear_terms, parse_ode
 from ..solution.response import exp_poly_terms
+from .response import RESPONSE_TOLERANCE, check_response
+from .verdict import (FINDING_KINDS, Finding, Verdict, Vocabulary, as_number, as_text,
+                      read_answer, same_function, unknown_findings, vocabulary)
 
 __all__ = ["Finding", "Verdict", "check_ode", "check_response", "FINDING_KINDS",
            "RESPONSE_TOLERANCE"]
@@ -71,8 +71,8 @@ def _input_derivatives(src, order, subs):
     the source's input, k = 0..order, as a distribution from t = 0-."""
     inp = src.input
     if inp.shape == "constant":
-        return [(_expr(inp.amplitude).xreplace(subs), {})] + [(sympy.S.Zero, {})] * order
-    s, a = (_expr(x).xreplace(subs) for x in (inp.smooth_part(), inp.impulse_area()))
+        return [(as_text(inp.amplitude).xreplace(subs), {})] + [(sympy.S.Zero, {})] * order
+    s, a = (as_text(x).xreplace(subs) for x in (inp.smooth_part(), inp.impulse_area()))
     out = []
     for k in range(order + 1):
         imp = {j: sympy.diff(s, t, k - 1 - j).subs(t, 0) for j in range(k)}
@@ -102,7 +102,7 @@ def _distribution(f):
     return s, {j: c for j, c in imp.items() if c != 0}
 
 
-def _combine(parts, coeffs):
+def _input_terms(parts, coeffs):
     """``sum coeffs * parts`` of distributions."""
     imp = {}
     for c, (_, i) in zip(coeffs, parts):
@@ -124,7 +124,7 @@ def _lift(f, basis):
         return None
     keys = list(basis)
     cs = sympy.symbols(f"c0:{len(keys)}", cls=sympy.Dummy)
-    smooth, imp = _combine([basis[k] for k in keys], cs)
+    smooth, imp = _input_terms([basis[k] for k in keys], cs)
     eqs = [target[1].get(j, 0) - imp.get(j, 0) for j in set(imp) | set(target[1])]
     try:
         for p in exp_poly_terms(sympy.expand(target[0] - smooth)).values():
@@ -144,7 +144,7 @@ def _scale(G, X, keys):
     for key in keys:
         if G.get(key) and X.get(key):
             lam = sympy.cancel(G[key] / X[key])
-            n = sum(1 for k in keys if G.get(k) and X.get(k) and _same(G[k], lam * X[k]))
+            n = sum(1 for k in keys if G.get(k) and X.get(k) and same_function(G[k], lam * X[k]))
             if (n, lam == 1) > score:
                 best, score = lam, (n, lam == 1)
     return best
@@ -152,7 +152,7 @@ def _scale(G, X, keys):
 
 def _negative(x, subs):
     try:
-        return _number(x.xreplace(subs).xreplace({s: 1 for s in x.free_symbols})).real < 0
+        return as_number(x.xreplace(subs).xreplace({s: 1 for s in x.free_symbols})).real < 0
     except (TypeError, ValueError):
         return False
 
@@ -184,12 +184,12 @@ def check_ode(problem, output, text):
     ProblemError
         When ``output`` is no variable of the problem.
     """
-    vocab = _vocabulary(problem, output)
-    expr, unknown = _read(lambda extra: parse_ode(
+    vocab = vocabulary(problem, output)
+    expr, unknown = read_answer(lambda extra: parse_ode(
         text, vocab.symbols, vocab.functions + extra, aliases=vocab.aliases, where="the ODE",
         operator=D_OPERATOR))
     if unknown:
-        return Verdict(output, "ode", _unknown_findings(unknown, vocab))
+        return Verdict(output, "ode", unknown_findings(unknown, vocab))
     expr = expr.xreplace(vocab.definitions)
     try:
         terms = linear_terms(expr, vocab.functions)
@@ -248,17 +248,17 @@ def _compare_ode(problem, vocab, terms, expr):
     flipped = _negative(lam, problem.substitutions)
     if flipped:
         lam, G = -lam, {k: -c for k, c in G.items()}
-    context = _Context(problem, vocab, X_sym, lam, explicit, basis, flipped)
+    context = _Comparison(problem, vocab, X_sym, lam, explicit, basis, flipped)
     findings += _shifted(G, X, output) or _term_findings(G, X, keys, context)
     return verdict(findings, None if lam == 1 else str(lam))
 
 
 @dataclass
-class _Context:
+class _Comparison:
     """What the term findings need besides the coefficients."""
 
     problem: object
-    vocab: _Vocabulary
+    vocab: Vocabulary
     X_sym: dict         # the right coefficients in symbols
     lam: sympy.Expr     # the student's scale
     explicit: set       # input terms read from an explicit right-hand side
@@ -285,7 +285,7 @@ def _shifted(G, X, output):
         if any(k < 0 for _, k in Xm) or ref is None:
             continue
         lm = sympy.cancel(G[ref] / Xm[ref])
-        if all(_same(G.get(k, 0), lm * Xm.get(k, 0)) for k in keys):
+        if all(same_function(G.get(k, 0), lm * Xm.get(k, 0)) for k in keys):
             n = _order(X, output)
             how = "differentiated" if m > 0 else "integrated"
             return [Finding("order", f"Your ODE is the right one {how} {abs(m)} time"
@@ -310,14 +310,14 @@ def _term_findings(G, X, keys, cx):
     note = f" ({'; '.join(notes)})" if notes else ""
     for key in keys:
         g, x = sympy.expand(G.get(key, 0)), sympy.expand(lam * X.get(key, 0))
-        if (g == 0 and x == 0) or _same(g, x):
+        if (g == 0 and x == 0) or same_function(g, x):
             continue
         (name, k), term = key, _term(*key)
         formula = sympy.factor_terms(sympy.cancel(lam * cx.X_sym.get(key, 0)))
-        should = _show(x, key) + ("" if _same(formula, x) else f", that is {_show(formula, key)}")
+        should = _show(x, key) + ("" if same_function(formula, x) else f", that is {_show(formula, key)}")
         wrote = ""
         if key in cx.explicit:
-            u, mine = (_as_expr(_combine([cx.basis[b]], [c]))
+            u, mine = (_as_expr(_input_terms([cx.basis[b]], [c]))
                        for b, c in (((name, 0), 1), (key, g)))
             wrote = f" (your {mine} on the right, with {name} = {u})"
         if x == 0:
@@ -334,31 +334,31 @@ def _term_findings(G, X, keys, cx):
             place = "ODE" if name == output else "right-hand side"
             findings.append(Finding("missing_term", f"The {place} is missing the term {should}.",
                                     term=term, expected=str(x), given="0"))
-        elif _same(g, -x):
+        elif same_function(g, -x):
             findings.append(Finding("sign", f"The term in {term} has the wrong sign: it should "
                                     f"be +{_show(x, key)}{note}.".replace("+-", "-"),
                                     term=term, expected=str(x), given=str(g)))
         else:
             coincide = ""
             if (g.free_symbols & set(cx.vocab.symbols.values())
-                    and _same(g.xreplace(values), x.xreplace(values))):
+                    and same_function(g.xreplace(values), x.xreplace(values))):
                 coincide = (" Your coefficient has the right value with the problem's numbers, "
                             "but it is not the right formula in the symbols.")
             findings.append(Finding(
                 "coefficient", f"The coefficient of {term} is {g}{wrote}; it should be "
-                f"{x}{'' if _same(formula, x) else f', that is {formula}'}{note}.{coincide}",
+                f"{x}{'' if same_function(formula, x) else f', that is {formula}'}{note}.{coincide}",
                 term=term, expected=str(x), given=str(g)))
     return findings
 
 
 def _forcing(rest, G, X, lam, basis):
     """A finding when the student's whole right-hand side differs from the right one."""
-    pick = lambda d, scale: _combine(  # noqa: E731
+    pick = lambda d, scale: _input_terms(  # noqa: E731
         [basis[k] for k in d if k in basis], [scale * d[k] for k in d if k in basis])
     want, wrote, target = pick(X, lam), pick(G, 1), _distribution(rest)
     if target is not None:
-        got = _combine([target, wrote], [1, 1])
-        if _same(got[0], want[0]) and all(_same(got[1].get(j, 0), want[1].get(j, 0))
+        got = _input_terms([target, wrote], [1, 1])
+        if same_function(got[0], want[0]) and all(same_function(got[1].get(j, 0), want[1].get(j, 0))
                                           for j in set(got[1]) | set(want[1])):
             return []
     return [Finding("forcing", f"Your right-hand side {rest} is not the right function of time: "
@@ -374,7 +374,7 @@ def _wrong_output(problem, vocab, terms, expr, others):
         return [Finding("missing_term", f"Your equation does not contain {output}{listed}.",
                         term=output, given=", ".join(others) or None)]
     (name,) = others
-    other = _Vocabulary(name, vocab.symbols, vocab.functions, vocab.inputs, {}, vocab.definitions)
+    other = Vocabulary(name, vocab.symbols, vocab.functions, vocab.inputs, {}, vocab.definitions)
     try:
         right = not _compare_ode(problem, other, terms, expr).findings
     except SymdynError:     # a variable the engine derives no ODE for

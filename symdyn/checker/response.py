@@ -22,13 +22,13 @@ import random
 
 import sympy
 
-from .verdict import (Finding, Verdict, _expr, _number, _read, _same, _unknown_findings,
-                       _vocabulary)
 from ..errors import ExpressionError, SolveError
 from ..parsing.expressions import (KNOWN_FUNCTIONS, TIME, UnknownNameError, linear_terms,
-                        parse_expression, parse_ode)
+                                   parse_expression, parse_ode)
 from ..solution.response import exp_poly_terms
 from ..solution.solve import solve
+from .verdict import (Finding, Verdict, as_number, as_text, read_answer, same_function,
+                      unknown_findings, vocabulary)
 
 __all__ = ["check_response", "RESPONSE_TOLERANCE"]
 
@@ -57,7 +57,7 @@ def check_response(problem, output, text):
     SolveError
         When the engine has no response to compare with.
     """
-    vocab = _vocabulary(problem, output)
+    vocab = vocabulary(problem, output)
     e = sympy.Symbol("e")
     aliases = {a: v for a, v in vocab.aliases.items() if v == output}
 
@@ -77,9 +77,9 @@ def check_response(problem, output, text):
             raise
         return _solved_for(expr, output, text)
 
-    y, unknown = _read(parse)
+    y, unknown = read_answer(parse)
     if unknown:
-        return Verdict(output, "response", _unknown_findings(unknown, vocab))
+        return Verdict(output, "response", unknown_findings(unknown, vocab))
     y = y.xreplace({} if "e" in vocab.symbols else {e: sympy.E}).xreplace(vocab.definitions)
     y = y.xreplace({sympy.Heaviside(t): sympy.S.One, sympy.DiracDelta(t): sympy.S.Zero})
     res = solve(problem, outputs=[output]).output(output)
@@ -135,13 +135,13 @@ def _sampler(problem, symbols):
 def _modes(expr, vals):
     """``{exponent: (its value, P(t))}`` of ``expr = sum P(t) e^{a t}``, or None."""
     try:
-        return {a: (_number(_expr(a).xreplace(vals)), p)
+        return {a: (as_number(as_text(a).xreplace(vals)), p)
                 for a, p in exp_poly_terms(expr).items()}
     except (SolveError, TypeError, ValueError, sympy.PolynomialError):
         return None
 
 
-def _times(ref):
+def _probe_times(ref):
     """Sample times over the span of the slowest mode of ``ref`` (numeric)."""
     modes = (_modes(ref, {}) or {}).values()
     rates = [abs(v.real) for v, _ in modes if abs(v.real) > 1e-9]
@@ -156,8 +156,8 @@ def _close(y, ref, sampler):
         vals = sampler() if sampler else {}
         yv, rv = y.xreplace(vals), ref.xreplace(vals)
         try:
-            pairs = [(_number(yv.xreplace({t: x})), _number(rv.xreplace({t: x})))
-                     for x in _times(rv)]
+            pairs = [(as_number(yv.xreplace({t: x})), as_number(rv.xreplace({t: x})))
+                     for x in _probe_times(rv)]
         except (TypeError, ValueError, ZeroDivisionError):
             return False
         size = max(abs(r) for _, r in pairs)
@@ -197,9 +197,9 @@ def _mode_findings(y, ref, output, vals, same):
             "time_constant", f"The exponentials of your response are wrong: {'; '.join(parts)}.",
             term=f"exponentials of {output}", expected=", ".join(want) or None,
             given=", ".join(have) or None))
-    final = _expr(mr.get(0, (0, 0))[1])
+    final = as_text(mr.get(0, (0, 0))[1])
     if all(v.real < -1e-12 for a, (v, _) in mr.items() if a != 0) and not final.has(t):
-        got = _expr(my.get(0, (0, 0))[1])
+        got = as_text(my.get(0, (0, 0))[1])
         if any(v.real > -1e-12 for a, (v, _) in my.items() if a != 0) or got.has(t):
             got = "no value (it does not settle)"
         if isinstance(got, str) or not same(got, final):
@@ -213,7 +213,7 @@ def _diagnose(y, ref, output, sampler):
     """Findings on how ``y`` differs from ``ref`` (none when they agree)."""
     if _close(y, ref, sampler):
         return []
-    same = lambda a, b: _same(a, b, RESPONSE_TOLERANCE, sampler)  # noqa: E731
+    same = lambda a, b: same_function(a, b, RESPONSE_TOLERANCE, sampler)  # noqa: E731
     vals = sampler() if sampler else {}
     y0, r0 = _at_zero(y), _at_zero(ref)
     findings = [] if same(y0, r0) else [Finding(
@@ -226,7 +226,7 @@ def _diagnose(y, ref, output, sampler):
             "initial_slope", f"Your response starts with the slope d{output}/dt(0+) = {y1}; "
             f"it should be {r1}.", term=f"d{output}/dt(0+)", expected=str(r1), given=str(y1)))
     if not findings:
-        x = _times(ref.xreplace(vals))[5]
+        x = _probe_times(ref.xreplace(vals))[5]
         given, expected = (sympy.N(e.xreplace(vals).xreplace({t: x}), 6) for e in (y, ref))
         findings.append(Finding("value", f"Your response differs from the right one: at "
                                 f"t = {x} it gives {given}, the right one {expected}.",

@@ -26,7 +26,8 @@ from ..errors import ExpressionError, ProblemError
 from ..parsing.expressions import TIME, UnknownNameError
 from ..model.problem import output_names
 
-__all__ = ["Finding", "Verdict", "FINDING_KINDS"]
+__all__ = ["Finding", "Verdict", "FINDING_KINDS", "Vocabulary", "vocabulary", "unknown_findings",
+           "read_answer", "as_number", "as_text", "same_function"]
 
 t = TIME
 #: Every finding kind, in words.
@@ -97,7 +98,7 @@ class Verdict:
 # --- names ------------------------------------------------------------------------
 
 @dataclass
-class _Vocabulary:
+class Vocabulary:
     """The names a student may write for one problem and output."""
 
     output: str
@@ -108,7 +109,7 @@ class _Vocabulary:
     definitions: dict   # element symbol -> its value (M -> 5 when M is no parameter)
 
 
-def _vocabulary(problem, output):
+def vocabulary(problem, output):
     names = output_names(problem.elements)
     if output not in names:
         raise ProblemError(f"the output {output!r} is not a variable of the problem",
@@ -130,10 +131,10 @@ def _vocabulary(problem, output):
     for short, target in (("y", output), ("u", inputs[0] if len(inputs) == 1 else None)):
         if target and short not in taken:
             aliases[short] = target
-    return _Vocabulary(output, dict(problem.symbols), functions, inputs, aliases, definitions)
+    return Vocabulary(output, dict(problem.symbols), functions, inputs, aliases, definitions)
 
 
-def _unknown_findings(unknown, vocab):
+def unknown_findings(unknown, vocab):
     own = [f"{a} for {v}" for a, v in vocab.aliases.items()]
     listing = (f"parameters and elements {', '.join(vocab.symbols) or '(none)'}; the output "
                f"{vocab.output}; inputs {', '.join(vocab.inputs) or '(none)'}"
@@ -149,7 +150,7 @@ def _unknown_findings(unknown, vocab):
     return out
 
 
-def _read(parse):
+def read_answer(parse):
     """``parse(unknown)`` again with each unknown name it meets added to the
     list ``unknown``, to collect them all; a text that is still unreadable
     raises its first error."""
@@ -170,19 +171,19 @@ def _read(parse):
 
 # --- comparing expressions ---------------------------------------------------------
 
-def _number(x):
+def as_number(x):
     return complex(sympy.N(x, 30))
 
 
-def _expr(x):
+def as_text(x):
     """A sympy number or expression (never from text)."""
     return sympy.Integer(x) if isinstance(x, int) else x
 
 
-def _same(a, b, rtol=1e-12, sampler=None):
+def same_function(a, b, rtol=1e-12, sampler=None):
     """``a == b`` at three sets of values of their symbols (exactly, where
     a set of values hits a pole)."""
-    a, b = _expr(a), _expr(b)
+    a, b = as_text(a), as_text(b)
     d = a - b
     if d == 0:
         return True
@@ -192,7 +193,7 @@ def _same(a, b, rtol=1e-12, sampler=None):
         vals = sampler() if sampler else {s: sympy.Rational(rng.randint(50, 300), 100)
                                           for s in syms}
         try:
-            dv, av, bv = (abs(_number(x.xreplace(vals))) for x in (d, a, b))
+            dv, av, bv = (abs(as_number(x.xreplace(vals))) for x in (d, a, b))
         except (TypeError, ValueError, ZeroDivisionError):
             break
         if not all(map(math.isfinite, (dv, av, bv))):

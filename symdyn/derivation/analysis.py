@@ -134,7 +134,7 @@ def form_expression(form, functions, power=0):
     return sympy.Add(*terms)
 
 
-def _times(coeff, form, functions, s):
+def _operator_times(coeff, form, functions, s):
     """coeff(s) * form with s^k read as the k-th derivative."""
     p = sympy.Poly(sympy.expand(coeff), s)
     out = sympy.Integer(0)
@@ -163,8 +163,8 @@ def elimination_steps(lg, se, system, problem):
         el = b.element
         if isinstance(el, Passive):
             alpha, beta = el.operator_coefficients(s)
-            lhs = _times(alpha, se.through[b.name], fns, s)
-            rhs = _times(beta, se.drop[b.name], fns, s)
+            lhs = _operator_times(alpha, se.through[b.name], fns, s)
+            rhs = _operator_times(beta, se.drop[b.name], fns, s)
             uses = [numbers[("elemental", el.name)]]
             if b.name in tree:
                 uses += [cont[b.name]]

@@ -40,7 +40,7 @@ class Equivalent:
     value: sympy.Expr
 
 
-def _combine(law, how, values):
+def _equivalent_value(law, how, values):
     adds = (how == "parallel") == law.adds_in_parallel
     if adds:
         return sympy.Add(*values)
@@ -63,7 +63,7 @@ def equivalent_elements(problem):
     for (kind, _), els in groups.items():
         if len(els) > 1 and els[0].role != Role.A:     # like masses on a node: dependent
             out.append(Equivalent("parallel", kind, tuple(e.name for e in els),
-                                  _combine(els[0].info.law, "parallel",
+                                  _equivalent_value(els[0].info.law, "parallel",
                                            [e.value for e in els])))
     # series: a node touched by exactly two elements of one kind and nothing else
     touching = {}
@@ -88,6 +88,6 @@ def equivalent_elements(problem):
     for chain in chains:
         order = sorted(chain, key=passives.index)
         out.append(Equivalent("series", order[0].kind, tuple(e.name for e in order),
-                              _combine(order[0].info.law, "series",
+                              _equivalent_value(order[0].info.law, "series",
                                        [e.value for e in order])))
     return out

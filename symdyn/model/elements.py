@@ -27,12 +27,13 @@ from enum import StrEnum
 
 import sympy
 
+from ..parsing.expressions import TIME
 from .domains import Domain, Kind, Role
 
 __all__ = ["Element", "Passive", "Source", "TwoPort", "PortLaw", "Input", "t", "variable_name"]
 
-#: The time variable of every expression symdyn produces.
-t = sympy.Symbol("t")
+#: The time variable of every expression symdyn produces (the parser's).
+t = TIME
 
 
 def variable_name(letter, element):

@@ -126,7 +126,7 @@ class _Locator:
         return None
 
 
-class _Builder:
+class _ProblemReader:
     """Turns the raw dict of a problem file into a Problem, collecting faults."""
 
     def __init__(self, data, file=None, text=None):
@@ -603,7 +603,7 @@ def output_names(elements):
 
 def problem_from_dict(data, *, file=None, text=None):
     """Validate a problem given as a dict (the parsed TOML) into a Problem."""
-    return _Builder(data, file=file, text=text).build()
+    return _ProblemReader(data, file=file, text=text).build()
 
 
 def load_problem(path):

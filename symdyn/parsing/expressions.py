@@ -39,6 +39,7 @@ __all__ = [
     "TIME", "DEFAULT_FUNCTIONS", "KNOWN_FUNCTIONS", "MAX_LENGTH", "MAX_DEPTH",
     "MAX_NODES", "MAX_EXPONENT", "MAX_DIGITS", "MAX_ORDER",
     "UnknownNameError", "parse_expression", "parse_ode", "linear_terms",
+    "ParseContext", "NameTable",
 ]
 
 TIME = sympy.Symbol("t")  #: the time symbol of every parsed expression
@@ -89,7 +90,7 @@ class UnknownNameError(ExpressionError):
         self.name = name
 
 
-class _Context:
+class ParseContext:
     """The text being read and where it came from; makes the errors."""
 
     def __init__(self, text, where):
@@ -112,7 +113,7 @@ class _Context:
         return cls(message, hint=hint, **extra, **self.fields)
 
 
-class _Names:
+class NameTable:
     """Resolves names: time functions, then declared symbols, aliases, ``t``,
     functions, ``pi``, and last a unique match ignoring underscores."""
 
@@ -249,7 +250,7 @@ def _emit(toks, ctx, implicit):
     return " ".join(parts), table
 
 
-class _Builder:
+class _TreeBuilder:
     """Check a syntax tree against the allow-list, then build it in sympy."""
 
     def __init__(self, source, table, ctx):
@@ -397,7 +398,7 @@ def _to_sympy(toks, ctx, implicit, names=None):
         tree = ast.parse(source, mode="eval")
     except (SyntaxError, ValueError, MemoryError, RecursionError):
         raise ctx.error("invalid syntax") from None
-    builder = _Builder(source, table, ctx)
+    builder = _TreeBuilder(source, table, ctx)
     builder.check(tree)
     expr = builder.build(tree)
     if not isinstance(expr, sympy.Expr):
@@ -454,8 +455,8 @@ def parse_expression(text, symbols, *, where=None, allow_t=False, functions=None
         raise ValueError(f"unknown functions: {sorted(set(functions) - set(_MATH))}")
     if isinstance(text, (int, float)) and not isinstance(text, bool):
         text = repr(text)
-    ctx = _Context(text if isinstance(text, str) else repr(text), where)
-    names = _Names(symbols, (), None, functions, allow_t=allow_t, ode=False)
+    ctx = ParseContext(text if isinstance(text, str) else repr(text), where)
+    names = NameTable(symbols, (), None, functions, allow_t=allow_t, ode=False)
     toks = _tokenize(text, ctx)
     for tok in toks:
         if tok.kind in _NOT_IN_PLAIN or is_op(tok, "="):
@@ -513,8 +514,8 @@ def parse_ode(text, symbols, functions, *, aliases=None, where=None, operator=No
     >>> parse_ode("(D^2 + 2D + 4) v = 2 D V", {}, ["v", "V"], operator="D")
     4*v(t) - 2*Derivative(V(t), t) + 2*Derivative(v(t), t) + Derivative(v(t), (t, 2))
     """
-    ctx = _Context(text if isinstance(text, str) else repr(text), where)
-    names = _Names(symbols, functions, aliases, KNOWN_FUNCTIONS, allow_t=True, ode=True,
+    ctx = ParseContext(text if isinstance(text, str) else repr(text), where)
+    names = NameTable(symbols, functions, aliases, KNOWN_FUNCTIONS, allow_t=True, ode=True,
                    operator=operator)
     toks = _tokenize(text, ctx)
     cuts = [i for i, tok in enumerate(toks) if is_op(tok, "=")]
@@ -559,7 +560,7 @@ def linear_terms(expr, functions, *, where=None):
     """
     if not isinstance(expr, sympy.Expr):
         raise TypeError("linear_terms needs a sympy expression")
-    ctx = _Context(expr, where)
+    ctx = ParseContext(expr, where)
     names = list(dict.fromkeys(functions))
     classes = {sympy.Function(n): n for n in names}
     dummies, keys = {}, {}
