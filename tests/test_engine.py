@@ -290,7 +290,19 @@ def test_mixed_exact_and_numeric_roots():
            {"kind": "spring", "name": "s2", "nodes": ["2", "1"], "value": 2},
            {"kind": "spring", "name": "s3", "nodes": ["3", "2"], "value": 2}]
     sol = solve(_problem(els, ["v_M1"]))
-    assert all(c["passed"] for c in sol.output("v_M1").checks)
+    # by hand: M1 x1'' = 1 - x1 - 2 (x1 - x2), x2'' = -2 (x2 - x1) - 2 (x2 - x3),
+    # 2 x3'' = -2 (x3 - x2), from rest; v_M1 = x1'
+
+    def rhs(_, z):
+        x1, x2, x3, v1, v2, v3 = z
+        return [v1, v2, v3, 1 - x1 - 2 * (x1 - x2), -2 * (x2 - x1) - 2 * (x2 - x3),
+                -(x3 - x2)]
+    times = [0.5, 1.7, 4.0, 9.0]
+    ref = solve_ivp(rhs, (0, 9), [0] * 6, t_eval=times, rtol=1e-11, atol=1e-13).y[3]
+    y = sol.output("v_M1").response
+    t = sympy.Symbol("t")
+    got = [float(sympy.re(y.subs(t, x).evalf())) for x in times]
+    assert np.allclose(got, ref, rtol=1e-7, atol=1e-9)
 
 
 def test_basis_derivatives_at_zero_against_differentiation():
@@ -561,7 +573,14 @@ def test_irrational_parameter_values_solve(tmp_path):
     sol = solve(load_problem(path))
     res = sol.outputs["v_m2"]
     assert res.response is not None
-    assert all(c["passed"] for c in res.checks)
+    # the same car with b a float equal to 1000 sqrt(2) (a second route: the
+    # integer ring and float values instead of the expression domain)
+    path.write_text(text.replace('b = "1000*sqrt(2)"', f"b = {1000 * 2 ** 0.5!r}"))
+    near = solve(load_problem(path)).outputs["v_m2"].response
+    t = sympy.Symbol("t")
+    for x in (0.05, 0.3, 1.0):
+        a, b = (complex(e.subs(t, x).evalf(20)) for e in (res.response, near))
+        assert abs(a - b) <= 1e-9 * max(1.0, abs(b))
 
 
 def test_exponents_equal_as_numbers_are_merged():

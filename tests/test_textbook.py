@@ -250,8 +250,7 @@ def test_impulse_response_symbolic_mass_spring_damper():
     # x_M(0+) = 0 (position continuous), x_M'(0+) = r/M (the impulse makes the velocity jump).
     # Valid in every damping regime; checked underdamped and overdamped.
     out = solved("mass_spring_damper_tf.toml").output("x_M")
-    if out.response_symbolic is None:
-        pytest.skip("no closed-form symbolic response offered")
+    assert out.response_symbolic is not None, "the symbolic impulse response is missing"
 
     def expected(M, b, k, r):
         d = cmath.sqrt(b * b - 4 * M * k)

@@ -91,7 +91,22 @@ def test_cantilever_equivalent_spring():
     _same_ode(an.output("x_m").ode, ["3*E*I", "b*L**3", "m*L**3"], {"F": ["L**3"]})
 
 
-def test_rack_and_pinion_and_gyrator():
+def test_piston_is_a_gyrator():
+    # A pressure source Ps drives a piston of area A (a gyrator, fluid to
+    # translational: v = Q/A, F = -A P on its port), which pushes a mass M on
+    # a damper b. Node x: M v' + b v = A Ps; the flow is Q = A v.
+    p = problem_from_dict({"title": "piston", "parameters": {"A": "A"}, "element": [
+        {"kind": "pressure_source", "name": "Ps", "nodes": ["g", "p"]},
+        {"kind": "piston", "name": "pi", "nodes": ["p", "g", "x", "g"], "area": "A"},
+        {"kind": "mass", "name": "M", "nodes": ["x"]},
+        {"kind": "damper", "name": "b", "nodes": ["x", "g"]}],
+        "solve": {"outputs": ["v_M", "Q_Ps"]}})
+    an = analyze(p)
+    _same_ode(an.output("v_M").ode, ["b", "M"], {"Ps": ["A"]})
+    _same_ode(an.output("Q_Ps").ode, ["b", "M"], {"Ps": ["A**2"]})
+
+
+def test_rack_and_pinion():
     # Torque source T on an inertia J, pinion of radius r driving a mass M on
     # a damper b: (J + M r^2) Omega' + b r^2 Omega = T.
     p = problem_from_dict({"title": "rack", "parameters": {"r": "r"}, "element": [
@@ -108,7 +123,8 @@ def test_rack_and_pinion_and_gyrator():
 
 
 def test_spring_on_an_electrical_node_is_an_error():
-    with pytest.raises(ProblemError, match=r"node '1' is a electrical node|node '1'"):
+    with pytest.raises(ProblemError, match=r"node '1' is a translational node here but a "
+                                           r"electrical node of element V"):
         problem_from_dict({"title": "x", "element": [
             {"kind": "voltage_source", "name": "V", "nodes": ["g", "1"]},
             {"kind": "spring", "name": "K", "nodes": ["1", "g"]}],

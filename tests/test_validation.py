@@ -185,9 +185,15 @@ def test_fuzzed_problems_end_in_a_result_or_a_clean_error(data):
     try:
         sol = solve(problem_from_dict(data), verify=True)
     except SymdynError as exc:
-        assert str(exc)
+        assert str(exc) and all(line.strip() for line in str(exc).splitlines())
         return
-    assert sol.order >= 0
+    # a result: the order is the number of states, and every output asked
+    # for is solved (with a response or a stated reason why not)
+    assert sol.order == len(sol.state_variables)
+    for name in data["solve"]["outputs"]:
+        out = sol.output(name)
+        assert out.response is not None or out.response_symbolic is not None or out.note or \
+            not sol.problem.values
 
 
 @settings(max_examples=60, deadline=None, derandomize=True)

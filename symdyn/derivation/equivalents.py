@@ -68,8 +68,7 @@ def equivalent_elements(problem):
     # series: a node touched by exactly two elements of one kind and nothing else
     touching = {}
     for e in problem.elements:
-        nodes = e.nodes if not e.is_two_port else e.nodes
-        for n in set(nodes):
+        for n in set(e.nodes):
             if n not in GROUND_NAMES:
                 touching.setdefault(n, []).append(e)
     chains = []

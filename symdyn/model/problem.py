@@ -433,8 +433,8 @@ class _ProblemReader:
             values["modulus"] = self.symbols.get(name, sympy.Symbol(name))
         try:
             law, modulus, text, doms = two_port_law(kind, values)
-        except KeyError as exc:
-            self.fail(str(exc.args[0]), element=name, key="kind", line=self.loc.element(i))
+        except ProblemError as exc:
+            self.fail(exc.message, element=name, key=exc.key or "kind", line=self.loc.element(i))
             return None
         if modulus == 0:
             self.fail("the modulus is zero", element=name, key="modulus",

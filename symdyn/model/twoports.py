@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import sympy  # noqa: F401  (used by the doctests)
 
+from ..errors import ProblemError
 from .domains import DOMAINS
 from .elements import PortLaw
 
@@ -51,7 +52,7 @@ class TwoPortSpec:
 def _ratio(values, a, b, what):
     if a in values and b in values:
         return values[a] / values[b]
-    raise KeyError(f"give both {a} and {b} ({what})")
+    raise ProblemError(f"give both {a} and {b} ({what})")
 
 
 def _transformer(v):
@@ -66,7 +67,7 @@ def _lever(v):
     ratio = _ratio(v, "l2", "l1", "the arm lengths")
     pivot = v.get("pivot", "between")
     if pivot not in ("between", "end"):
-        raise KeyError('pivot must be "between" or "end"')
+        raise ProblemError('pivot must be "between" or "end"')
     n = -ratio if pivot == "between" else ratio
     return PortLaw.TRANSFORMER, n, f"lever, pivot {pivot}: v_2 = {'-' if pivot == 'between' else ''}(l_2/l_1) v_1"
 
@@ -89,19 +90,19 @@ def _belt(v):
 
 def _rack(v):
     if "radius" not in v:
-        raise KeyError("give radius (the pinion's pitch radius)")
+        raise ProblemError("give radius (the pinion's pitch radius)")
     return PortLaw.TRANSFORMER, v["radius"], "rack and pinion: v = r Omega"
 
 
 def _piston(v):
     if "area" not in v:
-        raise KeyError("give area (the piston area)")
+        raise ProblemError("give area (the piston area)")
     return PortLaw.GYRATOR, 1 / v["area"], "piston: v = Q/A, F = A P"
 
 
 def _motor(v):
     if "constant" not in v:
-        raise KeyError("give constant (the motor constant K: T = K i, e = K Omega)")
+        raise ProblemError("give constant (the motor constant K: T = K i, e = K Omega)")
     return PortLaw.TRANSFORMER, 1 / v["constant"], "DC motor: T = K i, e = K Omega"
 
 
