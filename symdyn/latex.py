@@ -19,7 +19,8 @@ import re
 import sympy
 from sympy.printing.latex import LatexPrinter
 
-__all__ = ["SheetPrinter", "latex", "name_latex", "number", "dot_latex", "term_list_latex"]
+__all__ = ["SheetPrinter", "latex", "name_latex", "number", "dot_latex", "term_list_latex",
+           "text_math"]
 
 _GREEK = {"alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota",
           "kappa", "lambda", "mu", "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon",
@@ -27,12 +28,44 @@ _GREEK = {"alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", 
           "Sigma", "Upsilon", "Phi", "Psi", "Omega"}
 
 
+#: characters of a name printed as they are inside ``\\mathrm{...}``
+_PLAIN_MATH = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789.,;:()+-=/!?@")
+#: the others that have a math-mode command LaTeX and MathJax both know
+_MATH_SPECIAL = {" ": "\\ ", "_": "\\_", "#": "\\#", "$": "\\$", "%": "\\%", "&": "\\&{}",
+                 "{": "\\{", "}": "\\}", "\\": "\\backslash{}", "^": "\\hat{}",
+                 "~": "\\sim{}", "<": "{<}", ">": "{>}", "|": "\\vert{}", "`": "\\grave{}",
+                 "*": "\\ast{}", "[": "\\lbrack{}", "]": "\\rbrack{}", "'": "\\prime{}",
+                 '"': "\\text{\"}"}
+
+
+def text_math(text):
+    """Any string as upright math-mode LaTeX (``\\mathrm{...}``), safe in LaTeX,
+    MathJax and HTML: TeX specials become their commands, ``<`` is followed by
+    ``}`` (never a tag), other non-ASCII text is put in ``\\text{}``, and
+    control characters are dropped.
+
+    >>> text_math("a b<c>")
+    '\\\\mathrm{a\\\\ b{<}c{>}}'
+    """
+    out = []
+    for c in str(text):
+        if c in _PLAIN_MATH:
+            out.append(c)
+        elif c in _MATH_SPECIAL:
+            out.append(_MATH_SPECIAL[c])
+        elif c.isprintable() and ord(c) > 127:
+            out.append(f"\\text{{{c}}}")
+    return "\\mathrm{" + "".join(out) + "}"
+
+
 def _atom(word):
     """One name part: ``b1`` -> ``b_{1}``, ``Omega`` -> ``\\Omega``,
-    ``fv3`` -> ``f_{v3}``, ``Km`` -> ``K_{m}``, ``beam`` -> ``\\mathrm{beam}``."""
+    ``fv3`` -> ``f_{v3}``, ``Km`` -> ``K_{m}``, ``beam`` -> ``\\mathrm{beam}``;
+    anything else (a name that is no identifier) goes through :func:`text_math`."""
+    word = "".join(c for c in word if c.isprintable())
     m = re.fullmatch(r"([A-Za-z]+?)(\d*)", word)
     if not m:
-        return word
+        return text_math(word)
     letters, digits = m.group(1), m.group(2)
     if letters in _GREEK:
         head = "\\" + letters
@@ -132,6 +165,12 @@ class SheetPrinter(LatexPrinter):
         if var_count == 1:
             return f"\\frac{{d {inner}}}{{dt}}"
         return f"\\frac{{d^{{{var_count}}} {inner}}}{{dt^{{{var_count}}}}}"
+
+    def _print_Atom(self, expr):
+        # pi, I, oo, nan: sympy's own LaTeX, which ``printmethod`` would bypass
+        # (it printed ``\\text{\\Pi}``)
+        own = getattr(type(expr), "_latex", None)
+        return own(expr, self) if own is not None else self._print_Basic(expr)
 
     def _print_Float(self, expr):
         return number(expr)

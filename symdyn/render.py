@@ -10,11 +10,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import os
 import re
-import shutil
-import subprocess
-import tempfile
 from pathlib import Path
 
 from .errors import RenderError
@@ -22,8 +18,10 @@ from .figures import graph_svg, sketch_svg
 from .jsonout import dumps
 from .latex import number
 from .sheet import sheet_context
+from .texrun import run_latex
+from .usertext import md_block, md_literal, md_math_text, md_rich, md_url, tex_literal, tex_rich
 
-__all__ = ["environment", "render_solution", "render_markdown", "render_latex", "compile_pdf",
+__all__ = ["environment", "render_template", "render_solution", "render_markdown", "render_latex", "compile_pdf",
            "shipped_templates", "tex_escape", "md_escape", "anchor", "tex_digest", "pdf_digest"]
 
 
@@ -36,26 +34,16 @@ def shipped_templates():
     raise RenderError("the shipped templates are missing (reinstall symdyn)")
 
 
-_TEX_SPECIAL = {"&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_", "{": r"\{",
-                "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}",
-                "\\": r"\textbackslash{}"}
-
-
 def tex_escape(text):
-    """Plain text made safe for LaTeX; ``$...$`` math in the text is kept."""
-    parts = re.split(r"(\$[^$]+\$)", str(text))
-    out = []
-    for p in parts:
-        if p.startswith("$") and p.endswith("$") and len(p) > 1:
-            out.append(p)
-        else:
-            out.append("".join(_TEX_SPECIAL.get(c, c) for c in p))
-    return "".join(out)
+    """A title or statement made safe for LaTeX (:func:`symdyn.usertext.tex_rich`):
+    ``$...$`` math is re-printed from the safe parser, everything else escaped."""
+    return tex_rich(text)
 
 
 def md_escape(text):
-    """Plain text made safe for Markdown tables and headings."""
-    return str(text).replace("|", "\\|").replace("\n", " ")
+    """A name made safe for Markdown tables and headings
+    (:func:`symdyn.usertext.md_literal`)."""
+    return md_literal(text)
 
 
 def environment(templates=None):
@@ -79,13 +67,64 @@ def _environment(templates):
                              undefined=jinja2.StrictUndefined, trim_blocks=True,
                              lstrip_blocks=True, keep_trailing_newline=True,
                              autoescape=False)
-    env.filters["tex"] = tex_escape
-    env.filters["md"] = md_escape
-    env.filters["mdtext"] = lambda x: str(x).replace("_", "\\_")
+    # user text (title, statement, names) only ever through these (symdyn.usertext)
+    env.filters["tex"] = tex_rich
+    env.filters["texstr"] = tex_literal
+    env.filters["md"] = md_rich
+    env.filters["mdblock"] = md_block
+    env.filters["mdstr"] = md_literal
+    env.filters["mdtext"] = md_math_text
+    env.filters["mdurl"] = md_url
     env.filters["num"] = number
     env.filters["fixed"] = lambda x, d=3: f"{float(x):.{d}f}"
     env.filters["coord"] = lambda x: f"{float(x):.6g}"
     return env
+
+
+def render_template(templates, name, **context):
+    """Render template ``name`` (the user's folder first, then the shipped one).
+
+    A fault in a template (syntax, an undefined variable, an include that is
+    not found or leaves the template folders, an error raised while the
+    user's template runs) is a :class:`RenderError` naming the template file
+    and line.
+    """
+    env = environment(templates)
+    try:
+        return env.get_template(name).render(**context)
+    except Exception as exc:
+        err = _template_fault(exc, templates, name)
+        if err is None:
+            raise
+        raise err from None
+
+
+def _template_fault(exc, templates, name):
+    import jinja2
+
+    where, line = None, None
+    if isinstance(exc, jinja2.TemplateSyntaxError):
+        where, line = exc.filename or exc.name, exc.lineno
+    else:
+        folders = tuple(str(p) for p in environment(templates).loader.searchpath)
+        tb = exc.__traceback__
+        while tb is not None:           # the innermost frame of a template file
+            f = tb.tb_frame.f_code.co_filename
+            if f.startswith(folders):
+                where, line = f, tb.tb_lineno
+            tb = tb.tb_next
+    user = str(Path(templates).resolve()) + "/" if templates else None
+    in_user = bool(user and where and str(where).startswith(user))
+    if isinstance(exc, jinja2.TemplateNotFound):
+        msg = (f"template {exc.name!r} not found (templates are looked up inside the "
+               "template folders only)")
+    elif isinstance(exc, jinja2.TemplateError):
+        msg = f"template error: {exc.message}"
+    elif in_user:
+        msg = f"template error: {type(exc).__name__}: {exc}"
+    else:
+        return None                     # a fault of symdyn itself
+    return RenderError(msg, file=str(where or name), line=line)
 
 
 def _stem(output, sol):
@@ -119,10 +158,8 @@ def render_markdown(sol, output=None, templates=None, heading=1, ctx=None, prefi
         for o in ctx["outputs"]:
             if o["name"] in sketches:
                 files[folder / sketches[o["name"]]] = sketch_svg(o["sketch"], _ylabel(o))
-    env = environment(templates)
-    text = env.get_template("sheet.md.j2").render(
-        s=ctx, figures=folder is not None, graph_file=graph_name, sketch_files=sketches,
-        h="#" * heading)
+    text = render_template(templates, "sheet.md.j2", s=ctx, figures=folder is not None,
+                           graph_file=graph_name, sketch_files=sketches, h="#" * heading)
     files[Path(output) if output else None] = text
     return files
 
@@ -130,41 +167,20 @@ def render_markdown(sol, output=None, templates=None, heading=1, ctx=None, prefi
 def render_latex(sol, templates=None, standalone=True, ctx=None):
     """The LaTeX sheet as a string."""
     ctx = ctx or sheet_context(sol)
-    env = environment(templates)
-    return env.get_template("sheet.tex.j2").render(s=ctx, standalone=standalone)
+    return render_template(templates, "sheet.tex.j2", s=ctx, standalone=standalone)
 
 
 def compile_pdf(tex, name="sheet", *, with_log=False):
     """Compile LaTeX to PDF bytes with latexmk (pdflatex); deterministic.
 
-    With ``with_log`` returns ``(pdf, log_text)``.
+    TeX runs sandboxed and time-limited (:mod:`symdyn.texrun`); ``name`` is
+    kept for compatibility and does not reach TeX. With ``with_log`` returns
+    ``(pdf, log_text)``.
     """
-    exe = shutil.which("latexmk")
-    if exe is None:
-        raise RenderError("PDF needs latexmk and pdflatex (TeX Live); install them, e.g. "
-                          "apt-get install texlive-latex-base texlive-latex-extra "
-                          "texlive-pictures latexmk")
     stamp = f"\\pdfinfo{{/Keywords (symdyn-tex-sha256:{tex_digest(tex)})}}\n"
     tex = tex.replace("\\begin{document}", stamp + "\\begin{document}", 1)
-    with tempfile.TemporaryDirectory(prefix="symdyn-") as tmp:
-        src = Path(tmp) / f"{name}.tex"
-        src.write_text(tex, encoding="utf-8")
-        env = dict(os.environ, SOURCE_DATE_EPOCH="0", FORCE_SOURCE_DATE="1")
-        proc = subprocess.run([exe, "-pdf", "-interaction=nonstopmode", "-halt-on-error",
-                               "-file-line-error", f"{name}.tex"], cwd=tmp, env=env,
-                              capture_output=True, text=True, timeout=300)
-        pdf = Path(tmp) / f"{name}.pdf"
-        if proc.returncode != 0 or not pdf.is_file():
-            log = (Path(tmp) / f"{name}.log")
-            text = log.read_text(errors="replace") if log.is_file() else proc.stdout
-            errs = [ln for ln in text.splitlines() if ln.startswith("!") or ":" in ln and
-                    "error" in ln.lower()][:5]
-            raise RenderError("LaTeX failed: " + (" | ".join(errs) or "see the log"))
-        data = pdf.read_bytes()
-        if with_log:
-            log = Path(tmp) / f"{name}.log"
-            return data, log.read_text(errors="replace") if log.is_file() else ""
-        return data
+    data, log = run_latex(tex)
+    return (data, log) if with_log else data
 
 
 def tex_digest(tex):

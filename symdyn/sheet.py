@@ -14,6 +14,7 @@ import sympy
 from .elements import Passive, Source, TwoPort
 from .figures import graph_layout, sketch_data
 from .latex import dot_latex, latex, name_latex, number, term_list_latex
+from .usertext import one_line, prose_name
 
 __all__ = ["sheet_context", "ode_latex", "deriv_latex"]
 
@@ -211,7 +212,7 @@ def _prestate_words(an, problem):
                      "displacement is given in [initial]): each spring's force at $0^-$ is its "
                      "stiffness times its deflection.")
         for n in ps.balanced:
-            words.append(f"Node {n} carries no mass: at $0^-$ it sits where the forces on it "
+            words.append(f"Node {prose_name(n)} carries no mass: at $0^-$ it sits where the forces on it "
                          f"balance, displaced by ${val(ps.nodes[n])}$.")
     if ps.steady:
         names = [name_latex(u) for u, v in ps.inputs_before.items() if v != 0]
@@ -462,7 +463,7 @@ def sheet_context(sol):
               "rhs": latex(s["eq"].rhs),
               "uses": s["uses"]} for s in an.steps[1]["equations"]]
     ctx = {
-        "title": problem.title,
+        "title": one_line(problem.title),
         "statement": problem.statement,
         "given": _given(problem),
         "graph": {"layout": graph_layout(lg), "names": names, "branches": _branch_rows(lg),

@@ -16,6 +16,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .usertext import xml_text
+
 __all__ = ["Canvas", "math_runs", "label_runs", "nice_ticks", "tick_text"]
 
 GREEK = {
@@ -134,8 +136,7 @@ def label_runs(text):
     return out
 
 
-def _esc(s):
-    return s.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;").replace('"', "&quot;")
+_esc = xml_text      # every text of a figure: escaped, only characters XML 1.0 allows
 
 
 def _f(x):

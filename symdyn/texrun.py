@@ -1,0 +1,109 @@
+"""Running TeX: sandboxed, time-limited, in a scratch folder.
+
+The LaTeX of a sheet holds no raw text from the problem file (see
+:mod:`symdyn.usertext`); TeX is still run as if it did:
+
+* with shell escape off (``-no-shell-escape``, ``shell_escape=f``) and
+  kpathsea's ``openin_any=p`` / ``openout_any=p``: no file outside the
+  scratch folder (no absolute path, no ``..``, no dot file) is read or
+  written by ``\\input``, ``\\openin`` or ``\\openout``;
+* in a fresh scratch folder, the source always named ``sheet.tex`` (a
+  problem's file name never becomes a command-line argument), with
+  ``latexmk -norc`` (no rc file runs);
+* in its own process group, killed whole (``os.killpg``) when it takes more
+  than :data:`TEX_TIMEOUT` seconds or when symdyn is interrupted; the
+  scratch folder is removed in every case;
+* a failure is reported by TeX's first ``!`` line, cut to one short line;
+  nothing else TeX printed (which could quote a file) is shown.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import signal
+import subprocess
+import tempfile
+from pathlib import Path
+
+from .errors import LimitError, RenderError
+
+__all__ = ["TEX_TIMEOUT", "run_latex", "first_error"]
+
+TEX_TIMEOUT = 60         #: seconds one PDF may take (every latexmk pass together)
+_JOB = "sheet"
+_MAX_MESSAGE = 160
+
+
+def first_error(log):
+    """TeX's first ``!`` line in a log, as one short printable line (or None).
+
+    >>> first_error("This is pdfTeX\\n! Undefined control sequence.\\nl.3 ...")
+    '! Undefined control sequence.'
+    """
+    for line in log.splitlines():
+        if line.startswith("!"):
+            line = re.sub(r"[^\x20-\x7e\u00a0-\uffff]", "?", line.strip())
+            return line if len(line) <= _MAX_MESSAGE else line[:_MAX_MESSAGE - 3] + "..."
+    return None
+
+
+def _kill_group(proc):
+    """Kill the process group that ``proc`` leads (latexmk and its pdflatex).
+    Only while ``proc`` is not reaped: its pid (the group's id) is still ours."""
+    if proc.returncode is not None:
+        return
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+    try:
+        proc.wait(timeout=5)
+    except subprocess.TimeoutExpired:   # pragma: no cover - SIGKILL does not wait
+        pass
+
+
+def run_latex(tex, timeout=None):
+    """Compile ``tex`` with latexmk (pdflatex); returns ``(pdf_bytes, log_text)``.
+
+    Raises
+    ------
+    RenderError
+        TeX is missing, or failed (its first ``!`` line).
+    LimitError
+        TeX took longer than ``timeout`` (default :data:`TEX_TIMEOUT`) seconds.
+    """
+    exe = shutil.which("latexmk")
+    if exe is None:
+        raise RenderError("PDF needs latexmk and pdflatex (TeX Live); install them, e.g. "
+                          "apt-get install texlive-latex-base texlive-latex-extra "
+                          "texlive-pictures latexmk")
+    timeout = TEX_TIMEOUT if timeout is None else timeout
+    with tempfile.TemporaryDirectory(prefix="symdyn-") as tmp:
+        (Path(tmp) / f"{_JOB}.tex").write_text(tex, encoding="utf-8")
+        env = dict(os.environ, SOURCE_DATE_EPOCH="0", FORCE_SOURCE_DATE="1",
+                   openin_any="p", openout_any="p", shell_escape="f", TEXMFOUTPUT=tmp)
+        cmd = [exe, "-norc", "-pdf", "-interaction=nonstopmode", "-halt-on-error",
+               "-latexoption=-no-shell-escape", f"{_JOB}.tex"]
+        proc = subprocess.Popen(cmd, cwd=tmp, env=env, stdin=subprocess.DEVNULL,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                start_new_session=True)
+        try:
+            code = proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            _kill_group(proc)
+            raise LimitError(f"LaTeX did not finish within {timeout} s and was stopped "
+                             "(TEX_TIMEOUT)") from None
+        except BaseException:           # interrupted: TeX must not outlive us
+            _kill_group(proc)
+            raise
+        log_file = Path(tmp) / f"{_JOB}.log"
+        log = log_file.read_text(encoding="utf-8", errors="replace") \
+            if log_file.is_file() else ""
+        pdf = Path(tmp) / f"{_JOB}.pdf"
+        if code != 0 or not pdf.is_file():
+            err = first_error(log)
+            raise RenderError("LaTeX failed: " + (err or f"latexmk exited with status {code} "
+                                                  "and no TeX error"))
+        return pdf.read_bytes(), log
