@@ -9,21 +9,26 @@ problem.
 
 from __future__ import annotations
 
+import functools
 import gc
+import os
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from .errors import ProblemError
-from .files import write_atomic
+from .errors import FileError, ProblemError
+from .files import check_folder, check_output, write_files
+from .interrupt import stop_pool, worker_init, worker_task
 from .problem import load_problem
-from .render import (anchor, compile_pdf, environment, render_latex, render_markdown,
-                     render_solution)
+from .render import (anchor, compile_pdf, render_latex, render_markdown, render_solution,
+                     render_template)
 from .sheet import sheet_context
 from .solution import solve
+from .usertext import one_line
 
-__all__ = ["build_answer_key", "KEY_NAME"]
+__all__ = ["build_answer_key", "job_count", "KEY_NAME", "MAX_JOBS"]
 
 KEY_NAME = "answer-key"
+MAX_JOBS = 64          #: most worker processes, whatever --jobs asks
 _SOLVED = [0]                  # problems solved in this process
 
 
@@ -45,8 +50,8 @@ def _one(args):
     if "json" in formats:
         files.update(render_solution(sol, "json", str(Path(outdir) / f"{stem}.json")))
     # the key's part, one heading level down, links to the figures the sheet wrote
-    part_md = environment(templates).get_template("sheet.md.j2").render(
-        s=ctx, figures="md" in formats, graph_file=f"{stem}-graph.svg",
+    part_md = render_template(
+        templates, "sheet.md.j2", s=ctx, figures="md" in formats, graph_file=f"{stem}-graph.svg",
         sketch_files={o["name"]: f"{stem}-{o['name']}.svg" for o in ctx["outputs"]
                       if o["sketch"] is not None}, h="##")
     body = render_latex(sol, templates, standalone=False, ctx=ctx)
@@ -56,9 +61,38 @@ def _one(args):
     return {"stem": stem, "title": ctx["title"], "files": files, "md": part_md, "tex": body}
 
 
+def job_count(jobs, problems=None):
+    """The worker processes ``jobs`` asks for, at most the processors here
+    (and :data:`MAX_JOBS`), at most one per problem; at least 1."""
+    cap = min(os.cpu_count() or 1, MAX_JOBS)
+    n = max(1, min(int(jobs), cap))
+    return min(n, problems) if problems else n
+
+
+def _solve_all(work, jobs):
+    """Every problem's rendered files, in order; with ``jobs > 1`` in worker
+    processes, stopped at once (and their TeX killed) on an error or a signal."""
+    if jobs <= 1:
+        return [_one(w) for w in work]
+    pool = ProcessPoolExecutor(max_workers=jobs, initializer=worker_init)
+    try:
+        results = list(pool.map(functools.partial(worker_task, _one), work))
+    except BaseException:
+        stop_pool(pool)
+        raise
+    pool.shutdown()
+    return results
+
+
 def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, templates=None,
                      title=None):
-    """Solve every ``*.toml`` in ``folder`` into ``outdir``; returns the paths written."""
+    """Solve every ``*.toml`` in ``folder`` into ``outdir``; returns the paths written.
+
+    Nothing is written unless every problem is solved and rendered, and no
+    output would replace a problem file, a folder or a device, or another
+    output (a problem named ``answer-key.toml`` is refused: its sheet would
+    be the answer key).
+    """
     folder = Path(folder)
     if not folder.is_dir():
         raise ProblemError(f"{folder} is not a folder")
@@ -66,30 +100,39 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
     if not paths:
         raise ProblemError(f"{folder} holds no problem files (*.toml)")
     outdir = Path(outdir)
+    check_folder(outdir)
+    for p in paths:
+        if p.stem == KEY_NAME:
+            raise ProblemError(f"its sheet would be written over the answer key "
+                               f"({KEY_NAME}.md); rename the problem file", file=str(p))
+    key_formats = [f for f in formats if f in ("md", "tex", "pdf")]
+    for out in [outdir / f"{p.stem}.{f}" for p in paths for f in formats] + \
+            [outdir / f"{KEY_NAME}.{f}" for f in key_formats]:
+        check_output(out, inputs=paths)           # refused before anything is solved
     work = [(str(p), str(outdir), tuple(formats), templates) for p in paths]
-    if jobs > 1 and len(work) > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            results = list(pool.map(_one, work))
-    else:
-        results = [_one(w) for w in work]
-    title = title or f"Answer key: {folder.name}"
-    env = environment(templates)
+    results = _solve_all(work, job_count(jobs, len(work)))
+    title = one_line(title or f"Answer key: {folder.name}")
     anchors = [anchor(r["title"]) for r in results]
-    files = {}
-    for r in results:
+    files, made_by = {}, {}
+    for p, r in zip(paths, results):
+        for f in r["files"]:
+            if f in files:
+                raise FileError(f"cannot write {f}: both {made_by[f]} and {p} would write it "
+                                "(rename one of them)")
+            made_by[f] = p
         files.update(r["files"])
     if "md" in formats:
-        files[outdir / f"{KEY_NAME}.md"] = env.get_template("key.md.j2").render(
-            title=title, problems=[{"title": r["title"]} for r in results],
+        files[outdir / f"{KEY_NAME}.md"] = render_template(
+            templates, "key.md.j2", title=title,
+            problems=[{"title": r["title"]} for r in results],
             parts=[r["md"] for r in results], anchors=anchors)
     if "tex" in formats or "pdf" in formats:
-        key_tex = env.get_template("key.tex.j2").render(
-            title=title, problems=[{"title": r["title"]} for r in results],
+        key_tex = render_template(
+            templates, "key.tex.j2", title=title,
+            problems=[{"title": r["title"]} for r in results],
             bodies=[r["tex"] for r in results])
         if "tex" in formats:
             files[outdir / f"{KEY_NAME}.tex"] = key_tex
         if "pdf" in formats:
             files[outdir / f"{KEY_NAME}.pdf"] = compile_pdf(key_tex, KEY_NAME)
-    for p in sorted(files, key=str):
-        write_atomic(p, files[p])
-    return sorted(str(p) for p in files)
+    return write_files(files, inputs=paths)

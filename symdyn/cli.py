@@ -4,24 +4,28 @@
 ``symdyn check PROBLEM.toml --output VAR --ode "..."`` and
 ``symdyn build DIR -o OUTDIR``.
 
-Exit codes: 0 success; 1 a problem in the input (for ``check``: the ODE is
-wrong); 2 a usage error (for ``check``: the input cannot be read).
-Bad input gets a one-line message on stderr and no traceback
-(``--debug`` shows it); no partial output file is ever left behind.
+Exit codes: 0 success; 1 a problem in the input or a file that cannot be
+read or written (for ``check``: the ODE is wrong); 2 a usage error (for
+``check``: the input cannot be read); 130 on SIGINT, 143 on SIGTERM (128 +
+the signal). Bad input gets a one-line message on stderr and no traceback
+(``--debug`` shows it); no partial output file is ever left behind, even
+when interrupted (:mod:`symdyn.interrupt`).
 """
 
 from __future__ import annotations
 
 import argparse
 import gc
+import os
 import sys
 import traceback
 from pathlib import Path
 
 from .errors import SymdynError
-from .files import write_atomic
+from .files import check_output, write_atomic, write_files
+from .interrupt import Terminated, handle_signals
 
-__all__ = ["main", "write_atomic"]
+__all__ = ["main", "write_atomic"]      # write_atomic: kept for callers of symdyn.cli
 
 
 class _Parser(argparse.ArgumentParser):
@@ -82,14 +86,16 @@ def _solve(args):
     if fmt == "pdf" and not args.output:
         print("symdyn: error: --format pdf needs -o PATH", file=sys.stderr)
         return 2
+    if args.output is not None:
+        check_output(args.output, inputs=[args.problem])   # before any work
     problem = load_problem(args.problem)
     sol = solve(problem)
     files = render_solution(sol, fmt, output=args.output, templates=args.templates)
     if args.output is None:
         sys.stdout.write(files[None])
+        sys.stdout.flush()
         return 0
-    for path, data in files.items():
-        write_atomic(path, data)
+    write_files(files, inputs=[args.problem])
     return 0
 
 
@@ -111,24 +117,46 @@ def _check(args):
 
 
 def _build(args):
-    from .build import build_answer_key
+    from .build import MAX_JOBS, build_answer_key, job_count
 
     formats = [f.strip() for f in args.formats.split(",") if f.strip()]
     bad = [f for f in formats if f not in ("md", "tex", "pdf", "json")]
     if bad:
         print(f"symdyn: error: unknown format {bad[0]!r}", file=sys.stderr)
         return 2
-    written = build_answer_key(args.folder, args.output, formats=formats, jobs=args.jobs,
+    if args.jobs < 1:
+        print("symdyn: error: --jobs must be at least 1", file=sys.stderr)
+        return 2
+    jobs = job_count(args.jobs)
+    if jobs < args.jobs:
+        print(f"symdyn: --jobs {args.jobs} capped to {jobs} (the processors here, at most "
+              f"{MAX_JOBS})", file=sys.stderr)
+    written = build_answer_key(args.folder, args.output, formats=formats, jobs=jobs,
                                templates=args.templates, title=args.title)
     for path in written:
         print(path)
     return 0
 
 
+def _printable(text):
+    """A message with no control characters but newlines (a name read from a
+    file cannot move the cursor or clear the terminal)."""
+    return "".join(c if c == "\n" or c.isprintable() else f"\\x{ord(c):02x}" for c in text)
+
+
+def _run(args):
+    if args.command == "solve":
+        return _solve(args)
+    if args.command == "check":
+        return _check(args)
+    return _build(args)
+
+
 def main(argv=None):
     """Run the command line; returns the exit code."""
     args = _parser().parse_args(argv)
     debug = args.debug or getattr(args, "debug_here", False)
+    failed = 2 if args.command == "check" else 1
     # A command is a short process that builds large polynomials: the cyclic
     # garbage collector would rescan them again and again (about a tenth of
     # the time of a large problem) for little memory (peak +1% measured on
@@ -136,27 +164,37 @@ def main(argv=None):
     collecting = gc.isenabled()
     gc.disable()
     try:
-        if args.command == "solve":
-            return _solve(args)
-        if args.command == "check":
-            return _check(args)
-        return _build(args)
+        with handle_signals():
+            return _run(args)
     except SymdynError as exc:
         if debug:
             traceback.print_exc()
-        print(f"symdyn: {exc}", file=sys.stderr)
-        if args.command == "check":
-            return 2
-        return 1
+        print(f"symdyn: {_printable(str(exc))}", file=sys.stderr)
+        return failed
     except KeyboardInterrupt:
         print("symdyn: interrupted", file=sys.stderr)
         return 130
+    except Terminated as exc:
+        print("symdyn: terminated", file=sys.stderr)
+        return 128 + exc.signum
+    except BrokenPipeError:              # stdout closed early (| head): nothing to say
+        try:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass
+        return failed
+    except OSError as exc:               # the environment, not the input: say what and where
+        if debug:
+            traceback.print_exc()
+        where = exc.filename or "a file"
+        print(f"symdyn: {_printable(str(where))}: {exc.strerror or exc}", file=sys.stderr)
+        return failed
     except Exception as exc:             # a bug, not bad input: say so briefly
         if debug:
             traceback.print_exc()
-        print(f"symdyn: internal error ({type(exc).__name__}: {exc}); please report it "
-              "with the problem file (--debug shows the traceback)", file=sys.stderr)
-        return 2 if args.command == "check" else 1
+        print(f"symdyn: internal error ({type(exc).__name__}: {_printable(str(exc))}); please "
+              "report it with the problem file (--debug shows the traceback)", file=sys.stderr)
+        return failed
     finally:
         if collecting:
             gc.enable()

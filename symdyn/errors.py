@@ -22,6 +22,7 @@ __all__ = [
     "VerificationError",
     "RenderError",
     "LimitError",
+    "FileError",
 ]
 
 
@@ -115,3 +116,9 @@ class RenderError(SymdynError, RuntimeError):
 
 class LimitError(SymdynError, RuntimeError):
     """A documented size or time limit was reached."""
+
+
+class FileError(SymdynError, RuntimeError):
+    """A file that cannot be read or written: refused (the problem file
+    itself, a folder, a device) or refused by the operating system (its
+    reason, e.g. a read-only or full file system)."""

@@ -19,7 +19,9 @@ from __future__ import annotations
 
 import difflib
 import math
+import os
 import re
+import stat
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -566,8 +568,15 @@ def load_problem(path):
     """
     path = Path(path)
     name = str(path)
-    try:
-        raw = path.read_bytes()
+    not_regular = ProblemError("not a regular file (a folder, device or FIFO)", file=name)
+    try:        # a device, FIFO or folder is refused unopened (a FIFO would block)
+        if not stat.S_ISREG(os.stat(path).st_mode):
+            raise not_regular
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0))
+        with os.fdopen(fd, "rb") as fh:
+            if not stat.S_ISREG(os.fstat(fd).st_mode):
+                raise not_regular
+            raw = fh.read(MAX_FILE_SIZE + 1)      # never more than the limit
     except OSError as exc:
         raise ProblemError(f"cannot read the file: {exc.strerror}", file=name) from None
     if len(raw) > MAX_FILE_SIZE:
