@@ -87,14 +87,19 @@ def stop_pool(pool):
     """Stop a ProcessPoolExecutor now: queued problems cancelled, running
     workers sent SIGTERM (they kill their TeX and remove their temporary
     files), then SIGKILL after :data:`GRACE` seconds."""
-    procs = list((getattr(pool, "_processes", None) or {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
-    for p in procs:
-        with contextlib.suppress(OSError, ValueError, AttributeError):
-            p.terminate()
-    for p in procs:
-        with contextlib.suppress(OSError, ValueError, AttributeError):
-            p.join(GRACE)
-            if p.is_alive():
-                p.kill()
-                p.join(1.0)
+    block = {signal.SIGINT, *_SIGNALS}      # a second Ctrl-C waits for the cleanup
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, block)
+    try:
+        procs = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for p in procs:
+            with contextlib.suppress(OSError, ValueError, AttributeError):
+                p.terminate()
+        for p in procs:
+            with contextlib.suppress(OSError, ValueError, AttributeError):
+                p.join(GRACE)
+                if p.is_alive():
+                    p.kill()
+                    p.join(1.0)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
