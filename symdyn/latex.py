@@ -20,12 +20,13 @@ import sympy
 from sympy.printing.latex import LatexPrinter
 
 __all__ = ["SheetPrinter", "latex", "name_latex", "number", "dot_latex", "term_list_latex",
-           "text_math"]
+           "text_math", "GREEK_NAMES"]
 
 _GREEK = {"alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota",
           "kappa", "lambda", "mu", "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon",
           "phi", "chi", "psi", "omega", "Gamma", "Delta", "Theta", "Lambda", "Xi", "Pi",
           "Sigma", "Upsilon", "Phi", "Psi", "Omega"}
+GREEK_NAMES = frozenset(_GREEK)   #: names that print as Greek letters (``tau`` as ``\\tau``)
 
 
 #: characters of a name printed as they are inside ``\\mathrm{...}``

@@ -40,7 +40,7 @@ import sympy
 
 from .errors import SymdynError
 from .exprparse import DEFAULT_FUNCTIONS, parse_expression
-from .latex import latex, text_math
+from .latex import GREEK_NAMES, latex, text_math
 
 __all__ = ["tex_rich", "tex_literal", "md_rich", "md_literal", "md_block", "md_math_text",
            "md_url", "prose_name", "xml_text", "one_line", "MAX_MATH"]
@@ -68,11 +68,14 @@ def math_latex(src):
     """``src`` (the inside of ``$...$``) as the sheet prints it, or None when it
     is not an expression or equation of the safe parser.
 
-    >>> math_latex("F = M*a"), math_latex(r"\\def\\x{\\x}\\x")
-    ('F = M a', None)
+    >>> math_latex("F = M*a"), math_latex(r"\\tau = M/b"), math_latex(r"\\def\\x{\\x}\\x")
+    ('F = M a', '\\\\tau = \\\\frac{M}{b}', None)
     """
     if len(src) > MAX_MATH:
         return None
+    # a Greek letter may be written as LaTeX (\tau, \omega_n): it is that name
+    src = re.sub(r"\\([A-Za-z]+)", lambda m: m.group(1) if m.group(1) in GREEK_NAMES
+                 else m.group(0), src)
     sides = src.split("=")
     if len(sides) > 3:
         return None
