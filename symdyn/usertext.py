@@ -43,9 +43,10 @@ from .exprparse import DEFAULT_FUNCTIONS, parse_expression
 from .latex import GREEK_NAMES, latex, text_math
 
 __all__ = ["tex_rich", "tex_literal", "md_rich", "md_literal", "md_block", "md_math_text",
-           "md_url", "prose_name", "xml_text", "one_line", "MAX_MATH"]
+           "md_url", "prose_name", "xml_text", "one_line", "MAX_MATH", "MAX_MATH_SPANS"]
 
 MAX_MATH = 200           #: longest ``$...$`` span read as math (longer is text)
+MAX_MATH_SPANS = 200     #: most spans read as math in one text (the rest is text)
 
 # C0 controls but tab and newline, DEL, C1 controls, lone surrogates, non-characters
 _CONTROL = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\ud800-\udfff\ufffe\uffff]")
@@ -93,7 +94,9 @@ def _rich(text, escape, newlines):
     if not newlines:
         text = text.replace("\n", " ")
     out, pos = [], 0
-    for m in _MATH_SPAN.finditer(text):
+    for i, m in enumerate(_MATH_SPAN.finditer(text)):
+        if i >= MAX_MATH_SPANS:          # a bound on the time a long text takes
+            break
         tex = math_latex(m.group(1))
         if tex is None:
             continue
