@@ -8,7 +8,7 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parent.parent / "symdyn"
 
 #: Stages in pipeline order; a module may import its own stage and earlier ones.
-ORDER = ["errors", "parsing", "model", "derivation", "solution", "checker", "presentation",
+ORDER = ["errors", "interrupt", "parsing", "model", "derivation", "solution", "checker", "presentation",
          "cli"]
 
 
@@ -63,7 +63,8 @@ NOT_YET_SPLIT = {"solution/response.py", "model/problem.py",
 
 def test_every_module_is_in_a_stage_and_small():
     top = {p.name for p in PACKAGE.glob("*.py")}
-    assert top <= {"__init__.py", "__main__.py", "errors.py", "cli.py", "_lazy.py"}, top
+    assert top <= {"__init__.py", "__main__.py", "errors.py", "cli.py", "interrupt.py",
+                   "_lazy.py"}, top
     over = set()
     for path in PACKAGE.rglob("*.py"):
         assert not path.name.startswith("_") or path.name in ("__init__.py", "__main__.py",
