@@ -23,6 +23,7 @@ from pathlib import Path
 
 from .errors import SymdynError
 from .interrupt import Terminated, handle_signals
+from .presentation.render import FORMATS
 from .presentation.files import check_output, write_atomic, write_files
 
 __all__ = ["main", "write_atomic"]      # write_atomic: kept for callers of symdyn.cli
@@ -42,7 +43,7 @@ def _parser():
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     s = sub.add_parser("solve", help="write the worked solution of one problem")
     s.add_argument("problem", help="the problem file (TOML)")
-    s.add_argument("--format", choices=("md", "tex", "pdf", "json"), default=None,
+    s.add_argument("--format", choices=FORMATS, default=None,
                    help="output format (default: from -o's suffix, else md)")
     s.add_argument("-o", "--output", help="the output file (default: stdout; pdf needs -o)")
     s.add_argument("--templates", help="a folder of templates that override the shipped ones")
@@ -72,7 +73,7 @@ def _fmt(args):
         return args.format
     if args.output:
         suffix = Path(args.output).suffix.lower().lstrip(".")
-        if suffix in ("md", "tex", "pdf", "json"):
+        if suffix in FORMATS:
             return suffix
     return "md"
 
@@ -120,7 +121,7 @@ def _build(args):
     from .presentation.build import MAX_JOBS, build_answer_key, job_count
 
     formats = [f.strip() for f in args.formats.split(",") if f.strip()]
-    bad = [f for f in formats if f not in ("md", "tex", "pdf", "json")]
+    bad = [f for f in formats if f not in FORMATS]
     if bad:
         print(f"symdyn: error: unknown format {bad[0]!r}", file=sys.stderr)
         return 2
@@ -157,12 +158,11 @@ def main(argv=None):
     args = _parser().parse_args(argv)
     debug = args.debug or getattr(args, "debug_here", False)
     failed = 2 if args.command == "check" else 1
-    # A command is a short process that builds large polynomials: the cyclic
-    # garbage collector would rescan them again and again (about a tenth of
-    # the time of a large problem) for little memory (peak +1% measured on
-    # the 8-mass chain; `build` collects every few problems).
-    collecting = gc.isenabled()
-    gc.disable()
+    # The objects of the modules imported so far (sympy's above all) are
+    # moved out of the collector's sight: rescanning them at every
+    # collection cost 10-20 % of a large problem (benchmarks/gc_modes.py);
+    # what a run allocates is still collected.
+    gc.freeze()
     try:
         with handle_signals():
             return _run(args)
@@ -196,8 +196,7 @@ def main(argv=None):
               "report it with the problem file (--debug shows the traceback)", file=sys.stderr)
         return failed
     finally:
-        if collecting:
-            gc.enable()
+        gc.unfreeze()
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -208,15 +208,16 @@ def test_fuzzed_bytes_end_in_a_clean_error(tmp_path_factory, blob):
 
 
 def test_cli_leaves_the_garbage_collector_as_it_found_it(tmp_path):
-    """The command line runs without the cyclic collector; called in-process
-    (as here) it must switch it back on, even after an error."""
+    """The command line freezes the imported modules out of the collector's
+    sight; called in-process (as here) it must unfreeze them, even after an
+    error, and never switch the collector off."""
     import gc
 
     from symdyn.cli import main
     root = Path(__file__).resolve().parent.parent
-    assert gc.isenabled()
+    assert gc.isenabled() and gc.get_freeze_count() == 0
     assert main(["solve", str(root / "examples" / "ps3_problem1.toml"), "--format", "json",
                  "-o", str(tmp_path / "a.json")]) == 0
-    assert gc.isenabled()
+    assert gc.isenabled() and gc.get_freeze_count() == 0
     assert main(["solve", str(tmp_path / "missing.toml")]) == 1
-    assert gc.isenabled()
+    assert gc.isenabled() and gc.get_freeze_count() == 0

@@ -10,7 +10,6 @@ problem.
 from __future__ import annotations
 
 import functools
-import gc
 import os
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -20,8 +19,8 @@ from ..interrupt import stop_pool, worker_init, worker_task
 from ..model.problem import load_problem
 from ..solution.solve import solve
 from .files import check_folder, check_output, write_files
-from .render import (anchor, compile_pdf, render_latex, render_markdown, render_solution,
-                     render_template)
+from .render import (FORMATS, anchor, compile_pdf, figure_names, render_latex, render_markdown,
+                     render_solution, render_template)
 from .sheet import sheet_context
 from .usertext import one_line
 
@@ -29,7 +28,6 @@ __all__ = ["build_answer_key", "job_count", "KEY_NAME", "MAX_JOBS"]
 
 KEY_NAME = "answer-key"
 MAX_JOBS = 64          #: most worker processes, whatever --jobs asks
-_SOLVED = [0]                  # problems solved in this process
 
 
 def _one(args):
@@ -50,14 +48,11 @@ def _one(args):
     if "json" in formats:
         files.update(render_solution(sol, "json", str(Path(outdir) / f"{stem}.json")))
     # the key's part, one heading level down, links to the figures the sheet wrote
+    graph_file, sketch_files = figure_names(stem, ctx)
     part_md = render_template(
-        templates, "sheet.md.j2", s=ctx, figures="md" in formats, graph_file=f"{stem}-graph.svg",
-        sketch_files={o["name"]: f"{stem}-{o['name']}.svg" for o in ctx["outputs"]
-                      if o["sketch"] is not None}, h="##")
+        templates, "sheet.md.j2", s=ctx, figures="md" in formats, graph_file=graph_file,
+        sketch_files=sketch_files, h="##")
     body = render_latex(sol, templates, standalone=False, ctx=ctx)
-    _SOLVED[0] += 1
-    if _SOLVED[0] % 8 == 0 and not gc.isenabled():
-        gc.collect()           # the command line runs without the automatic collector
     return {"stem": stem, "title": ctx["title"], "files": files, "md": part_md, "tex": body}
 
 
@@ -105,7 +100,7 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
         if p.stem == KEY_NAME:
             raise ProblemError(f"its sheet would be written over the answer key "
                                f"({KEY_NAME}.md); rename the problem file", file=str(p))
-    key_formats = [f for f in formats if f in ("md", "tex", "pdf")]
+    key_formats = [f for f in formats if f in FORMATS and f != "json"]
     for out in [outdir / f"{p.stem}.{f}" for p in paths for f in formats] + \
             [outdir / f"{KEY_NAME}.{f}" for f in key_formats]:
         check_output(out, inputs=paths)           # refused before anything is solved

@@ -21,8 +21,12 @@ from .sheet import sheet_context
 from .texrun import run_latex
 from .usertext import md_block, md_literal, md_math_text, md_rich, md_url, tex_literal, tex_rich
 
-__all__ = ["environment", "render_template", "render_solution", "render_markdown", "render_latex", "compile_pdf",
-           "shipped_templates", "tex_escape", "md_escape", "anchor", "tex_digest", "pdf_digest"]
+__all__ = ["environment", "render_template", "render_solution", "render_markdown", "render_latex",
+           "compile_pdf", "shipped_templates", "tex_escape", "md_escape", "anchor", "tex_digest",
+           "pdf_digest", "figure_names", "FORMATS"]
+
+#: The output formats of a sheet.
+FORMATS = ("md", "tex", "pdf", "json")
 
 
 def shipped_templates():
@@ -138,6 +142,13 @@ def _ylabel(o):
     return f"${o['latex']}${unit}"
 
 
+def figure_names(stem, ctx):
+    """``(graph file, {output: sketch file})``: the figures' names beside a sheet."""
+    return (f"{stem}-graph.svg",
+            {o["name"]: f"{stem}-{o['name']}.svg" for o in ctx["outputs"]
+             if o["sketch"] is not None})
+
+
 def render_markdown(sol, output=None, templates=None, heading=1, ctx=None, prefix=None):
     """``{path: text}``: the Markdown sheet and its SVG figures.
 
@@ -148,11 +159,7 @@ def render_markdown(sol, output=None, templates=None, heading=1, ctx=None, prefi
     stem = prefix or _stem(output, sol)
     files = {}
     folder = Path(output).parent if output else None
-    graph_name = f"{stem}-graph.svg"
-    sketches = {}
-    for o in ctx["outputs"]:
-        if o["sketch"] is not None:
-            sketches[o["name"]] = f"{stem}-{o['name']}.svg"
+    graph_name, sketches = figure_names(stem, ctx)
     if folder is not None:
         files[folder / graph_name] = graph_svg(ctx["graph"]["layout"], ctx["graph"]["names"])
         for o in ctx["outputs"]:
