@@ -15,8 +15,7 @@ import math
 
 import sympy
 
-from .elements import t
-from .response import sample
+from .response import derivative_values, sample
 from .svg import Canvas, Run, label_runs, math_runs, nice_ticks, text_width, tick_text
 
 __all__ = ["graph_layout", "graph_svg", "sketch_data", "sketch_svg"]
@@ -199,7 +198,7 @@ def sketch_data(res, points=241):
     elif fig.get("order") == 1 and len(taus) == 1 and fig.get("final_value") is not None:
         tau = taus[0]
         if tau < T:
-            yt = float(np.real(complex(res.response.subs(t, tau).evalf(15))))
+            yt = float(derivative_values(res.response, 0, [tau], 16)[0][0].real)
             marks.append({"kind": "tau", "t": tau, "value": yt})
     lo = min(float(np.min(ys)), before, 0.0)
     hi = max(float(np.max(ys)), before, 0.0)

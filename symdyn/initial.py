@@ -15,6 +15,7 @@ import sympy
 
 from .elements import t
 from .errors import SolveError
+from .exppoly import at_zero_plus
 
 __all__ = ["NumericSystem", "numeric_system", "initial_values", "initial_state"]
 
@@ -76,7 +77,7 @@ def initial_values(ns, order):
     x = ns.x0
     jumps = []
     for k, name in enumerate(ns.inputs):
-        du = sympy.expand(ns.u[k].subs(t, 0) - ns.u_before[k])
+        du = sympy.expand(at_zero_plus(ns.u[k]) - ns.u_before[k])
         area = ns.impulses[k]
         if n == 0:
             continue
@@ -97,15 +98,20 @@ def initial_values(ns, order):
     m = len(ns.inputs)
 
     def ud(k, j):
-        return sympy.diff(ns.u[k], t, j).subs(t, 0)
+        return at_zero_plus(sympy.diff(ns.u[k], t, j))
+
+    def times(coeff, k, j):
+        # a derivative the equations do not use is not evaluated (sqrt(t)
+        # has no derivative at 0, and 0 * zoo would be nan)
+        return coeff * ud(k, j) if any(c != 0 for c in coeff) else coeff
 
     for j in range(order):
         if j > 0 and n:
-            X = ns.A * X + sum((ns.B[:, k] * ud(k, j - 1) + ns.E[:, k] * ud(k, j)
+            X = ns.A * X + sum((times(ns.B[:, k], k, j - 1) + times(ns.E[:, k], k, j)
                                 for k in range(m)), sympy.zeros(n, 1))
         val = (ns.C * X)[0] if n else sympy.Integer(0)
-        val += sum((ns.D[0, k] * ud(k, j) + ns.F[0, k] * ud(k, j + 1) for k in range(m)),
-                   sympy.Integer(0))
+        val += sum((times(ns.D[:, k], k, j)[0] + times(ns.F[:, k], k, j + 1)[0]
+                    for k in range(m)), sympy.Integer(0))
         y0.append(sympy.expand(val))
     return y0, jumps, x
 

@@ -7,12 +7,15 @@ import json
 import sympy
 
 from .ode import coefficient_strings
+from .response import NumericResponse
 
 __all__ = ["to_json", "dumps"]
 
 
 def _str(e):
-    return None if e is None else sympy.sstr(e)
+    """A response as a sympy string; None for none, and for one that exists
+    only numerically (its integral has no closed form)."""
+    return None if e is None or isinstance(e, NumericResponse) else sympy.sstr(e)
 
 
 def to_json(solution):

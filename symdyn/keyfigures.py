@@ -10,7 +10,7 @@ import math
 import sympy
 
 from .elements import t
-from .response import sample
+from .response import sample, value_at_zero
 
 __all__ = ["key_figures", "classify"]
 
@@ -72,7 +72,7 @@ def key_figures(res, t_end=None):
             out.update(wn=wn, zeta=-(rs[0] + rs[1]) / (2 * wn))
     stable = out["classification"] not in ("unstable", "undamped") and \
         not any(abs(r) <= 1e-12 for r, _ in real)
-    y0 = complex(sympy.N(y.subs(t, 0), 20)).real
+    y0 = complex(sympy.N(value_at_zero(sol), 20)).real
     out["initial_value"] = y0
     yp = sol.particular
     final = None
@@ -86,7 +86,8 @@ def key_figures(res, t_end=None):
     forcing_periods = []
     growth = [r for r, _ in real if r > 1e-12] + [a for (a, _), _ in pairs if a > 1e-12]
     for a in sympy.preorder_traversal(res.forcing):
-        if isinstance(a, (sympy.sin, sympy.cos, sympy.exp)) and a.args[0].has(t):
+        if isinstance(a, (sympy.sin, sympy.cos, sympy.exp)) and a.args[0].has(t) and \
+                a.args[0].is_polynomial(t):
             rate = sympy.Poly(sympy.expand(a.args[0]), t)
             c = rate.coeff_monomial(t) if rate.degree() == 1 else 0
             if not c:

@@ -14,32 +14,36 @@ For an output y with input-output ODE ``q(D) y = sum_k r_k(D) u_k``:
 4. the homogeneous solution (conjugate pairs as real ``e^{at} cos/sin``
    terms) and its constants from one linear solve.
 
-Inputs are exponential polynomials for every shape but ``expression``;
-an expression input that is not one has no closed form here.
+Inputs are exponential polynomials for every shape but ``expression``.
+The terms of a forcing that are not (``1/(1+t)``, ``sqrt(t)``, ...) are
+taken by the convolution with the impulse response
+(:mod:`symdyn.convolution`): in closed form where the integral has one in
+the special functions sympy knows, numerically otherwise.
 """
 
 from __future__ import annotations
 
-import functools
-import math
 from dataclasses import dataclass, field
 
 import mpmath
 import sympy
 
+from .convolution import Convolution, convolve, split_forcing
 from .elements import t
 from .errors import SolveError
-
-
-class NoClosedForm(SolveError):
-    """The input has no closed-form particular solution here (it is not an
-    exponential polynomial)."""
+from .exppoly import NoClosedForm, _mp, _NotFast, _real, exp_poly_terms, numeric_exp_terms
+from .numresponse import NumericResponse, derivative_values, response_expr, sample
 
 __all__ = ["Roots", "OdeSolution", "solve_linear_ode", "char_roots", "particular_solution",
-           "exp_poly_terms", "derivative_values", "numeric_exp_terms", "sample", "tidy", "NoClosedForm", "NUMERIC_DIGITS"]
+           "exp_poly_terms", "derivative_values", "numeric_exp_terms", "sample", "tidy",
+           "NoClosedForm", "NumericResponse", "Convolution", "response_expr", "value_at_zero",
+           "NUMERIC_DIGITS", "ZERO_ROOT"]
 
 #: Digits of numeric characteristic roots.
 NUMERIC_DIGITS = 30
+#: A numeric root (or the real part of a pair) this small relative to the
+#: root's size is round-off of an exact zero and is set to 0.
+ZERO_ROOT = 1e-20
 
 
 @dataclass
@@ -110,8 +114,25 @@ class OdeSolution:
     particular: sympy.Expr
     homogeneous: sympy.Expr          # with constants C1..Cn
     constants: dict                  # Symbol -> value
-    response: sympy.Expr
+    response: object                 # sympy.Expr, or a NumericResponse
     forcing: sympy.Expr
+    convolution: Convolution | None = None   # the part driven by a non-exp-poly forcing
+
+    @property
+    def numeric(self):
+        """True when the response is computed numerically (no closed form)."""
+        return isinstance(self.response, NumericResponse)
+
+
+def value_at_zero(sol):
+    """y(0+) of an :class:`OdeSolution`, exactly: the convolution part of a
+    response vanishes at t = 0 by construction, so it is left out."""
+    y = sol.response
+    if isinstance(y, NumericResponse):
+        return y.at_zero()
+    if sol.convolution is not None and sol.convolution.closed is not None:
+        y = y - sol.convolution.closed
+    return sympy.expand(sympy.expand(y).subs(t, 0))
 
 
 def _pair_derivatives(a, b, j, n):
@@ -144,170 +165,6 @@ def _falling(k, j):
     return sympy.Integer(out)
 
 
-def derivative_values(expr, kmax, times, digits=30):
-    """``[[y^(k)(t) for k in 0..kmax] for t in times]`` of an exponential
-    polynomial, in closed form and ``digits``-digit arithmetic:
-    d^k (P e^{a t}) = e^{a t} sum_m C(k,m) a^(k-m) P^(m)."""
-    mpmath.mp.dps = digits
-    groups = numeric_exp_terms(expr, digits)
-    powers = {}
-    for a in groups:
-        p = [mpmath.mpf(1)]
-        for _ in range(kmax):
-            p.append(p[-1] * a)
-        powers[a] = p
-    out = []
-    for x in times:
-        xt = mpmath.mpf(x)
-        row = [mpmath.mpc(0)] * (kmax + 1)
-        for a, poly in groups.items():
-            e = mpmath.exp(a * xt)
-            deg = max(poly)
-            top = min(kmax, deg)
-            # P^(m)(x), m = 0..top
-            pm = [e * sum(c * math.perm(k, m) * xt ** (k - m)
-                          for k, c in poly.items() if k >= m) for m in range(top + 1)]
-            apow = powers[a]
-            for n in range(kmax + 1):
-                v = apow[n] * pm[0]
-                for m in range(1, min(n, top) + 1):
-                    v += math.comb(n, m) * apow[n - m] * pm[m]
-                row[n] += v
-        out.append([complex(v) for v in row])
-    return out
-
-
-class _NotFast(SolveError):
-    """Not a form the fast reading of an exponential polynomial handles."""
-
-    def __init__(self, message="not an exponential polynomial with numeric exponents"):
-        super().__init__(message)
-
-
-def _mp(x, digits):
-    """A t-free sympy number as an mpmath number."""
-    if isinstance(x, (int, float)):
-        return mpmath.mpf(x)
-    if x.is_Float:
-        return mpmath.mpf(x._mpf_)
-    if x.is_Rational:
-        return mpmath.mpf(x.p) / x.q
-    v = sympy.N(x, digits)
-    re, im = v.as_real_imag()
-    if not (re.is_Number and im.is_Number):
-        raise _NotFast
-    re = mpmath.mpf(re._mpf_) if re.is_Float else mpmath.mpf(int(re.p)) / int(re.q)
-    if im == 0:
-        return re
-    im = mpmath.mpf(im._mpf_) if im.is_Float else mpmath.mpf(int(im.p)) / int(im.q)
-    return mpmath.mpc(re, im)
-
-
-def _real(x):
-    """The real part of an mpmath number (the constants of a real basis)."""
-    return x.real if isinstance(x, mpmath.mpc) else x
-
-
-def _rate(arg):
-    """c of an argument ``c*t`` (a sympy number), else _NotFast."""
-    if arg == t:
-        return sympy.Integer(1)
-    c, rest = arg.as_independent(t, as_Add=False)
-    if rest != t or not c.is_number:
-        raise _NotFast
-    return c
-
-
-def _fast_exp_terms(expr, digits):
-    groups = {}
-    for term in sympy.Add.make_args(expr):
-        k = 0
-        parts = [(sympy.Integer(0), mpmath.mpf(1))]       # (exponent, coefficient)
-        for f in sympy.Mul.make_args(term):
-            if not f.has(t):
-                c = _mp(f, digits)
-                parts = [(a, v * c) for a, v in parts]
-            elif f == t:
-                k += 1
-            elif f.is_Pow and f.base == t and f.exp.is_Integer and f.exp > 0:
-                k += int(f.exp)
-            elif isinstance(f, sympy.exp):
-                r = _rate(f.args[0])
-                parts = [(a + r, v) for a, v in parts]
-            elif isinstance(f, (sympy.cos, sympy.sin)):
-                # Euler: cos wt = (e^{iwt} + e^{-iwt})/2, sin wt = (e^{iwt} - e^{-iwt})/(2i)
-                w = _rate(f.args[0])
-                up, down = (mpmath.mpf(0.5), mpmath.mpf(0.5)) if isinstance(f, sympy.cos) \
-                    else (mpmath.mpc(0, -0.5), mpmath.mpc(0, 0.5))
-                parts = [(a + sympy.I * w, v * up) for a, v in parts] + \
-                    [(a - sympy.I * w, v * down) for a, v in parts]
-            else:
-                raise _NotFast
-        for a, v in parts:
-            group = groups.setdefault(a, {})
-            group[k] = group.get(k, 0) + v
-    return _merged((_mp(a, digits), p) for a, p in groups.items())
-
-
-def _merged(pairs):
-    """``{a: {k: c}}`` from (a, {k: c}) pairs, adding the coefficients of
-    exponents that are equal as numbers (as ``-1`` and ``-1.0``)."""
-    out = {}
-    for a, p in pairs:
-        q = out.setdefault(a, {})
-        for k, c in p.items():
-            q[k] = q.get(k, 0) + c
-    return out
-
-
-def numeric_exp_terms(expr, digits=30):
-    """``{a: {k: c}}`` with ``expr = sum c t^k e^{a t}``, as mpmath numbers
-    (memoised: a response is read by several checks; the caller gets copies)."""
-    hit = _numeric_exp_terms(expr, digits)
-    mpmath.mp.dps = digits
-    return {a: dict(p) for a, p in hit.items()}
-
-
-@functools.lru_cache(maxsize=256)
-def _numeric_exp_terms(expr, digits):
-    """``{a: {k: c}}`` with ``expr = sum c t^k e^{a t}``, as mpmath numbers.
-
-    A fast reading of the forms a response takes (numbers times powers of t,
-    exponentials, sines and cosines of multiples of t); anything else goes
-    through :func:`exp_poly_terms`.
-    """
-    mpmath.mp.dps = digits
-    if isinstance(expr, int):
-        expr = sympy.Integer(expr)
-    elif isinstance(expr, float):
-        expr = sympy.Float(expr, digits)
-    try:
-        return _fast_exp_terms(expr, digits)
-    except _NotFast:
-        pass
-    pairs = []
-    for a, P in exp_poly_terms(expr).items():
-        coeffs = sympy.Poly(P, t).all_coeffs()[::-1]
-        pairs.append((_mp(a, digits), {k: _mp(c, digits) for k, c in enumerate(coeffs)
-                                       if c != 0}))
-    return {a: p for a, p in _merged(pairs).items() if p}
-
-
-def sample(expr, ts):
-    """Values (a real numpy array) of an exponential polynomial at the times
-    ``ts``, in double precision: for sketches and peak search."""
-    import numpy as np
-    ts = np.asarray(ts, dtype=float)
-    total = np.zeros(ts.shape, dtype=complex)
-    for a, poly in numeric_exp_terms(expr).items():
-        p = np.zeros(ts.shape, dtype=complex)
-        top = max(poly)
-        for k in range(top, -1, -1):              # Horner in t
-            p = p * ts + complex(poly.get(k, 0))
-        total += p * np.exp(complex(a) * ts)
-    return total.real
-
-
 def _s():
     return sympy.Dummy("s")
 
@@ -325,6 +182,14 @@ def char_roots(coeffs, *, symbolic=False, hint=None):
     exact = True
     if q.degree() <= 0:
         return Roots([], [], True, symbolic)
+    # s = 0 is a root exactly when the constant coefficient is exactly zero:
+    # taken out here, so that no root finder returns it as round-off
+    zeros = 0
+    while zeros < len(coeffs) and coeffs[zeros] == 0:
+        zeros += 1
+    if zeros and not symbolic:
+        real.append((sympy.Integer(0), zeros))
+        q = sympy.Poly(sum(c * s ** k for k, c in enumerate(coeffs[zeros:])), s)
     if symbolic:
         _, factors = sympy.factor_list(q.as_expr(), s)
         for f, m in factors:
@@ -366,8 +231,10 @@ def char_roots(coeffs, *, symbolic=False, hint=None):
             exact = False
             found = _polished_roots(f)
             if found is None:              # clustered roots: mpmath's own iteration
-                for r in f.nroots(n=NUMERIC_DIGITS, maxsteps=500):
-                    _classify(r, m, real, pairs, numeric=True)
+                rs = f.nroots(n=NUMERIC_DIGITS, maxsteps=500)
+                big = max(abs(r) for r in rs)
+                for r in rs:
+                    _classify(r, m, real, pairs, numeric=True, size=big)
             else:
                 rs, ps = found
                 real += [(x, m) for x in rs]
@@ -422,69 +289,43 @@ def _polished_roots(f):
                 if abs(roots[i] - roots[j]) <= sep * max(1, abs(roots[i])):
                     return None
         tol = mpmath.mpf(10) ** (-(NUMERIC_DIGITS - 8))
+        big = max(abs(z) for z in roots)
         real, upper, lower = [], [], []
         for z in roots:
             if abs(z.imag) < tol * max(1, abs(z)):
-                real.append(sympy.Float(z.real, NUMERIC_DIGITS))
+                real.append(_snap(z.real, big))
             elif z.imag > 0:
                 upper.append(z)
             else:
                 lower.append(z)
         if len(upper) != len(lower):
             return None
-        pairs = [(sympy.Float(z.real, NUMERIC_DIGITS), sympy.Float(z.imag, NUMERIC_DIGITS))
-                 for z in upper]
+        pairs = [(_snap(z.real, abs(z)), sympy.Float(z.imag, NUMERIC_DIGITS)) for z in upper]
     return real, pairs
 
 
-def _classify(r, m, real, pairs, numeric=False):
+def _snap(x, size):
+    """A numeric root part as a sympy number: exactly 0 when it is round-off
+    (below ZERO_ROOT of ``size``), else a NUMERIC_DIGITS-digit Float."""
+    if abs(x) <= ZERO_ROOT * abs(size):
+        return sympy.Integer(0)
+    return sympy.Float(x, NUMERIC_DIGITS)
+
+
+def _classify(r, m, real, pairs, numeric=False, size=None):
     re, im = r.as_real_imag()
     if numeric:
         tol = sympy.Float(10) ** (-(NUMERIC_DIGITS - 8)) * max(1, abs(r))
         if abs(im) < tol:
-            real.append((sympy.Float(re, NUMERIC_DIGITS), m))
+            real.append((_snap(re, size if size is not None else abs(r)), m))
         elif im > 0:
-            pairs.append(((sympy.Float(re, NUMERIC_DIGITS), sympy.Float(im, NUMERIC_DIGITS)), m))
+            pairs.append(((_snap(re, abs(r)), sympy.Float(im, NUMERIC_DIGITS)), m))
         return
     re, im = sympy.radsimp(sympy.nsimplify(re) if re.is_Float else re), sympy.radsimp(im)
     if im == 0:
         real.append((re, m))
     elif (im > 0) is sympy.true or im.is_positive:
         pairs.append(((re, im), m))
-
-
-def exp_poly_terms(expr):
-    """Split ``expr(t)`` into ``{a: P(t)}`` with ``expr = sum P(t) e^{a t}``.
-
-    Raises SolveError when expr is not an exponential polynomial.
-
-    >>> exp_poly_terms(3 + t * sympy.exp(-2 * t))
-    {0: 3, -2: t}
-    """
-    expr = sympy.Integer(expr) if isinstance(expr, int) else expr
-    e = sympy.expand(expr.rewrite(sympy.exp), power_exp=True)
-    out = {}
-    for term in sympy.Add.make_args(e):
-        a = sympy.Integer(0)
-        poly = sympy.Integer(1)
-        for f in sympy.Mul.make_args(term):
-            if isinstance(f, sympy.exp) or (f.is_Pow and f.base == sympy.E):
-                arg = f.exp if f.is_Pow else f.args[0]
-                lin = sympy.Poly(sympy.expand(arg), t) if arg.has(t) else None
-                if lin is None:
-                    poly *= f
-                    continue
-                if lin.degree() > 1:
-                    raise NoClosedForm(f"the input term {term} is not an exponential polynomial")
-                c1, c0 = (lin.all_coeffs() + [0])[:2] if lin.degree() == 1 else (0, arg)
-                a += c1
-                poly *= sympy.exp(c0)
-            else:
-                if f.has(t) and not (f.is_polynomial(t)):
-                    raise NoClosedForm(f"the input term {term} is not an exponential polynomial")
-                poly *= f
-        out[a] = out.get(a, 0) + poly
-    return {a: sympy.expand(p) for a, p in out.items() if sympy.expand(p) != 0}
 
 
 def _is_zero(c):
@@ -564,9 +405,53 @@ def particular_solution(coeffs, forcing):
     return yp
 
 
+def _fit(roots, rows, rhs, symbolic):
+    """The constants of the basis with the derivative rows ``rows`` at 0
+    equal to ``rhs``: one linear solve (exact, or in extended precision)."""
+    n = len(rhs)
+    if roots.exact:
+        sol = sympy.Matrix(rows).LUsolve(sympy.Matrix(rhs))
+        return [sympy.radsimp(sympy.cancel(x)) if not symbolic else sympy.factor(sympy.cancel(x))
+                for x in sol]
+    # numeric roots: one LU solve in extended precision (the matrix is a
+    # confluent Vandermonde one and may be ill-conditioned)
+    with mpmath.workdps(NUMERIC_DIGITS + 15):
+        try:
+            Am = mpmath.matrix([[_mp(x, NUMERIC_DIGITS + 15) for x in r] for r in rows])
+            bm = mpmath.matrix([_mp(x, NUMERIC_DIGITS + 15) for x in rhs])
+            xm = mpmath.lu_solve(Am, bm)
+        except (_NotFast, ZeroDivisionError):
+            raise SolveError("the initial conditions give a singular system") from None
+        sol = [sympy.Float(_real(xm[i]), NUMERIC_DIGITS) for i in range(n)]
+    big = max([abs(x) for x in sol] + [sympy.Integer(1)])
+    return [sympy.Integer(0) if abs(x) < big * sympy.Float("1e-20") else _clean(x) for x in sol]
+
+
+def impulse_response(coeffs, roots, rows=None, *, symbolic=False):
+    """h(t): the homogeneous solution with ``h(0) = ... = h^(n-2)(0) = 0``
+    and ``h^(n-1)(0) = 1/a_n`` (the response to a unit impulse of the forcing).
+
+    >>> impulse_response([2, 1], char_roots([2, 1]))
+    exp(-2*t)
+    """
+    n = len(coeffs) - 1
+    rows = roots.derivatives_at_zero(n) if rows is None else rows
+    rhs = [sympy.Integer(0)] * (n - 1) + [sympy.Integer(1) / coeffs[n]]
+    cs = _fit(roots, rows, rhs, symbolic)
+    h = sum((c * f for c, f in zip(cs, roots.basis())), sympy.Integer(0))
+    return _clean(sympy.expand(h)) if not roots.exact else h
+
+
 def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None):
     """Solve ``sum coeffs[k] y^(k) = forcing`` on t > 0 with
     ``y^(k)(0+) = initial[k]``.
+
+    The exponential-polynomial terms of the forcing get their particular
+    solution by undetermined coefficients; any other terms g(t), the
+    convolution with the impulse response (zero initial values, so the
+    constants fit as before): in closed form where one is found, else a
+    :class:`~symdyn.convolution.NumericResponse` (not for ``symbolic``,
+    which raises :class:`NoClosedForm`).
 
     >>> sol = solve_linear_ode([2, 5], 10, [0])
     >>> sol.response
@@ -580,7 +465,8 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None):
         y = sympy.expand(forcing / coeffs[0])
         return OdeSolution(Roots([], [], True, symbolic), y, sympy.Integer(0), {}, y, forcing)
     roots = char_roots(coeffs, symbolic=symbolic, hint=hint)
-    yp = particular_solution(coeffs, forcing) if forcing != 0 else sympy.Integer(0)
+    exp_part, rest = split_forcing(forcing) if forcing != 0 else (sympy.Integer(0),) * 2
+    yp = particular_solution(coeffs, exp_part) if exp_part != 0 else sympy.Integer(0)
     basis = roots.basis()
     if len(basis) != n:
         raise SolveError(f"found {len(basis)} characteristic roots for an order-{n} ODE")
@@ -592,27 +478,8 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None):
     for k in range(n):
         rhs.append(initial[k] - d.subs(t, 0))
         d = sympy.diff(d, t)
-    A = sympy.Matrix(rows)
-    b = sympy.Matrix(rhs)
-    if roots.exact:
-        sol = A.LUsolve(b)
-        sol = [sympy.radsimp(sympy.cancel(x)) if not symbolic else sympy.factor(sympy.cancel(x))
-               for x in sol]
-    else:
-        # numeric roots: one LU solve in extended precision (the matrix is a
-        # confluent Vandermonde one and may be ill-conditioned)
-        with mpmath.workdps(NUMERIC_DIGITS + 15):
-            try:
-                Am = mpmath.matrix([[_mp(x, NUMERIC_DIGITS + 15) for x in r] for r in rows])
-                bm = mpmath.matrix([_mp(x, NUMERIC_DIGITS + 15) for x in rhs])
-                xm = mpmath.lu_solve(Am, bm)
-            except (_NotFast, ZeroDivisionError):
-                raise SolveError("the initial conditions give a singular system") from None
-            sol = [sympy.Float(_real(xm[i]), NUMERIC_DIGITS) for i in range(n)]
+    sol = _fit(roots, rows, rhs, symbolic)
     if not roots.exact:
-        big = max([abs(x) for x in sol] + [sympy.Integer(1)])
-        sol = [sympy.Integer(0) if abs(x) < big * sympy.Float("1e-20") else _clean(x)
-               for x in sol]
         yp = _clean(yp)           # (the basis functions are rounded with y below)
     constants = dict(zip(consts, sol))
     y = yp + sum((c * f for c, f in zip(sol, basis)), sympy.Integer(0))
@@ -621,7 +488,22 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None):
     if symbolic:
         y = tidy(y)
         yp = tidy(yp)
-    return OdeSolution(roots, yp, yh, constants, y, forcing)
+    conv = None
+    if rest != 0:
+        h = impulse_response(coeffs, roots, rows, symbolic=symbolic)
+        conv = convolve(h, rest, coeffs[n], n, symbolic=symbolic)
+        if conv.closed is None:
+            if symbolic:
+                raise NoClosedForm(f"the convolution of the input term {rest} with the "
+                                   "impulse response has no closed form here")
+            conv.exp_particular = yp
+            y = NumericResponse(y, h, rest, coeffs[n], n)
+            yp = yp + conv.integral
+        else:
+            closed = conv.closed if roots.exact else _clean(conv.closed)
+            conv.closed, conv.exp_particular = closed, yp
+            y, yp = y + closed, yp + closed
+    return OdeSolution(roots, yp, yh, constants, y, forcing, conv)
 
 
 def tidy(expr):

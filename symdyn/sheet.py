@@ -13,7 +13,9 @@ import sympy
 
 from .elements import Passive, Source, TwoPort
 from .figures import graph_layout, sketch_data
+from .convolution import SPECIAL
 from .latex import dot_latex, latex, name_latex, number, term_list_latex
+from .response import response_expr
 
 __all__ = ["sheet_context", "ode_latex", "deriv_latex"]
 
@@ -269,7 +271,8 @@ def _output(sol, res):
          if not out.displacement and y not in an.state_space.states else None,
          "cancelled": None, "numeric_ode": None, "solution": None, "symbolic": None,
          "symbolic_lines": None, "cancelled_zero": False,
-         "figures": None, "checks": res.checks, "sketch": None, "note": res.note}
+         "figures": None, "checks": res.checks, "sketch": None, "note": res.note,
+         "values_given": res.values_given}
     if out.displacement:
         el = out.of_element
         b = next(b for b in an.graph.branches if b.element.name == el)
@@ -296,7 +299,7 @@ def _output(sol, res):
     if solved is not None:
         d["solution"] = _solution_part(res, solved, y, numeric=res.solution is not None)
     if res.symbolic is not None and res.solution is not None:
-        d["symbolic"] = latex(res.response_symbolic)
+        d["symbolic"] = latex(response_expr(res.response_symbolic))
         lines = response_lines(res.response_symbolic)
         d["symbolic_lines"] = lines if len(lines) <= 3 else None
     if res.figures:
@@ -366,10 +369,28 @@ def _solution_part(res, solved, y, numeric):
             "jumps": [_jump_words(j) for j in res.jumps],
             "constants": [{"name": latex(c), "value": latex(v)}
                           for c, v in solved.constants.items()],
-            "response": latex(solved.response), "numeric": numeric,
-            "response_lines": response_lines(solved.response),
-            "full_order": res.full_order}
+            "response": latex(response_expr(solved.response)), "numeric": numeric,
+            "response_lines": response_lines(response_expr(solved.response)),
+            "full_order": res.full_order,
+            "convolution": _convolution_part(solved, y, n) if solved.convolution else None}
     return part
+
+
+def _convolution_part(solved, y, n):
+    """The convolution route of an input that is no exponential polynomial:
+    what the sheet says about it, from what the solver recorded."""
+    conv = solved.convolution
+    exp_forcing = sympy.expand(solved.forcing - conv.rest)
+    yc = "{" + name_latex(y) + "}_c"
+    return {"rest": latex(conv.rest), "impulse": latex(conv.impulse),
+            "exp_forcing": response_lines(exp_forcing) if exp_forcing != 0 else None,
+            "exp_particular": response_lines(conv.exp_particular)
+            if exp_forcing != 0 and conv.exp_particular is not None else None,
+            "name": yc, "order": n,
+            "integral": latex(conv.integral),
+            "closed": response_lines(conv.closed) if conv.closed is not None else None,
+            "functions": [SPECIAL[f] for f in conv.functions],
+            "numeric": conv.closed is None}
 
 
 def _equivalent(e, problem):

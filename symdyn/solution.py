@@ -15,8 +15,8 @@ import sympy
 from .analysis import analyze
 from .elements import t
 from .errors import SolveError
-from .response import NoClosedForm
-from .response import NUMERIC_DIGITS, char_roots, solve_linear_ode
+from .response import (NUMERIC_DIGITS, NoClosedForm, char_roots, derivative_values,
+                       solve_linear_ode, value_at_zero)
 from .initial import initial_values, numeric_system
 from .verify import probe_values, verify_output
 
@@ -46,6 +46,7 @@ class OutputSolution:
     checks: list = field(default_factory=list)
     note: str | None = None
     transfer: list = field(default_factory=list)
+    values_given: bool = False     # every value the numeric response needs is given
 
     @property
     def ode(self):
@@ -139,14 +140,21 @@ def _solve_one(analysis, out, subs, symbolic):
         before += (ns.C * ns.x0)[0]
     before += sum((ns.D[0, k] * ns.u_before[k] for k in range(len(ns.inputs))),
                   sympy.Integer(0))
+    if any(not _finite(v) for v in y0):
+        raise NoClosedForm("the input (or a derivative of it the initial values need) is "
+                           "unbounded at t = 0+")
     g = _forcing(rhs, ns)
     sol = solve_linear_ode(lhs[:order + 1], g, y0, symbolic=symbolic,
                            hint=problem.substitutions if symbolic else None)
-    after = sympy.expand(sol.response.subs(t, 0))
+    after = value_at_zero(sol)
     if sympy.expand(after - before) != 0:
         jumps = jumps + [{"variable": out.name, "before": sympy.expand(before), "after": after,
                           "cause": "output", "source": None}]
     return lhs, rhs, full, y0, jumps, g, sol
+
+
+def _finite(v):
+    return not isinstance(v, sympy.Basic) or not v.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo)
 
 
 def _s_order(p):
@@ -168,12 +176,15 @@ def _verify_symbolic_by_probe(analysis, out, res):
         *_, sol = _solve_one(analysis, out, probe, False)
     except SolveError:
         return
-    y_num = sol.response
     y_sym = res.response_symbolic.xreplace(probe)
     worst = 0.0
-    for x in (0.3, 0.9, 1.7, 3.1):
-        a = complex(sympy.N(y_sym.subs(t, x), 20))
-        b = complex(sympy.N(y_num.subs(t, x), 20))
+    times = (0.3, 0.9, 1.7, 3.1)
+    nums = derivative_values(sol.response, 0, times, 20)
+    try:
+        syms = derivative_values(y_sym, 0, times, 20)
+    except (TypeError, ValueError, ZeroDivisionError, SolveError):
+        syms = [[complex("nan")]] * len(times)
+    for (a,), (b,) in zip(syms, nums):
         worst = max(worst, abs(a - b) / max(abs(b), 1e-12))
     if not worst < 1e-8:
         res.response_symbolic = res.symbolic = None
@@ -226,14 +237,14 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
             exprs.append(src.input.smooth_part())
             exprs.append(src.input.impulse_area())
         exprs += list(problem.initial.values())
-        numeric_ok = _has_values(problem, exprs)
+        numeric_ok = res.values_given = _has_values(problem, exprs)
         if numeric_ok:
             try:
                 lhs, rhs, full, y0, jumps, g, sol = _solve_one(analysis, out, subs, False)
             except NoClosedForm as exc:
-                # an input with no closed-form particular solution: the ODE and
-                # the state equations stand, the response is not given
-                res.note = f"no closed-form response: {exc.message}"
+                # an input the response cannot be given for (unbounded): the
+                # ODE and the state equations stand, the response is not given
+                res.note = f"no response for t > 0: {exc.message}"
                 numeric_ok = False
             else:
                 res.ode_lhs, res.ode_rhs, res.full_order = lhs, rhs, full
@@ -248,6 +259,10 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
                     res.initial, res.jumps, res.forcing = y0s, jumps_s, gs
                     res.full_order = full_s
                     res.ode_lhs, res.ode_rhs = list(out.ode.lhs), dict(out.ode.rhs)
+            except NoClosedForm as exc:
+                res.symbolic = res.response_symbolic = None
+                if not numeric_ok and res.note is None:
+                    res.note = f"no closed form in the symbols: {exc.message}"
             except (SolveError, NotImplementedError, ValueError, TypeError):
                 res.symbolic = res.response_symbolic = None
         if res.response is None and res.response_symbolic is None and not numeric_ok:

@@ -5,8 +5,11 @@
    (two independent routes from the same graph);
 2. the ODE residual of the response at several times;
 3. its 0+ values against the conditions carried from 0-;
-4. the state equations solved numerically (the inputs as the output of a
-   linear exosystem, the joint system by its matrix exponential) at several times;
+4. the state equations solved numerically at several times: exponential-
+   polynomial inputs as the output of a linear exosystem, the joint system by
+   its matrix exponential; any other input by the convolution of the state
+   equations, ``x(t) = e^{At} x(0+) + integral_0^t e^{A(t-tau)} (B u + E u')
+   dtau``, by Gauss-Legendre quadrature;
 5. the symbolic response, with the values put in, against the numeric one.
 
 A failed check raises :class:`~symdyn.errors.VerificationError`.
@@ -25,6 +28,7 @@ from .initial import initial_values, numeric_system
 from .keyfigures import key_figures
 from .ode import evaluate
 from .prestate import column
+from .exppoly import at_zero_plus, is_exp_poly
 from .response import derivative_values, numeric_exp_terms
 
 np = lazy("numpy")
@@ -172,8 +176,11 @@ def verify_output(analysis, res, subs, numeric_ok):
     _check(res, "initial_conditions", worst < RESIDUAL_TOL, worst, RESIDUAL_TOL)
     # 3. the state equations solved numerically (matrix exponential)
     worst = _simulate(analysis, res, subs, times, [row[0] for row in table[1:]])
+    exo = all(is_exp_poly(u) for u in numeric_system(analysis, res.analysis, subs).u)
     _check(res, "simulation", worst < SIMULATION_TOL, worst, SIMULATION_TOL,
-           "(the state equations solved by their matrix exponential)")
+           "(the state equations solved by their matrix exponential)" if exo else
+           "(the state equations' convolution integral, by Gauss-Legendre quadrature with "
+           "their matrix exponential)")
     # 4. the symbolic response against the numeric one
     if res.response_symbolic is not None:
         ys = res.response_symbolic.xreplace(subs)
@@ -243,7 +250,8 @@ def _exosystem(inputs, digits=30):
 def _simulate(analysis, res, subs, times, response_values):
     """The output from the state equations, independently of the ODE: the
     inputs as the output of a linear exosystem, and the joint linear system
-    solved exactly by its matrix exponential at each time."""
+    solved exactly by its matrix exponential at each time (other inputs:
+    :func:`_convolution_simulation`). Returns the relative error."""
     ns = numeric_system(analysis, res.analysis, subs)
     _, _, x0p = initial_values(ns, 1)
     n = len(ns.states)
@@ -256,6 +264,9 @@ def _simulate(analysis, res, subs, times, response_values):
             np.zeros(M.shape, dtype=complex)
 
     A, B, E, C, D, F = (fl(M) for M in (ns.A, ns.B, ns.E, ns.C, ns.D, ns.F))
+    if m and not all(is_exp_poly(u) for u in ns.u):
+        sim, parts = _convolution_simulation(ns, (A, B, E, C, D, F), fl(x0p).reshape(-1), times)
+        return _relative_error(res, response_values, sim, parts)
     S, Cu, w0 = _exosystem(ns.u) if m else (np.zeros((0, 0)), np.zeros((0, 0)), np.zeros(0))
     # the exosystem must reproduce the inputs (checked against sympy's values)
     for x in (0.0, float(times[2])):
@@ -290,6 +301,12 @@ def _simulate(analysis, res, subs, times, response_values):
         parts = max(parts, gain * float(np.abs(X).max(initial=0.0)))
         yv = (Cj @ X)[0]
         sim.append(yv.real)
+    return _relative_error(res, response_values, sim, parts)
+
+
+def _relative_error(res, response_values, sim, parts):
+    """The largest difference of the response from the simulated output,
+    relative to the output's size."""
     an = [v.real for v in response_values]
     # the scale is the output's own size (not that of its derivatives at 0+,
     # which may be larger by orders of magnitude and hide a wrong response);
@@ -299,3 +316,57 @@ def _simulate(analysis, res, subs, times, response_values):
     scale = max([abs(v) for v in an] + [abs(complex(v.evalf(20))) for v in res.initial[:1]]
                 + [1e-6 * parts, 1e-12])
     return max(abs(a - b) for a, b in zip(an, sim)) / scale
+
+
+def _convolution_simulation(ns, mats, x0p, times, nodes=16):
+    """The output at ``times`` from the state equations for inputs that are
+    not exponential polynomials: with ``z = x - E u`` (so ``z' = A z + K u``,
+    ``K = A E + B``), ``z(t) = e^{At} z(0+) + integral_0^t e^{A(t - tau)} K u(tau) dtau``,
+    stepped from one time to the next over panels of Gauss-Legendre nodes
+    (the matrix exponentials by :func:`_expm`), the panels doubled until two
+    counts agree; then ``y = C (z + E u) + D u + F u'``."""
+    A, B, E, C, D, F = mats
+    K = A @ E + B
+    us = [sympy.lambdify(t, u, modules="numpy") for u in ns.u]
+    dus = [sympy.lambdify(t, sympy.diff(u, t), modules="numpy") for u in ns.u]
+
+    def inputs(fs, x):
+        x = np.asarray(x, dtype=float)
+        with np.errstate(all="ignore"):
+            return np.array([np.broadcast_to(np.asarray(f(x), dtype=complex), x.shape)
+                             for f in fs])
+
+    z = x0p - E @ np.array([complex(sympy.N(at_zero_plus(u), 20)) for u in ns.u])
+    xg, wg = np.polynomial.legendre.leggauss(nodes)
+
+    def advance(z, a, b, panels):
+        h = (b - a) / panels
+        s = 0.5 * h * (xg + 1.0)                      # node offsets in a panel
+        step = _expm(A * h)
+        kern = [_expm(A * (h - sj)) @ K * (0.5 * h * wj) for sj, wj in zip(s, wg)]
+        for p in range(panels):
+            uv = inputs(us, a + p * h + s)            # (inputs, nodes)
+            z = step @ z + sum(kern[j] @ uv[:, j] for j in range(nodes))
+        return z
+
+    sim, parts, at = [], 0.0, 0.0
+    gain = float(np.abs(C).sum() + np.abs(C @ E + D).sum() + np.abs(F).sum())
+    for x in times:
+        x = float(x)
+        if x > at:
+            panels, prev = 4, advance(z, at, x, 4)
+            while panels < 4096:
+                panels *= 2
+                new = advance(z, at, x, panels)
+                done = np.abs(new - prev).max(initial=0.0) <= 1e-12 * max(
+                    1.0, float(np.abs(new).max(initial=0.0)))
+                prev = new
+                if done:
+                    break
+            z, at = prev, x
+        u = inputs(us, [x])[:, 0]
+        du = inputs(dus, [x])[:, 0]
+        y = (C @ (z + E @ u) + D @ u + F @ du)[0]
+        parts = max(parts, gain * float(max(np.abs(z).max(initial=0.0), np.abs(u).max())))
+        sim.append(y.real)
+    return sim, parts

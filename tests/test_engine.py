@@ -347,12 +347,18 @@ def test_two_sources_superpose_with_their_signs():
     assert sympy.simplify(out.response - (-1 + sympy.exp(-2 * t))) == 0
 
 
-def test_input_without_closed_form_keeps_the_ode():
+def test_input_that_is_no_exponential_polynomial_keeps_the_ode():
+    """sqrt(t) is no exponential polynomial (issue #20, 7): the response is the
+    convolution, by hand v' + v = sqrt(t), v(0) = 0 gives
+    v = sqrt(t) - (sqrt(pi)/2) e^{-t} erfi(sqrt(t)) (it was refused before)."""
+    from scipy.special import erfi
     p = _md([{"kind": "force_source", "name": "F", "nodes": ["g", "1"], "input": "expression",
               "expression": "sqrt(t)"}], {"M": 1, "b": 1})
     out = solve(p).output("v_M")
-    assert out.response is None and "closed-form" in out.note
     assert [str(c) for c in out.analysis.ode.lhs] == ["b", "M"]
+    for x in (0.2, 1.0, 3.5):
+        want = np.sqrt(x) - np.sqrt(np.pi) / 2 * np.exp(-x) * erfi(np.sqrt(x))
+        assert abs(complex(out.response.subs(T_, x).evalf(20)) - want) < 1e-10
 
 
 def test_eighth_order_chain_against_nodal_simulation():
