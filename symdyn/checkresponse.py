@@ -27,7 +27,7 @@ from ._verdict import (Finding, Verdict, _expr, _number, _read, _same, _unknown_
 from .errors import ExpressionError, SolveError
 from .exprparse import (KNOWN_FUNCTIONS, TIME, UnknownNameError, linear_terms,
                         parse_expression, parse_ode)
-from .response import exp_poly_terms
+from .response import NumericResponse, exp_poly_terms
 from .solution import solve
 
 __all__ = ["check_response", "RESPONSE_TOLERANCE"]
@@ -105,6 +105,8 @@ def _compare_response(problem, output, y, res):
     values = problem.substitutions
     used = y.free_symbols & set(problem.symbols.values())
     subs = {s: v for s, v in values.items() if s not in used}
+    if isinstance(res.response, NumericResponse):
+        return _compare_numeric(y.xreplace(values), res.response, output)
     ref_sym, ref_num = res.response_symbolic, res.response
     if ref_num is None and ref_sym is not None and not ref_sym.xreplace(values).free_symbols - {t}:
         ref_num = ref_sym.xreplace(values)
@@ -122,6 +124,33 @@ def _compare_response(problem, output, y, res):
     if numeric:
         return [] if right else _diagnose(y.xreplace(values), ref_num, output, None)
     raise SolveError(f"cannot check a response of {output}: the engine found no closed form")
+
+
+def _compare_numeric(y, ref, output):
+    """Findings on ``y`` against a response known only numerically (a
+    :class:`~symdyn.numresponse.NumericResponse`): its values at sample
+    times over the span of the modes, and where they differ, its 0+ value."""
+    if y.free_symbols - {t}:
+        raise SolveError(f"cannot check a response of {output} in symbols: the engine's "
+                         "response has no closed form (it is computed numerically)")
+    times = _times(ref.h)           # over the span of its modes
+    want = [row[0] for row in ref.values(times, 0, 20)]
+    try:
+        got = [_number(y.xreplace({t: x})) for x in times]
+    except (TypeError, ValueError, ZeroDivisionError):
+        got = [complex("nan")] * len(times)
+    size = max(abs(w) for w in want)
+    if all(abs(a - w) <= RESPONSE_TOLERANCE * size + 1e-12 for a, w in zip(got, want)):
+        return []
+    y0, r0 = _at_zero(y), ref.at_zero()
+    if not _same(y0, r0, RESPONSE_TOLERANCE):
+        return [Finding("initial_value", f"Your response starts at {output}(0+) = {y0}; it "
+                        f"should start at {r0}.", term=f"{output}(0+)", expected=str(r0),
+                        given=str(y0))]
+    x, given, expected = times[5], sympy.N(got[5].real, 6), sympy.N(want[5].real, 6)
+    return [Finding("value", f"Your response differs from the right one (computed "
+                    f"numerically): at t = {x} it gives {given}, the right one {expected}.",
+                    term=output, expected=str(expected), given=str(given))]
 
 
 def _sampler(problem, symbols):

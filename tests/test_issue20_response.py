@@ -301,3 +301,11 @@ def test_char_roots_snap_round_off_real_parts():
     assert all(a == 0 and a.is_Integer for (a, _), _ in r.pairs)
     for (_, w), _ in r.pairs:                    # w^4 - 5 w^2 + 3 = 0
         assert abs(float(w) ** 4 - 5 * float(w) ** 2 + 3) < 1e-12
+
+
+def test_check_response_against_a_numeric_response():
+    """`symdyn check --response` on a problem whose response is only numeric
+    compares values (it crashed on the numeric response)."""
+    from symdyn.checkresponse import check_response
+    verdict = check_response(_problem("tanh(t)", {"M": 1, "b": 2, "F": 1}), "v_M", "t**2/2")
+    assert [f.kind for f in verdict.findings] == ["value"]
