@@ -95,8 +95,17 @@ def split_forcing(forcing):
         if is_exp_poly(term):
             exp_part += term
         else:
-            rest += term
+            rest += _factored(term)
     return exp_part, rest
+
+
+def _factored(term):
+    """A term as a product again: expand writes ``e^{-t}/(1 + t)`` as
+    ``1/(t e^t + e^t)``, which hides its rational part."""
+    try:
+        return sympy.factor(term)
+    except _SYMPY_FAILURES:
+        return term
 
 
 def special_functions(expr):
@@ -248,11 +257,11 @@ def _rational_exp(c1, c0, R, g):
     path: the input is unbounded there (NoClosedForm), unless the whole
     input g is bounded (a removable singularity, as sin(t)/t), then None."""
     try:
-        parts = sympy.apart(R, TAU, full=True).doit()
+        parts = _partial_fractions(R)
     except _SYMPY_FAILURES:
         return None
     total = sympy.Integer(0)
-    for piece in sympy.Add.make_args(parts):
+    for piece in parts:
         if not piece.has(TAU) or piece.is_polynomial(TAU):
             total += sum((coeff * _poly_exp_integral(c1, k) for (k,), coeff in
                           sympy.Poly(piece, TAU).terms()), sympy.Integer(0))
@@ -293,18 +302,50 @@ def _rewrite_trig(g):
     return g.rewrite([sympy.sin, sympy.cos, sympy.sinh, sympy.cosh], sympy.exp)
 
 
+def _distribute(expr):
+    """The terms of ``expr`` with products of sums multiplied out, never
+    touching a denominator (sympy's expand would write ``e^{-t}/(1 + t)``
+    as ``1/(t e^t + e^t)``)."""
+    if expr.is_Add:
+        return [x for a in expr.args for x in _distribute(a)]
+    if expr.is_Mul:
+        terms = [sympy.Integer(1)]
+        for f in expr.args:
+            terms = [a * b for a in terms for b in _distribute(f)]
+        return terms
+    if expr.is_Pow and expr.base.is_Add and expr.exp.is_Integer and 1 < expr.exp <= 8:
+        return _distribute(sympy.Mul(*[expr.base] * int(expr.exp), evaluate=False))
+    return [expr]
+
+
 @functools.lru_cache(maxsize=256)
 def _generic_terms(l, g):
-    """The terms of ``tau^l e^{_C tau} g(tau)``, exponentials merged."""
-    integrand = sympy.expand(TAU ** l * sympy.exp(_C * TAU) * _rewrite_trig(g.xreplace({t: TAU})))
-    return tuple(sympy.powsimp(term, combine="exp") for term in sympy.Add.make_args(integrand))
+    """The terms of ``tau^l e^{_C tau} g(tau)`` as ``(E, R)``: term = e^E R,
+    each term's exponentials gathered into one."""
+    integrand = TAU ** l * sympy.exp(_C * TAU) * _rewrite_trig(g.xreplace({t: TAU}))
+    return tuple(_split_exp(term) for term in _distribute(integrand))
+
+
+@functools.lru_cache(maxsize=256)
+def _partial_fractions(R):
+    """The partial fractions of a rational R over the complex numbers: over
+    the rationals first (fast), then each irreducible denominator of degree
+    > 1 split into its roots."""
+    out = []
+    for piece in sympy.Add.make_args(sympy.apart(R, TAU)):
+        _, den = piece.as_numer_denom()
+        if sympy.degree(den, TAU) > 1 and any(
+                sympy.degree(f, TAU) > 1 for f, _ in sympy.factor_list(den, TAU)[1]):
+            out += sympy.Add.make_args(sympy.apart(piece, TAU, full=True).doit())
+        else:
+            out.append(piece)
+    return tuple(out)
 
 
 def _moment(c, l, g):
     """``integral_0^t tau^l e^{c tau} g(tau) dtau`` in closed form, or None."""
     total = sympy.Integer(0)
-    for term in _generic_terms(l, g):
-        E, R = _split_exp(term)
+    for E, R in _generic_terms(l, g):
         part = None
         degree = sympy.degree(E, TAU) if E.is_polynomial(TAU) else None
         if degree is not None and degree <= 1 and R.is_rational_function(TAU) and \
@@ -320,6 +361,7 @@ def _moment(c, l, g):
                 (coeff * _poly_exp_integral(c1, k) for (k,), coeff in
                  sympy.Poly(R, TAU).terms()), sympy.Integer(0))
         if part is None:
+            term = sympy.exp(E) * R
             F = _antiderivative(term.xreplace({_C: c}) if c == 0 else term)
             if F is not None:
                 part = _between(F.xreplace({_C: c}), TAU, 0, t)
@@ -352,7 +394,7 @@ def _closed(h, g):
 def convolve(h, g, lead, order, *, symbolic=False):
     """The :class:`Convolution` of the impulse response h with the rest g of
     the forcing. A closed form is kept only when it agrees with the
-    quadrature at :data:`CHECK_TIMES` (numeric problems; a branch cut
+    numeric convolution at :data:`CHECK_TIMES` (numeric problems; a branch cut
     crossed by a special function would show there); ``lead`` is a_n and
     ``order`` n."""
     closed = _closed(h, g)
@@ -363,13 +405,13 @@ def convolve(h, g, lead, order, *, symbolic=False):
         rates = [abs(complex(sympy.N(r, 20))) for r in exp_poly_terms(h)]
         slow = min([r for r in rates if r > 1e-12] + [1.0])
         times = [x / slow for x in CHECK_TIMES]
-        want = [row[0] for row in ref.values(times, 0)]
+        want = ref.sample(times)          # (Gauss-Legendre: a jump would be O(1))
         try:
-            got = [row[0] for row in function_derivatives(closed, 0, times, 20)]
+            got = [row[0].real for row in function_derivatives(closed, 0, times, 16)]
         except (TypeError, ValueError, ZeroDivisionError, OverflowError):
-            got = [complex("nan")]
+            got = [float("nan")]
         scale = max([abs(v) for v in want] + [1e-300])
-        if not max(abs(a - b) for a, b in zip(got, want)) <= 1e-9 * scale:
+        if not max(abs(a - b) for a, b in zip(got, want)) <= 1e-8 * scale:
             closed = None
     return Convolution(h, g, integral_expr(h, g), closed,
                        special_functions(closed) if closed is not None else [])

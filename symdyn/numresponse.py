@@ -4,11 +4,10 @@ integral has no closed form (:class:`NumericResponse`) by quadrature.
 
 A :class:`NumericResponse` is ``y(t) = closed(t) + integral_0^t h(t - tau)
 g(tau) dtau`` with h the impulse response of the ODE and g the part of the
-forcing that is no exponential polynomial (:mod:`symdyn.convolution`). Its
-values and derivatives come from mpmath quadrature (the checks), its
-samples from Gauss-Legendre quadrature carried from one time to the next
-(the sketch): with ``h = sum c_{a,j} s^j e^{a s}`` both need only
-``J_{a,j}(x) = integral_0^x (x - tau)^j e^{a (x - tau)} g(tau) dtau``.
+forcing that is no exponential polynomial (:mod:`symdyn.convolution`). With
+``h = sum c_{a,j} s^j e^{a s}`` its values and derivatives need only
+``J_{a,j}(x) = integral_0^x (x - tau)^j e^{a (x - tau)} g(tau) dtau``, by
+adaptive Gauss-Legendre quadrature carried from one time to the next.
 """
 
 from __future__ import annotations
@@ -135,72 +134,69 @@ class NumericResponse:
             self._g_derivs[k] = lambda x: at0 if x == 0 else f(x)
         return self._g_derivs[k]
 
-    def values(self, times, kmax, digits=30):
-        """``[[y^(k)(x) for k in 0..kmax] for x in times]`` (complex), the
-        integrals by mpmath quadrature: ``y_c^(k) = integral h^(k)(x - tau)
-        g dtau + sum_{i=n-1}^{k-1} h^(i)(0) g^(k-1-i)(x)``."""
-        base = exp_poly_derivatives(self.closed, kmax, times, digits)
-        with mpmath.workdps(digits):
-            modes = numeric_exp_terms(self.h, digits)
-            dh = _mode_derivatives(modes, kmax + 1)
-            h0 = [sum(p.get(0, 0) for p in d.values()) for d in dh]
-            n = self.order
-            h0[n - 1] = 1 / _mp(self.lead, digits)      # exactly, not from the fitted h
-            g = self._g_derivative(0)
-            keys = [(a, j) for a, p in modes.items() for j in range(max(p) + 1)]
-            rate = max([abs(a) for a in modes] + [mpmath.mpf(1)])
-            out = []
-            for x, row in zip(times, base):
-                xm = mpmath.mpf(x)
-                J = {}
-                if xm != 0:
-                    pieces = max(1, min(64, int(mpmath.ceil(rate * xm / 4))))
-                    pts = [xm * i / pieces for i in range(pieces + 1)]
-                    with mpmath.workdps(min(digits, 20)):
-                        for a, j in keys:
-                            J[a, j] = mpmath.quad(
-                                lambda s, a=a, j=j: (xm - s) ** j * mpmath.exp(a * (xm - s)) * g(s),
-                                pts)
-                new = []
-                for k in range(kmax + 1):
-                    v = mpmath.mpc(row[k])
-                    if xm != 0:
-                        v += sum((c * J[a, j] for a, p in dh[k].items() for j, c in p.items()),
-                                 mpmath.mpc(0))
-                    for i in range(n - 1, k):
-                        v += h0[i] * self._g_derivative(k - 1 - i)(xm)
-                    new.append(complex(v))
-                out.append(new)
-        return out
+    def _modes(self):
+        """``(rates, powers, coef)``: numpy arrays with ``h(s) = sum coef s^power e^{rate s}``."""
+        modes = numeric_exp_terms(self.h)
+        keys = [(a, j) for a, p in modes.items() for j in range(max(p) + 1)]
+        return (np.array([complex(a) for a, _ in keys]), np.array([j for _, j in keys]),
+                [complex(modes[a].get(j, 0)) for a, j in keys], keys, modes)
 
-    def sample(self, ts):
-        """Values at the times ``ts`` (a real numpy array) in double precision:
-        the integrals carried from one time to the next, ``J(b) = e^{a(b-x)}
-        (binomial shift of J(x)) + integral_x^b``, each step by adaptive
-        Gauss-Legendre quadrature."""
-        ts = np.asarray(ts, dtype=float)
-        flat = ts.ravel()
-        base = exp_poly_sample(self.closed, flat)
+    def _integrals(self, times):
+        """``J_{a,j}(x) = integral_0^x (x - tau)^j e^{a (x - tau)} g(tau) dtau`` at
+        each time (rows) for each term of h (columns), complex: carried from
+        one time to the next, ``J(b) = e^{a(b-x)} (binomial shift of J(x)) +
+        integral_x^b``, each step by adaptive Gauss-Legendre quadrature
+        (double precision)."""
         if self._g_np is None:
             self._g_np = _np_callable(self.g)
-        modes = {complex(a): {j: complex(c) for j, c in p.items()}
-                 for a, p in numeric_exp_terms(self.h).items()}
-        rates = np.array([a for a, p in modes.items() for j in range(max(p) + 1)])
-        powers = np.array([j for a, p in modes.items() for j in range(max(p) + 1)])
-        coef = np.array([p.get(j, 0) for a, p in modes.items() for j in range(max(p) + 1)])
-        order = np.argsort(flat, kind="stable")
+        rates, powers, *_ = self._modes()
+        flat = np.asarray(times, dtype=float).ravel()
+        out = np.zeros((len(flat), len(rates)), dtype=complex)
         J = np.zeros(len(rates), dtype=complex)
-        at = 0.0
-        conv = np.zeros(len(flat))
-        scale = [1e-300]
-        for i in order:
+        at, scale = 0.0, [1e-300]
+        for i in np.argsort(flat, kind="stable"):
             x = flat[i]
             if x > at:
                 J = self._shift(J, rates, powers, x - at) + self._piece(at, x, rates, powers,
                                                                         scale)
                 at = x
-            conv[i] = (coef @ J).real if x > 0 else 0.0
-        return (base + conv).reshape(ts.shape)
+            out[i] = J if x > 0 else 0.0
+        return out
+
+    def values(self, times, kmax, digits=30):
+        """``[[y^(k)(x) for k in 0..kmax] for x in times]`` (complex):
+        ``y_c^(k)(x) = integral_0^x h^(k)(x - tau) g(tau) dtau + sum_{i=n-1}^{k-1}
+        h^(i)(0) g^(k-1-i)(x)``, the integrals by :meth:`_integrals` (so
+        about 13 digits, whatever ``digits``)."""
+        base = exp_poly_derivatives(self.closed, kmax, times, digits)
+        _, _, _, keys, modes = self._modes()
+        J = self._integrals(times)
+        n = self.order
+        with mpmath.workdps(digits):
+            dh = _mode_derivatives(modes, kmax + 1)
+            h0 = [sum(p.get(0, 0) for p in d.values()) for d in dh]
+            if n - 1 < len(h0):
+                h0[n - 1] = 1 / _mp(self.lead, digits)  # exactly, not from the fitted h
+            rows = [np.array([complex(dh[k][a].get(j, 0)) for a, j in keys])
+                    for k in range(kmax + 1)]
+            out = []
+            for x, row, Jx in zip(times, base, J):
+                xm = mpmath.mpf(x)
+                new = []
+                for k in range(kmax + 1):
+                    v = complex(row[k]) + complex(rows[k] @ Jx)
+                    for i in range(n - 1, k):
+                        v += complex(h0[i] * self._g_derivative(k - 1 - i)(xm))
+                    new.append(v)
+                out.append(new)
+        return out
+
+    def sample(self, ts):
+        """Values at the times ``ts`` (a real numpy array) in double precision."""
+        ts = np.asarray(ts, dtype=float)
+        _, _, coef, _, _ = self._modes()
+        conv = (self._integrals(ts) @ np.array(coef, dtype=complex)).real
+        return (exp_poly_sample(self.closed, ts.ravel()) + conv).reshape(ts.shape)
 
     @staticmethod
     def _shift(J, rates, powers, d):
@@ -248,9 +244,9 @@ def response_expr(y):
 def function_derivatives(expr, kmax, times, digits=30):
     """Derivatives of a closed-form (special-function) response: mpmath's
     numerical differentiation of its mpmath evaluation (in extra precision,
-    so the derivatives keep about ``digits`` digits; one-sided at t = 0)."""
+    so the derivatives keep about ``min(digits, 20)`` digits; one-sided at t = 0)."""
     f = _mp_callable(expr)
-    with mpmath.workdps(digits):
+    with mpmath.workdps(min(digits, 20)):     # (the checks need some 12 digits)
         out = []
         for x in times:
             xm = mpmath.mpf(x)
