@@ -97,6 +97,25 @@ def test_inverse_input_sketch_samples_are_the_response():
     assert np.allclose(data["y"], _v_first_order(ts), rtol=1e-10, atol=1e-12)
 
 
+def test_exponential_times_inverse_input():
+    """e^{-t}/(1+t): sympy's expand writes it 1/(t e^t + e^t); by hand
+    v = e^{-2t} int_0^t e^{tau}/(1 + tau) dtau = e^{-2t-1} (Ei(t+1) - Ei(1))."""
+    out = _solved("exp(-t)/(1+t)", M=1, b=2, F=1).output("v_M")
+    ts = np.array(TIMES)
+    assert out.response.has(sympy.Ei)
+    assert np.allclose(_values(out.response, TIMES),
+                       np.exp(-2 * ts - 1) * (expi(ts + 1) - expi(1)), rtol=1e-12, atol=1e-14)
+
+
+def test_removable_singularity_is_no_unbounded_input():
+    """sin(t)/t is 1 at t = 0+ (a limit, not a value): a numeric response, not
+    a refusal."""
+    out = _solved("sin(t)/t", M=1, b=2, F=1).output("v_M")
+    assert out.response is not None and out.initial == [0]
+    _, v = _ivp(lambda s: np.sinc(s / np.pi), 1, 2)
+    assert np.allclose(_values(out.response, TIMES), v, rtol=1e-8, atol=1e-10)
+
+
 def test_second_order_inverse_input():
     # M x'' + b x' + k x = 1/(1+t), M = 1, b = 3, k = 2: h = e^{-t} - e^{-2t}, so
     # x = e^{-(t+1)} (Ei(t+1) - Ei(1)) - e^{-2(t+1)} (Ei(2(t+1)) - Ei(2)) and
