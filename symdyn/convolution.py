@@ -30,11 +30,15 @@ import functools
 from dataclasses import dataclass
 
 import sympy
-from sympy.integrals.manualintegrate import manualintegrate
 
+from ._lazy import lazy
 from .elements import t
 from .exppoly import NoClosedForm, exp_poly_terms, is_exp_poly
 from .numresponse import TAU, NumericResponse, function_derivatives, integral_expr
+
+# sympy's rule-based integrator, imported when first needed (it costs as much
+# as a tenth of importing sympy, and most problems never call it)
+_integrals = lazy("sympy.integrals.manualintegrate")
 
 __all__ = ["Convolution", "split_forcing", "convolve", "special_functions", "SPECIAL",
            "CHECK_TIMES"]
@@ -149,7 +153,7 @@ def _generic(F):
 def _antiderivative(f):
     """An integral-free antiderivative in TAU of f (rule-based), or None."""
     try:
-        F = manualintegrate(f, TAU)
+        F = _integrals.manualintegrate(f, TAU)
     except _SYMPY_FAILURES:
         return None
     if F.has(sympy.Integral):

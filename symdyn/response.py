@@ -118,11 +118,6 @@ class OdeSolution:
     forcing: sympy.Expr
     convolution: Convolution | None = None   # the part driven by a non-exp-poly forcing
 
-    @property
-    def numeric(self):
-        """True when the response is computed numerically (no closed form)."""
-        return isinstance(self.response, NumericResponse)
-
 
 def value_at_zero(sol):
     """y(0+) of an :class:`OdeSolution`, exactly: the convolution part of a

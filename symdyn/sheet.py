@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import sympy
 
+from .convolution import SPECIAL
 from .elements import Passive, Source, TwoPort
 from .figures import graph_layout, sketch_data
-from .convolution import SPECIAL
 from .latex import dot_latex, latex, name_latex, number, term_list_latex
 from .response import response_expr
 

@@ -24,11 +24,11 @@ import sympy
 from ._lazy import lazy
 from .elements import t
 from .errors import SolveError, VerificationError
+from .exppoly import at_zero_plus, is_exp_poly
 from .initial import initial_values, numeric_system
 from .keyfigures import key_figures
 from .ode import evaluate
 from .prestate import column
-from .exppoly import at_zero_plus, is_exp_poly
 from .response import derivative_values, numeric_exp_terms
 
 np = lazy("numpy")
@@ -359,7 +359,7 @@ def _convolution_simulation(ns, mats, x0p, times, nodes=16):
                 panels *= 2
                 new = advance(z, at, x, panels)
                 done = np.abs(new - prev).max(initial=0.0) <= 1e-12 * max(
-                    1.0, float(np.abs(new).max(initial=0.0)))
+                    float(np.abs(new).max(initial=0.0)), 1e-300)
                 prev = new
                 if done:
                     break
