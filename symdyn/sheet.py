@@ -360,8 +360,8 @@ def _solution_part(res, solved, y, numeric):
             "roots": _roots_latex(solved.roots), "exact": solved.roots.exact,
             "homogeneous": response_lines(solved.homogeneous) if n else None,
             "particular": response_lines(solved.particular),
-            "forcing": response_lines(res.forcing) if res.forcing is not None and
-            res.forcing != 0 else None,
+            "forcing": response_lines(_forcing_shown(res.forcing, solved)) if res.forcing
+            is not None and res.forcing != 0 else None,
             "initial": [{"k": k, "lhs": (name_latex(y) if k == 0 else
                                          (dot_latex(y) if k == 1 else
                                           f"{name_latex(y)}^{{({k})}}")) + "(0^+)",
@@ -374,6 +374,15 @@ def _solution_part(res, solved, y, numeric):
             "full_order": res.full_order,
             "convolution": _convolution_part(solved, y, n) if solved.convolution else None}
     return part
+
+
+def _forcing_shown(forcing, solved):
+    """The right-hand side as the solver split it (its non-exponential-
+    polynomial rest as a product again, e^{-t}/(t+1) and not 1/(t e^t + e^t))."""
+    conv = solved.convolution
+    if conv is None:
+        return forcing
+    return sympy.expand(forcing - conv.rest) + conv.rest
 
 
 def _convolution_part(solved, y, n):

@@ -228,7 +228,7 @@ def test_sheet_states_the_real_reason(tmp_path, capsys):
     assert main(["solve", str(path)]) == 0
     text = capsys.readouterr().out
     assert "Not all parameters have values" not in text
-    assert "is not an exponential polynomial" in text
+    assert "It is not an exponential polynomial" in text
     assert "undetermined coefficients give no particular solution" in text
     assert "the exponential integral Ei" in text
     assert "\\operatorname{Ei}" in text
