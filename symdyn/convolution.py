@@ -113,9 +113,16 @@ def _factored(term):
 
 
 def special_functions(expr):
-    """Names of the special functions in ``expr`` (sorted)."""
-    return sorted({type(f).__name__ for f in expr.atoms(sympy.Function)
-                   if type(f).__name__ in SPECIAL})
+    """Names of the special functions in ``expr`` (sorted; ``expint(1, z)``,
+    which is how sympy holds ``E1(z)``, as E1)."""
+    names = set()
+    for f in expr.atoms(sympy.Function):
+        name = type(f).__name__
+        if name == "expint" and f.args[0] == 1:
+            name = "E1"
+        if name in SPECIAL:
+            names.add(name)
+    return sorted(names)
 
 
 # -- the closed form ---------------------------------------------------------

@@ -328,3 +328,16 @@ def test_check_response_against_a_numeric_response():
     from symdyn.checkresponse import check_response
     verdict = check_response(_problem("tanh(t)", {"M": 1, "b": 2, "F": 1}), "v_M", "t**2/2")
     assert [f.kind for f in verdict.findings] == ["value"]
+
+
+def test_exponential_integral_on_the_other_side_of_its_cut():
+    """1/(4+(t-3)^2) on an underdamped system: for some modes the path of
+    z = c (tau - p) crosses Ei's branch cut, and -E1(-z) is used instead;
+    against solve_ivp."""
+    out = _solved("1/(4+(t-3)**2)", spring=True, outputs=("x_M",), M=1, b=1, k=4,
+                  F=1).output("x_M")
+    assert isinstance(out.response, sympy.Expr)
+    assert "E1" in out.solution.convolution.functions
+    times = (0.5, 2.0, 4.0, 7.0)
+    xi, _ = _ivp(lambda s: 1 / (4 + (s - 3) ** 2), 1, 1, 4, t_end=7.0, times=times)
+    assert np.allclose(_values(out.response, times), xi, rtol=1e-8, atol=1e-10)
