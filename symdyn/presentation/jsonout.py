@@ -7,12 +7,15 @@ import json
 import sympy
 
 from ..derivation.operators import coefficients, s_degree
+from ..solution.response import NumericResponse
 
 __all__ = ["to_json", "dumps", "coefficient_strings"]
 
 
 def _str(e):
-    return None if e is None else sympy.sstr(e)
+    """A response as a sympy string; None for none, and for one that exists
+    only numerically (its integral has no closed form)."""
+    return None if e is None or isinstance(e, NumericResponse) else sympy.sstr(e)
 
 
 def coefficient_strings(system, p):

@@ -13,6 +13,8 @@ import sympy
 
 from ..model.domains import is_ground
 from ..model.elements import Passive, Source, TwoPort
+from ..solution.convolution import SPECIAL
+from ..solution.response import response_expr
 from .figures import graph_layout, sketch_data
 from .latex import dot_latex, latex, name_latex, number, term_list_latex
 from .usertext import one_line, prose_name
@@ -348,7 +350,8 @@ def _output(sol, res):
          if not out.displacement and y not in an.state_space.states else None,
          "cancelled": None, "numeric_ode": None, "solution": None, "symbolic": None,
          "symbolic_lines": None, "cancelled_zero": False,
-         "figures": None, "checks": res.checks, "sketch": None, "note": res.note}
+         "figures": None, "checks": res.checks, "sketch": None, "note": res.note,
+         "values_given": res.values_given}
     if out.displacement:
         el = out.of_element
         b = next(b for b in an.graph.branches if b.element.name == el)
@@ -374,7 +377,7 @@ def _output(sol, res):
     if solved is not None:
         d["solution"] = _solution_part(res, solved, y, res.solution is not None, problem)
     if res.symbolic is not None and res.solution is not None:
-        d["symbolic"] = latex(res.response_symbolic)
+        d["symbolic"] = latex(response_expr(res.response_symbolic))
         lines = response_lines(res.response_symbolic)
         d["symbolic_lines"] = lines if len(lines) <= 3 else None
     if res.figures:
@@ -435,8 +438,8 @@ def _solution_part(res, solved, y, numeric, problem):
             "roots": _roots_latex(solved.roots), "exact": solved.roots.exact,
             "homogeneous": response_lines(solved.homogeneous) if n else None,
             "particular": response_lines(solved.particular),
-            "forcing": response_lines(res.forcing) if res.forcing is not None and
-            res.forcing != 0 else None,
+            "forcing": response_lines(_forcing_shown(res.forcing, solved)) if res.forcing
+            is not None and res.forcing != 0 else None,
             "initial": [{"k": k, "lhs": (name_latex(y) if k == 0 else
                                          (dot_latex(y) if k == 1 else
                                           f"{name_latex(y)}^{{({k})}}")) + "(0^+)",
@@ -444,12 +447,39 @@ def _solution_part(res, solved, y, numeric, problem):
             "jumps": [_jump_words(j) for j in res.jumps],
             "constants": [{"name": latex(c), "value": latex(v)}
                           for c, v in solved.constants.items()],
-            "response": latex(solved.response), "numeric": numeric,
-            "response_lines": response_lines(solved.response),
+            "response": latex(response_expr(solved.response)), "numeric": numeric,
+            "response_lines": response_lines(response_expr(solved.response)),
             "full_order": res.full_order,
             "no_forcing_reason": _no_forcing_reason(res, problem)
-            if res.forcing is None or res.forcing == 0 else None}
+            if res.forcing is None or res.forcing == 0 else None,
+            "convolution": _convolution_part(solved, y, n) if solved.convolution else None}
     return part
+
+
+def _forcing_shown(forcing, solved):
+    """The right-hand side as the solver split it (its non-exponential-
+    polynomial rest as a product again, e^{-t}/(t+1) and not 1/(t e^t + e^t))."""
+    conv = solved.convolution
+    if conv is None:
+        return forcing
+    return sympy.expand(forcing - conv.rest) + conv.rest
+
+
+def _convolution_part(solved, y, n):
+    """The convolution route of an input that is no exponential polynomial:
+    what the sheet says about it, from what the solver recorded."""
+    conv = solved.convolution
+    exp_forcing = sympy.expand(solved.forcing - conv.rest)
+    yc = "{" + name_latex(y) + "}_c"
+    return {"rest": latex(conv.rest), "impulse": latex(conv.impulse),
+            "exp_forcing": response_lines(exp_forcing) if exp_forcing != 0 else None,
+            "exp_particular": response_lines(conv.exp_particular)
+            if exp_forcing != 0 and conv.exp_particular is not None else None,
+            "name": yc, "order": n,
+            "integral": latex(conv.integral),
+            "closed": response_lines(conv.closed) if conv.closed is not None else None,
+            "functions": [SPECIAL[f] for f in conv.functions],
+            "numeric": conv.closed is None}
 
 
 def _equivalent(e, problem):

@@ -259,7 +259,8 @@ def key_figures(res, t_end=None):
     forcing_periods = []
     growth = [r for r, _ in real if r > 1e-12] + [a for (a, _), _ in pairs if a > 1e-12]
     for a in sympy.preorder_traversal(res.forcing):
-        if isinstance(a, (sympy.sin, sympy.cos, sympy.exp)) and a.args[0].has(t):
+        if isinstance(a, (sympy.sin, sympy.cos, sympy.exp)) and a.args[0].has(t) and \
+                a.args[0].is_polynomial(t):
             rate = sympy.Poly(sympy.expand(a.args[0]), t)
             c = rate.coeff_monomial(t) if rate.degree() == 1 else 0
             if not c:
