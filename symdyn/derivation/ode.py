@@ -78,7 +78,7 @@ class ODE:
             U, _ = poly_ring("x", QQ)
             qv = [QQ(int(v.p), int(v.q)) for v in vals]
             q, r = self.specialised(U, qv)
-            if self.dropped:
+            if self.dropped and not full:
                 q = shift(U, q, self.dropped)
             g = U.one if full else specialise_poly(self.cancelled, U, qv)
             if g:
@@ -95,15 +95,13 @@ class ODE:
                  for u, p in rhs_p.items()})
 
     def without_integrator(self):
-        """The same ODE with both forms of the left side divided by s (a
-        displacement's integrator that is no mode)."""
+        """The same ODE with its left side divided by s: a displacement's
+        integrator that the input does not excite. The full form keeps it:
+        with energy stored at 0- the integrator carries the constant
+        ``x(0-) - w x(0-)`` of ``x = w x_state + const``."""
         s = self.system.ring.gens[0]
-        shifted = self.full_lhs_shift > 0
-        return replace(
-            self, lhs_poly=self.lhs_poly.exquo(s),
-            full_lhs_shift=self.full_lhs_shift - 1 if shifted else 0,
-            full_lhs_base=self.full_lhs_base if shifted else self.full_lhs_base.exquo(s),
-            dropped=self.dropped + 1, _memo={})
+        return replace(self, lhs_poly=self.lhs_poly.exquo(s), dropped=self.dropped + 1,
+                       _memo={})
 
     @property
     def order(self):

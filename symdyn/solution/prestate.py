@@ -117,15 +117,14 @@ def prestate(analysis):
     x = column(xs)
     disp = _displacement_branches(lg)
     measured = "unstretched" if any(k in disp for k in given) else "0-"
-
-    nodes = []
-    if measured == "unstretched":
-        for b in lg.branches:
-            if b.domain.displacement:
-                for n in (b.tail, b.head):
-                    if not is_ground(n) and n not in nodes:
-                        nodes.append(n)
+    nodes, held = _mechanical_nodes(lg)
     X = {n: sympy.Dummy(f"X_{n}") for n in nodes}
+    unknowns = xs + [X[n] for n in nodes]
+    index = {u: i for i, u in enumerate(unknowns)}
+    laws = _geometry(analysis, x, u0, X)
+    spring_states = {i for i, name in enumerate(states)
+                     if _branch_of(lg, name).category == Role.T and
+                     _branch_of(lg, name).domain.displacement}
 
     def drop(b):
         return X.get(b.tail, 0) - X.get(b.head, 0)
@@ -138,35 +137,20 @@ def prestate(analysis):
             hard.append((var, b.sign * drop(b) - val))
         else:
             hard.append((var, _variable(analysis, var, x, u0) - val))
-    laws = []
-    if measured == "unstretched":
-        for b in lg.branches:
-            if b.category == Role.T and b.domain.displacement:
-                laws.append(_variable(analysis, b.through, x, u0) - b.element.value * drop(b))
-        for el, p1, p2 in lg.two_ports():
-            if el.law.relates_displacements and p1.domain.displacement and \
-                    p2.domain.displacement:
-                laws.append(drop(p2) - el.modulus * drop(p1))
-
-    unknowns = xs + [X[n] for n in nodes]
-    eqs = [e for _, e in hard] + laws
-    family = _solve_affine(eqs, unknowns)
+    geometry = laws if measured == "unstretched" else []
+    family = _solve_affine([e for _, e in hard] + geometry, unknowns)
     if family is None:
-        _report_conflict(problem, hard, laws, unknowns)
-
-    # the targets: the steady state for the states, zero for displacements
-    steady = _steady_state(ss, xs, u0)
-    spring_states = set()
-    if measured == "unstretched":
-        for i, name in enumerate(states):
-            b = _branch_of(lg, name)
-            if b.category == Role.T and b.domain.displacement:
-                spring_states.add(i)       # fixed by the displacements
+        _report_conflict(problem, hard, geometry, unknowns)
     zp, N = family
     moving = [i for i in range(len(unknowns)) if any(N[i, j] != 0 for j in range(N.cols))]
-    target = {}
-    for i, xi in enumerate(xs):
-        if i in spring_states:
+
+    # the targets: the steady state for the states (but for springs whose
+    # force the displacements fix), zero for the displacements of the nodes
+    # that hold a mass, a damper or a source, then zero for the others
+    steady = _steady_state(ss, xs, u0, unknowns, laws, nodes, held, X)
+    first, second = {}, {}
+    for i in range(len(xs)):
+        if measured == "unstretched" and i in spring_states:
             continue
         if steady is None:
             if i in moving:
@@ -178,25 +162,62 @@ def prestate(analysis):
                     file=problem.file, key="initial",
                     hint=f"[initial] {states[i]} = ...")
             continue
-        target[i] = steady[i]
-    for j, n in enumerate(nodes):
-        target[len(xs) + j] = sympy.Integer(0)
-    z = _nearest(zp, N, target)
+        first[i] = steady[i]
+    for n in nodes:
+        (first if n in held else second)[index[X[n]]] = sympy.Integer(0)
+    z = _nearest(zp, N, [first, second])
 
     values = {name: z[i] for i, name in enumerate(states)}
-    node_values = {n: z[len(xs) + j] for j, n in enumerate(nodes)}
+    node_values = {n: z[index[X[n]]] for n in nodes} if measured == "unstretched" else {}
     for var, b in disp.items():
         d = b.sign * (node_values.get(b.tail, 0) - node_values.get(b.head, 0))
         values[var] = sympy.expand(d)
-    from_steady = tuple(states[i] for i in target if i < len(xs) and (
+    from_steady = tuple(states[i] for i in first if i < len(xs) and (
         i in moving or not any(var == states[i] for var, _ in hard))) \
         if any(v != 0 for v in inputs_before.values()) else ()
     balanced = ()
     if measured == "unstretched":
         fixed = {n for n in nodes if _touched(given, disp, n)}
-        balanced = tuple(n for n in nodes if n not in fixed and
-                         len(xs) + nodes.index(n) not in moving and node_values[n] != 0)
+        balanced = tuple(n for n in nodes if n not in fixed and n not in held and
+                         node_values[n] != 0)
     return PreState(values, node_values, inputs_before, measured, from_steady, balanced)
+
+
+def _mechanical_nodes(lg):
+    """The nodes with displacements, in graph order, and those of them that
+    hold a mass, a damper or an across source (the others are held by
+    springs, through sources and two-ports alone)."""
+    nodes, held = [], set()
+    for b in lg.branches:
+        if not b.domain.displacement:
+            continue
+        for n in (b.tail, b.head):
+            if is_ground(n):
+                continue
+            if n not in nodes:
+                nodes.append(n)
+            if b.category in (Role.A, Role.D, Role.ACROSS_SOURCE):
+                held.add(n)
+    return nodes, held
+
+
+def _geometry(analysis, x, u0, X):
+    """The laws that tie spring forces to node displacements measured from
+    the unstretched configuration: ``F = K (X_a - X_b)`` for every spring,
+    and ``x2 = n x1`` for every transformer between mechanical ports."""
+    lg = analysis.graph
+
+    def drop(b):
+        return X.get(b.tail, 0) - X.get(b.head, 0)
+
+    laws = []
+    for b in lg.branches:
+        if b.category == Role.T and b.domain.displacement:
+            laws.append(_variable(analysis, b.through, x, u0) - b.element.value * drop(b))
+    for el, p1, p2 in lg.two_ports():
+        if el.law.relates_displacements and p1.domain.displacement and p2.domain.displacement:
+            laws.append(drop(p2) - el.modulus * drop(p1))
+    return laws
 
 
 def _touched(given, disp, node):
@@ -232,35 +253,51 @@ def _solve_affine(eqs, unknowns):
     return zp, N
 
 
-def _nearest(zp, N, target):
-    """The point of ``z_p + N c`` nearest to ``target`` on the coordinates it names."""
-    if N.cols == 0:
-        return [sympy.cancel(v) for v in zp]
-    rows = sorted(target)
-    W = N.extract(rows, list(range(N.cols)))
-    r = sympy.Matrix([target[i] - zp[i] for i in rows])
-    G = (W.T * W).applyfunc(sympy.cancel)
-    rhs = (W.T * r).applyfunc(sympy.cancel)
-    try:
-        c, params = G.gauss_jordan_solve(rhs)
-    except ValueError:                       # pragma: no cover - G is a Gram matrix
-        c, params = sympy.zeros(N.cols, 1), ()
-    c = c.xreplace({p: 0 for p in params})
-    return [sympy.cancel(v) for v in zp + N * c]
+def _nearest(zp, N, targets):
+    """The point of ``z_p + N c`` nearest to the targets, taken in turn: each
+    a ``{coordinate: value}`` met by least squares within what the ones
+    before left free."""
+    for target in targets:
+        if N.cols == 0:
+            break
+        rows = sorted(target)
+        if not rows:
+            continue
+        W = N.extract(rows, list(range(N.cols)))
+        if all(v == 0 for v in W):
+            continue
+        r = sympy.Matrix([target[i] - zp[i] for i in rows])
+        G = (W.T * W).applyfunc(sympy.cancel)
+        rhs = (W.T * r).applyfunc(sympy.cancel)
+        c, params = G.gauss_jordan_solve(rhs)      # a Gram system: always solvable
+        params = list(params)
+        K = sympy.Matrix([[sympy.diff(v, p) for p in params] for v in c]) if params else \
+            sympy.zeros(N.cols, 0)
+        zp = (zp + N * c.xreplace({p: 0 for p in params})).applyfunc(sympy.cancel)
+        N = (N * K).applyfunc(sympy.cancel)
+    return [sympy.cancel(v) for v in zp]
 
 
-def _steady_state(ss, xs, u0):
-    """The states with every derivative zero under the inputs ``u0``
-    (nearest to zero where that leaves a choice), or None if none exists."""
+def _steady_state(ss, xs, u0, unknowns, laws, nodes, held, X):
+    """The states with every derivative zero under the inputs ``u0``, the
+    spring forces consistent with one configuration of the nodes (so like
+    springs in parallel share a load by their stiffness), nearest to rest
+    where that leaves a choice; None if no steady state exists."""
     n = len(xs)
     if all(v == 0 for v in u0) or n == 0:
         return [sympy.Integer(0)] * n
-    rhs = ss.A * column(xs) + ss.B * u0
-    family = _solve_affine(list(rhs), xs)
+    rates = list(ss.A * column(xs) + ss.B * u0)
+    family = _solve_affine(rates + laws, unknowns)
     if family is None:
-        return None
+        family = _solve_affine(rates, unknowns)    # springs preloaded apart from the nodes
+        if family is None:
+            return None
     zp, N = family
-    return _nearest(zp, N, {i: sympy.Integer(0) for i in range(n)})
+    index = {u: i for i, u in enumerate(unknowns)}
+    first = {i: sympy.Integer(0) for i in range(n)}
+    first.update({index[X[m]]: sympy.Integer(0) for m in nodes if m in held})
+    second = {index[X[m]]: sympy.Integer(0) for m in nodes}
+    return _nearest(zp, N, [first, second])[:n]
 
 
 def _report_conflict(problem, hard, laws, unknowns):
