@@ -481,7 +481,7 @@ def test_state_space_check_tells_a_wrong_response(name):
     for res in sol.outputs.values():
         if res.response is None:
             continue
-        times = [res.figures["t_end"] * f for f in (0.05, 0.2, 0.4, 0.6, 0.8, 1.0)]
+        times = [res.figures.t_end * f for f in (0.05, 0.2, 0.4, 0.6, 0.8, 1.0)]
         vals = [complex(res.response.subs(T_, x).evalf(30)) for x in times]
         scale = max(abs(v) for v in vals)
         assert _simulate(sol.analysis, sol.prestate, res, problem.substitutions, times, vals) < SIMULATION_TOL
@@ -621,7 +621,7 @@ def test_growing_response_is_sketched_over_its_growth_time():
            {"kind": "damper", "name": "b", "nodes": ["1", "g"]}]
     sol = solve(_problem(els, ["v_M"], {"M": 1, "b": 2, "F": 1}))
     res = sol.outputs["v_M"]
-    assert abs(res.figures["t_end"] - 0.03) < 1e-12
+    assert abs(res.figures.t_end - 0.03) < 1e-12
     want = (np.exp(3.0) - np.exp(-0.06)) / 102
     assert abs(complex(res.response.subs(T_, 0.03)) - want) < 1e-12
     from symdyn.presentation.figures import sketch_data

@@ -73,14 +73,14 @@ def test_inverse_input_first_order_is_given_with_ei():
     out = _solved("1/(1+t)", M=1, b=2, F=1).output("v_M")
     assert out.response is not None and out.response.has(sympy.Ei)
     assert out.initial == [0]                                   # v(0+) = v(0-) = 0
-    assert out.figures["initial_value"] == 0
+    assert out.figures.initial_value == 0
     got = _values(out.response, TIMES)
     assert np.allclose(got, _v_first_order(np.array(TIMES)), rtol=1e-12, atol=1e-14)
     _, v = _ivp(lambda s: 1 / (1 + s), 1, 2)
     assert np.allclose(got, v, rtol=1e-8, atol=1e-10)
-    assert {c["name"] for c in out.checks} >= {"ode_residual", "initial_conditions",
+    assert {c.name for c in out.checks} >= {"ode_residual", "initial_conditions",
                                                 "simulation", "symbolic_response"}
-    assert all(c["passed"] for c in out.checks)
+    assert all(c.passed for c in out.checks)
     # the symbolic route finds the same form: e^{-b(t+1)/M} (Ei(b(t+1)/M) - Ei(b/M)) / M
     M, b = sympy.symbols("M b", positive=True)
     sym = out.response_symbolic.xreplace({s: {"M": 1, "b": 2}[s.name]
@@ -131,7 +131,7 @@ def test_second_order_inverse_input():
     xi, vi = _ivp(lambda s: 1 / (1 + s), 1, 3, 2)
     assert np.allclose(_values(x.response, TIMES), xi, rtol=1e-8, atol=1e-10)
     assert np.allclose(_values(v.response, TIMES), vi, rtol=1e-8, atol=1e-10)
-    assert all(c["passed"] for o in (x, v) for c in o.checks)
+    assert all(c.passed for o in (x, v) for c in o.checks)
 
 
 def test_underdamped_with_complex_poles_of_the_input():
@@ -162,13 +162,13 @@ def test_numeric_response_when_no_form_is_found():
     assert isinstance(out.response, NumericResponse)
     _, v = _ivp(np.tanh, 1, 2)
     assert np.allclose(_values(out.response, TIMES), v, rtol=1e-8, atol=1e-10)
-    assert out.figures["initial_value"] == 0
-    assert out.figures["time_constants"] == [pytest.approx(0.5)]
+    assert out.figures.initial_value == 0
+    assert list(out.figures.time_constants) == [pytest.approx(0.5)]
     data = sketch_data(out)
     _, vs = _ivp(np.tanh, 1, 2, t_end=data["t_end"], times=data["t"])
     assert np.allclose(data["y"], vs, rtol=1e-7, atol=1e-9)
-    assert all(c["passed"] for c in out.checks)
-    assert "simulation" in {c["name"] for c in out.checks}
+    assert all(c.passed for c in out.checks)
+    assert "simulation" in {c.name for c in out.checks}
 
 
 def test_numeric_response_second_order_with_input_derivative():
@@ -177,7 +177,7 @@ def test_numeric_response_second_order_with_input_derivative():
     out = _solved("tanh(t)", spring=True, outputs=("v_M",), M=1, b=3, k=2, F=1).output("v_M")
     _, v = _ivp(np.tanh, 1, 3, 2)
     assert np.allclose(_values(out.response, TIMES), v, rtol=1e-8, atol=1e-10)
-    assert all(c["passed"] for c in out.checks)
+    assert all(c.passed for c in out.checks)
 
 
 def test_unbounded_input_is_refused_with_its_reason(tmp_path, capsys):

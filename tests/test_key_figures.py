@@ -40,10 +40,10 @@ def test_underdamped_step_peak_and_overshoot_are_exact(M, b, k):
     # M x'' + b x' + k x = F (step): x = F/k (1 - e^{-z wn t}(cos wd t + z/sqrt(1-z^2) sin wd t))
     wn, z, wd = _second_order(M, b, k)
     fig = _msd(M, b, k).figures
-    assert fig["peak_time"] == pytest.approx(math.pi / wd, rel=1e-10)
-    assert fig["overshoot"] == pytest.approx(100 * math.exp(-math.pi * z / math.sqrt(1 - z * z)),
+    assert fig.peak_time == pytest.approx(math.pi / wd, rel=1e-10)
+    assert fig.overshoot == pytest.approx(100 * math.exp(-math.pi * z / math.sqrt(1 - z * z)),
                                              rel=1e-9)
-    assert fig["peak_value"] == pytest.approx(
+    assert fig.peak_value == pytest.approx(
         (1 / k) * (1 + math.exp(-math.pi * z / math.sqrt(1 - z * z))), rel=1e-9)
 
     def x(ts):
@@ -51,8 +51,8 @@ def test_underdamped_step_peak_and_overshoot_are_exact(M, b, k):
                                                        * np.sin(wd * ts)))
     T = 8 / (z * wn)
     want = _last_exit(x, 1 / k, 0.02 / k, T)
-    assert fig["settling_time"] == pytest.approx(want, abs=2 * T / 2_000_000)
-    assert fig["settling_estimate"] == pytest.approx(4 / (z * wn), rel=1e-12)
+    assert fig.settling_time == pytest.approx(want, abs=2 * T / 2_000_000)
+    assert fig.settling_estimate == pytest.approx(4 / (z * wn), rel=1e-12)
 
 
 def test_first_order_rise_and_settling():
@@ -66,9 +66,9 @@ def test_first_order_rise_and_settling():
         "solve": {"outputs": ["v_M"]}}))
     fig = sol.output("v_M").figures
     tau = 2.5
-    assert fig["rise_time"] == pytest.approx(tau * math.log(9), rel=1e-10)
-    assert fig["settling_time"] == pytest.approx(tau * math.log(50), rel=1e-10)
-    assert fig["overshoot"] is None and fig["peak_time"] is None
+    assert fig.rise_time == pytest.approx(tau * math.log(9), rel=1e-10)
+    assert fig.settling_time == pytest.approx(tau * math.log(50), rel=1e-10)
+    assert fig.overshoot is None and fig.peak_time is None
 
 
 def test_free_vibration_has_no_overshoot_but_a_first_peak_and_decrement():
@@ -76,11 +76,11 @@ def test_free_vibration_has_no_overshoot_but_a_first_peak_and_decrement():
     M, b, k = 1.0, 0.4, 4.0
     wn, z, wd = _second_order(M, b, k)
     fig = _msd(M, b, k, F=0.0, initial={"x_M": 1}).figures
-    assert fig["overshoot"] is None
+    assert fig.overshoot is None
     # the first extremum after t = 0 is the trough at t = pi/wd
-    assert fig["peak_time"] == pytest.approx(math.pi / wd, rel=1e-10)
-    assert fig["peak_value"] == pytest.approx(-math.exp(-z * wn * math.pi / wd), rel=1e-9)
-    assert fig["decrement"] == pytest.approx(2 * math.pi * z / math.sqrt(1 - z * z), rel=1e-12)
+    assert fig.peak_time == pytest.approx(math.pi / wd, rel=1e-10)
+    assert fig.peak_value == pytest.approx(-math.exp(-z * wn * math.pi / wd), rel=1e-9)
+    assert fig.decrement == pytest.approx(2 * math.pi * z / math.sqrt(1 - z * z), rel=1e-12)
 
 
 def test_modes_are_listed_slowest_first():
@@ -95,5 +95,5 @@ def test_modes_are_listed_slowest_first():
             {"kind": "spring", "name": "k2", "nodes": ["2", "g"]},
             {"kind": "damper", "name": "b", "nodes": ["2", "g"]}],
         "solve": {"outputs": ["x_M1"]}}))
-    wns = [o["wn"] for o in sol.output("x_M1").figures["oscillations"]]
+    wns = [o.wn for o in sol.output("x_M1").figures.oscillations]
     assert wns == sorted(wns) and len(wns) == 2

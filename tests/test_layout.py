@@ -79,3 +79,19 @@ def test_the_stage_packages_say_what_they_take_and_return():
     for stage in ("parsing", "model", "derivation", "solution", "checker", "presentation"):
         doc = ast.get_docstring(ast.parse((PACKAGE / stage / "__init__.py").read_text()))
         assert doc and ("Takes" in doc or "read here" in doc), stage
+
+
+def test_solving_leaves_no_global_state():
+    """mpmath's working precision and the collector are a caller's: a solve
+    (numeric roots, special functions) leaves them as it found them."""
+    import gc
+
+    import mpmath
+
+    import symdyn
+    root = PACKAGE.parent / "examples"
+    before = mpmath.mp.dps
+    for name in ("quarter_car.toml", "ps3_problem3.toml"):
+        symdyn.solve(symdyn.load_problem(root / name))
+    assert mpmath.mp.dps == before
+    assert gc.isenabled() and gc.get_freeze_count() == 0

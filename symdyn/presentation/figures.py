@@ -179,24 +179,24 @@ def sketch_data(res, points=241):
     short stretch before t = 0 at the value y(0-), so a jump shows."""
     import numpy as np
     fig = res.figures
-    T = fig["t_end"]
+    T = fig.t_end
     ts = np.linspace(0.0, T, points)
     ys = sample(res.response, ts)
     finite = np.isfinite(ys)
     big = float(np.max(np.abs(ys[finite]))) if finite.any() else 0.0
     ys[finite & (np.abs(ys) <= 1e-12 * big)] = 0.0    # round-off, not a value
-    before = fig["initial_value"]
+    before = fig.initial_value
     for j in res.jumps:
-        if j.get("cause") == "output" and j["variable"] == res.name:
-            before = float(sympy.N(j["before"]))
+        if j.cause == "output" and j.variable == res.name:
+            before = float(sympy.N(j.before))
     t0 = -0.06 * T
     marks = []
-    if fig.get("final_value") is not None:
-        marks.append({"kind": "final", "value": fig["final_value"]})
-    taus = fig.get("time_constants") or []
-    if fig.get("peak_time") is not None:
-        marks.append({"kind": "peak", "t": fig["peak_time"], "value": fig["peak_value"]})
-    elif fig.get("order") == 1 and len(taus) == 1 and fig.get("final_value") is not None:
+    if fig.final_value is not None:
+        marks.append({"kind": "final", "value": fig.final_value})
+    taus = fig.time_constants
+    if fig.peak_time is not None:
+        marks.append({"kind": "peak", "t": fig.peak_time, "value": fig.peak_value})
+    elif fig.order == 1 and len(taus) == 1 and fig.final_value is not None:
         tau = taus[0]
         if tau < T:
             yt = float(derivative_values(res.response, 0, [tau], 16)[0][0].real)

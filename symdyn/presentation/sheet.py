@@ -186,14 +186,14 @@ def _output_equation(oe, ss, name):
 
 
 def _jump_words(j):
-    v = name_latex(j["variable"])
-    before, after = latex(j["before"]), latex(j["after"])
-    if j["cause"] == "output":
+    v = name_latex(j.variable)
+    before, after = latex(j.before), latex(j.after)
+    if j.cause == "output":
         return (f"The output ${v}$ itself jumps from ${before}$ at $0^-$ to ${after}$ at "
                 "$0^+$: its output equation holds the input (or its derivative) directly, "
                 "so the naive $y(0^+) = y(0^-)$ does not hold.")
-    src = name_latex(j["source"])
-    if j["cause"] == "impulse":
+    src = name_latex(j.source)
+    if j.cause == "impulse":
         why = f"the impulse in ${src}$ changes it at once"
     else:
         why = (f"the step in ${src}$ reaches dependent storage through the input-derivative "
@@ -279,47 +279,47 @@ def _char_eq(lhs):
 
 def _figures_rows(fig):
     rows = []
-    if fig.get("time_constants"):
-        rows.append(("time constant" + ("s" if len(fig["time_constants"]) > 1 else ""),
+    if fig.time_constants:
+        rows.append(("time constant" + ("s" if len(fig.time_constants) > 1 else ""),
                      ",\\ ".join(f"\\tau = {number(x)}\\ \\mathrm{{s}}"
-                                 for x in fig["time_constants"])))
-    if fig.get("wn") is not None:
-        rows.append(("natural frequency", f"\\omega_n = {number(fig['wn'])}\\ "
+                                 for x in fig.time_constants)))
+    if fig.wn is not None:
+        rows.append(("natural frequency", f"\\omega_n = {number(fig.wn)}\\ "
                      "\\mathrm{rad/s}"))
-    if fig.get("zeta") is not None:
-        rows.append(("damping ratio", f"\\zeta = {number(fig['zeta'])}"))
-    if fig.get("wd") is not None:
-        rows.append(("damped frequency", f"\\omega_d = {number(fig['wd'])}\\ "
+    if fig.zeta is not None:
+        rows.append(("damping ratio", f"\\zeta = {number(fig.zeta)}"))
+    if fig.wd is not None:
+        rows.append(("damped frequency", f"\\omega_d = {number(fig.wd)}\\ "
                      "\\mathrm{rad/s}"))
-    for o in fig.get("oscillations", []) if fig.get("wn") is None else []:
-        rows.append(("mode", f"\\omega_n = {number(o['wn'])}\\ \\mathrm{{rad/s}},\\ "
-                     f"\\zeta = {number(o['zeta'])}"))
-    rows.append(("value at $0^+$", number(fig["initial_value"])))
-    if fig.get("final_value") is not None:
-        rows.append(("final value", number(fig["final_value"])))
-    how = fig.get("how", {})
+    for o in fig.oscillations if fig.wn is None else []:
+        rows.append(("mode", f"\\omega_n = {number(o.wn)}\\ \\mathrm{{rad/s}},\\ "
+                     f"\\zeta = {number(o.zeta)}"))
+    rows.append(("value at $0^+$", number(fig.initial_value)))
+    if fig.final_value is not None:
+        rows.append(("final value", number(fig.final_value)))
+    how = fig.how
 
     def word(key):
         text = how.get(key, "")
         return f"\\quad \\text{{({text.split(' (')[0]})}}" if text else ""
 
-    if fig.get("peak_time") is not None:
-        rows.append(("peak" if fig.get("overshoot") is not None else "first peak",
-                     f"{number(fig['peak_value'])} \\text{{ at }} t_p = "
-                     f"{number(fig['peak_time'])}\\ \\mathrm{{s}}" + word("peak")))
-    if fig.get("overshoot") is not None:
-        rows.append(("overshoot (percent)", number(fig["overshoot"]) + word("overshoot")))
-    if fig.get("decrement") is not None:
-        rows.append(("logarithmic decrement", f"\\delta = {number(fig['decrement'])}"))
-    if fig.get("rise_time") is not None:
-        rows.append(("rise time (10 to 90 percent)", f"t_r = {number(fig['rise_time'])}\\ "
+    if fig.peak_time is not None:
+        rows.append(("peak" if fig.overshoot is not None else "first peak",
+                     f"{number(fig.peak_value)} \\text{{ at }} t_p = "
+                     f"{number(fig.peak_time)}\\ \\mathrm{{s}}" + word("peak")))
+    if fig.overshoot is not None:
+        rows.append(("overshoot (percent)", number(fig.overshoot) + word("overshoot")))
+    if fig.decrement is not None:
+        rows.append(("logarithmic decrement", f"\\delta = {number(fig.decrement)}"))
+    if fig.rise_time is not None:
+        rows.append(("rise time (10 to 90 percent)", f"t_r = {number(fig.rise_time)}\\ "
                      "\\mathrm{s}" + word("rise_time")))
-    if fig.get("settling_time") is not None:
+    if fig.settling_time is not None:
         est = ""
-        if fig.get("settling_estimate") is not None:
+        if fig.settling_estimate is not None:
             est = (f";\\ \\text{{estimate }} 4/(\\zeta\\omega_n) = "
-                   f"{number(fig['settling_estimate'])}\\ \\mathrm{{s}}")
-        rows.append(("settling time (2 percent band)", f"t_s = {number(fig['settling_time'])}\\ "
+                   f"{number(fig.settling_estimate)}\\ \\mathrm{{s}}")
+        rows.append(("settling time (2 percent band)", f"t_s = {number(fig.settling_time)}\\ "
                      "\\mathrm{s}" + word("settling_time") + est))
     return [{"name": a, "value": b} for a, b in rows]
 
@@ -382,7 +382,7 @@ def _output(sol, res):
         d["symbolic_lines"] = lines if len(lines) <= 3 else None
     if res.figures:
         d["figures"] = _figures_rows(res.figures)
-        d["classification"] = res.figures["classification"]
+        d["classification"] = res.figures.classification
         d["sketch"] = sketch_data(res)
     return d
 
@@ -400,23 +400,23 @@ def _poly_lines(coeffs, var="s"):
 
 
 def _transfer_latex(y, tf):
-    ode = tf["ode"]
-    num = _poly_latex(ode.rhs[tf["input"]])
+    ode = tf.ode
+    num = _poly_latex(ode.rhs[tf.input])
     den = _poly_latex(ode.lhs)
-    ratio = f"\\frac{{{name_latex(y)}(s)}}{{{name_latex(tf['input'])}(s)}}"
-    out = {"input": name_latex(tf["input"]), "poles": None, "zeros": None}
+    ratio = f"\\frac{{{name_latex(y)}(s)}}{{{name_latex(tf.input)}(s)}}"
+    out = {"input": name_latex(tf.input), "poles": None, "zeros": None}
     if len(num) + len(den) < 2 * LINE:
         out["lines"] = [f"{ratio} &= \\frac{{{num}}}{{{den}}}"]
     else:
-        nl = _poly_lines(ode.rhs[tf["input"]])
+        nl = _poly_lines(ode.rhs[tf.input])
         dl = _poly_lines(ode.lhs)
         out["lines"] = ([f"{ratio} &= \\frac{{N(s)}}{{\\Delta(s)}}", f"N(s) &= {nl[0]}"] +
                         [f"&\\quad {x}" for x in nl[1:]] + [f"\\Delta(s) &= {dl[0]}"] +
                         [f"&\\quad {x}" for x in dl[1:]])
-    if tf["poles"] is not None:
-        out["poles"] = [r["value"] for r in _roots_latex(tf["poles"]) for _ in
+    if tf.poles is not None:
+        out["poles"] = [r["value"] for r in _roots_latex(tf.poles) for _ in
                         range(r["multiplicity"])]
-        out["zeros"] = [r["value"] for r in _roots_latex(tf["zeros"]) for _ in
+        out["zeros"] = [r["value"] for r in _roots_latex(tf.zeros) for _ in
                         range(r["multiplicity"])]
     return out
 

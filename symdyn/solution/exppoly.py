@@ -179,7 +179,6 @@ def numeric_exp_terms(expr, digits=30):
     """``{a: {k: c}}`` with ``expr = sum c t^k e^{a t}``, as mpmath numbers
     (memoised: a response is read by several checks; the caller gets copies)."""
     hit = _numeric_exp_terms(expr, digits)
-    mpmath.mp.dps = digits
     return {a: dict(p) for a, p in hit.items()}
 
 
@@ -191,7 +190,11 @@ def _numeric_exp_terms(expr, digits):
     exponentials, sines and cosines of multiples of t); anything else goes
     through :func:`exp_poly_terms`.
     """
-    mpmath.mp.dps = digits
+    with mpmath.workdps(digits):
+        return _read_exp_terms(expr, digits)
+
+
+def _read_exp_terms(expr, digits):
     if isinstance(expr, int):
         expr = sympy.Integer(expr)
     elif isinstance(expr, float):
@@ -212,7 +215,11 @@ def exp_poly_derivatives(expr, kmax, times, digits=30):
     """``[[y^(k)(t) for k in 0..kmax] for t in times]`` of an exponential
     polynomial, in closed form and ``digits``-digit arithmetic:
     d^k (P e^{a t}) = e^{a t} sum_m C(k,m) a^(k-m) P^(m)."""
-    mpmath.mp.dps = digits
+    with mpmath.workdps(digits):
+        return _exp_poly_derivatives(expr, kmax, times, digits)
+
+
+def _exp_poly_derivatives(expr, kmax, times, digits):
     groups = numeric_exp_terms(expr, digits)
     powers = {}
     for a in groups:

@@ -16,6 +16,7 @@ import sympy
 from ..errors import SolveError
 from ..model.elements import t
 from .exppoly import at_zero_plus
+from .records import Jump
 
 __all__ = ["NumericSystem", "numeric_system", "initial_values"]
 
@@ -88,9 +89,8 @@ def initial_values(ns, order):
         for i in range(n):
             if dx[i] != 0:
                 cause = "impulse" if area != 0 else "input_derivative"
-                jumps.append({"variable": ns.states[i], "before": x[i],
-                              "after": sympy.expand(x[i] + dx[i]), "cause": cause,
-                              "source": name})
+                jumps.append(Jump(variable=ns.states[i], before=x[i],
+                                  after=sympy.expand(x[i] + dx[i]), cause=cause, source=name))
         x = x + dx
     x = x.applyfunc(sympy.expand)
     y0 = []

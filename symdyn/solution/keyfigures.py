@@ -18,9 +18,10 @@ import sympy
 
 from ..model.elements import t
 from ..errors import SolveError
+from .records import KeyFigures, Oscillation
 from .response import derivative_values, numeric_exp_terms
 
-__all__ = ["key_figures", "classify", "SETTLING_BAND"]
+__all__ = ["key_figures", "classify", "response_span", "SETTLING_BAND"]
 
 #: The settling band, as a fraction of the response's excursion.
 SETTLING_BAND = 0.02
@@ -218,47 +219,35 @@ def _present(roots, y):
     return kept, final
 
 
-def key_figures(res, t_end=None):
-    """Key figures of a numerically solved output (a dict of plain numbers;
-    ``how`` says how each timing figure was obtained)."""
-    sol = res.solution
-    y = res.response
-    roots, final = _present(sol.roots, y)
-    out = {"classification": classify(roots), "time_constants": [], "order": 0, "how": {}}
+def _modes(roots):
+    """``(real, oscillations, slow)``: real roots with multiplicities, the
+    complex pairs as :class:`Oscillation` (slowest first), and the decay
+    times of the stable modes."""
     real = [(_f(r), m) for r, m in roots.real]
     pairs = [((_f(a), _f(b)), m) for (a, b), m in roots.pairs]
-    out["order"] = sum(m for _, m in real) + 2 * sum(m for _, m in pairs)
-    slow = []
-    for r, _ in sorted(real, key=lambda rm: -rm[0]):
-        if r < -1e-12:
-            out["time_constants"].append(-1 / r)
-            slow.append(-1 / r)
+    slow = [-1 / r for r, _ in real if r < -1e-12]
     osc = []
     for (a, b), _ in pairs:
         wn = math.hypot(a, b)
-        osc.append({"wn": wn, "zeta": -a / wn, "wd": b, "sigma": a})
+        osc.append(Oscillation(wn=wn, zeta=-a / wn, wd=b, sigma=a))
         if a < -1e-12:
             slow.append(-1 / a)
-    osc.sort(key=lambda o: o["wn"])         # the modes, slowest first
-    out["oscillations"] = osc
-    if len(osc) == 1 and out["order"] == 2:
-        out.update(wn=osc[0]["wn"], zeta=osc[0]["zeta"], wd=osc[0]["wd"])
-    elif out["order"] == 2 and len(real) >= 1:
-        rs = [r for r, m in real for _ in range(m)]
-        if len(rs) == 2 and all(r < 0 for r in rs):
-            wn = math.sqrt(rs[0] * rs[1])
-            out.update(wn=wn, zeta=-(rs[0] + rs[1]) / (2 * wn))
-    curve = _Curve(y)
-    y0 = curve.at(0.0)
-    out["initial_value"] = y0
-    out["final_value"] = final
-    # time span of the sketch
+    osc.sort(key=lambda o: o.wn)
+    return real, osc, slow
+
+
+def response_span(roots, forcing):
+    """The time over which a response shows what it does: five of its
+    slowest decay times, three periods of its slowest oscillation or of
+    the forcing, at most three growth times of a growing part. From the
+    roots and the forcing alone (the checks sample it; a sketch may be
+    given another span)."""
+    real, osc, slow = _modes(roots)
     span = 5 * max(slow) if slow else None
-    periods = [2 * math.pi / o["wd"] for o in osc if o["wd"] > 0]
-    # the forcing's frequencies, and its growth rates (e^{a t}, a > 0)
+    periods = [2 * math.pi / o.wd for o in osc if o.wd > 0]
     forcing_periods = []
-    growth = [r for r, _ in real if r > 1e-12] + [a for (a, _), _ in pairs if a > 1e-12]
-    for a in sympy.preorder_traversal(res.forcing):
+    growth = [r for r, _ in real if r > 1e-12] + [o.sigma for o in osc if o.sigma > 1e-12]
+    for a in sympy.preorder_traversal(forcing if forcing is not None else sympy.Integer(0)):
         if isinstance(a, (sympy.sin, sympy.cos, sympy.exp)) and a.args[0].has(t) and \
                 a.args[0].is_polynomial(t):
             rate = sympy.Poly(sympy.expand(a.args[0]), t)
@@ -274,19 +263,38 @@ def key_figures(res, t_end=None):
         span = 3 * max(periods) if periods else 10.0
     if forcing_periods:
         span = max(span, 3 * max(forcing_periods))
-    # a growing response (an unstable mode, or a growing input) is sketched
-    # over three of its growth times
     if growth:
         span = min(span, 3 / max(growth))
-    if t_end is not None:
-        span = _f(t_end)
+    return float(span)
+
+
+def key_figures(res, t_end=None):
+    """The :class:`KeyFigures` of a numerically solved output; ``t_end``
+    (the problem's) overrides the span of the sketch."""
+    sol = res.solution
+    y = res.response
+    roots, final = _present(sol.roots, y)
+    real, osc, _ = _modes(roots)
+    out = {"classification": classify(roots), "how": {}, "oscillations": tuple(osc),
+           "order": sum(m for _, m in real) + 2 * sum(m for _, m in roots.pairs)}
+    out["time_constants"] = tuple(-1 / r for r, _ in sorted(real, key=lambda rm: -rm[0])
+                                  if r < -1e-12)
+    if len(osc) == 1 and out["order"] == 2:
+        out.update(wn=osc[0].wn, zeta=osc[0].zeta, wd=osc[0].wd)
+    elif out["order"] == 2 and len(real) >= 1:
+        rs = [r for r, m in real for _ in range(m)]
+        if len(rs) == 2 and all(r < 0 for r in rs):
+            wn = math.sqrt(rs[0] * rs[1])
+            out.update(wn=wn, zeta=-(rs[0] + rs[1]) / (2 * wn))
+    curve = _Curve(y)
+    y0 = curve.at(0.0)
+    out.update(initial_value=y0, final_value=final)
+    span = _f(t_end) if t_end is not None else response_span(roots, res.forcing)
     out["t_end"] = float(span)
-    out.update(peak_time=None, peak_value=None, overshoot=None, settling_time=None,
-               settling_estimate=None, rise_time=None, decrement=None)
-    if final is None or out["order"] == 0:
-        return out
-    _timing(out, curve, y, y0, final, span, periods, osc)
-    return out
+    if final is not None and out["order"] > 0:
+        periods = [2 * math.pi / o.wd for o in osc if o.wd > 0]
+        _timing(out, curve, y, y0, final, span, periods, osc)
+    return KeyFigures(**out)
 
 
 def _timing(out, curve, y, y0, final, span, periods, osc):
@@ -317,9 +325,9 @@ def _timing(out, curve, y, y0, final, span, periods, osc):
         x, v = extrema[0]
         out.update(peak_time=x, peak_value=v)
         how["peak"] = "exact (the first zero of y')"
-        if len(osc) == 1 and osc[0]["wd"] > 0 and osc[0]["sigma"] < 0:
+        if len(osc) == 1 and osc[0].wd > 0 and osc[0].sigma < 0:
             o = osc[0]
-            out["decrement"] = -o["sigma"] * 2 * math.pi / o["wd"]
+            out["decrement"] = -o.sigma * 2 * math.pi / o.wd
             how["decrement"] = "exact (logarithmic decrement, 2 pi zeta / sqrt(1 - zeta^2))"
     excursion = abs(step) if has_step else max(abs(v - final) for v in values)
     if excursion <= 1e-12 * scale:

@@ -85,10 +85,11 @@ class Roots:
                     # D (e^{at} t^j cos, sin): real recursion, no complex powers
                     cols += _pair_derivatives(a, b, j, n)
                     continue
-                mpmath.mp.dps = NUMERIC_DIGITS
-                z = mpmath.mpc(str(sympy.N(a, NUMERIC_DIGITS)), str(sympy.N(b, NUMERIC_DIGITS)))
-                vals = [int(_falling(k, j)) * z ** (k - j) if k >= j else mpmath.mpc(0)
-                        for k in range(n)]
+                with mpmath.workdps(NUMERIC_DIGITS):
+                    z = mpmath.mpc(str(sympy.N(a, NUMERIC_DIGITS)),
+                                   str(sympy.N(b, NUMERIC_DIGITS)))
+                    vals = [int(_falling(k, j)) * z ** (k - j) if k >= j else mpmath.mpc(0)
+                            for k in range(n)]
                 cols.append([sympy.Float(v.real, NUMERIC_DIGITS) for v in vals])
                 cols.append([sympy.Float(v.imag, NUMERIC_DIGITS) for v in vals])
         return [[sympy.expand(col[k]) for col in cols] for k in range(n)]

@@ -19,6 +19,8 @@ from .response import (NUMERIC_DIGITS, NoClosedForm, char_roots, derivative_valu
                        solve_linear_ode, value_at_zero)
 from .initial import initial_values, numeric_system
 from .prestate import PreState, prestate
+from .keyfigures import key_figures
+from .records import Check, Jump, KeyFigures, TransferFunction
 from .verify import probe_values, verify_output
 
 __all__ = ["Solution", "OutputSolution", "solve"]
@@ -29,29 +31,45 @@ MAX_SYMBOLIC_ORDER = 4
 
 @dataclass
 class OutputSolution:
-    """One output solved: the ODE used, 0+ values, the response, its checks."""
+    """One output solved: the ODE used, 0+ values, the response, its checks.
+
+    Built by the solution stage and complete when :func:`solve` returns.
+    """
 
     name: str
-    analysis: object
-    ode_lhs: list                  # coefficients used (values substituted)
-    ode_rhs: dict
-    full_order: bool               # True: the uncancelled ODE (initial energy present)
-    initial: list                  # y^(k)(0+), k = 0..n-1
-    jumps: list                    # [{"variable", "before", "after", "cause", "source"}]
-    forcing: sympy.Expr | None
-    solution: object | None        # OdeSolution with numbers
-    symbolic: object | None        # OdeSolution with symbols
-    response: sympy.Expr | None
-    response_symbolic: sympy.Expr | None
-    figures: dict = field(default_factory=dict)
-    checks: list = field(default_factory=list)
+    analysis: object                          # the OutputAnalysis
+    ode_lhs: list = field(default_factory=list)   # coefficients used (values substituted)
+    ode_rhs: dict = field(default_factory=dict)
+    full_order: bool = False                  # the uncancelled ODE (energy stored at 0-)
+    initial: list = field(default_factory=list)   # y^(k)(0+), k = 0..n-1
+    jumps: list = field(default_factory=list)     # Jump records
+    forcing: sympy.Expr | None = None
+    solution: object | None = None            # OdeSolution with numbers
+    symbolic: object | None = None            # OdeSolution with symbols
+    response: sympy.Expr | None = None
+    response_symbolic: sympy.Expr | None = None
+    figures: KeyFigures | None = None
+    checks: list = field(default_factory=list)    # Check records
     note: str | None = None
-    transfer: list = field(default_factory=list)
-    values_given: bool = False     # every value the numeric response needs is given
+    transfer: list = field(default_factory=list)  # TransferFunction records
+    values_given: bool = False                # every value the numeric response needs
 
     @property
     def ode(self):
         return self.analysis.ode
+
+
+@dataclass(frozen=True)
+class _Solved:
+    """What solving one output's ODE gives (with numbers or with symbols)."""
+
+    lhs: list
+    rhs: dict
+    full: bool
+    initial: list
+    jumps: list
+    forcing: sympy.Expr
+    solution: object
 
 
 @dataclass
@@ -149,9 +167,10 @@ def _solve_one(analysis, ps, out, subs, symbolic):
                            hint=problem.substitutions if symbolic else None)
     after = value_at_zero(sol)
     if sympy.expand(after - before) != 0:
-        jumps = jumps + [{"variable": out.name, "before": sympy.expand(before), "after": after,
-                          "cause": "output", "source": None}]
-    return lhs, rhs, full, y0, jumps, g, sol
+        jumps = jumps + [Jump(variable=out.name, before=sympy.expand(before), after=after,
+                              cause="output")]
+    return _Solved(lhs=lhs, rhs=rhs, full=full, initial=y0, jumps=jumps, forcing=g,
+                   solution=sol)
 
 
 def _finite(v):
@@ -162,10 +181,12 @@ def _s_order(p):
     return max((m[0] for m in p.itermonoms()), default=0) if p else 0
 
 
-def _verify_symbolic_by_probe(analysis, ps, out, res):
-    """A symbolic-only response, checked like a numeric one: give every
-    parameter a generic value, solve with numbers by the independent numeric
-    route (state equations, numeric roots) and compare at several times."""
+def _probe_symbolic(analysis, ps, out, res):
+    """A symbolic-only response, checked like a numeric one: every parameter
+    given a generic value, solved with numbers by the independent numeric
+    route (state equations, numeric roots) and compared at several times.
+    Returns the :class:`Check`, None when it failed (the response is then
+    dropped), or ``False`` when the numeric route could not be taken."""
     syms = set()
     for g in out.ode.system.gens[1:]:
         syms.add(g)
@@ -174,9 +195,9 @@ def _verify_symbolic_by_probe(analysis, ps, out, res):
         syms |= src.input.smooth_part().free_symbols - {t}
     probe = probe_values(sorted(syms, key=str))
     try:
-        *_, sol = _solve_one(analysis, ps, out, probe, False)
+        sol = _solve_one(analysis, ps, out, probe, False).solution
     except SolveError:
-        return
+        return False
     y_sym = res.response_symbolic.xreplace(probe)
     worst = 0.0
     times = (0.3, 0.9, 1.7, 3.1)
@@ -188,12 +209,9 @@ def _verify_symbolic_by_probe(analysis, ps, out, res):
     for (a,), (b,) in zip(syms, nums):
         worst = max(worst, abs(a - b) / max(abs(b), 1e-12))
     if not worst < 1e-8:
-        res.response_symbolic = res.symbolic = None
-        res.note = "the symbolic response failed its check at generic values and was dropped"
-    else:
-        res.checks.append({"name": "symbolic_response_generic_values", "passed": True,
-                           "value": float(worst), "tolerance": 1e-8,
-                           "detail": "(against the numeric route at generic parameter values)"})
+        return None
+    return Check(name="symbolic_response_generic_values", passed=True, value=float(worst),
+                 tolerance=1e-8, detail="(against the numeric route at generic parameter values)")
 
 
 def _transfer(out, subs, poles=None):
@@ -202,14 +220,30 @@ def _transfer(out, subs, poles=None):
     ode = out.ode
     items = []
     for u, rhs in ode.rhs_poly.items():
-        item = {"input": u, "ode": ode, "poles": None, "zeros": None,
-                "displacement": out.displacement}
+        found = {}
         if subs is not None and rhs:
             lhs_n, rhs_n = ode.numeric(subs)
-            item["poles"] = poles or char_roots(lhs_n)
-            item["zeros"] = char_roots(rhs_n[u])
-        items.append(item)
+            found = {"poles": poles or char_roots(lhs_n), "zeros": char_roots(rhs_n[u])}
+        items.append(TransferFunction(input=u, ode=ode, displacement=out.displacement,
+                                      **found))
     return items
+
+
+def _take(res, done):
+    """Copy what solving the ODE gave onto the output's record (the solution
+    itself goes to ``solution`` or ``symbolic`` by the caller)."""
+    res.ode_lhs, res.ode_rhs, res.full_order = done.lhs, done.rhs, done.full
+    res.initial, res.jumps, res.forcing = done.initial, done.jumps, done.forcing
+
+
+def _drop_symbolic(res, why):
+    res.symbolic = res.response_symbolic = None
+    res.note = why
+
+
+def _reason(exc):
+    text = getattr(exc, "message", None) or str(exc) or type(exc).__name__
+    return text if len(text) <= 120 else text[:117] + "..."
 
 
 def _has_values(problem, exprs):
@@ -233,7 +267,7 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
     subs = problem.substitutions
     results = {}
     for name, out in analysis.outputs.items():
-        res = OutputSolution(name, out, [], {}, False, [], [], None, None, None, None, None)
+        res = OutputSolution(name=name, analysis=out)
         exprs = list(out.ode.system.gens[1:])
         for src in problem.sources:
             exprs.append(src.input.smooth_part())
@@ -242,41 +276,51 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
         numeric_ok = res.values_given = _has_values(problem, exprs)
         if numeric_ok:
             try:
-                lhs, rhs, full, y0, jumps, g, sol = _solve_one(analysis, ps, out, subs, False)
+                done = _solve_one(analysis, ps, out, subs, False)
             except NoClosedForm as exc:
                 # an input the response cannot be given for (unbounded): the
                 # ODE and the state equations stand, the response is not given
                 res.note = f"no response for t > 0: {exc.message}"
                 numeric_ok = False
             else:
-                res.ode_lhs, res.ode_rhs, res.full_order = lhs, rhs, full
-                res.initial, res.jumps, res.forcing, res.solution = y0, jumps, g, sol
-                res.response = sol.response
+                _take(res, done)
+                res.solution = done.solution
+                res.response = done.solution.response
         if symbolic and out.ode.order <= MAX_SYMBOLIC_ORDER:
             try:
-                _, _, full_s, y0s, jumps_s, gs, sols = _solve_one(analysis, ps, out, {}, True)
-                res.symbolic = sols
-                res.response_symbolic = sols.response
-                if not numeric_ok:
-                    res.initial, res.jumps, res.forcing = y0s, jumps_s, gs
-                    res.full_order = full_s
-                    res.ode_lhs, res.ode_rhs = list(out.ode.lhs), dict(out.ode.rhs)
+                done = _solve_one(analysis, ps, out, {}, True)
             except NoClosedForm as exc:
-                res.symbolic = res.response_symbolic = None
                 if not numeric_ok and res.note is None:
                     res.note = f"no closed form in the symbols: {exc.message}"
-            except (SolveError, NotImplementedError, ValueError, TypeError):
-                res.symbolic = res.response_symbolic = None
-        if res.response is None and res.response_symbolic is None and not numeric_ok:
-            res.figures = {}
+            except (SolveError, NotImplementedError, ValueError, TypeError) as exc:
+                # sympy could not give the roots or constants in the symbols:
+                # the response is given in numbers only, and the sheet says why
+                if res.note is None:
+                    res.note = f"no response in the symbols ({_reason(exc)})"
+            else:
+                res.symbolic = done.solution
+                res.response_symbolic = done.solution.response
+                if not numeric_ok:
+                    _take(res, done)
+                    res.ode_lhs, res.ode_rhs = list(out.ode.lhs), dict(out.ode.rhs)
         same = res.solution is not None and not res.full_order and \
             len(res.ode_lhs) - 1 == out.ode.order
         res.transfer = _transfer(out, subs if numeric_ok else None,
                                  res.solution.roots if same else None)
+        if numeric_ok and res.solution is not None:
+            res.figures = key_figures(res, problem.t_end)
         if verify:
-            verify_output(analysis, ps, res, subs, numeric_ok)
-            if not numeric_ok and res.response_symbolic is not None:
-                _verify_symbolic_by_probe(analysis, ps, out, res)
+            res.checks, agrees = verify_output(analysis, ps, res, subs, numeric_ok)
+            if not agrees:
+                _drop_symbolic(res, "the symbolic response did not agree with the numeric "
+                                    "one and was dropped")
+            elif not numeric_ok and res.response_symbolic is not None:
+                probe = _probe_symbolic(analysis, ps, out, res)
+                if probe is None:
+                    _drop_symbolic(res, "the symbolic response failed its check at generic "
+                                        "values and was dropped")
+                elif probe:
+                    res.checks.append(probe)
         results[name] = res
     return Solution(problem, analysis, results, ps)
 

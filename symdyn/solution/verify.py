@@ -27,9 +27,10 @@ from ..model.domains import Role
 from ..model.elements import t
 from .exppoly import at_zero_plus, is_exp_poly
 from .initial import initial_values, numeric_system
-from .keyfigures import key_figures
+from .keyfigures import response_span
 from ..derivation.specialise import evaluate
 from .prestate import column
+from .records import Check
 from .response import derivative_values, numeric_exp_terms
 
 np = lazy("numpy")
@@ -41,11 +42,11 @@ SIMULATION_TOL = 1e-6
 
 
 def _check(res, name, passed, value, tol, detail=""):
-    res.checks.append({"name": name, "passed": bool(passed), "value": float(value),
-                       "tolerance": tol, "detail": detail})
+    """A :class:`~symdyn.solution.records.Check`; a failed one raises."""
     if not passed:
         raise VerificationError(f"output {res.name}: the {name.replace('_', ' ')} check failed "
                                 f"({value:.3g} > {tol:g}) {detail}".rstrip())
+    return Check(name=name, passed=True, value=float(value), tolerance=tol, detail=detail)
 
 
 def probe_values(symbols):
@@ -91,7 +92,7 @@ def _transfer_check(analysis, res, subs):
         lhs = q * G[0, j]
         scale = max(abs(lhs), abs(r), 1e-300)
         worst = max(worst, abs(lhs - r) / scale)
-    _check(res, "transfer_function", worst < 1e-8, worst, 1e-8,
+    return _check(res, "transfer_function", worst < 1e-8, worst, 1e-8,
            "(input-output ODE against the state equations)")
 
 
@@ -144,19 +145,24 @@ def _prestate_check(analysis, ps, res, subs):
                    + [1.0])
         if err / size > worst:
             worst, where = err / size, what
-    _check(res, "state_at_0-", worst < RESIDUAL_TOL, worst, RESIDUAL_TOL,
+    return _check(res, "state_at_0-", worst < RESIDUAL_TOL, worst, RESIDUAL_TOL,
            f"(the state at 0- against {where or 'the equations'})")
 
 
 def verify_output(analysis, ps, res, subs, numeric_ok):
-    """Run the checks on one :class:`~symdyn.solution.solve.OutputSolution`."""
-    _prestate_check(analysis, ps, res, subs)
-    _transfer_check(analysis, res, subs)
+    """The checks of one :class:`~symdyn.solution.solve.OutputSolution`.
+
+    Returns ``(checks, symbolic_agrees)``: the :class:`Check` records passed
+    (a failed check raises :class:`~symdyn.errors.VerificationError`), and
+    whether the symbolic response, with the values put in, agrees with the
+    numeric one (False: the caller drops it). Nothing is changed on ``res``;
+    the check times come from the roots and the forcing, not from a plot.
+    """
+    checks = [_prestate_check(analysis, ps, res, subs), _transfer_check(analysis, res, subs)]
     if not numeric_ok or res.solution is None:
-        return
+        return checks, True
     y = res.response
-    res.figures = key_figures(res, analysis.problem.t_end)
-    T = res.figures["t_end"]
+    T = response_span(res.solution.roots, res.forcing)
     times = [T * f for f in (0.05, 0.2, 0.4, 0.6, 0.8, 1.0)]
     lhs = res.ode_lhs
     # 1. ODE residual, with the derivatives in closed form
@@ -168,21 +174,21 @@ def verify_output(analysis, ps, res, subs, numeric_ok):
         g = complex(res.forcing.subs(t, sympy.Float(x, 30)).evalf(30))
         scale = max([abs(v) for v in vals] + [abs(g), 1e-30])
         worst = max(worst, abs(sum(vals) - g) / scale)
-    _check(res, "ode_residual", worst < RESIDUAL_TOL, worst, RESIDUAL_TOL)
+    checks.append(_check(res, "ode_residual", worst < RESIDUAL_TOL, worst, RESIDUAL_TOL))
     # 2. 0+ values
     worst = 0.0
     scale0 = max([abs(complex(v.evalf(30))) for v in res.initial] + [1.0])
     for k, v in enumerate(res.initial):
         got = table[0][k] if k <= n else 0
         worst = max(worst, abs(got - complex(v.evalf(30))) / scale0)
-    _check(res, "initial_conditions", worst < RESIDUAL_TOL, worst, RESIDUAL_TOL)
+    checks.append(_check(res, "initial_conditions", worst < RESIDUAL_TOL, worst, RESIDUAL_TOL))
     # 3. the state equations solved numerically (matrix exponential)
     worst = _simulate(analysis, ps, res, subs, times, [row[0] for row in table[1:]])
     exo = all(is_exp_poly(u) for u in numeric_system(analysis, ps, res.analysis, subs).u)
-    _check(res, "simulation", worst < SIMULATION_TOL, worst, SIMULATION_TOL,
-           "(the state equations solved by their matrix exponential)" if exo else
-           "(the state equations' convolution integral, by Gauss-Legendre quadrature with "
-           "their matrix exponential)")
+    checks.append(_check(res, "simulation", worst < SIMULATION_TOL, worst, SIMULATION_TOL,
+                         "(the state equations solved by their matrix exponential)" if exo else
+                         "(the state equations' convolution integral, by Gauss-Legendre "
+                         "quadrature with their matrix exponential)"))
     # 4. the symbolic response against the numeric one
     if res.response_symbolic is not None:
         ys = res.response_symbolic.xreplace(subs)
@@ -197,11 +203,9 @@ def verify_output(analysis, ps, res, subs, numeric_ok):
             scale = max([abs(v) for v in b] + [1e-30])
             worst = max(abs(p - q) for p, q in zip(a, b)) / scale
         if not worst < 1e-8:             # NaN too: never keep an unchecked formula
-            res.response_symbolic = None
-            res.symbolic = None
-            res.note = "the symbolic response did not agree with the numeric one and was dropped"
-        else:
-            _check(res, "symbolic_response", True, worst, 1e-8)
+            return checks, False
+        checks.append(_check(res, "symbolic_response", True, worst, 1e-8))
+    return checks, True
 
 
 def _expm(M):
