@@ -15,13 +15,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import networkx as nx
 import sympy
 
+from .._lazy import lazy
 from ..model.domains import Role, is_ground
 from ..model.elements import Passive, TwoPort, t
 
 __all__ = ["Equation", "SystemEquations", "build_equations", "LinearForm"]
+
+nx = lazy("networkx")
 
 
 @dataclass(frozen=True)

@@ -17,11 +17,14 @@ from dataclasses import replace
 import sympy
 
 from ..model.elements import t
+from .._lazy import lazy
 from ..errors import SolveError
 from .records import KeyFigures, Oscillation
 from .response import derivative_values, numeric_exp_terms
 
 __all__ = ["key_figures", "classify", "response_span", "SETTLING_BAND"]
+
+np = lazy("numpy")
 
 #: The settling band, as a fraction of the response's excursion.
 SETTLING_BAND = 0.02
@@ -72,7 +75,6 @@ class _Curve:
     def grid(self, ts, k=0):
         if self.terms is None:
             return [row[k].real for row in derivative_values(self.y, k, ts)]
-        import numpy as np
         x = np.asarray(ts, dtype=float)
         total = np.zeros(x.shape, dtype=complex)
         for a, poly in self.terms:

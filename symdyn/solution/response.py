@@ -23,11 +23,13 @@ the special functions sympy knows, numerically otherwise.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import mpmath
 import sympy
 
+from .._lazy import lazy
 from ..errors import SolveError
 from ..model.elements import t
 from .convolution import Convolution, convolve, split_forcing
@@ -38,6 +40,8 @@ __all__ = ["Roots", "OdeSolution", "solve_linear_ode", "char_roots", "particular
            "exp_poly_terms", "derivative_values", "numeric_exp_terms", "sample", "tidy",
            "NoClosedForm", "NumericResponse", "Convolution", "response_expr", "value_at_zero",
            "NUMERIC_DIGITS", "ZERO_ROOT"]
+
+np = lazy("numpy")
 
 #: Digits of numeric characteristic roots.
 NUMERIC_DIGITS = 30
@@ -77,7 +81,7 @@ class Roots:
         cols = []
         for r, m in self.real + self.generic:
             for j in range(m):
-                cols.append([_falling(k, j) * r ** (k - j) if k >= j else 0
+                cols.append([math.perm(k, j) * r ** (k - j) if k >= j else 0
                              for k in range(n)])
         for (a, b), m in self.pairs:
             for j in range(m):
@@ -88,7 +92,7 @@ class Roots:
                 with mpmath.workdps(NUMERIC_DIGITS):
                     z = mpmath.mpc(str(sympy.N(a, NUMERIC_DIGITS)),
                                    str(sympy.N(b, NUMERIC_DIGITS)))
-                    vals = [int(_falling(k, j)) * z ** (k - j) if k >= j else mpmath.mpc(0)
+                    vals = [int(math.perm(k, j)) * z ** (k - j) if k >= j else mpmath.mpc(0)
                             for k in range(n)]
                 cols.append([sympy.Float(v.real, NUMERIC_DIGITS) for v in vals])
                 cols.append([sympy.Float(v.imag, NUMERIC_DIGITS) for v in vals])
@@ -151,14 +155,6 @@ def _pair_derivatives(a, b, j, n):
     sin_col = [sympy.binomial(k, j) * sympy.factorial(j) * ps[k - j] if k >= j else 0
                for k in range(n)]
     return [cos_col, sin_col]
-
-
-def _falling(k, j):
-    """k (k-1) ... (k-j+1): the factor of d^k/dt^k t^j at 0."""
-    out = 1
-    for i in range(j):
-        out *= k - i
-    return sympy.Integer(out)
 
 
 def _s():
@@ -248,7 +244,6 @@ def _polished_roots(f):
     Newton's method in extended precision. Returns ``(real, pairs)`` as sympy
     Floats, or None when the estimates do not lead to distinct, converged
     roots (then mpmath's simultaneous iteration is used instead)."""
-    import numpy as np
     coeffs = f.all_coeffs()
     try:
         approx = np.roots([float(c) for c in coeffs])

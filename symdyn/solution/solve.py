@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import sympy
 
 from ..derivation.analysis import analyze
+from ..derivation.operators import s_degree
 from ..errors import SolveError, UnknownOutputError
 from ..model.elements import t
 from .response import (NUMERIC_DIGITS, NoClosedForm, char_roots, derivative_values,
@@ -145,7 +146,7 @@ def _solve_one(analysis, ps, out, subs, symbolic):
     # cancellation (when cancelling removed a factor in s)
     stored = any(v != 0 for v in ps.values.values()) or \
         any(v != 0 for v in ps.inputs_before.values())
-    full = stored and _s_order(out.ode.full_lhs_poly) > out.ode.order
+    full = stored and s_degree(out.ode.full_lhs_poly) > out.ode.order
     lhs, rhs = _ode_used(out, subs, full)
     ns = numeric_system(analysis, ps, out, subs)
     order = len(lhs) - 1
@@ -175,10 +176,6 @@ def _solve_one(analysis, ps, out, subs, symbolic):
 
 def _finite(v):
     return not isinstance(v, sympy.Basic) or not v.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo)
-
-
-def _s_order(p):
-    return max((m[0] for m in p.itermonoms()), default=0) if p else 0
 
 
 def _probe_symbolic(analysis, ps, out, res):
