@@ -194,3 +194,29 @@ def test_equivalent_springs_dampers_and_resistors():
     R1, R2, R3, R4 = (q.symbols[n] for n in ("R1", "R2", "R3", "R4"))
     assert sympy.simplify(got[("series", ("R1", "R2"))] - (R1 + R2)) == 0
     assert sympy.simplify(got[("parallel", ("R3", "R4"))] - R3 * R4 / (R3 + R4)) == 0
+
+
+@pytest.mark.parametrize("crossed", [False, True])
+def test_belt_drive_with_a_torsional_spring(crossed):
+    # A torque T on an inertia J1 drives, by a belt of pulley radii r1 -> r2, an
+    # inertia J2 held by a torsional spring K to ground. The belt is a
+    # transformer with n = r1/r2 (crossed: -r1/r2): Omega2 = n Omega1, and J2,
+    # K reflected to shaft 1 are n^2 J2 and n^2 K. Shaft 1:
+    # (J1 + n^2 J2) Omega1' + n^2 K theta1 = T, so, times r2^2 and once more
+    # differentiated: (J1 r2^2 + J2 r1^2) Omega1'' + K r1^2 Omega1 = r2^2 T'.
+    # Omega2 = n Omega1 obeys the same left side with r2^2 n T' on the right;
+    # the spring torque T_K = K theta2 = K n theta1: (..) T_K'' + .. = K r1 r2 n/|n| T.
+    s = -1 if crossed else 1
+    p = problem_from_dict({"title": "belt", "parameters": {"r1": "r1", "r2": "r2"}, "element": [
+        {"kind": "torque_source", "name": "T", "nodes": ["g", "a"]},
+        {"kind": "inertia", "name": "J1", "nodes": ["a"]},
+        {"kind": "belt", "name": "bt", "nodes": ["a", "g", "c", "g"], "r1": "r1", "r2": "r2",
+         "crossed": crossed},
+        {"kind": "inertia", "name": "J2", "nodes": ["c"]},
+        {"kind": "torsional_spring", "name": "K", "nodes": ["c", "g"]}],
+        "solve": {"outputs": ["Omega_J1", "Omega_J2", "T_K"]}})
+    an = analyze(p)
+    lhs = ["K*r1**2", "0", "J1*r2**2 + J2*r1**2"]
+    _same_ode(an.output("Omega_J1").ode, lhs, {"T": ["0", "r2**2"]})
+    _same_ode(an.output("Omega_J2").ode, lhs, {"T": ["0", f"{s}*r1*r2"]})
+    _same_ode(an.output("T_K").ode, lhs, {"T": [f"{s}*K*r1*r2"]})

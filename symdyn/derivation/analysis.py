@@ -20,7 +20,31 @@ from .ode import derive_ode
 from .operators import operator_system
 from .statespace import state_space
 
-__all__ = ["Analysis", "OutputAnalysis", "analyze", "output_form"]
+__all__ = ["Analysis", "OutputAnalysis", "Elimination", "Substitution", "analyze", "output_form"]
+
+
+@dataclass(frozen=True)
+class Substitution:
+    """One primary-variable equation: an element's law with the continuity
+    and compatibility equations (numbered ``uses``) substituted."""
+
+    element: str
+    eq: sympy.Eq
+    uses: tuple = ()
+
+
+@dataclass(frozen=True)
+class Elimination:
+    """The steps of the elimination, as records (the sheet formats them):
+    the tree and its primary variables, the substituted equations, and the
+    unknowns and inputs of the operator system."""
+
+    tree: tuple
+    links: tuple
+    primaries: tuple
+    substituted: tuple
+    unknowns: tuple
+    inputs: tuple
 
 
 @dataclass
@@ -53,7 +77,7 @@ class Analysis:
 
     @cached_property
     def steps(self):
-        """The elimination's step records (made when a sheet asks for them)."""
+        """The :class:`Elimination` (made when a sheet asks for it)."""
         return elimination_steps(self.graph, self.equations, self.system, self.problem)
 
     @property
@@ -170,7 +194,8 @@ def elimination_steps(lg, se, system, problem):
                 uses += [cont[b.name]]
             else:
                 uses += [comp[b.name]]
-            subst.append({"element": el.name, "eq": sympy.Eq(lhs, rhs, evaluate=False), "uses": uses})
+            subst.append(Substitution(element=el.name, eq=sympy.Eq(lhs, rhs, evaluate=False),
+                                      uses=tuple(uses)))
         elif isinstance(el, TwoPort) and el.name not in done:
             done.add(el.name)
             p1, p2 = lg.ports(el)
@@ -179,10 +204,7 @@ def elimination_steps(lg, se, system, problem):
             f2 = form_expression(se.through[p2.name], fns)
             d2 = form_expression(se.drop[p2.name], fns)
             for eq in el.equations(f1, d1, f2, d2):
-                subst.append({"element": el.name, "eq": eq, "uses": []})
-    return [
-        {"kind": "primary", "tree": list(lg.tree), "links": list(lg.links),
-         "primaries": list(se.primaries)},
-        {"kind": "substitute", "equations": subst},
-        {"kind": "operator", "unknowns": list(system.unknowns), "inputs": list(system.inputs)},
-    ]
+                subst.append(Substitution(element=el.name, eq=eq))
+    return Elimination(tree=tuple(lg.tree), links=tuple(lg.links),
+                       primaries=tuple(se.primaries), substituted=tuple(subst),
+                       unknowns=tuple(system.unknowns), inputs=tuple(system.inputs))

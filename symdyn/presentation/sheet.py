@@ -506,9 +506,9 @@ def sheet_context(sol):
     names = {b.name: (name_latex(b.name) if b.port is None else
                       port_latex(b.element.name, b.port)) for b in lg.branches}
     names.update({el.name: name_latex(el.name) for el in problem.elements if el.is_two_port})
-    subst = [{"element": name_latex(s["element"]), "lhs": latex(s["eq"].lhs),
-              "rhs": latex(s["eq"].rhs),
-              "uses": s["uses"]} for s in an.steps[1]["equations"]]
+    subst = [{"element": name_latex(s.element), "lhs": latex(s.eq.lhs),
+              "rhs": latex(s.eq.rhs),
+              "uses": list(s.uses)} for s in an.steps.substituted]
     ctx = {
         "title": one_line(problem.title),
         "statement": problem.statement,
