@@ -8,6 +8,7 @@ import sympy
 
 from ..derivation.operators import coefficients, s_degree
 from ..solution.response import NumericResponse
+from .figures import sketch_data
 
 __all__ = ["to_json", "dumps", "coefficient_strings"]
 
@@ -61,6 +62,53 @@ def _poly_string(terms, names, to):
     return first + "".join(out[1:])
 
 
+def _number(x):
+    return None if x is None else float(x)
+
+
+def _key_figures(fig):
+    """name -> value, or {value, how} for a figure with a stated origin."""
+    if fig is None:
+        return None
+    out = {"classification": fig.classification, "order": fig.order,
+           "time_constants": [float(x) for x in fig.time_constants],
+           "oscillations": [{"wn": o.wn, "zeta": o.zeta, "wd": o.wd} for o in fig.oscillations]}
+    for name in ("wn", "zeta", "wd", "initial_value", "final_value", "peak_time", "peak_value",
+                 "overshoot", "decrement", "rise_time", "settling_time", "settling_estimate"):
+        value = getattr(fig, name)
+        how = fig.how.get(name) or fig.how.get(name.replace("_time", "").replace("_value", ""))
+        out[name] = {"value": _number(value), "how": how} if how and value is not None else \
+            _number(value)
+    out["t_end"] = fig.t_end
+    return out
+
+
+def _extended(res, system):
+    """The per-output fields the sheet shows (DESIGN §6): key figures, the
+    values at 0- and 0+, transfer functions, checks and the sketch drawn."""
+    sketch = None
+    if res.figures is not None and res.response is not None:
+        data = sketch_data(res)
+        sketch = {"t": data["t"], "y": data["y"], "t_end": data["t_end"]}
+    return {
+        "key_figures": _key_figures(res.figures),
+        "initial_values": {"0-": [sympy.sstr(v) for v in res.initial_before],
+                           "0+": [sympy.sstr(v) for v in res.initial]},
+        "transfer_functions": [
+            {"input": tf.input,
+             "numerator": coefficient_strings(system, tf.ode.rhs_poly[tf.input]),
+             "denominator": coefficient_strings(system, tf.ode.lhs_poly),
+             "poles": None if tf.poles is None else [sympy.sstr(r) for r, m in tf.poles.all()
+                                                     for _ in range(m)],
+             "zeros": None if tf.zeros is None else [sympy.sstr(r) for r, m in tf.zeros.all()
+                                                     for _ in range(m)]}
+            for tf in res.transfer],
+        "checks": [{"name": c.name, "passed": c.passed, "value": c.value, "bound": c.tolerance}
+                   for c in res.checks],
+        "sketch": sketch,
+    }
+
+
 def to_json(solution):
     """The DESIGN §3 result of a :class:`~symdyn.solution.solve.Solution` as a dict."""
     an = solution.analysis
@@ -72,7 +120,8 @@ def to_json(solution):
         rhs = {u: coefficient_strings(system, p) for u, p in ode.rhs_poly.items()}
         outs.append({"variable": name, "ode": {"lhs": lhs, "rhs": rhs},
                      "response": _str(res.response),
-                     "response_symbolic": _str(res.response_symbolic)})
+                     "response_symbolic": _str(res.response_symbolic),
+                     **_extended(res, system)})
     ss = an.state_space
 
     def mat(M):

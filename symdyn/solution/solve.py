@@ -43,6 +43,7 @@ class OutputSolution:
     ode_rhs: dict = field(default_factory=dict)
     full_order: bool = False                  # the uncancelled ODE (energy stored at 0-)
     initial: list = field(default_factory=list)   # y^(k)(0+), k = 0..n-1
+    initial_before: list = field(default_factory=list)  # y^(k)(0-), k = 0..n-1
     jumps: list = field(default_factory=list)     # Jump records
     forcing: sympy.Expr | None = None
     solution: object | None = None            # OdeSolution with numbers
@@ -68,6 +69,7 @@ class _Solved:
     rhs: dict
     full: bool
     initial: list
+    before: list
     jumps: list
     forcing: sympy.Expr
     solution: object
@@ -170,8 +172,23 @@ def _solve_one(analysis, ps, out, subs, symbolic):
     if sympy.expand(after - before) != 0:
         jumps = jumps + [Jump(variable=out.name, before=sympy.expand(before), after=after,
                               cause="output")]
-    return _Solved(lhs=lhs, rhs=rhs, full=full, initial=y0, jumps=jumps, forcing=g,
-                   solution=sol)
+    return _Solved(lhs=lhs, rhs=rhs, full=full, initial=y0,
+                   before=_values_before(ns, sympy.expand(before), order), jumps=jumps,
+                   forcing=g, solution=sol)
+
+
+def _values_before(ns, y, order):
+    """``[y(0-), y'(0-), ...]`` (``order`` of them): the inputs are constant
+    before t = 0, so ``y^(k)(0-) = C A^(k-1) (A x + B u)`` for k >= 1."""
+    out = [y][:order]
+    if not ns.states or order < 2:
+        return out + [sympy.Integer(0)] * (order - len(out))
+    u = sympy.Matrix(len(ns.u_before), 1, list(ns.u_before))
+    rate = ns.A * ns.x0 + (ns.B * u if ns.u_before else sympy.zeros(len(ns.states), 1))
+    for _ in range(1, order):
+        out.append(sympy.expand((ns.C * rate)[0]))
+        rate = ns.A * rate
+    return out
 
 
 def _finite(v):
@@ -231,6 +248,7 @@ def _take(res, done):
     itself goes to ``solution`` or ``symbolic`` by the caller)."""
     res.ode_lhs, res.ode_rhs, res.full_order = done.lhs, done.rhs, done.full
     res.initial, res.jumps, res.forcing = done.initial, done.jumps, done.forcing
+    res.initial_before = done.before
 
 
 def _drop_symbolic(res, why):
