@@ -12,12 +12,18 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, replace
 
-__all__ = ["Tok", "is_op", "ode_tokens"]
+__all__ = ["Tok", "is_op", "ode_tokens", "GREEK_LETTERS"]
 
-_GREEK = frozenset(
-    "alpha beta gamma delta epsilon zeta eta theta iota kappa lambda mu nu xi pi "
-    "rho sigma tau upsilon phi chi psi omega Gamma Delta Theta Lambda Xi Pi Sigma "
-    "Upsilon Phi Psi Omega".split())
+#: The Greek letters by name, with the character each is drawn as: one table
+#: for the parser (``\\tau``, ``tau``), the LaTeX printer and the SVG writer.
+GREEK_LETTERS = {
+    "alpha": "α", "beta": "β", "gamma": "γ", "delta": "δ", "epsilon": "ε", "varepsilon": "ε",
+    "zeta": "ζ", "eta": "η", "theta": "θ", "vartheta": "ϑ", "iota": "ι", "kappa": "κ",
+    "lambda": "λ", "mu": "μ", "nu": "ν", "xi": "ξ", "pi": "π", "rho": "ρ", "sigma": "σ",
+    "tau": "τ", "upsilon": "υ", "phi": "φ", "varphi": "φ", "chi": "χ", "psi": "ψ",
+    "omega": "ω", "Gamma": "Γ", "Delta": "Δ", "Theta": "Θ", "Lambda": "Λ", "Xi": "Ξ",
+    "Pi": "Π", "Sigma": "Σ", "Upsilon": "Υ", "Phi": "Φ", "Psi": "Ψ", "Omega": "Ω"}
+_GREEK = frozenset(n for n in GREEK_LETTERS if not n.startswith("var"))
 _LATEX_NAMES = {"varepsilon": "epsilon", "vartheta": "theta", "varphi": "phi",
                 "ln": "log", "arctan": "atan", "arcsin": "asin", "arccos": "acos",
                 **{n: n for n in "sin cos tan exp log sinh cosh tanh sqrt".split()}}
