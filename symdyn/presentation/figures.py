@@ -24,6 +24,8 @@ __all__ = ["graph_layout", "graph_svg", "sketch_data", "sketch_svg"]
 NODE_GAP = 2.6
 DROP_GAP = 1.3          # between branches that drop from one node to ground
 HEIGHT = 2.0
+ARROW = 0.45            # half the length of a branch's direction arrow
+BOX = 0.16              # half the side of a two-port's box
 
 
 def graph_layout(lg):
@@ -121,9 +123,22 @@ def _edge(b, pts, mid, top, curved=False):
     off = (-dy / norm * 0.32, dx / norm * 0.32)
     if not curved:
         off = (0.3, 0.0)
+    ux, uy = dx / norm, dy / norm
+    # the arc as the cubic Bezier TikZ draws: control points 2/3 of the way
+    # from each end to the quadratic's control point
+    controls = None
+    if curved:
+        (x0, y0), (xc, yc) = pts[0], pts[1]
+        controls = [[(x0 + 2 * xc) / 3, (y0 + 2 * yc) / 3],
+                    [(x2 + 2 * xc) / 3, (y2 + 2 * yc) / 3]]
     return {"name": b.name, "label": label, "latex": b.name, "kind": kind,
-            "points": [list(p) for p in pts], "curved": curved,
-            "mid": list(mid), "direction": [dx / norm, dy / norm],
+            "points": [list(p) for p in pts], "curved": curved, "controls": controls,
+            "mid": list(mid), "direction": [ux, uy],
+            # the arrow along the branch at its midpoint, tail and head
+            "arrow": [[mid[0] - ARROW * ux, mid[1] - ARROW * uy],
+                      [mid[0] + ARROW * ux, mid[1] + ARROW * uy]],
+            # a two-port's box around the midpoint: lower left, upper right
+            "box": [[mid[0] - BOX, mid[1] - BOX], [mid[0] + BOX, mid[1] + BOX]],
             "label_at": [mid[0] + off[0], mid[1] + off[1]],
             "symbol": b.element.kind}
 
@@ -155,9 +170,9 @@ def graph_svg(layout, names_latex):
             cx, cy = px((mx, my))
             cv.circle(cx, cy, 0.2 * unit, fill="#fff", stroke="#000", width=1.3)
         if e["kind"] == "two_port":
-            x0, y0 = px((mx - 0.16, my + 0.16))
-            cv.rect(x0, y0, 0.32 * unit, 0.32 * unit, width=1.3)
-        cv.arrowhead(px((mx + dx * 0.45, my + dy * 0.45)), (dx, -dy))
+            (bx0, _), (_, by1) = e["box"]
+            cv.rect(*px((bx0, by1)), 2 * BOX * unit, 2 * BOX * unit, width=1.3)
+        cv.arrowhead(px(e["arrow"][1]), (dx, -dy))
         lx, ly = px(e["label_at"])
         cv.text(lx + 0.05 * unit, ly, math_runs(names_latex.get(e["name"], e["label"])),
                 size=11, valign="center")

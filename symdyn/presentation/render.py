@@ -82,6 +82,7 @@ def _environment(templates):
     env.filters["num"] = number
     env.filters["fixed"] = lambda x, d=3: f"{float(x):.{d}f}"
     env.filters["coord"] = lambda x: f"{float(x):.6g}"
+    env.filters["point"] = lambda p: f"({float(p[0]):.3f},{float(p[1]):.3f})"
     return env
 
 
