@@ -149,3 +149,53 @@ def test_build_in_parallel_writes_the_same_key(tmp_path):
     assert names == sorted(Path(p).name for p in two) and "answer-key.md" in names
     for n in names:
         assert (tmp_path / "one" / n).read_bytes() == (tmp_path / "two" / n).read_bytes(), n
+
+
+def _literals(path):
+    """The string literals of a module (f-string pieces included), docstrings left out."""
+    import ast
+    tree = ast.parse(path.read_text())
+    docs = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.FunctionDef, ast.ClassDef, ast.AsyncFunctionDef)):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+                docs.add(id(body[0].value))
+    return [n.value for n in ast.walk(tree) if isinstance(n, ast.Constant)
+            and isinstance(n.value, str) and id(n) not in docs]
+
+
+#: what LaTeX assembled as a string looks like: a command, math delimiters,
+#: an alignment point, a braced sub- or superscript
+LATEX_BITS = re.compile(r"\\[A-Za-z]|\$|&=|[_^]\{")
+
+
+def test_no_latex_is_assembled_in_sheet_py():
+    """The sheet's context is sympy objects, names and records: the LaTeX
+    comes from the printer's filters in the templates (issue #12, item 8)."""
+    bad = [s for s in _literals(ROOT / "symdyn" / "presentation" / "sheet.py")
+           if LATEX_BITS.search(s)]
+    assert not bad, bad
+
+
+@pytest.mark.parametrize("name", ["ps3_problem2", "dc_motor_gear", "dependent_series_springs"])
+def test_sheet_context_holds_no_latex(name):
+    from symdyn.presentation.sheet import sheet_context
+    ctx = sheet_context(_sol(name))
+    found = []
+
+    def walk(x, where):
+        if isinstance(x, str):
+            if LATEX_BITS.search(x):
+                found.append((where, x))
+        elif isinstance(x, dict):
+            for k, v in x.items():
+                walk(v, f"{where}.{k}")
+        elif isinstance(x, (list, tuple)):
+            for i, v in enumerate(x):
+                walk(v, f"{where}[{i}]")
+
+    for key, value in ctx.items():
+        if key not in ("title", "statement"):         # the user's own text
+            walk(value, key)
+    assert not found, found[:5]

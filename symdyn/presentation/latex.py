@@ -20,7 +20,10 @@ import sympy
 from sympy.printing.latex import LatexPrinter
 
 __all__ = ["SheetPrinter", "latex", "name_latex", "number", "dot_latex", "term_list_latex",
-           "text_math", "GREEK_NAMES"]
+           "text_math", "GREEK_NAMES", "LINE", "FILTERS", "ode_latex", "ode_lines",
+           "deriv_latex", "port_latex", "ref_latex", "sub_latex", "given_latex", "matrix_latex",
+           "vector_latex", "terms_latex", "root_latex", "char_eq_lines", "response_lines",
+           "transfer_lines"]
 
 _GREEK = {"alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota",
           "kappa", "lambda", "mu", "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon",
@@ -239,3 +242,146 @@ def term_list_latex(terms, width=None):
             cur += piece
     lines.append(cur)
     return lines[0] if width is None else lines
+
+
+# --- the pieces of a sheet: the Jinja filters ---------------------------------
+#
+# The sheet's context (:mod:`symdyn.presentation.sheet`) holds sympy objects,
+# names and plain records; these functions print them, and render.py
+# registers them (:data:`FILTERS`) in its one Environment.
+
+LINE = 64          #: characters of LaTeX per displayed line, about
+
+
+def deriv_latex(name, k):
+    """``d^k y / dt^k`` of a named function.
+
+    >>> deriv_latex("v_M", 2)
+    '\\\\frac{d^{2} v_{M}}{dt^{2}}'
+    """
+    y = name_latex(name)
+    if k == 0:
+        return y
+    if k == 1:
+        return f"\\frac{{d {y}}}{{dt}}"
+    return f"\\frac{{d^{{{k}}} {y}}}{{dt^{{{k}}}}}"
+
+
+def sub_latex(name, sub):
+    """A name with one more subscript, braced (``{v_{M}}_h``): no double subscript."""
+    return f"{{{ref_latex(name)}}}_{sub}"
+
+
+def port_latex(element, port):
+    """Port k of a two-port: ``{G}_{(1)}``, braced so that a subscripted name
+    (``T_{r}``) takes the port number without a double subscript."""
+    return sub_latex(element, f"{{({port})}}")
+
+
+def ref_latex(ref):
+    """A name, or a two-port's port (``{"element": G, "port": 1}``)."""
+    if isinstance(ref, dict):
+        return port_latex(ref["element"], ref["port"])
+    return name_latex(ref)
+
+
+def given_latex(v):
+    """A given value: exact as given; very large or small ones in powers of ten."""
+    if v.is_Rational and v != 0 and (abs(v) >= 10 ** 6 or abs(v) < sympy.Rational(1, 10 ** 4)):
+        return number(v, 6)
+    return latex(v)
+
+
+def matrix_latex(M):
+    """A sympy Matrix as a ``bmatrix`` (``[\\ ]`` when empty)."""
+    if M.rows == 0 or M.cols == 0:
+        return "[\\ ]"
+    rows = [" & ".join(latex(x) for x in M.row(i)) for i in range(M.rows)]
+    return "\\begin{bmatrix} " + " \\\\ ".join(rows) + " \\end{bmatrix}"
+
+
+def vector_latex(names, dot=False):
+    """A column of names (with ``dot``, of their derivatives) as a ``bmatrix``."""
+    if not names:
+        return "[\\ ]"
+    show = dot_latex if dot else name_latex
+    return "\\begin{bmatrix} " + " \\\\ ".join(show(n) for n in names) + " \\end{bmatrix}"
+
+
+def terms_latex(terms):
+    """``[(coefficient, name, k)]`` joined with signs, ``k`` dots on the name."""
+    return term_list_latex([(c, dot_latex(y, k) if k else name_latex(y)) for c, y, k in terms])
+
+
+def root_latex(root):
+    """A root record: ``{"value": a, "imag": b}`` prints ``a \\pm b\\ j`` (b None: real)."""
+    if root.get("imag") is None:
+        return latex(root["value"])
+    return f"{latex(root['value'])} \\pm {latex(root['imag'])}\\ j"
+
+
+def ode_latex(y, lhs, rhs, width=None):
+    """``(lhs_lines, rhs_lines)`` of an input-output ODE, derivatives descending."""
+    left = [(lhs[k], deriv_latex(y, k)) for k in range(len(lhs) - 1, -1, -1)]
+    right = []
+    for u, cs in rhs.items():
+        right += [(cs[k], deriv_latex(u, k)) for k in range(len(cs) - 1, -1, -1)]
+    whole_l, whole_r = term_list_latex(left), term_list_latex(right)
+    if width is None or len(whole_l) + len(whole_r) < 2.2 * width:
+        return [whole_l], [whole_r]
+    return term_list_latex(left, width), term_list_latex(right, width)
+
+
+def ode_lines(ode, width=LINE):
+    """Lines of an aligned display of an ODE record (``output``, ``lhs``,
+    ``rhs``), one line when it is short."""
+    lhs_lines, rhs_lines = ode_latex(ode["output"], ode["lhs"], ode["rhs"], width)
+    if len(lhs_lines) == 1 and len(rhs_lines) == 1:
+        return [f"{lhs_lines[0]} &= {rhs_lines[0]}"]
+    return ([f"&{lhs_lines[0]}"] + [f"&\\quad {x}" for x in lhs_lines[1:]] +
+            [f"&= {rhs_lines[0]}"] + [f"&\\quad {x}" for x in rhs_lines[1:]])
+
+
+def _powers(coeffs, var="s"):
+    return [(coeffs[k], (var if k == 1 else f"{var}^{{{k}}}") if k else "")
+            for k in range(len(coeffs) - 1, -1, -1)]
+
+
+def char_eq_lines(coeffs, width=LINE):
+    """The characteristic equation of ``coeffs`` (ascending powers of s), in lines."""
+    lines = term_list_latex(_powers(coeffs), width)
+    lines[-1] += " = 0"
+    return lines
+
+
+def response_lines(expr, width=LINE):
+    """The terms of a response (or any sum), broken into display lines; None stays None."""
+    if expr is None:
+        return None
+    terms = [(term, "") for term in sympy.Add.make_args(expr)]
+    if len(terms) > 1:
+        terms = [(term, "") for term in expr.as_ordered_terms()]
+    return term_list_latex(terms, width)
+
+
+def transfer_lines(tf, width=LINE):
+    """Aligned lines of a transfer function record (``output``, ``input``,
+    ``num``, ``den``: coefficients in ascending powers of s)."""
+    num = term_list_latex(_powers(tf["num"]))
+    den = term_list_latex(_powers(tf["den"]))
+    ratio = f"\\frac{{{name_latex(tf['output'])}(s)}}{{{name_latex(tf['input'])}(s)}}"
+    if len(num) + len(den) < 2 * width:
+        return [f"{ratio} &= \\frac{{{num}}}{{{den}}}"]
+    nl = term_list_latex(_powers(tf["num"]), width)
+    dl = term_list_latex(_powers(tf["den"]), width)
+    return ([f"{ratio} &= \\frac{{N(s)}}{{\\Delta(s)}}", f"N(s) &= {nl[0]}"] +
+            [f"&\\quad {x}" for x in nl[1:]] + [f"\\Delta(s) &= {dl[0]}"] +
+            [f"&\\quad {x}" for x in dl[1:]])
+
+
+#: The printer's Jinja filters (registered by :func:`symdyn.presentation.render.environment`).
+FILTERS = {"latex": latex, "name": ref_latex, "sub": sub_latex, "dot": dot_latex,
+           "number": number, "given": given_latex, "matrix": matrix_latex,
+           "vector": vector_latex, "terms": terms_latex, "root": root_latex,
+           "ode_lines": ode_lines, "char_eq": char_eq_lines, "response_lines": response_lines,
+           "transfer_lines": transfer_lines}

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from ..solution.solve import Solution
 from .render import render_markdown
-from .sheet import ode_latex
+from .latex import ode_latex
 
 __all__ = ["markdown", "equations_latex", "register"]
 

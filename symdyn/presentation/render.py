@@ -16,10 +16,11 @@ from pathlib import Path
 from ..errors import RenderError
 from .figures import graph_svg, sketch_svg
 from .jsonout import dumps
-from .latex import number
+from .latex import FILTERS, name_latex, number, ref_latex
 from .sheet import sheet_context
 from .texrun import run_latex
-from .usertext import md_block, md_literal, md_math_text, md_rich, md_url, tex_literal, tex_rich
+from .usertext import (md_block, md_literal, md_math_text, md_rich, md_url, prose_name,
+                       tex_literal, tex_rich)
 
 __all__ = ["environment", "render_template", "render_solution", "render_markdown", "render_latex",
            "compile_pdf", "shipped_templates", "tex_escape", "md_escape", "anchor", "tex_digest",
@@ -80,6 +81,9 @@ def _environment(templates):
     env.filters["mdtext"] = md_math_text
     env.filters["mdurl"] = md_url
     env.filters["num"] = number
+    env.filters["prose"] = prose_name            # a node name inside a sentence
+    # the one printer's filters: every formula of a sheet (symdyn.presentation.latex)
+    env.filters.update(FILTERS)
     env.filters["fixed"] = lambda x, d=3: f"{float(x):.{d}f}"
     env.filters["coord"] = lambda x: f"{float(x):.6g}"
     env.filters["point"] = lambda p: f"({float(p[0]):.3f},{float(p[1]):.3f})"
@@ -140,7 +144,12 @@ def _stem(output, sol):
 
 def _ylabel(o):
     unit = f" ({o['unit']})" if o["unit"] else ""
-    return f"${o['latex']}${unit}"
+    return f"${name_latex(o['name'])}${unit}"
+
+
+def graph_names(ctx):
+    """``{branch: LaTeX}``: the labels of the linear graph's figure."""
+    return {k: ref_latex(v) for k, v in ctx["graph"]["names"].items()}
 
 
 def figure_names(stem, ctx):
@@ -162,7 +171,7 @@ def render_markdown(sol, output=None, templates=None, heading=1, ctx=None, prefi
     folder = Path(output).parent if output else None
     graph_name, sketches = figure_names(stem, ctx)
     if folder is not None:
-        files[folder / graph_name] = graph_svg(ctx["graph"]["layout"], ctx["graph"]["names"])
+        files[folder / graph_name] = graph_svg(ctx["graph"]["layout"], graph_names(ctx))
         for o in ctx["outputs"]:
             if o["name"] in sketches:
                 files[folder / sketches[o["name"]]] = sketch_svg(o["sketch"], _ylabel(o))
