@@ -199,3 +199,45 @@ def test_sheet_context_holds_no_latex(name):
         if key not in ("title", "statement"):         # the user's own text
             walk(value, key)
     assert not found, found[:5]
+
+
+def _structure_md(md):
+    heads = [re.sub(r"^#+ ", "", x) for x in md.splitlines() if x.startswith("#")]
+    leads = re.findall(r"^\*\*(.+?)\*\*", md, flags=re.M)
+    displays = md.count("$$") // 2
+    return heads[1:], leads, displays, md.count("&=")
+
+
+def _structure_tex(tex):
+    heads = re.findall(r"^\\(?:sub)*section\*\{(.*)\}$", tex, flags=re.M)
+    leads = re.findall(r"^\\paragraph\{(.+?)\}", tex, flags=re.M)
+    displays = sum(tex.count(x) for x in ("\\begin{align*}", "\\[", "\\begin{equation*}"))
+    # a one-line response is boxed in LaTeX, an aligned line in Markdown
+    return heads[1:], leads, displays, tex.count("&=") + tex.count("\\boxed{")
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in EXAMPLES.glob("*.toml")))
+def test_markdown_and_latex_say_the_same_things(name):
+    """One body for both formats: the same headings, lead-ins, displays and
+    aligned equations, in the same order."""
+    sol = _sol(name)
+    md = render_markdown(sol, None)[None]
+    tex = render_latex(sol)
+    a, b = _structure_md(md), _structure_tex(tex)
+    assert a[0] == b[0], "headings"
+    assert a[1] == b[1], "lead-ins"
+    assert a[2:] == b[2:], "display equations"
+    assert len(a[0]) >= 5 and a[2] >= 4
+
+
+def test_user_dialect_overrides_the_shipped_one(tmp_path):
+    """A user folder may replace one partial (here the Markdown dialect's
+    lead-in) and keep the shipped body."""
+    from symdyn.presentation.render import shipped_templates
+    text = (shipped_templates() / "_md.j2").read_text()
+    (tmp_path / "_md.j2").write_text(text.replace(
+        "{% macro lead(text) %}**{{ text }}**{% endmacro %}",
+        "{% macro lead(text) %}__{{ text }}__{% endmacro %}"))
+    md = render_markdown(_sol("ps3_problem1"), None, templates=str(tmp_path))[None]
+    assert "__Elemental equations__" in md and "**Elemental equations**" not in md
+    assert "## 1. Linear graph" in md

@@ -71,7 +71,7 @@ def _environment(templates):
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(paths),
                              undefined=jinja2.StrictUndefined, trim_blocks=True,
                              lstrip_blocks=True, keep_trailing_newline=True,
-                             autoescape=False)
+                             autoescape=False, extensions=["jinja2.ext.do"])
     # user text (title, statement, names) only ever through these (symdyn.presentation.usertext)
     env.filters["tex"] = tex_rich
     env.filters["texstr"] = tex_literal
