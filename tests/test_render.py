@@ -149,3 +149,95 @@ def test_build_in_parallel_writes_the_same_key(tmp_path):
     assert names == sorted(Path(p).name for p in two) and "answer-key.md" in names
     for n in names:
         assert (tmp_path / "one" / n).read_bytes() == (tmp_path / "two" / n).read_bytes(), n
+
+
+def _literals(path):
+    """The string literals of a module (f-string pieces included), docstrings left out."""
+    import ast
+    tree = ast.parse(path.read_text())
+    docs = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.FunctionDef, ast.ClassDef, ast.AsyncFunctionDef)):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+                docs.add(id(body[0].value))
+    return [n.value for n in ast.walk(tree) if isinstance(n, ast.Constant)
+            and isinstance(n.value, str) and id(n) not in docs]
+
+
+#: what LaTeX assembled as a string looks like: a command, math delimiters,
+#: an alignment point, a braced sub- or superscript
+LATEX_BITS = re.compile(r"\\[A-Za-z]|\$|&=|[_^]\{")
+
+
+def test_no_latex_is_assembled_in_sheet_py():
+    """The sheet's context is sympy objects, names and records: the LaTeX
+    comes from the printer's filters in the templates (issue #12, item 8)."""
+    bad = [s for s in _literals(ROOT / "symdyn" / "presentation" / "sheet.py")
+           if LATEX_BITS.search(s)]
+    assert not bad, bad
+
+
+@pytest.mark.parametrize("name", ["ps3_problem2", "dc_motor_gear", "dependent_series_springs"])
+def test_sheet_context_holds_no_latex(name):
+    from symdyn.presentation.sheet import sheet_context
+    ctx = sheet_context(_sol(name))
+    found = []
+
+    def walk(x, where):
+        if isinstance(x, str):
+            if LATEX_BITS.search(x):
+                found.append((where, x))
+        elif isinstance(x, dict):
+            for k, v in x.items():
+                walk(v, f"{where}.{k}")
+        elif isinstance(x, (list, tuple)):
+            for i, v in enumerate(x):
+                walk(v, f"{where}[{i}]")
+
+    for key, value in ctx.items():
+        if key not in ("title", "statement"):         # the user's own text
+            walk(value, key)
+    assert not found, found[:5]
+
+
+def _structure_md(md):
+    heads = [re.sub(r"^#+ ", "", x) for x in md.splitlines() if x.startswith("#")]
+    leads = re.findall(r"^\*\*(.+?)\*\*", md, flags=re.M)
+    displays = md.count("$$") // 2
+    return heads[1:], leads, displays, md.count("&=")
+
+
+def _structure_tex(tex):
+    heads = re.findall(r"^\\(?:sub)*section\*\{(.*)\}$", tex, flags=re.M)
+    leads = re.findall(r"^\\paragraph\{(.+?)\}", tex, flags=re.M)
+    displays = sum(tex.count(x) for x in ("\\begin{align*}", "\\[", "\\begin{equation*}"))
+    # a one-line response is boxed in LaTeX, an aligned line in Markdown
+    return heads[1:], leads, displays, tex.count("&=") + tex.count("\\boxed{")
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in EXAMPLES.glob("*.toml")))
+def test_markdown_and_latex_say_the_same_things(name):
+    """One body for both formats: the same headings, lead-ins, displays and
+    aligned equations, in the same order."""
+    sol = _sol(name)
+    md = render_markdown(sol, None)[None]
+    tex = render_latex(sol)
+    a, b = _structure_md(md), _structure_tex(tex)
+    assert a[0] == b[0], "headings"
+    assert a[1] == b[1], "lead-ins"
+    assert a[2:] == b[2:], "display equations"
+    assert len(a[0]) >= 5 and a[2] >= 4
+
+
+def test_user_dialect_overrides_the_shipped_one(tmp_path):
+    """A user folder may replace one partial (here the Markdown dialect's
+    lead-in) and keep the shipped body."""
+    from symdyn.presentation.render import shipped_templates
+    text = (shipped_templates() / "_md.j2").read_text()
+    (tmp_path / "_md.j2").write_text(text.replace(
+        "{% macro lead(text) %}**{{ text }}**{% endmacro %}",
+        "{% macro lead(text) %}__{{ text }}__{% endmacro %}"))
+    md = render_markdown(_sol("ps3_problem1"), None, templates=str(tmp_path))[None]
+    assert "__Elemental equations__" in md and "**Elemental equations**" not in md
+    assert "## 1. Linear graph" in md
