@@ -494,7 +494,7 @@ def test_state_space_check_tells_a_wrong_response(name):
 def test_polished_roots_match_mpmath(coeffs):
     """Newton-polished numpy roots against mpmath's own polyroots (30 digits)."""
     import mpmath
-    from symdyn.solution.response import NUMERIC_DIGITS, _polished_roots
+    from symdyn.solution.roots import NUMERIC_DIGITS, _polished_roots
     s = sympy.Symbol("s")
     q = sympy.Poly(sum(c * s ** k for k, c in enumerate(coeffs)), s)
     for f, _ in q.factor_list()[1]:

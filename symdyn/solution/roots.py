@@ -1,0 +1,280 @@
+"""Characteristic roots: exact where the polynomial factors over the
+rationals into factors of degree <= 2 (or, with symbols, where sympy finds
+them), otherwise numeric to NUMERIC_DIGITS digits (numpy's estimates
+polished by Newton's method in extended precision; mpmath's simultaneous
+iteration for clustered roots). A numeric root that is round-off of an
+exact zero is set to 0.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import mpmath
+import sympy
+
+from .._lazy import lazy
+from ..errors import SolveError
+from ..model.elements import t
+from .exppoly import _mp, _NotFast
+
+__all__ = ["Roots", "char_roots", "NUMERIC_DIGITS", "ZERO_ROOT"]
+
+np = lazy("numpy")
+
+
+#: Digits of numeric characteristic roots.
+NUMERIC_DIGITS = 30
+
+
+#: A numeric root (or the real part of a pair) this small relative to the
+#: root's size is round-off of an exact zero and is set to 0.
+ZERO_ROOT = 1e-20
+
+
+@dataclass
+class Roots:
+    """Characteristic roots grouped as the homogeneous solution needs them.
+
+    ``real``: list of (root, multiplicity); ``pairs``: list of
+    ((alpha, beta), multiplicity) for alpha +- i beta, beta > 0;
+    ``exact``: False when any root is numeric.
+    """
+
+    real: list
+    pairs: list
+    exact: bool
+    symbolic: bool = False
+    generic: list = field(default_factory=list)   # symbolic roots whose sign is unknown
+
+    def all(self):
+        out = [(r, m) for r, m in self.real]
+        for (a, b), m in self.pairs:
+            out += [(a + sympy.I * b, m), (a - sympy.I * b, m)]
+        out += self.generic
+        return out
+
+    def derivatives_at_zero(self, n):
+        """Rows k = 0..n-1 of the k-th derivatives at t = 0 of :meth:`basis`.
+
+        ``d^k/dt^k [t^j e^{z t}]`` at 0 is ``k!/(k-j)! z^(k-j)``; cosine and sine
+        terms are its real and imaginary parts for ``z = a + i b``.
+        """
+        cols = []
+        for r, m in self.real + self.generic:
+            for j in range(m):
+                cols.append([math.perm(k, j) * r ** (k - j) if k >= j else 0
+                             for k in range(n)])
+        for (a, b), m in self.pairs:
+            for j in range(m):
+                if self.exact:
+                    # D (e^{at} t^j cos, sin): real recursion, no complex powers
+                    cols += _pair_derivatives(a, b, j, n)
+                    continue
+                with mpmath.workdps(NUMERIC_DIGITS):
+                    z = mpmath.mpc(str(sympy.N(a, NUMERIC_DIGITS)),
+                                   str(sympy.N(b, NUMERIC_DIGITS)))
+                    vals = [int(math.perm(k, j)) * z ** (k - j) if k >= j else mpmath.mpc(0)
+                            for k in range(n)]
+                cols.append([sympy.Float(v.real, NUMERIC_DIGITS) for v in vals])
+                cols.append([sympy.Float(v.imag, NUMERIC_DIGITS) for v in vals])
+        return [[sympy.expand(col[k]) for col in cols] for k in range(n)]
+
+    def basis(self):
+        """The homogeneous basis functions of t, in a fixed order."""
+        funcs = []
+        for r, m in self.real + self.generic:
+            for j in range(m):
+                funcs.append(t ** j * sympy.exp(r * t))
+        for (a, b), m in self.pairs:
+            for j in range(m):
+                funcs.append(t ** j * sympy.exp(a * t) * sympy.cos(b * t))
+                funcs.append(t ** j * sympy.exp(a * t) * sympy.sin(b * t))
+        return funcs
+
+
+def _pair_derivatives(a, b, j, n):
+    """Columns of the k-th derivatives at 0 (k < n) of t^j e^{at} cos bt and
+    t^j e^{at} sin bt, by the Leibniz rule on t^j and a real recursion for
+    D^m of e^{at} (cos bt, sin bt) = e^{at} (p_m cos + q_m sin)."""
+    pc, qc = [sympy.Integer(1)], [sympy.Integer(0)]      # for cos
+    ps, qs = [sympy.Integer(0)], [sympy.Integer(1)]      # for sin
+    for _ in range(n):
+        p, q = pc[-1], qc[-1]
+        pc.append(sympy.expand(a * p + b * q))
+        qc.append(sympy.expand(a * q - b * p))
+        p, q = ps[-1], qs[-1]
+        ps.append(sympy.expand(a * p + b * q))
+        qs.append(sympy.expand(a * q - b * p))
+    # at t = 0 only the term where t^j is differentiated j times survives:
+    # d^k [t^j g] (0) = C(k, j) j! g^{(k-j)}(0), and g^{(m)}(0) = p_m
+    cos_col = [sympy.binomial(k, j) * sympy.factorial(j) * pc[k - j] if k >= j else 0
+               for k in range(n)]
+    sin_col = [sympy.binomial(k, j) * sympy.factorial(j) * ps[k - j] if k >= j else 0
+               for k in range(n)]
+    return [cos_col, sin_col]
+
+
+def _s():
+    return sympy.Dummy("s")
+
+
+def char_roots(coeffs, *, symbolic=False, hint=None):
+    """The roots of ``sum coeffs[k] s^k``.
+
+    >>> r = char_roots([2, 3, 1])
+    >>> sorted(x for x, m in r.real)
+    [-2, -1]
+    """
+    s = _s()
+    q = sympy.Poly(sum(c * s ** k for k, c in enumerate(coeffs)), s)
+    real, pairs, generic = [], [], []
+    exact = True
+    if q.degree() <= 0:
+        return Roots([], [], True, symbolic)
+    # s = 0 is a root exactly when the constant coefficient is exactly zero:
+    # taken out here, so that no root finder returns it as round-off
+    zeros = 0
+    while zeros < len(coeffs) and coeffs[zeros] == 0:
+        zeros += 1
+    if zeros and not symbolic:
+        real.append((sympy.Integer(0), zeros))
+        q = sympy.Poly(sum(c * s ** k for k, c in enumerate(coeffs[zeros:])), s)
+    if symbolic:
+        _, factors = sympy.factor_list(q.as_expr(), s)
+        for f, m in factors:
+            fp = sympy.Poly(f, s)
+            d = fp.degree()
+            if d == 0:
+                continue
+            if d == 1:
+                a1, a0 = fp.all_coeffs()
+                generic.append((sympy.cancel(-a0 / a1), m))
+            elif d == 2:
+                a, b, c = fp.all_coeffs()
+                disc = sympy.factor(b ** 2 - 4 * a * c)
+                # the sign of the discriminant for the given values (if any)
+                # picks the form: real exponentials or a damped oscillation
+                sign = disc.xreplace(hint) if hint else disc
+                if disc == 0:
+                    generic.append((sympy.cancel(-b / (2 * a)), 2 * m))
+                elif sign.is_negative:
+                    pairs.append(((sympy.cancel(-b / (2 * a)),
+                                   sympy.sqrt(-disc) / (2 * a)), m))
+                else:
+                    sq = sympy.sqrt(disc)
+                    generic.append(((-b + sq) / (2 * a), m))
+                    generic.append(((-b - sq) / (2 * a), m))
+            else:
+                raise SolveError("a characteristic factor of degree > 2 has no "
+                                 "closed-form roots in the parameters")
+        return Roots([], pairs, True, True, generic)
+    _, factors = q.factor_list()
+    for f, m in factors:
+        d = f.degree()
+        if d == 0:
+            continue
+        if d <= 2:
+            # roots with their multiplicities: over an expression domain (sqrt
+            # of the parameters' values) factor_list may miss a square
+            for r, mult in sympy.roots(f).items():
+                _classify(sympy.nsimplify(r) if r.is_Float else r, m * mult, real, pairs)
+        else:
+            exact = False
+            found = _polished_roots(f)
+            if found is None:              # clustered roots: mpmath's own iteration
+                rs = f.nroots(n=NUMERIC_DIGITS, maxsteps=500)
+                big = max(abs(r) for r in rs)
+                for r in rs:
+                    _classify(r, m, real, pairs, numeric=True, size=big)
+            else:
+                rs, ps = found
+                real += [(x, m) for x in rs]
+                pairs += [(p, m) for p in ps]
+    real.sort(key=lambda x: (-sympy.re(x[0]).evalf(), ))
+    pairs.sort(key=lambda x: (-sympy.N(x[0][0]), sympy.N(x[0][1])))
+    return Roots(real, pairs, exact, False)
+
+
+def _polished_roots(f):
+    """The roots of a square-free rational polynomial of degree > 2 to
+    NUMERIC_DIGITS digits: numpy's eigenvalue estimates, each polished by
+    Newton's method in extended precision. Returns ``(real, pairs)`` as sympy
+    Floats, or None when the estimates do not lead to distinct, converged
+    roots (then mpmath's simultaneous iteration is used instead)."""
+    coeffs = f.all_coeffs()
+    try:
+        approx = np.roots([float(c) for c in coeffs])
+    except (OverflowError, ValueError, np.linalg.LinAlgError):
+        return None
+    if len(approx) != f.degree() or not np.all(np.isfinite(approx)):
+        return None
+    with mpmath.workdps(NUMERIC_DIGITS + 15):
+        try:
+            cs = [_mp(c, NUMERIC_DIGITS + 15) for c in coeffs]
+        except _NotFast:
+            return None
+        if any(isinstance(c, mpmath.mpc) for c in cs):
+            return None
+        n = len(cs) - 1
+        ds = [c * (n - i) for i, c in enumerate(cs[:-1])]
+        eps = mpmath.mpf(10) ** (-(NUMERIC_DIGITS + 8))
+        roots = []
+        for r0 in approx:
+            z = mpmath.mpc(float(r0.real), float(r0.imag))
+            for _ in range(80):
+                p = mpmath.polyval(cs, z)
+                dp = mpmath.polyval(ds, z)
+                if dp == 0:
+                    return None
+                step = p / dp
+                z -= step
+                if abs(step) <= eps * max(1, abs(z)):
+                    break
+            else:
+                return None
+            roots.append(z)
+        sep = mpmath.mpf(10) ** (-(NUMERIC_DIGITS - 10))
+        for i in range(n):
+            for j in range(i):
+                if abs(roots[i] - roots[j]) <= sep * max(1, abs(roots[i])):
+                    return None
+        tol = mpmath.mpf(10) ** (-(NUMERIC_DIGITS - 8))
+        big = max(abs(z) for z in roots)
+        real, upper, lower = [], [], []
+        for z in roots:
+            if abs(z.imag) < tol * max(1, abs(z)):
+                real.append(_snap(z.real, big))
+            elif z.imag > 0:
+                upper.append(z)
+            else:
+                lower.append(z)
+        if len(upper) != len(lower):
+            return None
+        pairs = [(_snap(z.real, abs(z)), sympy.Float(z.imag, NUMERIC_DIGITS)) for z in upper]
+    return real, pairs
+
+
+def _snap(x, size):
+    """A numeric root part as a sympy number: exactly 0 when it is round-off
+    (below ZERO_ROOT of ``size``), else a NUMERIC_DIGITS-digit Float."""
+    if abs(x) <= ZERO_ROOT * abs(size):
+        return sympy.Integer(0)
+    return sympy.Float(x, NUMERIC_DIGITS)
+
+
+def _classify(r, m, real, pairs, numeric=False, size=None):
+    re, im = r.as_real_imag()
+    if numeric:
+        tol = sympy.Float(10) ** (-(NUMERIC_DIGITS - 8)) * max(1, abs(r))
+        if abs(im) < tol:
+            real.append((_snap(re, size if size is not None else abs(r)), m))
+        elif im > 0:
+            pairs.append(((_snap(re, abs(r)), sympy.Float(im, NUMERIC_DIGITS)), m))
+        return
+    re, im = sympy.radsimp(sympy.nsimplify(re) if re.is_Float else re), sympy.radsimp(im)
+    if im == 0:
+        real.append((re, m))
+    elif (im > 0) is sympy.true or im.is_positive:
+        pairs.append(((re, im), m))
