@@ -9,17 +9,26 @@
 True
 """
 
-from .checker.ode import check_ode
-from .checker.response import check_response
+from ._lazy import lazy
 from .derivation.analysis import analyze
 from .errors import SymdynError
 from .model.problem import Problem, ProblemBuilder, load_problem, problem_from_dict
 from .presentation import notebook
-from .presentation.jsonout import to_json
-from .presentation.render import render_solution
 from .solution.solve import solve
 
 notebook.register()
+
+#: the rest of the public API, imported on first use (``import symdyn`` stays quick)
+_LATER = {"check_ode": lazy("symdyn.checker.ode"),
+          "check_response": lazy("symdyn.checker.response"),
+          "render_solution": lazy("symdyn.presentation.render"),
+          "to_json": lazy("symdyn.presentation.jsonout")}
+
+
+def __getattr__(name):
+    if name in _LATER:
+        return getattr(_LATER[name], name)
+    raise AttributeError(f"module 'symdyn' has no attribute {name!r}")
 
 __all__ = ["load_problem", "problem_from_dict", "Problem", "ProblemBuilder", "analyze",
            "solve", "check_ode", "check_response", "render_solution", "to_json",
