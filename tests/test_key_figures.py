@@ -97,3 +97,15 @@ def test_modes_are_listed_slowest_first():
         "solve": {"outputs": ["x_M1"]}}))
     wns = [o.wn for o in sol.output("x_M1").figures.oscillations]
     assert wns == sorted(wns) and len(wns) == 2
+
+
+def test_value_at_zero_is_exact_not_round_off():
+    """Regression: the quarter car's body displacement starts at rest, so its
+    value at 0+ is 0 (it printed -1.1e-17, read off the curve)."""
+    from symdyn import load_problem
+    from pathlib import Path
+    sol = solve(load_problem(Path(__file__).resolve().parent.parent / "examples" /
+                             "quarter_car.toml"))
+    for out in sol.outputs.values():
+        if out.figures is not None and out.initial and out.initial[0] == 0:
+            assert out.figures.initial_value == 0.0

@@ -58,8 +58,9 @@ def classify(roots):
 
 
 class _Curve:
-    """y and its derivatives at any t, in closed form: single points in
-    extended precision, grids vectorised in double precision."""
+    """y and its derivatives at any t, in closed form, vectorised in double
+    precision over the exponential-polynomial terms (any other response
+    through :func:`derivative_values`)."""
 
     def __init__(self, y):
         self.y = y
@@ -70,7 +71,9 @@ class _Curve:
             self.terms = None
 
     def at(self, x, k=0):
-        return derivative_values(self.y, k, [x])[0][k].real
+        if self.terms is None:
+            return derivative_values(self.y, k, [x])[0][k].real
+        return self.grid([x], k)[0]
 
     def grid(self, ts, k=0):
         if self.terms is None:
@@ -89,29 +92,27 @@ class _Curve:
 
 
 def _refine(f, df, a, b, fa):
-    """A zero of f in [a, b] (a sign change), by bisection then Newton."""
-    for _ in range(60):
-        m = 0.5 * (a + b)
-        fm = f(m)
-        if fm == 0:
-            return m
-        if (fm > 0) == (fa > 0):
-            a, fa = m, fm
-        else:
-            b = m
-        if b - a < 1e-9 * max(1.0, abs(b)):
-            break
+    """A zero of f in [a, b] (a sign change): Newton's method kept inside the
+    bracket, a bisection step wherever Newton would leave it."""
     x = 0.5 * (a + b)
-    for _ in range(4):                      # polish to full double precision
+    for _ in range(60):
+        fx = f(x)
+        if fx == 0:
+            return x
+        if (fx > 0) == (fa > 0):
+            a, fa = x, fx
+        else:
+            b = x
         d = df(x) if df else 0.0
-        if not d:
-            break
-        step = f(x) / d
-        if not (a - (b - a) <= x - step <= b + (b - a)):
-            break
-        x -= step
-        if abs(step) <= 1e-15 * max(1.0, abs(x)):
-            break
+        step = fx / d if d else None
+        if step is not None and a < x - step < b:
+            if abs(step) <= 4e-16 * max(1.0, abs(x)):
+                return x - step
+            x = x - step
+        else:
+            x = 0.5 * (a + b)
+        if b - a <= 4e-16 * max(1.0, abs(b)):
+            return x
     return x
 
 
@@ -124,23 +125,29 @@ def _grid(span, shortest):
     return [span * i / n for i in range(n + 1)]
 
 
-def _extrema(curve, ts):
-    """``[(t, y)]`` at every zero of y' on the grid's span (t > 0)."""
+def _extrema(curve, ts, values, pick=None):
+    """``[(t, y)]`` at the zeros of y' on the grid's span (t > 0): each
+    bracketed by a sign change on the grid, refined only where ``pick``
+    (a function of the grid's candidates) wants it (all by default)."""
     d1 = curve.grid(ts, 1)
     big = max([abs(v) for v in d1] + [1e-300])
     d1 = [0.0 if abs(v) <= 1e-12 * big else v for v in d1]     # round-off, not a slope
-    out = []
+    brackets = []
     for i in range(len(ts) - 1):
-        a, b, fa, fb = ts[i], ts[i + 1], d1[i], d1[i + 1]
+        fa, fb = d1[i], d1[i + 1]
         if i == 0 and fa == 0:
             continue
         if fb == 0 or (fa > 0) != (fb > 0):
-            if fb == 0:
-                x = b
-            else:
-                x = _refine(lambda s: curve.at(s, 1), lambda s: curve.at(s, 2), a, b, fa)
-            if not out or abs(x - out[-1][0]) > 1e-12 * max(1.0, x):
-                out.append((x, curve.at(x)))
+            brackets.append((i, max(values[i], values[i + 1], key=abs)))
+    if pick is not None:
+        brackets = pick(brackets)
+    out = []
+    for i, _ in brackets:
+        a, b, fa, fb = ts[i], ts[i + 1], d1[i], d1[i + 1]
+        x = b if fb == 0 else _refine(lambda s: curve.at(s, 1), lambda s: curve.at(s, 2),
+                                      a, b, fa)
+        if not out or abs(x - out[-1][0]) > 1e-12 * max(1.0, x):
+            out.append((x, curve.at(x)))
     return out
 
 
@@ -289,7 +296,8 @@ def key_figures(res, t_end=None):
             wn = math.sqrt(rs[0] * rs[1])
             out.update(wn=wn, zeta=-(rs[0] + rs[1]) / (2 * wn))
     curve = _Curve(y)
-    y0 = curve.at(0.0)
+    # the value at 0+ exactly (from the 0+ conditions), not read off the curve
+    y0 = float(sympy.re(sympy.N(res.initial[0], 20))) if res.initial else curve.at(0.0)
     out.update(initial_value=y0, final_value=final)
     span = _f(t_end) if t_end is not None else response_span(roots, res.forcing)
     out["t_end"] = float(span)
@@ -307,7 +315,15 @@ def _timing(out, curve, y, y0, final, span, periods, osc):
     scale = max([abs(v) for v in values] + [abs(final), 1e-300])
     step = final - y0
     has_step = abs(step) > 1e-9 * scale and abs(final) > 1e-9 * scale
-    extrema = _extrema(curve, ts)
+    if has_step:
+        # refine the three brackets that go furthest past the final value
+        sign = math.copysign(1, step)
+
+        def pick(brackets):
+            return sorted(sorted(brackets, key=lambda b: -(b[1] - final) * sign)[:3])
+        extrema = _extrema(curve, ts, values, pick)
+    else:
+        extrema = _extrema(curve, ts, values, lambda brackets: brackets[:1])
     if has_step:
         # the largest excursion past the final value, in the step's direction
         over = [(x, v) for x, v in extrema if (v - final) * step > 1e-12 * scale]

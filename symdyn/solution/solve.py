@@ -281,6 +281,7 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
     ps = prestate(analysis)
     subs = problem.substitutions
     results = {}
+    checked_before = None
     for name, out in analysis.outputs.items():
         res = OutputSolution(name=name, analysis=out)
         exprs = list(out.ode.system.gens[1:])
@@ -325,7 +326,9 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
         if numeric_ok and res.solution is not None:
             res.figures = key_figures(res, problem.t_end)
         if verify:
-            res.checks, agrees = verify_output(analysis, ps, res, subs, numeric_ok)
+            res.checks, agrees = verify_output(analysis, ps, res, subs, numeric_ok,
+                                               checked_before)
+            checked_before = res.checks[0]         # the state at 0- is the problem's
             if not agrees:
                 _drop_symbolic(res, "the symbolic response did not agree with the numeric "
                                     "one and was dropped")

@@ -149,16 +149,18 @@ def _prestate_check(analysis, ps, res, subs):
            f"(the state at 0- against {where or 'the equations'})")
 
 
-def verify_output(analysis, ps, res, subs, numeric_ok):
+def verify_output(analysis, ps, res, subs, numeric_ok, prestate_check=None):
     """The checks of one :class:`~symdyn.solution.solve.OutputSolution`.
 
     Returns ``(checks, symbolic_agrees)``: the :class:`Check` records passed
     (a failed check raises :class:`~symdyn.errors.VerificationError`), and
     whether the symbolic response, with the values put in, agrees with the
-    numeric one (False: the caller drops it). Nothing is changed on ``res``;
+    numeric one (False: the caller drops it). ``prestate_check``: the check
+    of the state at 0- made for another output of the same problem. Nothing is changed on ``res``;
     the check times come from the roots and the forcing, not from a plot.
     """
-    checks = [_prestate_check(analysis, ps, res, subs), _transfer_check(analysis, res, subs)]
+    checks = [prestate_check or _prestate_check(analysis, ps, res, subs),
+              _transfer_check(analysis, res, subs)]
     if not numeric_ok or res.solution is None:
         return checks, True
     y = res.response
