@@ -57,8 +57,7 @@ def test_stages_import_only_earlier_stages():
 #: A module's size limit, and the modules still over it (each to be split at
 #: its seams; the list may only shrink).
 MAX_LINES = 500
-NOT_YET_SPLIT = {"solution/response.py", "model/problem.py",
-                 "parsing/expressions.py", "presentation/sheet.py"}
+NOT_YET_SPLIT = {"solution/response.py", "model/problem.py", "presentation/sheet.py"}
 
 
 def test_every_module_is_in_a_stage_and_small():

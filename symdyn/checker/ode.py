@@ -39,7 +39,7 @@ from ..parsing.expressions import TIME, linear_terms, parse_ode
 from ..solution.response import exp_poly_terms
 from .response import RESPONSE_TOLERANCE, check_response
 from .verdict import (FINDING_KINDS, Finding, Verdict, Vocabulary, as_number, as_text,
-                      read_answer, same_function, unknown_findings, vocabulary)
+                      check_numbers, read_answer, same_function, unknown_findings, vocabulary)
 
 __all__ = ["Finding", "Verdict", "check_ode", "check_response", "FINDING_KINDS",
            "RESPONSE_TOLERANCE"]
@@ -191,6 +191,7 @@ def check_ode(problem, output, text):
     if unknown:
         return Verdict(output, "ode", unknown_findings(unknown, vocab))
     expr = expr.xreplace(vocab.definitions)
+    check_numbers(expr, problem, "the ODE")
     try:
         terms = linear_terms(expr, vocab.functions)
     except ExpressionError:

@@ -27,8 +27,8 @@ from ..parsing.expressions import (KNOWN_FUNCTIONS, TIME, UnknownNameError, line
                                    parse_expression, parse_ode)
 from ..solution.response import NumericResponse, exp_poly_terms
 from ..solution.solve import solve
-from .verdict import (Finding, Verdict, as_number, as_text, read_answer, same_function,
-                      unknown_findings, vocabulary)
+from .verdict import (Finding, Verdict, as_number, as_text, check_numbers, read_answer,
+                      same_function, unknown_findings, vocabulary)
 
 __all__ = ["check_response", "RESPONSE_TOLERANCE"]
 
@@ -82,6 +82,7 @@ def check_response(problem, output, text):
         return Verdict(output, "response", unknown_findings(unknown, vocab))
     y = y.xreplace({} if "e" in vocab.symbols else {e: sympy.E}).xreplace(vocab.definitions)
     y = y.xreplace({sympy.Heaviside(t): sympy.S.One, sympy.DiracDelta(t): sympy.S.Zero})
+    check_numbers(y, problem, "the response")
     res = solve(problem, outputs=[output]).output(output)
     return Verdict(output, "response", _compare_response(problem, output, y, res))
 
@@ -151,6 +152,15 @@ def _compare_numeric(y, ref, output):
     return [Finding("value", f"Your response differs from the right one (computed "
                     f"numerically): at t = {x} it gives {given}, the right one {expected}.",
                     term=output, expected=str(expected), given=str(given))]
+
+
+def _shown(x):
+    """A number for a finding, to 6 digits (evaluated safely)."""
+    try:
+        as_number(x)
+    except (TypeError, ValueError, ZeroDivisionError):
+        return "a number beyond 1e308" if x.is_number else x
+    return sympy.N(x, 6)
 
 
 def _sampler(problem, symbols):
@@ -256,7 +266,7 @@ def _diagnose(y, ref, output, sampler):
             f"it should be {r1}.", term=f"d{output}/dt(0+)", expected=str(r1), given=str(y1)))
     if not findings:
         x = _probe_times(ref.xreplace(vals))[5]
-        given, expected = (sympy.N(e.xreplace(vals).xreplace({t: x}), 6) for e in (y, ref))
+        given, expected = (_shown(e.xreplace(vals).xreplace({t: x})) for e in (y, ref))
         findings.append(Finding("value", f"Your response differs from the right one: at "
                                 f"t = {x} it gives {given}, the right one {expected}.",
                                 term=output, expected=str(expected), given=str(given)))

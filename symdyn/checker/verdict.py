@@ -23,11 +23,12 @@ import sympy
 
 from ..model.elements import Passive
 from ..errors import ExpressionError, ProblemError
+from ..parsing.bounds import OutOfRange, check_constants, expansion, mp_value
 from ..parsing.expressions import TIME, UnknownNameError
 from ..model.problem import output_names
 
 __all__ = ["Finding", "Verdict", "FINDING_KINDS", "Vocabulary", "vocabulary", "unknown_findings",
-           "read_answer", "as_number", "as_text", "same_function"]
+           "read_answer", "as_number", "as_text", "same_function", "check_numbers"]
 
 t = TIME
 #: Every finding kind, in words.
@@ -50,6 +51,8 @@ FINDING_KINDS = {
     "symbolic": "right with the problem's numbers, wrong as a formula in its symbols",
 }
 _MAX_UNKNOWN = 20
+_EXACT_TERMS = 200      # same_function cancels exactly only up to this size
+_EXACT_BITS = 256
 
 
 @dataclass(frozen=True)
@@ -172,7 +175,33 @@ def read_answer(parse):
 # --- comparing expressions ---------------------------------------------------------
 
 def as_number(x):
+    """A sympy number as a Python complex, at 30 digits; ValueError (an
+    :class:`~symdyn.parsing.bounds.OutOfRange`) for one beyond floating
+    point, decided before sympy's adaptive evaluation chases it."""
+    mp_value(x)
     return complex(sympy.N(x, 30))
+
+
+def check_numbers(expr, problem, what):
+    """Refuse an answer that holds a number beyond floating point once the
+    problem's values are put in (``(M + b)^999`` with M = 5, b = 2 is
+    7^999): comparing it would need exact arithmetic on huge expressions.
+
+    Raises
+    ------
+    ExpressionError
+    """
+    try:
+        check_constants(expr.xreplace(problem.substitutions))
+    except OutOfRange as exc:
+        raise ExpressionError(f"{what}: with the problem's values, {exc}") from None
+
+
+def _affordable(d):
+    """Whether ``d`` is small enough to be cancelled exactly within a few
+    tenths of a second (a few hundred terms of short coefficients)."""
+    terms, bits = expansion(d, _EXACT_TERMS)
+    return terms <= _EXACT_TERMS and bits <= _EXACT_BITS
 
 
 def as_text(x):
@@ -202,6 +231,8 @@ def same_function(a, b, rtol=1e-12, sampler=None):
             return False
     else:
         return True
+    if not _affordable(d):      # no exact cancellation of huge expressions: not shown equal
+        return False
     try:
         return sympy.cancel(sympy.together(sympy.expand(d))) == 0
     except (sympy.PolynomialError, TypeError, ValueError):

@@ -24,18 +24,23 @@ import re
 import stat
 import tomllib
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from pathlib import Path
 
 import sympy
 
-from .domains import DOMAINS, GROUND_NAMES, KINDS, Role
+from .domains import DOMAINS, GROUND_NAMES, KINDS, Role, is_ground
 from .elements import Input, Passive, Source, TwoPort
 from ..errors import ExpressionError, ProblemError, ProblemErrors
-from ..parsing.expressions import parse_expression
+from ..parsing.bounds import input_cost
+from ..parsing.expressions import MAX_NODES, TIME, parse_expression, plain_index
+from .locator import Locator
+from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, constants, out_of_range, tree_size
 from .twoports import FLAG_KEYS, TWO_PORTS, two_port_law
 
 __all__ = ["Problem", "load_problem", "problem_from_dict", "ProblemBuilder",
-           "INPUT_SHAPES", "MAX_FILE_SIZE", "RESERVED_NAMES"]
+           "INPUT_SHAPES", "MAX_FILE_SIZE", "MAX_ELEMENTS", "MAX_FAULTS", "MIN_MAGNITUDE",
+           "MAX_MAGNITUDE", "RESERVED_NAMES"]
 
 INPUT_SHAPES = ("step", "impulse", "ramp", "sin", "cos", "exp", "constant", "expression")
 TOP_KEYS = ("title", "statement", "parameters", "element", "initial", "solve")
@@ -45,7 +50,9 @@ SOURCE_KEYS = ("kind", "name", "nodes", "input", "amplitude", "frequency", "rate
                "expression", "description")
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
-_IDENT = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+#: Most faults listed (a line more says how many were left out).
+MAX_FAULTS = 50
+_IDENT = re.compile(r"[A-Za-z][A-Za-z0-9_]*")      # fullmatch: no "M\n"
 #: Names no problem may declare: ``t`` is the time of every expression.
 RESERVED_NAMES = ("t",)
 
@@ -87,45 +94,20 @@ class Problem:
         raise KeyError(name)
 
 
-def _nearest(word, choices):
+def _nearest(word, choices, reader=None):
+    if reader is not None and reader.full:      # only counted: no hint looked for
+        return None
     m = difflib.get_close_matches(str(word), list(choices), n=1, cutoff=0.6)
     return f"did you mean {m[0]!r}?" if m else None
 
 
-class _Locator:
-    """Finds the line of an element or key in the TOML text (best effort)."""
+class _Names(dict):
+    """The declared names, with the index the parser uses for ``b_1`` (built
+    once for the file, not once per value)."""
 
-    def __init__(self, text):
-        self.lines = (text or "").splitlines()
-        self.headers = [i + 1 for i, ln in enumerate(self.lines)
-                        if ln.strip().startswith("[[element]]")]
-
-    def element(self, index, key=None):
-        if index >= len(self.headers):
-            return None
-        start = self.headers[index]
-        end = self.headers[index + 1] if index + 1 < len(self.headers) else len(self.lines) + 1
-        if key is None:
-            return start
-        pat = re.compile(rf"^\s*{re.escape(key)}\s*=")
-        for n in range(start, end):
-            if n - 1 < len(self.lines) and pat.match(self.lines[n - 1]):
-                return n
-        return start
-
-    def key(self, section, key=None):
-        sect = None
-        pat = re.compile(rf"^\s*{re.escape(key)}\s*=") if key else None
-        for n, ln in enumerate(self.lines, 1):
-            s = ln.strip()
-            if s.startswith("["):
-                sect = s.strip("[]").strip()
-                if key is None and sect == section:
-                    return n
-                continue
-            if pat and (sect or "") == (section or "") and pat.match(ln):
-                return n
-        return None
+    @cached_property
+    def plain_index(self):
+        return plain_index(self)
 
 
 class _ProblemReader:
@@ -135,12 +117,23 @@ class _ProblemReader:
         self.data = data
         self.file = file
         self.text = text
-        self.loc = _Locator(text)
+        self.loc = Locator(text)
         self.errors = []
+        self.faults = 0         # every fault found; the first MAX_FAULTS are kept
+        self._subs = {}         # parameter symbol -> value
+        self.skipped = False    # values left unread once MAX_FAULTS faults were found
 
     def fail(self, message, *, element=None, key=None, line=None, hint=None):
-        self.errors.append(ProblemError(message, file=self.file, element=element, key=key,
-                                        line=line, hint=hint))
+        self.faults += 1
+        if len(self.errors) < MAX_FAULTS:
+            self.errors.append(ProblemError(message, file=self.file, element=element, key=key,
+                                            line=line, hint=hint))
+
+    @property
+    def full(self):
+        """True once MAX_FAULTS faults are kept: the rest are only counted
+        (their lines and hints are not looked for)."""
+        return len(self.errors) >= MAX_FAULTS
 
     # -- expressions --------------------------------------------------------
     def expr(self, raw, *, element=None, key=None, line=None, allow_t=False):
@@ -160,6 +153,9 @@ class _ProblemReader:
                 return None
             return sympy.Rational(repr(raw))
         if isinstance(raw, str):
+            if self.full:           # refused already: the rest is not read
+                self.skipped = True
+                return None
             try:
                 return parse_expression(raw, self.symbols, allow_t=allow_t)
             except ExpressionError as exc:
@@ -170,6 +166,28 @@ class _ProblemReader:
                   element=element, key=key, line=line)
         return None
 
+    def number(self, e, what, *, positive=False, nonzero=False, symbolic=True, element=None,
+               key=None, line=None):
+        """``e`` with the parameter values put in, when it is a number in range
+        (:data:`MIN_MAGNITUDE` to :data:`MAX_MAGNITUDE`, or 0); None after a
+        fault. With ``symbolic``, an expression in parameters without values
+        is returned as it is."""
+        if e is None:
+            return None
+        num = e.xreplace(self._subs) if self._subs and e.free_symbols else e
+        where = dict(element=element, key=key, line=line)
+        if num.free_symbols:
+            if symbolic:
+                return e
+            self.fail(f"the {what} must be a number (or an expression in parameters that "
+                      f"have values), not {brief(num)}", **where)
+            return None
+        fault = out_of_range(num, what, positive=positive, nonzero=nonzero)
+        if fault:
+            self.fail(fault, **where)
+            return None
+        return num
+
     # -- the whole file -----------------------------------------------------
     def build(self):
         d = self.data
@@ -177,8 +195,9 @@ class _ProblemReader:
             raise ProblemError("the problem is not a table", file=self.file)
         for k in d:
             if k not in TOP_KEYS:
-                self.fail(f"unknown key {k!r}", key=k, line=self.loc.key(None, k) or self.loc.key(k),
-                          hint=_nearest(k, TOP_KEYS))
+                self.fail(f"unknown key {k!r}", key=k,
+                          line=self.loc.key(None, k) or self.loc.key(k),
+                          hint=_nearest(k, TOP_KEYS, self))
         title = d.get("title", "")
         statement = d.get("statement", "")
         for key, val in (("title", title), ("statement", statement)):
@@ -207,6 +226,7 @@ class _ProblemReader:
         self._symbols(params, raw_elements)
         values = self._values(params)
         self._pv = values
+        self._subs = {self.symbols[k]: v for k, v in values.items()}
         elements = self._elements(raw_elements)
         elements = self._check_nodes(elements, raw_elements)
         initial = self._initial(d.get("initial", {}), elements)
@@ -214,7 +234,11 @@ class _ProblemReader:
         if self.errors:
             if len(self.errors) == 1:
                 raise self.errors[0]
-            raise ProblemErrors(self.errors, file=self.file)
+            errors = list(self.errors)
+            if self.faults > len(errors) or self.skipped:
+                errors.append(ProblemError(f"only the first {MAX_FAULTS} faults are listed",
+                                           file=self.file))
+            raise ProblemErrors(errors, file=self.file)
         return Problem(title=title, statement=statement, elements=tuple(elements),
                        symbols=dict(self.symbols), values=values, initial=initial,
                        outputs=tuple(outputs), t_end=t_end, file=self.file,
@@ -224,7 +248,7 @@ class _ProblemReader:
         """Every declared name becomes a plain symbol (never a built-in meaning)."""
         self.symbols = {}
         for name, val in params.items():
-            if not _IDENT.match(str(name)):
+            if not _IDENT.fullmatch(str(name)):
                 self.fail(f"{name!r} is not a name (letters, digits, underscore, starting "
                           "with a letter)", key=str(name), line=self.loc.key("parameters", name))
                 continue
@@ -238,56 +262,76 @@ class _ProblemReader:
                 sympy.Symbol(name, real=True)
         for e in raw_elements:
             name = e.get("name")
-            if isinstance(name, str) and _IDENT.match(name) and name not in self.symbols \
+            if isinstance(name, str) and _IDENT.fullmatch(name) and name not in self.symbols \
                     and name not in RESERVED_NAMES:
                 self.symbols[name] = sympy.Symbol(name, positive=True)
+        self.symbols = _Names(self.symbols)
 
     def _values(self, params):
+        """The values of the parameters, each resolved once, in an order where
+        a parameter comes after those its value names (a depth-first
+        topological order of the dependency graph: linear in the file)."""
         exprs = {}
         for name, raw in params.items():
             if name not in self.symbols:
                 continue
-            line = self.loc.key("parameters", name)
-            e = self.expr(raw, key=f"parameters.{name}", line=line)
+            e = self.expr(raw, key=f"parameters.{name}", line=self.loc.key("parameters", name))
             if e is not None:
                 exprs[name] = e
-        values = {}
-        # resolve parameters defined in terms of others (no cycles)
-        for _ in range(len(exprs) + 1):
-            progress = False
-            for name, e in exprs.items():
-                if name in values:
+        owner = {self.symbols[n]: n for n in exprs}
+        deps = {n: [owner[x] for x in sorted(e.free_symbols, key=str) if x in owner]
+                for n, e in exprs.items()}
+        values, done = {}, set()
+        for root in exprs:
+            if root in done:
+                continue
+            stack, active = [(root, iter(deps[root]))], {root}
+            while stack:
+                name, it = stack[-1]
+                nxt = next((d for d in it if d not in done), None)
+                if nxt is not None and nxt not in active:
+                    stack.append((nxt, iter(deps[nxt])))
+                    active.add(nxt)
                     continue
-                subs = {self.symbols[k]: v for k, v in values.items()}
-                v = e.xreplace(subs)
-                if not v.free_symbols:
-                    values[name] = v
-                    progress = True
-            if not progress:
-                break
-        for name, e in exprs.items():
-            if name in values:
-                v = values[name]
-                if v.has(sympy.zoo, sympy.oo, -sympy.oo, sympy.nan) or not v.is_real:
-                    self.fail(f"the value {v} is not a finite real number",
-                              key=f"parameters.{name}", line=self.loc.key("parameters", name))
-                    del values[name]
-            else:
-                missing = sorted(s.name for s in e.free_symbols if s.name not in values)
-                if e != self.symbols[name]:
-                    self.fail(f"the value depends on {', '.join(missing)}, which "
-                              "have no value (or depend on each other)",
-                              key=f"parameters.{name}", line=self.loc.key("parameters", name))
+                if nxt is not None:          # a cycle: left without a value
+                    continue
+                stack.pop()
+                active.discard(name)
+                done.add(name)
+                self._resolve(name, exprs[name], deps[name], values)
         return values
+
+    def _resolve(self, name, e, deps, values):
+        """The value of one parameter from those of the parameters it names."""
+        key, line = f"parameters.{name}", None
+        subs = {self.symbols[d]: values[d] for d in deps if d in values}
+        v = e.xreplace(subs) if subs else e
+        if v.free_symbols:
+            missing = sorted(s.name for s in v.free_symbols)
+            if e != self.symbols[name]:
+                self.fail(f"the value depends on {', '.join(missing)}, which have no value "
+                          "(or depend on each other)", key=key,
+                          line=self.loc.key("parameters", name))
+            return
+        if tree_size(v, MAX_NODES) > MAX_NODES:
+            self.fail(f"the value is an expression of more than {MAX_NODES} parts once the "
+                      "values of its parameters are put in", key=key,
+                      line=self.loc.key("parameters", name))
+            return
+        fault = out_of_range(v, "value")
+        if fault:
+            self.fail(fault, key=key, line=line or self.loc.key("parameters", name))
+            return
+        values[name] = v
 
     def _elements(self, raw_elements):
         elements = []
         seen = {}
         for i, e in enumerate(raw_elements):
             name = e.get("name")
-            label = name if isinstance(name, str) else f"#{i + 1}"
+            label = name if isinstance(name, str) and _IDENT.fullmatch(name) else f"#{i + 1}"
             kind = e.get("kind")
-            if not isinstance(name, str) or not _IDENT.match(name):
+            if not isinstance(name, str) or not _IDENT.fullmatch(name):
                 self.fail(f"the name {name!r} is not an identifier (letters, digits, "
                           "underscore, starting with a letter)" if name is not None else
                           "the element has no name", element=label, key="name",
@@ -305,7 +349,7 @@ class _ProblemReader:
             if not isinstance(kind, str) or (kind not in KINDS and kind not in TWO_PORTS):
                 self.fail(f"unknown kind {kind!r}", element=name, key="kind",
                           line=self.loc.element(i, "kind"),
-                          hint=_nearest(kind, list(KINDS) + list(TWO_PORTS)))
+                          hint=_nearest(kind, list(KINDS) + list(TWO_PORTS), self))
                 continue
             nodes = e.get("nodes")
             nnodes = 4 if kind in TWO_PORTS else ((1, 2) if KINDS[kind].role == Role.A else 2)
@@ -319,6 +363,12 @@ class _ProblemReader:
                           line=self.loc.element(i, "nodes"))
                 continue
             nodes = tuple(str(n) for n in nodes)
+            bad = next((n for n in nodes if is_ground(n)), None)
+            if bad is not None:     # g:translational and the like are the grounds' own
+                self.fail(f"the node name {bad!r} begins with 'g:', which is kept for the "
+                          "grounds of the domains (write g for the ground)", element=name,
+                          key="nodes", line=self.loc.element(i, "nodes"))
+                continue
             ok = len(nodes) in nnodes if isinstance(nnodes, tuple) else len(nodes) == nnodes
             if not ok:
                 want = "1 or 2" if isinstance(nnodes, tuple) else str(nnodes)
@@ -339,7 +389,7 @@ class _ProblemReader:
         for k in e:
             if k not in allowed:
                 self.fail(f"unknown key {k!r}", element=name, key=k,
-                          line=self.loc.element(i, k), hint=_nearest(k, allowed))
+                          line=self.loc.element(i, k), hint=_nearest(k, allowed, self))
 
     def _passive(self, i, name, kind, nodes, e):
         info = KINDS[kind]
@@ -355,11 +405,8 @@ class _ProblemReader:
         value = self.expr(raw, element=name, key="value", line=self.loc.element(i, "value"))
         if value is None:
             return None
-        num = value.xreplace({self.symbols[k]: v for k, v in self._pv.items()})
-        if not num.free_symbols and num.is_number and not (num > 0):
-            self.fail(f"the {info.word} value is {num}; it must be positive", element=name,
-                      key="value", line=self.loc.element(i, "value"),
-                      hint="physical parameters of passive elements are positive")
+        if self.number(value, f"{info.word} value", positive=True, element=name, key="value",
+                       line=self.loc.element(i, "value")) is None:
             return None
         return Passive(name, kind, nodes, info, value)
 
@@ -374,27 +421,37 @@ class _ProblemReader:
             return None
         amp = self.expr(e.get("amplitude", name), element=name, key="amplitude",
                         line=self.loc.element(i, "amplitude"))
+        if self.number(amp, "amplitude", element=name, key="amplitude",
+                       line=self.loc.element(i, "amplitude")) is None:
+            amp = None
         freq = rate = expr = None
         if shape in ("sin", "cos"):
             if "frequency" not in e:
                 self.fail(f"a {shape} input needs frequency", element=name, key="frequency",
                           line=self.loc.element(i))
                 return None
-            freq = self.expr(e["frequency"], element=name, key="frequency",
-                             line=self.loc.element(i, "frequency"))
+            line = self.loc.element(i, "frequency")
+            freq = self.expr(e["frequency"], element=name, key="frequency", line=line)
+            if self.number(freq, "frequency", element=name, key="frequency", line=line) is None:
+                freq = None
         if shape == "exp":
             if "rate" not in e:
                 self.fail("an exp input needs rate (u = A exp(-rate t))", element=name,
                           key="rate", line=self.loc.element(i))
                 return None
-            rate = self.expr(e["rate"], element=name, key="rate", line=self.loc.element(i, "rate"))
+            line = self.loc.element(i, "rate")
+            rate = self.expr(e["rate"], element=name, key="rate", line=line)
+            if self.number(rate, "rate", element=name, key="rate", line=line) is None:
+                rate = None
         if shape == "expression":
             if "expression" not in e:
                 self.fail("an expression input needs expression (a function of t)",
                           element=name, key="expression", line=self.loc.element(i))
                 return None
-            expr = self.expr(e["expression"], element=name, key="expression",
-                             line=self.loc.element(i, "expression"), allow_t=True)
+            line = self.loc.element(i, "expression")
+            expr = self.expr(e["expression"], element=name, key="expression", line=line,
+                             allow_t=True)
+            expr = self._input_expression(expr, name, line)
             if "amplitude" not in e:
                 amp = sympy.Integer(1)
         for k, extra in (("frequency", freq), ("rate", rate), ("expression", expr)):
@@ -405,6 +462,26 @@ class _ProblemReader:
                 (shape == "exp" and rate is None) or (shape == "expression" and expr is None):
             return None
         return Source(name, kind, nodes, info, Input(shape, amp, freq, rate, expr))
+
+    def _input_expression(self, expr, name, line):
+        """The input function, when it is one the solver handles in bounded
+        work (:func:`~symdyn.parsing.bounds.input_cost`) and its numbers are
+        in range; None after a fault."""
+        if expr is None:
+            return None
+        where = dict(element=name, key="expression", line=line)
+        why = input_cost(expr, TIME)
+        if why:
+            self.fail(f"the input is too costly to solve: {why}", **where,
+                      hint="write a simpler input, or split it over several sources")
+            return None
+        num = expr.xreplace(self._subs) if self._subs else expr
+        for part in constants(num):
+            fault = out_of_range(part, "number")
+            if fault:
+                self.fail(f"{fault} (in the expression)", **where)
+                return None
+        return expr
 
     def _two_port(self, i, name, kind, nodes, e):
         spec = TWO_PORTS[kind]
@@ -427,8 +504,9 @@ class _ProblemReader:
                         return None
                 values[k] = e[k]
             else:
-                v = self.expr(e[k], element=name, key=k, line=self.loc.element(i, k))
-                if v is None:
+                line = self.loc.element(i, k)
+                v = self.expr(e[k], element=name, key=k, line=line)
+                if self.number(v, k, nonzero=True, element=name, key=k, line=line) is None:
                     return None
                 values[k] = v
         if kind in ("transformer", "gyrator") and "modulus" not in values:
@@ -541,10 +619,10 @@ class _ProblemReader:
             if var not in allowed:
                 self.fail(f"{var!r} is not an energy-storage variable or displacement of "
                           "this problem", key=f"initial.{var}", line=line,
-                          hint=_nearest(var, allowed) or "one of " + ", ".join(allowed))
+                          hint=_nearest(var, allowed, self) or "one of " + ", ".join(allowed))
                 continue
             v = self.expr(val, key=f"initial.{var}", line=line)
-            if v is not None:
+            if self.number(v, "initial value", key=f"initial.{var}", line=line) is not None:
                 out[var] = v
         return out
 
@@ -555,7 +633,7 @@ class _ProblemReader:
         for k in raw:
             if k not in SOLVE_KEYS:
                 self.fail(f"unknown key {k!r}", key=f"solve.{k}", line=self.loc.key("solve", k),
-                          hint=_nearest(k, SOLVE_KEYS))
+                          hint=_nearest(k, SOLVE_KEYS, self))
         outs = raw.get("outputs", [])
         if isinstance(outs, str):
             outs = [outs]
@@ -563,19 +641,22 @@ class _ProblemReader:
             self.fail("outputs must be a list of variable names", key="solve.outputs")
             return [], None
         known = output_names(elements)
-        good = []
+        known_set, good = set(known), []
         for o in outs:
-            if o not in known:
+            if o not in known_set:
                 self.fail(f"the output {o!r} names nothing in the problem",
                           key="solve.outputs", line=self.loc.key("solve", "outputs"),
-                          hint=_nearest(o, known) or "outputs are variables such as "
+                          hint=_nearest(o, known, self) or "outputs are variables such as "
                           + ", ".join(list(known)[:6]))
             elif o not in good:
                 good.append(o)
         t_end = None
         if "t_end" in raw:
-            t_end = self.expr(raw["t_end"], key="solve.t_end", line=self.loc.key("solve", "t_end"))
-        return good, t_end
+            line = self.loc.key("solve", "t_end")
+            t_end = self.expr(raw["t_end"], key="solve.t_end", line=line)
+            t_end = self.number(t_end, "end time", positive=True, key="solve.t_end", line=line,
+                                symbolic=False)
+        return list(dict.fromkeys(good)), t_end
 
 
 def _reserved(name, what):

@@ -9,7 +9,7 @@ names only, parsed with ``ast.parse(..., mode="eval")``, and the tree is
 walked with an allow-list of node types that builds sympy objects directly.
 Sizes are bounded by :data:`MAX_LENGTH`, :data:`MAX_DEPTH`,
 :data:`MAX_NODES`, :data:`MAX_EXPONENT`, :data:`MAX_DIGITS` and
-:data:`MAX_ORDER`.
+:data:`MAX_ORDER`, the cost of what is built by :mod:`symdyn.parsing.bounds`.
 
 Every fault raises :class:`~symdyn.errors.ExpressionError` (an undeclared
 name: its subclass :class:`UnknownNameError`, which holds the name).  ``where`` says
@@ -25,13 +25,14 @@ from __future__ import annotations
 
 import ast
 import re
-from collections.abc import Mapping
 from fractions import Fraction
 
 import sympy
 from sympy.core.function import AppliedUndef
 
-from ..errors import ExpressionError
+from .bounds import too_costly
+from .names import (MAX_ORDER, TIME, NameTable, ParseContext, UnknownNameError,
+                    function_of_time, plain_index)
 from .notation import Tok, is_op, ode_tokens
 from .operator import OperatorMisuse, operator_terms
 
@@ -39,16 +40,14 @@ __all__ = [
     "TIME", "DEFAULT_FUNCTIONS", "KNOWN_FUNCTIONS", "MAX_LENGTH", "MAX_DEPTH",
     "MAX_NODES", "MAX_EXPONENT", "MAX_DIGITS", "MAX_ORDER",
     "UnknownNameError", "parse_expression", "parse_ode", "linear_terms",
-    "ParseContext", "NameTable",
+    "ParseContext", "NameTable", "plain_index",
 ]
 
-TIME = sympy.Symbol("t")  #: the time symbol of every parsed expression
 MAX_LENGTH = 2000    #: longest accepted text, in characters
 MAX_DEPTH = 50       #: deepest nesting (a chain of + or of * counts once)
 MAX_NODES = 2000     #: most expression nodes in the syntax tree
 MAX_EXPONENT = 1000  #: largest |n| of a numeric exponent
 MAX_DIGITS = 100     #: most digits of a number literal (and of its e-exponent)
-MAX_ORDER = 10       #: highest derivative order
 _MAX_BITS = 10000    # largest number built (about 3000 digits)
 _MAX_ROOT_BITS = 1024  # largest base of a fractional numeric power
 
@@ -80,124 +79,6 @@ _NOT_IN_PLAIN = {"cmd": "LaTeX is not accepted here", "prime": "quotes are not a
                  "rbrace": "braces are not allowed", "brack": "subscripts [] are not allowed",
                  "sub": "names may not start with '_'"}
 
-
-
-class UnknownNameError(ExpressionError):
-    """An expression that uses a name nobody declared; ``name`` is that name."""
-
-    def __init__(self, message, *, name, **fields):
-        super().__init__(message, **fields)
-        self.name = name
-
-
-class ParseContext:
-    """The text being read and where it came from; makes the errors."""
-
-    def __init__(self, text, where):
-        self.text, self.prefix, self.fields = text, None, {}
-        if isinstance(where, str):
-            self.prefix = where
-        elif isinstance(where, Mapping):   # file, element, key, line
-            self.fields = dict(where)
-        elif where is not None:
-            raise TypeError("where must be None, a str or a mapping")
-
-    def error(self, message, pos=None, hint=None, **extra):
-        text = str(self.text)   # text, or the sympy expression of linear_terms
-        text = text if len(text) <= 60 else text[:57] + "..."
-        at = f" at character {pos + 1} of" if pos is not None else " in"
-        message = f"{message}{at} {text!r}"
-        if self.prefix:
-            message = f"{self.prefix}: {message}"
-        cls = UnknownNameError if "name" in extra else ExpressionError
-        return cls(message, hint=hint, **extra, **self.fields)
-
-
-class NameTable:
-    """Resolves names: time functions, then declared symbols, aliases, ``t``,
-    functions, ``pi``, and last a unique match ignoring underscores."""
-
-    def __init__(self, symbols, functions, aliases, math, *, allow_t, ode, operator=None):
-        self.symbols, self.aliases = dict(symbols or {}), dict(aliases or {})
-        if not all(isinstance(n, str) and isinstance(s, sympy.Basic)
-                   for n, s in self.symbols.items()):
-            raise TypeError("symbols must map names to sympy objects")
-        self.functions = tuple(dict.fromkeys(functions or ()))
-        self.math, self.allow_t, self.ode = tuple(math), allow_t, ode
-        for alias, target in self.aliases.items():
-            if target not in self.functions and target not in self.symbols:
-                raise ValueError(f"alias {alias!r} names unknown {target!r}")
-        # the operator d/dt, unless the name is declared (a declared name is a plain symbol)
-        declared = (*self.functions, *self.symbols, *self.aliases)
-        self.operator = operator if operator and operator not in declared else None
-        self.operator_symbol = sympy.Dummy(operator) if self.operator else None
-        self.known = [*self.functions, *self.symbols, *self.aliases, *self.math,
-                      "pi", *(["t"] if allow_t else []),
-                      *([self.operator] if self.operator else [])]
-        self.atoms = sorted(set(self.known), key=len, reverse=True)
-
-    def atom(self, text):
-        """``(kind, payload)`` for ``text``, or None when it is unknown."""
-        if text in self.functions:
-            return "tf", text
-        if text in self.symbols:
-            return "sym", self.symbols[text]
-        if text in self.aliases:
-            return self.atom(self.aliases[text])
-        if text == "t" and self.allow_t:
-            return "sym", TIME
-        if text == self.operator:
-            return "sym", self.operator_symbol
-        if text in self.math:
-            return "math", text
-        if text == "pi":
-            return "sym", sympy.pi
-        if self.ode and text in ("diff", "Derivative"):
-            return "diff", text
-        if "_" in text:     # b_1 for the declared b1
-            found = [n for n in self.functions + tuple(self.symbols)
-                     if n.replace("_", "") == text.replace("_", "")]
-            return self.atom(found[0]) if len(found) == 1 else None
-        return None
-
-    def time_function(self, text):
-        """The time function that ``text`` names, or None."""
-        found = self.atom(text)
-        return found[1] if found and found[0] == "tf" else None
-
-    def split(self, text):
-        """Split ``text`` into known names, longest first, or None."""
-        best = [None] * len(text) + [[]]
-        for i in range(len(text) - 1, -1, -1):
-            best[i] = next(([a] + best[i + len(a)] for a in self.atoms
-                            if text.startswith(a, i) and best[i + len(a)] is not None), None)
-        return best[0]
-
-    def unknown(self, tok, ctx):
-        known = ", ".join(self.known[:40]) + (", ..." if len(self.known) > 40 else "")
-        return ctx.error(f"unknown name {tok.text!r}", tok.pos, hint=f"known names: {known}",
-                         name=tok.text)
-
-    def resolve(self, tok, ctx):
-        """Turn a ``name`` token into a ``leaf`` or ``func`` token."""
-        found = self.atom(tok.text)
-        if found is None:
-            raise self.unknown(tok, ctx)
-        kind, payload = found
-        if tok.order and kind != "tf":
-            raise ctx.error(f"{tok.text!r} is not a function of time and cannot be "
-                            "differentiated", tok.pos)
-        if kind == "tf":
-            payload, kind = _function(payload, tok.order, ctx, tok.pos), "sym"
-        return Tok("leaf" if kind == "sym" else "func", tok.text, tok.pos,
-                   value=("value" if kind == "sym" else kind, payload, tok.text))
-
-
-def _function(name, order, ctx, pos=None):
-    if order > MAX_ORDER:
-        raise ctx.error(f"derivative of order {order} is too high", pos)
-    f = sympy.Function(name)(TIME)
-    return sympy.Derivative(f, (TIME, order)) if order else f
 
 
 def _tokenize(text, ctx):
@@ -368,10 +249,11 @@ class _TreeBuilder:
         if const != 1:
             return const * self._diff(dep, order)
         if isinstance(dep, AppliedUndef) and dep.args == (TIME,):
-            return _function(dep.func.__name__, order, self.ctx)
+            return function_of_time(dep.func.__name__, order, self.ctx)
         if (isinstance(dep, sympy.Derivative) and isinstance(dep.expr, AppliedUndef)
                 and len(dep.variable_count) == 1 and dep.variable_count[0][0] == TIME):
-            return _function(dep.expr.func.__name__, dep.variable_count[0][1] + order, self.ctx)
+            return function_of_time(dep.expr.func.__name__, dep.variable_count[0][1] + order,
+                                    self.ctx)
         if not dep.atoms(AppliedUndef) and sympy.count_ops(dep) * order <= 40:
             return sympy.diff(dep, (TIME, order))
         raise self.ctx.error(f"cannot differentiate {dep}: only sums of variables "
@@ -411,6 +293,9 @@ def _to_sympy(toks, ctx, implicit, names=None):
     if any(max(abs(r.p).bit_length(), r.q.bit_length()) > _MAX_BITS
            for r in expr.atoms(sympy.Rational)):
         raise ctx.error("a number in the expression is too large")
+    why = too_costly(expr)
+    if why:
+        raise ctx.error(why)
     return expr
 
 

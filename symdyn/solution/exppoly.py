@@ -60,8 +60,9 @@ def exp_poly_terms(expr):
                 if f.has(t) and not (f.is_polynomial(t)):
                     raise NoClosedForm(f"the input term {term} is not an exponential polynomial")
                 poly *= f
-        out[a] = out.get(a, 0) + poly
-    return {a: sympy.expand(p) for a, p in out.items() if sympy.expand(p) != 0}
+        out.setdefault(a, []).append(poly)     # one Add per exponent (adding one by one
+    out = {a: sympy.expand(sympy.Add(*ps)) for a, ps in out.items()}   # is quadratic)
+    return {a: p for a, p in out.items() if p != 0}
 
 
 def at_zero_plus(expr):
