@@ -26,7 +26,7 @@ from .interrupt import Terminated, handle_signals
 from .presentation.render import FORMATS
 from .presentation.files import check_output, write_atomic, write_files
 
-__all__ = ["main", "write_atomic"]      # write_atomic: kept for callers of symdyn.cli
+__all__ = ["main", "run", "write_atomic"]      # write_atomic: kept for callers of symdyn.cli
 
 
 class _Parser(argparse.ArgumentParser):
@@ -199,5 +199,21 @@ def main(argv=None):
         gc.unfreeze()
 
 
+def run():
+    """The console entry point: :func:`main`, then the process's exit. After
+    an interrupt the process ends at once (its cleanup is done): the
+    interpreter's own shutdown, joining the pool's threads, must not be
+    interrupted by a second signal and print a traceback."""
+    code = main()
+    if code in (129, 130, 143):
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(code)
+    return code
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    sys.exit(run())
