@@ -20,9 +20,10 @@ than the limits allow:
   ``b log|a|``) -- before it is computed; :func:`check_constants` does it
   for every constant part of an expression.
 * :func:`input_cost` bounds an input function of ``t``: the degree of its
-  polynomial factors (:data:`MAX_INPUT_DEGREE`), the number of its terms
-  with different exponentials or sinusoids (:data:`MAX_INPUT_TERMS`) and
-  the nesting of functions of ``t`` (:data:`MAX_INPUT_NESTING`).
+  polynomial factors (:data:`MAX_INPUT_DEGREE`), the number of its
+  different exponentials or sinusoids (:data:`MAX_INPUT_TERMS`), the
+  product of the two (:data:`MAX_INPUT_SIZE`) and the nesting of functions
+  of ``t`` (:data:`MAX_INPUT_NESTING`).
 
 >>> import sympy
 >>> a, b, c = sympy.symbols("a b c")
@@ -42,8 +43,9 @@ import mpmath
 import sympy
 
 __all__ = ["MAX_EXPANDED_TERMS", "MAX_COEFFICIENT_BITS", "MAX_MAGNITUDE", "MAX_INPUT_DEGREE",
-           "MAX_INPUT_TERMS", "MAX_INPUT_NESTING", "OutOfRange", "too_costly", "expansion",
-           "expanded_terms", "mp_value", "number", "check_constants", "input_cost"]
+           "MAX_INPUT_TERMS", "MAX_INPUT_SIZE", "MAX_INPUT_NESTING", "OutOfRange", "too_costly",
+           "expansion", "expanded_terms", "mp_value", "number", "check_constants",
+           "input_cost"]
 
 #: Most terms an expression may have expanded over a common denominator
 #: (estimated from its form, before any expansion).
@@ -56,8 +58,13 @@ MAX_MAGNITUDE = 1e308
 #: Highest power of t in an input (``t^12 e^{-t}`` is the limit's edge).
 MAX_INPUT_DEGREE = 12
 #: Most terms of an input with different exponentials or sinusoids
-#: (``sin t + sin 2t + ... + sin 10t`` is the edge).
-MAX_INPUT_TERMS = 10
+#: (``sin t + sin 2t + ... + sin 20t`` is the edge).
+MAX_INPUT_TERMS = 20
+#: Largest product of the two: (exponentials and sinusoids, at least 1) x
+#: (highest power of t + 1), the size of the linear system that generates
+#: the input (``t^3 (e^{-t} + ... + e^{-10t})``: 40; at t^12 times ten
+#: damped cosines a solution took 20 s).
+MAX_INPUT_SIZE = 40
 #: Deepest nesting of functions of t in an input (``exp(-t^2)``: 1,
 #: ``exp(sin(t))``: 2, ``exp(exp(exp(t)))``: 3 is refused).
 MAX_INPUT_NESTING = 2
@@ -398,6 +405,9 @@ def input_cost(expr, t):
     if modes > MAX_INPUT_TERMS:
         return (f"it holds {modes} different exponentials or sinusoids of t (the limit is "
                 f"{MAX_INPUT_TERMS})")
+    if max(modes, 1) * (deg + 1) > MAX_INPUT_SIZE:
+        return (f"its {modes} exponentials or sinusoids times powers up to t^{deg} make a "
+                f"system of size {max(modes, 1) * (deg + 1)} (the limit is {MAX_INPUT_SIZE})")
     terms, bits = expansion(expr)
     if terms > MAX_EXPANDED_TERMS or bits > MAX_COEFFICIENT_BITS:
         return f"it expands to more than {MAX_EXPANDED_TERMS} terms or too long numbers"

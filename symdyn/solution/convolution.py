@@ -94,13 +94,13 @@ def split_forcing(forcing):
     (3, 1/(t + 1))
     """
     forcing = sympy.Integer(forcing) if isinstance(forcing, int) else forcing
-    exp_part, rest = sympy.Integer(0), sympy.Integer(0)
+    exp_part, rest = [], []          # each summed once (adding term by term is quadratic)
     for term in sympy.Add.make_args(sympy.expand(forcing)):
         if is_exp_poly(term):
-            exp_part += term
+            exp_part.append(term)
         else:
-            rest += _factored(term)
-    return exp_part, rest
+            rest.append(_factored(term))
+    return sympy.Add(*exp_part), sympy.Add(*rest)
 
 
 def _factored(term):

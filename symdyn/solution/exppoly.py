@@ -19,13 +19,53 @@ from ..errors import SolveError
 
 np = lazy("numpy")
 
-__all__ = ["NoClosedForm", "exp_poly_terms", "numeric_exp_terms", "exp_poly_derivatives",
+__all__ = ["NoClosedForm", "MAX_SYMBOLIC_EXPONENTIALS", "MAX_SYMBOLIC_FORCING",
+           "symbolic_cost_refused", "exp_poly_terms", "numeric_exp_terms", "exp_poly_derivatives",
            "exp_poly_sample", "is_exp_poly", "at_zero_plus"]
+
+
+#: A response in the parameters' symbols is attempted only for a forcing of
+#: at most this many exponentials (a sinusoid is two) ...
+MAX_SYMBOLIC_EXPONENTIALS = 8
+#: ... and at most this sum of (degree + 1)^2 over them (t^3 e^{-t}: 16; a
+#: symbolic fit of t^4 e^{-t} took 6 s, of six sinusoids 7 s, of t^6 e^{-t}
+#: more than a minute); past it the response is given in numbers only.
+MAX_SYMBOLIC_FORCING = 16
 
 
 class NoClosedForm(SolveError):
     """No closed form here: an expression that is not an exponential
     polynomial, or an integral sympy does not do."""
+
+
+def symbolic_cost_refused(forcing):
+    """Raise :class:`NoClosedForm` when the exponential-polynomial part of
+    ``forcing`` is too large for a response in symbols (see
+    :data:`MAX_SYMBOLIC_FORCING`); the numeric response is unaffected.
+
+    >>> symbolic_cost_refused(t**3 * sympy.exp(-t))        # cost 16
+    >>> try:
+    ...     symbolic_cost_refused(t**4 * sympy.exp(-t))    # cost 25
+    ... except NoClosedForm as exc:
+    ...     print(exc.message[:52])
+    the input is too large for a response in the symbols
+    """
+    terms = []
+    for term in sympy.Add.make_args(sympy.expand(forcing)):
+        try:
+            terms.append(exp_poly_terms(term))
+        except (NoClosedForm, sympy.PolynomialError):
+            continue                 # the convolution's part: not counted here
+    degrees = {}
+    for split in terms:
+        for a, p in split.items():
+            d = sympy.degree(p, t) if p.has(t) else 0
+            degrees[a] = max(degrees.get(a, 0), d)
+    cost = sum((d + 1) ** 2 for d in degrees.values())
+    if len(degrees) > MAX_SYMBOLIC_EXPONENTIALS or cost > MAX_SYMBOLIC_FORCING:
+        raise NoClosedForm(f"the input is too large for a response in the symbols (its terms "
+                           f"have a cost of {cost}, the limit is {MAX_SYMBOLIC_FORCING}): it is "
+                           "given in numbers only")
 
 
 def exp_poly_terms(expr):

@@ -31,7 +31,8 @@ import sympy
 from ..errors import SolveError
 from ..model.elements import t
 from .convolution import Convolution, convolve, split_forcing
-from .exppoly import NoClosedForm, _mp, _NotFast, _real, exp_poly_terms, numeric_exp_terms
+from .exppoly import (NoClosedForm, _mp, _NotFast, _real, exp_poly_terms, numeric_exp_terms,
+                      symbolic_cost_refused)
 from .numresponse import NumericResponse, derivative_values, response_expr, sample
 
 __all__ = ["Roots", "OdeSolution", "solve_linear_ode", "char_roots", "particular_solution",
@@ -458,6 +459,8 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None):
     while n > 0 and coeffs[n] == 0:
         n -= 1
     coeffs = list(coeffs[:n + 1])
+    if symbolic and forcing != 0:       # bounded work: in numbers only past a cost
+        symbolic_cost_refused(forcing)
     if n == 0:
         y = sympy.expand(forcing / coeffs[0])
         return OdeSolution(Roots([], [], True, symbolic), y, sympy.Integer(0), {}, y, forcing)
