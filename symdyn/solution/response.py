@@ -32,7 +32,8 @@ from .._lazy import lazy
 from ..errors import SolveError
 from ..model.elements import t
 from .convolution import Convolution, convolve, split_forcing
-from .exppoly import NoClosedForm, _mp, _NotFast, _real, exp_poly_terms, numeric_exp_terms
+from .exppoly import (NoClosedForm, _mp, _NotFast, _real, exp_poly_terms, numeric_exp_terms,
+                      symbolic_cost_refused)
 from .numresponse import NumericResponse, derivative_values, response_expr, sample
 from .roots import NUMERIC_DIGITS, ZERO_ROOT, Roots, _s, char_roots
 
@@ -201,6 +202,8 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None):
     while n > 0 and coeffs[n] == 0:
         n -= 1
     coeffs = list(coeffs[:n + 1])
+    if symbolic and forcing != 0:       # bounded work: in numbers only past a cost
+        symbolic_cost_refused(forcing)
     if n == 0:
         y = sympy.expand(forcing / coeffs[0])
         return OdeSolution(Roots([], [], True, symbolic), y, sympy.Integer(0), {}, y, forcing)
