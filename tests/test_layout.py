@@ -57,7 +57,7 @@ def test_stages_import_only_earlier_stages():
 #: A module's size limit, and the modules still over it (each to be split at
 #: its seams; the list may only shrink).
 MAX_LINES = 500
-NOT_YET_SPLIT = {"model/problem.py"}
+NOT_YET_SPLIT = set()
 
 
 def test_every_module_is_in_a_stage_and_small():

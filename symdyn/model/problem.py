@@ -17,44 +17,34 @@ and what is wrong.
 
 from __future__ import annotations
 
-import difflib
 import math
 import os
 import re
 import stat
 import tomllib
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
 import sympy
 
-from .domains import DOMAINS, GROUND_NAMES, KINDS, Role, is_ground
-from .elements import Input, Passive, Source, TwoPort
+from .elements import Passive, Source
 from ..errors import ExpressionError, ProblemError, ProblemErrors
-from ..parsing.bounds import input_cost
-from ..parsing.expressions import MAX_NODES, TIME, parse_expression, plain_index
+from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
 from .locator import Locator
-from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, constants, out_of_range, tree_size
-from .twoports import FLAG_KEYS, TWO_PORTS, two_port_law
+from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, out_of_range, tree_size
+from .elements_reader import (IDENT, INPUT_SHAPES, RESERVED_NAMES, ElementReading, nearest, reserved_name)
 
 __all__ = ["Problem", "load_problem", "problem_from_dict", "ProblemBuilder",
            "INPUT_SHAPES", "MAX_FILE_SIZE", "MAX_ELEMENTS", "MAX_FAULTS", "MIN_MAGNITUDE",
            "MAX_MAGNITUDE", "RESERVED_NAMES"]
 
-INPUT_SHAPES = ("step", "impulse", "ramp", "sin", "cos", "exp", "constant", "expression")
 TOP_KEYS = ("title", "statement", "parameters", "element", "initial", "solve")
 SOLVE_KEYS = ("outputs", "t_end")
-COMMON_KEYS = ("kind", "name", "nodes", "value", "description")
-SOURCE_KEYS = ("kind", "name", "nodes", "input", "amplitude", "frequency", "rate",
-               "expression", "description")
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
 #: Most faults listed (a line more says how many were left out).
 MAX_FAULTS = 50
-_IDENT = re.compile(r"[A-Za-z][A-Za-z0-9_]*")      # fullmatch: no "M\n"
-#: Names no problem may declare: ``t`` is the time of every expression.
-RESERVED_NAMES = ("t",)
 
 
 @dataclass(frozen=True)
@@ -94,11 +84,6 @@ class Problem:
         raise KeyError(name)
 
 
-def _nearest(word, choices, reader=None):
-    if reader is not None and reader.full:      # only counted: no hint looked for
-        return None
-    m = difflib.get_close_matches(str(word), list(choices), n=1, cutoff=0.6)
-    return f"did you mean {m[0]!r}?" if m else None
 
 
 class _Names(dict):
@@ -110,7 +95,7 @@ class _Names(dict):
         return plain_index(self)
 
 
-class _ProblemReader:
+class _ProblemReader(ElementReading):
     """Turns the raw dict of a problem file into a Problem, collecting faults."""
 
     def __init__(self, data, file=None, text=None):
@@ -197,7 +182,7 @@ class _ProblemReader:
             if k not in TOP_KEYS:
                 self.fail(f"unknown key {k!r}", key=k,
                           line=self.loc.key(None, k) or self.loc.key(k),
-                          hint=_nearest(k, TOP_KEYS, self))
+                          hint=nearest(k, TOP_KEYS, self))
         title = d.get("title", "")
         statement = d.get("statement", "")
         for key, val in (("title", title), ("statement", statement)):
@@ -248,12 +233,12 @@ class _ProblemReader:
         """Every declared name becomes a plain symbol (never a built-in meaning)."""
         self.symbols = {}
         for name, val in params.items():
-            if not _IDENT.fullmatch(str(name)):
+            if not IDENT.fullmatch(str(name)):
                 self.fail(f"{name!r} is not a name (letters, digits, underscore, starting "
                           "with a letter)", key=str(name), line=self.loc.key("parameters", name))
                 continue
             if name in RESERVED_NAMES:
-                self.fail(_reserved(name, "parameter"), key=f"parameters.{name}",
+                self.fail(reserved_name(name, "parameter"), key=f"parameters.{name}",
                           line=self.loc.key("parameters", name))
                 continue
             positive = not (isinstance(val, (int, float)) and not isinstance(val, bool)
@@ -262,7 +247,7 @@ class _ProblemReader:
                 sympy.Symbol(name, real=True)
         for e in raw_elements:
             name = e.get("name")
-            if isinstance(name, str) and _IDENT.fullmatch(name) and name not in self.symbols \
+            if isinstance(name, str) and IDENT.fullmatch(name) and name not in self.symbols \
                     and name not in RESERVED_NAMES:
                 self.symbols[name] = sympy.Symbol(name, positive=True)
         self.symbols = _Names(self.symbols)
@@ -324,280 +309,6 @@ class _ProblemReader:
             return
         values[name] = v
 
-    def _elements(self, raw_elements):
-        elements = []
-        seen = {}
-        for i, e in enumerate(raw_elements):
-            name = e.get("name")
-            label = name if isinstance(name, str) and _IDENT.fullmatch(name) else f"#{i + 1}"
-            kind = e.get("kind")
-            if not isinstance(name, str) or not _IDENT.fullmatch(name):
-                self.fail(f"the name {name!r} is not an identifier (letters, digits, "
-                          "underscore, starting with a letter)" if name is not None else
-                          "the element has no name", element=label, key="name",
-                          line=self.loc.element(i, "name"))
-                continue
-            if name in RESERVED_NAMES:
-                self.fail(_reserved(name, "element"), element=name, key="name",
-                          line=self.loc.element(i, "name"))
-                continue
-            if name in seen:
-                self.fail(f"the name {name!r} is used twice (also element {seen[name]})",
-                          element=name, key="name", line=self.loc.element(i, "name"))
-                continue
-            seen[name] = f"#{i + 1}"
-            if not isinstance(kind, str) or (kind not in KINDS and kind not in TWO_PORTS):
-                self.fail(f"unknown kind {kind!r}", element=name, key="kind",
-                          line=self.loc.element(i, "kind"),
-                          hint=_nearest(kind, list(KINDS) + list(TWO_PORTS), self))
-                continue
-            nodes = e.get("nodes")
-            nnodes = 4 if kind in TWO_PORTS else ((1, 2) if KINDS[kind].role == Role.A else 2)
-            if nodes is None:
-                self.fail("the element has no nodes", element=name, key="nodes",
-                          line=self.loc.element(i), hint='give nodes = ["1", "g"]')
-                continue
-            if not (isinstance(nodes, list) and all(isinstance(n, (str, int)) and
-                                                    not isinstance(n, bool) for n in nodes)):
-                self.fail("nodes must be a list of node names", element=name, key="nodes",
-                          line=self.loc.element(i, "nodes"))
-                continue
-            nodes = tuple(str(n) for n in nodes)
-            bad = next((n for n in nodes if is_ground(n)), None)
-            if bad is not None:     # g:translational and the like are the grounds' own
-                self.fail(f"the node name {bad!r} begins with 'g:', which is kept for the "
-                          "grounds of the domains (write g for the ground)", element=name,
-                          key="nodes", line=self.loc.element(i, "nodes"))
-                continue
-            ok = len(nodes) in nnodes if isinstance(nnodes, tuple) else len(nodes) == nnodes
-            if not ok:
-                want = "1 or 2" if isinstance(nnodes, tuple) else str(nnodes)
-                self.fail(f"a {kind} takes {want} nodes, not {len(nodes)}", element=name,
-                          key="nodes", line=self.loc.element(i, "nodes"))
-                continue
-            if kind in TWO_PORTS:
-                el = self._two_port(i, name, kind, nodes, e)
-            elif KINDS[kind].is_source:
-                el = self._source(i, name, kind, nodes, e)
-            else:
-                el = self._passive(i, name, kind, nodes, e)
-            if el is not None:
-                elements.append(el)
-        return elements
-
-    def _unknown_keys(self, i, name, e, allowed):
-        for k in e:
-            if k not in allowed:
-                self.fail(f"unknown key {k!r}", element=name, key=k,
-                          line=self.loc.element(i, k), hint=_nearest(k, allowed, self))
-
-    def _passive(self, i, name, kind, nodes, e):
-        info = KINDS[kind]
-        self._unknown_keys(i, name, e, COMMON_KEYS)
-        if len(nodes) == 1:
-            if info.role != Role.A:
-                self.fail(f"a {kind} needs two nodes (only masses, inertias and capacitors "
-                          "may be written with one node, to ground)", element=name,
-                          key="nodes", line=self.loc.element(i, "nodes"))
-                return None
-            nodes = (nodes[0], "g")
-        raw = e.get("value", name)
-        value = self.expr(raw, element=name, key="value", line=self.loc.element(i, "value"))
-        if value is None:
-            return None
-        if self.number(value, f"{info.word} value", positive=True, element=name, key="value",
-                       line=self.loc.element(i, "value")) is None:
-            return None
-        return Passive(name, kind, nodes, info, value)
-
-    def _source(self, i, name, kind, nodes, e):
-        info = KINDS[kind]
-        self._unknown_keys(i, name, e, SOURCE_KEYS)
-        shape = e.get("input", "step")
-        if shape not in INPUT_SHAPES:
-            self.fail(f"unknown input {shape!r}", element=name, key="input",
-                      line=self.loc.element(i, "input"),
-                      hint=_nearest(shape, INPUT_SHAPES) or "one of " + ", ".join(INPUT_SHAPES))
-            return None
-        amp = self.expr(e.get("amplitude", name), element=name, key="amplitude",
-                        line=self.loc.element(i, "amplitude"))
-        if self.number(amp, "amplitude", element=name, key="amplitude",
-                       line=self.loc.element(i, "amplitude")) is None:
-            amp = None
-        freq = rate = expr = None
-        if shape in ("sin", "cos"):
-            if "frequency" not in e:
-                self.fail(f"a {shape} input needs frequency", element=name, key="frequency",
-                          line=self.loc.element(i))
-                return None
-            line = self.loc.element(i, "frequency")
-            freq = self.expr(e["frequency"], element=name, key="frequency", line=line)
-            if self.number(freq, "frequency", element=name, key="frequency", line=line) is None:
-                freq = None
-        if shape == "exp":
-            if "rate" not in e:
-                self.fail("an exp input needs rate (u = A exp(-rate t))", element=name,
-                          key="rate", line=self.loc.element(i))
-                return None
-            line = self.loc.element(i, "rate")
-            rate = self.expr(e["rate"], element=name, key="rate", line=line)
-            if self.number(rate, "rate", element=name, key="rate", line=line) is None:
-                rate = None
-        if shape == "expression":
-            if "expression" not in e:
-                self.fail("an expression input needs expression (a function of t)",
-                          element=name, key="expression", line=self.loc.element(i))
-                return None
-            line = self.loc.element(i, "expression")
-            expr = self.expr(e["expression"], element=name, key="expression", line=line,
-                             allow_t=True)
-            expr = self._input_expression(expr, name, line)
-            if "amplitude" not in e:
-                amp = sympy.Integer(1)
-        for k, extra in (("frequency", freq), ("rate", rate), ("expression", expr)):
-            if k in e and extra is None and not self.errors:
-                self.fail(f"{k} is not used by a {shape} input", element=name, key=k,
-                          line=self.loc.element(i, k))
-        if amp is None or (shape in ("sin", "cos") and freq is None) or \
-                (shape == "exp" and rate is None) or (shape == "expression" and expr is None):
-            return None
-        return Source(name, kind, nodes, info, Input(shape, amp, freq, rate, expr))
-
-    def _input_expression(self, expr, name, line):
-        """The input function, when it is one the solver handles in bounded
-        work (:func:`~symdyn.parsing.bounds.input_cost`) and its numbers are
-        in range; None after a fault."""
-        if expr is None:
-            return None
-        where = dict(element=name, key="expression", line=line)
-        why = input_cost(expr, TIME)
-        if why:
-            self.fail(f"the input is too costly to solve: {why}", **where,
-                      hint="write a simpler input, or split it over several sources")
-            return None
-        num = expr.xreplace(self._subs) if self._subs else expr
-        for part in constants(num):
-            fault = out_of_range(part, "number")
-            if fault:
-                self.fail(f"{fault} (in the expression)", **where)
-                return None
-        return expr
-
-    def _two_port(self, i, name, kind, nodes, e):
-        spec = TWO_PORTS[kind]
-        allowed = ("kind", "name", "nodes", "description") + spec.keys
-        self._unknown_keys(i, name, e, allowed)
-        values = {}
-        for k in spec.keys:
-            if k not in e:
-                continue
-            if k in FLAG_KEYS:
-                want = FLAG_KEYS[k]
-                if not isinstance(e[k], want):
-                    self.fail(f"expected {want.__name__}", element=name, key=k,
-                              line=self.loc.element(i, k))
-                    return None
-                if k == "domains":
-                    if len(e[k]) != 2 or any(d not in DOMAINS for d in e[k]):
-                        self.fail("domains must list two of " + ", ".join(DOMAINS),
-                                  element=name, key=k, line=self.loc.element(i, k))
-                        return None
-                values[k] = e[k]
-            else:
-                line = self.loc.element(i, k)
-                v = self.expr(e[k], element=name, key=k, line=line)
-                if self.number(v, k, nonzero=True, element=name, key=k, line=line) is None:
-                    return None
-                values[k] = v
-        if kind in ("transformer", "gyrator") and "modulus" not in values:
-            values["modulus"] = self.symbols.get(name, sympy.Symbol(name))
-        try:
-            law, modulus, text, doms = two_port_law(kind, values)
-        except ProblemError as exc:
-            self.fail(exc.message, element=name, key=exc.key or "kind", line=self.loc.element(i))
-            return None
-        if modulus == 0:
-            self.fail("the modulus is zero", element=name, key="modulus",
-                      line=self.loc.element(i))
-            return None
-        return TwoPort(name, kind, nodes, law, modulus, doms, text,
-                       tuple(sorted((k, v) for k, v in values.items() if k != "domains")))
-
-    def _same_node(self, el, raw_elements):
-        """A fault for each branch of ``el`` (a one-port, or a two-port's port)
-        whose two nodes are one node once the ground aliases are read as g;
-        True when there was one."""
-        index = next((i for i, e in enumerate(raw_elements) if e.get("name") == el.name), None)
-        line = self.loc.element(index, "nodes") if index is not None else None
-        ports = [el.nodes[0:2], el.nodes[2:4]] if el.is_two_port else [el.nodes]
-        found = False
-        for k, (a, b) in enumerate(ports):
-            if _canonical_node(a) != _canonical_node(b):
-                continue
-            found = True
-            one = not el.is_two_port and index is not None and \
-                len(raw_elements[index].get("nodes", ())) == 1
-            if one:
-                what = (f"its one node {a!r} is the ground g, where a one-node {el.kind} is "
-                        "also joined: its two ends are the same node")
-            else:
-                port = f" of port {k + 1}" if el.is_two_port else ""
-                what = f"its nodes {a!r} and {b!r}{port} are the same node"
-            if a != b and not one:
-                what += f" ({' and '.join(repr(n) for n in GROUND_NAMES[1:])} are names of " \
-                    "the ground g)"
-            self.fail(f"{what}; a branch must join two different nodes", element=el.name,
-                      key="nodes", line=line)
-        return found
-
-    def _check_nodes(self, elements, raw_elements):
-        """Each branch joins two different nodes; each node belongs to one
-        domain. Returns the elements, each two-port with the domains of its
-        ports (inferred from their nodes where not given)."""
-        bad = {el.name for el in elements if self._same_node(el, raw_elements)}
-        given = elements
-        elements = [el for el in elements if el.name not in bad]
-        inferred = {}
-        node_domain = {}
-        for el in elements:
-            if el.is_two_port:
-                continue
-            for n in el.nodes:
-                if n in GROUND_NAMES:
-                    continue
-                d = el.domain.name
-                prev = node_domain.setdefault(n, (d, el.name))
-                if prev[0] != d:
-                    self.fail(f"node {n!r} is a {d} node here but a {prev[0]} node of "
-                              f"element {prev[1]}; join domains with a two-port",
-                              element=el.name, key="nodes")
-        for idx, el in enumerate(elements):
-            if not el.is_two_port:
-                continue
-            doms = list(el.domains) if el.domains else [None, None]
-            for k, port in enumerate((el.nodes[0:2], el.nodes[2:4])):
-                seen = {node_domain[n][0] for n in port if n in node_domain}
-                if doms[k] is None:
-                    if len(seen) == 1:
-                        doms[k] = DOMAINS[seen.pop()]
-                    else:
-                        self.fail(f"the domain of port {k + 1} cannot be inferred from its "
-                                  "nodes", element=el.name, key="nodes",
-                                  hint='give domains = ["electrical", "rotational"]')
-                        continue
-                else:
-                    for n in port:
-                        if n in node_domain and node_domain[n][0] != doms[k].name:
-                            self.fail(f"node {n!r} of port {k + 1} is a {node_domain[n][0]} "
-                                      f"node, but port {k + 1} of a {el.kind} is "
-                                      f"{doms[k].name}", element=el.name, key="nodes")
-                for n in port:
-                    if n not in GROUND_NAMES:
-                        node_domain.setdefault(n, (doms[k].name, el.name))
-            if None not in doms and el.domains is None:
-                inferred[el.name] = replace(el, domains=tuple(doms))
-        return [inferred.get(el.name, el) for el in given]
-
     def _storage_variables(self, elements):
         names = {}
         for el in elements:
@@ -619,7 +330,7 @@ class _ProblemReader:
             if var not in allowed:
                 self.fail(f"{var!r} is not an energy-storage variable or displacement of "
                           "this problem", key=f"initial.{var}", line=line,
-                          hint=_nearest(var, allowed, self) or "one of " + ", ".join(allowed))
+                          hint=nearest(var, allowed, self) or "one of " + ", ".join(allowed))
                 continue
             v = self.expr(val, key=f"initial.{var}", line=line)
             if self.number(v, "initial value", key=f"initial.{var}", line=line) is not None:
@@ -633,7 +344,7 @@ class _ProblemReader:
         for k in raw:
             if k not in SOLVE_KEYS:
                 self.fail(f"unknown key {k!r}", key=f"solve.{k}", line=self.loc.key("solve", k),
-                          hint=_nearest(k, SOLVE_KEYS, self))
+                          hint=nearest(k, SOLVE_KEYS, self))
         outs = raw.get("outputs", [])
         if isinstance(outs, str):
             outs = [outs]
@@ -646,7 +357,7 @@ class _ProblemReader:
             if o not in known_set:
                 self.fail(f"the output {o!r} names nothing in the problem",
                           key="solve.outputs", line=self.loc.key("solve", "outputs"),
-                          hint=_nearest(o, known, self) or "outputs are variables such as "
+                          hint=nearest(o, known, self) or "outputs are variables such as "
                           + ", ".join(list(known)[:6]))
             elif o not in good:
                 good.append(o)
@@ -659,14 +370,8 @@ class _ProblemReader:
         return list(dict.fromkeys(good)), t_end
 
 
-def _reserved(name, what):
-    return (f"the name {name!r} is reserved for time (t is the time variable of every "
-            f"expression); give the {what} another name")
 
 
-def _canonical_node(name):
-    """A node name with the ground aliases read as g."""
-    return "g" if name in GROUND_NAMES else name
 
 
 def output_names(elements):
