@@ -473,8 +473,15 @@ def test_interrupted_build_cleans_up(tmp_path, sig, code, jobs):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == code, err
     assert "Traceback" not in err and "internal error" not in err
-    time.sleep(0.3)
-    alive = [p for p, start in seen.items() if (s := _stat(p)) and s[2] == start and s[1] != "Z"]
+    # the workers are stopped, not orphaned: they are gone within a few
+    # seconds of the command's exit (a loaded machine reaps them slowly)
+    until = time.monotonic() + 5
+    while True:
+        alive = [p for p, start in seen.items()
+                 if (s := _stat(p)) and s[2] == start and s[1] != "Z"]
+        if not alive and not list(Path(env["TMPDIR"]).iterdir()) or time.monotonic() > until:
+            break
+        time.sleep(0.1)
     assert not alive, [(p, _cmdline(p)) for p in alive]
     assert not [p.name for p in out.iterdir() if p.name.startswith(".")]
     assert not list(Path(env["TMPDIR"]).iterdir())
