@@ -83,7 +83,7 @@ def _key_figures(fig):
     return out
 
 
-def _extended(res, system):
+def _extended(res, coefficients_of):
     """The per-output fields the sheet shows (DESIGN §6): key figures, the
     values at 0- and 0+, transfer functions, checks and the sketch drawn."""
     sketch = None
@@ -96,8 +96,8 @@ def _extended(res, system):
                            "0+": [sympy.sstr(v) for v in res.initial]},
         "transfer_functions": [
             {"input": tf.input,
-             "numerator": coefficient_strings(system, tf.ode.rhs_poly[tf.input]),
-             "denominator": coefficient_strings(system, tf.ode.lhs_poly),
+             "numerator": coefficients_of(tf.ode.rhs_poly[tf.input]),
+             "denominator": coefficients_of(tf.ode.lhs_poly),
              "poles": None if tf.poles is None else [sympy.sstr(r) for r, m in tf.poles.all()
                                                      for _ in range(m)],
              "zeros": None if tf.zeros is None else [sympy.sstr(r) for r, m in tf.zeros.all()
@@ -113,15 +113,24 @@ def to_json(solution):
     """The DESIGN §3 result of a :class:`~symdyn.solution.solve.Solution` as a dict."""
     an = solution.analysis
     system = an.system
+    printed = {}        # a polynomial's strings, printed once (an ODE's left side is
+                        # also its transfer functions' denominator)
+
+    def coefficients_of(p):
+        key = id(p)
+        if key not in printed:
+            printed[key] = (p, coefficient_strings(system, p))
+        return printed[key][1]
+
     outs = []
     for name, res in solution.outputs.items():
         ode = res.analysis.ode
-        lhs = coefficient_strings(system, ode.lhs_poly)
-        rhs = {u: coefficient_strings(system, p) for u, p in ode.rhs_poly.items()}
+        lhs = coefficients_of(ode.lhs_poly)
+        rhs = {u: coefficients_of(p) for u, p in ode.rhs_poly.items()}
         outs.append({"variable": name, "ode": {"lhs": lhs, "rhs": rhs},
                      "response": _str(res.response),
                      "response_symbolic": _str(res.response_symbolic),
-                     **_extended(res, system)})
+                     **_extended(res, coefficients_of)})
     ss = an.state_space
 
     def mat(M):
