@@ -624,6 +624,6 @@ def test_growing_response_is_sketched_over_its_growth_time():
     assert abs(res.figures.t_end - 0.03) < 1e-12
     want = (np.exp(3.0) - np.exp(-0.06)) / 102
     assert abs(complex(res.response.subs(T_, 0.03)) - want) < 1e-12
-    from symdyn.presentation.figures import sketch_data
+    from symdyn.presentation.sketch import sketch_data
     data = sketch_data(res)
     assert all(np.isfinite(data["y"])) and abs(data["y"][-1] - want) < 1e-9

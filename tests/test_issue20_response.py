@@ -22,7 +22,7 @@ from scipy.integrate import solve_ivp
 from scipy.special import expi          # Ei
 
 from symdyn.cli import main
-from symdyn.presentation.figures import sketch_data
+from symdyn.presentation.sketch import sketch_data
 from symdyn.model.problem import problem_from_dict
 from symdyn.solution.solve import solve
 

@@ -357,8 +357,8 @@ class _ProblemReader(ElementReading):
             if o not in known_set:
                 self.fail(f"the output {o!r} names nothing in the problem",
                           key="solve.outputs", line=self.loc.key("solve", "outputs"),
-                          hint=nearest(o, known, self) or "outputs are variables such as "
-                          + ", ".join(list(known)[:6]))
+                          hint=nearest(o, known, self) or (known and "outputs are variables "
+                                                            "such as " + ", ".join(list(known)[:6])))
             elif o not in good:
                 good.append(o)
         t_end = None

@@ -8,7 +8,7 @@ import sympy
 
 from ..derivation.operators import coefficients, s_degree
 from ..solution.response import NumericResponse
-from .figures import sketch_data
+from .sketch import sketch_data
 
 __all__ = ["to_json", "dumps", "coefficient_strings"]
 

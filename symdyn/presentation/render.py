@@ -14,7 +14,8 @@ import re
 from pathlib import Path
 
 from ..errors import RenderError
-from .figures import graph_svg, sketch_svg
+from .graphfig import graph_svg
+from .sketch import sketch_svg
 from .jsonout import dumps
 from .latex import FILTERS, name_latex, number, ref_latex
 from .sheet import sheet_context

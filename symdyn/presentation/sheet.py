@@ -17,7 +17,8 @@ from ..model.domains import KINDS, is_ground
 from ..model.elements import Passive, Source, TwoPort
 from ..solution.convolution import SPECIAL
 from ..solution.response import response_expr
-from .figures import graph_layout, sketch_data
+from .graphfig import graph_layout
+from .sketch import sketch_data
 from .usertext import one_line
 
 __all__ = ["sheet_context"]
