@@ -13,8 +13,9 @@ import sympy
 
 from ..model.elements import Passive, TwoPort, t
 from .equations import LinearForm, build_equations
+from .determinant import Budget, sparse_det
 from .equivalents import equivalent_elements
-from ..errors import ProblemError
+from ..errors import LimitError, ProblemError
 from .graph import build_graph
 from .ode import derive_ode
 from .operators import operator_system
@@ -61,7 +62,14 @@ class OutputAnalysis:
 
 @dataclass
 class Analysis:
-    """Everything derived before solving."""
+    """Everything derived before solving.
+
+    ``system`` is the operator system in the parameters' symbols (the
+    sheet's operator matrix, the state equations). ``numeric_elimination``
+    is None, or the reason the ODEs were derived with the parameters'
+    values put in first (each ODE's ``system`` is then the operator system
+    in ``s`` alone): the symbolic elimination would have passed its budget.
+    """
 
     problem: object
     graph: object
@@ -69,6 +77,7 @@ class Analysis:
     system: object
     state_space: object
     outputs: dict
+    numeric_elimination: str | None = None
 
     @cached_property
     def equivalents(self):
@@ -118,22 +127,67 @@ def analyze(problem, outputs=None):
     system = operator_system(lg, se, problem)
     ss = state_space(system, lg, problem)
     names = list(outputs if outputs is not None else problem.outputs)
-    outs = {}
+    forms = {}
     for name in names:
         try:
-            form, disp, elname = output_form(lg, se, name)
+            forms[name] = output_form(lg, se, name)
         except KeyError:
             raise ProblemError(f"the output {name!r} names nothing in the problem",
                                file=problem.file, key="solve.outputs") from None
-        ode = derive_ode(system, form, name, displacement=disp)
+    numeric = None
+    values = _exact_values(problem, system)
+    try:
+        # with numbers for every parameter, a symbolic ODE too long for a
+        # sheet is not worth its memory: the values go in first instead
+        odes = _eliminate(system, forms, Budget() if values is None else
+                          Budget(terms=MAX_SHOWN_TERMS, total=MAX_SHOWN_TERMS * 4))
+    except LimitError as exc:
+        if values is None or getattr(exc, "budget", None) != "terms":
+            raise
+        numeric = f"{exc}"
+        odes = _eliminate(operator_system(lg, se, problem, s=system.s, values=values), forms,
+                          Budget(terms=MAX_NUMERIC_TERMS, total=MAX_NUMERIC_TERMS * 4))
+    outs = {}
+    for name, (form, disp, elname) in forms.items():
+        ode = odes[name]
         oeq = ss.output(name, form)
         if disp and not any(ode.rhs_poly.values()) and _is_state_derivative(ss, oeq):
             # x = w.x + const: the integrator the displacement adds is no mode
-            s = system.ring.gens[0]
+            s = ode.system.ring.gens[0]
             if ode.lhs_poly and ode.lhs_poly.rem(s) == 0:
                 ode = ode.without_integrator()
         outs[name] = OutputAnalysis(name, form, disp, ode, oeq, elname)
-    return Analysis(problem, lg, se, system, ss, outs)
+    return Analysis(problem, lg, se, system, ss, outs, numeric)
+
+
+#: The symbolic elimination of a problem with numbers for every parameter
+#: gives way to the numeric one past this many terms in a determinant.
+MAX_SHOWN_TERMS = 100_000
+#: The numeric elimination's polynomials are in s alone: their terms are few,
+#: but a hostile topology could still grow the partial sums.
+MAX_NUMERIC_TERMS = 200_000
+
+
+def _eliminate(system, forms, budget):
+    """Every output's ODE, ``det M`` computed once for them all."""
+    den = sparse_det(system.M, len(system.unknowns), system.ring, budget) if forms else None
+    return {name: derive_ode(system, form, name, displacement=disp, budget=budget,
+                             denominator=den)
+            for name, (form, disp, _) in forms.items()}
+
+
+def _exact_values(problem, system):
+    """``{parameter: Rational}`` when every parameter of the operator system
+    has a numeric value (a number that is no rational, such as ``pi`` or
+    ``sqrt(2)``, as the rational of its 30 significant digits), else None."""
+    subs = problem.substitutions
+    out = {}
+    for g in system.gens[1:]:
+        v = subs.get(g)
+        if v is None or getattr(v, "free_symbols", True):
+            return None
+        out[g] = v if v.is_Rational else sympy.Rational(str(sympy.N(v, 30)))
+    return out
 
 
 def _is_state_derivative(ss, oeq):

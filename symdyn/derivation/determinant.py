@@ -11,13 +11,59 @@ function and never calls simplify.
 
 from __future__ import annotations
 
+import time
+
 from ..errors import LimitError
 
-__all__ = ["sparse_det", "MAX_DET_STATES"]
+__all__ = ["sparse_det", "Budget", "MAX_DET_STATES", "MAX_PARTIAL_TERMS", "MAX_TOTAL_TERMS",
+           "MAX_SECONDS"]
 
 
 #: The dynamic programme gives up past this many partial states.
 MAX_DET_STATES = 200_000
+#: ... or past this many terms in its partial sums (with the products being
+#: formed, a term of a polynomial in 30 parameters costs about a kilobyte:
+#: a million terms are about 1 GB; the characteristic polynomial of a
+#: symbolic chain of 10 masses has 699,051 terms, that of 11 masses 2.8
+#: million).
+MAX_PARTIAL_TERMS = 500_000
+#: All the determinants of one analysis together (every output's sides).
+MAX_TOTAL_TERMS = 2_000_000
+#: The elimination of one analysis, in seconds of wall time.
+MAX_SECONDS = 60.0
+
+
+class Budget:
+    """The work one analysis may spend on its determinants: terms in the
+    partial sums of one determinant, terms of all the determinants kept, and
+    wall time. Exceeding any raises :class:`~symdyn.errors.LimitError` naming
+    which (``exc.budget`` is ``"terms"`` or ``"time"``)."""
+
+    def __init__(self, terms=MAX_PARTIAL_TERMS, total=MAX_TOTAL_TERMS, seconds=MAX_SECONDS):
+        self.terms, self.total, self.seconds = terms, total, seconds
+        self.kept = 0
+        self.deadline = time.monotonic() + seconds
+
+    def _fail(self, what, why):
+        exc = LimitError(why, hint="give numbers for the parameters, or ask for fewer outputs"
+                         if what == "terms" else "ask for fewer outputs, or split the system")
+        exc.budget = what
+        raise exc
+
+    def partial(self, n):
+        """``n`` terms in the partial sums of the determinant being computed."""
+        if n > self.terms:
+            self._fail("terms", f"the symbolic elimination grew past {self.terms:,} terms "
+                       "in one determinant")
+        if time.monotonic() > self.deadline:
+            self._fail("time", f"the elimination took longer than {self.seconds:g} s")
+
+    def keep(self, p):
+        """A determinant computed (its terms count towards the total)."""
+        self.kept += len(p)
+        if self.kept > self.total:
+            self._fail("terms", f"the symbolic elimination grew past {self.total:,} terms "
+                       "over all the outputs")
 
 
 def _row_order(rows):
@@ -69,7 +115,7 @@ def _is_unit(a):
     return not any(m) and (c == 1 or c == -1)
 
 
-def _reduce(rows, ncols):
+def _reduce(rows, ncols, budget):
     """Eliminate the columns that need no division, keeping the determinant.
 
     A column is removed with a pivot ``a`` at (i, j) when ``a`` is +1 or -1
@@ -121,6 +167,7 @@ def _reduce(rows, ncols):
                 for k in r:
                     if k not in updates:
                         updates[k] = a * r[k]
+            budget.partial(max(map(len, updates.values()), default=0))
             for k, v in updates.items():
                 if v:
                     r[k] = v
@@ -137,7 +184,7 @@ def _reduce(rows, ncols):
     return out, len(relabel), sign
 
 
-def sparse_det(rows, ncols, R):
+def sparse_det(rows, ncols, R, budget=None):
     """Determinant of a square sparse matrix over the ring ``R``, division-free.
 
     The columns that need no division are eliminated first (:func:`_reduce`);
@@ -152,18 +199,20 @@ def sparse_det(rows, ncols, R):
     """
     if len(rows) != ncols:
         raise ValueError("the matrix is not square")
+    budget = budget or Budget()
     if ncols == 0:
         return R.one
     if sum(1 for c in set().union(*rows)) < ncols:
         return R.zero
-    rows, ncols, sign = _reduce(rows, ncols)
+    rows, ncols, sign = _reduce(rows, ncols, budget)
     if len(rows) != ncols:                   # an emptied row: singular
         return R.zero
-    det = _dp_det(rows, ncols, R)
+    det = _dp_det(rows, ncols, R, budget)
+    budget.keep(det)
     return det if sign > 0 else -det
 
 
-def _dp_det(rows, ncols, R):
+def _dp_det(rows, ncols, R, budget):
     if ncols == 0:
         return R.one
     if ncols <= 8:
@@ -189,6 +238,7 @@ def _dp_det(rows, ncols, R):
             if remaining[c] == 0:
                 closing |= 1 << c
         new = {}
+        size = 0
         for used, val in states.items():
             for c, a in row.items():
                 bit = 1 << c
@@ -197,12 +247,15 @@ def _dp_det(rows, ncols, R):
                 key = used | bit
                 if key & closing != closing:
                     continue
+                size += len(val) * len(a)
+                budget.partial(size // 8)       # a bound on the product, whose terms merge
                 term = val * a
                 if bin(used >> (c + 1)).count("1") % 2:
                     term = -term
                 prev = new.get(key)
                 new[key] = term if prev is None else prev + term
         states = {k: v for k, v in new.items() if v}
+        budget.partial(sum(map(len, states.values())))
         if len(states) > MAX_DET_STATES:
             raise LimitError(
                 f"the elimination grew past {MAX_DET_STATES} partial terms",

@@ -133,8 +133,12 @@ def _border(system, form):
     return c, d
 
 
-def derive_ode(system, form, output, *, displacement=False):
-    """The input-output ODE of ``y = form`` (a LinearForm) by Cramer's rule."""
+def derive_ode(system, form, output, *, displacement=False, budget=None, denominator=None):
+    """The input-output ODE of ``y = form`` (a LinearForm) by Cramer's rule.
+
+    ``budget``: the :class:`~symdyn.derivation.determinant.Budget` of the
+    analysis; ``denominator``: ``det M`` when already computed (it is the
+    same for every output of one system)."""
     R = system.ring
     n = len(system.unknowns)
     c, d = _border(system, form)
@@ -163,10 +167,10 @@ def derive_ode(system, form, output, *, displacement=False):
             last[n] = -scaled(("u", u))
         rows.append(last)
         bordered[u] = rows
-    den = sparse_det(system.M, n, R)
+    den = denominator if denominator is not None else sparse_det(system.M, n, R, budget)
     lhs = den if lam == R.one else den * lam
     extra = 1 if displacement else 0        # y = x = v / s: one more s on the left
-    rhs = {u: -sparse_det(rows, n + 1, R) for u, rows in bordered.items()}
+    rhs = {u: -sparse_det(rows, n + 1, R, budget) for u, rows in bordered.items()}
     # the full sides, with a positive leading coefficient
     sign = -1 if lhs and R.domain.is_negative(lhs.LC) else 1
     if sign < 0:

@@ -124,10 +124,12 @@ def _ring_for(exprs, s):
     return R, gens, generators
 
 
-def operator_system(lg, se, problem, s=None):
+def operator_system(lg, se, problem, s=None, values=None):
     """Substitute continuity and compatibility into the elemental equations.
 
-    Returns the :class:`OperatorSystem` of the primary-variable equations.
+    Returns the :class:`OperatorSystem` of the primary-variable equations;
+    with ``values`` ({Symbol: exact number}) the parameters' values are put
+    in first, so the ring holds ``s`` alone (the numeric elimination).
     """
     s = s or sympy.Dummy("s")
     rows = []
@@ -135,7 +137,7 @@ def operator_system(lg, se, problem, s=None):
     def add(label, kind, form):
         coeffs, rhs = {}, {}
         for (tag, name), c in form.items():
-            c = sympy.expand(c)
+            c = sympy.expand(c.xreplace(values) if values else c)
             if c == 0:
                 continue
             if tag == "w":

@@ -35,7 +35,7 @@ from .convolution import Convolution, convolve, split_forcing
 from .exppoly import (NoClosedForm, _mp, _NotFast, _real, exp_poly_terms, numeric_exp_terms,
                       symbolic_cost_refused)
 from .numresponse import NumericResponse, derivative_values, response_expr, sample
-from .roots import NUMERIC_DIGITS, ZERO_ROOT, Roots, _s, char_roots
+from .roots import NUMERIC_DIGITS, ZERO_ROOT, Roots, _s, char_roots, fit_digits, kept_digits
 
 __all__ = ["Roots", "OdeSolution", "solve_linear_ode", "char_roots", "particular_solution",
            "exp_poly_terms", "derivative_values", "numeric_exp_terms", "sample", "tidy",
@@ -146,6 +146,10 @@ def particular_solution(coeffs, forcing):
     return yp
 
 
+#: The most digits the fit of the constants works with (an order-80 chain).
+MAX_FIT_DIGITS = 720
+
+
 def _fit(roots, rows, rhs, symbolic):
     """The constants of the basis with the derivative rows ``rows`` at 0
     equal to ``rhs``: one linear solve (exact, or in extended precision)."""
@@ -155,17 +159,28 @@ def _fit(roots, rows, rhs, symbolic):
         return [sympy.radsimp(sympy.cancel(x)) if not symbolic else sympy.factor(sympy.cancel(x))
                 for x in sol]
     # numeric roots: one LU solve in extended precision (the matrix is a
-    # confluent Vandermonde one and may be ill-conditioned)
-    with mpmath.workdps(NUMERIC_DIGITS + 15):
-        try:
-            Am = mpmath.matrix([[_mp(x, NUMERIC_DIGITS + 15) for x in r] for r in rows])
-            bm = mpmath.matrix([_mp(x, NUMERIC_DIGITS + 15) for x in rhs])
-            xm = mpmath.lu_solve(Am, bm)
-        except (_NotFast, ZeroDivisionError):
-            raise SolveError("the initial conditions give a singular system") from None
-        sol = [sympy.Float(_real(xm[i]), NUMERIC_DIGITS) for i in range(n)]
+    # confluent Vandermonde one and may be ill-conditioned: its condition grows
+    # like the ratio of the roots' sizes to the power n, so a high order gets
+    # more digits, doubled while the solve finds the matrix singular)
+    digits = fit_digits(n) + 15
+    while True:
+        with mpmath.workdps(digits):
+            try:
+                Am = mpmath.matrix([[_mp(x, digits) for x in r] for r in rows])
+                bm = mpmath.matrix([_mp(x, digits) for x in rhs])
+                xm = mpmath.lu_solve(Am, bm)
+                break
+            except _NotFast:
+                raise SolveError("the initial conditions give a singular system") from None
+            except ZeroDivisionError:
+                if digits >= MAX_FIT_DIGITS:
+                    raise SolveError("the initial conditions give a singular system") from None
+                digits = min(2 * digits, MAX_FIT_DIGITS)
+    sol = [sympy.Float(_real(xm[i]), fit_digits(n)) for i in range(n)]
     big = max([abs(x) for x in sol] + [sympy.Integer(1)])
-    return [sympy.Integer(0) if abs(x) < big * sympy.Float("1e-20") else _clean(x) for x in sol]
+    keep = kept_digits(n)
+    return [sympy.Integer(0) if abs(x) < big * sympy.Float(10) ** -(keep + 4) else _clean(x, keep)
+            for x in sol]
 
 
 def impulse_response(coeffs, roots, rows=None, *, symbolic=False):
@@ -180,10 +195,10 @@ def impulse_response(coeffs, roots, rows=None, *, symbolic=False):
     rhs = [sympy.Integer(0)] * (n - 1) + [sympy.Integer(1) / coeffs[n]]
     cs = _fit(roots, rows, rhs, symbolic)
     h = sum((c * f for c, f in zip(cs, roots.basis())), sympy.Integer(0))
-    return _clean(sympy.expand(h)) if not roots.exact else h
+    return _clean(sympy.expand(h), kept_digits(n)) if not roots.exact else h
 
 
-def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None):
+def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None, estimates=None):
     """Solve ``sum coeffs[k] y^(k) = forcing`` on t > 0 with
     ``y^(k)(0+) = initial[k]``.
 
@@ -192,7 +207,8 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None):
     convolution with the impulse response (zero initial values, so the
     constants fit as before): in closed form where one is found, else a
     :class:`~symdyn.convolution.NumericResponse` (not for ``symbolic``,
-    which raises :class:`NoClosedForm`).
+    which raises :class:`NoClosedForm`). ``estimates``: approximate
+    characteristic roots (see :func:`~symdyn.solution.roots.char_roots`).
 
     >>> sol = solve_linear_ode([2, 5], 10, [0])
     >>> sol.response
@@ -207,7 +223,7 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None):
     if n == 0:
         y = sympy.expand(forcing / coeffs[0])
         return OdeSolution(Roots([], [], True, symbolic), y, sympy.Integer(0), {}, y, forcing)
-    roots = char_roots(coeffs, symbolic=symbolic, hint=hint)
+    roots = char_roots(coeffs, symbolic=symbolic, hint=hint, estimates=estimates)
     exp_part, rest = split_forcing(forcing) if forcing != 0 else (sympy.Integer(0),) * 2
     yp = particular_solution(coeffs, exp_part) if exp_part != 0 else sympy.Integer(0)
     basis = roots.basis()
@@ -223,11 +239,11 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None):
         d = sympy.diff(d, t)
     sol = _fit(roots, rows, rhs, symbolic)
     if not roots.exact:
-        yp = _clean(yp)           # (the basis functions are rounded with y below)
+        yp = _clean(yp, kept_digits(n))     # (the basis functions are rounded with y below)
     constants = dict(zip(consts, sol))
     y = yp + sum((c * f for c, f in zip(sol, basis)), sympy.Integer(0))
     if not roots.exact:
-        y = _clean(sympy.expand(y))
+        y = _clean(sympy.expand(y), kept_digits(n))
     if symbolic:
         y = tidy(y)
         yp = tidy(yp)
@@ -243,7 +259,7 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None):
             y = NumericResponse(y, h, rest, coeffs[n], n)
             yp = yp + conv.integral
         else:
-            closed = conv.closed if roots.exact else _clean(conv.closed)
+            closed = conv.closed if roots.exact else _clean(conv.closed, kept_digits(n))
             conv.closed, conv.exp_particular = closed, yp
             y, yp = y + closed, yp + closed
     return OdeSolution(roots, yp, yh, constants, y, forcing, conv)
@@ -273,13 +289,13 @@ def tidy(expr):
 
 
 def _clean(expr, digits=16):
-    """Numeric results: drop round-off below 1e-20 of the largest number and
-    keep ``digits`` significant figures."""
+    """Numeric results: drop round-off below 10^-(digits + 4) of the largest
+    number (1e-20 for 16 digits) and keep ``digits`` significant figures."""
     floats = [abs(f) for f in expr.atoms(sympy.Float)]
     if not floats:
         return expr
     scale = max(floats)
-    tiny = scale * sympy.Float("1e-20")
+    tiny = scale * sympy.Float(10) ** -(digits + 4)
     terms = []
     for term in sympy.Add.make_args(expr):
         coeff = term.as_coeff_Mul()[0]

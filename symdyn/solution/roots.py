@@ -19,13 +19,25 @@ from ..errors import SolveError
 from ..model.elements import t
 from .exppoly import _mp, _NotFast
 
-__all__ = ["Roots", "char_roots", "NUMERIC_DIGITS", "ZERO_ROOT"]
+__all__ = ["Roots", "char_roots", "NUMERIC_DIGITS", "ZERO_ROOT", "fit_digits", "kept_digits"]
 
 np = lazy("numpy")
 
 
 #: Digits of numeric characteristic roots.
 NUMERIC_DIGITS = 30
+
+
+def fit_digits(order):
+    """The digits the constants of an ODE of this order are fitted with."""
+    return NUMERIC_DIGITS + 2 * order
+
+
+def kept_digits(order):
+    """The significant digits a numeric response keeps: 16, and past order 20
+    two more per order (its high derivatives at 0 are sums of terms far
+    larger than themselves; the sheet prints fewer digits anyway)."""
+    return 16 if order <= 20 else min(16 + 2 * (order - 20), fit_digits(order))
 
 
 #: A numeric root (or the real part of a pair) this small relative to the
@@ -62,7 +74,13 @@ class Roots:
         terms are its real and imaginary parts for ``z = a + i b``.
         """
         cols = []
+        # the rows form a (confluent) Vandermonde matrix, whose condition grows
+        # like its roots' spread to the power n: numeric rows get a digit per
+        # order beyond NUMERIC_DIGITS, so the fit is exact for the roots found
+        digits = fit_digits(n)
         for r, m in self.real + self.generic:
+            if not self.exact and isinstance(r, sympy.Float):
+                r = sympy.Float(r, digits)
             for j in range(m):
                 cols.append([math.perm(k, j) * r ** (k - j) if k >= j else 0
                              for k in range(n)])
@@ -72,13 +90,12 @@ class Roots:
                     # D (e^{at} t^j cos, sin): real recursion, no complex powers
                     cols += _pair_derivatives(a, b, j, n)
                     continue
-                with mpmath.workdps(NUMERIC_DIGITS):
-                    z = mpmath.mpc(str(sympy.N(a, NUMERIC_DIGITS)),
-                                   str(sympy.N(b, NUMERIC_DIGITS)))
+                with mpmath.workdps(digits):
+                    z = mpmath.mpc(str(sympy.N(a, digits)), str(sympy.N(b, digits)))
                     vals = [int(math.perm(k, j)) * z ** (k - j) if k >= j else mpmath.mpc(0)
                             for k in range(n)]
-                cols.append([sympy.Float(v.real, NUMERIC_DIGITS) for v in vals])
-                cols.append([sympy.Float(v.imag, NUMERIC_DIGITS) for v in vals])
+                cols.append([sympy.Float(v.real, digits) for v in vals])
+                cols.append([sympy.Float(v.imag, digits) for v in vals])
         return [[sympy.expand(col[k]) for col in cols] for k in range(n)]
 
     def basis(self):
@@ -120,8 +137,12 @@ def _s():
     return sympy.Dummy("s")
 
 
-def char_roots(coeffs, *, symbolic=False, hint=None):
+def char_roots(coeffs, *, symbolic=False, hint=None, estimates=None):
     """The roots of ``sum coeffs[k] s^k``.
+
+    ``estimates``: approximate roots to polish first (the eigenvalues of the
+    state matrix: far closer, for a high order, than the roots numpy finds
+    from the coefficients).
 
     >>> r = char_roots([2, 3, 1])
     >>> sorted(x for x, m in r.real)
@@ -182,7 +203,7 @@ def char_roots(coeffs, *, symbolic=False, hint=None):
                 _classify(sympy.nsimplify(r) if r.is_Float else r, m * mult, real, pairs)
         else:
             exact = False
-            found = _polished_roots(f)
+            found = _polished_roots(f, estimates)
             if found is None:              # clustered roots: mpmath's own iteration
                 rs = f.nroots(n=NUMERIC_DIGITS, maxsteps=500)
                 big = max(abs(r) for r in rs)
@@ -197,62 +218,99 @@ def char_roots(coeffs, *, symbolic=False, hint=None):
     return Roots(real, pairs, exact, False)
 
 
-def _polished_roots(f):
+def _polished_roots(f, estimates=None):
     """The roots of a square-free rational polynomial of degree > 2 to
-    NUMERIC_DIGITS digits: numpy's eigenvalue estimates, each polished by
-    Newton's method in extended precision. Returns ``(real, pairs)`` as sympy
-    Floats, or None when the estimates do not lead to distinct, converged
-    roots (then mpmath's simultaneous iteration is used instead)."""
+    NUMERIC_DIGITS digits: estimates (``estimates``, else numpy's eigenvalue
+    estimates from the coefficients), each polished by Newton's method in
+    extended precision. Returns ``(real, pairs)`` as sympy Floats, or None
+    when the estimates do not lead to distinct, converged roots (then
+    mpmath's simultaneous iteration is used instead)."""
     coeffs = f.all_coeffs()
-    try:
-        approx = np.roots([float(c) for c in coeffs])
-    except (OverflowError, ValueError, np.linalg.LinAlgError):
-        return None
-    if len(approx) != f.degree() or not np.all(np.isfinite(approx)):
-        return None
-    with mpmath.workdps(NUMERIC_DIGITS + 15):
+    n = f.degree()
+    digits = NUMERIC_DIGITS + 15 + n // 2       # evaluation near a root cancels more
+    with mpmath.workdps(digits):
         try:
-            cs = [_mp(c, NUMERIC_DIGITS + 15) for c in coeffs]
+            cs = [_mp(c, digits) for c in coeffs]
         except _NotFast:
             return None
         if any(isinstance(c, mpmath.mpc) for c in cs):
             return None
-        n = len(cs) - 1
         ds = [c * (n - i) for i, c in enumerate(cs[:-1])]
-        eps = mpmath.mpf(10) ** (-(NUMERIC_DIGITS + 8))
-        roots = []
-        for r0 in approx:
-            z = mpmath.mpc(float(r0.real), float(r0.imag))
-            for _ in range(80):
-                p = mpmath.polyval(cs, z)
-                dp = mpmath.polyval(ds, z)
-                if dp == 0:
-                    return None
-                step = p / dp
-                z -= step
-                if abs(step) <= eps * max(1, abs(z)):
-                    break
-            else:
+        roots = None
+        if estimates is not None and len(estimates) >= n:
+            roots = _distinct([z for z in (_newton(cs, ds, r0) for r0 in estimates)
+                               if z is not None])
+            roots = roots if len(roots) == n else None
+        if roots is None:
+            approx = _numpy_estimates(coeffs, n)
+            if approx is None:
                 return None
-            roots.append(z)
-        sep = mpmath.mpf(10) ** (-(NUMERIC_DIGITS - 10))
-        for i in range(n):
-            for j in range(i):
-                if abs(roots[i] - roots[j]) <= sep * max(1, abs(roots[i])):
-                    return None
-        tol = mpmath.mpf(10) ** (-(NUMERIC_DIGITS - 8))
-        big = max(abs(z) for z in roots)
-        real, upper, lower = [], [], []
-        for z in roots:
-            if abs(z.imag) < tol * max(1, abs(z)):
-                real.append(_snap(z.real, big))
-            elif z.imag > 0:
-                upper.append(z)
-            else:
-                lower.append(z)
-        if len(upper) != len(lower):
+            roots = [_newton(cs, ds, r0) for r0 in approx]
+            if any(z is None for z in roots) or len(_distinct(roots)) != n:
+                return None
+        return _split_roots(roots)
+
+
+def _numpy_estimates(coeffs, n):
+    """numpy's roots of the polynomial, with s = sigma z and sigma =
+    |c_0 / c_n|^(1/n) balancing the coefficients."""
+    try:
+        logs = [math.log10(abs(c)) if c != 0 else None for c in coeffs]
+        shift = (logs[-1] - logs[0]) / n if logs[0] is not None and logs[-1] is not None else 0.0
+        scaled = [float(sympy.N(c, 20) * sympy.Float(10, 20) ** (shift * (n - i) - shift * n / 2))
+                  for i, c in enumerate(coeffs)]
+        approx = np.roots(scaled) * 10.0 ** shift
+    except (OverflowError, ValueError, TypeError, np.linalg.LinAlgError):
+        return None
+    if len(approx) != n or not np.all(np.isfinite(approx)):
+        return None
+    return approx
+
+
+def _newton(cs, ds, r0):
+    """Newton's method from ``r0`` on the polynomial ``cs`` (derivative
+    ``ds``), at the working precision; None when it does not converge."""
+    eps = mpmath.mpf(10) ** (-(NUMERIC_DIGITS + 8))
+    z = mpmath.mpc(complex(r0).real, complex(r0).imag)
+    for _ in range(80):
+        p = mpmath.polyval(cs, z)
+        dp = mpmath.polyval(ds, z)
+        if dp == 0:
             return None
-        pairs = [(_snap(z.real, abs(z)), sympy.Float(z.imag, NUMERIC_DIGITS)) for z in upper]
+        step = p / dp
+        z -= step
+        if abs(step) <= eps * max(1, abs(z)):
+            return z
+    return None
+
+
+def _distinct(roots):
+    """The roots, each once (two closer than 10^-(NUMERIC_DIGITS - 10) relative
+    are one)."""
+    sep = mpmath.mpf(10) ** (-(NUMERIC_DIGITS - 10))
+    out = []
+    for z in roots:
+        if all(abs(z - w) > sep * max(1, abs(z)) for w in out):
+            out.append(z)
+    return out
+
+
+def _split_roots(roots):
+    """``(real, pairs)`` of distinct converged roots (None when the complex
+    ones do not come in conjugate pairs)."""
+    tol = mpmath.mpf(10) ** (-(NUMERIC_DIGITS - 8))
+    big = max(abs(z) for z in roots)
+    real, upper, lower = [], [], []
+    for z in roots:
+        if abs(z.imag) < tol * max(1, abs(z)):
+            real.append(_snap(z.real, big))
+        elif z.imag > 0:
+            upper.append(z)
+        else:
+            lower.append(z)
+    if len(upper) != len(lower):
+        return None
+    pairs = [(_snap(z.real, abs(z)), sympy.Float(z.imag, NUMERIC_DIGITS)) for z in upper]
     return real, pairs
 
 

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import sympy
 
+from .._lazy import lazy
 from ..derivation.analysis import analyze
 from ..derivation.operators import s_degree
 from ..errors import SolveError, UnknownOutputError
@@ -23,6 +24,8 @@ from .prestate import PreState, prestate
 from .keyfigures import key_figures
 from .records import Check, Jump, KeyFigures, TransferFunction
 from .verify import probe_values, verify_output
+
+np = lazy("numpy")
 
 __all__ = ["Solution", "OutputSolution", "solve"]
 
@@ -167,7 +170,8 @@ def _solve_one(analysis, ps, out, subs, symbolic):
                            "unbounded at t = 0+")
     g = _forcing(rhs, ns)
     sol = solve_linear_ode(lhs[:order + 1], g, y0, symbolic=symbolic,
-                           hint=problem.substitutions if symbolic else None)
+                           hint=problem.substitutions if symbolic else None,
+                           estimates=None if symbolic else _root_estimates(ns, order))
     after = value_at_zero(sol)
     if sympy.expand(after - before) != 0:
         jumps = jumps + [Jump(variable=out.name, before=sympy.expand(before), after=after,
@@ -175,6 +179,20 @@ def _solve_one(analysis, ps, out, subs, symbolic):
     return _Solved(lhs=lhs, rhs=rhs, full=full, initial=y0,
                    before=_values_before(ns, sympy.expand(before), order), jumps=jumps,
                    forcing=g, solution=sol)
+
+
+def _root_estimates(ns, order):
+    """The eigenvalues of the numeric state matrix (the characteristic roots
+    are among them), as estimates for a high order; None when not numeric."""
+    if order <= 8 or not ns.states:
+        return None
+    try:
+        A = np.array([[complex(x) for x in row] for row in ns.A.evalf(17).tolist()])
+    except (TypeError, ValueError):
+        return None
+    if not np.all(np.isfinite(A)):
+        return None
+    return list(np.linalg.eigvals(A))
 
 
 def _values_before(ns, y, order):

@@ -28,6 +28,7 @@ from ..model.elements import t
 from .exppoly import at_zero_plus, is_exp_poly
 from .initial import initial_values, numeric_system
 from .keyfigures import response_span
+from .roots import fit_digits
 from ..derivation.specialise import evaluate
 from .prestate import column
 from .records import Check
@@ -169,7 +170,7 @@ def verify_output(analysis, ps, res, subs, numeric_ok, prestate_check=None):
     lhs = res.ode_lhs
     # 1. ODE residual, with the derivatives in closed form
     n = len(lhs) - 1
-    table = derivative_values(y, n, [0.0] + times)
+    table = derivative_values(y, n, [0.0] + times, fit_digits(n) if n > 20 else 30)
     worst = 0.0
     for x, row in zip(times, table[1:]):
         vals = [complex(sympy.N(c, 30)) * row[k] for k, c in enumerate(lhs) if c != 0]
