@@ -144,7 +144,8 @@ def analyze(problem, outputs=None):
     except LimitError as exc:
         if values is None or getattr(exc, "budget", None) != "terms":
             raise
-        numeric = f"{exc}"
+        numeric = (f"the symbolic ODE would have more than {MAX_SHOWN_TERMS:,} terms in one "
+                   "determinant")
         odes = _eliminate(operator_system(lg, se, problem, s=system.s, values=values), forms,
                           Budget(terms=MAX_NUMERIC_TERMS, total=MAX_NUMERIC_TERMS * 4))
     outs = {}

@@ -112,22 +112,22 @@ def _extended(res, coefficients_of):
 def to_json(solution):
     """The DESIGN §3 result of a :class:`~symdyn.solution.solve.Solution` as a dict."""
     an = solution.analysis
-    system = an.system
     printed = {}        # a polynomial's strings, printed once (an ODE's left side is
                         # also its transfer functions' denominator)
-
-    def coefficients_of(p):
-        key = id(p)
-        if key not in printed:
-            printed[key] = (p, coefficient_strings(system, p))
-        return printed[key][1]
-
     outs = []
     for name, res in solution.outputs.items():
         ode = res.analysis.ode
+
+        def coefficients_of(p, system=ode.system):     # the ring of this output's ODE
+            key = id(p)
+            if key not in printed:
+                printed[key] = (p, coefficient_strings(system, p))
+            return printed[key][1]
+
         lhs = coefficients_of(ode.lhs_poly)
         rhs = {u: coefficients_of(p) for u, p in ode.rhs_poly.items()}
         outs.append({"variable": name, "ode": {"lhs": lhs, "rhs": rhs},
+                     "ode_form": "numeric" if an.numeric_elimination else "symbolic",
                      "response": _str(res.response),
                      "response_symbolic": _str(res.response_symbolic),
                      **_extended(res, coefficients_of)})
@@ -139,6 +139,7 @@ def to_json(solution):
     return {
         "title": solution.problem.title,
         "order": an.order,
+        "numeric_elimination": an.numeric_elimination,
         "state_variables": list(an.state_variables),
         "outputs": outs,
         "state_space": {"states": list(ss.states), "inputs": list(ss.inputs),

@@ -363,6 +363,7 @@ def sheet_context(sol):
                    "compatibility": len(eqs["compatibility"])},
         "substituted": subst,
         "operator": _operator(an.system),
+        "numeric_elimination": an.numeric_elimination,
         "state_space": _state_space(an.state_space),
         "outputs": [_output(sol, res) for res in sol.outputs.values()],
         "two_ports": [{"name": el.name, "kind": el.kind.replace("_", " "),
