@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from ..parsing.notation import GREEK_LETTERS
 from .usertext import xml_text
 
-__all__ = ["Canvas", "math_runs", "label_runs", "nice_ticks", "tick_text"]
+__all__ = ["Canvas", "math_runs", "label_runs", "nice_ticks", "tick_text", "axis_ticks"]
 
 GREEK = GREEK_LETTERS          #: (the parser's table)
 ACCENTS = {"dot": "\u0307", "ddot": "\u0308", "dddot": "\u20db", "hat": "\u0302",
@@ -260,6 +260,31 @@ def tick_text(values):
     step = abs(values[1] - values[0])
     return [(f"{v:.{decimals}f}" if abs(v) > 1e-12 * step else f"{0:.{decimals}f}")
             .replace("-", "\u2212") for v in values]
+
+
+def axis_ticks(values):
+    """``(labels, e)``: tick labels of an axis in engineering notation, the
+    values divided by ``10**e`` (e a multiple of 3, 0 unless the largest
+    tick is under 0.01 or at least 10^4), with one number of decimals for
+    the axis (ASCII minus signs).
+
+    >>> axis_ticks([0, 2e-5, 4e-5])
+    (['0', '20', '40'], -6)
+    >>> axis_ticks([0, 50000.0, 100000.0])
+    (['0', '50', '100'], 3)
+    """
+    big = max([abs(v) for v in values] + [0.0])
+    e = 0
+    if big >= 1e4 or 0 < big < 1e-2:
+        e = 3 * math.floor(math.log10(big) / 3)
+    scaled = [v / 10.0 ** e for v in values]
+    decimals = 0
+    while decimals < 8 and any(abs(round(v, decimals) - v) > 1e-9 * max(1.0, abs(v))
+                               for v in scaled):
+        decimals += 1
+    step = abs(scaled[1] - scaled[0]) if len(scaled) > 1 else 1.0
+    return [f"{v:.{decimals}f}" if abs(v) > 1e-12 * step else f"{0:.{decimals}f}"
+            for v in scaled], e
 
 
 def _sci(v):
