@@ -252,7 +252,8 @@ def _finish(title, T, lines, fills, points, texts, values, rising):
     finite = [v for v in values if math.isfinite(v)] + [0.0]
     lo, hi = min(finite), max(finite)
     span = (hi - lo) or (abs(hi) or 1.0)
-    x0, y0, y1 = -0.06 * T, lo - 0.06 * span, hi + 0.12 * span
+    below = any(m["pos"].startswith("below") for m in points)
+    x0, y0, y1 = -0.06 * T, lo - (0.12 if below else 0.06) * span, hi + 0.12 * span
     for line in lines:
         line["pts"] = [[x0 if a == "x0" else a, y0 if b == "y0" else b] for a, b in line["pts"]]
     xt = [v for v in nice_ticks(0.0, T) if v >= x0]
@@ -318,10 +319,11 @@ def _scaled(label, e):
     """An axis label with the ticks' power of ten: "$x$ (m)" -> "$x$ ($10^{-6}$ m)"."""
     if not e:
         return label
+    power = f"$10^{{{str(e).replace('-', chr(0x2212))}}}$"
     if label.endswith(")") and " (" in label:
         head, unit = label[:-1].rsplit(" (", 1)
-        return f"{head} ($10^{{{e}}}$ {unit})"
-    return f"{label} ($\\times 10^{{{e}}}$)"
+        return f"{head} ({power} {unit})"
+    return f"{label} (\u00d7{power})"
 
 
 def sketch_svg(data, ylabel, xlabel="$t$ (s)"):
