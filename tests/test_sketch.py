@@ -59,18 +59,11 @@ def _assert_within_bound(res, data):
             assert worst <= 0.005 * span, (res.name, worst / span)
 
 
-def _outputs():
-    for name in EXAMPLES:
-        sol = solved(name)
-        for out, res in sol.outputs.items():
-            if res.figures is not None and res.response is not None:
-                yield name, out, res
-
-
 @pytest.mark.parametrize("name", EXAMPLES)
 def test_every_example_is_drawn_within_half_a_percent(name):
-    outs = [(o, r) for n, o, r in _outputs() if n == name]
-    for out, res in outs:
+    for res in solved(name).outputs.values():
+        if res.figures is None or res.response is None:
+            continue
         data = sketch_data(res)
         _assert_within_bound(res, data)
         assert len(data["t"]) <= 4000

@@ -177,10 +177,11 @@ def sketch_data(res):
             return np.vstack([centre + amp, centre - amp])
         slow = [v for v in visible if v not in fast]
         et, ev, _ = _adaptive(bounds, 0.0, T, _grid(0.0, T, slow, musts), tol)
-        panels.append(_envelope_panel(fig, et, ev, before, T, max(v[2] for v in fast), f))
         zt, zv, _ = _adaptive(f, 0.0, zoom, _grid(0.0, zoom, visible, musts), tol)
         ts, ys = zt, _clean(zv[0])
-        panels.append(_response_panel(fig, ts, ys, before, zoom, "first cycles", f))
+        both = list(ev.ravel()) + list(ys)           # one y axis for the two panels
+        panels.append(_envelope_panel(fig, et, ev, before, T, max(v[2] for v in fast), f, both))
+        panels.append(_response_panel(fig, ts, ys, before, zoom, "first cycles", f, both))
     return {"t": [float(x) for x in ts], "y": [float(v) for v in ys], "t_end": float(ts[-1]),
             "before": before, "panels": panels, "envelope": len(panels) > 1}
 
@@ -252,8 +253,7 @@ def _finish(title, T, lines, fills, points, texts, values, rising):
     finite = [v for v in values if math.isfinite(v)] + [0.0]
     lo, hi = min(finite), max(finite)
     span = (hi - lo) or (abs(hi) or 1.0)
-    below = any(m["pos"].startswith("below") for m in points)
-    x0, y0, y1 = -0.06 * T, lo - (0.12 if below else 0.06) * span, hi + 0.12 * span
+    x0, y0, y1 = -0.06 * T, lo - 0.1 * span, hi + 0.12 * span
     for line in lines:
         line["pts"] = [[x0 if a == "x0" else a, y0 if b == "y0" else b] for a, b in line["pts"]]
     xt = [v for v in nice_ticks(0.0, T) if v >= x0]
@@ -269,7 +269,7 @@ def _f_at(f):
     return lambda x: float(f(np.array([x]))[0])
 
 
-def _response_panel(fig, ts, ys, before, T, title, f):
+def _response_panel(fig, ts, ys, before, T, title, f, values=()):
     """The curve with its stretch before t = 0 at y(0-), the jump (dotted,
     only where y(0-) differs from y(0+)) and the key figures' marks."""
     rising = float(ys[-1]) >= float(ys[0])
@@ -279,10 +279,11 @@ def _response_panel(fig, ts, ys, before, T, title, f):
     if abs(before - float(ys[0])) > 1e-9 * max(span, abs(before), 1e-300):
         lines.append({"style": "jump", "pts": [[0.0, before], [0.0, float(ys[0])]]})
     lines.append({"style": "curve", "pts": [[float(a), float(b)] for a, b in zip(ts, ys)]})
-    return _finish(title, T, lines, fills, points, texts, list(ys) + [before], rising)
+    return _finish(title, T, lines, fills, points, texts, list(ys) + list(values) + [before],
+                   rising)
 
 
-def _envelope_panel(fig, ts, bounds, before, T, cycles, f):
+def _envelope_panel(fig, ts, bounds, before, T, cycles, f, values):
     """The window as the envelope of the fast oscillation (filled between its
     bounds), the final value and the settling band."""
     up, low = bounds
@@ -297,8 +298,7 @@ def _envelope_panel(fig, ts, bounds, before, T, cycles, f):
     if any(fl["style"] == "band" for fl in fills):
         title += ", 2 % settling band"
     fills.insert(0, {"style": "envelope", "pts": upper + lower[::-1]})
-    return _finish(title, T, lines, fills, points, texts,
-                   list(up) + list(low) + [before], rising)
+    return _finish(title, T, lines, fills, points, texts, list(values) + [before], rising)
 
 
 STYLES = {   # SVG strokes of the line styles (the TikZ template has its own)
