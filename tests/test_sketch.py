@@ -251,3 +251,38 @@ def test_svg_and_tikz_draw_the_same_points(case):
     (curve,) = [p for p in plots if len(p) == len(data["t"]) and
                 np.allclose(p[:, 0], data["t"], rtol=1e-5, atol=1e-9)]
     assert curve[:, 1].max() == pytest.approx(yp, rel=1e-5)
+
+
+def test_fast_oscillation_outside_the_exponential_polynomials():
+    """M x'' + b x' + k x = 1/(1 + t) (M = 1, b = 1/5, k = 400: wd ~ 20 rad/s,
+    159 cycles in 50 s): the closed form holds exponential integrals, so no
+    closed-form envelope; the window is drawn as the lines through the
+    computed peaks, the first cycles as the curve, within the bound."""
+    els = [{"kind": "force_source", "name": "F", "nodes": ["g", "1"], "input": "expression",
+            "expression": "1/(1+t)"},
+           {"kind": "mass", "name": "M", "nodes": ["1"]},
+           {"kind": "damper", "name": "b", "nodes": ["1", "g"]},
+           {"kind": "spring", "name": "k", "nodes": ["1", "g"]}]
+    sol = solve(problem_from_dict({"title": "t", "parameters": {"M": 1, "b": "1/5", "k": 400},
+                                   "element": els, "solve": {"outputs": ["x_M"]}}))
+    res = sol.outputs["x_M"]
+    assert res.response.has(sympy.Ei)
+    data = sketch_data(res)
+    whole, first = data["panels"]
+    assert "envelope" in whole["title"] and first["title"] == "first cycles"
+    import mpmath
+    g = sympy.lambdify(T_, res.response, modules="mpmath")
+
+    def exact(x):
+        return np.array([float(mpmath.re(g(mpmath.mpf(float(v))))) for v in np.ravel(x)]
+                        ).reshape(np.shape(x))
+    upper = [ln["pts"] for ln in whole["lines"] if ln["style"] == "envelope"][0]
+    ts, vs = np.array(upper).T
+    assert len(ts) > 100                                  # about one peak a cycle
+    assert np.allclose(vs[::5], exact(ts[::5]), atol=1e-9)   # the peaks lie on the response
+    span = max(data["y"]) - min(data["y"])
+    ts, ys = np.array(data["t"]), np.array(data["y"])
+    q = ts[:-1, None] + np.diff(ts)[:, None] * FRACTIONS[2:5]      # 1/3, 1/2, 2/3
+    chord = ys[:-1, None] + np.diff(ys)[:, None] * FRACTIONS[2:5]
+    assert np.abs(exact(q.ravel()).reshape(q.shape) - chord).max() <= 0.005 * span
+    assert len(ts) >= 20 * ts[-1] * 20 / (2 * math.pi)   # 20 points a period

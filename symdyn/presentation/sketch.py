@@ -20,6 +20,7 @@ import math
 import sympy
 
 from .._lazy import lazy
+from ..model.elements import t
 from ..solution.response import NumericResponse, derivative_values, numeric_exp_terms, sample
 from .svg import Canvas, Run, axis_ticks, label_runs, nice_ticks, text_width
 
@@ -36,9 +37,10 @@ ZOOM_PERIODS = 5     #: periods of the fast oscillation in the panel of the firs
 
 def _adaptive(f, a, b, grid, tol, cap=CAP):
     """``(ts, values, met)``: samples of ``f`` (vectorised, one or more rows)
-    on [a, b], from the times ``grid``, each interval split in four while
-    the values at its quarter points depart from the chord by more than
-    ``tol``; ``met`` is False when the cap stopped the splitting."""
+    on [a, b], from the times ``grid``, each interval halved while the
+    values at its quarter points and midpoint depart from the chord by more
+    than ``tol``; ``met`` is False when the cap stopped the halving (the
+    worst intervals halved first)."""
     ts = np.unique(np.clip(np.asarray(grid, dtype=float), a, b))
     vs = np.atleast_2d(f(ts))
     rows = vs.shape[0]
@@ -52,21 +54,29 @@ def _adaptive(f, a, b, grid, tol, cap=CAP):
             fq = np.atleast_2d(f(q.ravel())).reshape(rows, len(lo), 3)
             chord = vlo[:, :, None] + (vhi - vlo)[:, :, None] * frac
             err = np.abs(fq - chord).max(axis=(0, 2))
-            bad = ~(err <= tol) & ((hi - lo) > 1e-9 * (b - a))
+            err[~np.isfinite(err)] = np.inf
+            bad = (err > tol) & ((hi - lo) > 1e-9 * (b - a))
             n = int(bad.sum())
             if not n:
                 break
-            if count + 3 * n > cap:
+            if count + n > cap:
                 met = False
+                room = cap - count
+                if room <= 0:
+                    break
+                keep = np.argsort(-np.where(bad, err, -1.0), kind="stable")[:room]
+                bad = np.zeros_like(bad)
+                bad[keep] = True
+                n = room
+            mid, fm = q[bad, 1], fq[:, bad, 1]
+            all_t.append(mid)
+            all_v.append(fm)
+            count += n
+            lo, hi = np.concatenate([lo[bad], mid]), np.concatenate([mid, hi[bad]])
+            vlo = np.concatenate([vlo[:, bad], fm], axis=1)
+            vhi = np.concatenate([fm, vhi[:, bad]], axis=1)
+            if not met:
                 break
-            qb, fb = q[bad], fq[:, bad, :]
-            all_t.append(qb.ravel())
-            all_v.append(fb.reshape(rows, -1))
-            count += 3 * n
-            edges = np.concatenate([lo[bad][:, None], qb, hi[bad][:, None]], axis=1)
-            vedges = np.concatenate([vlo[:, bad][:, :, None], fb, vhi[:, bad][:, :, None]], axis=2)
-            lo, hi = edges[:, :-1].ravel(), edges[:, 1:].ravel()
-            vlo, vhi = vedges[:, :, :-1].reshape(rows, -1), vedges[:, :, 1:].reshape(rows, -1)
     t_out = np.concatenate(all_t)
     v_out = np.concatenate(all_v, axis=1)
     order = np.argsort(t_out, kind="stable")
@@ -114,6 +124,37 @@ def _amplitude(o, x):
     return np.abs(_poly(Q, x)) * np.exp(s * x)
 
 
+def _evaluator(y, T):
+    """The response at an array of times: the engine's :func:`sample`, or for
+    a closed form outside the exponential polynomials (the engine evaluates
+    it point by point with mpmath), sympy's scipy code for it where it agrees
+    with :func:`sample` on a dozen times of the window."""
+    def engine(x):
+        return sample(y, x)
+    if isinstance(y, NumericResponse) or not isinstance(y, sympy.Expr):
+        return engine
+    try:
+        numeric_exp_terms(y)
+        return engine
+    except Exception:          # noqa: BLE001 - not an exponential polynomial
+        pass
+    probe = np.linspace(0.0, T, 13)[1:]
+    try:
+        g = sympy.lambdify(t, y, modules=["scipy", "numpy"])
+        with np.errstate(all="ignore"):
+            fast = np.real(np.broadcast_to(np.asarray(g(probe), dtype=complex), probe.shape))
+    except Exception:          # noqa: BLE001 - a function scipy lacks: the engine's way
+        return engine
+    want = engine(probe)
+    if not np.allclose(fast, want, rtol=1e-9, atol=1e-9 * float(np.max(np.abs(want)) or 1.0)):
+        return engine
+
+    def quick(x):
+        with np.errstate(all="ignore"):
+            return np.real(np.broadcast_to(np.asarray(g(x), dtype=complex), np.shape(x)))
+    return quick
+
+
 def _before(res, fig):
     """y(0-): the value before t = 0 (y(0+) unless the output jumps)."""
     before = fig.initial_value
@@ -131,8 +172,10 @@ def sketch_data(res):
     T = float(fig.t_end)
     y = res.response
 
+    values = _evaluator(y, T)
+
     def f(x):
-        v = sample(y, np.asarray(x, dtype=float))
+        v = values(np.asarray(x, dtype=float))
         return np.where(np.isfinite(v), v, np.nan)
 
     before = _before(res, fig)
@@ -151,39 +194,61 @@ def sketch_data(res):
             visible.append((o, until, o[1] * until / (2 * math.pi)))
     if osc is None:       # not an exponential polynomial: the roots' frequencies
         visible = [(None, T, o.wd * T / (2 * math.pi)) for o in fig.oscillations if o.wd > 0]
-    fast = [v for v in visible if v[2] > MAX_CYCLES]
+    fast = [v for v in visible if v[2] > MAX_CYCLES and v[0] is not None]
     musts = [x for x in (fig.peak_time, fig.settling_time, _tau(fig)) if x is not None]
     tol = 0.5 * TOLERANCE * span
     panels = []
+    peaks_only = []            # fast, but no closed-form envelope: one through the peaks
     if not fast:
-        grid = _grid(0.0, T, visible, musts)
-        ts, ys, met = _adaptive(f, 0.0, T, grid, tol)
+        ts, ys, met = _adaptive(f, 0.0, T, _grid(0.0, T, visible, musts), tol)
         if not met and osc:
             fast = [v for v in visible if v[2] > 4] or visible
-    if not fast:
+        elif osc is None:
+            peaks_only = [v for v in visible if v[2] > MAX_CYCLES]
+    if not fast and not peaks_only:
         ys = _clean(ys[0])
         panels.append(_response_panel(fig, ts, ys, before, T, None, f))
     else:
-        terms = [v[0] for v in fast]
-        zoom = ZOOM_PERIODS * 2 * math.pi / min(o[1] for o in terms)
+        cycles = max(v[2] for v in fast or peaks_only)
+        w = max(v[2] / v[1] for v in fast or peaks_only) * 2 * math.pi
+        zoom = ZOOM_PERIODS * 2 * math.pi / w
         if fig.peak_time is not None:
             zoom = max(zoom, 1.25 * fig.peak_time)
         zoom = min(T, zoom)
+        if fast:
+            terms = [v[0] for v in fast]
 
-        def bounds(x):
-            x = np.asarray(x, dtype=float)
-            centre = f(x) - sum(_term(o, x) for o in terms)
-            amp = sum(_amplitude(o, x) for o in terms)
-            return np.vstack([centre + amp, centre - amp])
-        slow = [v for v in visible if v not in fast]
-        et, ev, _ = _adaptive(bounds, 0.0, T, _grid(0.0, T, slow, musts), tol)
+            def bounds(x):
+                x = np.asarray(x, dtype=float)
+                centre = f(x) - sum(_term(o, x) for o in terms)
+                amp = sum(_amplitude(o, x) for o in terms)
+                return np.vstack([centre + amp, centre - amp])
+            slow = [v for v in visible if v not in fast]
+            et, ev, _ = _adaptive(bounds, 0.0, T, _grid(0.0, T, slow, musts), tol)
+            upper, lower = (et, ev[0]), (et, ev[1])
+        else:
+            upper, lower = _through_peaks(ts, ys[0])
         zt, zv, _ = _adaptive(f, 0.0, zoom, _grid(0.0, zoom, visible, musts), tol)
         ts, ys = zt, _clean(zv[0])
-        both = list(ev.ravel()) + list(ys)           # one y axis for the two panels
-        panels.append(_envelope_panel(fig, et, ev, before, T, max(v[2] for v in fast), f, both))
+        both = list(upper[1]) + list(lower[1]) + list(ys)    # one y axis for the two panels
+        panels.append(_envelope_panel(fig, upper, lower, before, T, cycles, f, both,
+                                      exact=bool(fast)))
         panels.append(_response_panel(fig, ts, ys, before, zoom, "first cycles", f, both))
     return {"t": [float(x) for x in ts], "y": [float(v) for v in ys], "t_end": float(ts[-1]),
             "before": before, "panels": panels, "envelope": len(panels) > 1}
+
+
+def _through_peaks(ts, ys):
+    """``((t, upper), (t, lower))``: the lines through the local maxima and
+    through the local minima of dense samples (and their ends)."""
+    inner = slice(1, -1)
+    top = np.flatnonzero((ys[inner] >= ys[:-2]) & (ys[inner] > ys[2:])) + 1
+    bottom = np.flatnonzero((ys[inner] <= ys[:-2]) & (ys[inner] < ys[2:])) + 1
+    out = []
+    for idx in (top, bottom):
+        idx = np.concatenate([[0], idx, [len(ts) - 1]])
+        out.append((ts[idx], ys[idx]))
+    return out[0], out[1]
 
 
 def _tau(fig):
@@ -283,21 +348,21 @@ def _response_panel(fig, ts, ys, before, T, title, f, values=()):
                    rising)
 
 
-def _envelope_panel(fig, ts, bounds, before, T, cycles, f, values):
+def _envelope_panel(fig, upper, lower, before, T, cycles, f, values, exact=True):
     """The window as the envelope of the fast oscillation (filled between its
     bounds), the final value and the settling band."""
-    up, low = bounds
-    rising = (fig.final_value if fig.final_value is not None else float(up[-1])) >= before
+    rising = (fig.final_value if fig.final_value is not None else float(upper[1][-1])) >= before
     lines, fills, points, texts = _marks(fig, T, _f_at(f), rising, with_peak=False)
-    upper = [[float(a), float(b)] for a, b in zip(ts, up)]
-    lower = [[float(a), float(b)] for a, b in zip(ts, low)]
+    up = [[float(a), float(b)] for a, b in zip(*upper)]
+    low = [[float(a), float(b)] for a, b in zip(*lower)]
     lines.append({"style": "curve", "pts": [["x0", before], [0.0, before]]})
-    lines.append({"style": "envelope", "pts": upper})
-    lines.append({"style": "envelope", "pts": lower})
-    title = f"envelope of the oscillation ({cycles:.0f} cycles)"
+    lines.append({"style": "envelope", "pts": up})
+    lines.append({"style": "envelope", "pts": low})
+    title = f"envelope of the oscillation ({cycles:.0f} cycles)" if exact else \
+        f"envelope through the peaks ({cycles:.0f} cycles)"
     if any(fl["style"] == "band" for fl in fills):
         title += ", 2 % settling band"
-    fills.insert(0, {"style": "envelope", "pts": upper + lower[::-1]})
+    fills.insert(0, {"style": "envelope", "pts": up + low[::-1]})
     return _finish(title, T, lines, fills, points, texts, list(values) + [before], rising)
 
 
