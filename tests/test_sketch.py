@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import sympy
-
 from conftest import solved
+
 from symdyn.model.elements import t as T_
 from symdyn.model.problem import problem_from_dict
 from symdyn.presentation.render import render_latex
@@ -276,7 +276,7 @@ def test_fast_oscillation_outside_the_exponential_polynomials():
     def exact(x):
         return np.array([float(mpmath.re(g(mpmath.mpf(float(v))))) for v in np.ravel(x)]
                         ).reshape(np.shape(x))
-    upper = [ln["pts"] for ln in whole["lines"] if ln["style"] == "envelope"][0]
+    upper = next(ln["pts"] for ln in whole["lines"] if ln["style"] == "envelope")
     ts, vs = np.array(upper).T
     assert len(ts) > 100                                  # about one peak a cycle
     assert np.allclose(vs[::5], exact(ts[::5]), atol=1e-9)   # the peaks lie on the response

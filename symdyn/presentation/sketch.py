@@ -21,10 +21,10 @@ import sympy
 
 from .._lazy import lazy
 from ..model.elements import t
-from ..solution.response import NumericResponse, derivative_values, numeric_exp_terms, sample
+from ..solution.response import NumericResponse, numeric_exp_terms, sample
 from .svg import Canvas, Run, axis_ticks, label_runs, nice_ticks, text_width
 
-__all__ = ["sketch_data", "sketch_svg", "TOLERANCE", "MAX_CYCLES", "PER_PERIOD", "CAP"]
+__all__ = ["CAP", "MAX_CYCLES", "PER_PERIOD", "TOLERANCE", "sketch_data", "sketch_svg"]
 
 np = lazy("numpy")
 
@@ -133,11 +133,8 @@ def _evaluator(y, T):
         return sample(y, x)
     if isinstance(y, NumericResponse) or not isinstance(y, sympy.Expr):
         return engine
-    try:
-        numeric_exp_terms(y)
+    if _oscillations(y) is not None:           # an exponential polynomial: vectorised already
         return engine
-    except Exception:          # noqa: BLE001 - not an exponential polynomial
-        pass
     probe = np.linspace(0.0, T, 13)[1:]
     try:
         g = sympy.lambdify(t, y, modules=["scipy", "numpy"])
@@ -266,7 +263,7 @@ def _grid(a, b, visible, musts):
     for o, until, cycles in visible:
         end = min(b, until)
         if end > a and cycles:
-            n = int(math.ceil(PER_PERIOD * cycles * (end - a) / until)) + 1
+            n = math.ceil(PER_PERIOD * cycles * (end - a) / until) + 1
             parts.append(np.linspace(a, end, min(n, CAP) + 1))
     return np.concatenate(parts)
 
