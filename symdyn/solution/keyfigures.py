@@ -156,7 +156,9 @@ def _band_exit(curve, final, band, ts):
     vals = [abs(v - final) - band for v in curve.grid(ts)]
     for i in range(len(ts) - 1, 0, -1):
         if vals[i - 1] > 0 >= vals[i] or vals[i - 1] >= 0 > vals[i]:
-            sign = 1.0 if curve.at(0.5 * (ts[i - 1] + ts[i])) >= final else -1.0
+            # the side of the band crossed: where the response is outside it
+            outside = ts[i - 1] if vals[i - 1] > 0 else ts[i]
+            sign = 1.0 if curve.at(outside) >= final else -1.0
 
             def g(s, sign=sign):
                 return sign * (curve.at(s) - final) - band
@@ -188,8 +190,9 @@ def _envelope_time(y, final, band):
              for a, p in groups.items()]
     if any(r >= 0 for r, p in terms if any(p.values())):
         return None
-    T = 1.0
-    for _ in range(200):
+    fastest = max((-r for r, p in terms if any(p.values())), default=0.0)
+    T = 0.01 / fastest if fastest > 0 else 1.0     # from a hundredth of the fastest time constant
+    for _ in range(300):
         bound = sum(sum(c * T ** k for k, c in p.items()) * math.exp(r * T) for r, p in terms)
         if bound < band:
             return T
