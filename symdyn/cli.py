@@ -90,6 +90,7 @@ def _solve(args):
     if args.output is not None:
         check_output(args.output, inputs=[args.problem])   # before any work
     problem = load_problem(args.problem)
+    _warn(problem)
     sol = solve(problem)
     files = render_solution(sol, fmt, output=args.output, templates=args.templates)
     if args.output is None:
@@ -98,6 +99,12 @@ def _solve(args):
         return 0
     write_files(files, inputs=[args.problem])
     return 0
+
+
+def _warn(problem):
+    """The problem's warnings on stderr (they stop nothing)."""
+    for w in problem.warnings:
+        print(f"symdyn: warning: {_printable(w)}", file=sys.stderr)
 
 
 def _check(args):

@@ -78,6 +78,7 @@ class Analysis:
     state_space: object
     outputs: dict
     numeric_elimination: str | None = None
+    default_outputs: bool = False      # no outputs asked for: the state variables
 
     @cached_property
     def equivalents(self):
@@ -127,6 +128,9 @@ def analyze(problem, outputs=None):
     system = operator_system(lg, se, problem)
     ss = state_space(system, lg, problem)
     names = list(outputs if outputs is not None else problem.outputs)
+    default = not names and outputs is None
+    if default:
+        names = list(lg.state_variables)
     forms = {}
     for name in names:
         try:
@@ -158,7 +162,7 @@ def analyze(problem, outputs=None):
             if ode.lhs_poly and ode.lhs_poly.rem(s) == 0:
                 ode = ode.without_integrator()
         outs[name] = OutputAnalysis(name, form, disp, ode, oeq, elname)
-    return Analysis(problem, lg, se, system, ss, outs, numeric)
+    return Analysis(problem, lg, se, system, ss, outs, numeric, default)
 
 
 #: The symbolic elimination of a problem with numbers for every parameter

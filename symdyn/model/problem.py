@@ -33,13 +33,14 @@ from ..errors import ExpressionError, ProblemError, ProblemErrors
 from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
 from .locator import Locator
 from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, out_of_range, tree_size
+from .usage import unused_parameters
 from .elements_reader import (IDENT, INPUT_SHAPES, RESERVED_NAMES, ElementReading, nearest, reserved_name)
 
 __all__ = ["Problem", "load_problem", "problem_from_dict", "ProblemBuilder",
            "INPUT_SHAPES", "MAX_FILE_SIZE", "MAX_ELEMENTS", "MAX_FAULTS", "MIN_MAGNITUDE",
            "MAX_MAGNITUDE", "RESERVED_NAMES"]
 
-TOP_KEYS = ("title", "statement", "parameters", "element", "initial", "solve")
+TOP_KEYS = ("title", "statement", "notes", "parameters", "element", "initial", "solve")
 SOLVE_KEYS = ("outputs", "t_end")
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
@@ -67,6 +68,8 @@ class Problem:
     file: str | None = None
     parameter_order: tuple = ()
     text: str | None = field(default=None, repr=False)
+    #: sentences about the file that do not stop it (a parameter nothing uses)
+    warnings: tuple = ()
 
     @property
     def sources(self):
@@ -185,7 +188,8 @@ class _ProblemReader(ElementReading):
                           hint=nearest(k, TOP_KEYS, self))
         title = d.get("title", "")
         statement = d.get("statement", "")
-        for key, val in (("title", title), ("statement", statement)):
+        for key, val in (("title", title), ("statement", statement),
+                         ("notes", d.get("notes", ""))):     # notes: for authors, never printed
             if not isinstance(val, str):
                 self.fail("expected a string", key=key, line=self.loc.key(None, key))
         title = title if isinstance(title, str) else ""
@@ -209,6 +213,7 @@ class _ProblemReader(ElementReading):
             self.fail("expected a table of parameters", key="parameters")
             params = {}
         self._symbols(params, raw_elements)
+        self._param_exprs = {}
         values = self._values(params)
         self._pv = values
         self._subs = {self.symbols[k]: v for k, v in values.items()}
@@ -227,7 +232,11 @@ class _ProblemReader(ElementReading):
         return Problem(title=title, statement=statement, elements=tuple(elements),
                        symbols=dict(self.symbols), values=values, initial=initial,
                        outputs=tuple(outputs), t_end=t_end, file=self.file,
-                       parameter_order=tuple(params), text=self.text)
+                       parameter_order=tuple(params), text=self.text,
+                       warnings=tuple(unused_parameters(
+                           params, self.symbols, self._param_exprs, elements, initial, t_end,
+                           self.file, lambda name: self.loc.key("parameters", name))))
+
 
     def _symbols(self, params, raw_elements):
         """Every declared name becomes a plain symbol (never a built-in meaning)."""
@@ -263,6 +272,7 @@ class _ProblemReader(ElementReading):
             e = self.expr(raw, key=f"parameters.{name}", line=self.loc.key("parameters", name))
             if e is not None:
                 exprs[name] = e
+        self._param_exprs = exprs
         owner = {self.symbols[n]: n for n in exprs}
         deps = {n: [owner[x] for x in sorted(e.free_symbols, key=str) if x in owner]
                 for n, e in exprs.items()}

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import os
+import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -34,7 +35,10 @@ def _one(args):
     """Solve and render one problem; returns plain data (picklable)."""
     path, outdir, formats, templates = args
     stem = Path(path).stem
-    sol = solve(load_problem(path))
+    problem = load_problem(path)
+    for w in problem.warnings:      # they stop nothing (the console entry's format)
+        print(f"symdyn: warning: {w}", file=sys.stderr)
+    sol = solve(problem)
     ctx = sheet_context(sol)
     files = {}
     if "md" in formats:

@@ -364,6 +364,7 @@ def sheet_context(sol):
         "substituted": subst,
         "operator": _operator(an.system),
         "numeric_elimination": an.numeric_elimination,
+        "default_outputs": an.default_outputs,
         "state_space": _state_space(an.state_space),
         "outputs": [_output(sol, res) for res in sol.outputs.values()],
         "two_ports": [{"name": el.name, "kind": el.kind.replace("_", " "),

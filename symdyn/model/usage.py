@@ -1,0 +1,50 @@
+"""What a problem file declares and never uses: a warning, not a fault."""
+
+from __future__ import annotations
+
+from .elements_reader import nearest
+
+__all__ = ["unused_parameters"]
+
+
+def unused_parameters(params, symbols, param_exprs, elements, initial, t_end, file, line_of):
+    """A warning for each declared parameter that no element, input,
+    initial value, end time or used parameter names (``K`` declared, the
+    spring named ``k``: the spring stays symbolic)."""
+    used = set()
+    for el in elements:
+        for attr in ("value", "modulus"):
+            used |= getattr(getattr(el, attr, None), "free_symbols", set())
+        inp = getattr(el, "input", None)
+        if inp is not None:
+            for attr in ("amplitude", "frequency", "rate", "expression"):
+                used |= getattr(getattr(inp, attr, None), "free_symbols", set())
+        for q in getattr(el, "parameters", ()) or ():
+            used |= getattr(q, "free_symbols", set())
+    for v in initial.values():
+        used |= getattr(v, "free_symbols", set())
+    used |= getattr(t_end, "free_symbols", set())
+    names = {sym: n for n, sym in symbols.items()}
+    todo = [names[x] for x in used if x in names]
+    seen = set(todo)
+    while todo:                  # a used parameter's value uses its parameters
+        e = param_exprs.get(todo.pop())
+        for x in getattr(e, "free_symbols", ()):
+            n = names.get(x)
+            if n is not None and n not in seen:
+                seen.add(n)
+                todo.append(n)
+    out = []
+    element_names = [el.name for el in elements]
+    for name in params:
+        if name in seen or name not in symbols or name in element_names:
+            continue
+        like = [n for n in element_names if n.lower() == str(name).lower()]
+        hint = (f"the element is named {like[0]!r}" if like else
+                nearest(name, element_names))
+        line = line_of(name)
+        where = f"{file}:{line}" if file and line else (file or "")
+        out.append(f"{where + ': ' if where else ''}key parameters.{name}: the parameter "
+                   f"{name!r} is used by no element, input, initial value or other "
+                   f"parameter{' (' + hint + ')' if hint else ''}")
+    return out
