@@ -210,7 +210,8 @@ def _structure_md(md):
 
 def _structure_tex(tex):
     heads = re.findall(r"^\\(?:sub)*section\*\{(.*)\}$", tex, flags=re.M)
-    leads = re.findall(r"^\\paragraph\{(.+?)\}", tex, flags=re.M)
+    # the lead-in's text, braces of its math included (two levels deep)
+    leads = re.findall(r"^\\paragraph\{((?:[^{}]|\{(?:[^{}]|\{[^{}]*\})*\})*)\}", tex, flags=re.M)
     displays = sum(tex.count(x) for x in ("\\begin{align*}", "\\[", "\\begin{equation*}"))
     # a one-line response is boxed in LaTeX, an aligned line in Markdown
     return heads[1:], leads, displays, tex.count("&=") + tex.count("\\boxed{")

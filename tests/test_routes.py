@@ -102,3 +102,15 @@ def test_a_route_that_does_not_lead_to_the_ode_is_refused():
                                              sympy.Symbol("F"), evaluate=False))
     with pytest.raises(VerificationError, match="does not lead"):
         _check_against_ode(wrong, an.output("v_M"), an)
+
+
+def test_the_sheet_shows_each_step():
+    from symdyn.presentation.render import render_markdown
+    from symdyn.solution.solve import solve
+    md = render_markdown(solve(load_problem(EX / "ps3_problem4.toml")), None)[None]
+    assert "Elimination for $F_{b_{1}}$, by substitution." in md
+    assert "Equation (a) gives $v_{b_{1}}$; put into (b)" in md
+    assert r"\text{(e, from (a), (b))}" in md            # each new equation names its sources
+    md = render_markdown(solve(load_problem(EX / "nise_2dof.toml")), None)[None]
+    assert "by impedances." in md and r"\Delta(s) &=" in md
+    assert r"- \left(K_{2} + f_{v3} s\right)^{2}" in md   # Nise's form: minus the coupling squared

@@ -30,7 +30,8 @@ from ..errors import VerificationError
 from ..model.elements import Passive, Source
 
 __all__ = ["SubstitutionStep", "SubstitutionRoute", "DeterminantRoute", "ImpedanceRoute",
-           "elimination_route", "MAX_SUBSTITUTION_UNKNOWNS", "MAX_SHOWN_TERMS"]
+           "elimination_route", "MAX_SUBSTITUTION_UNKNOWNS", "MAX_SHOWN_TERMS",
+           "MAX_IMPEDANCE_MOTIONS", "MAX_DETERMINANT_UNKNOWNS"]
 
 #: The substitution route is shown up to this many primary unknowns.
 MAX_SUBSTITUTION_UNKNOWNS = 3
@@ -90,15 +91,27 @@ class ImpedanceRoute:
     velocity: bool            # the output is the velocity s X_i
 
 
+#: The most motions an impedance matrix is shown for, and the most primary
+#: unknowns whose determinants are expanded (beyond them the sheet states
+#: Cramer's rule and its result: the expansion would not fit a page).
+MAX_IMPEDANCE_MOTIONS = 4
+MAX_DETERMINANT_UNKNOWNS = 6
+
+
 def elimination_route(analysis, name):
-    """The route the sheet shows for output ``name`` of an Analysis."""
+    """The route the sheet shows for output ``name`` of an Analysis, or None
+    (a system too large to show one, or eliminated with its values put in)."""
+    if analysis.numeric_elimination:
+        return None
     out = analysis.output(name)
+    n = len(analysis.system.unknowns)
     route = _impedance_route(analysis, name)
-    if route is None and len(analysis.system.unknowns) <= MAX_SUBSTITUTION_UNKNOWNS:
+    if route is None and n <= MAX_SUBSTITUTION_UNKNOWNS:
         route = _substitution_route(analysis, name)
-    if route is None:
+    if route is None and n <= MAX_DETERMINANT_UNKNOWNS:
         route = _determinant_route(analysis, name)
-    _check_against_ode(route, out, analysis)
+    if route is not None:
+        _check_against_ode(route, out, analysis)
     return route
 
 
@@ -130,7 +143,7 @@ def _tidy(w, u):
     w = {k: sympy.expand(sympy.cancel(x * m)) for k, x in w.items()}
     u = {k: sympy.expand(sympy.cancel(x * m)) for k, x in u.items()}
     lead = next(iter(sympy.Poly(x, D).coeffs()[0] for x in w.values()), 1) if w else 1
-    if sympy.sympify(lead).could_extract_minus_sign():
+    if sympy.Integer(1) * lead != 0 and (sympy.Integer(1) * lead).could_extract_minus_sign():
         w = {k: -x for k, x in w.items()}
         u = {k: -x for k, x in u.items()}
     return w, u
@@ -155,6 +168,7 @@ def _substitution_route(analysis, name):
         wc[target] = D if out.displacement else sympy.Integer(1)
         own = (f"output {name}", wc, uc)
         rows.append(own)
+    rows = [(label, *_tidy(w, u)) for label, w, u in rows]
     start = tuple((label, _eq(w, u)) for label, w, u in rows)
     steps = []
     while True:
@@ -272,8 +286,7 @@ def _determinant_route(analysis, name):
 def _impedance_route(analysis, name):
     """Nise's impedance matrix, where the system is one translational
     subgraph of masses, springs and dampers driven by force sources."""
-    lg, problem = analysis.graph, analysis.problem
-    motions, kinds = [], {}
+    lg = analysis.graph
     for b in lg.branches:
         el = b.element
         dom = b.domain.name if hasattr(b.domain, "name") else str(b.domain)
@@ -297,7 +310,7 @@ def _impedance_route(analysis, name):
             if n in mass_at:
                 return None                   # two masses on one motion: dependent storage
             mass_at[n] = b.element
-    if set(mass_at) != set(nodes) or len(nodes) < 2:
+    if set(mass_at) != set(nodes) or not 2 <= len(nodes) <= MAX_IMPEDANCE_MOTIONS:
         return None                           # every motion a mass's (Nise's systems)
     nodes.sort(key=lambda n: list(mass_at).index(n))
     idx = {n: i for i, n in enumerate(nodes)}

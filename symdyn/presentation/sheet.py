@@ -17,6 +17,7 @@ from ..model.domains import KINDS, is_ground
 from ..model.elements import Passive, Source, TwoPort
 from ..solution.convolution import SPECIAL
 from ..solution.response import response_expr
+from .elimination import route_context
 from .graphfig import graph_layout
 from .sketch import sketch_data
 from .usertext import one_line
@@ -232,6 +233,7 @@ def _output(sol, res):
          "displacement": out.displacement, "element": out.of_element,
          "output_equation": _output_equation(out.output_equation, an.state_space, y)
          if not out.displacement and y not in an.state_space.states else None,
+         "route": route_context(an, y),
          "cancelled": None, "numeric_ode": None, "solution": None, "symbolic": None,
          "cancelled_zero": False,
          "figures": None, "checks": res.checks, "sketch": None, "note": res.note,
