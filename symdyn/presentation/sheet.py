@@ -299,7 +299,17 @@ def _solution_part(res, solved, problem):
             "no_forcing": _no_forcing_reasons(res, problem)
             if res.forcing is None or res.forcing == 0 else None,
             "convolution": _convolution_part(solved, n) if solved.convolution else None}
+    part.update(_steps_part(res))
     return part
+
+
+def _steps_part(res):
+    """The working of the response (:mod:`symdyn.solution.steps`) and the
+    dsolve route's outcome; with dsolve agreeing, its response is the one shown."""
+    out = {"steps": res.steps, "dsolve": res.dsolve}
+    if res.dsolve is not None and res.dsolve.status == "agreed":
+        out["response"] = response_expr(res.response)
+    return out
 
 
 def _forcing_shown(forcing, solved):

@@ -22,9 +22,16 @@ from .initial import initial_values, numeric_system
 from .prestate import PreState, prestate
 from .keyfigures import key_figures
 from .records import Check, Jump, KeyFigures, TransferFunction
+from .dsolve_route import DSOLVE_SECONDS, DsolveOutcome, compare_routes
+from .numresponse import NumericResponse
+from .steps import solution_steps
 from .verify import probe_values, verify_output
 
-__all__ = ["Solution", "OutputSolution", "solve"]
+__all__ = ["Solution", "OutputSolution", "solve", "METHODS"]
+
+#: The routes to a response: the textbook's (undetermined coefficients, the
+#: constants from the 0+ values) or sympy's dsolve (checked against it).
+METHODS = ("textbook", "dsolve")
 
 #: Symbolic responses are attempted up to this order.
 MAX_SYMBOLIC_ORDER = 4
@@ -55,6 +62,8 @@ class OutputSolution:
     note: str | None = None
     transfer: list = field(default_factory=list)  # TransferFunction records
     values_given: bool = False                # every value the numeric response needs
+    steps: object | None = None               # SolutionSteps: the working, for the sheet
+    dsolve: object | None = None              # DsolveOutcome (method="dsolve")
 
     @property
     def ode(self):
@@ -270,13 +279,42 @@ def _has_values(problem, exprs):
     return True
 
 
-def solve(problem, outputs=None, *, verify=True, symbolic=True):
+def _dsolve_route(res, seconds):
+    """Solve the output's ODE with sympy's dsolve (method="dsolve"): when it
+    agrees with the textbook route, its response replaces that one (and is
+    verified like it) and a ``dsolve`` :class:`Check` is returned."""
+    if res.solution is None or isinstance(res.response, NumericResponse):
+        why = "every parameter's value" if res.solution is None else \
+            "an input whose response has a closed form"
+        res.dsolve = DsolveOutcome("skipped", f"{res.name}: the dsolve route needs {why}; "
+                                   "the textbook route's response is given")
+        return None
+    n = len(res.ode_lhs) - 1
+    while n > 0 and res.ode_lhs[n] == 0:
+        n -= 1
+    res.dsolve = out = compare_routes(res.name, res.ode_lhs[:n + 1], res.forcing,
+                                      res.initial[:n], res.response, seconds)
+    if out.status != "agreed":
+        return None
+    res.response = out.response
+    return Check(name="dsolve", passed=True, value=float(out.error), tolerance=1e-12,
+                 detail="(sympy's dsolve with the 0+ values as ics, against the textbook "
+                        "route)")
+
+
+def solve(problem, outputs=None, *, verify=True, symbolic=True, method="textbook",
+          dsolve_seconds=DSOLVE_SECONDS):
     """Analyse ``problem`` and solve each output for t > 0, verified.
 
     Returns a :class:`Solution`; ``response`` is None for an output whose
     parameters lack values, ``response_symbolic`` None where no closed
-    form was found.
+    form was found. With ``method="dsolve"`` each response with numbers is
+    also found by sympy's ``dsolve`` (within ``dsolve_seconds``) and, where
+    it agrees with the textbook route, given as the response; elsewhere the
+    output's ``dsolve`` outcome says in one line why not.
     """
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}: the methods are {', '.join(METHODS)}")
     analysis = analyze(problem, outputs)
     ps = prestate(analysis)
     subs = problem.substitutions
@@ -323,6 +361,7 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
             len(res.ode_lhs) - 1 == out.ode.order
         res.transfer = _transfer(out, subs if numeric_ok else None,
                                  res.solution.roots if same else None)
+        agreed = _dsolve_route(res, dsolve_seconds) if method == "dsolve" else None
         if numeric_ok and res.solution is not None:
             res.figures = key_figures(res, problem.t_end)
         if verify:
@@ -339,6 +378,10 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True):
                                         "values and was dropped")
                 elif probe:
                     res.checks.append(probe)
+        if agreed is not None:
+            res.checks.append(agreed)
+        if numeric_ok:
+            res.steps = solution_steps(res, problem, analysis.state_space.states)
         results[name] = res
     return Solution(problem, analysis, results, ps)
 

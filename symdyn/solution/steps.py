@@ -1,0 +1,480 @@
+"""The working of a response, step by step, as a textbook shows it.
+
+From one output's ODE with numbers (``a_n y^(n) + ... + a_0 y = f(t)``),
+its forcing for t > 0 and its 0+ values, and computed here again, apart
+from :mod:`symdyn.solution.response` (which uses the shift rule and one
+matrix solve):
+
+1. the characteristic equation, its roots (``sympy.roots``), its factored
+   form, and each second-order factor classified with ``wn`` and ``zeta``;
+2. the homogeneous solution, one term per root with the reason for its form;
+3. undetermined coefficients: the trial form of each forcing term
+   (multiplied by ``t^m`` when its exponent is an m-fold root), the trial's
+   derivatives substituted into the ODE, the equations from equating like
+   terms, solved by ``sympy.linsolve``;
+4. the 0+ values with their reasons (continuity, a jump and its size, an
+   impulse), the linear system for C_1..C_n, solved by ``sympy.linsolve``.
+
+The y(t) so found must equal the engine's response, else
+:class:`~symdyn.errors.VerificationError`. Steps are given for exact roots
+and exponential-polynomial forcing only (else :func:`solution_steps`
+returns None and the sheet shows the results alone).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy
+
+from ..errors import SolveError, VerificationError
+from ..model.elements import t
+from .exppoly import exp_poly_terms, is_exp_poly
+
+__all__ = ["SecondOrderFactor", "CharacteristicStep", "HomogeneousTerm", "TrialForm",
+           "CoefficientEquations", "InitialValue", "ImpulseStep", "ConstantsSystem",
+           "SolutionSteps", "solution_steps", "MAX_STEP_ORDER"]
+
+#: Steps are written out up to this order (the systems stay small to read).
+MAX_STEP_ORDER = 6
+#: ... and for at most this many undetermined coefficients.
+MAX_UNKNOWNS = 12
+
+S = sympy.Symbol("s")
+_LETTERS = "ABDEGHJKLMNPQRSTUVW"     # no C (the constants C_1..C_n)
+
+
+@dataclass(frozen=True)
+class SecondOrderFactor:
+    """``a s^2 + b s + c`` as ``s^2 + 2 zeta wn s + wn^2`` (times a)."""
+
+    factor: sympy.Expr
+    wn: sympy.Expr
+    zeta: sympy.Expr
+    classification: str          # overdamped | critically damped | underdamped | undamped | unstable
+    wd: sympy.Expr | None = None
+    monic: bool = True           # leading coefficient 1
+
+
+@dataclass(frozen=True)
+class CharacteristicStep:
+    """The characteristic polynomial (in ``s``), its factored form (None when
+    factoring does not make it easier to read), roots and quadratic factors."""
+
+    polynomial: sympy.Expr
+    factored: sympy.Expr | None
+    roots: tuple                 # ((root, multiplicity), ...): real first, then a + i b with b > 0
+    quadratics: tuple            # SecondOrderFactor records
+    whole: bool                  # the quadratic is the whole (second-order) polynomial
+
+
+@dataclass(frozen=True)
+class HomogeneousTerm:
+    """The terms one root (or conjugate pair) gives the homogeneous solution.
+
+    ``kind``: ``real`` (C e^{rt}), ``repeated`` (t^j e^{rt}), ``pair``
+    (e^{sigma t}(C cos wd t + D sin wd t)) or ``repeated_pair``."""
+
+    kind: str
+    root: sympy.Expr             # the real root, or sigma of a pair
+    imag: sympy.Expr | None      # wd of a pair
+    multiplicity: int
+    expr: sympy.Expr             # the terms, with their constants
+    exponential: sympy.Expr      # e^{root t} (e^{sigma t} of a pair)
+
+
+@dataclass(frozen=True)
+class TrialForm:
+    """The trial for one forcing term ``P(t) e^{a t}`` (or a real sinusoidal pair)."""
+
+    forcing: sympy.Expr          # the forcing term the trial answers
+    exponent: sympy.Expr         # a (sigma of a pair)
+    imag: sympy.Expr | None      # omega of a pair
+    degree: int                  # of P
+    resonance: int               # multiplicity of the exponent as a characteristic root
+    trial: sympy.Expr
+    unknowns: tuple
+    plain: sympy.Expr            # the trial before the factor t^resonance
+    factor: sympy.Expr           # t^resonance
+
+
+@dataclass(frozen=True)
+class CoefficientEquations:
+    """The trial substituted into the ODE and its coefficients found."""
+
+    trial: sympy.Expr
+    derivatives: tuple           # (y_p', y_p'', ...) of the trial
+    substituted: sympy.Expr      # the left side with the trial put in, like terms gathered
+    forcing: sympy.Expr
+    equations: tuple             # ((like term, Eq), ...)
+    solution: tuple              # ((unknown, value), ...)
+    particular: sympy.Expr
+
+
+@dataclass(frozen=True)
+class InitialValue:
+    """``y^(k)(0+)`` and why. ``reason``: ``continuous`` (a state variable,
+    no jump), ``state_jump`` (a state variable that the input makes jump),
+    ``output_jump`` (an output that is no state, jumping through its direct
+    terms), ``output_equation`` (from the states at 0+ by the output
+    equation), ``state_equations`` (a derivative: the state equations at 0+)."""
+
+    k: int
+    value: sympy.Expr
+    before: sympy.Expr | None
+    reason: str
+    cause: str | None = None     # of a jump: impulse | input_derivative | output
+    source: str | None = None
+    change: sympy.Expr | None = None   # of a jump: y(0+) - y(0-)
+
+
+@dataclass(frozen=True)
+class ImpulseStep:
+    """An impulse of ``area`` in ``source`` moves a state at once:
+    integrating the state equations across t = 0 adds ``B area``."""
+
+    source: str
+    area: sympy.Expr
+    variable: str
+    before: sympy.Expr
+    after: sympy.Expr
+    change: sympy.Expr
+
+
+@dataclass(frozen=True)
+class ConstantsSystem:
+    """``y^(k)(0+)`` of the general solution equated to the 0+ values."""
+
+    general: sympy.Expr          # y_h + y_p with C_1..C_n
+    equations: tuple             # Eq per k
+    solution: tuple              # ((C_k, value), ...)
+
+
+@dataclass(frozen=True)
+class SolutionSteps:
+    """Every step of one output's response, for the sheet."""
+
+    order: int
+    characteristic: CharacteristicStep | None
+    homogeneous: tuple
+    trials: tuple
+    coefficients: CoefficientEquations | None
+    initial: tuple
+    impulses: tuple
+    constants: ConstantsSystem | None
+    response: sympy.Expr
+    yh: sympy.Expr               # the homogeneous solution, with C_1..C_n
+
+
+def _classify(a, b, c):
+    wn = sympy.sqrt(sympy.nsimplify(c / a))
+    zeta = sympy.radsimp(sympy.nsimplify(b / (2 * a)) / wn)
+    wd = None
+    if zeta.is_negative:
+        kind = "unstable"
+    elif zeta == 0:
+        kind, wd = "undamped", wn
+    elif zeta < 1:
+        kind, wd = "underdamped", sympy.radsimp(wn * sympy.sqrt(1 - zeta ** 2))
+    elif zeta == 1:
+        kind = "critically damped"
+    else:
+        kind = "overdamped"
+    return wn, zeta, kind, wd
+
+
+def characteristic(coeffs):
+    """The :class:`CharacteristicStep` of ``sum coeffs[k] s^k`` (exact
+    coefficients), or None when its roots have no closed form here.
+
+    >>> st = characteristic([2, 3, 1])
+    >>> st.factored, st.roots, st.quadratics[0].classification
+    ((s + 1)*(s + 2), ((-1, 1), (-2, 1)), 'overdamped')
+    """
+    poly = sympy.Poly(sum(c * S ** k for k, c in enumerate(coeffs)), S)
+    n = poly.degree()
+    found = sympy.roots(poly)
+    if sum(found.values()) != n or any(r.has(sympy.CRootOf) for r in found):
+        return None
+    real, pairs = [], []
+    for r, m in found.items():
+        re, im = (sympy.radsimp(x) for x in r.as_real_imag())
+        if im == 0:
+            real.append((re, m))
+        elif im.is_positive:
+            pairs.append((re + sympy.I * im, m))
+    real.sort(key=lambda x: -sympy.N(x[0]))
+    pairs.sort(key=lambda x: (-sympy.N(sympy.re(x[0])), sympy.N(sympy.im(x[0]))))
+    expr = poly.as_expr()
+    _, factors = sympy.factor_list(expr, S)
+    # factored only when it shows more than one factor (a constant is no factor)
+    readable = sum(m for _f, m in factors) > 1
+    fac = sympy.Mul(*[f ** m for f, m in factors]) if readable else None
+    quads = []
+    if n == 2:
+        a2, a1, a0 = poly.all_coeffs()
+        quads.append(SecondOrderFactor(expr, *_classify(a2, a1, a0), monic=a2 == 1))
+    else:
+        for f, _m in sympy.factor_list(expr, S)[1]:
+            fp = sympy.Poly(f, S)
+            if fp.degree() == 2:
+                quads.append(SecondOrderFactor(f, *_classify(*fp.all_coeffs()),
+                                               monic=fp.LC() == 1))
+    return CharacteristicStep(expr, fac, tuple(real + pairs),
+                              tuple(quads), n == 2)
+
+
+def _homogeneous(ch):
+    """The homogeneous terms in a fixed order (real roots, then pairs), with
+    constants C_1..C_n, and the basis functions in the same order."""
+    terms, basis = [], []
+    k = 0
+
+    def const():
+        nonlocal k
+        k += 1
+        return sympy.Symbol(f"C{k}")
+
+    for r, m in ch.roots:
+        re, im = sympy.re(r), sympy.im(r)
+        if im == 0:
+            fs = [t ** j * sympy.exp(re * t) for j in range(m)]
+            kind = "real" if m == 1 else "repeated"
+            imag = None
+        else:
+            fs = []
+            for j in range(m):
+                fs += [t ** j * sympy.exp(re * t) * sympy.cos(im * t),
+                       t ** j * sympy.exp(re * t) * sympy.sin(im * t)]
+            kind = "pair" if m == 1 else "repeated_pair"
+            imag = im
+        cs = [const() for _ in fs]
+        expr = sympy.Add(*[c * f for c, f in zip(cs, fs)])
+        if imag is not None and m == 1:
+            expr = sympy.exp(re * t) * (cs[0] * sympy.cos(im * t) + cs[1] * sympy.sin(im * t))
+        terms.append(HomogeneousTerm(kind, re, imag, m, expr, sympy.exp(re * t)))
+        basis += list(zip(cs, fs))
+    return terms, basis
+
+
+def _unknowns(count, used):
+    names = _LETTERS if count <= len(_LETTERS) else None
+    for i in range(count):
+        name = names[i + used] if names and i + used < len(names) else f"A_{i + used + 1}"
+        yield sympy.Symbol(name)
+
+
+def _multiplicity(ch, a):
+    for r, m in ch.roots:
+        if sympy.expand(r - a) == 0 or sympy.expand(r - sympy.conjugate(a)) == 0:
+            return m
+    return 0
+
+
+def _trials(ch, forcing):
+    """A :class:`TrialForm` per exponent of the forcing (a conjugate pair as one)."""
+    terms = exp_poly_terms(forcing)
+    out, used, done = [], 0, set()
+    total = 0
+    for a, P in terms.items():
+        if a in done:
+            continue
+        re, im = sympy.re(a), sympy.im(a)
+        deg = sympy.degree(P, t) if P.has(t) else 0
+        m = _multiplicity(ch, a)
+        if im == 0:
+            done.add(a)
+            us = list(_unknowns(deg + 1, used))
+            used += deg + 1
+            part = sympy.Add(*[u * t ** j for j, u in enumerate(us)])
+            plain = sympy.exp(re * t) * part
+            shown = sympy.expand(P * sympy.exp(a * t))
+            out.append(TrialForm(shown, re, None, deg, m, t ** m * plain, tuple(us), plain, t ** m))
+        else:
+            conj = sympy.conjugate(a)
+            Pc = terms.get(conj, 0)
+            done.update({a, conj})
+            w = abs(im)
+            deg = max(deg, sympy.degree(Pc, t) if Pc != 0 and Pc.has(t) else 0)
+            us = list(_unknowns(2 * (deg + 1), used))
+            used += 2 * (deg + 1)
+            pc = sympy.Add(*[us[j] * t ** j for j in range(deg + 1)])
+            ps = sympy.Add(*[us[deg + 1 + j] * t ** j for j in range(deg + 1)])
+            plain = sympy.exp(re * t) * (pc * sympy.cos(w * t) + ps * sympy.sin(w * t))
+            shown = _real_form(P * sympy.exp(a * t) + Pc * sympy.exp(conj * t))
+            out.append(TrialForm(shown, re, w, deg, m, t ** m * plain, tuple(us), plain, t ** m))
+        total = used
+    if total > MAX_UNKNOWNS:
+        return None
+    return out
+
+
+def _real_form(expr):
+    """A real exponential polynomial with cos and sin instead of e^{i w t}."""
+    e = sympy.expand(sympy.expand_complex(expr.rewrite(sympy.cos).subs(t, _T)).subs(_T, t))
+    return sympy.expand(e)
+
+
+_T = sympy.Symbol("t", real=True)
+
+
+def _like_terms(expr):
+    """``{function of t: coefficient}`` of an expanded sum."""
+    groups = {}
+    for term in sympy.Add.make_args(sympy.expand(expr)):
+        coeff, func = term.as_independent(t, as_Add=False)
+        groups[func] = groups.get(func, 0) + coeff
+    return groups
+
+
+def _coefficients(coeffs, trials, forcing):
+    yp = sympy.Add(*[tr.trial for tr in trials])
+    unknowns = [u for tr in trials for u in tr.unknowns]
+    n = len(coeffs) - 1
+    ders = [yp]
+    for _ in range(n):
+        ders.append(sympy.expand(sympy.diff(ders[-1], t)))
+    lhs = sympy.expand(sum(c * d for c, d in zip(coeffs, ders)))
+    f = _real_form(forcing)
+    left, right = _like_terms(lhs), _like_terms(f)
+    keys = list(left) + [k for k in right if k not in left]
+    eqs = []
+    for k in keys:
+        lv, rv = sympy.expand(left.get(k, 0)), sympy.expand(right.get(k, 0))
+        if lv == 0 and rv == 0:
+            continue
+        eqs.append((k, sympy.Eq(lv, rv, evaluate=False)))
+    found = sympy.linsolve([e.lhs - e.rhs for _, e in eqs], unknowns)
+    if not found or len(found) != 1:
+        raise VerificationError("the undetermined coefficients have no unique solution")
+    vals = next(iter(found))
+    if any(v.free_symbols & set(unknowns) for v in vals):
+        raise VerificationError("the undetermined coefficients are not all fixed")
+    sol = dict(zip(unknowns, [sympy.radsimp(v) for v in vals]))
+    particular = sympy.expand(yp.xreplace(sol))
+    gathered = sympy.Add(*[sympy.factor(c) * k for k, c in left.items()])
+    return CoefficientEquations(yp, tuple(ders[1:]), gathered, f, tuple(eqs),
+                                tuple(sol.items()), particular)
+
+
+def _initial(res, state_names, order):
+    """The 0+ values with their reasons, read off the engine's jump records."""
+    y = res.name
+    jumps = list(res.jumps)
+    out = []
+    before = list(res.initial_before) + [None] * order
+    own = next((j for j in jumps if j.variable == y and j.cause == "output"), None)
+    state_jump = next((j for j in jumps if j.variable == y and j.cause != "output"), None)
+    is_state = y in state_names or res.analysis.displacement
+    for k in range(order):
+        v = res.initial[k]
+        if k == 0:
+            if own is not None:
+                out.append(InitialValue(0, v, own.before, "output_jump", "output",
+                                        change=sympy.expand(v - own.before)))
+            elif state_jump is not None:
+                out.append(InitialValue(0, v, state_jump.before, "state_jump",
+                                        state_jump.cause, state_jump.source,
+                                        sympy.expand(v - state_jump.before)))
+            elif is_state:
+                out.append(InitialValue(0, v, before[0], "continuous"))
+            else:
+                out.append(InitialValue(0, v, before[0], "output_equation"))
+        else:
+            out.append(InitialValue(k, v, None, "state_equations"))
+    return out
+
+
+def _impulses(res, problem, subs):
+    areas = {src.name: src.input.impulse_area().xreplace(subs) for src in problem.sources}
+    return [ImpulseStep(j.source, areas.get(j.source, sympy.Integer(0)), j.variable,
+                        j.before, j.after, sympy.expand(j.after - j.before))
+            for j in res.jumps if j.cause == "impulse"]
+
+
+def _constants(basis, yp, initial):
+    n = len(basis)
+    yh = sympy.Add(*[c * f for c, f in basis])
+    general = yh + yp
+    eqs = []
+    d = general
+    for k in range(n):
+        at0 = sympy.expand(d.subs(t, 0))
+        eqs.append(sympy.Eq(at0, initial[k], evaluate=False))
+        d = sympy.diff(d, t)
+    cs = [c for c, _ in basis]
+    found = sympy.linsolve([e.lhs - e.rhs for e in eqs], cs)
+    if not found or len(found) != 1:
+        raise VerificationError("the constants' linear system has no unique solution")
+    vals = [sympy.radsimp(v) for v in next(iter(found))]
+    if any(v.free_symbols & set(cs) for v in vals):
+        raise VerificationError("the constants' linear system does not fix every constant")
+    return ConstantsSystem(general, tuple(eqs), tuple(zip(cs, vals)))
+
+
+def _same(a, b):
+    """True when two closed forms in t agree: exactly, else to 25 digits at
+    several times."""
+    diff = sympy.expand(a - b)
+    if diff == 0:
+        return True
+    for x in (sympy.Rational(3, 10), sympy.Rational(9, 10), sympy.Rational(17, 10),
+              sympy.Rational(31, 10)):
+        va, vb = sympy.N(a.subs(t, x), 40), sympy.N(b.subs(t, x), 40)
+        if not (abs(va - vb) <= sympy.Float("1e-25", 40) * max(1, abs(vb))):
+            return False
+    return True
+
+
+def solution_steps(res, problem, state_names):
+    """The :class:`SolutionSteps` of a solved output, or None when its
+    working is not written out here (numeric roots, no numbers, a forcing
+    that is no exponential polynomial, an order above MAX_STEP_ORDER).
+
+    Raises
+    ------
+    VerificationError
+        when the y(t) of the steps differs from the engine's response.
+    """
+    sol = res.solution
+    if sol is None or sol.convolution is not None or not sol.roots.exact:
+        return None
+    coeffs = list(res.ode_lhs)
+    n = len(coeffs) - 1
+    while n > 0 and coeffs[n] == 0:
+        n -= 1
+    coeffs = coeffs[:n + 1]
+    if n > MAX_STEP_ORDER or any(c.has(sympy.Float) or c.free_symbols for c in coeffs):
+        return None
+    forcing = res.forcing if res.forcing is not None else sympy.Integer(0)
+    if forcing.free_symbols - {t} or forcing.has(sympy.Float) or \
+            (forcing != 0 and not is_exp_poly(forcing)):
+        return None
+    if n == 0:
+        return None
+    ch = characteristic(coeffs)
+    if ch is None:
+        return None
+    homogeneous, basis = _homogeneous(ch)
+    trials, coefs = (), None
+    yp = sympy.Integer(0)
+    if forcing != 0:
+        found = _trials(ch, forcing)
+        if found is None:
+            return None
+        trials = tuple(found)
+        try:
+            coefs = _coefficients(coeffs, trials, forcing)
+        except (SolveError, NotImplementedError) as exc:
+            raise VerificationError(f"output {res.name}: the undetermined coefficients could "
+                                    f"not be found ({exc})") from None
+        yp = coefs.particular
+    initial = _initial(res, state_names, n)
+    consts = _constants(basis, yp, [iv.value for iv in initial])
+    y = sympy.expand(consts.general.xreplace(dict(consts.solution)))
+    if not _same(y, res.response):
+        raise VerificationError(f"output {res.name}: the step-by-step solution differs from "
+                                "the response")
+    return SolutionSteps(n, ch, tuple(homogeneous), trials, coefs, tuple(initial),
+                         tuple(_impulses(res, problem, problem.substitutions)), consts, y,
+                         sympy.Add(*[h.expr for h in homogeneous]))
