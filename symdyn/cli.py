@@ -26,6 +26,10 @@ from .interrupt import Terminated, handle_signals
 from .presentation.render import FORMATS
 from .presentation.files import check_output, write_atomic, write_files
 
+#: symdyn.solution.solve.METHODS (not imported here: the command line loads sympy only when
+#: it solves)
+METHODS = ("textbook", "dsolve")
+
 __all__ = ["main", "run", "write_atomic"]      # write_atomic: kept for callers of symdyn.cli
 
 
@@ -34,6 +38,15 @@ class _Parser(argparse.ArgumentParser):
         self.print_usage(sys.stderr)
         print(f"symdyn: error: {message}", file=sys.stderr)
         sys.exit(2)
+
+
+_METHOD_HELP = ("the route to each response: textbook (undetermined coefficients, the default) "
+                "or dsolve (sympy's dsolve, checked against the textbook route, which it "
+                "falls back to with a message where dsolve fails or takes too long)")
+
+
+def _note(message):
+    print(f"symdyn: note: {_printable(message)}", file=sys.stderr)
 
 
 def _parser():
@@ -47,6 +60,7 @@ def _parser():
                    help="output format (default: from -o's suffix, else md)")
     s.add_argument("-o", "--output", help="the output file (default: stdout; pdf needs -o)")
     s.add_argument("--templates", help="a folder of templates that override the shipped ones")
+    s.add_argument("--method", choices=METHODS, default="textbook", help=_METHOD_HELP)
     s.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
     c = sub.add_parser("check", help="check a hand-derived ODE or response")
     c.add_argument("problem")
@@ -64,6 +78,7 @@ def _parser():
                    help="comma-separated formats (md, tex, pdf, json)")
     b.add_argument("--templates", help="a folder of templates that override the shipped ones")
     b.add_argument("--title", default=None, help="the answer key's title")
+    b.add_argument("--method", choices=METHODS, default="textbook", help=_METHOD_HELP)
     b.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
     return p
 
@@ -90,7 +105,10 @@ def _solve(args):
     if args.output is not None:
         check_output(args.output, inputs=[args.problem])   # before any work
     problem = load_problem(args.problem)
-    sol = solve(problem)
+    sol = solve(problem, method=args.method)
+    for res in sol.outputs.values():
+        if res.dsolve is not None and res.dsolve.status != "agreed":
+            _note(res.dsolve.message)
     files = render_solution(sol, fmt, output=args.output, templates=args.templates)
     if args.output is None:
         sys.stdout.write(files[None])
@@ -133,7 +151,8 @@ def _build(args):
         print(f"symdyn: --jobs {args.jobs} capped to {jobs} (the processors here, at most "
               f"{MAX_JOBS})", file=sys.stderr)
     written = build_answer_key(args.folder, args.output, formats=formats, jobs=jobs,
-                               templates=args.templates, title=args.title)
+                               templates=args.templates, title=args.title,
+                               method=args.method, warn=_note)
     for path in written:
         print(path)
     return 0

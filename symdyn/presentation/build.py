@@ -32,9 +32,9 @@ MAX_JOBS = 64          #: most worker processes, whatever --jobs asks
 
 def _one(args):
     """Solve and render one problem; returns plain data (picklable)."""
-    path, outdir, formats, templates = args
+    path, outdir, formats, templates, method = args
     stem = Path(path).stem
-    sol = solve(load_problem(path))
+    sol = solve(load_problem(path), method=method)
     ctx = sheet_context(sol)
     files = {}
     if "md" in formats:
@@ -53,7 +53,10 @@ def _one(args):
         templates, "sheet.md.j2", s=ctx, figures="md" in formats, graph_file=graph_file,
         sketch_files=sketch_files, h="##")
     body = render_latex(sol, templates, standalone=False, ctx=ctx)
-    return {"stem": stem, "title": ctx["title"], "files": files, "md": part_md, "tex": body}
+    notes = [f"{stem}: {res.dsolve.message}" for res in sol.outputs.values()
+             if res.dsolve is not None and res.dsolve.status != "agreed"]
+    return {"stem": stem, "title": ctx["title"], "files": files, "md": part_md, "tex": body,
+            "notes": notes}
 
 
 def job_count(jobs, problems=None):
@@ -80,8 +83,12 @@ def _solve_all(work, jobs):
 
 
 def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, templates=None,
-                     title=None):
+                     title=None, method="textbook", warn=None):
     """Solve every ``*.toml`` in ``folder`` into ``outdir``; returns the paths written.
+
+    ``method`` is :func:`~symdyn.solution.solve.solve`'s; ``warn``, when
+    given, is called with each one-line message of a dsolve route that fell
+    back to the textbook one.
 
     Nothing is written unless every problem is solved and rendered, and no
     output would replace a problem file, a folder or a device, or another
@@ -104,8 +111,11 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
     for out in [outdir / f"{p.stem}.{f}" for p in paths for f in formats] + \
             [outdir / f"{KEY_NAME}.{f}" for f in key_formats]:
         check_output(out, inputs=paths)           # refused before anything is solved
-    work = [(str(p), str(outdir), tuple(formats), templates) for p in paths]
+    work = [(str(p), str(outdir), tuple(formats), templates, method) for p in paths]
     results = _solve_all(work, job_count(jobs, len(work)))
+    for r in results:
+        for note in r["notes"] if warn is not None else ():
+            warn(note)
     title = one_line(title or f"Answer key: {folder.name}")
     anchors = [anchor(r["title"]) for r in results]
     files, made_by = {}, {}

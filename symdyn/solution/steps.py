@@ -116,8 +116,9 @@ class InitialValue:
     """``y^(k)(0+)`` and why. ``reason``: ``continuous`` (a state variable,
     no jump), ``state_jump`` (a state variable that the input makes jump),
     ``output_jump`` (an output that is no state, jumping through its direct
-    terms), ``output_equation`` (from the states at 0+ by the output
-    equation), ``state_equations`` (a derivative: the state equations at 0+)."""
+    terms), ``output_after_jump`` (an output that is no state, jumping as
+    the states it depends on jump), ``output_equation`` (from the states at
+    0+ by the output equation), ``state_equations`` (a derivative: the state equations at 0+)."""
 
     k: int
     value: sympy.Expr
@@ -366,16 +367,19 @@ def _initial(res, state_names, order):
     own = next((j for j in jumps if j.variable == y and j.cause == "output"), None)
     state_jump = next((j for j in jumps if j.variable == y and j.cause != "output"), None)
     is_state = y in state_names or res.analysis.displacement
+    moved = any(j.cause != "output" for j in jumps)
     for k in range(order):
         v = res.initial[k]
         if k == 0:
-            if own is not None:
-                out.append(InitialValue(0, v, own.before, "output_jump", "output",
-                                        change=sympy.expand(v - own.before)))
-            elif state_jump is not None:
+            if state_jump is not None:
                 out.append(InitialValue(0, v, state_jump.before, "state_jump",
                                         state_jump.cause, state_jump.source,
                                         sympy.expand(v - state_jump.before)))
+            elif own is not None:
+                # through the direct terms, or through a state the input made jump
+                reason = "output_after_jump" if moved else "output_jump"
+                out.append(InitialValue(0, v, own.before, reason, "output",
+                                        change=sympy.expand(v - own.before)))
             elif is_state:
                 out.append(InitialValue(0, v, before[0], "continuous"))
             else:
