@@ -276,3 +276,21 @@ def test_dsolve_agrees_with_the_textbook_route_on_every_example():
                 assert abs(a - b) <= 1e-10 * max(1.0, abs(b)), (path, name, x, a, b)
             compared += 1
     assert compared >= 30, (compared, slow)
+
+
+@needs_tex
+def test_steps_compile_in_latex():
+    """The worked steps (resonance: long derivative lines; an impulse; an
+    output that jumps) compile without errors or overfull lines."""
+    import re
+    p = mechanical({"M": 1, "K": 1, "F": 1, "w": 1}, {"input": "sin", "frequency": "w"},
+                   damper=False)
+    for problem in (p, rc_problem(),
+                    mechanical({"M": 2, "b": 4, "F": 6}, {"input": "impulse"}, spring=False,
+                               outputs=("v_M",))):
+        sol = symdyn.solve(problem, method="dsolve")
+        tex = render_latex(sol)
+        assert "undetermined coefficients" in tex or "impulse" in tex
+        pdf, log = compile_pdf(tex, "steps", with_log=True)
+        assert pdf.startswith(b"%PDF")
+        assert "Overfull \\hbox" not in log, re.findall(r"Overfull \\hbox.*", log)[:3]
