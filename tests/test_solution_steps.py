@@ -178,7 +178,7 @@ def test_first_order_rc():
     assert iv.reason == "output_jump" and iv.before == 0 and iv.value == 5 and iv.change == 5
     assert same(si.response, "5*exp(-t)")
     md = render_markdown(sol)[None]
-    assert "jumps at $t = 0$ from $i_{C}(0^-) = 0$ by $5$" in md
+    assert "jumps from $0$ at $0^-$ to $5$ at $0^+$ (by $5$)" in md
 
 
 def test_underdamped_constants_from_initial_values():

@@ -23,13 +23,14 @@ returns None and the sheet shows the results alone).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import sympy
 
 from ..errors import SolveError, VerificationError
 from ..model.elements import t
 from .exppoly import exp_poly_terms, is_exp_poly
+from .steprecords import (CharacteristicStep, CoefficientEquations, ConstantsSystem,
+                          HomogeneousTerm, ImpulseStep, InitialValue, SecondOrderFactor,
+                          SolutionSteps, TrialForm)
 
 __all__ = ["SecondOrderFactor", "CharacteristicStep", "HomogeneousTerm", "TrialForm",
            "CoefficientEquations", "InitialValue", "ImpulseStep", "ConstantsSystem",
@@ -42,129 +43,6 @@ MAX_UNKNOWNS = 12
 
 S = sympy.Symbol("s")
 _LETTERS = "ABDEGHJKLMNPQRSTUVW"     # no C (the constants C_1..C_n)
-
-
-@dataclass(frozen=True)
-class SecondOrderFactor:
-    """``a s^2 + b s + c`` as ``s^2 + 2 zeta wn s + wn^2`` (times a)."""
-
-    factor: sympy.Expr
-    wn: sympy.Expr
-    zeta: sympy.Expr
-    classification: str          # overdamped | critically damped | underdamped | undamped | unstable
-    wd: sympy.Expr | None = None
-    monic: bool = True           # leading coefficient 1
-
-
-@dataclass(frozen=True)
-class CharacteristicStep:
-    """The characteristic polynomial (in ``s``), its factored form (None when
-    factoring does not make it easier to read), roots and quadratic factors."""
-
-    polynomial: sympy.Expr
-    factored: sympy.Expr | None
-    roots: tuple                 # ((root, multiplicity), ...): real first, then a + i b with b > 0
-    quadratics: tuple            # SecondOrderFactor records
-    whole: bool                  # the quadratic is the whole (second-order) polynomial
-
-
-@dataclass(frozen=True)
-class HomogeneousTerm:
-    """The terms one root (or conjugate pair) gives the homogeneous solution.
-
-    ``kind``: ``real`` (C e^{rt}), ``repeated`` (t^j e^{rt}), ``pair``
-    (e^{sigma t}(C cos wd t + D sin wd t)) or ``repeated_pair``."""
-
-    kind: str
-    root: sympy.Expr             # the real root, or sigma of a pair
-    imag: sympy.Expr | None      # wd of a pair
-    multiplicity: int
-    expr: sympy.Expr             # the terms, with their constants
-    exponential: sympy.Expr      # e^{root t} (e^{sigma t} of a pair)
-
-
-@dataclass(frozen=True)
-class TrialForm:
-    """The trial for one forcing term ``P(t) e^{a t}`` (or a real sinusoidal pair)."""
-
-    forcing: sympy.Expr          # the forcing term the trial answers
-    exponent: sympy.Expr         # a (sigma of a pair)
-    imag: sympy.Expr | None      # omega of a pair
-    degree: int                  # of P
-    resonance: int               # multiplicity of the exponent as a characteristic root
-    trial: sympy.Expr
-    unknowns: tuple
-    plain: sympy.Expr            # the trial before the factor t^resonance
-    factor: sympy.Expr           # t^resonance
-
-
-@dataclass(frozen=True)
-class CoefficientEquations:
-    """The trial substituted into the ODE and its coefficients found."""
-
-    trial: sympy.Expr
-    derivatives: tuple           # (y_p', y_p'', ...) of the trial
-    substituted: sympy.Expr      # the left side with the trial put in, like terms gathered
-    forcing: sympy.Expr
-    equations: tuple             # ((like term, Eq), ...)
-    solution: tuple              # ((unknown, value), ...)
-    particular: sympy.Expr
-
-
-@dataclass(frozen=True)
-class InitialValue:
-    """``y^(k)(0+)`` and why. ``reason``: ``continuous`` (a state variable,
-    no jump), ``state_jump`` (a state variable that the input makes jump),
-    ``output_jump`` (an output that is no state, jumping through its direct
-    terms), ``output_after_jump`` (an output that is no state, jumping as
-    the states it depends on jump), ``output_equation`` (from the states at
-    0+ by the output equation), ``state_equations`` (a derivative: the state equations at 0+)."""
-
-    k: int
-    value: sympy.Expr
-    before: sympy.Expr | None
-    reason: str
-    cause: str | None = None     # of a jump: impulse | input_derivative | output
-    source: str | None = None
-    change: sympy.Expr | None = None   # of a jump: y(0+) - y(0-)
-
-
-@dataclass(frozen=True)
-class ImpulseStep:
-    """An impulse of ``area`` in ``source`` moves a state at once:
-    integrating the state equations across t = 0 adds ``B area``."""
-
-    source: str
-    area: sympy.Expr
-    variable: str
-    before: sympy.Expr
-    after: sympy.Expr
-    change: sympy.Expr
-
-
-@dataclass(frozen=True)
-class ConstantsSystem:
-    """``y^(k)(0+)`` of the general solution equated to the 0+ values."""
-
-    general: sympy.Expr          # y_h + y_p with C_1..C_n
-    equations: tuple             # Eq per k
-    solution: tuple              # ((C_k, value), ...)
-
-
-@dataclass(frozen=True)
-class SolutionSteps:
-    """Every step of one output's response, for the sheet."""
-
-    order: int
-    characteristic: CharacteristicStep | None
-    homogeneous: tuple
-    trials: tuple
-    coefficients: CoefficientEquations | None
-    initial: tuple
-    impulses: tuple
-    constants: ConstantsSystem | None
-    response: sympy.Expr
-    yh: sympy.Expr               # the homogeneous solution, with C_1..C_n
 
 
 def _classify(a, b, c):
@@ -212,13 +90,16 @@ def characteristic(coeffs):
     readable = sum(m for _f, m in factors) > 1
     fac = sympy.Mul(*[f ** m for f, m in factors]) if readable else None
     quads = []
+    # a quadratic is classified by wn and zeta when wn^2 = c/a > 0 (no root
+    # at s = 0, no pair of real roots of opposite signs)
     if n == 2:
         a2, a1, a0 = poly.all_coeffs()
-        quads.append(SecondOrderFactor(expr, *_classify(a2, a1, a0), monic=a2 == 1))
+        if (a0 / a2).is_positive:
+            quads.append(SecondOrderFactor(expr, *_classify(a2, a1, a0), monic=a2 == 1))
     else:
         for f, _m in sympy.factor_list(expr, S)[1]:
             fp = sympy.Poly(f, S)
-            if fp.degree() == 2:
+            if fp.degree() == 2 and (fp.all_coeffs()[2] / fp.LC()).is_positive:
                 quads.append(SecondOrderFactor(f, *_classify(*fp.all_coeffs()),
                                                monic=fp.LC() == 1))
     return CharacteristicStep(expr, fac, tuple(real + pairs),
@@ -311,12 +192,31 @@ def _trials(ch, forcing):
 
 
 def _real_form(expr):
-    """A real exponential polynomial with cos and sin instead of e^{i w t}."""
-    e = sympy.expand(sympy.expand_complex(expr.rewrite(sympy.cos).subs(t, _T)).subs(_T, t))
-    return sympy.expand(e)
+    """A real exponential polynomial written with e^{sigma t}, cos and sin:
+    ``P e^{(sigma + i w) t} + Q e^{(sigma - i w) t}`` is
+    ``e^{sigma t} ((P + Q) cos wt + i (P - Q) sin wt)``.
 
-
-_T = sympy.Symbol("t", real=True)
+    >>> _real_form(sympy.exp(2 * sympy.I * t) + sympy.exp(-2 * sympy.I * t))
+    2*cos(2*t)
+    """
+    terms = exp_poly_terms(expr)
+    out, done = [], set()
+    for a, P in terms.items():
+        if a in done:
+            continue
+        re, im = sympy.re(a), sympy.im(a)
+        done.add(a)
+        if im == 0:
+            out.append(P * sympy.exp(re * t))
+            continue
+        conj = sympy.conjugate(a)
+        Q = terms.get(conj, sympy.Integer(0))
+        done.add(conj)
+        if im < 0:
+            P, Q, im = Q, P, -im
+        out.append(sympy.exp(re * t) * (sympy.expand(P + Q) * sympy.cos(im * t) +
+                                        sympy.expand(sympy.I * (P - Q)) * sympy.sin(im * t)))
+    return sympy.expand(sympy.Add(*out))
 
 
 def _like_terms(expr):
@@ -456,7 +356,10 @@ def solution_steps(res, problem, state_names):
         return None
     if n == 0:
         return None
-    ch = characteristic(coeffs)
+    try:
+        ch = characteristic(coeffs)
+    except (NotImplementedError, sympy.PolynomialError):
+        ch = None
     if ch is None:
         return None
     homogeneous, basis = _homogeneous(ch)
