@@ -18,6 +18,7 @@ from symdyn.presentation.render import compile_pdf, render_latex, render_markdow
 from symdyn.solution.dsolve_route import DsolveTimeout, dsolve_response
 
 from conftest import EXAMPLES
+from conftest import solved as example_solution
 
 needs_tex = pytest.mark.skipif(shutil.which("latexmk") is None, reason="TeX Live missing")
 t = sp.Symbol("t")
@@ -135,8 +136,13 @@ def test_impulse_moves_the_state():
     # 2 v' + 4 v = 6 delta(t): momentum M (v(0+) - v(0-)) = 6 -> v(0+) = 3;
     # no forcing for t > 0: v = 3 e^{-2t}
     p = mechanical({"M": 2, "b": 4, "F": 6}, {"input": "impulse"}, spring=False,
-                   outputs=("v_M",))
-    _, res, st, md = solved(p, "v_M")
+                   outputs=("v_M", "F_b"))
+    sol, res, st, md = solved(p, "v_M")
+    # F_b = b v_M is no state: it jumps with v_M, from 0 to 4 * 3 = 12
+    (fb,) = sol.outputs["F_b"].steps.initial
+    assert fb.reason == "output_after_jump" and fb.before == 0 and fb.value == 12
+    assert same(sol.outputs["F_b"].steps.response, "12*exp(-2*t)")
+    assert "jumps from $0$ at $0^-$ to $12$ at $0^+$" in md
     assert st.trials == () and st.coefficients is None
     (imp,) = st.impulses
     assert imp.source == "F" and imp.area == 6 and imp.variable == "v_M"
@@ -254,7 +260,7 @@ def test_dsolve_agrees_with_the_textbook_route_on_every_example():
     20 s (the slow ones are skipped by the measured bound)."""
     compared, slow = 0, []
     for path in sorted(glob.glob(str(EXAMPLES / "*.toml"))):
-        sol = symdyn.solve(symdyn.load_problem(path))
+        sol = example_solution(path.rsplit("/", 1)[-1])
         for name, res in sol.outputs.items():
             if res.solution is None or not isinstance(res.response, sp.Basic):
                 continue
