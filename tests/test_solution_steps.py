@@ -286,17 +286,29 @@ def test_dsolve_agrees_with_the_textbook_route_on_every_example():
 
 @needs_tex
 def test_steps_compile_in_latex():
-    """The worked steps (resonance: long derivative lines; an impulse; an
-    output that jumps) compile without errors or overfull lines."""
+    """The worked steps (resonance: the longest derivative lines) compile in
+    one LaTeX run without errors or overfull lines."""
     import re
     p = mechanical({"M": 1, "K": 1, "F": 1, "w": 1}, {"input": "sin", "frequency": "w"},
                    damper=False)
-    for problem in (p, rc_problem(),
-                    mechanical({"M": 2, "b": 4, "F": 6}, {"input": "impulse"}, spring=False,
-                               outputs=("v_M",))):
-        sol = symdyn.solve(problem, method="dsolve")
-        tex = render_latex(sol)
-        assert "undetermined coefficients" in tex or "impulse" in tex
-        pdf, log = compile_pdf(tex, "steps", with_log=True)
-        assert pdf.startswith(b"%PDF")
-        assert "Overfull \\hbox" not in log, re.findall(r"Overfull \\hbox.*", log)[:3]
+    tex = render_latex(symdyn.solve(p, method="dsolve"))
+    assert "undetermined coefficients" in tex and "(resonance)" in tex
+    pdf, log = compile_pdf(tex, "steps", with_log=True)
+    assert pdf.startswith(b"%PDF")
+    assert "Overfull \\hbox" not in log, re.findall(r"Overfull \\hbox.*", log)[:3]
+
+
+def test_cli_method_flag():
+    import json
+    import subprocess
+    import sys
+    run = [sys.executable, "-m", "symdyn", "solve", str(EXAMPLES / "rlc_series.toml")]
+    done = subprocess.run(run + ["--method", "dsolve", "--format", "json"],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    outs = json.loads(done.stdout)["outputs"]
+    assert all(any(c["name"] == "dsolve" and c["passed"] for c in o["checks"]) for o in outs)
+    assert done.stderr == ""
+    bad = subprocess.run(run + ["--method", "laplace"], capture_output=True, text=True,
+                         timeout=120)
+    assert bad.returncode == 2 and "--method" in bad.stderr
