@@ -147,9 +147,14 @@ def _unknowns(count, used):
 
 
 def _multiplicity(ch, a):
+    """How often the exponent ``a`` (or its conjugate) is a characteristic
+    root: exact algebraic numbers compared to 40 digits (radicals need not
+    cancel under expand)."""
     for r, m in ch.roots:
-        if sympy.expand(r - a) == 0 or sympy.expand(r - sympy.conjugate(a)) == 0:
-            return m
+        for b in (a, sympy.conjugate(a)):
+            d = sympy.expand(r - b)
+            if d == 0 or abs(sympy.N(d, 40)) < sympy.Float("1e-30", 40):
+                return m
     return 0
 
 
