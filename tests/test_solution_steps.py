@@ -312,3 +312,16 @@ def test_cli_method_flag():
     bad = subprocess.run(run + ["--method", "laplace"], capture_output=True, text=True,
                          timeout=120)
     assert bad.returncode == 2 and "--method" in bad.stderr
+
+
+def test_dsolve_is_not_run_without_a_time_bound():
+    """Outside the main thread no alarm can stop dsolve: it is not run."""
+    import threading
+    p = mechanical({"M": 1, "b": 2, "K": 1, "F": 1}, {"input": "step"})
+    box = {}
+    worker = threading.Thread(target=lambda: box.update(sol=symdyn.solve(p, method="dsolve")))
+    worker.start()
+    worker.join(60)
+    res = box["sol"].outputs["x_M"]
+    assert res.dsolve.status == "timeout" and "main thread" in res.dsolve.message
+    assert same(res.response, "1 - exp(-t) - t*exp(-t)")

@@ -48,10 +48,10 @@ class DsolveOutcome:
 @contextmanager
 def _bound(seconds):
     if threading.current_thread() is not threading.main_thread():
-        raise DsolveTimeout("no time bound outside the main thread")
+        raise DsolveTimeout("was not run (no time bound can be set outside the main thread)")
 
     def alarm(signum, frame):
-        raise DsolveTimeout(f"no answer within {seconds:g} s")
+        raise DsolveTimeout(f"gave no answer within {seconds:g} s")
 
     old = signal.signal(signal.SIGALRM, alarm)
     signal.setitimer(signal.ITIMER_REAL, seconds)
@@ -113,7 +113,7 @@ def compare_routes(name, coeffs, forcing, initial, textbook, seconds=DSOLVE_SECO
     try:
         y = dsolve_response(coeffs, forcing, initial, seconds)
     except DsolveTimeout as exc:
-        return DsolveOutcome("timeout", f"{name}: sympy's dsolve gave {exc}; the textbook "
+        return DsolveOutcome("timeout", f"{name}: sympy's dsolve {exc}; the textbook "
                              "route's response is given", time.perf_counter() - start)
     except Exception as exc:        # noqa: BLE001 - any failure of sympy falls back
         why = _why(exc)
