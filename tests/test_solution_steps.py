@@ -325,3 +325,31 @@ def test_dsolve_is_not_run_without_a_time_bound():
     res = box["sol"].outputs["x_M"]
     assert res.dsolve.status == "timeout" and "main thread" in res.dsolve.message
     assert same(res.response, "1 - exp(-t) - t*exp(-t)")
+
+
+def test_numeric_roots_steps():
+    """A quartic factor with no readable roots (the quarter car): roots to
+    30 digits, checked here by Vieta's formula and by the polynomial itself;
+    the constants' system is satisfied by its solution."""
+    sol = example_solution("quarter_car.toml")
+    res = sol.outputs["x_m2"]
+    st = res.steps
+    ch = st.characteristic
+    assert not ch.exact
+    coeffs = [by_name(c) for c in res.ode_lhs]
+    s = sp.Symbol("s")
+    q = sum(c * s ** k for k, c in enumerate(coeffs))
+    roots = []
+    for h in st.homogeneous:
+        roots += [h.root] if h.imag is None else [h.root + sp.I * h.imag, h.root - sp.I * h.imag]
+    assert len(roots) == len(coeffs) - 1
+    scale = max(abs(c) for c in coeffs)
+    for r in roots:
+        assert abs(sp.N(q.subs(s, r), 30)) < 1e-15 * scale * max(1, abs(r)) ** 5
+    assert abs(sp.N(sum(roots) + coeffs[-2] / coeffs[-1], 30)) < 1e-20
+    sub = dict(st.constants.solution)
+    for e in st.constants.equations:
+        lhs, rhs = e.lhs.xreplace(sub), e.rhs
+        assert abs(sp.N(lhs - rhs, 30)) < 1e-9 * max(1, abs(sp.N(rhs)))
+    md = render_markdown(sol)[None]
+    assert "found numerically to 30 digits" in md

@@ -34,6 +34,7 @@ class CharacteristicStep:
     roots: tuple                 # ((root, multiplicity), ...): real first, then a + i b with b > 0
     quadratics: tuple            # SecondOrderFactor records
     whole: bool                  # the quadratic is the whole (second-order) polynomial
+    exact: bool = True           # False: the roots are numeric (30 digits)
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,7 @@ class HomogeneousTerm:
     multiplicity: int
     expr: sympy.Expr             # the terms, with their constants
     exponential: sympy.Expr      # e^{root t} (e^{sigma t} of a pair)
+    constants: tuple = ()        # its C_k, in order
 
 
 @dataclass(frozen=True)

@@ -72,16 +72,26 @@ def characteristic(coeffs):
     """
     poly = sympy.Poly(sum(c * S ** k for k, c in enumerate(coeffs)), S)
     n = poly.degree()
-    found = sympy.roots(poly)
-    if sum(found.values()) != n or any(r.has(sympy.CRootOf) for r in found):
-        return None
+    # exact where every factor over the rationals has degree <= 2 (the
+    # quartic and cubic formulas give no roots a student can read)
+    exact = all(sympy.Poly(f, S).degree() <= 2 for f, _m in sympy.factor_list(poly)[1])
+    found = sympy.roots(poly) if exact else {}
+    exact = exact and sum(found.values()) == n
+    if not exact:
+        found = _numeric_roots(poly)
+        if found is None:
+            return None
     real, pairs = [], []
     for r, m in found.items():
-        re, im = (sympy.radsimp(x) for x in r.as_real_imag())
+        re, im = r.as_real_imag()
+        if exact:
+            re, im = sympy.radsimp(re), sympy.radsimp(im)
         if im == 0:
             real.append((re, m))
         elif im.is_positive:
             pairs.append((re + sympy.I * im, m))
+        elif not im.is_negative:
+            return None                 # a root whose imaginary part has no sign here
     real.sort(key=lambda x: -sympy.N(x[0]))
     pairs.sort(key=lambda x: (-sympy.N(sympy.re(x[0])), sympy.N(sympy.im(x[0]))))
     expr = poly.as_expr()
@@ -103,7 +113,34 @@ def characteristic(coeffs):
                 quads.append(SecondOrderFactor(f, *_classify(*fp.all_coeffs()),
                                                monic=fp.LC() == 1))
     return CharacteristicStep(expr, fac, tuple(real + pairs),
-                              tuple(quads), n == 2)
+                              tuple(quads), n == 2, exact)
+
+
+def _numeric_roots(poly):
+    """``{root: 1}`` to 30 digits (mpmath's polyroots through sympy's
+    nroots, apart from the engine's numpy-and-Newton route), a root's
+    imaginary part below 1e-20 of its size set to 0; None when two roots
+    lie within 1e-8 of each other (a repeated root known only numerically:
+    its terms t e^{rt} could not be told from two exponentials)."""
+    try:
+        rs = poly.nroots(n=30, maxsteps=200)
+    except (sympy.polys.polyerrors.NoConvergence, NotImplementedError, ValueError):
+        return None
+    out = {}
+    big = max(abs(r) for r in rs)
+    for r in rs:
+        re, im = r.as_real_imag()
+        if abs(im) <= sympy.Float("1e-20") * max(abs(r), 1):
+            im = sympy.Integer(0)
+        if abs(re) <= sympy.Float("1e-20") * max(big, 1):
+            re = sympy.Integer(0)
+        out[re + sympy.I * im] = 1
+    keys = list(out)
+    for i, a in enumerate(keys):
+        for b in keys[:i]:
+            if abs(a - b) <= sympy.Float("1e-8") * max(abs(a), 1):
+                return None
+    return out if len(out) == poly.degree() else None
 
 
 def _homogeneous(ch):
@@ -134,7 +171,7 @@ def _homogeneous(ch):
         expr = sympy.Add(*[c * f for c, f in zip(cs, fs)])
         if imag is not None and m == 1:
             expr = sympy.exp(re * t) * (cs[0] * sympy.cos(im * t) + cs[1] * sympy.sin(im * t))
-        terms.append(HomogeneousTerm(kind, re, imag, m, expr, sympy.exp(re * t)))
+        terms.append(HomogeneousTerm(kind, re, imag, m, expr, sympy.exp(re * t), tuple(cs)))
         basis += list(zip(cs, fs))
     return terms, basis
 
@@ -146,19 +183,22 @@ def _unknowns(count, used):
         yield sympy.Symbol(name)
 
 
-def _multiplicity(ch, a):
-    """How often the exponent ``a`` (or its conjugate) is a characteristic
-    root: exact algebraic numbers compared to 40 digits (radicals need not
-    cancel under expand)."""
-    for r, m in ch.roots:
-        for b in (a, sympy.conjugate(a)):
-            d = sympy.expand(r - b)
-            if d == 0 or abs(sympy.N(d, 40)) < sympy.Float("1e-30", 40):
-                return m
-    return 0
+def _multiplicity(coeffs, a):
+    """How often ``a`` is a root of ``sum coeffs[k] s^k``: how many of the
+    polynomial and its derivatives vanish at ``a`` (exact numbers, compared
+    to 40 digits where radicals need not cancel under expand)."""
+    q = sympy.Poly(sum(c * S ** k for k, c in enumerate(coeffs)), S)
+    m = 0
+    while q.degree() > 0:
+        d = sympy.expand(q.as_expr().subs(S, a))
+        if not (d == 0 or abs(sympy.N(d, 40)) < sympy.Float("1e-30", 40)):
+            break
+        m += 1
+        q = q.diff(S)
+    return m
 
 
-def _trials(ch, forcing):
+def _trials(coeffs, forcing):
     """A :class:`TrialForm` per exponent of the forcing (a conjugate pair as one)."""
     terms = exp_poly_terms(forcing)
     out, used, done = [], 0, set()
@@ -168,7 +208,7 @@ def _trials(ch, forcing):
             continue
         re, im = sympy.re(a), sympy.im(a)
         deg = sympy.degree(P, t) if P.has(t) else 0
-        m = _multiplicity(ch, a)
+        m = _multiplicity(coeffs, a)
         if im == 0:
             done.add(a)
             us = list(_unknowns(deg + 1, used))
@@ -318,19 +358,23 @@ def _constants(basis, yp, initial):
     vals = [sympy.radsimp(v) for v in next(iter(found))]
     if any(v.free_symbols & set(cs) for v in vals):
         raise VerificationError("the constants' linear system does not fix every constant")
+    floats = [abs(v) for v in vals if v.has(sympy.Float)]
+    if floats:                      # numeric roots: round-off of an exact zero is 0
+        tiny = max(floats) * sympy.Float("1e-20")
+        vals = [sympy.Integer(0) if v.has(sympy.Float) and abs(v) < tiny else v for v in vals]
     return ConstantsSystem(general, tuple(eqs), tuple(zip(cs, vals)))
 
 
-def _same(a, b):
-    """True when two closed forms in t agree: exactly, else to 25 digits at
-    several times."""
+def _same(a, b, tol="1e-25"):
+    """True when two closed forms in t agree: exactly, else to ``tol``
+    (relative) at several times."""
     diff = sympy.expand(a - b)
     if diff == 0:
         return True
     for x in (sympy.Rational(3, 10), sympy.Rational(9, 10), sympy.Rational(17, 10),
               sympy.Rational(31, 10)):
         va, vb = sympy.N(a.subs(t, x), 40), sympy.N(b.subs(t, x), 40)
-        if not (abs(va - vb) <= sympy.Float("1e-25", 40) * max(1, abs(vb))):
+        if not (abs(va - vb) <= sympy.Float(tol, 40) * max(1, abs(vb))):
             return False
     return True
 
@@ -346,7 +390,7 @@ def solution_steps(res, problem, state_names):
         when the y(t) of the steps differs from the engine's response.
     """
     sol = res.solution
-    if sol is None or sol.convolution is not None or not sol.roots.exact:
+    if sol is None or sol.convolution is not None:
         return None
     coeffs = list(res.ode_lhs)
     n = len(coeffs) - 1
@@ -371,7 +415,7 @@ def solution_steps(res, problem, state_names):
     trials, coefs = (), None
     yp = sympy.Integer(0)
     if forcing != 0:
-        found = _trials(ch, forcing)
+        found = _trials(coeffs, forcing)
         if found is None:
             return None
         trials = tuple(found)
@@ -384,7 +428,9 @@ def solution_steps(res, problem, state_names):
     initial = _initial(res, state_names, n)
     consts = _constants(basis, yp, [iv.value for iv in initial])
     y = sympy.expand(consts.general.xreplace(dict(consts.solution)))
-    if not _same(y, res.response):
+    # numeric roots: the constants from a 30-digit solve, the response
+    # rounded to 16 digits
+    if not _same(y, res.response, "1e-25" if ch.exact else "1e-9"):
         raise VerificationError(f"output {res.name}: the step-by-step solution differs from "
                                 "the response")
     return SolutionSteps(n, ch, tuple(homogeneous), trials, coefs, tuple(initial),
