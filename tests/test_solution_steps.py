@@ -152,7 +152,7 @@ def test_impulse_moves_the_state():
     assert [(by_name(c), v) for c, v in st.constants.solution] == [(sp.Symbol("C1"), 3)]
     assert same(st.response, "3*exp(-2*t)")
     assert "The impulse $F$ (area $6$) acts at $t = 0$ only" in md
-    assert "change of momentum" in md
+    assert "momentum of $M$ changes by $M\\,\\Delta v_{M} = 6$, the impulse's area" in md
 
 
 def rc_problem():

@@ -110,6 +110,9 @@ class ImpulseStep:
     before: sympy.Expr
     after: sympy.Expr
     change: sympy.Expr
+    storage: str | None = None   # the kind of the element storing it (mass, capacitor, ...)
+    element: str | None = None   # its name
+    stored: sympy.Expr | None = None   # its value times the change (momentum, charge)
 
 
 @dataclass(frozen=True)

@@ -5,20 +5,22 @@ its forcing for t > 0 and its 0+ values, and computed here again, apart
 from :mod:`symdyn.solution.response` (which uses the shift rule and one
 matrix solve):
 
-1. the characteristic equation, its roots (``sympy.roots``), its factored
-   form, and each second-order factor classified with ``wn`` and ``zeta``;
+1. the characteristic equation, its roots (exact, ``sympy.roots``, where
+   every factor over the rationals has degree <= 2; else to 30 digits by
+   ``nroots``), its factored form, and each second-order factor classified
+   with ``wn`` and ``zeta``;
 2. the homogeneous solution, one term per root with the reason for its form;
 3. undetermined coefficients: the trial form of each forcing term
    (multiplied by ``t^m`` when its exponent is an m-fold root), the trial's
    derivatives substituted into the ODE, the equations from equating like
-   terms, solved by ``sympy.linsolve``;
+   terms, solved by ``sympy.linsolve`` (exact, whatever the roots);
 4. the 0+ values with their reasons (continuity, a jump and its size, an
    impulse), the linear system for C_1..C_n, solved by ``sympy.linsolve``.
 
 The y(t) so found must equal the engine's response, else
-:class:`~symdyn.errors.VerificationError`. Steps are given for exact roots
-and exponential-polynomial forcing only (else :func:`solution_steps`
-returns None and the sheet shows the results alone).
+:class:`~symdyn.errors.VerificationError`. Steps are given for an
+exponential-polynomial forcing with numbers only (else
+:func:`solution_steps` returns None and the sheet shows the results alone).
 """
 
 from __future__ import annotations
@@ -336,9 +338,27 @@ def _initial(res, state_names, order):
 
 def _impulses(res, problem, subs):
     areas = {src.name: src.input.impulse_area().xreplace(subs) for src in problem.sources}
-    return [ImpulseStep(j.source, areas.get(j.source, sympy.Integer(0)), j.variable,
-                        j.before, j.after, sympy.expand(j.after - j.before))
-            for j in res.jumps if j.cause == "impulse"]
+    stores = {}
+    for el in problem.elements:
+        energy = getattr(el, "energy_variable", None)
+        if energy is not None and getattr(el, "role", None) is not None:
+            stores.setdefault(energy(), el)
+    out = []
+    for j in res.jumps:
+        if j.cause != "impulse":
+            continue
+        el = stores.get(j.variable)
+        change = sympy.expand(j.after - j.before)
+        value = getattr(el, "value", None)
+        stored = sympy.expand(value.xreplace(subs) * change) \
+            if isinstance(value, sympy.Basic) else None
+        out.append(ImpulseStep(j.source, areas.get(j.source, sympy.Integer(0)), j.variable,
+                               j.before, j.after, change,
+                               el.kind if el is not None else None,
+                               el.name if el is not None else None,
+                               stored if stored is not None and not stored.free_symbols
+                               else None))
+    return out
 
 
 def _constants(basis, yp, initial):
