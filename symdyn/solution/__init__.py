@@ -3,6 +3,9 @@
 Takes an :class:`~symdyn.derivation.analysis.Analysis`; returns a
 :class:`~symdyn.solution.solve.Solution`: the state at 0-
 (:mod:`.prestate`), the values at 0+ (:mod:`.initial`), each output's
-response (:mod:`.response`), its key figures (:mod:`.keyfigures`) and the
-checks it passed (:mod:`.verify`). Nothing here formats text.
+response (:mod:`.response`), its key figures (:mod:`.keyfigures`), the
+checks it passed (:mod:`.verify`), its working step by step for the sheet
+(:mod:`.steps`, records in :mod:`.steprecords`) and, with
+``method="dsolve"``, sympy's dsolve as a second route (:mod:`.dsolve_route`).
+Nothing here formats text.
 """
