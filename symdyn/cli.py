@@ -49,10 +49,16 @@ def _note(message):
     print(f"symdyn: note: {_printable(message)}", file=sys.stderr)
 
 
+def _version():
+    from . import __version__
+    return __version__
+
+
 def _parser():
-    p = _Parser(prog="symdyn", description="Worked solutions for system dynamics "
-                "problems described as linear graphs.")
+    p = _Parser(prog="symdyn", description=f"symdyn {_version()}: worked solutions for system "
+                "dynamics problems described as linear graphs.")
     p.add_argument("--debug", action="store_true", help="show tracebacks")
+    p.add_argument("--version", action="version", version=f"symdyn {_version()}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     s = sub.add_parser("solve", help="write the worked solution of one problem")
     s.add_argument("problem", help="the problem file (TOML)")
@@ -61,6 +67,8 @@ def _parser():
     s.add_argument("-o", "--output", help="the output file (default: stdout; pdf needs -o)")
     s.add_argument("--templates", help="a folder of templates that override the shipped ones")
     s.add_argument("--method", choices=METHODS, default="textbook", help=_METHOD_HELP)
+    s.add_argument("-q", "--quiet", action="store_true",
+                   help="no line on stderr saying what was written")
     s.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
     c = sub.add_parser("check", help="check a hand-derived ODE or response")
     c.add_argument("problem")
@@ -79,6 +87,10 @@ def _parser():
     b.add_argument("--templates", help="a folder of templates that override the shipped ones")
     b.add_argument("--title", default=None, help="the answer key's title")
     b.add_argument("--method", choices=METHODS, default="textbook", help=_METHOD_HELP)
+    b.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress and no summary on stderr")
+    b.add_argument("--list", action="store_true",
+                   help="print the path of every file written on stdout")
     b.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
     return p
 
@@ -116,6 +128,12 @@ def _solve(args):
         sys.stdout.flush()
         return 0
     write_files(files, inputs=[args.problem])
+    if not args.quiet:
+        main_file = str(args.output)
+        figures = [str(k) for k in files if k is not None and str(k) != main_file]
+        print(f"symdyn: wrote {_printable(main_file)}"
+              + (f" and its figures {', '.join(_printable(f) for f in figures)}" if figures else ""),
+              file=sys.stderr)
     return 0
 
 
@@ -157,11 +175,30 @@ def _build(args):
     if jobs < args.jobs:
         print(f"symdyn: --jobs {args.jobs} capped to {jobs} (the processors here, at most "
               f"{MAX_JOBS})", file=sys.stderr)
+    tty = sys.stderr.isatty()
+
+    def progress(done, total, stem):
+        if args.quiet:
+            return
+        line = f"symdyn: [{done}/{total}] {_printable(stem)}"
+        if tty:
+            sys.stderr.write("\r\x1b[K" + line + ("\n" if done == total else ""))
+        else:
+            sys.stderr.write(line + "\n")
+        sys.stderr.flush()
+
     written = build_answer_key(args.folder, args.output, formats=formats, jobs=jobs,
                                templates=args.templates, title=args.title,
-                               method=args.method, warn=_note)
-    for path in written:
-        print(path)
+                               method=args.method, warn=_note, progress=progress)
+    if args.list:
+        for path in written:
+            print(path)
+    if not args.quiet:
+        sheets = len({Path(p).stem for p in written if Path(p).suffix in (".md", ".tex", ".pdf",
+                                                                          ".json")
+                      and Path(p).stem != "answer-key"})
+        print(f"symdyn: wrote {len(written)} files to {_printable(str(args.output))} (the answer "
+              f"key, {sheets} sheets and their figures)", file=sys.stderr)
     return 0
 
 

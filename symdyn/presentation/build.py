@@ -71,14 +71,24 @@ def job_count(jobs, problems=None):
     return min(n, problems) if problems else n
 
 
-def _solve_all(work, jobs):
+def _solve_all(work, jobs, progress=None):
     """Every problem's rendered files, in order; with ``jobs > 1`` in worker
-    processes, stopped at once (and their TeX killed) on an error or a signal."""
+    processes, stopped at once (and their TeX killed) on an error or a signal.
+    ``progress(done, total, stem)`` is called as each problem is finished."""
+    def tell(results, r):
+        results.append(r)
+        if progress is not None:
+            progress(len(results), len(work), r["stem"])
+
+    results = []
     if jobs <= 1:
-        return [_one(w) for w in work]
+        for w in work:
+            tell(results, _one(w))
+        return results
     pool = ProcessPoolExecutor(max_workers=jobs, initializer=worker_init)
     try:
-        results = list(pool.map(functools.partial(worker_task, _one), work))
+        for r in pool.map(functools.partial(worker_task, _one), work):
+            tell(results, r)
     except BaseException:
         stop_pool(pool)
         raise
@@ -87,12 +97,13 @@ def _solve_all(work, jobs):
 
 
 def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, templates=None,
-                     title=None, method="textbook", warn=None):
+                     title=None, method="textbook", warn=None, progress=None):
     """Solve every ``*.toml`` in ``folder`` into ``outdir``; returns the paths written.
 
     ``method`` is :func:`~symdyn.solution.solve.solve`'s; ``warn``, when
     given, is called with each one-line message of a dsolve route that fell
-    back to the textbook one.
+    back to the textbook one; ``progress(done, total, stem)`` as each
+    problem is solved and rendered.
 
     Nothing is written unless every problem is solved and rendered, and no
     output would replace a problem file, a folder or a device, or another
@@ -116,7 +127,7 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
             [outdir / f"{KEY_NAME}.{f}" for f in key_formats]:
         check_output(out, inputs=paths)           # refused before anything is solved
     work = [(str(p), str(outdir), tuple(formats), templates, method) for p in paths]
-    results = _solve_all(work, job_count(jobs, len(work)))
+    results = _solve_all(work, job_count(jobs, len(work)), progress)
     for r in results:
         for note in r["notes"] if warn is not None else ():
             warn(note)

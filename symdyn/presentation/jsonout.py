@@ -136,7 +136,9 @@ def to_json(solution):
     def mat(M):
         return [[sympy.sstr(M[i, j]) for j in range(M.cols)] for i in range(M.rows)]
 
+    from .. import __version__
     return {
+        "symdyn_version": __version__,
         "title": solution.problem.title,
         "order": an.order,
         "numeric_elimination": an.numeric_elimination,
