@@ -33,6 +33,10 @@ COMMON_KEYS = ("kind", "name", "nodes", "value", "description")
 SOURCE_KEYS = ("kind", "name", "nodes", "input", "amplitude", "frequency", "rate",
                "expression", "description")
 
+#: Every key an element table may hold (a kind has its own subset).
+ELEMENT_KEYS = frozenset(COMMON_KEYS) | frozenset(SOURCE_KEYS) | frozenset(FLAG_KEYS) | {
+    "ratio", "modulus", "n1", "n2", "l1", "l2", "r", "radius", "area", "Km"}
+
 IDENT = re.compile(r"[A-Za-z][A-Za-z0-9_]*")      # fullmatch: no "M\n"
 
 #: Names no problem may declare: ``t`` is the time of every expression.
@@ -43,6 +47,36 @@ def nearest(word, choices, reader=None):
         return None
     m = difflib.get_close_matches(str(word), list(choices), n=1, cutoff=0.6)
     return f"did you mean {m[0]!r}?" if m else None
+
+#: What authors write for a kind (textbooks' names and other tools'), and the kind it is.
+KIND_SYNONYMS = {
+    "dashpot": "damper", "viscous_damper": "damper", "friction": "damper",
+    "viscous_friction": "damper", "inertance": "fluid_inertor", "inerter": "mass",
+    "flywheel": "inertia", "rotational_inertia": "inertia", "moment_of_inertia": "inertia",
+    "torsion_spring": "torsional_spring", "rotational_spring": "torsional_spring",
+    "torsional_damper": "rotational_damper", "force": "force_source",
+    "velocity": "velocity_source", "torque": "torque_source",
+    "capacitance": "capacitor", "inductance": "inductor", "resistance": "resistor",
+    "voltage": "voltage_source", "battery": "voltage_source", "current": "current_source",
+    "tank": "fluid_capacitor", "valve": "fluid_resistor", "pipe": "fluid_inertor",
+    "pump": "flow_source", "heater": "heat_source", "thermal_mass": "thermal_capacitor",
+    "gear": "gear_pair", "gears": "gear_pair", "motor": "dc_motor", "rack": "rack_pinion",
+    "rack_and_pinion": "rack_pinion", "ideal_transformer": "transformer",
+}
+
+
+def kind_hint(kind, reader=None):
+    """'did you mean ...' for an unknown kind: a known synonym, else the
+    nearest spelling, else the list of kinds."""
+    known = list(KINDS) + list(TWO_PORTS)
+    word = str(kind).strip().lower().replace(" ", "_").replace("-", "_")
+    if word in known and word != kind:
+        return f"did you mean {word!r}?"
+    syn = KIND_SYNONYMS.get(word)
+    if syn in known:
+        return f"did you mean {syn!r}? a {word.replace('_', ' ')} is a {syn.replace('_', ' ')}"
+    return nearest(kind, known, reader) or "the kinds are " + ", ".join(known)
+
 
 def reserved_name(name, what):
     return (f"the name {name!r} is reserved for time (t is the time variable of every "
@@ -79,10 +113,19 @@ class ElementReading:
                           element=name, key="name", line=self.loc.element(i, "name"))
                 continue
             seen[name] = f"#{i + 1}"
+            if kind is None:
+                stray = [k for k in e if isinstance(k, str) and k not in ELEMENT_KEYS]
+                self.fail("the element has no key 'kind'", element=name, key="kind",
+                          line=self.loc.element(i),
+                          hint=(f"the key {stray[0]!r} is no key of an element; write kind = "
+                                f"\"{e[stray[0]]}\"" if stray and isinstance(e[stray[0]], str)
+                                and (e[stray[0]] in KINDS or e[stray[0]] in TWO_PORTS)
+                                else "give kind = \"mass\", \"spring\", ... (see the "
+                                "README's table of element kinds)"))
+                continue
             if not isinstance(kind, str) or (kind not in KINDS and kind not in TWO_PORTS):
                 self.fail(f"unknown kind {kind!r}", element=name, key="kind",
-                          line=self.loc.element(i, "kind"),
-                          hint=nearest(kind, list(KINDS) + list(TWO_PORTS), self))
+                          line=self.loc.element(i, "kind"), hint=kind_hint(kind, self))
                 continue
             nodes = e.get("nodes")
             nnodes = 4 if kind in TWO_PORTS else ((1, 2) if KINDS[kind].role == Role.A else 2)

@@ -33,7 +33,7 @@ from ..errors import ExpressionError, ProblemError, ProblemErrors
 from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
 from .locator import Locator
 from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, out_of_range, tree_size
-from .usage import unused_parameters
+from .usage import output_hint, unused_parameters
 from .elements_reader import (IDENT, INPUT_SHAPES, RESERVED_NAMES, ElementReading, nearest, reserved_name)
 
 __all__ = ["Problem", "load_problem", "problem_from_dict", "ProblemBuilder",
@@ -367,8 +367,9 @@ class _ProblemReader(ElementReading):
             if o not in known_set:
                 self.fail(f"the output {o!r} names nothing in the problem",
                           key="solve.outputs", line=self.loc.key("solve", "outputs"),
-                          hint=nearest(o, known, self) or (known and "outputs are variables "
-                                                            "such as " + ", ".join(list(known)[:6])))
+                          hint=None if self.full else (output_hint(o, elements, known) or (
+                              known and "outputs are variables such as "
+                              + ", ".join(list(known)[:6]))))
             elif o not in good:
                 good.append(o)
         t_end = None

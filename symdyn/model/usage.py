@@ -48,3 +48,40 @@ def unused_parameters(params, symbols, param_exprs, elements, initial, t_end, fi
                    f"{name!r} is used by no element, input, initial value or other "
                    f"parameter{' (' + hint + ')' if hint else ''}")
     return out
+
+
+def output_hint(name, elements, known):
+    """A suggestion for an output that names nothing, by meaning first: the
+    same element's variable of the same role (``T_M``: a mass's force is
+    ``F_M``), then the variables of the element named, then, for an element
+    that does not exist, the elements there are; the nearest spelling last."""
+    from .domains import DOMAINS
+    letter, _, who = str(name).partition("_")
+    by_name = {el.name: el for el in elements}
+    roles = {}            # letter -> "through" / "across" / "displacement", in any domain
+    for d in DOMAINS.values():
+        roles.setdefault(d.through, "through")
+        roles.setdefault(d.across, "across")
+        if d.displacement:
+            roles.setdefault(d.displacement, "displacement")
+    mine = [k for k in known if k.partition("_")[2] == who]
+    if who in by_name and mine:
+        el = by_name[who]
+        role = roles.get(letter)
+        pick = {"through": getattr(el, "through", None), "across": getattr(el, "across", None),
+                "displacement": next((k for k in mine if k not in (getattr(el, "through", None),
+                                                                   getattr(el, "across", None))),
+                                     None)}.get(role)
+        listed = ", ".join(mine)
+        if pick in mine:
+            return f"did you mean {pick!r}? the variables of {who} are {listed}"
+        return f"the variables of {who} are {listed}"
+    if who and who not in by_name:
+        same = [n for n in by_name if n.lower() == who.lower()]
+        if same and f"{letter}_{same[0]}" in known:
+            return f"did you mean {letter + '_' + same[0]!r}? names are case-sensitive"
+        near = nearest(who, list(by_name))
+        names = ", ".join(by_name)
+        return (f"no element is named {who!r}" + (f" ({near})" if near else "")
+                + f"; the elements are {names}")
+    return nearest(name, known)
