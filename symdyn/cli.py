@@ -92,7 +92,15 @@ def _parser():
     b.add_argument("--list", action="store_true",
                    help="print the path of every file written on stdout")
     b.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
+    sub.add_parser("schema", help="print the JSON Schema of problem files (for editors)")
     return p
+
+
+def _schema(args):
+    import json
+    from .model.schema import problem_schema
+    print(json.dumps(problem_schema(), indent=2))
+    return 0
 
 
 def _fmt(args):
@@ -213,6 +221,8 @@ def _run(args):
         return _solve(args)
     if args.command == "check":
         return _check(args)
+    if args.command == "schema":
+        return _schema(args)
     return _build(args)
 
 
