@@ -43,3 +43,54 @@ def test_readme_python_block(monkeypatch):
         checked += 1
     assert checked >= 6
     assert os.path.exists(ROOT / "examples" / "ps3_problem1.toml")
+
+
+def _blocks(lang):
+    text = (ROOT / "README.md").read_text()
+    return re.findall(rf"```{lang}\n(.*?)```", text, re.S)
+
+
+def test_every_toml_block_of_the_readme_is_a_problem_that_solves(tmp_path):
+    """The reference's problem files cannot rot: each parses, passes the
+    schema and solves, verified."""
+    import tomllib
+
+    import jsonschema
+
+    from symdyn.model.problem import load_problem
+    from symdyn.model.schema import problem_schema
+    from symdyn.solution.solve import solve
+
+    blocks = _blocks("toml")
+    assert blocks
+    for i, block in enumerate(blocks):
+        path = tmp_path / f"block{i}.toml"
+        path.write_text(block)
+        jsonschema.validate(tomllib.loads(block), problem_schema())
+        sol = solve(load_problem(path))
+        assert sol.outputs
+
+
+def test_every_command_line_of_the_readme_parses():
+    """Each `symdyn ...` line of the README's shell blocks is a command the
+    parser accepts (optional parts in [] taken out, the ALL-CAPS placeholders
+    given a value)."""
+    import shlex
+
+    from symdyn.cli import _parser
+
+    seen = 0
+    for block in _blocks("sh"):
+        for line in block.splitlines():
+            line = line.split(" #")[0].split(">")[0].strip()
+            if "symdyn " not in line:
+                continue
+            line = line[line.index("symdyn "):]
+            line = re.sub(r"\[[^\]]*\]", "", line)
+            args = shlex.split(line)[1:]
+            args = [{"PROBLEM.toml": "p.toml"}.get(a, a) for a in args]
+            if args == ["--version"]:
+                continue
+            _parser().parse_args(args)
+            seen += 1
+    assert seen >= 6
