@@ -33,7 +33,7 @@ from ..errors import ExpressionError, ProblemError, ProblemErrors
 from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
 from .locator import Locator
 from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, out_of_range, tree_size
-from .usage import output_hint, unused_parameters
+from .usage import output_hint, typed_decimals, unused_parameters
 from .elements_reader import (IDENT, INPUT_SHAPES, RESERVED_NAMES, ElementReading, nearest, reserved_name)
 
 __all__ = ["Problem", "load_problem", "problem_from_dict", "ProblemBuilder",
@@ -70,6 +70,9 @@ class Problem:
     text: str | None = field(default=None, repr=False)
     #: sentences about the file that do not stop it (a parameter nothing uses)
     warnings: tuple = ()
+    #: the parameters the author typed as decimals (``0.003``), as typed: the
+    #: sheet prints their numbers as decimals too, not as fractions
+    decimals: dict = field(default_factory=dict)
 
     @property
     def sources(self):
@@ -233,6 +236,7 @@ class _ProblemReader(ElementReading):
                        symbols=dict(self.symbols), values=values, initial=initial,
                        outputs=tuple(outputs), t_end=t_end, file=self.file,
                        parameter_order=tuple(params), text=self.text,
+                       decimals=typed_decimals(params, values),
                        warnings=tuple(unused_parameters(
                            params, self.symbols, self._param_exprs, elements, initial, t_end,
                            self.file, lambda name: self.loc.key("parameters", name))))

@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import re
+
 from .elements_reader import nearest
 
-__all__ = ["unused_parameters"]
+__all__ = ["unused_parameters", "output_hint", "typed_decimals"]
+
+_DECIMAL = re.compile(r"[+-]?(\d+\.\d*|\.\d+)([eE][+-]?\d+)?")
 
 
 def unused_parameters(params, symbols, param_exprs, elements, initial, t_end, file, line_of):
@@ -85,3 +89,17 @@ def output_hint(name, elements, known):
         return (f"no element is named {who!r}" + (f" ({near})" if near else "")
                 + f"; the elements are {names}")
     return nearest(name, known)
+
+
+def typed_decimals(params, values):
+    """``{name: text}`` of the parameters whose value the author typed as a
+    decimal number (``0.003``, ``"2.5e-3"``, a TOML float), as typed."""
+    out = {}
+    for name, raw in params.items():
+        if name not in values:
+            continue
+        if isinstance(raw, float):
+            out[name] = repr(raw)
+        elif isinstance(raw, str) and _DECIMAL.fullmatch(raw.strip()):
+            out[name] = raw.strip()
+    return out

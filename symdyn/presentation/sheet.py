@@ -37,7 +37,10 @@ def _given(problem):
     rows = []
     for name in problem.parameter_order:
         if name in problem.values:
-            rows.append({"name": name, "what": "parameter", "value": problem.values[name]})
+            typed = problem.decimals.get(name)
+            value = sympy.Float(typed, max(4, len(typed.lstrip("+-0.").split("e")[0])))\
+                if typed else problem.values[name]
+            rows.append({"name": name, "what": "parameter", "value": value})
     for el in problem.elements:
         if isinstance(el, Source):
             inp = el.input
@@ -254,7 +257,9 @@ def _output(sol, res):
             d["cancelled_zero"] = bool(sympy.Poly(gexpr, sympy.Symbol("D")).as_expr().subs(
                 sympy.Symbol("D"), 0) == 0 and sympy.Poly(gexpr, sympy.Symbol("D")).is_monomial)
     if res.ode_lhs and problem.values:
-        d["numeric_ode"] = {"output": y, "lhs": res.ode_lhs, "rhs": res.ode_rhs,
+        dec = _decimals if problem.decimals else (lambda e: e)
+        d["numeric_ode"] = {"output": y, "lhs": [dec(c) for c in res.ode_lhs],
+                            "rhs": {u: [dec(c) for c in cs] for u, cs in res.ode_rhs.items()},
                             "full": res.full_order}
     d["transfer"] = [_transfer(y, tf) for tf in res.transfer]
     solved = res.solution or res.symbolic
@@ -302,7 +307,19 @@ def _solution_part(res, solved, problem):
             if res.forcing is None or res.forcing == 0 else None,
             "convolution": _convolution_part(solved, n) if solved.convolution else None}
     part.update(_steps_part(res))
+    if problem.decimals and part["numeric"]:
+        part["response"] = _decimals(part["response"])
     return part
+
+
+def _decimals(expr, digits=4):
+    """``expr`` with its fractions written as decimals of ``digits``
+    significant figures (the author typed decimals: 0.003, not 3/1000)."""
+    if not isinstance(expr, sympy.Basic):
+        return expr
+    rep = {r: sympy.Float(f"{float(r):.{digits}g}", digits)
+           for r in expr.atoms(sympy.Rational) if not r.is_Integer}
+    return expr.xreplace(rep) if rep else expr
 
 
 def _steps_part(res):
