@@ -54,3 +54,13 @@ def test_an_oscillation_is_grouped_under_its_exponential():
     assert terms[0] == sympy.Rational(1, 5) and len(terms) == 2
     assert terms[1].could_extract_minus_sign()
     assert sympy.simplify(sympy.Add(*terms) - y) == 0
+
+
+def test_poles_are_listed_with_their_meaning():
+    """Shock absorber m = 1, b = 2, k = 5: poles -1 +- 2j, so omega_n = sqrt(5)
+    = 2.236 rad/s and zeta = 1/sqrt(5) = 0.4472 (by hand); PS3 problem 4:
+    the pole -9/2 is a time constant of 2/9 = 0.2222 s."""
+    md = render_markdown(solve(load_problem(EX / "shock_absorber.toml")), None)[None]
+    assert r"$-1 \pm 2\ j$ ($\omega_n = 2.236$ rad/s, $\zeta = 0.4472$)" in md
+    md = render_markdown(solve(load_problem(EX / "ps3_problem4.toml")), None)[None]
+    assert r"($\tau = 0.2222$ s)" in md

@@ -170,10 +170,24 @@ def _roots(roots):
     real root), ``multiplicity``."""
     out = []
     for r, m in roots.real + roots.generic:
-        out.append({"value": r, "imag": None, "multiplicity": m})
+        out.append({"value": r, "imag": None, "multiplicity": m, **_meaning(r, None)})
     for (a, b), m in roots.pairs:
-        out.append({"value": a, "imag": b, "multiplicity": m})
+        out.append({"value": a, "imag": b, "multiplicity": m, **_meaning(a, b)})
     return out
+
+
+def _meaning(a, b):
+    """What a numeric root means: the time constant -1/a of a decaying real
+    root, omega_n and zeta of a complex pair; ``{}`` for symbols."""
+    try:
+        a = float(a)
+        b = None if b is None else float(b)
+    except TypeError:
+        return {}
+    if b is None:
+        return {"tau": -1 / a} if a < 0 else {}
+    wn = (a * a + b * b) ** 0.5
+    return {"wn": wn, "zeta": -a / wn} if wn > 0 else {}
 
 
 def _figure_rows(fig):
