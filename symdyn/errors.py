@@ -12,6 +12,7 @@ line and exit non-zero without a traceback.
 from __future__ import annotations
 
 __all__ = [
+    "one_line",
     "SymdynError",
     "ProblemError",
     "ProblemErrors",
@@ -25,6 +26,20 @@ __all__ = [
     "LimitError",
     "FileError",
 ]
+
+
+def one_line(text):
+    r"""``text`` on one line: a newline, a tab or another control character
+    (in a key, a node name or a value read from a file) is shown escaped,
+    as ``\n``, ``\t`` or ``\x01``, so that one fault is one line.
+
+    >>> one_line("key initial.v_M\n: bad")
+    'key initial.v_M\\n: bad'
+    """
+    text = str(text)
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 class SymdynError(Exception):
@@ -70,7 +85,7 @@ class SymdynError(Exception):
         text = f"{where}: {self.message}" if where else self.message
         if self.hint:
             text += f" ({self.hint})"
-        return text
+        return one_line(text)
 
 
 class ProblemError(SymdynError, ValueError):
