@@ -721,3 +721,16 @@ def test_a_fault_in_a_key_with_a_newline_is_still_one_line(tmp_path, capsys):
     assert "element M: key val\\tue: unknown key 'val\\tue'" in lines[0], err
     assert "key initial.v_M\\n: 'v_M\\n' is not an energy-storage variable" in lines[1], err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.toml"]
+
+
+def test_a_derivative_past_the_order_limit_says_so(capsys):
+    """Found while checking the README's limits: ``diff(v_M, t, 11)`` was
+    refused as "differentiate with respect to t only" (the order, not the
+    variable, is what passes the limit of 10)."""
+    problem = str(EXAMPLES / "ps3_problem1.toml")
+    code = cli.main(["check", problem, "--output", "v_M", "--ode", "diff(v_M, t, 11) + v_M = F"])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.splitlines()) == 1, err
+    assert "too high an order (the limit is 10)" in err and "with respect to t" not in err
+    code = cli.main(["check", problem, "--output", "v_M", "--ode", "diff(v_M, t, 10) + v_M = F"])
+    assert code == 1 and "order 10" in capsys.readouterr().out

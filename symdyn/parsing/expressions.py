@@ -229,6 +229,9 @@ class _TreeBuilder:
                     order, after_t = order + 1, True
                 elif value.is_Integer and after_t and 0 <= value <= MAX_ORDER:
                     order, after_t = order + int(value) - 1, False
+                elif value.is_Integer and after_t and value > MAX_ORDER:
+                    raise self.ctx.error(f"{text}(): derivatives of too high an order (the "
+                                         f"limit is {MAX_ORDER})")
                 else:
                     raise self.ctx.error(f"{text}(): differentiate with respect to t only")
         return self.differentiate(expr, order or 1)
@@ -236,7 +239,8 @@ class _TreeBuilder:
     def differentiate(self, expr, order):
         self.budget -= order
         if self.budget < 0 or order > MAX_ORDER:
-            raise self.ctx.error("derivatives of too high an order")
+            raise self.ctx.error(f"derivatives of too high an order (the limit is {MAX_ORDER}, "
+                                 f"{2 * MAX_ORDER} in all)")
         return self._diff(expr, order)
 
     def _diff(self, expr, order):
