@@ -40,7 +40,7 @@ from pathlib import Path
 from unittest import mock
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from symdyn import cli
@@ -596,8 +596,7 @@ class Run:
         """The issue's promise; ``writes``: the file names a success may write
         (the output, and its figures for Markdown); ``refusals``: the exit
         codes of a refusal (``check`` exits 1 for a wrong answer)."""
-        from hypothesis import event
-        event(f"exit {self.code}")
+        event(f"exit {self.code}")          # --hypothesis-show-statistics counts them
         report = f"exit {self.code} after {self.took:.1f} s\nstderr: {self.err!r}\n" \
                  f"problem: {self.data[:3000]!r}"
         assert self.code in (0, 1, 2), report
@@ -734,3 +733,15 @@ def test_a_derivative_past_the_order_limit_says_so(capsys):
     assert "too high an order (the limit is 10)" in err and "with respect to t" not in err
     code = cli.main(["check", problem, "--output", "v_M", "--ode", "diff(v_M, t, 10) + v_M = F"])
     assert code == 1 and "order 10" in capsys.readouterr().out
+
+
+def test_an_unknown_name_lists_each_known_name_once(capsys):
+    """Seen while checking the README's limit of 19 unknown names: the hint
+    listed an input twice (F is a parameter and, as an input, a function of t)."""
+    names = " + ".join(f"q{i}" for i in range(20))       # past the 19 listed as findings
+    code = cli.main(["check", str(EXAMPLES / "ps3_problem1.toml"), "--output", "v_M",
+                     "--ode", f"{names} = F"])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.splitlines()) == 1, err
+    known = err.split("known names: ", 1)[1].rstrip(")\n").split(", ")
+    assert "F" in known and len(known) == len(set(known)), known

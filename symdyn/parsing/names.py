@@ -132,7 +132,7 @@ class NameTable:
         return best[0]
 
     def unknown(self, tok, ctx):
-        first = list(itertools.islice(self.names(), 41))
+        first = list(itertools.islice(dict.fromkeys(self.names()), 41))   # each name once
         known = ", ".join(first[:40]) + (", ..." if len(first) > 40 else "")
         return ctx.error(f"unknown name {tok.text!r}", tok.pos, hint=f"known names: {known}",
                          name=tok.text)
