@@ -6,13 +6,15 @@ out of every range, hostile expressions -- and raw bytes and text, and
 hostile answers for ``symdyn check --ode`` and ``--response``. Every run,
 whatever it is given, must keep the issue's promise:
 
-* it ends with exit code 0, 1 or 2 within :data:`BUDGET` seconds;
+* it ends with exit code 0, 1 or 2 within :data:`BUDGET` seconds (a
+  ``check`` refusal is 2, a wrong answer 1 with its findings on stdout);
 * a refusal is one message line per fault: no traceback, no "internal
   error", no control character reaching the terminal;
 * nothing but the requested output is written (and, on a non-zero exit,
   not even that): the folder's listing and modification times are the same
   before and after, but for the output and its figures; the problem file
   and an earlier output are unchanged;
+* a run in a process of its own stays within :data:`MEMORY` bytes;
 * nothing outside the run's folder, the templates and Python's own library
   is opened, nothing is written outside the run's folder, no program is run
   (an audit hook watches every ``open``, rename, removal and process).
@@ -528,6 +530,14 @@ def _snapshot(folder):
 
 
 EARLIER = b"an earlier sheet\n"
+#: Address space a run in a process of its own may use (a problem of this
+#: file takes under 100 MB of memory, and runs within 512 MB of address space).
+MEMORY = 2 ** 30
+
+
+def _memory_cap():
+    import resource
+    resource.setrlimit(resource.RLIMIT_AS, (MEMORY, MEMORY))
 
 
 class Run:
@@ -582,11 +592,13 @@ class Run:
         return self
 
     def subprocess(self, argv):
+        """``python -m symdyn argv`` within :data:`MEMORY` bytes of address
+        space (past them Python raises MemoryError: an internal error)."""
         env = dict(os.environ, PYTHONPATH=str(ROOT), TMPDIR=str(self.folder))
         start = time.monotonic()
         proc = subprocess.run([sys.executable, "-m", "symdyn", *map(str, argv)],
                               capture_output=True, text=True, timeout=120, env=env,
-                              cwd=self.folder)
+                              cwd=self.folder, preexec_fn=_memory_cap)
         self.took = time.monotonic() - start
         self.code, self.out, self.err = proc.returncode, proc.stdout, proc.stderr
         self.raised, self.events = [], []
