@@ -33,6 +33,7 @@ import io
 import math
 import os
 import re
+import signal
 import subprocess
 import sys
 import tempfile
@@ -42,7 +43,7 @@ from pathlib import Path
 from unittest import mock
 
 import pytest
-from hypothesis import HealthCheck, event, given, settings
+from hypothesis import HealthCheck, currently_in_test_context, event, given, settings
 from hypothesis import strategies as st
 
 from symdyn import cli
@@ -529,6 +530,25 @@ def _snapshot(folder):
     return out
 
 
+class OverBudget(BaseException):
+    """A run in this process stopped by :func:`_time_limit` (a BaseException,
+    as symdyn's own interrupts, so no ``except Exception`` swallows it)."""
+
+
+@contextlib.contextmanager
+def _time_limit(seconds):
+    """Stop a run that hangs: the test then fails instead of waiting forever."""
+    def stop(signum, frame):
+        raise OverBudget
+    old = signal.signal(signal.SIGALRM, stop)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
 EARLIER = b"an earlier sheet\n"
 #: Address space a run in a process of its own may use (a problem of this
 #: file takes under 100 MB of memory, and runs within 512 MB of address space).
@@ -579,11 +599,13 @@ class Run:
         _AUDIT.append(events)
         try:
             with mock.patch.object(cli, "_run", spy), contextlib.redirect_stdout(out), \
-                    contextlib.redirect_stderr(err):
+                    contextlib.redirect_stderr(err), _time_limit(2 * BUDGET):
                 try:
                     code = cli.main([str(a) for a in argv])
                 except SystemExit as exc:           # argparse: a usage error
                     code = exc.code
+        except OverBudget:
+            code, raised = "stopped: over the time budget", []
         finally:
             _AUDIT.pop()
         self.took = time.monotonic() - start
@@ -596,11 +618,14 @@ class Run:
         space (past them Python raises MemoryError: an internal error)."""
         env = dict(os.environ, PYTHONPATH=str(ROOT), TMPDIR=str(self.folder))
         start = time.monotonic()
-        proc = subprocess.run([sys.executable, "-m", "symdyn", *map(str, argv)],
-                              capture_output=True, text=True, timeout=120, env=env,
-                              cwd=self.folder, preexec_fn=_memory_cap)
+        try:
+            proc = subprocess.run([sys.executable, "-m", "symdyn", *map(str, argv)],
+                                  capture_output=True, text=True, timeout=2 * BUDGET, env=env,
+                                  cwd=self.folder, preexec_fn=_memory_cap)
+            self.code, self.out, self.err = proc.returncode, proc.stdout, proc.stderr
+        except subprocess.TimeoutExpired as exc:
+            self.code, self.out, self.err = "killed: over the time budget", "", str(exc.stderr)
         self.took = time.monotonic() - start
-        self.code, self.out, self.err = proc.returncode, proc.stdout, proc.stderr
         self.raised, self.events = [], []
         return self
 
@@ -608,7 +633,8 @@ class Run:
         """The issue's promise; ``writes``: the file names a success may write
         (the output, and its figures for Markdown); ``refusals``: the exit
         codes of a refusal (``check`` exits 1 for a wrong answer)."""
-        event(f"exit {self.code}")          # --hypothesis-show-statistics counts them
+        if currently_in_test_context():       # --hypothesis-show-statistics counts them
+            event(f"exit {self.code}")
         report = f"exit {self.code} after {self.took:.1f} s\nstderr: {self.err!r}\n" \
                  f"problem: {self.data[:3000]!r}"
         assert self.code in (0, 1, 2), report
