@@ -42,7 +42,6 @@ import tomllib
 from pathlib import Path
 from unittest import mock
 
-import pytest
 from hypothesis import HealthCheck, currently_in_test_context, event, given, settings
 from hypothesis import strategies as st
 
@@ -138,8 +137,8 @@ def _grammar(atoms):
         return st.one_of(
             st.tuples(inner, st.sampled_from("+-*/"), inner).map(lambda p: f"({p[0]}{p[1]}{p[2]})"),
             st.tuples(inner, st.sampled_from(["**", "^"]),
-                      st.integers(-2000, 2000)).map(lambda p: f"{p[0]}{p[1]}{p[2]}"),
-            st.tuples(inner, st.sampled_from(["**", "^"]), inner).map(lambda p: f"{p[0]}{p[1]}{p[2]}"),
+                      st.integers(-2000, 2000).map(str)).map("".join),
+            st.tuples(inner, st.sampled_from(["**", "^"]), inner).map("".join),
             st.tuples(st.sampled_from(FUNCS), inner).map(lambda p: f"{p[0]}({p[1]})"),
             st.tuples(inner, inner).map(lambda p: f"{p[0]} {p[1]}"),       # implicit product
             inner.map(lambda x: f"-{x}"))
@@ -430,7 +429,8 @@ def _edited(draw, text, output):
             text = re.sub(r"\d", lambda m: str(draw(st.integers(0, 9))), text, count=1)
         elif op == "notation":
             text = draw(st.sampled_from([
-                text.replace(f"{output}''", f"d^2{output}/dt^2").replace(f"{output}'", f"d{output}/dt"),
+                text.replace(f"{output}''", f"d^2{output}/dt^2").replace(
+                    f"{output}'", f"d{output}/dt"),
                 text.replace(f"{output}''", f"D^2 {output}").replace(f"{output}'", f"D {output}"),
                 text.replace(f"{output}'", rf"\frac{{d{output}}}{{dt}}"),
                 text.replace(output, f"{output}(t)"), text.replace("*", " "),
@@ -500,8 +500,8 @@ def _audit_faults(events, folder):
                        [ROOT / "templates", ROOT / "symdyn", sys.prefix, sys.base_prefix,
                         *[p for p in sys.path if p]]]
     faults = []
-    for event, args in events:
-        if event == "open":
+    for name, args in events:
+        if name == "open":
             path, mode, flags = args
             if isinstance(path, int):
                 continue
@@ -509,16 +509,16 @@ def _audit_faults(events, folder):
                 (isinstance(flags, int) and flags & _WRITE_FLAGS)
             if not _inside(path, here if writes else readable):
                 faults.append(f"{'wrote' if writes else 'read'} {path}")
-        elif event in ("os.mkdir", "os.chmod", "os.utime") and isinstance(args[0], int):
+        elif name in ("os.mkdir", "os.chmod", "os.utime") and isinstance(args[0], int):
             continue
-        elif event in ("os.rename", "os.remove", "os.rmdir", "os.mkdir", "os.truncate",
+        elif name in ("os.rename", "os.remove", "os.rmdir", "os.mkdir", "os.truncate",
                        "os.symlink", "os.link", "os.chmod", "os.chown", "os.utime",
                        "shutil.rmtree", "shutil.copyfile"):
             paths = [a for a in args[:2] if isinstance(a, (str, bytes, os.PathLike))]
             if not all(_inside(p, here) for p in paths):
-                faults.append(f"{event} {paths}")
+                faults.append(f"{name} {paths}")
         else:
-            faults.append(f"{event} {str(args)[:80]}")
+            faults.append(f"{name} {str(args)[:80]}")
     return faults
 
 
@@ -693,6 +693,28 @@ def _check(data, output, flag, answer, *, sub=False):
         return run
     finally:
         run.close()
+
+
+def test_the_audit_sees_what_a_run_does_outside_its_folder():
+    """The watch of test_hostile_*: a read and a write outside the run's
+    folder, a rename out of it and a program run are all seen."""
+    with tempfile.TemporaryDirectory() as here, tempfile.TemporaryDirectory() as there:
+        inside, outside = Path(here) / "a", Path(there) / "b"
+        inside.write_text("x")
+        _audit_on()
+        events = []
+        _AUDIT.append(events)
+        try:
+            outside.write_text("x")
+            outside.read_text()
+            inside.read_text()
+            os.replace(inside, Path(there) / "c")
+            subprocess.run(["true"], check=False)
+        finally:
+            _AUDIT.pop()
+        faults = _audit_faults(events, here)
+    assert [f.split()[0] for f in faults] == ["wrote", "read", "os.rename",
+                                              "subprocess.Popen"], faults
 
 
 # --- the fuzz tests ------------------------------------------------------------------
