@@ -42,6 +42,7 @@ import tomllib
 from pathlib import Path
 from unittest import mock
 
+import pytest
 from hypothesis import HealthCheck, currently_in_test_context, event, given, settings
 from hypothesis import strategies as st
 
@@ -805,3 +806,35 @@ def test_an_unknown_name_lists_each_known_name_once(capsys):
     assert code == 2 and len(err.splitlines()) == 1, err
     known = err.split("known names: ", 1)[1].rstrip(")\n").split(", ")
     assert "F" in known and len(known) == len(set(known)), known
+
+
+@pytest.mark.parametrize("answer, words", [
+    ("-1e3**M**8", "1000**(M**8) is too large"),
+    ("(1/1000)**(M**8)*v_M' = F", "1000**(-M**8) is too small"),
+    ("M**M**M*v_M' + b*v_M = F", "M**(M**M) is too large"),
+])
+def test_an_answer_whose_numbers_explode_with_the_values_is_refused(capsys, answer, words):
+    """Found by test_hostile_answers_to_check: ``-1e3**M**8`` with M = 5 was
+    built exactly (1000^390625, 1.2 million digits) before its size was
+    checked, and sympy gave up printing it: an internal error."""
+    start = time.monotonic()
+    code = cli.main(["check", str(EXAMPLES / "ps3_problem1.toml"), "--output", "v_M",
+                     f"--ode={answer}"])
+    err = capsys.readouterr().err
+    assert time.monotonic() - start < 5
+    assert code == 2 and len(err.splitlines()) == 1, err
+    assert "with the problem's values" in err and words in err, err
+
+
+def test_a_response_nested_past_any_input_is_checked_quickly(capsys):
+    """Found by test_check_with_hostile_problem_files: ``sin(sin(...(t)))``
+    40 deep as a response to Problem 1 (v_M = 5 - 5 e^{-2t/5}) did not end:
+    its exponentials were looked for by rewriting it in exp(). It starts at
+    0 like the right one, with the slope 1 (the right one: 10/M = 2)."""
+    answer = "sin(" * 40 + "t" + ")" * 40
+    start = time.monotonic()
+    code = cli.main(["check", str(EXAMPLES / "ps3_problem1.toml"), "--output", "v_M",
+                     "--response", answer])
+    out = capsys.readouterr().out
+    assert time.monotonic() - start < 10
+    assert code == 1 and "[initial_slope]" in out and "it should be 2" in out, out

@@ -23,6 +23,7 @@ import random
 import sympy
 
 from ..errors import ExpressionError, SolveError
+from ..parsing.bounds import input_cost
 from ..parsing.expressions import (KNOWN_FUNCTIONS, TIME, UnknownNameError, linear_terms,
                                    parse_expression, parse_ode)
 from ..solution.response import NumericResponse, exp_poly_terms
@@ -172,7 +173,11 @@ def _sampler(problem, symbols):
 
 
 def _modes(expr, vals):
-    """``{exponent: (its value, P(t))}`` of ``expr = sum P(t) e^{a t}``, or None."""
+    """``{exponent: (its value, P(t))}`` of ``expr = sum P(t) e^{a t}``, or None
+    (None too for an expression past the limits of an input, such as
+    ``sin(sin(...(t)))``: rewriting it in exponentials would never end)."""
+    if input_cost(expr, t) is not None:
+        return None
     try:
         return {a: (as_number(as_text(a).xreplace(vals)), p)
                 for a, p in exp_poly_terms(expr).items()}

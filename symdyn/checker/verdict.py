@@ -191,8 +191,8 @@ def check_numbers(expr, problem, what):
     ------
     ExpressionError
     """
-    try:
-        check_constants(expr.xreplace(problem.substitutions))
+    try:        # the values are not put in first: 1000^(M^8) would be built exactly
+        check_constants(expr, problem.substitutions)
     except OutOfRange as exc:
         raise ExpressionError(f"{what}: with the problem's values, {exc}") from None
 

@@ -197,7 +197,7 @@ def _log_abs(v):
     return -math.inf if v == 0 else float(mpmath.log(abs(v)))
 
 
-def _power(b, x, e):
+def _power(b, x, e, tiny=False):
     if b == 0:
         if mpmath.re(x) > 0:
             return mpmath.mpf(0)
@@ -205,6 +205,8 @@ def _power(b, x, e):
     grow = float(mpmath.re(x)) * _log_abs(b) + abs(float(mpmath.im(x))) * math.pi
     if grow > _LOG_MAX:
         raise OutOfRange(e)
+    if tiny and grow < -_LOG_MAX:
+        raise OutOfRange(e, f"{_short(e)} is too small (its magnitude is below 1e-308)")
     return mpmath.power(b, x)
 
 
@@ -222,7 +224,12 @@ _UNARY = {
 }
 
 
-def _evaluate(e, memo):
+#: The context of an evaluation: the symbols that have values (in ``memo``),
+#: and whether a power's magnitude below 1/MAX_MAGNITUDE is refused too.
+_PLAIN = (frozenset(), False)
+
+
+def _evaluate(e, memo, ctx=_PLAIN):
     got = memo.get(e)
     if got is not None:
         return got
@@ -239,18 +246,19 @@ def _evaluate(e, memo):
         v = mpmath.mpf(sympy.Float(e.evalf(_DIGITS), _DIGITS)._mpf_)
     elif e.is_Number:                    # oo, zoo, nan
         raise OutOfRange(e, f"{_short(e)} is not a finite number")
-    elif e.is_Symbol or e.free_symbols:
+    elif e.is_Symbol or (e.free_symbols and not e.free_symbols <= ctx[0]):
         raise TypeError(f"{_short(e)} is not a number")
     elif e.is_Add:
-        v = mpmath.fsum([_evaluate(a, memo) for a in e.args])
+        v = mpmath.fsum([_evaluate(a, memo, ctx) for a in e.args])
     elif e.is_Mul:
         v = mpmath.mpf(1)
         for a in e.args:
-            v = _check(v * _evaluate(a, memo), e)
+            v = _check(v * _evaluate(a, memo, ctx), e)
     elif e.is_Pow:
-        v = _power(_evaluate(e.base, memo), _evaluate(e.exp, memo), e)
+        v = _power(_evaluate(e.base, memo, ctx), _evaluate(e.exp, memo, ctx), e,
+                   ctx[1])
     elif len(e.args) == 1 and (e.func in _UNARY or e.func in (sympy.log, sympy.Abs)):
-        x = _evaluate(e.args[0], memo)
+        x = _evaluate(e.args[0], memo, ctx)
         if e.func in (sympy.exp, sympy.sinh, sympy.cosh):
             _exp_like(x, e)
         elif e.func in (sympy.sin, sympy.cos, sympy.tan):
@@ -264,7 +272,7 @@ def _evaluate(e, memo):
         else:
             v = _UNARY[e.func](x)
     else:           # another function (Ei, erf, gamma...) of bounded arguments
-        args = [_evaluate(a, memo) for a in e.args]
+        args = [_evaluate(a, memo, ctx) for a in e.args]
         value = e.func(*[sympy.Float(str(a.real), _DIGITS) + sympy.I * sympy.Float(
             str(a.imag), _DIGITS) if isinstance(a, mpmath.mpc) else sympy.Float(str(a), _DIGITS)
             for a in args]).evalf(_DIGITS)
@@ -298,19 +306,36 @@ def number(expr, digits=_DIGITS):
     return complex(mp_value(expr, digits))
 
 
-def check_constants(expr):
+def check_constants(expr, values=None):
     """Raise :class:`OutOfRange` when a constant part of ``expr`` (a part
-    without symbols) has no value within :data:`MAX_MAGNITUDE`."""
+    without symbols) has no value within :data:`MAX_MAGNITUDE`.
+
+    With ``values`` (``{symbol: number}``), a part whose symbols all have
+    values counts as constant, evaluated with the values in place of the
+    symbols -- before they are put in, which exact arithmetic would do digit
+    by digit (``1000^(M^8)`` with M = 5 has 1.2 million digits); a power
+    whose magnitude falls below 1e-308 is then refused too.
+
+    >>> M = sympy.Symbol("M")
+    >>> check_constants(1000 ** (M ** 8), {M: 5})
+    Traceback (most recent call last):
+    ...
+    symdyn.parsing.bounds.OutOfRange: 1000**(M**8) is too large (its magnitude passes 1e308)
+    """
     memo, seen = {}, set()
+    known = frozenset(values or ())
+    ctx = (known, bool(values))
     stack = [_basic(expr)]
     with mpmath.workdps(_DIGITS):
+        for s, v in (values or {}).items():
+            memo[s] = _evaluate(_basic(v), memo)
         while stack:
             e = stack.pop()
             if e in seen or (not e.args and not e.is_Number):
                 continue
             seen.add(e)
-            if not e.free_symbols:
-                _evaluate(e, memo)
+            if e.free_symbols <= known:
+                _evaluate(e, memo, ctx)
                 continue
             stack.extend(e.args)
 
