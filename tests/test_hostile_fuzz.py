@@ -826,15 +826,25 @@ def test_an_answer_whose_numbers_explode_with_the_values_is_refused(capsys, answ
     assert "with the problem's values" in err and words in err, err
 
 
-def test_a_response_nested_past_any_input_is_checked_quickly(capsys):
+NESTED = "sin(" * 40 + "t" + ")" * 40
+
+
+@pytest.mark.parametrize("flag, answer, finding", [
+    ("--response", NESTED, "[initial_slope]"),
+    ("--ode", f"5*v_M' + 2*v_M = {NESTED}", "[forcing]"),
+])
+def test_an_answer_nested_past_any_input_is_checked_quickly(capsys, flag, answer, finding):
     """Found by test_check_with_hostile_problem_files: ``sin(sin(...(t)))``
     40 deep as a response to Problem 1 (v_M = 5 - 5 e^{-2t/5}) did not end:
-    its exponentials were looked for by rewriting it in exp(). It starts at
-    0 like the right one, with the slope 1 (the right one: 10/M = 2)."""
-    answer = "sin(" * 40 + "t" + ")" * 40
+    its exponentials were looked for by rewriting it in exp() (so, found
+    next by hand, did the same right-hand side of the ODE). The response
+    starts at 0 like the right one, with the slope 1 (the right one: 10/M =
+    2); the right-hand side is not the step F = 10."""
     start = time.monotonic()
     code = cli.main(["check", str(EXAMPLES / "ps3_problem1.toml"), "--output", "v_M",
-                     "--response", answer])
+                     flag, answer])
     out = capsys.readouterr().out
     assert time.monotonic() - start < 10
-    assert code == 1 and "[initial_slope]" in out and "it should be 2" in out, out
+    assert code == 1 and out.count("\n- ") == 1 and finding in out, out
+    if flag == "--response":
+        assert "it should be 2" in out

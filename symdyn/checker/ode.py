@@ -35,6 +35,7 @@ import sympy
 
 from ..derivation.analysis import analyze
 from ..errors import ExpressionError, SolveError, SymdynError
+from ..parsing.bounds import input_cost
 from ..parsing.expressions import TIME, linear_terms, parse_ode
 from ..solution.response import exp_poly_terms
 from .response import RESPONSE_TOLERANCE, check_response
@@ -120,8 +121,8 @@ def _lift(f, basis):
     """Read the explicit right-hand side ``f`` as ``sum c[key] * basis[key]``:
     ``{key: c}``, or None when it is no such combination (or not one only)."""
     target = _distribution(f)
-    if target is None or not basis:
-        return None
+    if target is None or not basis or input_cost(target[0], t) is not None:
+        return None         # (past an input's limits, as sin(sin(...(t))), it is none)
     keys = list(basis)
     cs = sympy.symbols(f"c0:{len(keys)}", cls=sympy.Dummy)
     smooth, imp = _input_terms([basis[k] for k in keys], cs)
