@@ -848,3 +848,24 @@ def test_an_answer_nested_past_any_input_is_checked_quickly(capsys, flag, answer
     assert code == 1 and out.count("\n- ") == 1 and finding in out, out
     if flag == "--response":
         assert "it should be 2" in out
+
+
+def test_a_symbolic_solve_too_long_to_simplify_is_given_in_numbers(tmp_path):
+    """Found by the fuzzer: the lever example driven by t sin 2t spent minutes
+    cancelling six-parameter constants. The response in numbers stands, the
+    one in symbols is refused at once with the reason."""
+    import time
+    from symdyn.model.problem import load_problem
+    from symdyn.solution.solve import solve
+    text = (ROOT / "examples" / "lever_two_masses.toml").read_text().replace(
+        'kind = "force_source"\nname = "F"\nnodes = ["g", "1"]\n',
+        'kind = "force_source"\nname = "F"\nnodes = ["g", "1"]\ninput = "expression"\n'
+        'expression = "t*sin(2*t)"\n')
+    assert 'expression = "t*sin(2*t)"' in text
+    path = tmp_path / "lever.toml"
+    path.write_text(text)
+    t0 = time.monotonic()
+    sol = solve(load_problem(path))
+    assert time.monotonic() - t0 < 60
+    for res in sol.outputs.values():
+        assert res.response is not None

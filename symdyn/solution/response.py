@@ -146,6 +146,10 @@ def particular_solution(coeffs, forcing):
     return yp
 
 
+#: The largest constant of a response in symbols, in operations before it is
+#: cancelled (the examples' largest is some hundreds).
+MAX_SYMBOLIC_CONSTANT_OPS = 1500
+
 #: The most digits the fit of the constants works with (an order-80 chain).
 MAX_FIT_DIGITS = 720
 
@@ -156,6 +160,15 @@ def _fit(roots, rows, rhs, symbolic):
     n = len(rhs)
     if roots.exact:
         sol = sympy.Matrix(rows).LUsolve(sympy.Matrix(rhs))
+        if symbolic:
+            # bounded work: cancelling a constant of thousands of operations in
+            # several parameters can run for minutes (the response is then in
+            # numbers only, and the sheet says why)
+            size = max((sympy.count_ops(x) for x in sol), default=0)
+            if size > MAX_SYMBOLIC_CONSTANT_OPS:
+                raise NoClosedForm(f"the constants in the symbols are too long to simplify "
+                                   f"({size} operations, more than "
+                                   f"{MAX_SYMBOLIC_CONSTANT_OPS})")
         return [sympy.radsimp(sympy.cancel(x)) if not symbolic else sympy.factor(sympy.cancel(x))
                 for x in sol]
     # numeric roots: one LU solve in extended precision (the matrix is a
