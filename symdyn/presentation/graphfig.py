@@ -1,187 +1,492 @@
 """The linear graph's figure: its geometry and its drawing.
 
 The geometry is computed once (:func:`graph_layout`) and drawn twice: as
-SVG (:mod:`symdyn.presentation.svg`, beside the Markdown sheet) and as TikZ by the LaTeX
-template, which only places the numbers it is given. Each domain's
-subgraph is drawn over its own ground plane; the nodes stand in a row
-above it, every branch is an arc (or, to ground, a drop) with an arrow in
-the positive direction of its through variable, and sources are drawn as
-circles.
+SVG (beside the Markdown sheet) and as TikZ by the LaTeX template, which
+only places the numbers it is given. Both draw at the same scale
+(``unit_cm``) with the same font sizes (``label_pt``, ``small_pt``), so the
+label boxes measured here hold in both.
+
+As in Rowell and Wormley's figures, each domain's subgraph stands over its
+own ground line: the nodes are dots in a row, a branch to ground is a
+vertical drop (several drops from one node fan out side by side), and a
+branch between two nodes is an arc above the row, arcs whose spans overlap
+taking different heights (an interval colouring), so no branch runs along
+another or through a node it does not join. A two-port's two branches are
+joined by a dashed link marked with its law and modulus. Every label is
+placed greedily at the first of a few candidate positions whose box is
+clear of all branches, nodes and labels; if some label finds none, the
+whole figure is laid out again with more room. Subgraphs too wide for the
+page together go on two rows; nothing is shrunk.
 """
 
 from __future__ import annotations
 
 import math
 
-
 from ..model.domains import Role, is_ground
-from .svg import Canvas, Run, math_runs
+from .latex import latex, name_latex, port_latex
+from .svg import Canvas, Run, math_runs, text_width
 
-__all__ = ["graph_layout", "graph_svg"]
+__all__ = ["graph_layout", "graph_svg", "label_size", "branch_polyline"]
 
-NODE_GAP = 2.6
-DROP_GAP = 1.3          # between branches that drop from one node to ground
-HEIGHT = 2.0
-ARROW = 0.45            # half the length of a branch's direction arrow
-BOX = 0.16              # half the side of a two-port's box
+UNIT_CM = 0.7               # one layout unit on the page
+UNIT_PT = UNIT_CM / 2.54 * 72.27
+LABEL_PT = 10.0             # branch labels (\small of the 11pt body)
+SMALL_PT = 9.0              # node names, grounds, links (\footnotesize)
+PAGE_CM = 16.0              # the text width (A4, 2.2 cm margins) less a little
+ROW = 2.8                   # height of the node row above its ground line
+DROP_GAP = 0.9              # least distance between two drops of one node
+NODE_GAP = 2.0              # least distance between two nodes
+ARC0, ARC_STEP = 0.8, 0.8   # apex height of the lowest arc, and per level
+ARROW = 0.3                 # half the length of a branch's direction arrow
+BOX = 0.16                  # half the side of a two-port's box
+SOURCE_R = 0.2              # a source's circle
+DOT_R = 0.09                # a node's dot (2pt)
+PAD = 0.05                  # clearance kept around a label's box
+LINK_Y = 0.8                # height of a two-port's link above the ground line
+
+
+def label_size(tex, pt):
+    """``(width, height)`` of a label's box in layout units (with padding)."""
+    runs = math_runs(tex)
+    w = text_width(runs, pt) * 1.15 / UNIT_PT
+    sub = max((-r.level for r in runs if r.level < 0), default=0)
+    h = pt * (1.0 + 0.3 * sub) / UNIT_PT
+    return w + 2 * PAD, h + 2 * PAD
+
+
+def _cubic(p0, c1, c2, p1, n=24):
+    out = []
+    for i in range(n + 1):
+        t = i / n
+        a, b, c, d = (1 - t) ** 3, 3 * t * (1 - t) ** 2, 3 * t * t * (1 - t), t ** 3
+        out.append((a * p0[0] + b * c1[0] + c * c2[0] + d * p1[0],
+                    a * p0[1] + b * c1[1] + c * c2[1] + d * p1[1]))
+    return out
+
+
+def branch_polyline(e, n=24):
+    """The points of an edge of the layout as drawn (arcs sampled)."""
+    if e["curved"]:
+        (p0, p1), (c1, c2) = e["points"], e["controls"]
+        return _cubic(p0, c1, c2, p1, n)
+    return [tuple(p) for p in e["points"]]
+
+
+def _seg_hits_box(p, q, box):
+    """Does segment pq meet the rectangle (x0, y0, x1, y1)? (Liang-Barsky)"""
+    x0, y0, x1, y1 = box
+    t0, t1 = 0.0, 1.0
+    dx, dy = q[0] - p[0], q[1] - p[1]
+    for pp, qq in ((-dx, p[0] - x0), (dx, x1 - p[0]), (-dy, p[1] - y0), (dy, y1 - p[1])):
+        if pp == 0:
+            if qq < 0:
+                return False
+        else:
+            r = qq / pp
+            if pp < 0:
+                t0 = max(t0, r)
+            else:
+                t1 = min(t1, r)
+            if t0 > t1:
+                return False
+    return True
+
+
+def _boxes_meet(a, b):
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+class _Placer:
+    """Greedy label placement against lines, discs and placed boxes."""
+
+    def __init__(self):
+        self.lines, self.boxes = [], []
+
+    def add_line(self, pts):
+        self.lines.extend(zip(pts, pts[1:]))
+
+    def add_box(self, box):
+        self.boxes.append(box)
+
+    def free(self, box):
+        return not any(_boxes_meet(box, b) for b in self.boxes) and \
+            not any(_seg_hits_box(p, q, box) for p, q in self.lines)
+
+    def place(self, size, candidates):
+        """The centre of the first free candidate (``(dx, dy)`` say where the
+        box lies from its anchor: -1 left/below, 0 centred, +1 right/above)."""
+        w, h = size
+        for (ax, ay), (sx, sy) in candidates:
+            cx, cy = ax + sx * w / 2, ay + sy * h / 2
+            box = (cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2)
+            if self.free(box):
+                self.add_box(box)
+                return [cx, cy], True
+        (ax, ay), (sx, sy) = candidates[0]
+        return [ax + sx * w / 2, ay + sy * h / 2], False
+
+
+def _label_tex(b):
+    return name_latex(b.name) if b.port is None else port_latex(b.element.name, b.port)
+
+
+def _link_tex(el):
+    law = "TF" if el.law.value == "transformer" else "GY"
+    mod = latex(el.modulus, fold_short_frac=True) if el.modulus is not None else ""
+    tex = f"{name_latex(el.name)}\\;\\mathrm{{{law}}}"
+    return f"{tex}\\;{mod}" if mod and "\\frac" not in mod else tex
+
+
+def _components(lg):
+    import networkx as nx
+    und = lg.graph.to_undirected(as_view=True)
+    comps, seen = [], set()
+    for b in lg.branches:
+        if b.tail not in seen:
+            comp = nx.node_connected_component(und, b.tail)
+            seen |= comp
+            comps.append(comp)
+    return comps
+
+
+def _partner(lg, b):
+    return next(x for x in lg.branches if x.element is b.element and x.port == 3 - b.port)
+
+
+def _top(b):
+    return b.head if is_ground(b.tail) else b.tail
 
 
 def graph_layout(lg):
     """Positions of nodes, branches and labels (plain numbers)."""
-    import networkx as nx
+    for room in (1.0, 1.3, 1.7, 2.2, 3.0):
+        lay, ok = _layout(lg, room)
+        if ok:
+            break
+    return lay
 
-    comps = []
-    seen = set()
-    for b in lg.branches:          # components in declaration order
-        if b.tail in seen:
-            continue
-        comp = nx.node_connected_component(lg.graph.to_undirected(as_view=True), b.tail)
-        seen |= comp
-        comps.append(comp)
-    nodes, edges, planes = {}, [], []
-    x0 = 0.0
-    drops = {}
-    for b in lg.branches:
-        for n, m in ((b.tail, b.head), (b.head, b.tail)):
-            if is_ground(m) and not is_ground(n):
-                drops[n] = drops.get(n, 0) + 1
-    gap = max(NODE_GAP, DROP_GAP * max(drops.values(), default=1) + 1.2)
-    for comp in comps:
+
+def _layout(lg, room):
+    comps = _components(lg)
+    comp_of = {n: i for i, c in enumerate(comps) for n in c}
+    sizes = {b.name: label_size(_label_tex(b), LABEL_PT) for b in lg.branches}
+
+    def side(b):           # where a port's partner lies: -1 left, +1 right, 0 neither
+        if b.port is None:
+            return 0
+        o = _partner(lg, b)
+        ca, co = comp_of[b.tail], comp_of[o.tail]
+        return (co > ca) - (co < ca) if ca != co else (1 if b.port == 1 else -1)
+
+    # the nodes of each component in a row; ground drops per node
+    rows, drops = [], {}
+    for ci, comp in enumerate(comps):
         order = []
         for b in lg.branches:
             for n in (b.tail, b.head):
                 if n in comp and not is_ground(n) and n not in order:
                     order.append(n)
-        ground = next(n for n in comp if is_ground(n))
+        key = {n: 0 for n in order}
+        for b in lg.branches:
+            if b.port is not None and comp_of[b.tail] == ci and (is_ground(b.tail) or
+                                                                 is_ground(b.head)):
+                o = _partner(lg, b)
+                if comp_of[o.tail] != ci:
+                    key[_top(b)] = side(b)
+        order.sort(key=lambda n: key[n])
+        rows.append(order)
+        for b in lg.branches:
+            if b.tail in comp and (is_ground(b.tail) or is_ground(b.head)):
+                drops.setdefault(_top(b), []).append(b)
+    for n, bs in drops.items():
+        bs.sort(key=side)
+
+    # offsets of each node's drops, and the room they take either side
+    offs, extent = {}, {}
+    for n, bs in drops.items():
+        pos = [0.0]
+        for b in bs[:-1]:
+            pos.append(pos[-1] + max(DROP_GAP, sizes[b.name][0] + 0.45) * room)
+        mid = pos[len(pos) // 2] if len(pos) % 2 else pos[-1] / 2   # odd: one straight down
+        offs[n] = [p - mid for p in pos]
+        extent[n] = (mid + 0.4, pos[-1] - mid + sizes[bs[-1].name][0] + 0.45)
+    nodes, planes, x0 = {}, [], 0.0
+    groups = []
+    for ci, order in enumerate(rows):
+        ground = next(n for n in comps[ci] if is_ground(n))
+        row_y = max([ROW] + [max(_fan(offs[n])) + 1.8 for n in order if n in offs])
+        x = x0 + extent.get(order[0], (0.4, 0.4))[0] + 0.3 if order else x0
         for i, n in enumerate(order):
-            nodes[n] = (x0 + gap * (i + 0.5), HEIGHT)
-        width = gap * max(len(order), 1)
-        planes.append({"x1": x0, "x2": x0 + width, "y": 0.0,
-                       "domain": ground.split(":", 1)[1]})
-        nodes[ground] = None
-        x0 += width + 1.4
-    # branches
-    to_ground = {}
-    between = {}
-    for b in lg.branches:
-        a, c = b.tail, b.head
-        if is_ground(a) or is_ground(c):
-            top = c if is_ground(a) else a
-            to_ground.setdefault(top, []).append(b)
-        else:
-            key = tuple(sorted((a, c), key=lambda n: nodes[n][0]))
-            between.setdefault(key, []).append(b)
-    for top, bs in to_ground.items():
-        x, y = nodes[top]
-        k = len(bs)
-        for j, b in enumerate(bs):
-            dx = (j - (k - 1) / 2) * DROP_GAP
-            up = b.head == top
-            down_pts = [(x, y), (x + dx, y), (x + dx, 0.0)] if dx else [(x, y), (x, 0.0)]
-            pts = down_pts[::-1] if up else down_pts
-            edges.append(_edge(b, pts, (x + dx, y / 2), (x, y)))
-    for (a, c), bs in between.items():
-        (xa, ya), (xc, yc) = nodes[a], nodes[c]
-        span = abs(xc - xa) / gap
-        k = len(bs)
-        for j, b in enumerate(bs):
-            bend = (j - (k - 1) / 2) * 0.9 + (0.45 * (span - 1) if span > 1 else 0)
-            mid = ((xa + xc) / 2, ya + bend)
-            start, end = ((xa, ya), (xc, yc)) if b.tail == a else ((xc, yc), (xa, ya))
-            ctrl = (mid[0], ya + 2 * bend)
-            edges.append(_edge(b, [start, ctrl, end], mid, None, curved=True))
-    node_list = [{"name": n, "x": p[0], "y": p[1]} for n, p in nodes.items() if p]
-    width = x0 - 1.4
-    # each two-port drawn between its two ports: a dashed link over the top
+            if i:
+                prev = order[i - 1]
+                x += max(NODE_GAP * room, extent.get(prev, (0, 0.5))[1] +
+                         extent.get(n, (0.5, 0))[0] + 0.3)
+            nodes[n] = [x, row_y]
+        x1 = x + (extent.get(order[-1], (0, 0.6))[1] if order else 1.0) + 0.3
+        groups.append((x0, x1))
+        planes.append({"x1": x0, "x2": x1, "y": 0.0, "domain": ground.split(":", 1)[1],
+                       "tex": f"g\\;(\\mathrm{{{ground.split(':', 1)[1]}}})"})
+        x0 = x1 + 1.2
+    # a two-port's link between two neighbouring drops needs room for its mark
+    _widen_links(lg, nodes, planes, groups, drops, offs)
+    # two rows when the subgraphs together are too wide for the page
+    shift = {i: (0.0, 0.0) for i in range(len(rows))}
+    height = _row_height(lg, nodes, room)
+    if len(rows) > 1 and (groups[-1][1] + 1.0) * UNIT_CM > PAGE_CM:
+        half = (groups[-1][1]) / 2
+        split = next((i for i, g in enumerate(groups) if g[1] > half and i), len(rows) - 1)
+        split = max(split, 1)
+        dx = groups[split][0]
+        for i in range(split, len(rows)):
+            shift[i] = (-dx, -(height + 1.3))
+    for ci, order in enumerate(rows):
+        sx, sy = shift[ci]
+        for n in order:
+            nodes[n] = [nodes[n][0] + sx, nodes[n][1] + sy]
+        planes[ci]["x1"] += sx
+        planes[ci]["x2"] += sx
+        planes[ci]["y"] += sy
+
+    edges, ports = [], {}
+    drops_of = {b.name for bs in drops.values() for b in bs}
+    ground_y = {n: planes[comp_of[n]]["y"] for n in nodes}
+    for n, bs in drops.items():
+        x, y = nodes[n]
+        g = ground_y[n]
+        depth = _fan(offs[n])  # as when the row was raised
+        for b, dx, dep in zip(bs, offs[n], depth):
+            pts = [(x, y), (x + dx, y - dep), (x + dx, g)] if abs(dx) > 1e-9 else \
+                [(x, y), (x, g)]
+            if b.head == n:
+                pts = pts[::-1]
+            top_v = y - dep
+            mid = (x + dx, (top_v + g) / 2)
+            edges.append(_edge(b, pts, mid, (0.0, 1.0 if b.head == n else -1.0)))
+            ports[b.name] = (x + dx, g + LINK_Y)
+    # arcs: levels by interval colouring, shortest spans first
+    arcs = [b for b in lg.branches if not (is_ground(b.tail) or is_ground(b.head))]
+    arcs.sort(key=lambda b: (abs(nodes[b.tail][0] - nodes[b.head][0]),
+                             lg.branches.index(b)))
+    taken, height = [], {}
+    for b in arcs:
+        (xa, ya), (xc, _) = nodes[b.tail], nodes[b.head]
+        lo, hi = min(xa, xc), max(xa, xc)
+        level = 0
+        while any(lv == level and lo < h2 - 1e-9 and l2 < hi - 1e-9 for l2, h2, lv in taken):
+            level += 1
+        taken.append((lo, hi, level))
+        h = (ARC0 + ARC_STEP * level) * room ** 0.5
+        height[b.name] = max(h, sizes[b.name][1] + 0.45 + ARC_STEP * level) if level else h
+    # at each node, the arcs leaving to one side leave the steeper the higher
+    # they rise, so arcs sharing a node part there instead of running together
+    ends = {}
+    for b in arcs:
+        for n, m in ((b.tail, b.head), (b.head, b.tail)):
+            ends.setdefault((n, nodes[m][0] > nodes[n][0]), []).append(b.name)
+    slope = {}
+    for key, names in ends.items():
+        names.sort(key=lambda nm: height[nm])
+        for i, nm in enumerate(names):
+            angle = math.radians(20 + 68 * (i + 1) / (len(names) + 1))
+            slope[key[0], nm] = math.tan(angle)
+    for b in arcs:
+        (xa, ya), (xc, _) = nodes[b.tail], nodes[b.head]
+        big = 4 / 3 * height[b.name]
+        s = 1.0 if xc > xa else -1.0
+        ka, kc = big / slope[b.tail, b.name], big / slope[b.head, b.name]
+        fit = min(1.0, 0.9 * abs(xc - xa) / (ka + kc))
+        c1, c2 = (xa + s * ka * fit, ya + big), (xc - s * kc * fit, ya + big)
+        mid = ((xa + 3 * c1[0] + 3 * c2[0] + xc) / 8, ya + height[b.name])
+        e = _edge(b, [(xa, ya), (xc, ya)], mid, (s, 0.0))
+        e["curved"], e["controls"] = True, [list(c1), list(c2)]
+        edges.append(e)
+        ports[b.name] = mid
+
+    # labels, greedily: first everything that is drawn, then the labels
+    pl = _Placer()
+    for e in edges:
+        pl.add_line(branch_polyline(e))
+        mx, my = e["mid"]
+        r = SOURCE_R if e["kind"] == "source" else BOX if e["kind"] == "two_port" else 0.08
+        pl.add_box((mx - r, my - r, mx + r, my + r))
+    for p in planes:
+        pl.add_line([(p["x1"], p["y"]), (p["x2"], p["y"])])
+    for x, y in nodes.values():
+        pl.add_box((x - DOT_R, y - DOT_R, x + DOT_R, y + DOT_R))
     couplings = []
-    mids = {e["name"]: e["mid"] for e in edges if e["kind"] == "two_port"}
-    for b in lg.branches:
-        if b.port == 1:
-            other = next(x for x in lg.branches if x.element is b.element and x.port == 2)
-            (xa, ya), (xb, yb) = mids[b.name], mids[other.name]
-            top = HEIGHT + 0.8
-            couplings.append({"name": b.element.name, "points": [[xa, ya], [xa, top],
-                                                                  [xb, top], [xb, yb]],
-                              "label_at": [(xa + xb) / 2, top + 0.12]})
-    return {"nodes": node_list, "edges": edges, "planes": planes, "width": width,
-            "height": HEIGHT + 1.2, "couplings": couplings,
-            "unit_cm": min(0.9, 15.0 / max(width + 1.5, 1.0)),
-            "text_scale": max(0.6, min(0.9, 15.0 / max(width + 1.5, 1.0)) / 0.9)}
+    for el in [el for el, _, _ in lg.two_ports()]:
+        p1, p2 = lg.ports(el)
+        a, c = ports[p1.name], ports[p2.name]
+        pts = [a, c]
+        if abs(a[1] - c[1]) > 1e-9 and p1.name in drops_of and p2.name in drops_of:
+            # on two rows: down from the first, across between the rows, up to the second
+            lo = min(a[1], c[1])
+            yb = planes[comp_of[_top(p1)]]["y"] - 0.75 if a[1] > c[1] else \
+                planes[comp_of[_top(p2)]]["y"] - 0.75
+            hi_pt, lo_pt = (a, c) if a[1] > c[1] else (c, a)
+            side_x = lo_pt[0] - 0.6
+            pts = [hi_pt, (hi_pt[0], yb), (side_x, yb), (side_x, lo), lo_pt]
+        couplings.append({"name": el.name, "law": el.law.value, "tex": _link_tex(el),
+                          "points": [list(p) for p in pts]})
+        pl.add_line(pts)
+    ok = True
+    for e in sorted(edges, key=lambda e: not e["curved"]):
+        w, h = sizes[e["name"]]
+        mx, my = e["mid"]
+        gap = (SOURCE_R if e["kind"] == "source" else BOX) + 0.06
+        if e["curved"]:
+            cands = [((mx, my + gap), (0, 1)), ((mx, my - gap), (0, -1))]
+            cands += [((mx + dx, my + gap + dy), (0, 1)) for dy in (0.0, 0.3, 0.6)
+                      for dx in (0.5, -0.5, 1.0, -1.0)]
+        else:
+            cands = [((mx + gap, my + dy), (1, 0)) for dy in (0.0, 0.25, -0.25, 0.5, -0.5)]
+            cands += [((mx - gap, my + dy), (-1, 0)) for dy in (0.0, 0.25, -0.25)]
+        e["label_at"], placed = pl.place((w, h), cands)
+        ok &= placed
+    node_list = []
+    for n, (x, y) in nodes.items():
+        size = label_size(f"\\mathrm{{{n}}}", SMALL_PT)
+        d = DOT_R + 0.04
+        cands = [((x + sx * d, y + sy * d), (sx, sy)) for sx, sy in
+                 ((-1, 1), (1, 1), (-1, -1), (1, -1), (0, 1), (-1, 0), (1, 0), (0, -1))]
+        at, placed = pl.place(size, cands)
+        ok &= placed
+        node_list.append({"name": n, "x": x, "y": y, "label_at": at})
+    for p in planes:
+        size = label_size(p["tex"], SMALL_PT)
+        p["label_at"], placed = pl.place(size, [((p["x1"], p["y"] - 0.08), (1, -1)),
+                                                ((p["x2"], p["y"] - 0.08), (-1, -1))])
+        ok &= placed
+    for c in couplings:
+        size = label_size(c["tex"], SMALL_PT)
+        cands = []
+        for (ax, ay), (cx, cy) in zip(c["points"], c["points"][1:]):
+            if abs(ay - cy) > 1e-9:
+                continue
+            mx, my = (ax + cx) / 2, ay
+            cands += [((mx + dx, my + sy * 0.06), (0, sy))
+                      for dx in (0.0, -0.5, 0.5, -1.0, 1.0) for sy in (-1, 1)]
+        c["label_at"], placed = pl.place(size, cands)
+        ok &= placed
+    xs = [x for b in pl.boxes for x in (b[0], b[2])] + [p[k] for p in planes
+                                                        for k in ("x1", "x2")]
+    ys = [y for b in pl.boxes for y in (b[1], b[3])] + \
+        [y for p, q in pl.lines for y in (p[1], q[1])]
+    bounds = [min(xs) - 0.2, min(ys) - 0.2, max(xs) + 0.2, max(ys) + 0.2]
+    return {"nodes": node_list, "edges": edges, "planes": planes, "couplings": couplings,
+            "bounds": bounds, "width": bounds[2] - bounds[0], "height": bounds[3] - bounds[1],
+            "unit_cm": UNIT_CM, "unit_pt": UNIT_PT, "label_pt": LABEL_PT,
+            "small_pt": SMALL_PT, "text_scale": 1.0}, ok
 
 
-def _edge(b, pts, mid, top, curved=False):
-    (x1, y1), (x2, y2) = pts[0], pts[-1]
-    # the direction along the branch at its midpoint: for an arc (quadratic
-    # Bezier) end minus start; for a drop to ground, along its vertical run
-    dx, dy = (x2 - x1, y2 - y1) if curved else (0.0, y2 - y1)
-    norm = math.hypot(dx, dy) or 1.0
+def _fan(offsets):
+    """How far each drop of a node slants down before it turns vertical: on
+    each side the slants part by at least 7 degrees, the nearest steepest
+    (the outer slants pass above the inner drops)."""
+    depth = [0.0] * len(offsets)
+    for sign in (1, -1):
+        side = sorted((i for i, d in enumerate(offsets) if d * sign > 1e-9),
+                      key=lambda i: abs(offsets[i]))
+        for j, i in enumerate(side):
+            phi = math.radians(max(55 - 7 * j, 12))
+            depth[i] = abs(offsets[i]) * math.tan(phi)
+    return depth
+
+
+def _widen_links(lg, nodes, planes, groups, drops, offs):
+    """Move nodes right so that a link between neighbouring drops has room for
+    its mark under it (the mark is as wide as its text)."""
+    xs = sorted((nodes[n][0] + dx, b.name) for n, bs in drops.items()
+                for b, dx in zip(bs, offs[n]))
+    for el in [el for el, _, _ in lg.two_ports()]:
+        names = {b.name for b in lg.ports(el)}
+        at = [i for i, (_, nm) in enumerate(xs) if nm in names]
+        if len(at) != 2 or at[1] != at[0] + 1:
+            continue
+        need = label_size(_link_tex(el), SMALL_PT)[0] + 0.5
+        short = need - (xs[at[1]][0] - xs[at[0]][0])
+        if short <= 0:
+            continue
+        cut = xs[at[0]][0] + 1e-6
+        for n in nodes:
+            if nodes[n][0] + offs.get(n, [0.0])[0] > cut:
+                nodes[n][0] += short
+        for p, g in zip(planes, groups):
+            p["x1"] += short if p["x1"] > cut else 0.0
+            p["x2"] += short if p["x2"] > cut else 0.0
+        groups[:] = [(p["x1"], p["x2"]) for p in planes]
+        xs = [(x + (short if x > cut else 0.0), nm) for x, nm in xs]
+
+
+def _row_height(lg, nodes, room):
+    """A generous bound on a row's height above its ground (for two rows)."""
+    n = sum(1 for b in lg.branches if not (is_ground(b.tail) or is_ground(b.head)))
+    return ROW + (ARC0 + ARC_STEP * max(n, 1)) * room + 1.0
+
+
+def _edge(b, pts, mid, direction):
     kind = {Role.ACROSS_SOURCE: "source", Role.THROUGH_SOURCE: "source",
             Role.PORT: "two_port"}.get(b.category, "passive")
     label = b.name if b.port is None else f"{b.element.name} ({b.port})"
-    off = (-dy / norm * 0.32, dx / norm * 0.32)
-    if not curved:
-        off = (0.3, 0.0)
-    ux, uy = dx / norm, dy / norm
-    # the arc as the cubic Bezier TikZ draws: control points 2/3 of the way
-    # from each end to the quadratic's control point
-    controls = None
-    if curved:
-        (x0, y0), (xc, yc) = pts[0], pts[1]
-        controls = [[(x0 + 2 * xc) / 3, (y0 + 2 * yc) / 3],
-                    [(x2 + 2 * xc) / 3, (y2 + 2 * yc) / 3]]
-    return {"name": b.name, "label": label, "latex": b.name, "kind": kind,
-            "points": [list(p) for p in pts], "curved": curved, "controls": controls,
+    ux, uy = direction
+    return {"name": b.name, "label": label, "tex": _label_tex(b), "kind": kind,
+            "points": [list(p) for p in pts], "curved": False, "controls": None,
             "mid": list(mid), "direction": [ux, uy],
             # the arrow along the branch at its midpoint, tail and head
             "arrow": [[mid[0] - ARROW * ux, mid[1] - ARROW * uy],
                       [mid[0] + ARROW * ux, mid[1] + ARROW * uy]],
             # a two-port's box around the midpoint: lower left, upper right
             "box": [[mid[0] - BOX, mid[1] - BOX], [mid[0] + BOX, mid[1] + BOX]],
-            "label_at": [mid[0] + off[0], mid[1] + off[1]],
-            "symbol": b.element.kind}
+            "label_at": list(mid), "symbol": b.element.kind}
 
 
-def graph_svg(layout, names_latex):
-    """The linear graph as an SVG string (deterministic)."""
-    w = max(layout["width"], 2.5)
-    xlim, ylim = (-0.6, w + 0.9), (-0.8, layout["height"] + 0.6)
-    unit = 0.62 * 72                    # pixels (points) per unit of the layout
-    cv = Canvas((xlim[1] - xlim[0]) * unit, (ylim[1] - ylim[0]) * unit)
+def graph_svg(layout, names_latex=None):
+    """The linear graph as an SVG string (deterministic), at the scale and
+    font sizes of the TikZ figure."""
+    names_latex = names_latex or {}
+    x0, y0, x1, y1 = layout["bounds"]
+    unit = layout["unit_pt"]
+    cv = Canvas((x1 - x0) * unit, (y1 - y0) * unit)
 
     def px(p):
-        return ((p[0] - xlim[0]) * unit, (ylim[1] - p[1]) * unit)
+        return ((p[0] - x0) * unit, (y1 - p[1]) * unit)
 
     for pl in layout["planes"]:
-        cv.polyline([px((pl["x1"], pl["y"])), px((pl["x2"], pl["y"]))], width=2.2)
-        x, y = px((pl["x1"], pl["y"] - 0.32))
-        cv.text(x, y, [Run(f"g ({pl['domain']})", False, 0)], size=8, valign="top")
+        cv.polyline([px((pl["x1"], pl["y"])), px((pl["x2"], pl["y"]))], width=2.0)
+        x, y = px(pl["label_at"])
+        cv.text(x, y, math_runs(pl["tex"]), size=layout["small_pt"], anchor="middle",
+                valign="center")
+    for c in layout["couplings"]:
+        pts = [px(p) for p in c["points"]]
+        cv.polyline(pts, color="#737373", width=1.0, dash=(4, 2.5))
+        for p in pts:
+            cv.circle(*p, 2.0, fill="#737373")
+        x, y = px(c["label_at"])
+        cv.text(x, y, math_runs(c["tex"]), size=layout["small_pt"], anchor="middle",
+                valign="center", color="#4d4d4d")
     for e in layout["edges"]:
         pts = [px(p) for p in e["points"]]
-        dash = (5, 3) if e["kind"] == "two_port" else None
         if e["curved"]:
-            cv.quad(pts[0], pts[1], pts[2], width=1.3, dash=dash)
+            cv.cubic(pts[0], px(e["controls"][0]), px(e["controls"][1]), pts[1], width=1.2)
         else:
-            cv.polyline(pts, width=1.3, dash=dash)
+            cv.polyline(pts, width=1.2)
         mx, my = e["mid"]
         dx, dy = e["direction"]
         if e["kind"] == "source":
             cx, cy = px((mx, my))
-            cv.circle(cx, cy, 0.2 * unit, fill="#fff", stroke="#000", width=1.3)
+            cv.circle(cx, cy, SOURCE_R * unit, fill="#fff", stroke="#000", width=1.2)
         if e["kind"] == "two_port":
             (bx0, _), (_, by1) = e["box"]
-            cv.rect(*px((bx0, by1)), 2 * BOX * unit, 2 * BOX * unit, width=1.3)
-        cv.arrowhead(px(e["arrow"][1]), (dx, -dy))
+            cv.rect(*px((bx0, by1)), 2 * BOX * unit, 2 * BOX * unit, width=1.2)
+        cv.arrowhead(px(e["arrow"][1]), (dx, -dy), length=7.0, half=2.8)
         lx, ly = px(e["label_at"])
-        cv.text(lx + 0.05 * unit, ly, math_runs(names_latex.get(e["name"], e["label"])),
-                size=11, valign="center")
-    for c in layout["couplings"]:
-        cv.polyline([px(p) for p in c["points"]], color="#737373", width=1.0, dash=(4, 2.5))
-        x, y = px(c["label_at"])
-        cv.text(x, y, math_runs(names_latex.get(c["name"], c["name"])), size=10,
-                anchor="middle", valign="bottom", color="#4d4d4d")
+        cv.text(lx, ly, math_runs(names_latex.get(e["name"], e["tex"])),
+                size=layout["label_pt"], anchor="middle", valign="center")
     for n in layout["nodes"]:
         x, y = px((n["x"], n["y"]))
-        cv.circle(x, y, 0.07 * unit)
-        cv.text(x, y - 0.22 * unit, [Run(n["name"], False, 0)], size=10, anchor="middle",
-                valign="bottom")
+        cv.circle(x, y, 2.0)
+        lx, ly = px(n["label_at"])
+        cv.text(lx, ly, [Run(n["name"], False, 0)], size=layout["small_pt"],
+                anchor="middle", valign="center")
     return cv.svg()

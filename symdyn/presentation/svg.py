@@ -170,6 +170,11 @@ class Canvas:
         d = f"M{_f(p0[0])},{_f(p0[1])} Q{_f(c[0])},{_f(c[1])} {_f(p1[0])},{_f(p1[1])}"
         self.items.append(f'<path d="{d}" fill="none" {self._stroke(color, width, dash)}/>')
 
+    def cubic(self, p0, c1, c2, p1, color="#000", width=1.0, dash=None):
+        d = (f"M{_f(p0[0])},{_f(p0[1])} C{_f(c1[0])},{_f(c1[1])} {_f(c2[0])},{_f(c2[1])} "
+             f"{_f(p1[0])},{_f(p1[1])}")
+        self.items.append(f'<path d="{d}" fill="none" {self._stroke(color, width, dash)}/>')
+
     def circle(self, x, y, r, fill="#000", stroke=None, width=1.0):
         s = f' {self._stroke(stroke, width, None)}' if stroke else ""
         self.items.append(f'<circle cx="{_f(x)}" cy="{_f(y)}" r="{_f(r)}" fill="{fill}"{s}/>')
