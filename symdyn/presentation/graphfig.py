@@ -347,9 +347,9 @@ def _layout(lg, room):
     node_list = []
     for n, (x, y) in nodes.items():
         size = label_size(f"\\mathrm{{{n}}}", SMALL_PT)
-        d = DOT_R + 0.04
-        cands = [((x + sx * d, y + sy * d), (sx, sy)) for sx, sy in
-                 ((-1, 1), (1, 1), (-1, -1), (1, -1), (0, 1), (-1, 0), (1, 0), (0, -1))]
+        cands = [((x + sx * d, y + sy * d), (sx, sy)) for d in (0.13, 0.3, 0.5, 0.75)
+                 for sx, sy in ((-1, 1), (1, 1), (-1, -1), (1, -1), (0, 1), (-1, 0), (1, 0),
+                                (0, -1))]
         at, placed = pl.place(size, cands)
         ok &= placed
         node_list.append({"name": n, "x": x, "y": y, "label_at": at})
@@ -382,14 +382,18 @@ def _layout(lg, room):
 
 def _fan(offsets):
     """How far each drop of a node slants down before it turns vertical: on
-    each side the slants part by at least 7 degrees, the nearest steepest
-    (the outer slants pass above the inner drops)."""
+    each side the slants part by 7 degrees, the nearest steepest (so the
+    outer slants pass above the inner drops), as shallow as that allows."""
     depth = [0.0] * len(offsets)
     for sign in (1, -1):
         side = sorted((i for i, d in enumerate(offsets) if d * sign > 1e-9),
                       key=lambda i: abs(offsets[i]))
+        if not side:
+            continue
+        top = max(min(55.0, math.degrees(math.atan(1.0 / abs(offsets[side[0]])))),
+                  12.0 + 7 * (len(side) - 1))
         for j, i in enumerate(side):
-            phi = math.radians(max(55 - 7 * j, 12))
+            phi = math.radians(top - 7 * j)
             depth[i] = abs(offsets[i]) * math.tan(phi)
     return depth
 
