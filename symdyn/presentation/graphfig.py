@@ -272,14 +272,16 @@ def _layout(lg, room):
     for b in arcs:
         (xa, ya), (xc, _) = nodes[b.tail], nodes[b.head]
         lo, hi = min(xa, xc), max(xa, xc)
-        level = 0
-        while any(lv == level and lo < h2 - 1e-9 and l2 < hi - 1e-9 for l2, h2, lv in taken):
-            level += 1
+        # above every arc it overlaps (shorter ones come first), so arcs nest
+        level = 1 + max((lv for l2, h2, lv in taken if lo < h2 - 1e-9 and l2 < hi - 1e-9),
+                        default=-1)
         taken.append((lo, hi, level))
         h = (ARC0 + ARC_STEP * level) * room ** 0.5
         height[b.name] = max(h, sizes[b.name][1] + 0.45 + ARC_STEP * level) if level else h
     # at each node, the arcs leaving to one side leave the steeper the higher
-    # they rise, so arcs sharing a node part there instead of running together
+    # they rise for their span, so arcs sharing a node part there (or cross)
+    # instead of running together
+    span = {b.name: abs(nodes[b.tail][0] - nodes[b.head][0]) for b in arcs}
     ends = {}
     for b in arcs:
         for n, m in ((b.tail, b.head), (b.head, b.tail)):
@@ -290,19 +292,27 @@ def _layout(lg, room):
         for i, nm in enumerate(names):
             angle = math.radians(20 + 68 * (i + 1) / (len(names) + 1))
             slope[key[0], nm] = math.tan(angle)
+    leave = {key: [] for key in ends}     # the angles the arcs leave each node at
+    squeezed = False
     for b in arcs:
         (xa, ya), (xc, _) = nodes[b.tail], nodes[b.head]
         big = 4 / 3 * height[b.name]
         s = 1.0 if xc > xa else -1.0
         ka, kc = big / slope[b.tail, b.name], big / slope[b.head, b.name]
         fit = min(1.0, 0.9 * abs(xc - xa) / (ka + kc))
+        squeezed |= fit < 0.7
         c1, c2 = (xa + s * ka * fit, ya + big), (xc - s * kc * fit, ya + big)
+        leave[b.tail, xc > xa].append(math.atan2(big, ka * fit))
+        leave[b.head, xa > xc].append(math.atan2(big, kc * fit))
         mid = ((xa + 3 * c1[0] + 3 * c2[0] + xc) / 8, ya + height[b.name])
         e = _edge(b, [(xa, ya), (xc, ya)], mid, (s, 0.0))
         e["curved"], e["controls"] = True, [list(c1), list(c2)]
         edges.append(e)
         ports[b.name] = mid
 
+    # arcs squeezed too steep to part at a node: lay out again, wider
+    ok = all(b - a > math.radians(6) for angles in leave.values()
+             for a, b in zip(sorted(angles), sorted(angles)[1:])) and not squeezed
     # labels, greedily: first everything that is drawn, then the labels
     pl = _Placer()
     for e in edges:
@@ -330,15 +340,26 @@ def _layout(lg, room):
         couplings.append({"name": el.name, "law": el.law.value, "tex": _link_tex(el),
                           "points": [list(p) for p in pts]})
         pl.add_line(pts)
-    ok = True
     for e in sorted(edges, key=lambda e: not e["curved"]):
         w, h = sizes[e["name"]]
         mx, my = e["mid"]
         gap = (SOURCE_R if e["kind"] == "source" else BOX) + 0.06
         if e["curved"]:
             cands = [((mx, my + gap), (0, 1)), ((mx, my - gap), (0, -1))]
-            cands += [((mx + dx, my + gap + dy), (0, 1)) for dy in (0.0, 0.3, 0.6)
-                      for dx in (0.5, -0.5, 1.0, -1.0)]
+            line = branch_polyline(e, 20)
+            for i in (10, 7, 13, 5, 15, 3, 17):        # along the arc, outside then inside
+                (x1, y1), (x2, y2) = line[i - 1], line[i + 1]
+                nx, ny = -(y2 - y1), x2 - x1
+                nn = math.hypot(nx, ny) or 1.0
+                nx, ny = (nx / nn, ny / nn) if ny / nn * (1 if e["direction"][0] > 0 else -1) \
+                    >= 0 else (-nx / nn, -ny / nn)
+                if ny < 0:
+                    nx, ny = -nx, -ny
+                px_, py_ = line[i]
+                for sgn in (1, -1):
+                    ax, ay = px_ + sgn * nx * 0.1, py_ + sgn * ny * 0.1
+                    sx = 0 if abs(nx) < 0.4 else (1 if sgn * nx > 0 else -1)
+                    cands.append(((ax, ay), (sx, sgn if abs(ny) > 0.3 else 0)))
         else:
             cands = [((mx + gap, my + dy), (1, 0)) for dy in (0.0, 0.25, -0.25, 0.5, -0.5)]
             cands += [((mx - gap, my + dy), (-1, 0)) for dy in (0.0, 0.25, -0.25)]
