@@ -25,7 +25,8 @@ import pytest
 
 from symdyn.derivation.graph import build_graph
 from symdyn.model.problem import load_problem, problem_from_dict
-from symdyn.presentation.graphfig import graph_layout, graph_svg
+from symdyn.presentation.graphfig import graph_layout, graph_svg, ground_tex, link_tex
+from symdyn.presentation.latex import name_latex, port_latex
 from symdyn.presentation.svg import math_runs, text_width
 
 EXAMPLES = sorted(glob.glob("examples/*.toml"))
@@ -85,17 +86,27 @@ def _meet(a, b):
     return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
 
 
-def check(lay):
+def _texts(lg):
+    """Each label's LaTeX, as the sheet prints it."""
+    t = {b.name: name_latex(b.name) if b.port is None else port_latex(b.element.name, b.port)
+         for b in lg.branches}
+    t.update({el.name: name_latex(el.name) for el, _, _ in lg.two_ports()})
+    return t
+
+
+def check(lay, lg):
     """A list of what is wrong with a layout (empty when it is clear)."""
+    tex = _texts(lg)
     unit, pt, small = lay["unit_pt"], lay["label_pt"], lay["small_pt"]
     dot = DOT / unit
-    labels = [(f"label {e['name']}", _box(e["label_at"], e["tex"], pt, unit))
+    labels = [(f"label {e['name']}", _box(e["label_at"], tex[e["name"]], pt, unit))
               for e in lay["edges"]]
     labels += [(f"node {n['name']}", _box(n["label_at"], f"\\mathrm{{{n['name']}}}", small,
                                           unit)) for n in lay["nodes"]]
-    labels += [(f"ground {p['domain']}", _box(p["label_at"], p["tex"], small, unit))
+    labels += [(f"ground {p['domain']}", _box(p["label_at"], ground_tex(p["domain"]), small, unit))
                for p in lay["planes"]]
-    labels += [(f"link {c['name']}", _box(c["label_at"], c["tex"], small, unit))
+    labels += [(f"link {c['name']}", _box(c["label_at"], link_tex(
+        tex[c["name"]], c["law"], c["modulus"] if c["show_modulus"] else None), small, unit))
                for c in lay["couplings"]]
     lines = [(f"branch {e['name']}", _polyline(e)) for e in lay["edges"]]
     lines += [(f"ground line {p['domain']}", [(p["x1"], p["y"]), (p["x2"], p["y"])])
@@ -141,8 +152,9 @@ def _resample(line, step=0.05):
 
 @pytest.mark.parametrize("path", EXAMPLES)
 def test_examples_are_clear(path):
-    lay = graph_layout(build_graph(load_problem(path)))
-    assert check(lay) == []
+    lg = build_graph(load_problem(path))
+    lay = graph_layout(lg)
+    assert check(lay, lg) == []
     # fonts are never scaled: branch labels \small, the rest \footnotesize (11pt body)
     assert lay["label_pt"] >= 9 and lay["small_pt"] >= 9 and lay["text_scale"] == 1.0
     assert lay["width"] * lay["unit_cm"] <= 16.6, "wider than the text"
@@ -178,32 +190,34 @@ def test_random_graphs_are_clear(seed):
     rng = random.Random(seed)
     lg = build_graph(problem_from_dict(_random_problem(rng)))
     assert len(lg.branches) <= 12
-    assert check(graph_layout(lg)) == []
+    assert check(graph_layout(lg), lg) == []
 
 
 def test_checker_finds_faults():
     """The checks are not vacuous: a moved label, a branch through a node."""
-    lay = graph_layout(build_graph(load_problem("examples/three_dof.toml")))
+    lg = build_graph(load_problem("examples/three_dof.toml"))
+    lay = graph_layout(lg)
     e = lay["edges"][1]
     e["label_at"] = list(e["mid"])
-    assert any(f"label {e['name']} meets branch {e['name']}" in b for b in check(lay))
-    lay = graph_layout(build_graph(load_problem("examples/three_dof.toml")))
+    assert any(f"label {e['name']} meets branch {e['name']}" in b for b in check(lay, lg))
+    lay = graph_layout(lg)
     n1, n3 = (n for n in lay["nodes"] if n["name"] in "13" and len(n["name"]) == 1)
     wire = next(e for e in lay["edges"] if not e["curved"])
     wire["points"] = [[n1["x"], n1["y"]], [n3["x"] + 1, n3["y"]]]
-    assert any("passes through node" in b for b in check(lay))
+    assert any("passes through node" in b for b in check(lay, lg))
 
 
 def test_parallel_branches_are_separate_arcs():
-    lay = graph_layout(build_graph(problem_from_dict({
+    lg = build_graph(problem_from_dict({
         "title": "t", "statement": "", "solve": {"outputs": []}, "element": [
             {"kind": "force_source", "name": "F", "nodes": ["g", "1"]},
             {"kind": "mass", "name": "m", "nodes": ["2"]},
             {"kind": "spring", "name": "k", "nodes": ["1", "2"]},
-            {"kind": "damper", "name": "b", "nodes": ["1", "2"]}]})))
+            {"kind": "damper", "name": "b", "nodes": ["1", "2"]}]}))
+    lay = graph_layout(lg)
     arcs = [e for e in lay["edges"] if e["curved"]]
     assert len(arcs) == 2 and arcs[0]["mid"][1] != arcs[1]["mid"][1]
-    assert check(lay) == []
+    assert check(lay, lg) == []
 
 
 def test_multi_domain_side_by_side_with_links():

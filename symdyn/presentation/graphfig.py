@@ -25,9 +25,10 @@ import math
 
 from ..model.domains import Role, is_ground
 from .latex import latex, name_latex, port_latex
+from .graphgeom import Placer, branch_polyline, fan_depths
 from .svg import Canvas, Run, math_runs, text_width
 
-__all__ = ["graph_layout", "graph_svg", "label_size", "branch_polyline"]
+__all__ = ["graph_layout", "graph_svg", "label_size", "link_tex", "ground_tex"]
 
 UNIT_CM = 0.7               # one layout unit on the page
 UNIT_PT = UNIT_CM / 2.54 * 72.27
@@ -55,87 +56,28 @@ def label_size(tex, pt):
     return w + 2 * PAD, h + 2 * PAD
 
 
-def _cubic(p0, c1, c2, p1, n=24):
-    out = []
-    for i in range(n + 1):
-        t = i / n
-        a, b, c, d = (1 - t) ** 3, 3 * t * (1 - t) ** 2, 3 * t * t * (1 - t), t ** 3
-        out.append((a * p0[0] + b * c1[0] + c * c2[0] + d * p1[0],
-                    a * p0[1] + b * c1[1] + c * c2[1] + d * p1[1]))
-    return out
-
-
-def branch_polyline(e, n=24):
-    """The points of an edge of the layout as drawn (arcs sampled)."""
-    if e["curved"]:
-        (p0, p1), (c1, c2) = e["points"], e["controls"]
-        return _cubic(p0, c1, c2, p1, n)
-    return [tuple(p) for p in e["points"]]
-
-
-def _seg_hits_box(p, q, box):
-    """Does segment pq meet the rectangle (x0, y0, x1, y1)? (Liang-Barsky)"""
-    x0, y0, x1, y1 = box
-    t0, t1 = 0.0, 1.0
-    dx, dy = q[0] - p[0], q[1] - p[1]
-    for pp, qq in ((-dx, p[0] - x0), (dx, x1 - p[0]), (-dy, p[1] - y0), (dy, y1 - p[1])):
-        if pp == 0:
-            if qq < 0:
-                return False
-        else:
-            r = qq / pp
-            if pp < 0:
-                t0 = max(t0, r)
-            else:
-                t1 = min(t1, r)
-            if t0 > t1:
-                return False
-    return True
-
-
-def _boxes_meet(a, b):
-    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
-
-
-class _Placer:
-    """Greedy label placement against lines, discs and placed boxes."""
-
-    def __init__(self):
-        self.lines, self.boxes = [], []
-
-    def add_line(self, pts):
-        self.lines.extend(zip(pts, pts[1:]))
-
-    def add_box(self, box):
-        self.boxes.append(box)
-
-    def free(self, box):
-        return not any(_boxes_meet(box, b) for b in self.boxes) and \
-            not any(_seg_hits_box(p, q, box) for p, q in self.lines)
-
-    def place(self, size, candidates):
-        """The centre of the first free candidate (``(dx, dy)`` say where the
-        box lies from its anchor: -1 left/below, 0 centred, +1 right/above)."""
-        w, h = size
-        for (ax, ay), (sx, sy) in candidates:
-            cx, cy = ax + sx * w / 2, ay + sy * h / 2
-            box = (cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2)
-            if self.free(box):
-                self.add_box(box)
-                return [cx, cy], True
-        (ax, ay), (sx, sy) = candidates[0]
-        return [ax + sx * w / 2, ay + sy * h / 2], False
-
-
 def _label_tex(b):
     return name_latex(b.name) if b.port is None else port_latex(b.element.name, b.port)
 
 
+def link_tex(name_tex, law, modulus):
+    """A two-port's mark: its name, TF or GY, and its modulus when that
+    prints on one line (the TikZ template writes the same)."""
+    tex = f"{name_tex}\\;\\mathrm{{{'TF' if law == 'transformer' else 'GY'}}}"
+    return f"{tex}\\;{latex(modulus, fold_short_frac=True)}" if _one_line(modulus) else tex
+
+
+def _one_line(modulus):
+    return modulus is not None and "\\frac" not in latex(modulus, fold_short_frac=True)
+
+
+def ground_tex(domain):
+    """A ground line's label."""
+    return f"g\\;(\\mathrm{{{domain}}})"
+
+
 def _link_tex(el):
-    law = "TF" if el.law.value == "transformer" else "GY"
-    mod = latex(el.modulus, fold_short_frac=True) if el.modulus is not None else ""
-    tex = f"{name_latex(el.name)}\\;\\mathrm{{{law}}}"
-    return f"{tex}\\;{mod}" if mod and "\\frac" not in mod else tex
+    return link_tex(name_latex(el.name), el.law.value, el.modulus)
 
 
 def _components(lg):
@@ -215,7 +157,7 @@ def _layout(lg, room):
     groups = []
     for ci, order in enumerate(rows):
         ground = next(n for n in comps[ci] if is_ground(n))
-        row_y = max([ROW] + [max(_fan(offs[n])) + 1.8 for n in order if n in offs])
+        row_y = max([ROW] + [max(fan_depths(offs[n])) + 1.8 for n in order if n in offs])
         x = x0 + extent.get(order[0], (0.4, 0.4))[0] + 0.3 if order else x0
         for i, n in enumerate(order):
             if i:
@@ -225,8 +167,8 @@ def _layout(lg, room):
             nodes[n] = [x, row_y]
         x1 = x + (extent.get(order[-1], (0, 0.6))[1] if order else 1.0) + 0.3
         groups.append((x0, x1))
-        planes.append({"x1": x0, "x2": x1, "y": 0.0, "domain": ground.split(":", 1)[1],
-                       "tex": f"g\\;(\\mathrm{{{ground.split(':', 1)[1]}}})"})
+        planes.append({"x1": x0, "x2": x1, "y": 0.0, "domain": ground.split(":", 1)[1]})
+
         x0 = x1 + 1.2
     # a two-port's link between two neighbouring drops needs room for its mark
     _widen_links(lg, nodes, planes, groups, drops, offs)
@@ -254,7 +196,7 @@ def _layout(lg, room):
     for n, bs in drops.items():
         x, y = nodes[n]
         g = ground_y[n]
-        depth = _fan(offs[n])  # as when the row was raised
+        depth = fan_depths(offs[n])  # as when the row was raised
         for b, dx, dep in zip(bs, offs[n], depth):
             pts = [(x, y), (x + dx, y - dep), (x + dx, g)] if abs(dx) > 1e-9 else \
                 [(x, y), (x, g)]
@@ -314,7 +256,7 @@ def _layout(lg, room):
     ok = all(b - a > math.radians(6) for angles in leave.values()
              for a, b in zip(sorted(angles), sorted(angles)[1:])) and not squeezed
     # labels, greedily: first everything that is drawn, then the labels
-    pl = _Placer()
+    pl = Placer()
     for e in edges:
         pl.add_line(branch_polyline(e))
         mx, my = e["mid"]
@@ -337,7 +279,8 @@ def _layout(lg, room):
             hi_pt, lo_pt = (a, c) if a[1] > c[1] else (c, a)
             side_x = lo_pt[0] - 0.6
             pts = [hi_pt, (hi_pt[0], yb), (side_x, yb), (side_x, lo), lo_pt]
-        couplings.append({"name": el.name, "law": el.law.value, "tex": _link_tex(el),
+        couplings.append({"name": el.name, "law": el.law.value, "modulus": el.modulus,
+                          "show_modulus": _one_line(el.modulus),
                           "points": [list(p) for p in pts]})
         pl.add_line(pts)
     for e in sorted(edges, key=lambda e: not e["curved"]):
@@ -375,12 +318,13 @@ def _layout(lg, room):
         ok &= placed
         node_list.append({"name": n, "x": x, "y": y, "label_at": at})
     for p in planes:
-        size = label_size(p["tex"], SMALL_PT)
+        size = label_size(ground_tex(p["domain"]), SMALL_PT)
         p["label_at"], placed = pl.place(size, [((p["x1"], p["y"] - 0.08), (1, -1)),
                                                 ((p["x2"], p["y"] - 0.08), (-1, -1))])
         ok &= placed
+    lg_els = {el.name: el for el, _, _ in lg.two_ports()}
     for c in couplings:
-        size = label_size(c["tex"], SMALL_PT)
+        size = label_size(_link_tex(lg_els[c["name"]]), SMALL_PT)
         cands = []
         for (ax, ay), (cx, cy) in zip(c["points"], c["points"][1:]):
             if abs(ay - cy) > 1e-9:
@@ -399,24 +343,6 @@ def _layout(lg, room):
             "bounds": bounds, "width": bounds[2] - bounds[0], "height": bounds[3] - bounds[1],
             "unit_cm": UNIT_CM, "unit_pt": UNIT_PT, "label_pt": LABEL_PT,
             "small_pt": SMALL_PT, "text_scale": 1.0}, ok
-
-
-def _fan(offsets):
-    """How far each drop of a node slants down before it turns vertical: on
-    each side the slants part by 7 degrees, the nearest steepest (so the
-    outer slants pass above the inner drops), as shallow as that allows."""
-    depth = [0.0] * len(offsets)
-    for sign in (1, -1):
-        side = sorted((i for i, d in enumerate(offsets) if d * sign > 1e-9),
-                      key=lambda i: abs(offsets[i]))
-        if not side:
-            continue
-        top = max(min(55.0, math.degrees(math.atan(1.0 / abs(offsets[side[0]])))),
-                  12.0 + 7 * (len(side) - 1))
-        for j, i in enumerate(side):
-            phi = math.radians(top - 7 * j)
-            depth[i] = abs(offsets[i]) * math.tan(phi)
-    return depth
 
 
 def _widen_links(lg, nodes, planes, groups, drops, offs):
@@ -455,7 +381,7 @@ def _edge(b, pts, mid, direction):
             Role.PORT: "two_port"}.get(b.category, "passive")
     label = b.name if b.port is None else f"{b.element.name} ({b.port})"
     ux, uy = direction
-    return {"name": b.name, "label": label, "tex": _label_tex(b), "kind": kind,
+    return {"name": b.name, "label": label, "kind": kind,
             "points": [list(p) for p in pts], "curved": False, "controls": None,
             "mid": list(mid), "direction": [ux, uy],
             # the arrow along the branch at its midpoint, tail and head
@@ -480,7 +406,7 @@ def graph_svg(layout, names_latex=None):
     for pl in layout["planes"]:
         cv.polyline([px((pl["x1"], pl["y"])), px((pl["x2"], pl["y"]))], width=2.0)
         x, y = px(pl["label_at"])
-        cv.text(x, y, math_runs(pl["tex"]), size=layout["small_pt"], anchor="middle",
+        cv.text(x, y, math_runs(ground_tex(pl["domain"])), size=layout["small_pt"], anchor="middle",
                 valign="center")
     for c in layout["couplings"]:
         pts = [px(p) for p in c["points"]]
@@ -488,7 +414,9 @@ def graph_svg(layout, names_latex=None):
         for p in pts:
             cv.circle(*p, 2.0, fill="#737373")
         x, y = px(c["label_at"])
-        cv.text(x, y, math_runs(c["tex"]), size=layout["small_pt"], anchor="middle",
+        name = names_latex.get(c["name"], name_latex(c["name"]))
+        tex = link_tex(name, c["law"], c["modulus"] if c["show_modulus"] else None)
+        cv.text(x, y, math_runs(tex), size=layout["small_pt"], anchor="middle",
                 valign="center", color="#4d4d4d")
     for e in layout["edges"]:
         pts = [px(p) for p in e["points"]]
@@ -506,7 +434,7 @@ def graph_svg(layout, names_latex=None):
             cv.rect(*px((bx0, by1)), 2 * BOX * unit, 2 * BOX * unit, width=1.2)
         cv.arrowhead(px(e["arrow"][1]), (dx, -dy), length=7.0, half=2.8)
         lx, ly = px(e["label_at"])
-        cv.text(lx, ly, math_runs(names_latex.get(e["name"], e["tex"])),
+        cv.text(lx, ly, math_runs(names_latex.get(e["name"], name_latex(e["name"]))),
                 size=layout["label_pt"], anchor="middle", valign="center")
     for n in layout["nodes"]:
         x, y = px((n["x"], n["y"]))
