@@ -232,3 +232,16 @@ def test_multi_domain_side_by_side_with_links():
     # rotational node's drop
     mot = next(c for c in lay["couplings"] if c["name"] == "mot")
     assert mot["points"][0][0] < planes[0]["x2"] < planes[1]["x1"] < mot["points"][-1][0]
+
+
+def test_too_wide_goes_on_two_rows(monkeypatch):
+    """On a narrower page the two subgraphs stack, unshrunk and still clear."""
+    import symdyn.presentation.graphfig as gf
+    lg = build_graph(load_problem("examples/dc_motor_gear.toml"))
+    wide = graph_layout(lg)
+    monkeypatch.setattr(gf, "PAGE_CM", 8.0)
+    lay = graph_layout(lg)
+    assert sorted(p["y"] for p in lay["planes"])[0] < 0 == max(p["y"] for p in lay["planes"])
+    assert lay["width"] < wide["width"] and lay["unit_cm"] == wide["unit_cm"]
+    assert lay["label_pt"] == wide["label_pt"]
+    assert check(lay, lg) == []

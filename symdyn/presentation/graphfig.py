@@ -373,7 +373,8 @@ def _widen_links(lg, nodes, planes, groups, drops, offs):
 def _row_height(lg, nodes, room):
     """A generous bound on a row's height above its ground (for two rows)."""
     n = sum(1 for b in lg.branches if not (is_ground(b.tail) or is_ground(b.head)))
-    return ROW + (ARC0 + ARC_STEP * max(n, 1)) * room + 1.0
+    top = max((y for _, y in nodes.values()), default=ROW)
+    return top + (ARC0 + ARC_STEP * max(n - 1, 0)) * room ** 0.5 + 0.8
 
 
 def _edge(b, pts, mid, direction):
