@@ -9,14 +9,19 @@ label boxes measured here hold in both.
 As in Rowell and Wormley's figures, each domain's subgraph stands over its
 own ground line: the nodes are dots in a row, a branch to ground is a
 vertical drop (several drops from one node fan out side by side), and a
-branch between two nodes is an arc above the row, arcs whose spans overlap
-taking different heights (an interval colouring), so no branch runs along
-another or through a node it does not join. A two-port's two branches are
-joined by a dashed link marked with its law and modulus. Every label is
-placed greedily at the first of a few candidate positions whose box is
-clear of all branches, nodes and labels; if some label finds none, the
-whole figure is laid out again with more room. Subgraphs too wide for the
-page together go on two rows; nothing is shrunk.
+branch between two nodes is an arc above the row. Arcs are levelled
+shortest first, each one level above every arc whose span overlaps its own
+(so parallel branches are distinct arcs and arcs nest), and the arcs that
+leave a node on one side leave it at angles spread apart, the higher the
+steeper; so no branch runs along another or through a node it does not
+join. A two-port's two branches are joined by a dashed link marked with
+its law (TF, GY) and modulus; their nodes are placed at the ends of their
+rows, their drops on the side facing each other. Every label is placed
+greedily at the first of a few candidate positions whose box is clear of
+all branches, nodes and labels (its own branch included); if some label
+finds none, or arcs are squeezed too steep to part, the whole figure is
+laid out again with more room. Subgraphs too wide for the page together go
+on two rows; nothing is shrunk.
 """
 
 from __future__ import annotations
