@@ -648,7 +648,10 @@ class Run:
             assert lines and lines[0].startswith("symdyn: "), report
             assert all(ln.strip() for ln in lines), report
         else:
-            assert not lines, report
+            # a success says what it wrote, and may warn or note; nothing else
+            assert all(ln.startswith(("symdyn: wrote ", "symdyn: warning: ", "symdyn: note: "))
+                       for ln in lines), report
+            assert sum(ln.startswith("symdyn: wrote ") for ln in lines) <= 1, report
         if self.raised:
             exc = self.raised[-1]
             assert isinstance(exc, SymdynError), report
