@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import sympy
 
-from .pagefit import MAX_LINES, QUAD, ROW_WIDTH, TOO_LONG, aligned, fit_lines, fit_pieces, fits
+from .pagefit import MAX_LINES, QUAD, ROW_WIDTH, TOO_LONG, TOO_LONG_INLINE, aligned, fit_lines, fit_pieces, fits
 from .texwidth import TEXT_WIDTH
 from .printer import GREEK_NAMES, SheetPrinter, dot_latex, latex, name_latex, number, text_math
 
@@ -87,13 +87,13 @@ LINE = 0.97 * TEXT_WIDTH   #: the width of a display line, pt (a little under th
 def fitted_latex(expr):
     """The ``latex`` filter: :func:`latex`, and a formula wider than a display
     row beside its left side (:data:`symdyn.presentation.pagefit.ROW_WIDTH`)
-    broken into a top-aligned block of lines; :data:`TOO_LONG` for one too long
-    for the page."""
+    broken into a top-aligned block of lines; a short sentence for one too long
+    for the page (it may stand inside a sentence)."""
     text = latex(expr)
     if not isinstance(expr, sympy.Basic) or isinstance(expr, sympy.Eq) or fits(text, ROW_WIDTH):
         return text
     lines = fit_lines(expr, ROW_WIDTH)
-    return TOO_LONG if lines is None else aligned(lines)
+    return TOO_LONG_INLINE if lines is None else aligned(lines)
 
 
 def deriv_latex(name, k):
@@ -193,7 +193,8 @@ def ode_lines(ode, width=LINE):
     lhs_lines, rhs_lines = ode_latex(ode["output"], ode["lhs"], ode["rhs"], width - QUAD - _EQ)
     if lhs_lines is None or rhs_lines is None:
         return [f"&{TOO_LONG}"]
-    if len(lhs_lines) == 1 and len(rhs_lines) == 1:
+    if len(lhs_lines) == 1 and len(rhs_lines) == 1 and \
+            fits(f"{lhs_lines[0]} = {rhs_lines[0]}", width):
         return [f"{lhs_lines[0]} &= {rhs_lines[0]}"]
     return ([f"&{lhs_lines[0]}"] + [f"&\\quad {x}" for x in lhs_lines[1:]] +
             [f"&= {rhs_lines[0]}"] + [f"&\\quad {x}" for x in rhs_lines[1:]])

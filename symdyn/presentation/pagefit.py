@@ -19,7 +19,7 @@ import sympy
 from .printer import latex
 from .texwidth import TEXT_WIDTH, tex_width
 
-__all__ = ["MAX_LINES", "TOO_LONG", "fit_lines", "fit_pieces", "pieces", "fits", "aligned",
+__all__ = ["MAX_LINES", "TOO_LONG", "TOO_LONG_INLINE", "fit_lines", "fit_pieces", "pieces", "fits", "aligned",
            "ROW_WIDTH", "QUAD"]
 
 #: most display lines one formula may take on a sheet (the threshold of "too long")
@@ -27,6 +27,8 @@ MAX_LINES = 8
 #: what a sheet prints for a formula longer than that (math mode, any dialect)
 TOO_LONG = (f"\\text{{(too long for the page, over {MAX_LINES} lines: "
             "kept in the JSON result)}")
+#: the same, short, for a formula inside a sentence
+TOO_LONG_INLINE = "\\text{(too long for the page: in the JSON result)}"
 QUAD = 11.0                     #: the indentation of a continuation line, pt
 #: the width a formula may take in a display row beside its left side, pt
 ROW_WIDTH = 0.97 * TEXT_WIDTH - 110
