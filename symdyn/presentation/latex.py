@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import sympy
 
-from .pagefit import MAX_LINES, QUAD, ROW_WIDTH, TOO_LONG, TOO_LONG_INLINE, aligned, fit_lines, fit_pieces, fits
-from .texwidth import TEXT_WIDTH
+from .pagefit import MAX_LINES, QUAD, ROW_WIDTH, SIDE_WIDTH, TOO_LONG, TOO_LONG_INLINE, aligned, fit_lines, fit_pieces, fits
+from .texwidth import TEXT_WIDTH, tex_width
 from .printer import GREEK_NAMES, SheetPrinter, dot_latex, latex, name_latex, number, text_math
 
 __all__ = ["SheetPrinter", "latex", "name_latex", "number", "dot_latex", "term_list_latex",
@@ -86,13 +86,13 @@ LINE = 0.97 * TEXT_WIDTH   #: the width of a display line, pt (a little under th
 
 def fitted_latex(expr):
     """The ``latex`` filter: :func:`latex`, and a formula wider than a display
-    row beside its left side (:data:`symdyn.presentation.pagefit.ROW_WIDTH`)
+    row's side (:data:`symdyn.presentation.pagefit.SIDE_WIDTH`)
     broken into a top-aligned block of lines; a short sentence for one too long
     for the page (it may stand inside a sentence)."""
     text = latex(expr)
-    if not isinstance(expr, sympy.Basic) or isinstance(expr, sympy.Eq) or fits(text, ROW_WIDTH):
+    if not isinstance(expr, sympy.Basic) or isinstance(expr, sympy.Eq) or fits(text, SIDE_WIDTH):
         return text
-    lines = fit_lines(expr, ROW_WIDTH)
+    lines = fit_lines(expr, SIDE_WIDTH)
     return TOO_LONG_INLINE if lines is None else aligned(lines)
 
 
@@ -233,7 +233,7 @@ def transfer_lines(tf, width=LINE):
     whole = f"{ratio} = \\frac{{{num}}}{{{den}}}"
     if fits(whole, width):
         return [whole.replace(" = ", " &= ", 1)]
-    room = width - QUAD - _EQ - 30
+    room = width - QUAD - _EQ - max(tex_width(ratio), 30)
     return ([f"{ratio} &= \\frac{{N(s)}}{{\\Delta(s)}}"] +
             _block("N(s)", term_list_latex(_powers(tf["num"]), room)) +
             _block("\\Delta(s)", term_list_latex(_powers(tf["den"]), room)))

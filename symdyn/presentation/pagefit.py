@@ -20,7 +20,7 @@ from .printer import latex
 from .texwidth import TEXT_WIDTH, tex_width
 
 __all__ = ["MAX_LINES", "TOO_LONG", "TOO_LONG_INLINE", "fit_lines", "fit_pieces", "pieces", "fits", "aligned",
-           "ROW_WIDTH", "QUAD"]
+           "ROW_WIDTH", "SIDE_WIDTH", "QUAD"]
 
 #: most display lines one formula may take on a sheet (the threshold of "too long")
 MAX_LINES = 8
@@ -28,11 +28,15 @@ MAX_LINES = 8
 TOO_LONG = (f"\\text{{(too long for the page, over {MAX_LINES} lines: "
             "kept in the JSON result)}")
 #: the same, short, for a formula inside a sentence
-TOO_LONG_INLINE = "\\text{(too long for the page: in the JSON result)}"
+TOO_LONG_INLINE = "\\text{(too long: in the JSON)}"
 QUAD = 11.0                     #: the indentation of a continuation line, pt
 #: the width a formula may take in a display row beside its left side, pt
 ROW_WIDTH = 0.97 * TEXT_WIDTH - 110
-_SAFETY = 0.96                  # the estimate's margin of error
+#: the width one side of an equation may take in a row of a list of equations
+#: (left side, right side and label share the line: align* makes each column as
+#: wide as its widest row), pt
+SIDE_WIDTH = 0.45 * TEXT_WIDTH
+_SAFETY = 0.92                  # the estimate's margin of error
 
 
 def fits(text, width):
