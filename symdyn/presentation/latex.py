@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import sympy
 
-from .pagefit import MAX_LINES, QUAD, ROW_WIDTH, SIDE_WIDTH, TOO_LONG, TOO_LONG_INLINE, aligned, fit_lines, fit_pieces, fits
+from .pagefit import QUAD, ROW_WIDTH, SIDE_WIDTH, TOO_LONG, TOO_LONG_INLINE, aligned, fit_lines, fit_pieces, fits
 from .texwidth import TEXT_WIDTH, tex_width
 from .printer import GREEK_NAMES, SheetPrinter, dot_latex, latex, name_latex, number, text_math
 
@@ -59,8 +59,9 @@ def term_list_latex(terms, width=None):
 
     ``operand_latex`` may be "" (a pure coefficient). With ``width`` (pt) the
     result is a list of lines that fit that width
-    (:func:`symdyn.presentation.pagefit.fit_pieces`), or None when the sum is
-    too long for the page (:data:`symdyn.presentation.pagefit.MAX_LINES`).
+    (:func:`symdyn.presentation.pagefit.fit_pieces`: as many as it takes, each
+    coefficient in at most :data:`symdyn.presentation.pagefit.MAX_LINES`), or
+    None when a coefficient is too long for the page.
 
     >>> term_list_latex([(sympy.Integer(5), r"\\dot{v}"), (sympy.Integer(-2), "v")])
     '5 \\\\dot{v} - 2 v'
@@ -71,8 +72,7 @@ def term_list_latex(terms, width=None):
             return "0"
         return " ".join((("-" if s == "-" else "") if i == 0 else f"{s} ") + b
                         for i, (s, b, _) in enumerate(items))
-    lines = fit_pieces(items, width)
-    return lines if lines is None or len(lines) <= MAX_LINES else None
+    return fit_pieces(items, width)
 
 
 # --- the pieces of a sheet: the Jinja filters ---------------------------------
@@ -244,4 +244,4 @@ FILTERS = {"latex": fitted_latex, "name": ref_latex, "sub": sub_latex, "dot": do
            "number": number, "given": given_latex, "matrix": matrix_latex,
            "vector": vector_latex, "terms": terms_latex, "root": root_latex,
            "ode_lines": ode_lines, "char_eq": char_eq_lines, "response_lines": response_lines,
-           "transfer_lines": transfer_lines}
+           "transfer_lines": transfer_lines, "texwidth": tex_width}

@@ -90,6 +90,8 @@ def _wrapped(prefix, inner, suffix, width):
     if lines is None or len(lines) > MAX_LINES:
         return None
     lo, lc = _parens(lines)
+    # lines inside the parentheses indented once more than the terms around them
+    lines = [lines[0]] + [f"\\quad {x}" for x in lines[1:]]
     lines[0] = f"{prefix} {lo}{lines[0]}".strip()
     lines[-1] = f"{lines[-1]}{lc} {suffix}".rstrip()
     return lines if all(fits(x, width + QUAD) for x in lines) else None
