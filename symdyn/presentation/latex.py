@@ -244,4 +244,4 @@ FILTERS = {"latex": fitted_latex, "name": ref_latex, "sub": sub_latex, "dot": do
            "number": number, "given": given_latex, "matrix": matrix_latex,
            "vector": vector_latex, "terms": terms_latex, "root": root_latex,
            "ode_lines": ode_lines, "char_eq": char_eq_lines, "response_lines": response_lines,
-           "transfer_lines": transfer_lines, "texwidth": tex_width}
+           "transfer_lines": transfer_lines}

@@ -51,7 +51,8 @@ def _parens(inner_lines):
 
 def pieces(expr):
     """``[(sign, body_latex, body_expr)]``: the terms of a sum, in print order."""
-    expr = sympy.sympify(expr)
+    if not isinstance(expr, sympy.Basic):       # a plain number
+        expr = sympy.Integer(expr) if isinstance(expr, int) else sympy.Float(expr)
     terms = expr.as_ordered_terms() if isinstance(expr, sympy.Add) else [expr]
     out = []
     for t in terms:
