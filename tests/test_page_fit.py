@@ -9,6 +9,7 @@ wider than 1 pt fails.
 
 from __future__ import annotations
 
+import json
 import re
 import shutil
 import subprocess
@@ -20,7 +21,7 @@ import sympy
 
 from symdyn.presentation.build import build_answer_key
 from symdyn.presentation.latex import char_eq_lines, response_lines, transfer_lines
-from symdyn.presentation.pagefit import MAX_LINES, TOO_LONG, fit_lines, fits
+from symdyn.presentation.pagefit import MAX_LINES, TOO_LONG, TOO_LONG_INLINE, fit_lines, fits
 from symdyn.presentation.texrun import run_latex
 from symdyn.presentation.texwidth import TEXT_WIDTH, tex_width
 
@@ -95,8 +96,8 @@ def _overfull(log):
     return [float(w) for w in OVERFULL.findall(log) if float(w) > 1.0]
 
 
-def _compile_key(folder, out):
-    build_answer_key(folder, out, formats=("tex",))
+def _compile_key(folder, out, formats=("tex",)):
+    build_answer_key(folder, out, formats=formats)
     pdf, log = run_latex((out / "answer-key.tex").read_text(), timeout=600)
     return pdf, log
 
@@ -146,8 +147,12 @@ def _wide_problems(folder):
 @needs_pdftotext
 def test_wide_problems_fit_the_page(tmp_path):
     folder = _wide_problems(tmp_path / "wide")
-    pdf, log = _compile_key(folder, tmp_path / "key")
+    pdf, log = _compile_key(folder, tmp_path / "key", formats=("tex", "json"))
     assert _overfull(log) == [], "overfull lines (pt) in the wide problems' answer key"
     assert _lonely_checks(_pages(pdf, tmp_path)) == []
-    tex = (tmp_path / "key" / "answer-key.tex").read_text()
-    assert TOO_LONG in tex or r"\text{(too long: in the JSON)}" in tex
+    # the motor's responses in symbols are too long for paper: a sentence on the
+    # sheet, the whole expression in the JSON result
+    sheet = (tmp_path / "key" / "motor_long.tex").read_text()
+    assert TOO_LONG in sheet and TOO_LONG_INLINE in sheet
+    result = json.loads((tmp_path / "key" / "motor_long.json").read_text())
+    assert all(len(o["response_symbolic"]) > 2000 for o in result["outputs"])

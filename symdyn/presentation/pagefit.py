@@ -28,7 +28,7 @@ MAX_LINES = 8
 TOO_LONG = (f"\\text{{(too long for the page, over {MAX_LINES} lines: "
             "kept in the JSON result)}")
 #: the same, short, for a formula inside a sentence
-TOO_LONG_INLINE = "\\text{(too long: in the JSON)}"
+TOO_LONG_INLINE = f"\\text{{(over {MAX_LINES} lines: in the JSON result)}}"
 QUAD = 11.0                     #: the indentation of a continuation line, pt
 #: the width a formula may take in a display row beside its left side, pt
 ROW_WIDTH = 0.97 * TEXT_WIDTH - 110
