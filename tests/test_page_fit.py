@@ -57,7 +57,8 @@ def test_a_long_sum_breaks_into_lines_that_fit_and_keep_every_term():
     assert lines is not None and len(lines) > 1
     assert all(fits(line, 300) for line in lines)
     products = re.findall(r"x_\{(\d+)\} x_\{(\d+)\}", " ".join(lines))
-    assert sorted(tuple(sorted(map(int, p))) for p in products) == [(i, i + 1) for i in range(1, 40)]
+    pairs = sorted(tuple(sorted(map(int, p))) for p in products)
+    assert pairs == [(i, i + 1) for i in range(1, 40)]
 
 
 def test_a_wide_coefficient_breaks_inside_its_parentheses():
@@ -76,7 +77,7 @@ def test_a_formula_too_long_for_paper_is_a_sentence_naming_the_threshold():
     xs = sympy.symbols("y1:400")
     huge = sum(sympy.sqrt(a + b) * sympy.exp(-a * b / (a + 1)) for a, b in zip(xs, xs[1:]))
     assert response_lines(huge) == [TOO_LONG]
-    assert f"over {MAX_LINES} lines" in TOO_LONG and "JSON" in TOO_LONG
+    assert f"in {MAX_LINES} lines" in TOO_LONG and "JSON" in TOO_LONG
     short = sympy.Symbol("F") * (1 - sympy.exp(-sympy.Symbol("t")))
     assert response_lines(short) != [TOO_LONG]
 

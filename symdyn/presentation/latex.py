@@ -1,4 +1,7 @@
-"""LaTeX as a textbook prints it: one ``LatexPrinter`` subclass.
+"""LaTeX as a textbook prints it: the sheet's one ``LatexPrinter`` subclass
+(:mod:`symdyn.presentation.printer`, re-exported here) and the Jinja filters
+that print a sheet's formulas with it, displays broken to fit the page
+(:mod:`symdyn.presentation.pagefit`).
 
 * variables ``v_M``, ``Omega_J``, ``T_b1`` print as :math:`v_{M}`,
   :math:`\\Omega_{J}`, :math:`T_{b_{1}}`; the functions of ``t`` print
@@ -16,7 +19,8 @@ from __future__ import annotations
 
 import sympy
 
-from .pagefit import QUAD, ROW_WIDTH, SIDE_WIDTH, TOO_LONG, TOO_LONG_INLINE, aligned, fit_lines, fit_pieces, fits
+from .pagefit import (QUAD, ROW_WIDTH, SIDE_WIDTH, TOO_LONG, TOO_LONG_INLINE, aligned, fit_lines,
+                      fit_pieces, fits)
 from .texwidth import TEXT_WIDTH, tex_width
 from .printer import GREEK_NAMES, SheetPrinter, dot_latex, latex, name_latex, number, text_math
 

@@ -2,10 +2,11 @@
 and fractions opened around their widest sum, each line within a width in
 points (measured by :func:`symdyn.presentation.texwidth.tex_width`).
 
-A formula that does not fit in :data:`MAX_LINES` lines of the text width, or
-that holds a part no break can shorten (an exponent, a root, a denominator
-wider than a line), is *too long to be useful on paper*: the filters print
-:data:`TOO_LONG` in its place (the sheet's JSON result keeps it whole).
+A formula that cannot be set in :data:`MAX_LINES` lines of the text width
+(it needs more, or it holds a part no break can shorten: an exponent, a root,
+a denominator wider than a line) is *too long to be useful on paper*: the
+filters print :data:`TOO_LONG` (in a sentence :data:`TOO_LONG_INLINE`) in its
+place, which states that threshold; the sheet's JSON result keeps it whole.
 
 >>> a, b = sympy.symbols("a b")
 >>> fit_lines(a + b, 300)
@@ -19,16 +20,16 @@ import sympy
 from .printer import latex
 from .texwidth import TEXT_WIDTH, tex_width
 
-__all__ = ["MAX_LINES", "TOO_LONG", "TOO_LONG_INLINE", "fit_lines", "fit_pieces", "pieces", "fits", "aligned",
-           "ROW_WIDTH", "SIDE_WIDTH", "QUAD"]
+__all__ = ["MAX_LINES", "TOO_LONG", "TOO_LONG_INLINE", "fit_lines", "fit_pieces", "pieces",
+           "fits", "aligned", "ROW_WIDTH", "SIDE_WIDTH", "QUAD"]
 
 #: most display lines one formula may take on a sheet (the threshold of "too long")
 MAX_LINES = 8
 #: what a sheet prints for a formula longer than that (math mode, any dialect)
-TOO_LONG = (f"\\text{{(too long for the page, over {MAX_LINES} lines: "
+TOO_LONG = (f"\\text{{(too long to set in {MAX_LINES} lines of the page: "
             "kept in the JSON result)}")
 #: the same, short, for a formula inside a sentence
-TOO_LONG_INLINE = f"\\text{{(over {MAX_LINES} lines: in the JSON result)}}"
+TOO_LONG_INLINE = f"\\text{{(too long to set in {MAX_LINES} lines: in the JSON result)}}"
 QUAD = 11.0                     #: the indentation of a continuation line, pt
 #: the width a formula may take in a display row beside its left side, pt
 ROW_WIDTH = 0.97 * TEXT_WIDTH - 110
