@@ -39,7 +39,8 @@ def test_markdown_sheet_has_every_part(tmp_path):
         assert part in md
     # the answer, printed as a textbook prints it
     assert r"M \frac{d v_{M}}{dt} + b v_{M} &= F" in md
-    assert "5 - 5 e^{- \\frac{2 t}{5}}" in md
+    # v = (F/b)(1 - e^{-bt/M}) = 5 (1 - e^{-2t/5}), grouped as a textbook writes it
+    assert "5 \\left(1 - e^{- \\frac{2 t}{5}}\\right)" in md
     assert (tmp_path / "p1-graph.svg") in files and (tmp_path / "p1-v_M.svg") in files
     # no sympy artefacts
     assert "Heaviside" not in md and "1.0 " not in md and "Derivative" not in md

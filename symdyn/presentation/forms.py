@@ -59,6 +59,13 @@ def textbook_terms(y):
             e = sympy.exp(order[0], evaluate=False)
             return [sympy.Mul(_grouped_factor(final),
                               sympy.Add(sympy.Integer(1), -e, evaluate=False), evaluate=False)]
+    # the polynomial part first, then the modes from the slowest decay to the fastest
+    def speed(key):
+        if key is None:
+            return (0, 0.0)
+        rate = sympy.re(key.coeff(t)) if key.is_polynomial(t) else None
+        return (1, -float(rate)) if rate is not None and rate.is_number else (2, 0.0)
+    order.sort(key=speed)
     out = [final] if final != 0 else []
     for key in order:
         inner = groups[key]

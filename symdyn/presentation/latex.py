@@ -21,6 +21,7 @@ import sympy
 
 from .pagefit import (QUAD, ROW_WIDTH, SIDE_WIDTH, TOO_LONG, TOO_LONG_INLINE, aligned, fit_lines,
                       fit_pieces, fits)
+from .forms import textbook_terms
 from .texwidth import TEXT_WIDTH, tex_width
 from .printer import GREEK_NAMES, SheetPrinter, dot_latex, latex, name_latex, number, text_math
 
@@ -88,12 +89,13 @@ def term_list_latex(terms, width=None):
 LINE = 0.97 * TEXT_WIDTH   #: the width of a display line, pt (a little under the text width)
 
 
-def fitted_latex(expr):
-    """The ``latex`` filter: :func:`latex`, and a formula wider than a display
+def fitted_latex(expr, **settings):
+    """The ``latex`` filter: :func:`latex` (with the printer's ``settings``,
+    e.g. ``fold_short_frac``), and a formula wider than a display
     row's side (:data:`symdyn.presentation.pagefit.SIDE_WIDTH`)
     broken into a top-aligned block of lines; a short sentence for one too long
     for the page (it may stand inside a sentence)."""
-    text = latex(expr)
+    text = latex(expr, **settings)
     if not isinstance(expr, sympy.Basic) or isinstance(expr, sympy.Eq) or fits(text, SIDE_WIDTH):
         return text
     lines = fit_lines(expr, SIDE_WIDTH)
@@ -223,8 +225,32 @@ def response_lines(expr, width=ROW_WIDTH):
     ``width`` pt (:data:`TOO_LONG` for one too long for the page); None stays None."""
     if expr is None:
         return None
-    lines = fit_lines(expr, width)
+    lines = fit_lines(_textbook(expr), width)
     return [TOO_LONG] if lines is None else lines
+
+
+def _textbook(expr):
+    """The terms of a response in their textbook grouping
+    (:func:`~symdyn.presentation.forms.textbook_terms`), or the expression
+    itself where the grouping would not be the same function (checked at
+    two times) or does not apply."""
+    try:
+        terms = textbook_terms(expr)
+    except (TypeError, ValueError, sympy.PolynomialError):
+        return expr
+    if len(terms) == 1 and terms[0] is expr:
+        return expr
+    syms = sorted(expr.free_symbols, key=str)
+    for k in (1, 2):
+        at = {x: sympy.Rational(37 * k + 13 * i, 100) for i, x in enumerate(syms)}
+        try:
+            a = complex(sympy.N(expr.xreplace(at), 20))
+            b = complex(sympy.N(sympy.Add(*terms).xreplace(at), 20))
+        except (TypeError, ValueError):
+            return expr
+        if abs(a - b) > 1e-9 * max(1.0, abs(a)):
+            return expr
+    return terms
 
 
 def transfer_lines(tf, width=LINE):

@@ -52,9 +52,12 @@ def _parens(inner_lines):
 
 def pieces(expr):
     """``[(sign, body_latex, body_expr)]``: the terms of a sum, in print order."""
-    if not isinstance(expr, sympy.Basic):       # a plain number
-        expr = sympy.Integer(expr) if isinstance(expr, int) else sympy.Float(expr)
-    terms = expr.as_ordered_terms() if isinstance(expr, sympy.Add) else [expr]
+    if isinstance(expr, (list, tuple)):        # terms already in their order
+        terms = list(expr)
+    else:
+        if not isinstance(expr, sympy.Basic):       # a plain number
+            expr = sympy.Integer(expr) if isinstance(expr, int) else sympy.Float(expr)
+        terms = expr.as_ordered_terms() if isinstance(expr, sympy.Add) else [expr]
     out = []
     for t in terms:
         neg = t.could_extract_minus_sign()

@@ -85,12 +85,15 @@ def name_latex(name):
 
 
 def _sub_atom(p):
-    """A part of a subscript: as :func:`_atom`, but short words stay words."""
+    """A part of a subscript: a lower-case word of two letters or more is a
+    word, set upright (``V_in`` -> ``V_{\\mathrm{in}}``, ``J_load``,
+    ``k_eq``); anything else as :func:`_atom`, so that an element's name
+    prints in its variables' subscripts as it prints alone (``M1`` ->
+    ``M_{1}``, ``fv3`` -> ``f_{v3}``, ``Km`` -> ``K_{m}``)."""
     if p.isdigit():
         return p
-    m = re.fullmatch(r"([A-Za-z]+?)(\d*)", p)
-    if m and len(m.group(1)) >= 3 and m.group(1) not in _GREEK and len(p) <= 4:
-        return p if not m.group(2) else f"{m.group(1)}_{{{m.group(2)}}}"
+    if re.fullmatch(r"[a-z]{2,}", p) and p not in _GREEK:
+        return "\\mathrm{" + p + "}"
     return _atom(p)
 
 
