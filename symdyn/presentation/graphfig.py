@@ -228,7 +228,6 @@ def _layout(lg, room):
     # at each node, the arcs leaving to one side leave the steeper the higher
     # they rise for their span, so arcs sharing a node part there (or cross)
     # instead of running together
-    span = {b.name: abs(nodes[b.tail][0] - nodes[b.head][0]) for b in arcs}
     ends = {}
     for b in arcs:
         for n, m in ((b.tail, b.head), (b.head, b.tail)):
