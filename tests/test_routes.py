@@ -114,3 +114,18 @@ def test_the_sheet_shows_each_step():
     md = render_markdown(solve(load_problem(EX / "nise_2dof.toml")), None)[None]
     assert "by impedances." in md and r"\Delta(s) &=" in md
     assert r"- \left(K_{2} + f_{v3} s\right)^{2}" in md   # Nise's form: minus the coupling squared
+
+
+def test_the_steps_are_the_same_whatever_the_hash_seed(tmp_path):
+    """A sheet is the same on every run: an equation's sign once followed a
+    set's order (PYTHONHASHSEED), and the committed sheet went stale."""
+    import os
+    import subprocess
+    import sys
+    outs = []
+    for seed in ("1", "7"):
+        env = dict(os.environ, PYTHONHASHSEED=seed)
+        outs.append(subprocess.run([sys.executable, "-m", "symdyn", "solve",
+                                    str(EX / "dependent_series_springs.toml"), "-q"],
+                                   capture_output=True, text=True, env=env, check=True).stdout)
+    assert outs[0] == outs[1]

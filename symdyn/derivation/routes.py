@@ -142,7 +142,8 @@ def _tidy(w, u):
     m = sympy.lcm(dens) if dens else sympy.Integer(1)
     w = {k: sympy.expand(sympy.cancel(x * m)) for k, x in w.items()}
     u = {k: sympy.expand(sympy.cancel(x * m)) for k, x in u.items()}
-    lead = next(iter(sympy.Poly(x, D).coeffs()[0] for x in w.values()), 1) if w else 1
+    # the sign of the first variable in name order (never of a set's order)
+    lead = sympy.Poly(w[min(w)], D).coeffs()[0] if w else 1
     if sympy.Integer(1) * lead != 0 and (sympy.Integer(1) * lead).could_extract_minus_sign():
         w = {k: -x for k, x in w.items()}
         u = {k: -x for k, x in u.items()}
@@ -206,9 +207,9 @@ def _substitution_route(analysis, name):
                 q = sympy.gcd(sympy.Poly(a, D), sympy.Poly(c, D)).as_expr()
                 f, g = sympy.cancel(a / q), sympy.cancel(c / q)
             nw = {k: sympy.expand(f * w.get(k, 0) - g * pw.get(k, 0))
-                  for k in set(w) | set(pw)}
+                  for k in sorted(set(w) | set(pw))}          # sorted: the same every run
             nu = {k: sympy.expand(f * u.get(k, 0) - g * pu.get(k, 0))
-                  for k in set(u) | set(pu)}
+                  for k in sorted(set(u) | set(pu))}
             new_rows.append((f"{label}'", *_tidy(nw, nu)))
             made.add(f"{label}'")
         if not into:
