@@ -70,8 +70,8 @@ def _impedance(route):
         a, b, c = Z[0, 0], Z[1, 1], Z[0, 1]
         delta = sympy.Mul(_grouped(a), _grouped(b), evaluate=False)
         coupling = sympy.Pow(_grouped(-c), 2, evaluate=False)
-    else:
-        delta = _grouped(route.denominator)
+    else:       # det Z is the input-output equation's left side, shown next
+        delta = None
     return {"kind": "impedances", "Z": Z.applyfunc(_grouped), "motions": list(route.motions),
             "forces": route.forces, "output": route.output, "motion": route.motions[route.index],
             "column": route.index + 1, "numerator": route.numerator, "delta": delta,
