@@ -64,3 +64,25 @@ def test_poles_are_listed_with_their_meaning():
     assert r"$-1 \pm 2\ j$ ($\omega_n = 2.236$ rad/s, $\zeta = 0.4472$)" in md
     md = render_markdown(solve(load_problem(EX / "ps3_problem4.toml")), None)[None]
     assert r"($\tau = 0.2222$ s)" in md
+
+
+def test_a_sinusoidal_steady_state_in_amplitude_phase_form():
+    """3 cos 2t + 4 sin 2t = 5 sin(2t + phi), phi = atan2(3, 4) = 0.6435 (by hand)."""
+    from symdyn.presentation.latex import response_lines
+    y = 2 + 3 * sympy.cos(2 * t) + 4 * sympy.sin(2 * t) + sympy.exp(-t)
+    line, = response_lines(y)
+    assert r"5 \sin{\left(2 t + 0.6435 \right)}" in line and line.startswith("2 + ")
+    terms = textbook_terms(y)
+    for x in (0.3, 1.7):
+        assert abs(float(sympy.Add(*terms).subs(t, x)) - float(y.subs(t, x))) < 1e-12
+
+
+def test_surds_are_printed_as_decimals_when_shorter():
+    """Cantilever: omega_d = sqrt(239) = 15.46 rad/s (by hand from k/m); the
+    exact constants hold sqrt(239)/11472, longer than their decimals."""
+    from symdyn.presentation.sheet import _surds
+    md = render_markdown(solve(load_problem(EX / "cantilever_beam.toml")), None)[None]
+    resp = md.split("**Response**")[1].split("$$")[1]
+    assert r"\sqrt{239}" not in resp and "15.46 t" in resp
+    assert "in decimals" in md.split("**Response**")[1].split("$$")[0]
+    assert _surds(5 - 5 * sympy.exp(-2 * t / 5)) == {"decimal": None, "decimal_only": False}

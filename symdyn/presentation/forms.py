@@ -70,7 +70,7 @@ def textbook_terms(y):
     for key in order:
         inner = groups[key]
         if key is None:
-            out.extend(inner)
+            out.extend(_amplitude_phase(inner))
             continue
         e = sympy.exp(key, evaluate=False)
         if len(inner) == 1:
@@ -82,6 +82,34 @@ def textbook_terms(y):
         g = sympy.Mul(e, body, evaluate=False)
         out.append(sympy.Mul(-1, g, evaluate=False) if neg else g)
     return out
+
+
+def _amplitude_phase(terms):
+    """A sinusoidal steady state in amplitude-phase form: numeric
+    ``a cos(w t) + b sin(w t)`` is ``R sin(w t + phi)``, R = sqrt(a^2 + b^2),
+    phi = atan2(a, b) (other terms as they are)."""
+    by_w, rest = {}, []
+    for x in terms:
+        c, f = x.as_coeff_Mul()
+        if c.is_number and isinstance(f, (sympy.sin, sympy.cos)) and \
+                f.args[0].is_polynomial(t) and sympy.degree(f.args[0], t) == 1:
+            w = f.args[0].coeff(t)
+            if w.is_number and f.args[0] == w * t:
+                by_w.setdefault(w, {})[type(f).__name__] = c
+                continue
+        rest.append(x)
+    out = []
+    for w, parts in by_w.items():
+        a, b = parts.get("cos", 0), parts.get("sin", 0)
+        if a == 0 or b == 0:
+            out += [a * sympy.cos(w * t)] if a else []
+            out += [b * sympy.sin(w * t)] if b else []
+            continue
+        R = sympy.Float(sympy.sqrt(a ** 2 + b ** 2).evalf(20), 20)
+        phi = sympy.Float(sympy.atan2(a, b).evalf(20), 20)
+        out.append(sympy.Mul(R, sympy.sin(sympy.Add(w * t, phi, evaluate=False),
+                                          evaluate=False), evaluate=False))
+    return rest + out
 
 
 def _grouped_factor(c):

@@ -19,6 +19,7 @@ from ..solution.convolution import SPECIAL
 from ..solution.response import response_expr
 from .elimination import route_context
 from .graphfig import graph_layout
+from .printer import latex as _printed
 from .sketch import sketch_data
 from .usertext import one_line
 
@@ -246,7 +247,9 @@ def _output(sol, res):
     ode = out.ode
     y = res.name
     d = {"name": y, "unit": _unit(problem, y, an.graph),
-         "ode": {"output": y, "lhs": ode.lhs, "rhs": ode.rhs, "order": ode.order},
+         "ode": {"output": y, "lhs": [_grouped(c) for c in ode.lhs],
+                 "rhs": {u: [_grouped(c) for c in cs] for u, cs in ode.rhs.items()},
+                 "order": ode.order},
          "displacement": out.displacement, "element": out.of_element,
          "output_equation": _output_equation(out.output_equation, an.state_space, y)
          if not out.displacement and y not in an.state_space.states else None,
@@ -288,13 +291,27 @@ def _output(sol, res):
     return d
 
 
+#: A coefficient is factored for the sheet up to this many terms (beyond, as it is).
+MAX_FACTORED_TERMS = 60
+
+
+def _grouped(c):
+    """A coefficient grouped as the transfer function and the state matrices
+    group it (factored: ``K (b1 + b2)``, not ``K b1 + K b2``), the same on the
+    whole sheet; a long one stays expanded (factoring it would cost more than
+    it shows)."""
+    if not isinstance(c, sympy.Basic) or len(sympy.Add.make_args(c)) > MAX_FACTORED_TERMS:
+        return c
+    return sympy.factor(c)
+
+
 def _transfer(y, tf):
     """``{"output", "input", "num", "den"}`` (factored coefficients, ascending
     powers of s) and the poles and zeros, each root as often as its multiplicity."""
     ode = tf.ode
     out = {"output": y, "input": tf.input, "poles": None, "zeros": None,
-           "num": [sympy.factor(c) for c in ode.rhs[tf.input]],
-           "den": [sympy.factor(c) for c in ode.lhs]}
+           "num": [_grouped(c) for c in ode.rhs[tf.input]],
+           "den": [_grouped(c) for c in ode.lhs]}
     if tf.poles is not None:
         out["poles"] = [r for r in _roots(tf.poles) for _ in range(r["multiplicity"])]
         out["zeros"] = [r for r in _roots(tf.zeros) for _ in range(r["multiplicity"])]
@@ -323,7 +340,20 @@ def _solution_part(res, solved, problem):
     part.update(_steps_part(res))
     if problem.decimals and part["numeric"]:
         part["response"] = _decimals(part["response"])
+    part.update(_surds(part["response"]) if part["numeric"] else {"decimal": None})
     return part
+
+
+def _surds(y):
+    """``decimal``: the response in 4-figure decimals when its exact form has
+    surds (``sqrt(239)``); ``decimal_only`` when the exact form is the longer
+    (then only the decimals are shown; both otherwise)."""
+    surds = [a for a in y.atoms(sympy.Pow) if a.base.is_Number and not a.exp.is_Integer] \
+        if isinstance(y, sympy.Expr) else []
+    if not surds:
+        return {"decimal": None, "decimal_only": False}
+    decimal = sympy.N(y.xreplace({a: sympy.Float(a.evalf(20), 4) for a in surds}), 4)
+    return {"decimal": decimal, "decimal_only": len(_printed(y)) > len(_printed(decimal))}
 
 
 def _decimals(expr, digits=4):
