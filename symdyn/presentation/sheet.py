@@ -292,14 +292,15 @@ def _output(sol, res):
 
 
 #: A coefficient is factored for the sheet up to this many terms (beyond, as it is).
-MAX_FACTORED_TERMS = 60
+MAX_FACTORED_TERMS = 16
 
 
 def _grouped(c):
     """A coefficient grouped as the transfer function and the state matrices
     group it (factored: ``K (b1 + b2)``, not ``K b1 + K b2``), the same on the
-    whole sheet; a long one stays expanded (factoring it would cost more than
-    it shows)."""
+    whole sheet; a long one (more than 16 terms) stays expanded: factoring a
+    polynomial of many terms in many parameters costs seconds (a chain of 8
+    masses spent 13 s here at 60)."""
     if not isinstance(c, sympy.Basic) or len(sympy.Add.make_args(c)) > MAX_FACTORED_TERMS:
         return c
     return sympy.factor(c)
