@@ -27,16 +27,17 @@ from dataclasses import dataclass
 import sympy
 
 from ..errors import VerificationError
+from ..model.domains import is_ground
 from ..model.elements import Passive, Source
 
 __all__ = ["SubstitutionStep", "SubstitutionRoute", "DeterminantRoute", "ImpedanceRoute",
-           "elimination_route", "MAX_SUBSTITUTION_UNKNOWNS", "MAX_SHOWN_TERMS",
+           "elimination_route", "MAX_SUBSTITUTION_UNKNOWNS", "MAX_PRINTED_TERMS",
            "MAX_IMPEDANCE_MOTIONS", "MAX_DETERMINANT_UNKNOWNS"]
 
 #: The substitution route is shown up to this many primary unknowns.
 MAX_SUBSTITUTION_UNKNOWNS = 3
 #: A collected determinant is printed when it has at most this many terms.
-MAX_SHOWN_TERMS = 40
+MAX_PRINTED_TERMS = 40
 
 D = sympy.Symbol("D")
 
@@ -157,7 +158,6 @@ def _substitution_route(analysis, name):
     y = name
     # the output's own equation, y - c w = d u (a primary variable is its own)
     form = dict(out.form.items())
-    own = None
     if len(form) == 1 and ("w", name) in form and form[("w", name)] == 1 and \
             not out.displacement:
         target = name
@@ -167,8 +167,7 @@ def _substitution_route(analysis, name):
         uc = {v: sympy.expand(c) for (tag, v), c in form.items() if tag == "u"}
         # a displacement is the integral of its velocity's form: D x = c w + d u
         wc[target] = D if out.displacement else sympy.Integer(1)
-        own = (f"output {name}", wc, uc)
-        rows.append(own)
+        rows.append((f"output {name}", wc, uc))
     rows = [(label, *_tidy(w, u)) for label, w, u in rows]
     start = tuple((label, _eq(w, u)) for label, w, u in rows)
     steps = []
@@ -281,7 +280,7 @@ def _determinant_route(analysis, name):
     ncollected = sympy.collect(num, D)
     return DeterminantRoute(output=name, row=row, expansion=tuple(expansion), det=collected,
                             det_terms=dt, numerator=ncollected, numerator_terms=nt,
-                            shown=dt <= MAX_SHOWN_TERMS and nt <= MAX_SHOWN_TERMS)
+                            shown=dt <= MAX_PRINTED_TERMS and nt <= MAX_PRINTED_TERMS)
 
 
 def _impedance_route(analysis, name):
@@ -290,8 +289,7 @@ def _impedance_route(analysis, name):
     lg = analysis.graph
     for b in lg.branches:
         el = b.element
-        dom = b.domain.name if hasattr(b.domain, "name") else str(b.domain)
-        if "translational" not in str(dom).lower():
+        if b.domain.name != "translational":
             return None
         if isinstance(el, Source):
             if el.kind != "force_source":
@@ -302,12 +300,12 @@ def _impedance_route(analysis, name):
     nodes = []
     for b in lg.branches:
         for n in (b.tail, b.head):
-            if not _ground(n) and n not in nodes:
+            if not is_ground(n) and n not in nodes:
                 nodes.append(n)
     mass_at = {}
     for b in lg.branches:
         if b.element.kind == "mass":
-            n = b.tail if not _ground(b.tail) else b.head
+            n = b.tail if not is_ground(b.tail) else b.head
             if n in mass_at:
                 return None                   # two masses on one motion: dependent storage
             mass_at[n] = b.element
@@ -320,11 +318,11 @@ def _impedance_route(analysis, name):
     F = sympy.zeros(m, 1)
     for b in lg.branches:
         el = b.element
-        ends = [n for n in (b.tail, b.head) if not _ground(n)]
+        ends = [n for n in (b.tail, b.head) if not is_ground(n)]
         if isinstance(el, Source):
             f = sympy.Symbol(el.name)
             # a force source from g to n pushes n positively; from n to g, negatively
-            if not _ground(b.tail) and not _ground(b.head):
+            if not is_ground(b.tail) and not is_ground(b.head):
                 return None
             n = ends[0]
             F[idx[n]] += f if n == b.head else -f
@@ -352,11 +350,6 @@ def _impedance_route(analysis, name):
     return ImpedanceRoute(output=name, motions=tuple(f"x_{mass_at[n].name}" for n in nodes),
                           Z=Z, forces=F, index=target, numerator=num, denominator=den,
                           velocity=velocity)
-
-
-def _ground(node):
-    from ..model.domains import is_ground
-    return is_ground(node)
 
 
 # -- the check: a route must lead to the engine's ODE -------------------------

@@ -8,7 +8,7 @@ import string
 
 import sympy
 
-from ..derivation.routes import (D, DeterminantRoute, ImpedanceRoute, MAX_SHOWN_TERMS,
+from ..derivation.routes import (D, DeterminantRoute, ImpedanceRoute, MAX_PRINTED_TERMS,
                                  SubstitutionRoute, elimination_route)
 
 __all__ = ["route_context"]
@@ -102,4 +102,4 @@ def _determinants(route: DeterminantRoute):
                           for sgn, e, m in route.expansion],
             "det": route.det, "det_terms": route.det_terms, "numerator": route.numerator,
             "numerator_terms": route.numerator_terms, "shown": route.shown,
-            "limit": MAX_SHOWN_TERMS, "output": route.output}
+            "limit": MAX_PRINTED_TERMS, "output": route.output}
