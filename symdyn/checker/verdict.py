@@ -27,8 +27,9 @@ from ..parsing.bounds import OutOfRange, check_constants, expansion, mp_value
 from ..parsing.expressions import TIME, UnknownNameError
 from ..model.problem import output_names
 
-__all__ = ["Finding", "Verdict", "FINDING_KINDS", "Vocabulary", "vocabulary", "unknown_findings",
-           "read_answer", "as_number", "as_text", "same_function", "check_numbers"]
+__all__ = ["Finding", "Verdict", "FINDING_KINDS", "CHECKED", "hint_message", "Vocabulary",
+           "vocabulary", "unknown_findings", "read_answer", "as_number", "as_text", "same_function",
+           "check_numbers"]
 
 t = TIME
 #: Every finding kind, in words.
@@ -49,7 +50,21 @@ FINDING_KINDS = {
     "time_constant": "the response has the wrong exponentials (time constants, frequencies)",
     "value": "the response has wrong values",
     "symbolic": "right with the problem's numbers, wrong as a formula in its symbols",
+    "not_laplace": "a Laplace-domain equation that is not one with zero initial conditions",
+    "not_storage": "a state variable that is not an energy-storage variable",
+    "dependent_state": "a state variable that is not independent of the others",
+    "missing_state": "fewer state variables than the order",
+    "state_equation": "a state equation is wrong",
+    "missing_equation": "a state equation is missing",
+    "zero": "a zero of the transfer function is wrong or missing",
+    "pole": "a pole of the transfer function is wrong (its denominator)",
+    "gain": "the transfer function has the wrong gain",
+    "jump": "a variable jumps (or not) at t = 0 other than the answer says",
 }
+#: What each kind of check is about, as the verdict's first line names it.
+CHECKED = {"ode": "ODE", "response": "response", "order": "order", "states": "state variables",
+           "state_equations": "state equations", "transfer_function": "transfer function",
+           "initial": "initial values"}
 _MAX_UNKNOWN = 20
 _EXACT_TERMS = 200      # same_function cancels exactly only up to this size
 _EXACT_BITS = 256
@@ -64,10 +79,54 @@ class Finding:
     term: str | None = None
     expected: str | None = None
     given: str | None = None
+    #: the message of ``--hint``: which part is wrong, never the right form
+    #: (None: made from ``kind`` and ``term`` by :func:`hint_message`)
+    hint: str | None = None
 
     def as_dict(self):
         return {"kind": self.kind, "term": self.term, "expected": self.expected,
                 "given": self.given, "message": self.message}
+
+    def hinted(self):
+        """The finding as ``--hint`` shows it: the hint as its message, no expected value."""
+        return Finding(self.kind, self.hint or hint_message(self), self.term, None, self.given,
+                       self.hint)
+
+
+_HINTS = {
+    "order": "The order is wrong.",
+    "missing_term": "A term is missing ({term}).",
+    "extra_term": "The term in {term} should not be there.",
+    "coefficient": "The coefficient of {term} is wrong.",
+    "sign": "The term in {term} has the wrong sign.",
+    "input_derivative_missing": "A term of the right-hand side is missing ({term}).",
+    "forcing": "The right-hand side is wrong.",
+    "wrong_output": "The equation is not for the variable asked for.",
+    "initial_value": "The response starts at the wrong value.",
+    "initial_slope": "The response starts with the wrong slope.",
+    "final_value": "The response settles at the wrong value.",
+    "time_constant": "The exponentials (time constants, frequencies) are wrong.",
+    "value": "The response has wrong values.",
+    "symbolic": "Right with the numbers, but not as a formula in the symbols.",
+    "not_storage": "{term} is not an energy-storage variable.",
+    "dependent_state": "{term} is not independent of your other states.",
+    "missing_state": "You have too few state variables.",
+    "state_equation": "The state equation of {term} is wrong.",
+    "missing_equation": "The state equation of {term} is missing.",
+    "zero": "The numerator (the zeros) is wrong.",
+    "pole": "The denominator (the poles) is wrong ({term}).",
+    "gain": "The gain is wrong.",
+    "jump": "{term} is wrong: think about what happens at t = 0.",
+}
+
+
+def hint_message(finding):
+    """Which part is wrong, for ``--hint``: the kind and the term, no right form (unknown
+    names, non-linear and unreadable equations keep their message: it gives nothing away)."""
+    form = _HINTS.get(finding.kind)
+    if form is None:
+        return finding.message
+    return form.format(term=finding.term or "a term")
 
 
 @dataclass(frozen=True)
@@ -75,7 +134,7 @@ class Verdict:
     """Whether a hand-derived ODE (``checked="ode"``) or response is right;
     ``scale`` is the factor of the student's ODE over the right one."""
 
-    output: str
+    output: str | None
     checked: str
     findings: tuple = ()
     scale: str | None = None
@@ -89,9 +148,14 @@ class Verdict:
         """``correct``, or ``incorrect: ...`` and one line per finding."""
         if self.correct:
             return "correct"
-        n, what = len(self.findings), "ODE" if self.checked == "ode" else "response"
-        lines = [f"incorrect: {n} issue{'s' * (n > 1)} with your {what} for {self.output}"]
+        n, what = len(self.findings), CHECKED.get(self.checked, self.checked)
+        whose = f" for {self.output}" if self.output else ""
+        lines = [f"incorrect: {n} issue{'s' * (n > 1)} with your {what}{whose}"]
         return "\n".join(lines + [f"- {f.message} [{f.kind}]" for f in self.findings])
+
+    def hinted(self):
+        """The verdict as ``--hint`` shows it: which part is wrong, not the right form."""
+        return Verdict(self.output, self.checked, [f.hinted() for f in self.findings])
 
     def as_dict(self):
         return {"correct": self.correct, "output": self.output, "checked": self.checked,
