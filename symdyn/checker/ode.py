@@ -38,6 +38,7 @@ from ..errors import ExpressionError, SolveError, SymdynError
 from ..parsing.bounds import input_cost
 from ..parsing.expressions import TIME, linear_terms, parse_ode
 from ..solution.response import exp_poly_terms
+from .laplace import check_laplace_ode, is_laplace
 from .response import RESPONSE_TOLERANCE, check_response
 from .verdict import (FINDING_KINDS, Finding, Verdict, Vocabulary, as_number, as_text,
                       check_numbers, read_answer, same_function, unknown_findings, vocabulary)
@@ -185,6 +186,8 @@ def check_ode(problem, output, text):
     ProblemError
         When ``output`` is no variable of the problem.
     """
+    if is_laplace(text):    # (M*s + b)*V(s) = F(s): the same ODE, zero initial conditions
+        return check_laplace_ode(problem, vocabulary(problem, output), text)
     vocab = vocabulary(problem, output)
     expr, unknown = read_answer(lambda extra: parse_ode(
         text, vocab.symbols, vocab.functions + extra, aliases=vocab.aliases, where="the ODE",
