@@ -70,12 +70,28 @@ def _parser():
     s.add_argument("-q", "--quiet", action="store_true",
                    help="no line on stderr saying what was written")
     s.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
-    c = sub.add_parser("check", help="check a hand-derived ODE or response")
+    c = sub.add_parser("check", help="check a hand-derived step: ODE, response, transfer "
+                       "function, initial values, state equations, order or states")
     c.add_argument("problem")
-    c.add_argument("--output", required=True, help="the output variable, e.g. v_M")
+    c.add_argument("--output", help="the output variable, e.g. v_M (not needed for --order, "
+                   "--states, --state-equations)")
     g = c.add_mutually_exclusive_group(required=True)
-    g.add_argument("--ode", help="the hand-derived ODE, e.g. \"5*v_M' + 2*v_M = F\"")
+    g.add_argument("--ode", help="the hand-derived ODE, e.g. \"5*v_M' + 2*v_M = F\" or, in the "
+                   "Laplace domain, \"(M*s + b)*V(s) = F(s)\"")
     g.add_argument("--response", help="the hand-solved response y(t) for t > 0")
+    g.add_argument("--transfer-function", dest="transfer_function",
+                   help="the transfer function, e.g. \"X(s)/F(s) = 1/(M*s^2 + b*s + k)\"")
+    g.add_argument("--initial", help="values at 0+, e.g. \"v_M(0+) = 0, v_M'(0+) = F/M\"")
+    g.add_argument("--state-equations", dest="state_equations",
+                   help="state equations separated by ';' or new lines, e.g. "
+                   "\"v_M' = (F - b*v_M - F_K)/M; F_K' = K*v_M\", or @FILE to read them "
+                   "from a file")
+    g.add_argument("--order", help="the order of the system (a whole number)")
+    g.add_argument("--states", help="the state variables, e.g. \"v_M, F_K\"")
+    c.add_argument("--input", help="the input of --transfer-function (default: the one it "
+                   "names, else the problem's only source)")
+    c.add_argument("--hint", action="store_true", help="say only which part is wrong, not "
+                   "the right form (for homework)")
     c.add_argument("--format", choices=("text", "json"), default="text")
     c.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
     b = sub.add_parser("build", help="solve every problem in a folder into an answer key")
@@ -155,17 +171,63 @@ def _check(args):
     from .checker.ode import check_ode, check_response
     from .model.problem import load_problem
 
+    needs_output = ("ode", "response", "transfer_function", "initial")
+    kind = next(k for k in (*needs_output, "state_equations", "order", "states")
+                if getattr(args, k) is not None)
+    if kind in needs_output and not args.output:
+        print(f"symdyn: error: --{kind.replace('_', '-')} needs --output VAR", file=sys.stderr)
+        return 2
+    text = getattr(args, kind)
+    if kind == "state_equations" and text.startswith("@"):
+        text = _read_text(text[1:])
     problem = load_problem(args.problem)
-    if args.ode is not None:
-        verdict = check_ode(problem, args.output, args.ode)
+    if kind == "ode":
+        verdict = check_ode(problem, args.output, text)
+    elif kind == "response":
+        verdict = check_response(problem, args.output, text)
+    elif kind == "transfer_function":
+        from .checker.transfer import check_transfer_function
+        verdict = check_transfer_function(problem, args.output, text, source=args.input)
+    elif kind == "initial":
+        from .checker.initial import check_initial
+        verdict = check_initial(problem, args.output, text)
+    elif kind == "state_equations":
+        from .checker.stateeq import check_state_equations
+        verdict = check_state_equations(problem, text)
+    elif kind == "order":
+        from .checker.order import check_order
+        verdict = check_order(problem, text)
     else:
-        verdict = check_response(problem, args.output, args.response)
+        from .checker.states import check_states
+        verdict = check_states(problem, text)
+    if args.hint:
+        verdict = verdict.hinted()
     if args.format == "json":
         import json
         print(json.dumps(verdict.as_dict(), indent=2))
     else:
         print(verdict.text())
     return 0 if verdict.correct else 1
+
+
+#: The longest file of state equations read by ``--state-equations @FILE``.
+MAX_ANSWER_BYTES = 20_000
+
+
+def _read_text(path):
+    """The text of an answer file (``@FILE``), bounded; a clear error otherwise."""
+    from .errors import FileError
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_ANSWER_BYTES + 1)
+    except OSError as exc:
+        raise FileError(f"cannot be read: {exc.strerror or exc}", file=path) from None
+    if len(data) > MAX_ANSWER_BYTES:
+        raise FileError(f"longer than {MAX_ANSWER_BYTES} bytes", file=path)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise FileError("not UTF-8 text", file=path) from None
 
 
 def _build(args):

@@ -208,7 +208,6 @@ def check_ode(problem, output, text):
 
 def _compare_ode(problem, vocab, terms, expr):
     output = vocab.output
-    ode = analyze(problem, outputs=[output]).output(output).ode
     rest = -terms.get((None, 0), sympy.S.Zero)     # an explicit right-hand side
     G, others = {}, []          # the student's terms: output on the left, inputs on the right
     for (name, k), c in terms.items():
@@ -216,6 +215,11 @@ def _compare_ode(problem, vocab, terms, expr):
             G[(name, k)] = c if name == output else -c
         elif name is not None and name not in others:
             others.append(name)
+    ode, ident = _analysed(problem, output, others)
+    for (name, k), c in terms.items():      # F_F, x_V: an input or its integral, no unknown
+        if name in ident:
+            G[(name, k)] = -c
+    others = [name for name in others if name not in ident]
     for src in problem.sources:     # "F sin(w t)": there F is the amplitude, not F(t)
         if G.get((src.name, 0), sympy.S.Zero).has(t):
             rest += G.pop((src.name, 0)) * src.input.amplitude
@@ -248,12 +252,17 @@ def _compare_ode(problem, vocab, terms, expr):
         for key, c in (lifted or {}).items():
             G[key] = G.get(key, 0) + c
             explicit.add(key)
+    source_of, levels = {}, {}
+    if ident:
+        G, X, X_sym, explicit, source_of, levels = _integral_form(G, X, X_sym, explicit, ident,
+                                                                   subs)
     keys = _keys(G, X, vocab)
     lam = _scale(G, X, keys)
     flipped = _negative(lam, problem.substitutions)
     if flipped:
         lam, G = -lam, {k: -c for k, c in G.items()}
-    context = _Comparison(problem, vocab, X_sym, lam, explicit, basis, flipped)
+    context = _Comparison(problem, vocab, X_sym, lam, explicit, basis, flipped, source_of,
+                          levels)
     findings += _shifted(G, X, output) or _term_findings(G, X, keys, context)
     return verdict(findings, None if lam == 1 else str(lam))
 
@@ -269,6 +278,70 @@ class _Comparison:
     explicit: set       # input terms read from an explicit right-hand side
     basis: dict         # (input, k) -> its k-th derivative as a distribution
     flipped: bool       # the student wrote the output's terms on the right
+    source_of: dict = None  # a variable the input terms are written in -> its source
+    levels: dict = None     # that variable -> how many integrals of the input it is
+
+
+def _analysed(problem, output, others):
+    """The right ODE of ``output``, and ``{name: (source, r, L)}`` for each name of
+    ``others`` that is identically ``r`` times the L-th integral of a source's input (the
+    force F_F of a force source F is F; the displacement x_V of a velocity source V is
+    the integral of V): the engine's ODE of that name is ``c y^(m) = c r u^(m - L)``."""
+    try:
+        analysis = analyze(problem, outputs=[output, *others])
+    except SymdynError:
+        analysis = None
+    if analysis is None:
+        return analyze(problem, outputs=[output]).output(output).ode, {}
+    ident = {}
+    for name in others:
+        ode = analysis.output(name).ode
+        lhs = [(k, c) for k, c in enumerate(ode.lhs) if c != 0]
+        rhs = [(u, j, c) for u, cs in ode.rhs.items() for j, c in enumerate(cs) if c != 0]
+        if len(lhs) == 1 and len(rhs) == 1 and lhs[0][0] >= rhs[0][1]:
+            (m, a), (u, j, b) = lhs[0], rhs[0]
+            ident[name] = (u, sympy.cancel(b / a), m - j)
+    return analysis.output(output).ode, ident
+
+
+def _integral_form(G, X, X_sym, explicit, ident, subs):
+    """The student's and the right terms in the same variables: each source's input
+    written as the variable of the student's with the most integrals (x_V for V), and
+    the right ODE integrated as often as the student's is (a quarter car's ODE in the
+    road's displacement x_V is the integral of the one in its velocity V)."""
+    family = {}         # source -> {variable: (r, L)}
+    for (name, _), c in G.items():
+        if name in ident and c != 0:
+            u, r, L = ident[name]
+            family.setdefault(u, {u: (sympy.S.One, 0)})[name] = (r, L)
+    canon = {}
+    for u, members in family.items():
+        name = max(members, key=lambda n: members[n][1])
+        canon[u] = (name, *members[name])
+
+    def moved(d, symbolic):
+        out = {}
+        for (name, k), c in d.items():
+            u = ident[name][0] if name in ident else name
+            if u in canon:
+                cn, rc, Lc = canon[u]
+                r, L = (ident[name][1:] if name in ident else (sympy.S.One, 0))
+                rc = rc if symbolic else rc.xreplace(subs)
+                r = r if symbolic else r.xreplace(subs)
+                name, k, c = cn, k + Lc - L, sympy.cancel(c * r / rc)
+            out[(name, k)] = out.get((name, k), 0) + c
+        return out
+    G, X, X_sym = moved(G, False), moved(X, False), moved(X_sym, True)
+    explicit = set(moved({k: 1 for k in explicit}, True))
+    lows = [k for (_, k), c in X.items() if c != 0]
+    low_g = min((k for (_, k), c in G.items() if c != 0), default=0)
+    p = max(0, min(min(lows, default=0) - low_g, max((c[2] for c in canon.values()), default=0)))
+    if p:
+        X, X_sym = ({(n, k - p): c for (n, k), c in d.items()} for d in (X, X_sym))
+        explicit = {(n, k - p) for n, k in explicit}
+    source_of = {cn: u for u, (cn, _, _) in canon.items()}
+    levels = {cn: Lc for u, (cn, _, Lc) in canon.items()}
+    return G, X, X_sym, explicit, source_of, levels
 
 
 def _keys(G, X, vocab):
@@ -328,8 +401,8 @@ def _term_findings(G, X, keys, cx):
         if x == 0:
             findings.append(Finding("extra_term", f"The term {_show(g, key)}{wrote} should not "
                                     "be in the ODE.", term=term, expected="0", given=str(g)))
-        elif g == 0 and name != output and k > 0:
-            step = cx.problem.element(name).input.shape == "step"
+        elif g == 0 and name != output and k > (cx.levels or {}).get(name, 0):
+            step = cx.problem.element((cx.source_of or {}).get(name, name)).input.shape == "step"
             findings.append(Finding(
                 "input_derivative_missing", f"The right-hand side is missing the term {should}: "
                 f"the derivative of the input {name} enters this ODE, so keep it when you "
