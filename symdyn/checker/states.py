@@ -31,7 +31,7 @@ from ..model.problem import output_names
 from .storage import generic_values, relation_text, structure
 from .verdict import Finding, Verdict
 
-__all__ = ["check_states", "read_names"]
+__all__ = ["check_states", "read_names", "state_findings"]
 
 _NAME = re.compile(r"[A-Za-z][A-Za-z0-9]*(?:_[A-Za-z0-9]+)*\Z")
 _MAX_NAMES = 50
@@ -84,8 +84,14 @@ def _storage_rule(problem):
 def check_states(problem, text):
     """Check a student's choice of state variables (any normal tree's set is right)."""
     given = read_names(text)
-    names = output_names(problem.elements)
     st = structure(problem)
+    return Verdict(None, "states", state_findings(problem, given, st))
+
+
+def state_findings(problem, given, st):
+    """The findings on the state variables ``given`` (names), with ``st`` the problem's
+    :class:`~symdyn.checker.storage.Structure`."""
+    names = output_names(problem.elements)
     findings, seen, chosen = [], set(), []
     for name in given:
         if name not in names:
@@ -135,7 +141,7 @@ def check_states(problem, text):
                                        f"{', '.join(more[:missing])}." if more else ""),
             term="states", expected=str(n), given=str(len(basis)),
             hint=f"You named {len(basis)} state variables; the system needs more."))
-    return Verdict(None, "states", findings)
+    return findings
 
 
 def _dependent(x, basis, rows, st, values):
