@@ -78,10 +78,12 @@ class Structure:
             return None
         related, role = dep
         lg = self.graph
-        labels = [lg.branch(r).element.name if lg.branch(r).port is None
-                  else f"port {lg.branch(r).port} of {lg.branch(r).element.name}" for r in related]
+        ports = [lg.branch(r).element for r in related if lg.branch(r).port is not None]
+        labels = list(dict.fromkeys(
+            [lg.branch(r).element.name for r in related if lg.branch(r).port is None]
+            + [f"the {e.kind.replace('_', ' ')} {e.name}" for e in ports]))
         rel = relation_text(var, *self.row(var), self)
-        owner = f"{labels[0]}'s" if len(labels) == 1 else "theirs"
+        owner = (labels[0] if ports else f"{labels[0]}'s") if len(labels) == 1 else "theirs"
         dom = b.domain
         if role == Role.T:
             between = " or ".join(_kind_words(dom, Role.A)) or "energy storage"

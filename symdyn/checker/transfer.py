@@ -111,8 +111,8 @@ def check_transfer_function(problem, output, text, source=None):
         return Verdict(output, "transfer_function", unknown_findings(unknown, vocab))
     check_numbers(expr, problem, "the transfer function")
     subs = {s: v for s, v in problem.substitutions.items() if s not in expr.free_symbols}
-    num, den = (sympy.expand(x.xreplace(subs)) for x in right_transfer_function(
-        problem, output, source))
+    num_sym, den_sym = (sympy.expand(x) for x in right_transfer_function(problem, output, source))
+    num, den = (sympy.expand(x.xreplace(subs)) for x in (num_sym, den_sym))
     if num == 0:
         if expr == 0:
             return Verdict(output, "transfer_function", [])
@@ -124,10 +124,13 @@ def check_transfer_function(problem, output, text, source=None):
     gn, gd = sympy.fraction(sympy.cancel(sympy.together(expr)))
     Pn, Pd = _poly(sympy.expand(gn), "numerator"), _poly(sympy.expand(gd), "denominator")
     Rn, Rd = _poly(num, "numerator"), _poly(den, "denominator")
+    Sn, Sd = _poly(num_sym, "numerator"), _poly(den_sym, "denominator")
     # the right function at the student's scale: the same leading denominator coefficient
-    lam = sympy.cancel(Pd.LC() / Rd.LC()) if Pd.degree() == Rd.degree() else sympy.S.One
-    findings = _compare(Pd, Rd, lam, "denominator", "pole") + \
-        _compare(Pn, Rn, lam, "numerator", "zero", gain_ok=not _compare(Pd, Rd, lam, "d", "p"))
+    same = Pd.degree() == Rd.degree()
+    lam = sympy.cancel(Pd.LC() / Rd.LC()) if same else sympy.S.One
+    lam_sym = sympy.cancel(Pd.LC() / Sd.LC()) if same else sympy.S.One
+    findings = _compare(Pd, Rd, Sd, (lam, lam_sym), "denominator", "pole")
+    findings += _compare(Pn, Rn, Sn, (lam, lam_sym), "numerator", "zero", gain_ok=not findings)
     if not findings:        # equal coefficients but not equal functions: a common factor
         findings = [Finding("coefficient", f"Your transfer function is not equal to the right "
                             f"one, {sympy.factor_terms(num)}/({sympy.factor_terms(den)}).",
@@ -139,9 +142,18 @@ def _power(k):
     return "1" if k == 0 else ("s" if k == 1 else f"s^{k}")
 
 
-def _compare(P, R, lam, where, kind, gain_ok=False):
-    """Findings on one side (numerator or denominator) of the transfer function."""
+def _compare(P, R, R_sym, scales, where, kind, gain_ok=False):
+    """Findings on one side (numerator or denominator) of the transfer function: ``P``
+    the student's, ``R`` the right one with the values of the parameters the student did
+    not write, ``R_sym`` in symbols; ``scales`` the factors to the student's scale."""
+    lam, lam_sym = scales
     what = "poles" if kind == "pole" else "zeros"
+    formulas = [sympy.expand(lam_sym * c) for c in reversed(R_sym.all_coeffs())] \
+        if R_sym.degree() == R.degree() else None
+
+    def that(k, b):
+        f = formulas[k] if formulas and k < len(formulas) else None
+        return "" if f is None or same_function(f, b) else f", that is {f}"
     if P.degree() != R.degree():
         right_poly = sympy.factor_terms(sympy.expand(lam * R.as_expr()))
         fewer = P.degree() < R.degree()
@@ -177,16 +189,18 @@ def _compare(P, R, lam, where, kind, gain_ok=False):
                 f"the coefficient of {_power(k)} in the {where}")
         if b != 0 and same_function(a, -b):
             out.append(Finding("sign", f"{term[0].upper()}{term[1:]} has the wrong sign: it "
-                               f"should be {b}, not {a}.", term=term, expected=str(b),
+                               f"should be {b}{that(k, b)}, not {a}.", term=term, expected=str(b),
                                given=str(a), hint=f"{term[0].upper()}{term[1:]} has the "
                                "wrong sign."))
         elif a == 0:
-            out.append(Finding(kind, f"The {where} is missing its {_power(k)} term, {b}"
-                               + (f"*{_power(k)}" if k else "") + ".", term=term,
+            which = f"{_power(k)} term" if k else "constant term"
+            out.append(Finding(kind, f"The {where} is missing its {which}, {b}"
+                               + (f"*{_power(k)}" if k else "") + f"{that(k, b)}.", term=term,
                                expected=str(b), given="0",
-                               hint=f"The {where} is missing a term ({_power(k)})."))
+                               hint=f"The {where} is missing its {which}."))
         else:
-            out.append(Finding(kind, f"{term[0].upper()}{term[1:]} is {a}; it should be {b}.",
+            out.append(Finding(kind, f"{term[0].upper()}{term[1:]} is {a}; it should be "
+                               f"{b}{that(k, b)}.",
                                term=term, expected=str(b), given=str(a),
                                hint=f"{term[0].upper()}{term[1:]} is wrong."))
     return out
