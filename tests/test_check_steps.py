@@ -421,3 +421,20 @@ def test_cli_state_equations_from_a_file(capsys, tmp_path):
     assert _cli(capsys, "--state-equations", f"@{f}")[0] == 0
     code, out = _cli(capsys, "--state-equations", f"@{tmp_path / 'missing.txt'}")
     assert code == 2 and "missing.txt" in out.err
+
+
+def test_readme_check_examples_print_what_they_say(capsys, monkeypatch):
+    """Each `$ symdyn check ...` example of the README prints the lines shown under it."""
+    import re
+    import shlex
+
+    root = EXAMPLES.parent
+    monkeypatch.chdir(root)
+    text = (root / "README.md").read_text()
+    seen = 0
+    for block in re.findall(r"```\n(\$ symdyn check .*?)```", text, re.S):
+        command, *shown = [line.strip() for line in block.strip().splitlines()]
+        main(shlex.split(command[2:])[1:])
+        assert capsys.readouterr().out.strip().splitlines() == shown, command
+        seen += 1
+    assert seen >= 7
