@@ -432,7 +432,7 @@ def test_readme_check_examples_print_what_they_say(capsys, monkeypatch):
     monkeypatch.chdir(root)
     text = (root / "README.md").read_text()
     seen = 0
-    for block in re.findall(r"```\n(\$ symdyn check .*?)```", text, re.S):
+    for block in re.findall(r"```\n\s*(\$ symdyn check .*?)\n\s*```", text, re.S):
         command, *shown = [line.strip() for line in block.strip().splitlines()]
         main(shlex.split(command[2:])[1:])
         assert capsys.readouterr().out.strip().splitlines() == shown, command
