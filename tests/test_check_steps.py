@@ -438,3 +438,20 @@ def test_readme_check_examples_print_what_they_say(capsys, monkeypatch):
         assert capsys.readouterr().out.strip().splitlines() == shown, command
         seen += 1
     assert seen >= 7
+
+
+def test_transfer_function_with_numbers_names_the_poles():
+    # s^2 + 3 s + 2 = (s + 1)(s + 2): poles -1 and -2; the student's s^2 + 2 s + 2 has -1 ± j
+    f = check_transfer_function(_p(MSD), "x_M", "1/(s^2 + 2*s + 2)").findings[0]
+    assert f.kind == "pole" and "s = -2, s = -1" in f.message and "-1 + 1j" in f.message
+
+
+def test_transfer_function_not_a_ratio_of_polynomials_is_a_finding():
+    v = check_transfer_function(_p(MSD), "x_M", "1/(s^2 + sqrt(s) + 2)")
+    assert _kinds(v) == ["pole"]
+
+
+def test_second_derivative_at_zero_plus():
+    # x'' (0+) = F/M = 1 for the step force on the mass at rest
+    v = check_initial(_p(MSD), "x_M", "x_M''(0+) = 0")
+    assert _kinds(v) == ["initial_derivative"] and v.findings[0].expected == "F/M"

@@ -256,7 +256,7 @@ class _Values:
             why = self._why_derivative(k)
         note = f" (you gave its value at 0-, {self.before[k]})" if took_before and \
             not same_function(self.before[k], right) else ""
-        kind = "jump" if k == 0 else "initial_slope"
+        kind = ("jump", "initial_slope")[k] if k < 2 else "initial_derivative"
         return Finding(kind, f"{term} is {right}, not {value}{note}: {why}.", term=term,
                        expected=str(right), given=str(value),
                        hint=f"{term} is wrong: " + ("think about what happens to the storage "

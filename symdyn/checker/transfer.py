@@ -12,6 +12,8 @@ a missing or extra pole or zero, a sign, a coefficient and the gain are each nam
 
 from __future__ import annotations
 
+import dataclasses
+
 import sympy
 
 from ..derivation.analysis import analyze
@@ -122,7 +124,14 @@ def check_transfer_function(problem, output, text, source=None):
     if same_function(expr, num / den, sampler=None):
         return Verdict(output, "transfer_function", [])
     gn, gd = sympy.fraction(sympy.cancel(sympy.together(expr)))
-    Pn, Pd = _poly(sympy.expand(gn), "numerator"), _poly(sympy.expand(gd), "denominator")
+    try:
+        Pn, Pd = _poly(sympy.expand(gn), "numerator"), _poly(sympy.expand(gd), "denominator")
+    except ExpressionError:
+        return Verdict(output, "transfer_function", [Finding(
+            "pole", "Your transfer function is not a ratio of two polynomials in s (a lumped "
+            f"linear system's is, here {sympy.factor_terms(num)}/({sympy.factor_terms(den)})).",
+            term="transfer function", expected=str(num / den), given=str(expr),
+            hint="Your transfer function is not a ratio of two polynomials in s.")])
     Rn, Rd = _poly(num, "numerator"), _poly(den, "denominator")
     Sn, Sd = _poly(num_sym, "numerator"), _poly(den_sym, "denominator")
     # the right function at the student's scale: the same leading denominator coefficient
@@ -131,11 +140,50 @@ def check_transfer_function(problem, output, text, source=None):
     lam_sym = sympy.cancel(Pd.LC() / Sd.LC()) if same else sympy.S.One
     findings = _compare(Pd, Rd, Sd, (lam, lam_sym), "denominator", "pole")
     findings += _compare(Pn, Rn, Sn, (lam, lam_sym), "numerator", "zero", gain_ok=not findings)
+    findings = _with_roots(findings, (Pn, Pd), (Rn, Rd))
     if not findings:        # equal coefficients but not equal functions: a common factor
         findings = [Finding("coefficient", f"Your transfer function is not equal to the right "
                             f"one, {sympy.factor_terms(num)}/({sympy.factor_terms(den)}).",
                             term="transfer function", expected=str(num / den), given=str(expr))]
     return Verdict(output, "transfer_function", findings)
+
+
+_MAX_ROOTS_DEGREE = 6
+
+
+def _roots(P):
+    """The roots of a polynomial with numbers for coefficients, as a short text, or None."""
+    if P.degree() < 1 or P.degree() > _MAX_ROOTS_DEGREE or any(
+            not c.is_number for c in P.coeffs()):
+        return None
+    try:
+        rs = sympy.Poly(P.as_expr(), S).nroots(n=4)
+    except (sympy.PolynomialError, ValueError, TypeError, ZeroDivisionError):
+        return None
+    def show(r):
+        z = complex(r)
+        if abs(z.imag) < 1e-9 * max(1.0, abs(z)):
+            return f"{z.real:.4g}"
+        return f"{z.real:.4g} {'+' if z.imag > 0 else '-'} {abs(z.imag):.4g}j"
+    return ", ".join(f"s = {show(r)}" for r in rs)
+
+
+def _with_roots(findings, mine, right):
+    """The first finding on each side, with the poles (zeros) in numbers when both are."""
+    out, done = [], set()
+    for f in findings:
+        side = ("denominator" if "denominator" in (f.term or "") else
+                "numerator" if "numerator" in (f.term or "") else None)
+        if side and side not in done:
+            done.add(side)
+            i = 1 if side == "denominator" else 0
+            a, b = _roots(mine[i]), _roots(right[i])
+            what = "poles" if i else "zeros"
+            if b and a != b:
+                f = dataclasses.replace(f, message=f"{f.message.rstrip('.')} (the right "
+                                        f"{what}: {b}; yours: {a or 'none'}).")
+        out.append(f)
+    return out
 
 
 def _power(k):

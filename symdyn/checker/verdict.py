@@ -60,6 +60,7 @@ FINDING_KINDS = {
     "pole": "a pole of the transfer function is wrong (its denominator)",
     "gain": "the transfer function has the wrong gain",
     "jump": "a variable jumps (or not) at t = 0 other than the answer says",
+    "initial_derivative": "a higher derivative at 0+ is wrong",
 }
 #: What each kind of check is about, as the verdict's first line names it.
 CHECKED = {"ode": "ODE", "response": "response", "order": "order", "states": "state variables",
@@ -117,6 +118,7 @@ _HINTS = {
     "pole": "The denominator (the poles) is wrong ({term}).",
     "gain": "The gain is wrong.",
     "jump": "{term} is wrong: think about what happens at t = 0.",
+    "initial_derivative": "{term} is wrong.",
 }
 
 
