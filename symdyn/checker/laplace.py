@@ -7,7 +7,7 @@ for a single input). The text is rewritten (``V_M(s)`` to ``v_M(t)``) and read b
 the safe parser (:func:`~symdyn.parsing.expressions.parse_ode`) with ``s`` a symbol;
 nothing is evaluated. With zero initial conditions ``s^k Y(s)`` is ``d^k y/dt^k``,
 so a Laplace-domain ODE is checked as the ODE it stands for
-(:func:`symdyn.checker.ode.check_ode`).
+(:func:`laplace_terms` gives it to :func:`symdyn.checker.ode.check_ode`).
 """
 
 from __future__ import annotations
@@ -20,19 +20,19 @@ from ..errors import ExpressionError
 from ..parsing.expressions import TIME, linear_terms, parse_ode
 from .verdict import Finding, Verdict, check_numbers, read_answer, unknown_findings
 
-__all__ = ["S", "is_laplace", "transform_names", "rewrite", "laplace_symbols",
-           "check_laplace_ode", "parse_s_expression"]
+__all__ = ["S", "TRANSFORM_CALL", "is_laplace", "transform_names", "rewrite", "laplace_symbols",
+           "laplace_terms", "parse_s_expression"]
 
 #: The Laplace variable.
 S = sympy.Symbol("s")
-_CALL = re.compile(r"(?<![A-Za-z0-9_])([A-Za-z][A-Za-z0-9]*(?:_[A-Za-z0-9]+)*)\s*\(\s*s\s*\)")
+TRANSFORM_CALL = re.compile(r"(?<![A-Za-z0-9_])([A-Za-z][A-Za-z0-9]*(?:_[A-Za-z0-9]+)*)\s*\(\s*s\s*\)")
 #: Highest power of s read as a derivative.
 MAX_S_DEGREE = 12
 
 
 def is_laplace(text):
     """Whether ``text`` writes a transform ``NAME(s)``."""
-    return isinstance(text, str) and _CALL.search(text) is not None
+    return isinstance(text, str) and TRANSFORM_CALL.search(text) is not None
 
 
 def transform_names(vocab):
@@ -65,7 +65,7 @@ def rewrite(text, names):
             by_var[var] = f"Lt{len(by_var)}x"
             holders[by_var[var]] = var
         return f"{by_var[var]}(t)"
-    return _CALL.sub(sub, text), holders, others
+    return TRANSFORM_CALL.sub(sub, text), holders, others
 
 
 def laplace_symbols(problem):
@@ -96,10 +96,11 @@ def parse_s_expression(text, problem, vocab, where):
     return expr.xreplace(vocab.definitions), []
 
 
-def check_laplace_ode(problem, vocab, text):
-    """Check an ODE written in the Laplace domain with zero initial conditions."""
-    from .ode import _compare_ode      # the ODE's comparison, in t
-
+def laplace_terms(problem, vocab, text):
+    """An ODE written in the Laplace domain with zero initial conditions, as the ODE in t
+    it stands for: ``(terms, expr)`` as :func:`~symdyn.parsing.expressions.linear_terms`
+    and :func:`~symdyn.parsing.expressions.parse_ode` give them for that ODE, or a
+    :class:`Verdict` when the text is no such equation (its findings)."""
     names = transform_names(vocab)
     rewritten, holders, others = rewrite(text, names)
     symbols = laplace_symbols(problem)
@@ -147,4 +148,4 @@ def check_laplace_ode(problem, vocab, text):
     time_expr = sum((c * (sympy.Derivative(sympy.Function(n)(TIME), (TIME, k)) if k else
                           sympy.Function(n)(TIME)) for (n, k), c in out.items()), sympy.S.Zero)
     out[(None, 0)] = sympy.S.Zero
-    return _compare_ode(problem, vocab, out, time_expr)
+    return out, time_expr

@@ -38,7 +38,7 @@ from ..errors import ExpressionError, SolveError, SymdynError
 from ..parsing.bounds import input_cost
 from ..parsing.expressions import TIME, linear_terms, parse_ode
 from ..solution.response import exp_poly_terms
-from .laplace import check_laplace_ode, is_laplace
+from .laplace import is_laplace, laplace_terms
 from .response import RESPONSE_TOLERANCE, check_response
 from .verdict import (FINDING_KINDS, Finding, Verdict, Vocabulary, as_number, as_text,
                       check_numbers, read_answer, same_function, unknown_findings, vocabulary)
@@ -187,7 +187,7 @@ def check_ode(problem, output, text):
         When ``output`` is no variable of the problem.
     """
     if is_laplace(text):    # (M*s + b)*V(s) = F(s): the same ODE, zero initial conditions
-        return check_laplace_ode(problem, vocabulary(problem, output), text)
+        return _check_laplace(problem, vocabulary(problem, output), text)
     vocab = vocabulary(problem, output)
     expr, unknown = read_answer(lambda extra: parse_ode(
         text, vocab.symbols, vocab.functions + extra, aliases=vocab.aliases, where="the ODE",
@@ -204,6 +204,11 @@ def check_ode(problem, output, text):
             f"{output}, its derivatives and the inputs are each multiplied by a constant and "
             "added, never multiplied together or put inside a function.")])
     return _compare_ode(problem, vocab, terms, expr)
+
+
+def _check_laplace(problem, vocab, text):
+    found = laplace_terms(problem, vocab, text)
+    return found if isinstance(found, Verdict) else _compare_ode(problem, vocab, *found)
 
 
 def _compare_ode(problem, vocab, terms, expr):

@@ -117,7 +117,8 @@ def check_state_equations(problem, text):
     if bad:
         return Verdict(None, "state_equations", bad)
     findings += [Finding("missing_equation", f"{z} is a state (your equations use it), but "
-                         f"there is no equation for {z}'.", term=z) for z in states if z not in rows]
+                         f"there is no equation for {z}'.", term=z)
+                 for z in states if z not in rows]
     for z in order:
         extra = [n for (n, k) in rows[z] if n is not None and n not in states and n not in inputs]
         findings += [Finding("extra_term", f"The equation of {z}' holds {n}, which is no state "
@@ -182,6 +183,7 @@ def _row_findings(z, mine, want, subs):
                                hint=f"{where} has the wrong sign."))
         else:
             out.append(Finding("state_equation", f"{where} is {_show(g, label)}; it should be "
-                               f"{_show(x, label)}{that}.", term=term, expected=str(x), given=str(g),
+                               f"{_show(x, label)}{that}.", term=term, expected=str(x),
+                               given=str(g),
                                hint=f"{where} is wrong."))
     return out

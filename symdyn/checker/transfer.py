@@ -18,7 +18,7 @@ import sympy
 
 from ..derivation.analysis import analyze
 from ..errors import ExpressionError, ProblemError
-from .laplace import S, _CALL, parse_s_expression, transform_names
+from .laplace import S, TRANSFORM_CALL, parse_s_expression, transform_names
 from .verdict import Finding, Verdict, check_numbers, same_function, unknown_findings, vocabulary
 
 __all__ = ["check_transfer_function", "right_transfer_function"]
@@ -45,8 +45,8 @@ def _split(text, vocab, source):
     if not lhs or not rhs:
         raise ExpressionError("the transfer function: one side of '=' is empty")
     names = transform_names(vocab)
-    calls = _CALL.findall(lhs)
-    shape = _CALL.sub("#", lhs).replace(" ", "")
+    calls = TRANSFORM_CALL.findall(lhs)
+    shape = TRANSFORM_CALL.sub("#", lhs).replace(" ", "")
     if shape == "#" and calls[0] not in names:
         return rhs, source, []                            # G(s) = ...
     if shape == "#/#":
