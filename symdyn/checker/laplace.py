@@ -25,7 +25,9 @@ __all__ = ["S", "TRANSFORM_CALL", "is_laplace", "transform_names", "rewrite", "l
 
 #: The Laplace variable.
 S = sympy.Symbol("s")
-TRANSFORM_CALL = re.compile(r"(?<![A-Za-z0-9_])([A-Za-z][A-Za-z0-9]*(?:_[A-Za-z0-9]+)*)\s*\(\s*s\s*\)")
+#: A transform: a name called with s, ``V_M(s)``.
+TRANSFORM_CALL = re.compile(r"(?<![A-Za-z0-9_])([A-Za-z][A-Za-z0-9]*(?:_[A-Za-z0-9]+)*)"
+                            r"\s*\(\s*s\s*\)")
 #: Highest power of s read as a derivative.
 MAX_S_DEGREE = 12
 
