@@ -455,3 +455,19 @@ def test_second_derivative_at_zero_plus():
     # x'' (0+) = F/M = 1 for the step force on the mass at rest
     v = check_initial(_p(MSD), "x_M", "x_M''(0+) = 0")
     assert _kinds(v) == ["initial_derivative"] and v.findings[0].expected == "F/M"
+
+
+def test_unreadable_laplace_ode_is_told_in_the_students_own_text():
+    with pytest.raises(ExpressionError, match=r"\(M\*s\^2 \+ b\*s \+ K\)\*X\(s\) = F\(s\) \+"):
+        check_ode(_p(MSD), "x_M", "(M*s^2 + b*s + K)*X(s) = F(s) +")
+
+
+@pytest.mark.parametrize("args", [
+    ["--output", "x_M", "--transfer-function", "__import__('os').system('ls')"],
+    ["--output", "x_M", "--ode", "(M*s^2 + b*s + K)*X(s) = __import__(s)"],
+    ["--output", "x_M", "--initial", "x_M(0+) = __import__('os')"],
+    ["--state-equations", "v_M' = eval('1')"],
+    ["--states", "v_M; __import__('os')"],
+])
+def test_cli_injections_are_unreadable(capsys, args):
+    assert _cli(capsys, *args)[0] in (1, 2)      # refused or an unknown name, never run

@@ -106,8 +106,15 @@ def laplace_terms(problem, vocab, text):
     names = transform_names(vocab)
     rewritten, holders, others = rewrite(text, names)
     symbols = laplace_symbols(problem)
-    expr, unknown = read_answer(lambda extra: parse_ode(
-        rewritten, symbols, list(holders) + extra, where="the ODE"))
+    try:
+        expr, unknown = read_answer(lambda extra: parse_ode(
+            rewritten, symbols, list(holders) + extra, where="the ODE"))
+    except ExpressionError as exc:      # said in the student's text, not the rewritten one
+        message = re.sub(r"(?: at character \d+ of| in) (?:'.*'|\".*\")$", f" in {text[:60]!r}",
+                         exc.message)
+        for holder, var in holders.items():
+            message = message.replace(f"{holder}(t)", f"{var}(s)")
+        raise ExpressionError(message, hint=exc.hint) from None
     unknown = list(dict.fromkeys(others + unknown))
     if unknown:
         return Verdict(vocab.output, "ode", unknown_findings(unknown, vocab))
