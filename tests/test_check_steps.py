@@ -471,3 +471,10 @@ def test_unreadable_laplace_ode_is_told_in_the_students_own_text():
 ])
 def test_cli_injections_are_unreadable(capsys, args):
     assert _cli(capsys, *args)[0] in (1, 2)      # refused or an unknown name, never run
+
+
+def test_displacement_cannot_jump_is_said_as_such():
+    # x_M is the integral of v_M, finite at 0: x_M(0+) = x_M(0-) = 0
+    msg = check_initial(_p(MSD), "x_M", "x_M(0+) = 1").findings[0].message
+    assert "displacement" in msg and "x_M(0+) = x_M(0-) = 0" in msg
+    assert "energy-storage" not in msg

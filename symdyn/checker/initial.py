@@ -147,6 +147,7 @@ class _Values:
 
     def __init__(self, analysis, ps, var, top):
         self.var, self.problem, self.graph = var, analysis.problem, analysis.graph
+        self.engine_states = list(analysis.state_space.states)
         self.out = analysis.output(var)
         self.ns = ns = numeric_system(analysis, ps, self.out, {})
         self.after, self.jumps, self.x_plus = initial_values(ns, top)
@@ -183,7 +184,7 @@ class _Values:
         ns, var = self.ns, self.var
         C, D, F = self._state_row()
         parts = []
-        is_state = var in ns.states and C.is_zero_matrix is False and D.is_zero_matrix
+        is_state = var in self.engine_states
         for j in self.jumps:
             i = ns.states.index(j.variable)
             if C[0, i] == 0:
@@ -206,6 +207,10 @@ class _Values:
             parts.append(f"{self._relation()} holds the input {us} itself (no energy storage "
                          f"between the source {us} and the {word} {el}): when {us} steps at "
                          f"t = 0, {var} jumps with it")
+        if not parts and self.out.displacement and not direct:
+            parts.append(f"{var} is a displacement, the integral of a velocity that stays "
+                         f"finite at t = 0: it cannot jump, so {var}(0+) = {var}(0-) = "
+                         f"{self.before[0]}")
         if not parts:
             what = ("an energy-storage variable (a state)" if is_state else
                     f"a combination of the states ({self._relation()})")
