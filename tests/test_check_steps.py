@@ -478,3 +478,35 @@ def test_displacement_cannot_jump_is_said_as_such():
     msg = check_initial(_p(MSD), "x_M", "x_M(0+) = 1").findings[0].message
     assert "displacement" in msg and "x_M(0+) = x_M(0-) = 0" in msg
     assert "energy-storage" not in msg
+
+
+def _write(tmp_path, text):
+    f = tmp_path / "p.toml"
+    f.write_text(text)
+    return load_problem(f)
+
+
+def test_mass_on_a_velocity_source_is_no_state(tmp_path):
+    # V drives M directly (v_M = V) and M2 through a damper: one independent store, M2
+    p = _write(tmp_path, '[parameters]\nM = 5\nb = 2\nM2 = 1\nV = 1\n'
+               '[[element]]\nkind = "velocity_source"\nname = "V"\nnodes = ["g", "1"]\n'
+               'input = "step"\n'
+               '[[element]]\nkind = "mass"\nname = "M"\nnodes = ["1"]\n'
+               '[[element]]\nkind = "damper"\nname = "b"\nnodes = ["1", "2"]\n'
+               '[[element]]\nkind = "mass"\nname = "M2"\nnodes = ["2"]\n')
+    assert check_order(p, "1").correct and check_states(p, "v_M2").correct
+    v = check_order(p, "2")
+    assert "You counted M" in v.findings[0].message and "v_M = V" in v.findings[0].message
+    v = check_states(p, "v_M, v_M2")
+    assert _kinds(v) == ["dependent_state"] and "fixed by the input V" in v.findings[0].message
+
+
+def test_hint_on_a_response():
+    # M v' + b v = F, F = 1 step, M = 1, b = 3... here the example with a spring: x(inf) = F/K
+    full = check_ode(_p(MSD), "x_M", "M x'' + b x' + K x = F")
+    assert full.correct
+    from symdyn.checker.ode import check_response
+    v = check_response(_p(MSD), "x_M", "1 - exp(-t)")      # the final value is F/K = 1/2
+    hinted = v.hinted()
+    assert not hinted.correct
+    assert all(f.expected is None and "1/2" not in f.message for f in hinted.findings)
