@@ -354,9 +354,9 @@ def test_force_of_the_source_is_never_eliminated():
     p = _p(MSD)
     assert check_ode(p, "x_M", "M x_M'' + b x_M' + K x_M = F_F").correct
     v = check_ode(p, "v_M", "M v_M' + b v_M + F_K = F_F")
-    # F_K is left to eliminate; F_F is the input F itself and never called a variable
-    assert all("F_F" not in f.message for f in v.findings), v.text()
-    assert any(f.kind == "extra_term" and f.term == "F_K" for f in v.findings)
+    # F_K is left to eliminate; F_F is the input F itself and never called a variable; with
+    # F_K still there the terms are not compared (no findings on terms not yet comparable)
+    assert [(f.kind, f.term) for f in v.findings] == [("extra_term", "F_K")], v.text()
 
 
 # --- --hint -------------------------------------------------------------------------------
@@ -502,7 +502,7 @@ def test_mass_on_a_velocity_source_is_no_state(tmp_path):
 
 
 def test_hint_on_a_response():
-    # M v' + b v = F, F = 1 step, M = 1, b = 3... here the example with a spring: x(inf) = F/K
+    # x'' + 3 x' + 2 x = 1 from rest: x = 1/2 - exp(-t) + exp(-2 t)/2, settling at F/K = 1/2
     full = check_ode(_p(MSD), "x_M", "M x'' + b x' + K x = F")
     assert full.correct
     from symdyn.checker.ode import check_response

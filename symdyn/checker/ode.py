@@ -268,7 +268,8 @@ def _compare_ode(problem, vocab, terms, expr):
         lam, G = -lam, {k: -c for k, c in G.items()}
     context = _Comparison(problem, vocab, X_sym, lam, explicit, basis, flipped, source_of,
                           levels)
-    findings += _shifted(G, X, output) or _term_findings(G, X, keys, context)
+    if not others:      # with a variable left to eliminate, the terms are not yet comparable
+        findings += _shifted(G, X, output) or _term_findings(G, X, keys, context)
     return verdict(findings, None if lam == 1 else str(lam))
 
 
