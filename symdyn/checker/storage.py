@@ -18,7 +18,7 @@ import sympy
 from ..derivation.analysis import analyze, output_form
 from ..model.domains import KINDS, Role
 
-__all__ = ["Structure", "structure", "relation_text"]
+__all__ = ["Structure", "structure", "relation_text", "generic_values"]
 
 #: The physical words of each domain's through and across variables.
 THROUGH_WORDS = {"translational": "force", "rotational": "torque", "electrical": "current",
