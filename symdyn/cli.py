@@ -1,7 +1,8 @@
 """The ``symdyn`` command line (DESIGN §3).
 
 ``symdyn solve PROBLEM.toml [--format md|tex|pdf|json] [-o PATH]``,
-``symdyn check PROBLEM.toml --output VAR --ode "..."`` and
+``symdyn check PROBLEM.toml [--output VAR] (--ode | --response | --transfer-function |
+--initial | --state-equations | --order | --states) "..." [--hint]`` and
 ``symdyn build DIR -o OUTDIR``.
 
 Exit codes: 0 success; 1 a problem in the input or a file that cannot be
