@@ -160,7 +160,7 @@ def _negative(x, subs):
 
 # --- the ODE ------------------------------------------------------------------------
 
-def check_ode(problem, output, text):
+def check_ode(problem, output, text, *, reference=None):
     """Check a hand-derived input-output ODE for ``output``.
 
     Parameters
@@ -173,6 +173,10 @@ def check_ode(problem, output, text):
         operator D = d/dt included when the problem declares no name D;
         ``x``, ``v``, ``F`` stand for the variables of the output's element,
         ``y`` for the output and ``u`` for a single input.
+    reference : Analysis, optional
+        The problem's :func:`~symdyn.derivation.analysis.analyze` result, derived
+        once and reused when many answers are checked (``symdyn grade``); an output
+        it lacks is derived as without it. The verdict is the same.
 
     Returns
     -------
@@ -200,12 +204,19 @@ def check_ode(problem, output, text):
             "not_linear", f"Your equation is not linear: in an ODE of a lumped linear system, "
             f"{output}, its derivatives and the inputs are each multiplied by a constant and "
             "added, never multiplied together or put inside a function.")])
-    return _compare_ode(problem, vocab, terms, expr)
+    return _compare_ode(problem, vocab, terms, expr, reference)
 
 
-def _compare_ode(problem, vocab, terms, expr):
+def _reference_ode(problem, output, reference):
+    """The right ODE of ``output``: from ``reference`` when it has it, else derived."""
+    if reference is not None and output in reference.outputs:
+        return reference.output(output).ode
+    return analyze(problem, outputs=[output]).output(output).ode
+
+
+def _compare_ode(problem, vocab, terms, expr, reference=None):
     output = vocab.output
-    ode = analyze(problem, outputs=[output]).output(output).ode
+    ode = _reference_ode(problem, output, reference)
     rest = -terms.get((None, 0), sympy.S.Zero)     # an explicit right-hand side
     G, others = {}, []          # the student's terms: output on the left, inputs on the right
     for (name, k), c in terms.items():
@@ -223,7 +234,7 @@ def _compare_ode(problem, vocab, terms, expr):
     if findings:
         return verdict(findings)
     if not any(name == output for name, _ in G):
-        return verdict(_wrong_output(problem, vocab, terms, expr, others))
+        return verdict(_wrong_output(problem, vocab, terms, expr, others, reference))
     findings = [Finding("extra_term", f"Your ODE still contains {name}: eliminate it, so "
                         f"that only {output}, its derivatives and the inputs remain.",
                         term=name, given=name) for name in others]
@@ -368,7 +379,7 @@ def _forcing(rest, G, X, lam, basis):
                     term="right-hand side", expected=str(_as_expr(want)), given=str(rest))]
 
 
-def _wrong_output(problem, vocab, terms, expr, others):
+def _wrong_output(problem, vocab, terms, expr, others, reference=None):
     output = vocab.output
     if len(others) != 1:
         listed = (f" but {', '.join(others)}: eliminate them to get an ODE in {output}"
@@ -378,7 +389,7 @@ def _wrong_output(problem, vocab, terms, expr, others):
     (name,) = others
     other = Vocabulary(name, vocab.symbols, vocab.functions, vocab.inputs, {}, vocab.definitions)
     try:
-        right = not _compare_ode(problem, other, terms, expr).findings
+        right = not _compare_ode(problem, other, terms, expr, reference).findings
     except SymdynError:     # a variable the engine derives no ODE for
         right = False
     note = f" It is the right ODE for {name}, but the question asks for {output}." * right

@@ -38,7 +38,7 @@ t = TIME
 RESPONSE_TOLERANCE = 1e-3
 
 
-def check_response(problem, output, text):
+def check_response(problem, output, text, *, reference=None):
     """Check a hand-solved response ``y(t)`` for ``t > 0``.
 
     ``text`` is an expression in ``t`` and the problem's symbols or numbers
@@ -46,6 +46,10 @@ def check_response(problem, output, text):
     compared with the engine's response at sample times, within the relative
     tolerance :data:`RESPONSE_TOLERANCE`, and as a formula when it holds
     symbols.
+
+    ``reference`` (optional) is the problem's :func:`~symdyn.solution.solve.solve`
+    result, solved once and reused when many answers are checked (``symdyn
+    grade``); an output it lacks is solved as without it. The verdict is the same.
 
     Returns
     -------
@@ -84,7 +88,10 @@ def check_response(problem, output, text):
     y = y.xreplace({} if "e" in vocab.symbols else {e: sympy.E}).xreplace(vocab.definitions)
     y = y.xreplace({sympy.Heaviside(t): sympy.S.One, sympy.DiracDelta(t): sympy.S.Zero})
     check_numbers(y, problem, "the response")
-    res = solve(problem, outputs=[output]).output(output)
+    if reference is not None and output in reference.outputs:
+        res = reference.output(output)
+    else:
+        res = solve(problem, outputs=[output]).output(output)
     return Verdict(output, "response", _compare_response(problem, output, y, res))
 
 

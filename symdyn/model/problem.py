@@ -33,6 +33,7 @@ from ..errors import ExpressionError, ProblemError, ProblemErrors
 from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
 from .locator import Locator
 from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, out_of_range, tree_size
+from .variants import read_variants
 from .usage import output_hint, typed_decimals, unused_parameters
 from .elements_reader import (IDENT, INPUT_SHAPES, RESERVED_NAMES, ElementReading, nearest, reserved_name)
 
@@ -40,7 +41,8 @@ __all__ = ["Problem", "load_problem", "problem_from_dict", "ProblemBuilder",
            "INPUT_SHAPES", "MAX_FILE_SIZE", "MAX_ELEMENTS", "MAX_FAULTS", "MIN_MAGNITUDE",
            "MAX_MAGNITUDE", "RESERVED_NAMES"]
 
-TOP_KEYS = ("title", "statement", "notes", "parameters", "element", "initial", "solve")
+TOP_KEYS = ("title", "statement", "notes", "parameters", "element", "initial", "solve",
+            "variants")
 SOLVE_KEYS = ("outputs", "t_end")
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
@@ -73,6 +75,9 @@ class Problem:
     #: the parameters the author typed as decimals (``0.003``), as typed: the
     #: sheet prints their numbers as decimals too, not as fractions
     decimals: dict = field(default_factory=dict)
+    #: the ``[variants]`` table (a :class:`~symdyn.model.variants.VariantSpec`), or None;
+    #: the problem itself is solved with its own ``[parameters]``
+    variants: object = None
 
     @property
     def sources(self):
@@ -224,6 +229,10 @@ class _ProblemReader(ElementReading):
         elements = self._check_nodes(elements, raw_elements)
         initial = self._initial(d.get("initial", {}), elements)
         outputs, t_end = self._solve(d.get("solve", {}), elements)
+        variants = read_variants(
+            d.get("variants"), symbols={k: self.symbols[k] for k in params if k in self.symbols},
+            params=params, outputs=outputs, fail=self.fail,
+            line=lambda k: self.loc.key("variants", k) if k else self.loc.key("variants"))
         if self.errors:
             if len(self.errors) == 1:
                 raise self.errors[0]
@@ -236,7 +245,7 @@ class _ProblemReader(ElementReading):
                        symbols=dict(self.symbols), values=values, initial=initial,
                        outputs=tuple(outputs), t_end=t_end, file=self.file,
                        parameter_order=tuple(params), text=self.text,
-                       decimals=typed_decimals(params, values),
+                       decimals=typed_decimals(params, values), variants=variants,
                        warnings=tuple(unused_parameters(
                            params, self.symbols, self._param_exprs, elements, initial, t_end,
                            self.file, lambda name: self.loc.key("parameters", name))))

@@ -84,5 +84,20 @@ def problem_schema():
                       "properties": {"outputs": {"type": ["array", "string"],
                                                  "items": {"type": "string"}},
                                      "t_end": _VALUE}},
+            "variants": {
+                "type": "object",
+                "description": "per-student variants (symdyn variants): for each parameter a "
+                               "range or a list of choices",
+                "properties": {"require": {"type": ["array", "string"], "items": {"type": "string"},
+                                           "description": "conditions every variant meets, e.g. "
+                                                          "\"0.2 <= zeta(x_M) <= 0.7\""},
+                               "statement": {"type": "string",
+                                             "description": "the statement of a variant; "
+                                                            "{{name}} is a parameter's value"}},
+                "additionalProperties": {"oneOf": [
+                    {"type": "object", "required": ["min", "max"], "additionalProperties": False,
+                     "properties": {"min": {"type": "number"}, "max": {"type": "number"},
+                                    "step": {"type": "number", "exclusiveMinimum": 0}}},
+                    {"type": "array", "minItems": 1, "items": _VALUE}]}},
         },
     }
