@@ -1,7 +1,7 @@
 """The files ``symdyn grade`` writes: grades.csv, students.csv and the class
 report (report.md, report.json).
 
-The report counts, per problem and output, the answers right, wrong and
+The report counts, per problem, output and kind of answer (ODE or response), the answers right, wrong and
 unreadable (and those that could not be graded), and the most common findings,
 each with one anonymised example: the answer and the checker's message, never
 the student.
@@ -88,13 +88,14 @@ def report_data(answers, grades, rubric):
     """The class report as a dict (report.json)."""
     groups = {}
     for a, g in zip(answers, grades):
-        key = (g.problem or a.problem, a.output)
+        kind = a.kind.strip().lower()
+        key = (g.problem or a.problem, a.output, kind)
         groups.setdefault(key, []).append((a, g))
     verdicts = {}
     for g in grades:
         verdicts[g.verdict] = verdicts.get(g.verdict, 0) + 1
     out = []
-    for (problem, output), items in groups.items():
+    for (problem, output, kind), items in groups.items():
         counts = {"right": 0, "wrong": 0, "unreadable": 0, "other": 0}
         other = {}
         for _, g in items:
@@ -117,10 +118,12 @@ def report_data(answers, grades, rubric):
         top = sorted(found.values(), key=lambda d: -d["count"])[:TOP_FINDINGS]
         n = len(items)
         for d in top:
+            what = "ODE" if kind == "ode" else kind
             d["sentence"] = (f"{d['count']} of {n} {PHRASES.get(d['kind'], d['kind'])} in "
-                             f"{output}" + (f" ({d['term']})" if d["term"] else ""))
+                             f"{output}" + (f" ({d['term']})" if d["term"] else "")
+                             + f" [{what}]")
         scores = [g.score for _, g in items]
-        out.append({"problem": problem, "output": output, "answers": n, **counts,
+        out.append({"problem": problem, "output": output, "kind": kind, "answers": n, **counts,
                     "other_verdicts": other,
                     "mean_score": _num(sum(scores) / n) if n else 0,
                     "findings": top})
@@ -153,7 +156,8 @@ def report_md(answers, grades, rubric):
              f"{d['answers']} answers from {d['students']} students: "
              + ", ".join(f"{n} {k.replace('_', ' ')}" for k, n in v.items()) + ".", ""]
     for p in d["problems"]:
-        lines += [f"## {_cell(p['problem'])}: {_cell(p['output'])}", "",
+        what = {"ode": "ODE", "response": "response"}.get(p["kind"], p["kind"])
+        lines += [f"## {_cell(p['problem'])}: {_cell(p['output'])}, {_cell(what)}", "",
                   "| answers | right | wrong | unreadable | not graded | mean score |",
                   "|---|---|---|---|---|---|",
                   f"| {p['answers']} | {p['right']} | {p['wrong']} | {p['unreadable']} | "
