@@ -118,10 +118,8 @@ def report_data(answers, grades, rubric):
         top = sorted(found.values(), key=lambda d: -d["count"])[:TOP_FINDINGS]
         n = len(items)
         for d in top:
-            what = "ODE" if kind == "ode" else kind
             d["sentence"] = (f"{d['count']} of {n} {PHRASES.get(d['kind'], d['kind'])} in "
-                             f"{output}" + (f" ({d['term']})" if d["term"] else "")
-                             + f" [{what}]")
+                             f"{output}" + (f" ({d['term']})" if d["term"] else ""))
         scores = [g.score for _, g in items]
         out.append({"problem": problem, "output": output, "kind": kind, "answers": n, **counts,
                     "other_verdicts": other,
