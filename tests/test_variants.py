@@ -290,7 +290,7 @@ def test_variants_command_with_roster(tmp_path):
         M, b, F = (v["values"][k] for k in ("M", "b", "F"))
         ode = v["outputs"]["v_M"]["ode"]
         # M v' + b v = F, by hand, with the variant's numbers
-        assert ode.replace(" ", "") == f"{Fraction(str(M))}*v_M'+{Fraction(str(b))}*v_M=F"
+        assert ode.replace(" ", "") == f"{M}*v_M'+{b}*v_M=F"
         assert v["outputs"]["v_M"]["key_figures"]["final"] == pytest.approx(F / b)
     rows = list(csv.DictReader((out / "assignments.csv").open(encoding="utf-8")))
     assert [r["student"] for r in rows] == ["s1", "s2", "s3"]

@@ -284,7 +284,11 @@ def grade_rows(answers, folder, *, rubric=None, jobs=1):
         if path is None:
             grades[i] = Grade("unknown_problem", message=note, problem=base)
             continue
-        grades[i] = Grade("", problem=base, variant=vid, problem_file=str(path), message=note)
+        try:
+            shown = str(Path(path).relative_to(folder.folder))
+        except ValueError:
+            shown = str(path)
+        grades[i] = Grade("", problem=base, variant=vid, problem_file=shown, message=note)
         groups.setdefault(str(path), []).append((i, a))
     work = list(groups.items())
     for i, verdict, findings, message in _run_groups(work, job_count(jobs, len(work))):

@@ -119,7 +119,8 @@ def report_data(answers, grades, rubric):
         n = len(items)
         for d in top:
             d["sentence"] = (f"{d['count']} of {n} {PHRASES.get(d['kind'], d['kind'])} in "
-                             f"{output}" + (f" ({d['term']})" if d["term"] else ""))
+                             f"{output}" + (f" ({d['term']})" if d["term"] and d["term"] != output
+                                            else ""))
         scores = [g.score for _, g in items]
         out.append({"problem": problem, "output": output, "kind": kind, "answers": n, **counts,
                     "other_verdicts": other,
@@ -159,7 +160,7 @@ def report_md(answers, grades, rubric):
                   "| answers | right | wrong | unreadable | not graded | mean score |",
                   "|---|---|---|---|---|---|",
                   f"| {p['answers']} | {p['right']} | {p['wrong']} | {p['unreadable']} | "
-                  f"{p['other']} | {p['mean_score']} of {d['points']} |", ""]
+                  f"{p['other']} | {p['mean_score']:.3g} of {d['points']} |", ""]
         if p["other_verdicts"]:
             lines += ["Not graded: " + ", ".join(f"{n} {k.replace('_', ' ')}"
                                                  for k, n in p["other_verdicts"].items()) + ".",

@@ -137,8 +137,8 @@ def key_figure_values(res):
 
 def _number_text(c):
     c = sympy.nsimplify(c) if isinstance(c, sympy.Float) and c == int(c) else c
-    if c.is_Rational:
-        return sympy.sstr(c)
+    if c.is_Rational:       # a decimal where it has one (4.1, as the sheet prints it), else p/q
+        return number_literal(Fraction(int(c.p), int(c.q))).strip('"')
     return format(float(sympy.N(c, 20)), ".6g")
 
 
