@@ -246,8 +246,8 @@ def _check(ref, a):
         return "unreadable", (), str(exc)
     except SymdynError as exc:
         return "not_checked", (), str(exc)
-    except (RecursionError, MemoryError, ValueError, TypeError, ArithmeticError) as exc:
-        return "not_checked", (), f"internal error ({type(exc).__name__})"
+    except Exception as exc:        # a fault of the checker on one answer: the batch goes on
+        return "not_checked", (), f"internal error ({type(exc).__name__}: {exc})"
     if v.correct:
         return "right", (), "" if v.scale is None else f"(your ODE is the right one times " \
                                                        f"{v.scale})"

@@ -155,7 +155,8 @@ def ode_text(res, problem):
     def side(coeffs_by_term):
         parts = []
         for term, c in coeffs_by_term:
-            c = sympy.expand(sympy.sympify(c).xreplace(subs))
+            c = sympy.Integer(c) if isinstance(c, int) else c      # never text
+            c = sympy.expand(c.xreplace(subs))
             if c == 0:
                 continue
             neg = c.is_number and bool(c < 0) if c.is_real else False
