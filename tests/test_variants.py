@@ -321,3 +321,24 @@ def test_student_files_need_the_audience_keyword(monkeypatch):
     monkeypatch.setattr(mod, "render_solution", fake)
     assert _student_files(sol, "md", "x-student.md", None) == {"x-student.md": "sheet"}
     assert seen == {"fmt": "md", "audience": "student"}
+
+
+def test_jobs_give_the_same_files(tmp_path):
+    outs = []
+    for jobs in (1, 2):
+        out = tmp_path / f"j{jobs}"
+        proc = _run("variants", EXAMPLES / "ps3_problem4.toml", "--count", 3, "--seed", 2,
+                    "-o", out, "-q", "--jobs", jobs, env=_env())
+        assert proc.returncode == 0, proc.stderr
+        outs.append({p.name: p.read_bytes() for p in sorted(out.iterdir())})
+    assert outs[0] == outs[1]
+
+
+def test_a_file_without_variants_is_refused(tmp_path):
+    proc = _run("variants", EXAMPLES / "rc_parallel.toml", "--count", 2, "--seed", 1, "-o",
+                tmp_path / "out", env=_env())
+    assert proc.returncode == 1 and "has no [variants] table" in proc.stderr
+    proc = _run("variants", EXAMPLES / "ps3_problem1.toml", "--count", 0, "--seed", 1, "-o",
+                tmp_path / "out", env=_env())
+    assert proc.returncode == 1 and "--count must be from 1" in proc.stderr
+    assert not (tmp_path / "out").exists()
