@@ -328,7 +328,7 @@ def _solve_variant(args):
                                          templates=templates))
     student, missing = {}, None
     try:
-        for fmt in ["md", *[f for f in formats if f not in ("md", "json")]]:
+        for fmt in ["md", *[f for f in formats if f != "md"]]:
             student.update(_student_files(sol, fmt, outdir / f"{stem}-student.{fmt}", templates))
     except NotImplementedError as exc:
         missing = str(exc)
