@@ -258,6 +258,7 @@ def test_statement_template_is_filled(tmp_path):
     v = draw_variants(p, 1, 4)[0]
     st = tomllib.loads(v.text)["statement"]
     assert f"M = {v.values['M']}" in st and "{{" not in st
+    assert tomllib.loads(v.text)["title"] == f"{p.title} (variant 01)"
     assert problem_from_dict(tomllib.loads(v.text)).values["M"] == v.values["M"]
 
 

@@ -189,11 +189,11 @@ def _replace_value(line, value_literal):
     return None
 
 
-def variant_text(text, values, *, statement=None, comment=None):
+def variant_text(text, values, *, statement=None, title=None, comment=None):
     """The problem file ``text`` for a variant: ``values`` (name -> a TOML
     value or a Fraction) put into ``[parameters]``, the ``[variants]`` table
-    removed, the statement replaced when ``statement`` is given, and
-    ``comment`` (a line) put first."""
+    removed, the statement and title replaced when given, and ``comment`` (a
+    line) put first."""
     data = tomllib.loads(text)
     lits = {k: literal(v) for k, v in values.items()}
     expected = copy.deepcopy(data)
@@ -201,9 +201,9 @@ def variant_text(text, values, *, statement=None, comment=None):
     expected.setdefault("parameters", {})
     for k, lit in lits.items():
         expected["parameters"][k] = tomllib.loads("x = " + lit)["x"]
-    if statement is not None:
-        expected["statement"] = statement
-    new = _edit(text, lits, statement)
+    top = {k: v for k, v in (("title", title), ("statement", statement)) if v is not None}
+    expected.update(top)
+    new = _edit(text, lits, top)
     if new is not None:
         try:
             ok = tomllib.loads(new) == expected
@@ -219,11 +219,11 @@ def variant_text(text, values, *, statement=None, comment=None):
     return new
 
 
-def _edit(text, lits, statement):
-    """The line edit of :func:`variant_text`, or None where it cannot be done."""
-    out, section, drop = [], None, False
-    lines = list(_lines(text))
-    for ln, inside in lines:
+def _edit(text, lits, top):
+    """The line edit of :func:`variant_text`, or None where it cannot be done.
+    ``top``: top-level string keys to set (a key the file lacks is put first)."""
+    out, section, drop, done = [], None, False, set()
+    for ln, inside in _lines(text):
         if inside is not None:
             if not drop and section != "variants":
                 out.append(ln)
@@ -244,12 +244,15 @@ def _edit(text, lits, statement):
                 if new is None:
                     return None
                 ln = new
-        if section is None and statement is not None and re.match(r"\s*statement\s*=", ln):
-            out.append(f"statement = {_multiline(statement)}\n")
-            drop = True         # the old statement's continuation lines go
+        k = re.match(r"\s*([A-Za-z]+)\s*=", ln) if section is None else None
+        if k and k.group(1) in top:
+            out.append(f"{k.group(1)} = {_multiline(top[k.group(1)])}\n")
+            done.add(k.group(1))
+            drop = True         # the old value's continuation lines go
             continue
         out.append(ln)
-    return "".join(out)
+    head = [f"{k} = {_multiline(v)}\n" for k, v in top.items() if k not in done]
+    return "".join(head + out)
 
 
 def _multiline(s):

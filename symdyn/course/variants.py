@@ -264,6 +264,7 @@ def draw_variants(problem, count, seed, *, stem=None):
             statement = fill_statement(spec.statement, shown) if spec.statement else None
             name = f"{stem}-{vid}.toml"
             vtext = variant_text(text, values, statement=statement,
+                                 title=f"{problem.title} (variant {vid})",
                                  comment=f"variant {vid} of {stem}.toml (seed {seed}): "
                                          + ", ".join(f"{n} = {s}" for n, s in shown.items()))
             vp = _load(vtext, name)
