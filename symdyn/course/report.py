@@ -111,9 +111,10 @@ def report_data(answers, grades, rubric):
                     first = next(x for x in g.findings if (x.kind, x.term) == f)
                     answer = a.answer if len(a.answer) <= MAX_EXAMPLE else \
                         a.answer[:MAX_EXAMPLE] + "..."
+                    # anonymised: the answer and the message, not the student, nor the
+                    # variant (with the assignments, a variant can name its student)
                     found[f] = {"kind": f[0], "term": f[1], "count": 0,
-                                "example": {"answer": answer, "variant": g.variant or None,
-                                            "message": first.message}}
+                                "example": {"answer": answer, "message": first.message}}
                 found[f]["count"] += 1
         top = sorted(found.values(), key=lambda d: -d["count"])[:TOP_FINDINGS]
         n = len(items)
@@ -169,8 +170,7 @@ def report_md(answers, grades, rubric):
             lines += ["Most common mistakes:", ""]
             for f in p["findings"]:
                 ex = f["example"]
-                where = f" (variant {ex['variant']})" if ex["variant"] else ""
-                lines.append(f"- {_cell(f['sentence'])}. Example{where}: "
+                lines.append(f"- {_cell(f['sentence'])}. Example: "
                              f"{_code(ex['answer'])}: {_cell(ex['message'])}")
             lines.append("")
     return "\n".join(lines).rstrip("\n") + "\n"
