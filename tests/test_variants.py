@@ -343,3 +343,14 @@ def test_a_file_without_variants_is_refused(tmp_path):
                 tmp_path / "out", env=_env())
     assert proc.returncode == 1 and "--count must be from 1" in proc.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_fewer_sets_than_variants_repeat_rather_than_fail(tmp_path):
+    """Two choices of M and b = 3 meeting the condition only with M = 1: the
+    variants repeat the one set that is left instead of failing."""
+    text = MSD.replace("M = { min = 1, max = 4, step = 0.5 }", "M = [1, 4]").replace(
+        "b = [1, 2, 3, 4]", "b = [3]").replace("K = { min = 2, max = 9 }", "K = [2, 9]")
+    text = text.replace('"0.2 <= zeta(x_M) <= 0.7"', '"M < 2"')
+    vs = draw_variants(load_problem(_write(tmp_path, text)), 4, 1)
+    assert all(v.values["M"] == 1 for v in vs)
+    assert len({tuple(v.values.items()) for v in vs}) == 2      # K = 2 and K = 9

@@ -252,13 +252,14 @@ def draw_variants(problem, count, seed, *, stem=None):
     for i in range(1, count + 1):
         vid = str(i).zfill(width)
         failed = {}             # condition text -> times failed
-        found = None
+        found = fallback = None     # fallback: one meeting the conditions, an earlier's values
+        again = "the values of an earlier variant"
         for k in range(MAX_TRIES):
             values = {p.name: _draw(p, seed, i, k) for p in spec.parameters}
             key = tuple(literal(values[n]) for n in spec.names)
-            if key in seen and (space is None or space >= count):
-                failed["the values of an earlier variant"] = \
-                    failed.get("the values of an earlier variant", 0) + 1
+            dup = key in seen and (space is None or space >= count)
+            if dup and fallback is not None:
+                failed[again] = failed.get(again, 0) + 1
                 continue
             shown = {n: _shown(v) for n, v in values.items()}
             statement = fill_statement(spec.statement, shown) if spec.statement else None
@@ -283,9 +284,13 @@ def draw_variants(problem, count, seed, *, stem=None):
                         failed[reason] = failed.get(reason, 0) + 1
                         ok = False
                         break
-            if ok:
+            if ok and not dup:
                 found = Variant(i, vid, values, vtext, name, tries=k + 1)
                 break
+            if ok:
+                fallback = Variant(i, vid, values, vtext, name, tries=k + 1)
+                failed[again] = failed.get(again, 0) + 1
+        found = found or fallback      # the conditions leave fewer sets than variants
         if found is None:
             how = "; ".join(f"{c!r} failed {n} time{'s' * (n != 1)}" for c, n in
                             sorted(failed.items(), key=lambda cn: -cn[1]))
