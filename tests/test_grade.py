@@ -9,6 +9,7 @@ Every right answer below is written by hand from the physics of the problem
 from __future__ import annotations
 
 import csv
+import io
 import json
 from fractions import Fraction
 from pathlib import Path
@@ -45,7 +46,7 @@ def course(tmp_path_factory):
 def _assigned(problems, n, student):
     folder = problems / f"p{n}"
     rows = {r["student"]: r["variant"] for r in
-            csv.DictReader((folder / "assignments.csv").open(encoding="utf-8"))}
+            csv.DictReader(io.StringIO((folder / "assignments.csv").read_text(encoding="utf-8")))}
     data = json.loads((folder / "variants.json").read_text(encoding="utf-8"))
     v = next(v for v in data["variants"] if v["id"] == rows[student])
     return {k: Fraction(str(x)) for k, x in v["values"].items()}
@@ -156,7 +157,7 @@ def test_ps3_class_is_graded_with_the_expected_verdicts(course):
     assert b'"' in answers.read_bytes()              # quoted commas and newlines
     out = base / "out"
     grade_class(answers, problems, out)
-    got = list(csv.DictReader((out / "grades.csv").open(encoding="utf-8")))
+    got = list(csv.DictReader(io.StringIO((out / "grades.csv").read_text(encoding="utf-8"))))
     assert len(got) == len(rows)
     for r, g in zip(rows, got):
         assert (g["student"], g["problem"], g["output"]) == r[:3]
@@ -190,7 +191,7 @@ def test_ps3_class_is_graded_with_the_expected_verdicts(course):
     md = (out / "report.md").read_text(encoding="utf-8")
     n_deriv = sum(1 for r in rows if r[1] == "ps3_problem2" and r[2] == "v_K" and r[3] == "ode")
     assert f"4 of {n_deriv} missed the input derivative in v_K" in md
-    students = list(csv.DictReader((out / "students.csv").open(encoding="utf-8")))
+    students = list(csv.DictReader(io.StringIO((out / "students.csv").read_text(encoding="utf-8"))))
     assert [s["student"] for s in students] == STUDENTS + ["nobody"]
     for s in students:
         mine = [r for r in rows if r[0] == s["student"]]
@@ -280,7 +281,7 @@ def test_rubric_gives_partial_credit(tmp_path):
     answers = tmp_path / "answers.csv"
     _write_answers(answers, rows)
     grade_class(answers, problems, tmp_path / "out", rubric=rubric)
-    got = list(csv.DictReader((tmp_path / "out" / "grades.csv").open(encoding="utf-8")))
+    got = list(csv.DictReader(io.StringIO((tmp_path / "out" / "grades.csv").read_text(encoding="utf-8"))))
     kinds = [g["findings"] for g in got]
     # the sign: 2 - 0.5; "-5 v' + 3 v": scaled by -1, a sign and a coefficient: 2 - 0.5 - 1;
     # a differentiated ODE: "order" is not in the table, everything off

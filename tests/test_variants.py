@@ -4,6 +4,7 @@ require conditions checked against hand-derived key figures, rosters."""
 from __future__ import annotations
 
 import csv
+import io
 import hashlib
 import json
 import math
@@ -293,7 +294,7 @@ def test_variants_command_with_roster(tmp_path):
         # M v' + b v = F, by hand, with the variant's numbers
         assert ode.replace(" ", "") == f"{M}*v_M'+{b}*v_M=F"
         assert v["outputs"]["v_M"]["key_figures"]["final"] == pytest.approx(F / b)
-    rows = list(csv.DictReader((out / "assignments.csv").open(encoding="utf-8")))
+    rows = list(csv.DictReader(io.StringIO((out / "assignments.csv").read_text(encoding="utf-8"))))
     assert [r["student"] for r in rows] == ["s1", "s2", "s3"]
     assert all(r["variant"] == f"{assign(8, r['student'], 3) + 1:02d}" for r in rows)
     summary = (out / "variants.csv").read_text()

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
+from difflib import get_close_matches
 from fractions import Fraction
 
 import sympy
@@ -261,7 +262,6 @@ def read_variants(raw, *, symbols, params, outputs, fail, line):
                 statement = val
             continue
         if name not in params:
-            from difflib import get_close_matches
             near = get_close_matches(str(name), list(params) + list(VARIANT_KEYS), n=1)
             fail(f"{name!r} is not a parameter of the problem (only parameters declared in "
                  "[parameters] can vary)", key=key, line=ln,
@@ -341,4 +341,4 @@ def _next_up(x):
     while Fraction(10) ** e > a:
         e -= 1
     q = Fraction(10) ** (e - 1)
-    return r + q if r > 0 else r + q     # -0.23 -> -0.22 is larger too
+    return r + q                        # (-0.24 -> -0.23: larger too)
