@@ -203,7 +203,9 @@ def test_reference_is_derived_once_and_gives_the_checkers_verdicts(course, monke
     base, problems = course
     path = problems / "p2" / "ps3_problem2-01.toml"
     p = load_problem(path)
-    answers = ["2*v_K' + 4*v_K = 0", "v_K' = V'", "v_K + v_K' = V", "3*exp(-t)"]
+    # the last: an ODE in F_K, not in v_K (its F_K analysis is derived once too)
+    answers = ["2*v_K' + 4*v_K = 0", "v_K' = V'", "v_K + v_K' = V", "3*exp(-t)",
+               "2*F_K' + 4*F_K = 8*V"]
     calls = []
     real = grade_mod.analyze
     monkeypatch.setattr(grade_mod, "analyze", lambda *a, **k: calls.append(k) or real(*a, **k))
@@ -213,7 +215,8 @@ def test_reference_is_derived_once_and_gives_the_checkers_verdicts(course, monke
         mine = ref.check(kind, "v_K", text)
         theirs = (check_response if kind == "response" else check_ode)(p, "v_K", text)
         assert mine.as_dict() == theirs.as_dict()
-    assert calls == [{"outputs": ["v_K"]}]
+    assert calls == [{"outputs": ["v_K"]}, {"outputs": ["F_K"]}]
+    assert ref.check("ode", "v_K", answers[-1]).findings[0].kind == "wrong_output"
 
 
 def test_assigned_variant_wins_over_the_named_one(course):

@@ -191,6 +191,31 @@ class ProblemFolder:
 
 # --- checking -----------------------------------------------------------------------
 
+class _Analyses:
+    """What :func:`~symdyn.checker.ode.check_ode` takes as its ``reference``: each
+    variable's :func:`~symdyn.derivation.analysis.analyze` (as ``check_ode`` calls
+    it: that variable alone), derived when first asked for and kept; the ODE of
+    another variable (an answer written for the wrong output) too."""
+
+    def __init__(self, problem, names):
+        self.problem, self.names, self._done = problem, names, {}
+        self.outputs = self
+
+    def __contains__(self, name):
+        return name in self.names
+
+    def output(self, name):
+        if name not in self._done:
+            try:
+                self._done[name] = analyze(self.problem, outputs=[name]).output(name)
+            except SymdynError as exc:
+                self._done[name] = exc
+        got = self._done[name]
+        if isinstance(got, SymdynError):
+            raise got
+        return got
+
+
 class Reference:
     """One problem file read once, each output derived (``check --ode``) and
     solved (``check --response``) at most once; the checker reuses them."""
@@ -203,15 +228,16 @@ class Reference:
             self.names = set(output_names(self.problem.elements))
         except SymdynError as exc:
             self.problem, self.error = None, exc
-        self._analyses, self._solutions = {}, {}
+            return
+        self._analyses, self._solutions = _Analyses(self.problem, self.names), {}
 
-    def _cached(self, cache, output, make):
-        if output not in cache:
+    def _solved(self, output):
+        if output not in self._solutions:
             try:
-                cache[output] = make(self.problem, outputs=[output])
+                self._solutions[output] = solve(self.problem, outputs=[output])
             except SymdynError as exc:
-                cache[output] = exc
-        got = cache[output]
+                self._solutions[output] = exc
+        got = self._solutions[output]
         if isinstance(got, SymdynError):
             raise got
         return got
@@ -219,10 +245,10 @@ class Reference:
     def check(self, kind, output, text):
         """The checker's Verdict for one answer."""
         if kind == "ode":
-            return check_ode(self.problem, output, text,
-                             reference=self._cached(self._analyses, output, analyze))
-        return check_response(self.problem, output, text,
-                              reference=self._cached(self._solutions, output, solve))
+            if output in self.names:
+                self._analyses.output(output)       # its fault, if any, is the answer's
+            return check_ode(self.problem, output, text, reference=self._analyses)
+        return check_response(self.problem, output, text, reference=self._solved(output))
 
 
 def _check(ref, a):
