@@ -161,7 +161,7 @@ def _negative(x, subs):
 
 # --- the ODE ------------------------------------------------------------------------
 
-def check_ode(problem, output, text):
+def check_ode(problem, output, text, *, reference=None):
     """Check a hand-derived input-output ODE for ``output``.
 
     Parameters
@@ -174,6 +174,10 @@ def check_ode(problem, output, text):
         operator D = d/dt included when the problem declares no name D;
         ``x``, ``v``, ``F`` stand for the variables of the output's element,
         ``y`` for the output and ``u`` for a single input.
+    reference : Analysis, optional
+        The problem's :func:`~symdyn.derivation.analysis.analyze` result, derived
+        once and reused when many answers are checked (``symdyn grade``); an output
+        it lacks is derived as without it. The verdict is the same.
 
     Returns
     -------
@@ -187,7 +191,7 @@ def check_ode(problem, output, text):
         When ``output`` is no variable of the problem.
     """
     if is_laplace(text):    # (M*s + b)*V(s) = F(s): the same ODE, zero initial conditions
-        return _check_laplace(problem, vocabulary(problem, output), text)
+        return _check_laplace(problem, vocabulary(problem, output), text, reference)
     vocab = vocabulary(problem, output)
     expr, unknown = read_answer(lambda extra: parse_ode(
         text, vocab.symbols, vocab.functions + extra, aliases=vocab.aliases, where="the ODE",
@@ -203,15 +207,23 @@ def check_ode(problem, output, text):
             "not_linear", f"Your equation is not linear: in an ODE of a lumped linear system, "
             f"{output}, its derivatives and the inputs are each multiplied by a constant and "
             "added, never multiplied together or put inside a function.")])
-    return _compare_ode(problem, vocab, terms, expr)
+    return _compare_ode(problem, vocab, terms, expr, reference)
 
 
-def _check_laplace(problem, vocab, text):
+def _check_laplace(problem, vocab, text, reference=None):
     found = laplace_terms(problem, vocab, text)
-    return found if isinstance(found, Verdict) else _compare_ode(problem, vocab, *found)
+    return found if isinstance(found, Verdict) else _compare_ode(problem, vocab, *found,
+                                                                 reference=reference)
 
 
-def _compare_ode(problem, vocab, terms, expr):
+def _reference_ode(problem, output, reference):
+    """The right ODE of ``output``: from ``reference`` when it has it, else derived."""
+    if reference is not None and output in reference.outputs:
+        return reference.output(output).ode
+    return analyze(problem, outputs=[output]).output(output).ode
+
+
+def _compare_ode(problem, vocab, terms, expr, reference=None):
     output = vocab.output
     rest = -terms.get((None, 0), sympy.S.Zero)     # an explicit right-hand side
     G, others = {}, []          # the student's terms: output on the left, inputs on the right
@@ -220,7 +232,7 @@ def _compare_ode(problem, vocab, terms, expr):
             G[(name, k)] = c if name == output else -c
         elif name is not None and name not in others:
             others.append(name)
-    ode, ident = _analysed(problem, output, others)
+    ode, ident = _analysed(problem, output, others, reference)
     for (name, k), c in terms.items():      # F_F, x_V: an input or its integral, no unknown
         if name in ident:
             G[(name, k)] = -c
@@ -235,7 +247,7 @@ def _compare_ode(problem, vocab, terms, expr):
     if findings:
         return verdict(findings)
     if not any(name == output for name, _ in G):
-        return verdict(_wrong_output(problem, vocab, terms, expr, others))
+        return verdict(_wrong_output(problem, vocab, terms, expr, others, reference))
     findings = [Finding("extra_term", f"Your ODE still contains {name}: eliminate it, so "
                         f"that only {output}, its derivatives and the inputs remain.",
                         term=name, given=name) for name in others]
@@ -288,17 +300,19 @@ class _Comparison:
     levels: dict = None     # that variable -> how many integrals of the input it is
 
 
-def _analysed(problem, output, others):
+def _analysed(problem, output, others, reference=None):
     """The right ODE of ``output``, and ``{name: (source, r, L)}`` for each name of
     ``others`` that is identically ``r`` times the L-th integral of a source's input (the
     force F_F of a force source F is F; the displacement x_V of a velocity source V is
     the integral of V): the engine's ODE of that name is ``c y^(m) = c r u^(m - L)``."""
+    if not others:
+        return _reference_ode(problem, output, reference), {}
     try:
         analysis = analyze(problem, outputs=[output, *others])
     except SymdynError:
         analysis = None
     if analysis is None:
-        return analyze(problem, outputs=[output]).output(output).ode, {}
+        return _reference_ode(problem, output, reference), {}
     ident = {}
     for name in others:
         ode = analysis.output(name).ode
@@ -450,7 +464,7 @@ def _forcing(rest, G, X, lam, basis):
                     term="right-hand side", expected=str(_as_expr(want)), given=str(rest))]
 
 
-def _wrong_output(problem, vocab, terms, expr, others):
+def _wrong_output(problem, vocab, terms, expr, others, reference=None):
     output = vocab.output
     if len(others) != 1:
         listed = (f" but {', '.join(others)}: eliminate them to get an ODE in {output}"
@@ -460,7 +474,7 @@ def _wrong_output(problem, vocab, terms, expr, others):
     (name,) = others
     other = Vocabulary(name, vocab.symbols, vocab.functions, vocab.inputs, {}, vocab.definitions)
     try:
-        right = not _compare_ode(problem, other, terms, expr).findings
+        right = not _compare_ode(problem, other, terms, expr, reference).findings
     except SymdynError:     # a variable the engine derives no ODE for
         right = False
     note = f" It is the right ODE for {name}, but the question asks for {output}." * right
