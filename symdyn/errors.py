@@ -22,7 +22,7 @@ __all__ = [
     "SolveError",
     "UnknownOutputError",
     "VerificationError",
-    "RenderError",
+    "RenderError", "DrawError",
     "LimitError",
     "FileError",
 ]
@@ -135,6 +135,10 @@ class VerificationError(SolveError):
 
 class RenderError(SymdynError, RuntimeError):
     """A sheet could not be written (e.g. TeX is missing or failed)."""
+
+
+class DrawError(SymdynError, ValueError):
+    """The system cannot be drawn cleanly; the message names what to add to ``[figure]``."""
 
 
 class LimitError(SymdynError, RuntimeError):
