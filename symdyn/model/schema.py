@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from .domains import KINDS, Role
 from .elements_reader import COMMON_KEYS, IDENT, INPUT_SHAPES, SOURCE_KEYS
-from .problem import MAX_ELEMENTS
+from .problem import FIGURE_DIRECTIONS, MAX_ELEMENTS, MAX_LABEL
 from .twoports import FLAG_KEYS, TWO_PORTS
 
 __all__ = ["problem_schema"]
@@ -80,6 +80,19 @@ def problem_schema():
             "initial": {"type": "object", "propertyNames": ident, "additionalProperties": _VALUE,
                         "description": "values at t = 0- of storage variables and "
                                        "displacements (v_M, F_K, x_M, ...)"},
+            "figure": {"type": "object", "additionalProperties": False,
+                       "description": "layout hints for symdyn draw",
+                       "properties": {
+                           "order": {"type": "array", "items": {"type": ["string", "integer"]},
+                                     "description": "bodies (nodes or masses) left to right"},
+                           "below": {"type": "array", "items": ident,
+                                     "description": "elements to ground drawn to a floor"},
+                           "above": {"type": "array", "items": ident,
+                                     "description": "elements to ground drawn to a ceiling"},
+                           "direction": {"enum": list(FIGURE_DIRECTIONS)},
+                           "labels": {"type": "object", "propertyNames": ident,
+                                      "additionalProperties": {"type": "string",
+                                                               "maxLength": MAX_LABEL}}}},
             "solve": {"type": "object", "additionalProperties": False,
                       "properties": {"outputs": {"type": ["array", "string"],
                                                  "items": {"type": "string"}},
