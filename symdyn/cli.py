@@ -93,7 +93,38 @@ def _parser():
                    help="print the path of every file written on stdout")
     b.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
     sub.add_parser("schema", help="print the JSON Schema of problem files (for editors)")
+    dr = sub.add_parser("draw", help="draw the physical system of a problem (SVG)")
+    dr.add_argument("problem", help="the problem file (TOML)")
+    dr.add_argument("-o", "--output", help="the SVG file (default: stdout)")
+    dr.add_argument("--values", action="store_true",
+                    help="show the parameters' values on the figure (k = 50 N/m)")
+    dr.add_argument("--format", choices=("svg", "tikz"), default=None,
+                    help="svg (the default) or tikz (a tikzpicture for LaTeX; default for -o "
+                         "*.tex)")
+    dr.add_argument("-q", "--quiet", action="store_true", help="no line on stderr")
+    dr.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
     return p
+
+
+def _draw(args):
+    from .model.problem import load_problem
+    from .presentation.schematic import schematic_svg, schematic_tikz
+
+    fmt = args.format or ("tikz" if args.output and args.output.lower().endswith(".tex")
+                          else "svg")
+    if args.output is not None:
+        check_output(args.output, inputs=[args.problem])
+    problem = load_problem(args.problem)
+    _warn(problem)
+    text = (schematic_tikz if fmt == "tikz" else schematic_svg)(problem, values=args.values)
+    if args.output is None:
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        return 0
+    write_atomic(args.output, text, inputs=[args.problem])
+    if not args.quiet:
+        print(f"symdyn: wrote {_printable(str(args.output))}", file=sys.stderr)
+    return 0
 
 
 def _schema(args):
@@ -223,6 +254,8 @@ def _run(args):
         return _check(args)
     if args.command == "schema":
         return _schema(args)
+    if args.command == "draw":
+        return _draw(args)
     return _build(args)
 
 

@@ -41,13 +41,16 @@ from ..errors import DrawError
 from ..model.domains import GROUND_NAMES, Role
 from ..model.elements import Passive, Source, TwoPort
 from .latex import name_latex
+from .schemtikz import tikz_picture
+from .usertext import tex_literal, tex_rich
 
 schemdraw = lazy("schemdraw")
 elm = lazy("schemdraw.elements")
 sym = lazy("symdyn.presentation.schemsymbols")
 svgtext = lazy("schemdraw.backends.svgtext")
 
-__all__ = ["schematic", "schematic_svg", "check_drawing", "Schematic", "FONT_SIZE"]
+__all__ = ["schematic", "schematic_svg", "schematic_tikz", "check_drawing", "Schematic",
+           "FONT_SIZE"]
 
 #: Label size (points) and drawing units per point (schemdraw: 0.5 inch a unit).
 FONT_SIZE = 12
@@ -106,6 +109,25 @@ class Schematic:
     bodies: dict
     grounds: list
     labels: list
+    tex: dict = field(default_factory=dict)      # label text -> its LaTeX
+
+
+_UNICODE_TEX = {"²": "$^2$", "³": "$^3$", "Ω": "$\\Omega$"}
+
+
+def _tex(text):
+    """The LaTeX of a label the layout wrote: ``$...$`` parts are names printed
+    by the sheet's printer (kept), the rest is escaped."""
+    out = []
+    for k, part in enumerate(text.split("$")):
+        if k % 2:
+            out.append(f"${part}$")
+        else:
+            t = tex_literal(part)
+            for a, b in _UNICODE_TEX.items():
+                t = t.replace(a, b)
+            out.append(t)
+    return "".join(out)
 
 
 def _name(text):
@@ -135,6 +157,7 @@ class _Layout:
         self.d = schemdraw.Drawing(show=False, canvas="svg")
         self.d.config(fontsize=FONT_SIZE, lw=1.6)
         self.parts, self.ends, self.bodies, self.grounds, self.labels = [], {}, {}, [], []
+        self.tex = {}
         self.color = "black"
         self.subs = problem.substitutions
 
@@ -179,18 +202,23 @@ class _Layout:
         cx, cy = (r[0] + r[2]) / 2, (r[1] + r[3]) / 2
         self.add("label", text, sym.Text((cx, cy), text, color=self.color, size=FONT_SIZE))
         self.labels.append((text, r, owner))
+        self.tex.setdefault(text, _tex(text))
         return box
 
     def label(self, el, extra=""):
         """The label of an element: its name (``[figure] labels``), with ``--values``
         its value and unit."""
-        labels = self.fig.get("labels", {})
-        text = labels.get(el.name) or _name(el.name)
+        user = self.fig.get("labels", {}).get(el.name)
+        text = user or _name(el.name)
+        tail = ""
         if self.values:
             v = self._value(el)
             if v:
-                text = f"{text} = {v}"
-        return text + extra
+                tail = f" = {v}"
+        text, tail = text, tail + extra
+        if user:
+            self.tex[text + tail] = tex_rich(user) + _tex(tail)
+        return text + tail
 
     def _value(self, el):
         if isinstance(el, Passive):
@@ -261,7 +289,8 @@ class _Layout:
             u = prev["u_end"]
         for (el, t) in self.fig_faults:
             raise DrawError(t, element=el, key="figure")
-        return Schematic(self.d, self.parts, self.ends, self.bodies, self.grounds, self.labels)
+        return Schematic(self.d, self.parts, self.ends, self.bodies, self.grounds, self.labels,
+                         self.tex)
 
     def subsystems(self):
         """The subsystems (node lists by domain and connection) and the two-ports."""
@@ -497,9 +526,13 @@ class _Layout:
         if isinstance(item, tuple):
             el = item[1]
             eu, ew = self.ext(self.label(el))
-            return max(2 * _HALF, ew + 0.1), 1.4 + eu
+            return max(2 * _HALF, ew + 0.3), self.arrow_len(el) + 0.6
         eu, ew = self.ext(self.label(item))
         return 2 * self.lane_half(item) + ew + 0.15, max(_GAP, eu + 0.8)
+
+    def arrow_len(self, el):
+        """The length of a source's arrow: its label fits over it."""
+        return max(1.4, self.ext(self.label(el))[0] + 0.3)
 
     def lane_half(self, el):
         """Half the thickness of a symbol drawn along the row."""
@@ -550,7 +583,7 @@ class _Layout:
         else:
             wall_left = None
             if entry is None and any(a == "left" for a in arrow_lanes.get(0, ())):
-                cur += 1.8
+                cur += self.arrow_len(bodies[0].arrows[0]) + 0.4
         for k, b in enumerate(bodies):
             if k > 0:
                 cur += length[k]
@@ -561,7 +594,8 @@ class _Layout:
             cur += length[n]
             wall_right = cur
         elif exit_ is None and any(a == "right" for a in arrow_lanes.get(n - 1, ())):
-            cur += 1.8
+            sides = arrow_lanes[n - 1]
+            cur += self.arrow_len(bodies[-1].arrows[sides.index("right")]) + 0.4
         # the floor
         floor_bodies = [b for b in bodies if b.floor]
         depth = 0.0
@@ -823,31 +857,32 @@ class _Layout:
             for el, side in zip(b.arrows, sides):
                 into = _ground(el.nodes[0])     # delivered into the body (+ direction)
                 text = self.label(el)
+                ln = self.arrow_len(el)
                 if side == "left":
                     wl = w
-                    tail, head = (b.u0 - 1.4, wl), (b.u0, wl)
+                    tail, head = (b.u0 - ln, wl), (b.u0, wl)
                     if not into:
                         tail, head = head, tail
-                    self.text(b.u0 - 0.7, wl + 0.2, text)
+                    self.text(b.u0 - ln / 2, wl + 0.2, text)
                     pa = (b.u0, wl)
                 elif side == "right":
                     wl = w
-                    tail, head = (b.u1, wl), (b.u1 + 1.4, wl)
+                    tail, head = (b.u1, wl), (b.u1 + ln, wl)
                     if dom == "thermal":
                         tail, head = head, tail
                     if not into:
                         tail, head = head, tail
-                    self.text(b.u1 + 0.7, wl + 0.2, text)
+                    self.text(b.u1 + ln / 2, wl + 0.2, text)
                     pa = (b.u1, wl)
                 else:
                     gk, wl = gap_arrows[el.name]
                     if gk == k + 1:
-                        tail, head = (b.u1, wl), (b.u1 + 1.2, wl)
+                        tail, head = (b.u1, wl), (b.u1 + ln, wl)
                         pa = (b.u1, wl)
                         if dom == "thermal":
                             tail, head = head, tail
                     else:
-                        tail, head = (b.u0 - 1.2, wl), (b.u0, wl)
+                        tail, head = (b.u0 - ln, wl), (b.u0, wl)
                         pa = (b.u0, wl)
                         if dom == "thermal":
                             tail, head = head, tail
@@ -963,9 +998,8 @@ class _Layout:
                 self.add("element", tp.name, sym.Belt(self.pt(cx, w), r1, self.pt(cx, w2), r2,
                                                       crossed=bool(crossed), color=self.color)
                          if self.direction == "right" else sym.Shape())
-            self.text(cx + max(r1, r2) + 0.25, (w + w2) / 2, text, side="u")
-            eu, _ = self.ext(text)
-            xe = cx + max(r1, r2) + 0.5 + eu
+            self.text(cx + r1 + 0.25, w + 0.1, text, side="u")
+            xe = cx + max(r1, r2) + 1.2
             self.add("wire", tp.name, sym.Rod(self.pt(cx, w2), self.pt(xe, w2), color=self.color))
             self.end(tp, b, xe, w2)
             return xe, w2
@@ -1122,6 +1156,13 @@ def _split(e):
         box = (min(c[0] for c in core), min(c[1] for c in core), max(c[2] for c in core),
                max(c[3] for c in core))
     return box, leads
+
+
+def schematic_tikz(problem, values=False):
+    """The drawing of a problem's system as a LaTeX ``tikzpicture`` (see
+    :mod:`symdyn.presentation.schemtikz`)."""
+    s = schematic(problem, values)
+    return tikz_picture(s, s.tex)
 
 
 def _boxes(s):
