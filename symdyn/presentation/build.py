@@ -21,7 +21,7 @@ from ..model.problem import load_problem
 from ..solution.solve import solve
 from .files import check_folder, check_output, write_files
 from .render import (FORMATS, anchor, compile_pdf, figure_names, render_latex, render_markdown,
-                     render_solution, render_template)
+                     render_solution, render_template, system_name)
 from .sheet import sheet_context
 from .usertext import one_line
 
@@ -53,9 +53,11 @@ def _one(args):
         files.update(render_solution(sol, "json", str(Path(outdir) / f"{stem}.json")))
     # the key's part, one heading level down, links to the figures the sheet wrote
     graph_file, sketch_files = figure_names(stem, ctx)
+    system_file = system_name(stem)
     part_md = render_template(
         templates, "sheet.md.j2", s=ctx, figures="md" in formats, graph_file=graph_file,
-        sketch_files=sketch_files, h="##")
+        sketch_files=sketch_files, h="##",
+        system_file=system_file if Path(outdir) / system_file in files else None)
     body = render_latex(sol, templates, standalone=False, ctx=ctx)
     notes = [f"{stem}: {res.dsolve.message}" for res in sol.outputs.values()
              if res.dsolve is not None and res.dsolve.status != "agreed"]

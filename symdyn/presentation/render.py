@@ -14,7 +14,9 @@ import re
 from pathlib import Path
 
 from ..errors import RenderError
+from ..errors import DrawError
 from .graphfig import graph_svg
+from .schematic import schematic_svg, schematic_tikz
 from .sketch import sketch_svg
 from .jsonout import dumps
 from .latex import FILTERS, name_latex, number, ref_latex
@@ -25,7 +27,7 @@ from .usertext import (md_block, md_literal, md_math_text, md_rich, md_url, pros
 
 __all__ = ["environment", "render_template", "render_solution", "render_markdown", "render_latex",
            "compile_pdf", "shipped_templates", "tex_escape", "md_escape", "anchor", "tex_digest",
-           "pdf_digest", "figure_names", "FORMATS"]
+           "pdf_digest", "figure_names", "system_name", "system_figure", "FORMATS"]
 
 #: The output formats of a sheet.
 FORMATS = ("md", "tex", "pdf", "json")
@@ -160,6 +162,21 @@ def figure_names(stem, ctx):
              if o["sketch"] is not None})
 
 
+def system_name(stem):
+    """The file name of the drawing of the system beside a Markdown sheet."""
+    return f"{stem}-system.svg"
+
+
+def system_figure(problem, fmt="svg"):
+    """The drawing of the system at the top of a worked solution: SVG text
+    (``fmt="svg"``) or a tikzpicture (``"tikz"``); None when the layout cannot
+    draw it cleanly (the sheet then has no drawing; ``symdyn draw`` says why)."""
+    try:
+        return (schematic_svg if fmt == "svg" else schematic_tikz)(problem)
+    except DrawError:
+        return None
+
+
 def render_markdown(sol, output=None, templates=None, heading=1, ctx=None, prefix=None):
     """``{path: text}``: the Markdown sheet and its SVG figures.
 
@@ -171,13 +188,19 @@ def render_markdown(sol, output=None, templates=None, heading=1, ctx=None, prefi
     files = {}
     folder = Path(output).parent if output else None
     graph_name, sketches = figure_names(stem, ctx)
+    system_file = None
     if folder is not None:
+        svg = system_figure(sol.problem)
+        if svg is not None:
+            system_file = system_name(stem)
+            files[folder / system_file] = svg
         files[folder / graph_name] = graph_svg(ctx["graph"]["layout"], graph_names(ctx))
         for o in ctx["outputs"]:
             if o["name"] in sketches:
                 files[folder / sketches[o["name"]]] = sketch_svg(o["sketch"], _ylabel(o))
     text = render_template(templates, "sheet.md.j2", s=ctx, figures=folder is not None,
-                           graph_file=graph_name, sketch_files=sketches, h="#" * heading)
+                           graph_file=graph_name, sketch_files=sketches, h="#" * heading,
+                           system_file=system_file)
     files[Path(output) if output else None] = text
     return files
 
@@ -185,7 +208,8 @@ def render_markdown(sol, output=None, templates=None, heading=1, ctx=None, prefi
 def render_latex(sol, templates=None, standalone=True, ctx=None):
     """The LaTeX sheet as a string."""
     ctx = ctx or sheet_context(sol)
-    return render_template(templates, "sheet.tex.j2", s=ctx, standalone=standalone)
+    return render_template(templates, "sheet.tex.j2", s=ctx, standalone=standalone,
+                           system_tikz=system_figure(sol.problem, "tikz"))
 
 
 def compile_pdf(tex, name="sheet", *, with_log=False):

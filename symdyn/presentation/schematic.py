@@ -947,6 +947,8 @@ class _Layout:
             mid = (w + w_rail) / 2
             self.wire((last.u1, w), (x, w))
             self.wire((prev["bodies"][0].u0, w_rail), (x, w_rail))
+            self.grounds.append((self.pt(prev["bodies"][0].u0, w_rail), self.pt(x, w_rail)))
+            self.end(tp, "g", x, w_rail)
             if kind == "dc_motor":
                 e = elm.Motor().endpoints(self.pt(x, w), self.pt(x, w_rail)).color(self.color)
                 self.add("element", tp.name, e)

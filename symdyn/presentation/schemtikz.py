@@ -24,8 +24,10 @@ segments = lazy("schemdraw.segments")
 __all__ = ["tikz_picture"]
 
 #: The widest figure (cm) before it is scaled down to fit the text.
-MAX_WIDTH_CM = 16.0
+MAX_WIDTH_CM = 14.0
 _UNIT_CM = 1.27          # schemdraw's unit: half an inch
+#: The scale of the picture (labels with it: the layout measured them at this ratio).
+SCALE = 0.75
 
 
 def _c(v):
@@ -71,7 +73,7 @@ def tikz_picture(schematic, tex_labels):
     for _text, (x0, y0, x1, y1), _owner in schematic.labels:
         xmin, ymin, xmax, ymax = min(xmin, x0), min(ymin, y0), max(xmax, x1), max(ymax, y1)
     width = (xmax - xmin) * _UNIT_CM if xmax > xmin else 1.0
-    scale = min(1.0, MAX_WIDTH_CM / width)
+    scale = min(SCALE, MAX_WIDTH_CM / width)
     for kind, _name, e in schematic.parts:
         for seg in e.segments:
             t = seg.xform(e.transform)
