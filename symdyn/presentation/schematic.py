@@ -555,6 +555,8 @@ class _Layout:
         length = [max([s[1] for s in g] + [_GAP]) for g in sizes]
         # body sizes
         for k, b in enumerate(bodies):
+            b.lanes = (len(gaps[k]) + (k == 0 and entry is not None),
+                       len(gaps[k + 1]) + (k == n - 1 and exit_ is not None))
             side = max(thick[k], thick[k + 1])
             if elec:
                 b.h = 0.0
@@ -762,11 +764,19 @@ class _Layout:
                 uu = b.u0 + du
                 self.vertical(dom, e, b, uu, top, w_floor)
                 self.text(uu + self.half(e) + 0.05, (top + w_floor) / 2, self.label(e), side="u")
+            if elec:
+                self.dots(b, w)
         if elec:
             u0 = bodies[0].u0
             u1 = bodies[-1].u1
             self.rail = (u0, u1, w_floor)
             self.wire((u0, w_floor), (u1, w_floor))
+            last = exit_ is not None
+            for b in bodies:
+                for _, du in b.slots:
+                    if u0 + 1e-6 < b.u0 + du < u1 - 1e-6 or (last and b.u0 + du > u0 + 1e-6):
+                        self.add("wire", None, elm.Dot(radius=0.08).at(
+                            self.pt(b.u0 + du, w_floor)).color(self.color))
             self.grounds.append((self.pt(u0, w_floor), self.pt(u1, w_floor)))
             g = elm.Ground().at(self.pt(u0, w_floor)).color(self.color)
             if self.direction != "right":
@@ -776,6 +786,22 @@ class _Layout:
             u0 = min(b.u0 for b in used) - 0.2
             u1 = max(b.u1 for b in used) + 0.2
             self.ground_line((u0, w_floor), (u1, w_floor), (0, -1))
+
+    def dots(self, b, w):
+        """The dots of a circuit node: where three wires or more meet."""
+        eps = 1e-6
+        shunts = [b.u0 + du for _, du in b.slots]
+        points = list(shunts)
+        for uu, k in ((b.u0, 0), (b.u1, 1)):
+            if b.lanes[k] and not any(abs(uu - q) < eps for q in points):
+                points.append(uu)
+        for uu in points:
+            at0, at1 = abs(uu - b.u0) < eps, abs(uu - b.u1) < eps
+            deg = (1 if not at0 or b.lanes[0] else 0) + (1 if not at1 or b.lanes[1] else 0)
+            deg += any(abs(uu - q) < eps for q in shunts)
+            deg += (at0 and b.lanes[0] >= 2) or (at1 and b.lanes[1] >= 2)
+            if deg >= 3:
+                self.add("wire", None, elm.Dot(radius=0.08).at(self.pt(uu, w)).color(self.color))
 
     def half(self, el):
         """Half the width of a symbol drawn across the row."""
