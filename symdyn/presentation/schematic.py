@@ -65,6 +65,9 @@ UNITS = {"mass": "kg", "spring": "N/m", "damper": "N s/m", "inertia": "kg m²",
          "fluid_inertor": "Pa s²/m³", "fluid_resistor": "Pa s/m³", "thermal_capacitor": "J/K",
          "thermal_resistor": "K/W"}
 _MECH = ("translational", "rotational")
+#: schemdraw's estimate of a text's width is Arial's; a viewer's sans-serif
+#: (DejaVu Sans) runs up to a fifth wider
+_WIDE = 1.22
 _GAP = 2.4          # the least length of a gap between two bodies
 _HALF = 0.3         # half the thickness of a lane's symbol
 _TOP = 1.0          # the room over a body for its arrow or label
@@ -173,7 +176,7 @@ class _Layout:
     def ext(self, text):
         """``(along u, along w)``: the room a label takes."""
         wd, ht, _ = svgtext.text_approx_size(text, size=FONT_SIZE)
-        wd, ht = wd * _PT + 0.1, ht * _PT + 0.06
+        wd, ht = wd * _PT * _WIDE + 0.1, ht * _PT + 0.06
         return (wd, ht) if self.direction == "right" else (ht, wd)
 
     def rect(self, u0, w0, u1, w1):
