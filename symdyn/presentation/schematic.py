@@ -561,7 +561,10 @@ class _Layout:
             b.lanes = (len(gaps[k]) + (k == 0 and entry is not None),
                        len(gaps[k + 1]) + (k == n - 1 and exit_ is not None))
             side = max(thick[k], thick[k + 1])
-            if elec:
+            b.point = (dom in ("fluid", "thermal", "rotational") and not b.masses
+                       and b.base is None and not b.floor and not b.ceiling
+                       and max(b.lanes) <= 1 and not b.arrows)
+            if elec or b.point:
                 b.h = 0.0
             else:
                 eu, ew = self.ext(self.body_label(b) or "M")
@@ -574,11 +577,16 @@ class _Layout:
                             floor_w)
                 if b.outputs or b.base:
                     text = self.top_text(b)
-                    width = max(width, 0.25 + max(0.9, self.ext(text)[0]) + 0.6)
-            elif elec:
+                    n_in = sum(1 for _, j, _ in spans if j == k)
+                    n_out = sum(1 for i, _, _ in spans if i == k)
+                    width = max(width, 0.3 * (1 + n_in + n_out) + max(0.9, self.ext(text)[0])
+                                + 0.45)
+            elif elec or b.point:
                 width = floor_w
             else:
                 width = max(0.16, floor_w)
+            if dom == "translational" and len(b.masses) > 1:
+                width = max(width, sum(self.ext(self.label(m))[0] + 0.4 for m in b.masses))
             b.width = width
         # positions along the row
         cur = u
@@ -633,6 +641,20 @@ class _Layout:
                 continue
             self.bodies[b.node] = r
             x0, y0, x1, y1 = r
+            if b.point:
+                self.add("wire", None, elm.Dot(radius=0.08).at(self.pt(b.u0, w))
+                         .color(self.color))
+                continue
+            if dom == "translational" and len(b.masses) > 1 and b.base is None:
+                # masses rigidly joined: blocks side by side, one body
+                k, step = len(b.masses), (b.u1 - b.u0) / len(b.masses)
+                for i, m in enumerate(b.masses):
+                    self.add("body", b.node, sym.Block(*self.rect(b.u0 + i * step, w - b.h,
+                                                                  b.u0 + (i + 1) * step, w + b.h),
+                                                       fill="#eeeeee", color=self.color))
+                    self.text(b.u0 + (i + 0.5) * step, w, self.label(m), side="c", owner=b.node)
+                    self.ends.setdefault(m.name, []).append((b.node, None))
+                continue
             if b.base is not None:
                 e = sym.Block(x0, y0, x1, y1, hatched=True, color=self.color)
             elif not b.masses:
@@ -695,6 +717,9 @@ class _Layout:
                 ua, na = bodies[k - 1].u1, bodies[k - 1].node
                 ub, nb = bodies[k].u0, bodies[k].node
             lo = w if elec else w - thick[k] / 2
+            near = [bodies[i] for i in (k - 1, k) if 0 <= i < n]
+            if len(g) == 1 and any(getattr(x, "point", False) for x in near):
+                lo = w - (_HALF if isinstance(g[0], tuple) else self.lane_half(g[0]))
             cur = lo
             tops = []
             for item, (th, _) in zip(g, sizes[k]):
@@ -861,8 +886,9 @@ class _Layout:
             kb = used_right.get(("l", j), 0)
             used_right[i] = ka + 1
             used_right[("l", j)] = kb + 1
-            ua = bi.u1 - 0.2 - 0.3 * ka
-            ub = bj.u0 + 0.2 + 0.3 * kb
+            ua = bi.u1 - 0.15 - 0.3 * ka
+            ub = bj.u0 + 0.15 + 0.3 * kb
+            bj.spans_in = kb + 1
             wi = w + (0 if dom == "electrical" else bi.h)
             wj = w + (0 if dom == "electrical" else bj.h)
             na, nb = bi.node, bj.node
@@ -938,7 +964,7 @@ class _Layout:
     def top_arrow(self, dom, b, w):
         """The arrow over a body: its velocity source, or the displacement asked for."""
         top = w + b.h
-        uc = b.u0 + 0.25
+        uc = b.u0 + 0.3 + 0.3 * getattr(b, "spans_in", 0)
         if b.base is not None:
             into = _ground(b.base.nodes[0])
             text = self.label(b.base)
