@@ -230,9 +230,7 @@ class _Layout:
             v = el.input.amplitude
             d = el.domain
             unit = d.through_unit if el.role == Role.THROUGH_SOURCE else d.across_unit
-        elif isinstance(el, TwoPort):
-            v, unit = el.modulus, ""
-        else:
+        else:                   # a two-port: its own parameters (_ratio_text)
             return ""
         v = v.xreplace(self.subs) if isinstance(v, sympy.Basic) else v
         if not isinstance(v, sympy.Basic) or v.free_symbols:
@@ -1032,11 +1030,11 @@ class _Layout:
                 self.wire((x, w_rail), (x, w_rail + 0.4))
                 out_u = x + 0.35
             self.end(tp, a, last.u1, w)
-            self.text(x - 0.5, w - 0.3, text, side="-u") if False else \
-                self.text(x, w + 0.15, text)
-            self.wire((out_u, mid), (out_u + 1.4, mid))
-            self.end(tp, b, out_u + 1.4, mid)
-            return out_u + 1.4, mid
+            self.text(out_u + 0.15, mid - 0.45, text, side="u")
+            shaft = max(1.4, self.ext(text)[0] + 0.6)
+            self.wire((out_u, mid), (out_u + shaft, mid))
+            self.end(tp, b, out_u + shaft, mid)
+            return out_u + shaft, mid
         x0 = last.u1
         self.end(tp, a, x0, w)
         if kind in ("gear_pair", "belt"):
@@ -1079,9 +1077,8 @@ class _Layout:
                      sym.Lever(self.pt(xb, top), self.pt(xb, bot), self.pt(xb, pivot),
                                color=self.color))
             self.grounds.append((self.pt(xb + 0.22, pivot - 0.4), self.pt(xb + 0.22, pivot + 0.4)))
-            self.text(xb - 0.1, (w + pivot) / 2, _name(str(prm.get("l1", "l1"))) if True else "",
-                      side="-u")
-            self.text(xb - 0.1, (w2 + pivot) / 2, _name(str(prm.get("l2", "l2"))), side="-u")
+            self.text(xb - 0.1, (w + pivot) / 2, self._arm(prm, "l1"), side="-u")
+            self.text(xb - 0.1, (w2 + pivot) / 2, self._arm(prm, "l2"), side="-u")
             self.text(xb + 0.65, pivot, self.label(tp), side="u")
             eu, _ = self.ext(self.label(tp))
             xe = xb + 1.0 + eu
@@ -1162,9 +1159,23 @@ class _Layout:
         if tp.kind in ("transformer", "gyrator"):
             return " (TF)" if tp.kind == "transformer" else " (GY)"
         for k in ("constant", "area", "radius", "ratio"):
-            if k in prm and not self.values:
+            if k in prm:
+                x = self._num(prm[k])
+                if self.values and x is not None:
+                    return f" ({_name(str(prm[k]))} = {_number(prm[k].xreplace(self.subs))})" \
+                        if prm[k].free_symbols else f" ({_number(prm[k])})"
                 return f" ({_name(str(prm[k]))})"
         return ""
+
+    def _arm(self, prm, key):
+        """The label of a lever's arm: its parameter (with its value)."""
+        v = prm.get(key)
+        text = _name(str(v)) if v is not None and getattr(v, "free_symbols", None) else \
+            _name(key)
+        x = self._num(v)
+        if self.values and x is not None:
+            text += f" = {_number(v.xreplace(self.subs))}"
+        return text
 
 
 def schematic(problem, values=False):
