@@ -1,0 +1,579 @@
+"""The layout of one subsystem: its bodies in a row, the elements between them.
+
+A mixin of :class:`symdyn.presentation.schematic._Layout` (see that module's
+docstring for the rules).
+"""
+
+from __future__ import annotations
+
+from .._lazy import lazy
+from ..errors import DrawError
+from ..model.domains import Role
+from ..model.elements import Passive
+from .schembase import GAP, HALF, TOP, COLORS, Body, is_ground_name, label_name
+
+elm = lazy("schemdraw.elements")
+sym = lazy("symdyn.presentation.schemsymbols")
+
+__all__ = ["RowLayout"]
+
+
+class RowLayout:
+    """Lays out and draws one subsystem (a mixin of the layout)."""
+
+    def subsystem(self, nodes, u, w, entry, exit_):
+        dom = self.domain_of[nodes[0]]
+        self.color = COLORS[dom]
+        elec = dom == "electrical"
+        order = self.body_order(nodes, entry, exit_)
+        index = {n: i for i, n in enumerate(order)}
+        bodies = [Body(n) for n in order]
+        below = set(self.fig.get("below", []))
+        above = set(self.fig.get("above", []))
+        gaps = [[] for _ in range(len(order) + 1)]     # gap k is left of body k
+        spans = []
+        for el in self.p.elements:
+            if el.is_two_port:
+                continue
+            live = [n for n in el.nodes if not is_ground_name(n)]
+            if not live or live[0] not in index:
+                continue
+            if len(live) == 2:
+                i, j = sorted((index[live[0]], index[live[1]]))
+                if j == i + 1:
+                    gaps[j].append(el)
+                else:
+                    spans.append((i, j, el))
+                continue
+            b = bodies[index[live[0]]]
+            k = index[live[0]]
+            role = el.role
+            if role == Role.A and not elec:
+                b.masses.append(el)
+            elif role == Role.ACROSS_SOURCE and dom in ("translational", "rotational", "thermal"):
+                if b.base is not None:
+                    raise DrawError("cannot draw two velocity sources on one node",
+                                    element=el.name)
+                b.base = el
+            elif role == Role.THROUGH_SOURCE and dom in ("translational", "rotational",
+                                                         "thermal"):
+                b.arrows.append(el)
+            elif elec or el.name in below:
+                b.floor.append(el)
+            elif el.name in above:
+                b.ceiling.append(el)
+            elif k == 0 and entry is None and not (dom == "fluid" and role.is_source is False
+                                                   and len(order) == 1 and self._fluid_out(b)):
+                b.left.append(el)
+            elif k == len(order) - 1 and exit_ is None:
+                b.right.append(el)
+            else:
+                b.floor.append(el)
+        if dom == "fluid" and len(order) == 1 and entry is None:
+            # a single tank: sources in on the left, drains out on the right
+            b = bodies[0]
+            keep = [e for e in b.left if e.role.is_source]
+            out = [e for e in b.left if not e.role.is_source]
+            b.left = keep
+            b.right = out + b.right if exit_ is None else b.right
+            b.floor += out if exit_ is not None else []
+        for o in self.p.outputs:
+            letter, _, name = o.partition("_")
+            try:
+                el = self.p.element(name)
+            except KeyError:
+                continue
+            if dom == "translational" and isinstance(el, Passive) and el.role == Role.A \
+                    and letter in ("x", "v"):
+                live = [n for n in el.nodes if not is_ground_name(n)]
+                if live and live[0] in index:
+                    bodies[index[live[0]]].outputs.append(o)
+        # the arrows of through sources: a free side, else a lane of a gap
+        arrow_lanes = {}
+        for k, b in enumerate(bodies):
+            for el in b.arrows:
+                if k == 0 and entry is None and not b.left and "left" not in arrow_lanes.get(k, ()):
+                    arrow_lanes.setdefault(k, []).append("left")
+                elif k == len(bodies) - 1 and exit_ is None and not b.right \
+                        and "right" not in arrow_lanes.get(k, ()):
+                    arrow_lanes.setdefault(k, []).append("right")
+                elif k + 1 < len(bodies):
+                    gaps[k + 1].append(("arrow", el, k))
+                    arrow_lanes.setdefault(k, []).append("gap")
+                elif k > 0:
+                    gaps[k].append(("arrow", el, k))
+                    arrow_lanes.setdefault(k, []).append("gap")
+                else:
+                    raise DrawError(f"cannot place the arrow of {el.name!r}: both sides of its "
+                                    "body are taken; add [figure] below = [...] naming an "
+                                    "element to ground", element=el.name, key="figure.below")
+        gaps[0] = list(bodies[0].left)
+        gaps[len(order)] = list(bodies[-1].right)
+        return self.place(dom, bodies, gaps, spans, arrow_lanes, u, w, entry, exit_)
+
+    def _fluid_out(self, b):
+        return True
+
+    # -- sizes ------------------------------------------------------------
+    def lane_size(self, item):
+        """``(thickness along w, length along u)`` of one lane."""
+        if isinstance(item, tuple):
+            el = item[1]
+            eu, ew = self.ext(self.label(el))
+            return max(2 * HALF, ew + 0.3), self.arrow_len(el) + 0.6
+        eu, ew = self.ext(self.label(item))
+        return 2 * self.lane_half(item) + ew + 0.15, max(GAP, eu + 0.8)
+
+    def arrow_len(self, el):
+        """The length of a source's arrow: its label fits over it."""
+        return max(1.4, self.ext(self.label(el))[0] + 0.3)
+
+    def lane_half(self, el):
+        """Half the thickness of a symbol drawn along the row."""
+        if el.kind in ("inductor", "flow_source", "pressure_source"):
+            return 0.45
+        if el.kind in ("voltage_source", "current_source"):
+            return 0.6
+        return HALF
+
+    def body_label(self, b):
+        if b.base is not None and not b.masses:
+            return ""
+        return ", ".join(self.label(m) for m in b.masses)
+
+    def place(self, dom, bodies, gaps, spans, arrow_lanes, u, w, entry, exit_):
+        elec = dom == "electrical"
+        n = len(bodies)
+        sizes = [[self.lane_size(x) for x in g] for g in gaps]
+        thick = [sum(s[0] for s in g) for g in sizes]
+        length = [max([s[1] for s in g] + [GAP]) for g in sizes]
+        # body sizes
+        for k, b in enumerate(bodies):
+            b.lanes = (len(gaps[k]) + (k == 0 and entry is not None),
+                       len(gaps[k + 1]) + (k == n - 1 and exit_ is not None))
+            side = max(thick[k], thick[k + 1])
+            b.point = (dom in ("fluid", "thermal", "rotational") and not b.masses
+                       and b.base is None and not b.floor and not b.ceiling
+                       and max(b.lanes) <= 1 and not b.arrows)
+            if elec or b.point:
+                b.h = 0.0
+            else:
+                eu, ew = self.ext(self.body_label(b) or "M")
+                b.h = max(0.7, side / 2 + 0.1, ew / 2 + 0.2)
+            b.slots, floor_w = self.floor_slots(b, elec)
+            if dom == "rotational" and (b.masses or b.base):
+                width = max(0.4, floor_w)
+            elif b.masses or b.base:
+                width = max(1.3, self.ext(self.body_label(b))[0] + 0.4 if b.masses else 1.3,
+                            floor_w)
+                if b.outputs or b.base:
+                    text = self.top_text(b)
+                    n_in = sum(1 for _, j, _ in spans if j == k)
+                    n_out = sum(1 for i, _, _ in spans if i == k)
+                    width = max(width, 0.3 * (1 + n_in + n_out) + max(0.9, self.ext(text)[0])
+                                + 0.45)
+            elif elec or b.point:
+                width = floor_w
+            else:
+                width = max(0.16, floor_w)
+            if dom == "translational" and len(b.masses) > 1:
+                width = max(width, sum(self.ext(self.label(m))[0] + 0.4 for m in b.masses))
+            b.width = width
+        # positions along the row
+        cur = u
+        if entry is None and gaps[0]:
+            wall_left = cur
+            cur += length[0]
+        else:
+            wall_left = None
+            if entry is None and any(a == "left" for a in arrow_lanes.get(0, ())):
+                cur += self.arrow_len(bodies[0].arrows[0]) + 0.4
+        for k, b in enumerate(bodies):
+            if k > 0:
+                cur += length[k]
+            b.u0, b.u1 = cur, cur + b.width
+            cur = b.u1
+        wall_right = None
+        if exit_ is None and gaps[n]:
+            cur += length[n]
+            wall_right = cur
+        elif exit_ is None and any(a == "right" for a in arrow_lanes.get(n - 1, ())):
+            sides = arrow_lanes[n - 1]
+            cur += self.arrow_len(bodies[-1].arrows[sides.index("right")]) + 0.4
+        # the floor
+        floor_bodies = [b for b in bodies if b.floor]
+        depth = 0.0
+        for b in floor_bodies:
+            for e in b.floor:
+                depth = max(depth, self.ext(self.label(e))[1])
+        hmax = max(b.h for b in bodies)
+        w_floor = w - (hmax + 2.2 + (depth if self.direction != "right" else 0.0)) \
+            if (floor_bodies or elec) else None
+        if elec:
+            w_floor = min(w_floor, w - 3.0)
+        ceil = [b for b in bodies if b.ceiling]
+        w_ceil = w + hmax + 2.4 if ceil else None
+        info = {"u_end": cur, "w": w, "bodies": bodies, "w_floor": w_floor, "dom": dom,
+                "wall_left": wall_left}
+        self.draw_bodies(dom, bodies, w)
+        self.draw_gaps(dom, bodies, gaps, sizes, thick, w, wall_left, wall_right)
+        self.draw_floor(dom, bodies, w, w_floor, w_ceil, entry, exit_)
+        self.draw_spans(dom, bodies, spans, w, ceil)
+        self.draw_arrows(dom, bodies, arrow_lanes, w, entry, exit_)
+        return info
+
+    # -- drawing one subsystem ---------------------------------------------
+    def draw_bodies(self, dom, bodies, w):
+        for b in bodies:
+            r = self.rect(b.u0, w - b.h, b.u1, w + b.h)
+            if dom == "electrical":
+                self.bodies[b.node] = self.rect(b.u0, w, b.u1, w)
+                self.wire((b.u0, w), (b.u1, w))
+                continue
+            self.bodies[b.node] = r
+            x0, y0, x1, y1 = r
+            if b.point:
+                self.add("wire", None, elm.Dot(radius=0.08).at(self.pt(b.u0, w))
+                         .color(self.color))
+                continue
+            if dom == "translational" and len(b.masses) > 1 and b.base is None:
+                # masses rigidly joined: blocks side by side, one body
+                step = (b.u1 - b.u0) / len(b.masses)
+                for i, m in enumerate(b.masses):
+                    self.add("body", b.node, sym.Block(*self.rect(b.u0 + i * step, w - b.h,
+                                                                  b.u0 + (i + 1) * step, w + b.h),
+                                                       fill="#eeeeee", color=self.color))
+                    self.text(b.u0 + (i + 0.5) * step, w, self.label(m), side="c", owner=b.node)
+                    self.ends.setdefault(m.name, []).append((b.node, None))
+                continue
+            if b.base is not None:
+                e = sym.Block(x0, y0, x1, y1, hatched=True, color=self.color)
+            elif not b.masses:
+                e = sym.Block(x0, y0, x1, y1, fill="#bbbbbb", color=self.color)
+            elif dom == "rotational":
+                e = sym.Disk(x0, y0, x1, y1, color=self.color)
+            elif dom == "fluid":
+                e = sym.Tank(x0, y0, x1, y1, color=self.color)
+            elif dom == "thermal":
+                e = sym.Block(x0, y0, x1, y1, fill="#fbe3cf", color=self.color)
+            else:
+                e = sym.Block(x0, y0, x1, y1, fill="#eeeeee", color=self.color)
+            self.add("body", b.node, e)
+            for m in b.masses:
+                self.ends.setdefault(m.name, []).append((b.node, None))
+            text = self.body_label(b)
+            if text and dom != "rotational":
+                self.text((b.u0 + b.u1) / 2, w, text, side="c", owner=b.node)
+            elif text:
+                self.text((b.u0 + b.u1) / 2, w + b.h + 0.1, text)
+
+    def draw_lane_item(self, dom, item, a, b, na, nb, flip=False):
+        el = item
+        if dom == "electrical":
+            return self.electrical(el, a, b, na, nb)
+        cls = self.symbol(el)
+        if flip:
+            a, b, na, nb = b, a, nb, na
+        kw = {}
+        if cls is sym.Pump:
+            kw["pressure"] = el.role == Role.ACROSS_SOURCE
+        return self.two_term(cls, el, a, b, na, nb, **kw)
+
+    def symbol(self, el):
+        kind = el.kind
+        table = {"spring": sym.Spring, "damper": sym.Dashpot, "torsional_spring": sym.Shaft,
+                 "rotational_damper": sym.Dashpot, "fluid_resistor": sym.Valve,
+                 "fluid_inertor": sym.Pipe, "flow_source": sym.Pump, "pressure_source": sym.Pump,
+                 "thermal_resistor": sym.Spring, "fluid_capacitor": sym.Pipe}
+        if kind in table:
+            return table[kind]
+        if el.role.is_source:
+            return sym.Actuator
+        raise DrawError(f"cannot draw the {kind} {el.name!r} between two bodies; add [figure] "
+                        "order = [...]", element=el.name, key="figure.order")
+
+    def draw_gaps(self, dom, bodies, gaps, sizes, thick, w, wall_left, wall_right):
+        elec = dom == "electrical"
+        n = len(bodies)
+        for k, g in enumerate(gaps):
+            if not g:
+                continue
+            if k == 0:
+                ua, na = wall_left, "g"
+                ub, nb = bodies[0].u0, bodies[0].node
+            elif k == n:
+                ua, na = bodies[-1].u1, bodies[-1].node
+                ub, nb = wall_right, "g"
+            else:
+                ua, na = bodies[k - 1].u1, bodies[k - 1].node
+                ub, nb = bodies[k].u0, bodies[k].node
+            lo = w if elec else w - thick[k] / 2
+            near = [bodies[i] for i in (k - 1, k) if 0 <= i < n]
+            if len(g) == 1 and any(getattr(x, "point", False) for x in near):
+                lo = w - (HALF if isinstance(g[0], tuple) else self.lane_half(g[0]))
+            cur = lo
+            tops = []
+            for item, (th, _) in zip(g, sizes[k]):
+                half = HALF if isinstance(item, tuple) else self.lane_half(item)
+                wl = cur if elec and cur == lo else cur + half
+                cur += th
+                tops.append(wl)
+                if isinstance(item, tuple):
+                    continue               # an arrow, drawn with its body
+                self.lane(dom, item, k, n, ua, ub, na, nb, wl, bodies)
+            if elec and len(g) > 1:
+                top = tops[-1]
+                if na != "g":
+                    self.wire((ua, w), (ua, top))
+                if nb != "g":
+                    self.wire((ub, w), (ub, top))
+                for b in (bodies[k - 1] if k > 0 else None, bodies[k] if k < n else None):
+                    if b is not None:
+                        x0, y0, x1, y1 = self.bodies[b.node]
+                        r = self.rect(b.u0, w, b.u1, top)
+                        self.bodies[b.node] = (min(x0, r[0]), min(y0, r[1]), max(x1, r[2]),
+                                               max(y1, r[3]))
+            if not elec:
+                self.gap_arrows = getattr(self, "gap_arrows", {})
+                for item, wl in zip(g, tops):
+                    if isinstance(item, tuple):
+                        self.gap_arrows[item[1].name] = (k, wl)
+            if k == 0 and na == "g" or k == n and nb == "g":
+                wall_u = ua if k == 0 else ub
+                half = thick[k] / 2 + 0.2
+                side = -1 if k == 0 else 1
+                self.ground_line((wall_u, w - half), (wall_u, w + half), (side, 0))
+
+    def ground_line(self, a, b, side):
+        pa, pb = self.pt(*a), self.pt(*b)
+        sx, sy = self.pt(*side)
+        e = sym.Ground(pa, pb, (sx, sy), color=self.color)
+        self.add("ground", None, e)
+        self.grounds.append((pa, pb))
+
+    def lane(self, dom, el, k, n, ua, ub, na, nb, wl, bodies):
+        """One element of a gap, from ua to ub on lane wl, its label over it."""
+        live = [x for x in el.nodes if not is_ground_name(x)]
+        flip = False
+        if len(live) == 2 and el.nodes[0] == nb:
+            flip = False
+        if dom == "electrical" and not (el.nodes[0] == na or is_ground_name(el.nodes[0]) and na == "g"):
+            a, b, xa, xb = (ub, wl), (ua, wl), nb, na
+        else:
+            a, b, xa, xb = (ua, wl), (ub, wl), na, nb
+        if el.role == Role.THROUGH_SOURCE or el.role == Role.ACROSS_SOURCE:
+            # a source points from its first node to its second
+            if is_ground_name(el.nodes[0]) and xa != "g" or (not is_ground_name(el.nodes[0])
+                                                      and el.nodes[0] != xa):
+                a, b, xa, xb = b, a, xb, xa
+        self.draw_lane_item(dom, el, a, b, xa, xb, flip)
+        mid = (ua + ub) / 2
+        self.text(mid, wl + self.lane_half(el), self.label(el))
+
+    def draw_floor(self, dom, bodies, w, w_floor, w_ceil, entry, exit_):
+        elec = dom == "electrical"
+        if w_floor is None:
+            return
+        used = [b for b in bodies if b.floor]
+        if not used and not elec:
+            return
+        for b in bodies:
+            top = w if elec else w - b.h
+            for e, du in b.slots:
+                uu = b.u0 + du
+                self.vertical(dom, e, b, uu, top, w_floor)
+                self.text(uu + self.half(e) + 0.05, (top + w_floor) / 2, self.label(e), side="u")
+            if elec:
+                self.dots(b, w)
+        if elec:
+            u0 = bodies[0].u0
+            u1 = bodies[-1].u1
+            self.rail = (u0, u1, w_floor)
+            self.wire((u0, w_floor), (u1, w_floor))
+            last = exit_ is not None
+            for b in bodies:
+                for _, du in b.slots:
+                    if u0 + 1e-6 < b.u0 + du < u1 - 1e-6 or (last and b.u0 + du > u0 + 1e-6):
+                        self.add("wire", None, elm.Dot(radius=0.08).at(
+                            self.pt(b.u0 + du, w_floor)).color(self.color))
+            self.grounds.append((self.pt(u0, w_floor), self.pt(u1, w_floor)))
+            g = elm.Ground().at(self.pt(u0, w_floor)).color(self.color)
+            if self.direction != "right":
+                g = g.theta(0)
+            self.add("ground", None, g)
+        else:
+            u0 = min(b.u0 for b in used) - 0.2
+            u1 = max(b.u1 for b in used) + 0.2
+            self.ground_line((u0, w_floor), (u1, w_floor), (0, -1))
+
+    def dots(self, b, w):
+        """The dots of a circuit node: where three wires or more meet."""
+        eps = 1e-6
+        shunts = [b.u0 + du for _, du in b.slots]
+        points = list(shunts)
+        for uu, k in ((b.u0, 0), (b.u1, 1)):
+            if b.lanes[k] and not any(abs(uu - q) < eps for q in points):
+                points.append(uu)
+        for uu in points:
+            at0, at1 = abs(uu - b.u0) < eps, abs(uu - b.u1) < eps
+            deg = (1 if not at0 or b.lanes[0] else 0) + (1 if not at1 or b.lanes[1] else 0)
+            deg += any(abs(uu - q) < eps for q in shunts)
+            deg += (at0 and b.lanes[0] >= 2) or (at1 and b.lanes[1] >= 2)
+            if deg >= 3:
+                self.add("wire", None, elm.Dot(radius=0.08).at(self.pt(uu, w)).color(self.color))
+
+    def half(self, el):
+        """Half the width of a symbol drawn across the row."""
+        if el.kind in ("voltage_source", "current_source"):
+            return 0.55
+        if el.kind in ("flow_source", "pressure_source"):
+            return 0.4
+        return HALF
+
+    def floor_slots(self, b, elec):
+        """``([(element, offset along the body)], width)`` of a body's shunts or
+        elements to the floor (a circuit's sources first)."""
+        items = list(b.floor)
+        if elec:
+            items.sort(key=lambda e: 0 if e.role.is_source else 1)
+        slots, cur = [], 0.0 if elec else 0.15
+        for k, e in enumerate(items):
+            h = self.half(e)
+            if not (elec and k == 0):
+                cur += h
+            slots.append((e, cur))
+            cur += h + self.ext(self.label(e))[0] + 0.25
+        if elec:
+            return slots, (slots[-1][1] if slots else 0.0)
+        return slots, cur
+
+    def vertical(self, dom, el, b, uu, top, w_floor):
+        """An element from its body down to the floor (or the circuit's ground wire)."""
+        node = b.node
+        a, z = (uu, top), (uu, w_floor)
+        if dom == "electrical":
+            if el.nodes[0] == node:
+                return self.electrical(el, a, z, node, "g")
+            return self.electrical(el, z, a, "g", node)
+        cls = self.symbol(el)
+        kw = {"pressure": el.role == Role.ACROSS_SOURCE} if cls is sym.Pump else {}
+        if el.role.is_source and is_ground_name(el.nodes[0]):
+            return self.two_term(cls, el, z, a, "g", node, **kw)
+        return self.two_term(cls, el, a, z, node, "g", **kw)
+
+    def draw_spans(self, dom, bodies, spans, w, ceil):
+        if not spans:
+            return
+        if ceil:
+            raise DrawError("cannot draw elements over the bodies and to a ceiling together; "
+                            "remove [figure] above", key="figure.above")
+        level = w + max(b.h for b in bodies) + TOP + 0.3
+        used_right = {}
+        for i, j, el in sorted(spans, key=lambda s: s[1] - s[0]):
+            bi, bj = bodies[i], bodies[j]
+            top = max(b.h for b in bodies[i:j + 1])
+            level = max(level, w + top + TOP + 0.3)
+            ka = used_right.get(i, 0)
+            kb = used_right.get(("l", j), 0)
+            used_right[i] = ka + 1
+            used_right[("l", j)] = kb + 1
+            ua = bi.u1 - 0.15 - 0.3 * ka
+            ub = bj.u0 + 0.15 + 0.3 * kb
+            bj.spans_in = kb + 1
+            wi = w + (0 if dom == "electrical" else bi.h)
+            wj = w + (0 if dom == "electrical" else bj.h)
+            na, nb = bi.node, bj.node
+            if el.nodes[0] != na:
+                pass
+            self.wire((ua, wi), (ua, level))
+            self.wire((ub, level), (ub, wj))
+            if dom == "electrical":
+                self.electrical(el, (ua, level), (ub, level), na, nb)
+            else:
+                self.two_term(self.symbol(el), el, (ua, level), (ub, level), na, nb)
+            self.ends[el.name] = [(na, self.pt(ua, wi)), (nb, self.pt(ub, wj))]
+            self.text((ua + ub) / 2, level + HALF, self.label(el))
+            _, ew = self.ext(self.label(el))
+            level += 2 * HALF + ew + 0.2
+
+    def draw_arrows(self, dom, bodies, arrow_lanes, w, entry, exit_):
+        gap_arrows = getattr(self, "gap_arrows", {})
+        for k, b in enumerate(bodies):
+            sides = list(arrow_lanes.get(k, ()))
+            for el, side in zip(b.arrows, sides):
+                into = is_ground_name(el.nodes[0])     # delivered into the body (+ direction)
+                text = self.label(el)
+                ln = self.arrow_len(el)
+                if side == "left":
+                    wl = w
+                    tail, head = (b.u0 - ln, wl), (b.u0, wl)
+                    if not into:
+                        tail, head = head, tail
+                    self.text(b.u0 - ln / 2, wl + 0.2, text)
+                    pa = (b.u0, wl)
+                elif side == "right":
+                    wl = w
+                    tail, head = (b.u1, wl), (b.u1 + ln, wl)
+                    if dom == "thermal":
+                        tail, head = head, tail
+                    if not into:
+                        tail, head = head, tail
+                    self.text(b.u1 + ln / 2, wl + 0.2, text)
+                    pa = (b.u1, wl)
+                else:
+                    gk, wl = gap_arrows[el.name]
+                    if gk == k + 1:
+                        tail, head = (b.u1, wl), (b.u1 + ln, wl)
+                        pa = (b.u1, wl)
+                        if dom == "thermal":
+                            tail, head = head, tail
+                    else:
+                        tail, head = (b.u0 - ln, wl), (b.u0, wl)
+                        pa = (b.u0, wl)
+                        if dom == "thermal":
+                            tail, head = head, tail
+                    if not into:
+                        tail, head = head, tail
+                    mid = (tail[0] + head[0]) / 2
+                    self.text(mid, wl + 0.2, text)
+                if dom == "rotational":
+                    e = sym.TorqueArrow(self.pt((tail[0] + head[0]) / 2, wl),
+                                        clockwise=not into, color=self.color)
+                    self.add("element", el.name, e)
+                else:
+                    e = sym.Arrow(self.pt(*tail), self.pt(*head), color=self.color)
+                    self.add("element", el.name, e)
+                self.ends[el.name] = [(b.node, self.pt(*pa))]
+            if b.base is not None or b.outputs:
+                self.top_arrow(dom, b, w)
+
+    def top_text(self, b):
+        if b.base is not None:
+            return self.label(b.base)
+        return ", ".join(label_name(o) for o in b.outputs)
+
+    def top_arrow(self, dom, b, w):
+        """The arrow over a body: its velocity source, or the displacement asked for."""
+        top = w + b.h
+        uc = b.u0 + 0.3 + 0.3 * getattr(b, "spans_in", 0)
+        if b.base is not None:
+            into = is_ground_name(b.base.nodes[0])
+            text = self.label(b.base)
+            self.ends[b.base.name] = [(b.node, self.pt((b.u0 + b.u1) / 2, w - b.h))]
+            if dom == "rotational":
+                e = sym.TorqueArrow(self.pt((b.u0 + b.u1) / 2, top + 0.35), height=0.5,
+                                    width=0.6, clockwise=not into, color=self.color)
+                self.add("element", b.base.name, e)
+                self.text((b.u0 + b.u1) / 2, top + 0.65, text)
+                return
+        else:
+            into = True
+            text = ", ".join(label_name(o) for o in b.outputs)
+        tail, head = (uc, top + 0.35), (uc + 0.9, top + 0.35)
+        if not into:
+            tail, head = (uc + 0.9, top + 0.35), (uc, top + 0.35)
+        e = sym.Arrow(self.pt(*tail), self.pt(*head), color=self.color,
+                      tick=(self.pt(uc, top), self.pt(uc, top + 0.5)))
+        self.add("element" if b.base is not None else "arrow", b.base.name if b.base else None, e)
+        self.text(uc + 0.45, top + 0.55, text)
+
