@@ -305,3 +305,17 @@ def test_sheets_carry_the_drawing(tmp_path):
     assert md.index("p1-system.svg") < md.index("Linear graph")
     tex = render_latex(sol)
     assert tex.index("\\begin{tikzpicture}") < tex.index("Linear graph")
+
+
+def test_above_draws_to_a_ceiling():
+    fig = _with_figure({"above": ["b"]})
+    fig["element"].append({"kind": "spring", "name": "k", "nodes": ["1", "g"]})
+    fig["parameters"]["k"] = 3
+    p = problem_from_dict(fig)
+    s = schematic(p, values=True)
+    assert check_drawing(s, p) == []
+    _assert_matches_model(p, s)
+    (g,) = [pt for n, pt in s.ends["b"] if n == "g"]
+    assert g[1] > s.bodies["1"][3]               # over the mass
+    (gk,) = [pt for n, pt in s.ends["k"] if n == "g"]
+    assert gk[1] < s.bodies["1"][3]              # the spring stays on its wall

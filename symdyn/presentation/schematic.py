@@ -60,14 +60,11 @@ class _Layout(RowLayout, PortLayout, LayoutBase):
                 u, w = self.junction(entry, prev, u, w)
             prev = self.subsystem(sub, u, w, entry, exit_)
             u = prev["u_end"]
-        for (el, t) in self.fig_faults:
-            raise DrawError(t, element=el, key="figure")
         return Schematic(self.d, self.parts, self.ends, self.bodies, self.grounds, self.labels,
                          self.tex)
 
     def subsystems(self):
         """The subsystems (node lists by domain and connection) and the two-ports."""
-        self.fig_faults = []
         adj, domain_of, order = {}, {}, []
         for el in self.p.elements:
             if el.is_two_port:

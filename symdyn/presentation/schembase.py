@@ -38,7 +38,6 @@ UNITS = {"mass": "kg", "spring": "N/m", "damper": "N s/m", "inertia": "kg m²",
          "inductor": "H", "resistor": "Ω", "fluid_capacitor": "m³/Pa",
          "fluid_inertor": "Pa s²/m³", "fluid_resistor": "Pa s/m³", "thermal_capacitor": "J/K",
          "thermal_resistor": "K/W"}
-_MECH = ("translational", "rotational")
 #: schemdraw's estimate of a text's width is Arial's; a viewer's sans-serif
 #: (DejaVu Sans) runs up to a fifth wider
 _WIDE = 1.22

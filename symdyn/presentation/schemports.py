@@ -55,7 +55,6 @@ class PortLayout:
                 self.add("element", tp.name, e2.color(self.color))
                 self.end(tp, a, last.u1, w)
                 self.text(x + 0.5, w + 0.15, text)
-                self.pending_rail = (x + 1.0, w_rail)
                 self.wire((x + 1.0, w), (x + 1.6, w))
                 self.wire((x + 1.0, w_rail), (x + 1.6, w_rail))
                 self.end(tp, b, x + 1.6, w)

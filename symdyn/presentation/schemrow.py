@@ -62,21 +62,13 @@ class RowLayout:
                 b.floor.append(el)
             elif el.name in above:
                 b.ceiling.append(el)
-            elif k == 0 and entry is None and not (dom == "fluid" and role.is_source is False
-                                                   and len(order) == 1 and self._fluid_out(b)):
-                b.left.append(el)
+            elif k == 0 and entry is None and not (dom == "fluid" and len(order) == 1
+                                                   and not role.is_source):
+                b.left.append(el)       # (a single tank: filled from the left, drained right)
             elif k == len(order) - 1 and exit_ is None:
                 b.right.append(el)
             else:
                 b.floor.append(el)
-        if dom == "fluid" and len(order) == 1 and entry is None:
-            # a single tank: sources in on the left, drains out on the right
-            b = bodies[0]
-            keep = [e for e in b.left if e.role.is_source]
-            out = [e for e in b.left if not e.role.is_source]
-            b.left = keep
-            b.right = out + b.right if exit_ is None else b.right
-            b.floor += out if exit_ is not None else []
         for o in self.p.outputs:
             letter, _, name = o.partition("_")
             try:
@@ -110,9 +102,6 @@ class RowLayout:
         gaps[0] = list(bodies[0].left)
         gaps[len(order)] = list(bodies[-1].right)
         return self.place(dom, bodies, gaps, spans, arrow_lanes, u, w, entry, exit_)
-
-    def _fluid_out(self, b):
-        return True
 
     # -- sizes ------------------------------------------------------------
     def lane_size(self, item):
@@ -178,7 +167,10 @@ class RowLayout:
                 width = max(0.16, floor_w)
             if dom == "translational" and len(b.masses) > 1:
                 width = max(width, sum(self.ext(self.label(m))[0] + 0.4 for m in b.masses))
-            b.width = width
+            zone = 0.6 + max(0.9, self.ext(self.top_text(b))[0]) \
+                if (b.outputs or b.base) and dom != "rotational" else 0.0
+            b.cslots, ceil_w = self.ceiling_slots(b, zone)
+            b.width = max(width, ceil_w)
         # positions along the row
         cur = u
         if entry is None and gaps[0]:
@@ -212,12 +204,13 @@ class RowLayout:
         if elec:
             w_floor = min(w_floor, w - 3.0)
         ceil = [b for b in bodies if b.ceiling]
-        w_ceil = w + hmax + 2.4 if ceil else None
+        w_ceil = w + hmax + TOP + 1.8 if ceil else None
         info = {"u_end": cur, "w": w, "bodies": bodies, "w_floor": w_floor, "dom": dom,
                 "wall_left": wall_left}
         self.draw_bodies(dom, bodies, w)
         self.draw_gaps(dom, bodies, gaps, sizes, thick, w, wall_left, wall_right)
-        self.draw_floor(dom, bodies, w, w_floor, w_ceil, entry, exit_)
+        self.draw_floor(dom, bodies, w, w_floor, entry, exit_)
+        self.draw_ceiling(dom, bodies, w, w_ceil)
         self.draw_spans(dom, bodies, spans, w, ceil)
         self.draw_arrows(dom, bodies, arrow_lanes, w, entry, exit_)
         return info
@@ -267,13 +260,10 @@ class RowLayout:
             elif text:
                 self.text((b.u0 + b.u1) / 2, w + b.h + 0.1, text)
 
-    def draw_lane_item(self, dom, item, a, b, na, nb, flip=False):
-        el = item
+    def draw_lane_item(self, dom, el, a, b, na, nb):
         if dom == "electrical":
             return self.electrical(el, a, b, na, nb)
         cls = self.symbol(el)
-        if flip:
-            a, b, na, nb = b, a, nb, na
         kw = {}
         if cls is sym.Pump:
             kw["pressure"] = el.role == Role.ACROSS_SOURCE
@@ -353,10 +343,6 @@ class RowLayout:
 
     def lane(self, dom, el, k, n, ua, ub, na, nb, wl, bodies):
         """One element of a gap, from ua to ub on lane wl, its label over it."""
-        live = [x for x in el.nodes if not is_ground_name(x)]
-        flip = False
-        if len(live) == 2 and el.nodes[0] == nb:
-            flip = False
         if dom == "electrical" and not (el.nodes[0] == na or is_ground_name(el.nodes[0]) and na == "g"):
             a, b, xa, xb = (ub, wl), (ua, wl), nb, na
         else:
@@ -366,11 +352,36 @@ class RowLayout:
             if is_ground_name(el.nodes[0]) and xa != "g" or (not is_ground_name(el.nodes[0])
                                                       and el.nodes[0] != xa):
                 a, b, xa, xb = b, a, xb, xa
-        self.draw_lane_item(dom, el, a, b, xa, xb, flip)
+        self.draw_lane_item(dom, el, a, b, xa, xb)
         mid = (ua + ub) / 2
         self.text(mid, wl + self.lane_half(el), self.label(el))
 
-    def draw_floor(self, dom, bodies, w, w_floor, w_ceil, entry, exit_):
+    def ceiling_slots(self, b, zone):
+        """``([(element, offset along the body)], width)`` of the elements to a
+        ceiling over a body (right of the arrow over it, if any)."""
+        slots, cur = [], zone + 0.15
+        for e in b.ceiling:
+            cur += self.half(e)
+            slots.append((e, cur))
+            cur += self.half(e) + self.ext(self.label(e))[0] + 0.25
+        return slots, (cur if slots else 0.0)
+
+    def draw_ceiling(self, dom, bodies, w, w_ceil):
+        """The elements drawn to a ceiling (``[figure] above``) and the ceiling."""
+        used = [b for b in bodies if b.cslots]
+        if not used:
+            return
+        for b in used:
+            for e, du in b.cslots:
+                uu = b.u0 + du
+                self.vertical(dom, e, b, uu, w + b.h, w_ceil)
+                self.text(uu + self.half(e) + 0.05, (w + b.h + w_ceil) / 2, self.label(e),
+                          side="u")
+        u0 = min(b.u0 for b in used) - 0.2
+        u1 = max(b.u1 for b in used) + 0.2
+        self.ground_line((u0, w_ceil), (u1, w_ceil), (0, 1))
+
+    def draw_floor(self, dom, bodies, w, w_floor, entry, exit_):
         elec = dom == "electrical"
         if w_floor is None:
             return
@@ -483,8 +494,6 @@ class RowLayout:
             wi = w + (0 if dom == "electrical" else bi.h)
             wj = w + (0 if dom == "electrical" else bj.h)
             na, nb = bi.node, bj.node
-            if el.nodes[0] != na:
-                pass
             self.wire((ua, wi), (ua, level))
             self.wire((ub, level), (ub, wj))
             if dom == "electrical":
