@@ -28,8 +28,8 @@ def test_solve_says_what_it_wrote(tmp_path):
     proc = _run("solve", EX / "ps3_problem1.toml", "-o", out)
     assert proc.returncode == 0
     line, = proc.stderr.strip().splitlines()
-    assert line == (f"symdyn: wrote {out} and its figures {tmp_path / 'p1-graph.svg'}, "
-                    f"{tmp_path / 'p1-v_M.svg'}")
+    assert line == (f"symdyn: wrote {out} and its figures {tmp_path / 'p1-system.svg'}, "
+                    f"{tmp_path / 'p1-graph.svg'}, {tmp_path / 'p1-v_M.svg'}")
     assert proc.stdout == ""
     quiet = _run("solve", EX / "ps3_problem1.toml", "-o", out, "-q")
     assert quiet.returncode == 0 and quiet.stderr == ""

@@ -109,6 +109,8 @@ class RowLayout:
         if isinstance(item, tuple):
             el = item[1]
             eu, ew = self.ext(self.label(el))
+            if el.domain.name == "rotational":
+                return max(1.2, ew + 0.7), self.arrow_len(el) + 0.6
             return max(2 * HALF, ew + 0.3), self.arrow_len(el) + 0.6
         eu, ew = self.ext(self.label(item))
         return 2 * self.lane_half(item) + ew + 0.15, max(GAP, eu + 0.8)
@@ -437,8 +439,8 @@ class RowLayout:
         """Half the width of a symbol drawn across the row."""
         if el.kind in ("voltage_source", "current_source"):
             return 0.55
-        if el.kind in ("flow_source", "pressure_source"):
-            return 0.4
+        if el.kind in ("flow_source", "pressure_source", "inductor"):
+            return 0.45
         return HALF
 
     def floor_slots(self, b, elec):
@@ -513,12 +515,13 @@ class RowLayout:
                 into = is_ground_name(el.nodes[0])     # delivered into the body (+ direction)
                 text = self.label(el)
                 ln = self.arrow_len(el)
+                lift = 0.55 if dom == "rotational" else 0.2
                 if side == "left":
                     wl = w
                     tail, head = (b.u0 - ln, wl), (b.u0, wl)
                     if not into:
                         tail, head = head, tail
-                    self.text(b.u0 - ln / 2, wl + 0.2, text)
+                    self.text(b.u0 - ln / 2, wl + lift, text)
                     pa = (b.u0, wl)
                 elif side == "right":
                     wl = w
@@ -527,7 +530,7 @@ class RowLayout:
                         tail, head = head, tail
                     if not into:
                         tail, head = head, tail
-                    self.text(b.u1 + ln / 2, wl + 0.2, text)
+                    self.text(b.u1 + ln / 2, wl + lift, text)
                     pa = (b.u1, wl)
                 else:
                     gk, wl = gap_arrows[el.name]
@@ -544,8 +547,10 @@ class RowLayout:
                     if not into:
                         tail, head = head, tail
                     mid = (tail[0] + head[0]) / 2
-                    self.text(mid, wl + 0.2, text)
-                if dom == "rotational":
+                    self.text(mid, wl + lift, text)
+                if dom == "rotational":        # a shaft stub, the torque around it
+                    self.add("element", el.name, sym.Rod(self.pt(*tail), self.pt(*head),
+                                                         color=self.color))
                     e = sym.TorqueArrow(self.pt((tail[0] + head[0]) / 2, wl),
                                         clockwise=not into, color=self.color)
                     self.add("element", el.name, e)
