@@ -21,6 +21,9 @@ from symdyn.model.problem import load_problem, problem_from_dict
 from symdyn.presentation.schematic import check_drawing, schematic, schematic_svg, schematic_tikz
 
 EXAMPLES = sorted((Path(__file__).resolve().parent.parent / "examples").glob("*.toml"))
+#: more two-ports and domains than the examples hold: a belt, a rack and pinion, a lever
+#: pivoted at its end, a gyrator and a transformer (boxes), torques, two thermal bodies
+MORE = sorted((Path(__file__).resolve().parent / "data" / "draw").glob("*.toml"))
 GROUND = ("g", "0", "ground")
 
 
@@ -41,7 +44,7 @@ def _assert_matches_model(problem, s):
         assert drawn == want, f"{el.name}: drawn on {drawn}, the file says {want}"
 
 
-@pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+@pytest.mark.parametrize("path", EXAMPLES + MORE, ids=[p.stem for p in EXAMPLES + MORE])
 @pytest.mark.parametrize("values", [False, True])
 def test_every_example_draws_cleanly(path, values):
     problem = load_problem(path)
@@ -319,3 +322,26 @@ def test_above_draws_to_a_ceiling():
     assert g[1] > s.bodies["1"][3]               # over the mass
     (gk,) = [pt for n, pt in s.ends["k"] if n == "g"]
     assert gk[1] < s.bodies["1"][3]              # the spring stays on its wall
+
+
+def test_a_sheet_without_its_drawing_when_it_cannot_be_drawn(tmp_path):
+    """Two gear pairs leave one shaft: the sheet is written, without the drawing."""
+    from symdyn.presentation.render import render_latex, render_markdown
+    from symdyn.solution.solve import solve
+
+    els = [{"kind": "torque_source", "name": "T", "nodes": ["g", "a"], "input": "step"},
+           {"kind": "inertia", "name": "J", "nodes": ["a"]},
+           {"kind": "gear_pair", "name": "G1", "nodes": ["a", "g", "b", "g"], "n1": 1, "n2": 2},
+           {"kind": "gear_pair", "name": "G2", "nodes": ["a", "g", "c", "g"], "n1": 1, "n2": 3},
+           {"kind": "inertia", "name": "J2", "nodes": ["b"]},
+           {"kind": "rotational_damper", "name": "B2", "nodes": ["b", "g"]},
+           {"kind": "inertia", "name": "J3", "nodes": ["c"]},
+           {"kind": "rotational_damper", "name": "B3", "nodes": ["c", "g"]}]
+    p = problem_from_dict({"title": "two gears", "parameters": {"T": 1, "J": 1, "J2": 1, "J3": 1,
+                                                                 "B2": 1, "B3": 1},
+                           "element": els, "solve": {"outputs": ["Omega_J"]}})
+    sol = solve(p)
+    files = render_markdown(sol, str(tmp_path / "s.md"))
+    assert tmp_path / "s-system.svg" not in files
+    assert "![The system]" not in files[tmp_path / "s.md"]
+    assert "tikzpicture" not in render_latex(sol).split("Linear graph")[0]

@@ -90,7 +90,7 @@ class PortLayout:
                 self.add("element", tp.name, sym.Belt(self.pt(cx, w), r1, self.pt(cx, w2), r2,
                                                       crossed=bool(crossed), color=self.color)
                          if self.direction == "right" else sym.Shape())
-            self.text(cx + r1 + 0.25, w + 0.1, text, side="u")
+            self.text(cx + (r1 if teeth else max(r1, r2)) + 0.25, w + 0.1, text, side="u")
             xe = cx + max(r1, r2) + 1.2
             self.add("wire", tp.name, sym.Rod(self.pt(cx, w2), self.pt(xe, w2), color=self.color))
             self.end(tp, b, xe, w2)
@@ -108,14 +108,17 @@ class PortLayout:
                                 "arms of different lengths", element=tp.name)
             self.add("wire", tp.name, sym.Rod(self.pt(x0, w), self.pt(xb, w), color=self.color))
             top, bot = max(w, w2, pivot), min(w, w2, pivot)
-            self.add("element", tp.name, sym.Lever(self.pt(xb, top), self.pt(xb, bot),
-                                                   self.pt(xb, pivot), color=self.color)
-                     if self.direction == "right" else
-                     sym.Lever(self.pt(xb, top), self.pt(xb, bot), self.pt(xb, pivot),
-                               color=self.color))
+            if self.direction != "right":
+                raise DrawError("a lever is drawn only with direction = \"right\"",
+                                element=tp.name, key="figure.direction")
+            self.add("element", tp.name, sym.Lever((xb, top), (xb, bot), (xb, pivot),
+                                                   color=self.color))
             self.grounds.append((self.pt(xb + 0.22, pivot - 0.4), self.pt(xb + 0.22, pivot + 0.4)))
             self.text(xb - 0.1, (w + pivot) / 2, self._arm(prm, "l1"), side="-u")
-            self.text(xb - 0.1, (w2 + pivot) / 2, self._arm(prm, "l2"), side="-u")
+            if prm.get("pivot", "between") == "between":
+                self.text(xb - 0.1, (w2 + pivot) / 2, self._arm(prm, "l2"), side="-u")
+            else:              # both arms above the pivot: l2 labels the part beyond l1
+                self.text(xb - 0.1, (w2 + w) / 2, self._arm(prm, "l2"), side="-u")
             self.text(xb + 0.65, pivot, self.label(tp), side="u")
             eu, _ = self.ext(self.label(tp))
             xe = xb + 1.0 + eu
@@ -192,7 +195,7 @@ class PortLayout:
                 if self.values and self._num(prm[a]) and self._num(prm[b]):
                     return f" ({number_text(prm[a].xreplace(self.subs))} : " \
                            f"{number_text(prm[b].xreplace(self.subs))})"
-                return f" ({label_name(str(prm[a]))} : {label_name(str(prm[b]))})"
+                return f" ({self._param(prm[a])} : {self._param(prm[b])})"
         if tp.kind in ("transformer", "gyrator"):
             return " (TF)" if tp.kind == "transformer" else " (GY)"
         for k in ("constant", "area", "radius", "ratio"):
@@ -203,6 +206,12 @@ class PortLayout:
                         if prm[k].free_symbols else f" ({number_text(prm[k])})"
                 return f" ({label_name(str(prm[k]))})"
         return ""
+
+    def _param(self, v):
+        """A two-port's parameter as written: its name, or its number."""
+        if isinstance(v, sympy.Basic) and not v.free_symbols:
+            return number_text(v)
+        return label_name(str(v))
 
     def _arm(self, prm, key):
         """The label of a lever's arm: its parameter (with its value)."""

@@ -515,7 +515,9 @@ class RowLayout:
                 into = is_ground_name(el.nodes[0])     # delivered into the body (+ direction)
                 text = self.label(el)
                 ln = self.arrow_len(el)
-                lift = 0.55 if dom == "rotational" else 0.2
+                lift = 0.2
+                if dom == "rotational":         # under the curved arrow, clear of the disk's name
+                    lift = -0.55 - self.ext(text)[1]
                 if side == "left":
                     wl = w
                     tail, head = (b.u0 - ln, wl), (b.u0, wl)
