@@ -345,3 +345,29 @@ def test_a_sheet_without_its_drawing_when_it_cannot_be_drawn(tmp_path):
     assert tmp_path / "s-system.svg" not in files
     assert "![The system]" not in files[tmp_path / "s.md"]
     assert "tikzpicture" not in render_latex(sol).split("Linear graph")[0]
+
+
+def test_random_series_parallel_networks_draw_cleanly_or_say_why():
+    """Chains with elements between bodies that are not neighbours (carried over
+    the bodies between): each drawing is clean and matches the model, or the
+    layout refuses it naming [figure] (never a wrong drawing); most draw."""
+    drawn = 0
+    for seed in range(16):
+        rng = random.Random(500 + seed)
+        n = rng.randint(3, 5)
+        p = _random_chain(rng, n)
+        raw = [{"kind": e.kind, "name": e.name, "nodes": list(e.nodes)} for e in p.elements]
+        for k in range(rng.randint(1, 2)):
+            i = rng.randint(1, n - 2)
+            raw.append({"kind": rng.choice(["spring", "damper"]), "name": f"x{k}",
+                        "nodes": [str(i), str(rng.randint(i + 2, n))]})
+        q = _build(raw, p.outputs)
+        try:
+            s = schematic(q)
+        except DrawError as exc:
+            assert "[figure]" in str(exc)
+            continue
+        drawn += 1
+        assert check_drawing(s, q) == []
+        _assert_matches_model(q, s)
+    assert drawn >= 10
