@@ -206,6 +206,14 @@ def test_port_in_the_middle_names_figure_order():
            {"kind": "mass", "name": "M4", "nodes": ["4"]}]
     with pytest.raises(DrawError, match=r"\[figure\] order"):
         schematic(_build(els))
+    # the hint works: with node 2 last, k1 is carried over M3 and the lever follows M2
+    p = problem_from_dict({"title": "t", "parameters": {}, "element": els,
+                           "solve": {"outputs": []}, "figure": {"order": ["M1", "3", "2"]}})
+    s = schematic(p)
+    assert check_drawing(s, p) == []
+    _assert_matches_model(p, s)
+    x = _bodies_x(p, s)
+    assert x["1"] < x["3"] < x["2"] < x["4"]
 
 
 def _with_figure(figure):

@@ -201,11 +201,16 @@ class _Layout(RowLayout, PortLayout, LayoutBase):
 def schematic(problem, values=False):
     """The :class:`Schematic` of a problem (raises :class:`DrawError` when it
     cannot be drawn cleanly)."""
-    s = _Layout(problem, values).run()
+    try:
+        s = _Layout(problem, values).run()
+    except DrawError as exc:
+        exc.file = exc.file or problem.file
+        raise
     faults = check_drawing(s, problem)
     if faults:
         raise DrawError("cannot draw the system cleanly (" + faults[0] + "); add [figure] "
-                        "order = [...] or below = [...] to arrange it", key="figure")
+                        "order = [...] or below = [...] to arrange it", key="figure",
+                        file=problem.file)
     return s
 
 
