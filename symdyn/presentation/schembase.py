@@ -7,6 +7,7 @@ it; :meth:`LayoutBase.pt` maps them to the drawing (``[figure] direction``).
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 import sympy
@@ -100,6 +101,8 @@ def _tex(text):
             out.append(f"${part}$")
         else:
             t = tex_literal(part)
+            t = re.sub("×10([⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)", lambda m: "$\\times 10^{"
+                       + "".join(_UNSUPER[c] for c in m.group(1)) + "}$", t)
             for a, b in _UNICODE_TEX.items():
                 t = t.replace(a, b)
             out.append(t)
@@ -115,11 +118,25 @@ def label_name(text):
     return f"${base}_{{{sub}}}$" if sub else f"${base}$"
 
 
+_SUPER = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+_UNSUPER = {v: k for k, v in zip("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")}
+
+
 def number_text(v):
+    """A value as a figure writes it: ``50``, ``0.05``, ``1×10⁻⁶``.
+
+    >>> number_text(sympy.Rational(1, 20)), number_text(sympy.Rational(1, 10**6))
+    ('0.05', '1×10⁻⁶')
+    """
     v = sympy.nsimplify(v) if not isinstance(v, sympy.Basic) else v
-    if v.is_Integer:
+    if v.is_Integer and abs(v) < 10**6:
         return str(v)
-    return f"{float(v):.4g}"
+    x = float(v)
+    if x != 0 and not 1e-3 <= abs(x) < 1e6:
+        mant, exp = f"{x:.3e}".split("e")
+        mant = mant.rstrip("0").rstrip(".")
+        return f"{mant}×10{str(int(exp)).translate(_SUPER)}"
+    return f"{x:.4g}"
 
 
 class LayoutBase:
@@ -203,6 +220,7 @@ class LayoutBase:
             v = el.input.amplitude
             d = el.domain
             unit = d.through_unit if el.role == Role.THROUGH_SOURCE else d.across_unit
+            unit = unit.replace("^2", "²").replace("^3", "³")
         else:                   # a two-port: its own parameters (_ratio_text)
             return ""
         v = v.xreplace(self.subs) if isinstance(v, sympy.Basic) else v
