@@ -305,7 +305,6 @@ class Tank(Shape):
         level = y1 - 0.25 * (y1 - y0)
         self.poly([(x0, level), (x1, level), (x1, y0), (x0, y0)], fill="#d8ecf8", lw=0.1)
         self.line((x0, y1), (x0, y0), (x1, y0), (x1, y1), lw=2.2)
-        self.line((x0 + 0.1, level + 0.08), (x0 + 0.3, level + 0.08), lw=0.8)
 
 
 class Lever(Shape):

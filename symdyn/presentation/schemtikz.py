@@ -38,15 +38,14 @@ def _p(xy):
     return f"({_c(float(xy[0]))},{_c(float(xy[1]))})"
 
 
-def _color(c, colors):
+def _color(c):
     if c is None or c in ("black", True):
         return "black"
     if c in ("none", "bg", "white"):
         return "white"
     if isinstance(c, str) and c.startswith("#") and len(c) == 7:
-        name = "sd" + c[1:]
-        colors[name] = tuple(int(c[k:k + 2], 16) for k in (1, 3, 5))
-        return name
+        r, g, b = (int(c[k:k + 2], 16) for k in (1, 3, 5))
+        return f"{{rgb,255:red,{r};green,{g};blue,{b}}}"     # xcolor's inline model
     return "black"
 
 
@@ -60,7 +59,7 @@ def tikz_picture(schematic, tex_labels):
     ``tex_labels`` maps each label's SVG text to its LaTeX.
     """
     S = segments
-    colors, lines = {}, []
+    lines = []
     xmin = ymin = math.inf
     xmax = ymax = -math.inf
     for kind, _name, e in schematic.parts:
@@ -77,7 +76,7 @@ def tikz_picture(schematic, tex_labels):
     for kind, _name, e in schematic.parts:
         for seg in e.segments:
             t = seg.xform(e.transform)
-            col = _color(getattr(t, "color", None), colors)
+            col = _color(getattr(t, "color", None))
             if isinstance(t, S.SegmentText):
                 tex = tex_labels.get(t.text, "")
                 if tex:
@@ -87,7 +86,7 @@ def tikz_picture(schematic, tex_labels):
                 fill = getattr(t, "fill", None)
                 opt = [f"draw={col}", _lw(t.lw)]
                 if fill and fill not in ("none", False):
-                    opt.append(f"fill={_color(fill, colors)}")
+                    opt.append(f"fill={_color(fill)}")
                 path = " -- ".join(_p(v) for v in t.verts) + (" -- cycle" if t.closed else "")
                 lines.append(f"\\path[{','.join(opt)}] {path};")
             elif isinstance(t, S.SegmentCircle):
@@ -96,7 +95,7 @@ def tikz_picture(schematic, tex_labels):
                 if fill is True:
                     opt.append(f"fill={col}")
                 elif fill and fill not in ("none", False):
-                    opt.append(f"fill={_color(fill, colors)}")
+                    opt.append(f"fill={_color(fill)}")
                 lines.append(f"\\path[{','.join(opt)}] {_p(t.center)} circle[radius="
                              f"{_c(float(t.radius))}];")
             elif isinstance(t, S.SegmentArc):
@@ -116,7 +115,7 @@ def tikz_picture(schematic, tex_labels):
                     opt.append({"->": "-{Latex}", "<-": "{Latex}-", "<->": "{Latex}-{Latex}"}
                                .get(t.arrow, ""))
                 if t.fill and t.fill not in ("none", False):
-                    opt.append(f"fill={_color(t.fill, colors)}")
+                    opt.append(f"fill={_color(t.fill)}")
                 if t.ls in ("--", "dashed"):
                     opt.append("dashed")
                 run = []
@@ -128,8 +127,7 @@ def tikz_picture(schematic, tex_labels):
                         run = []
                     else:
                         run.append(_p(q))
-    head = [f"\\definecolor{{{n}}}{{RGB}}{{{r},{g},{b}}}" for n, (r, g, b) in sorted(colors.items())]
-    return "\n".join(head + [f"\\scalebox{{{_c(scale)}}}{{%",
+    return "\n".join([f"\\scalebox{{{_c(scale)}}}{{%",
                               f"\\begin{{tikzpicture}}[x={_c(_UNIT_CM)}cm,y={_c(_UNIT_CM)}cm,"
                               "line cap=round,line join=round]"]
                       + lines + ["\\end{tikzpicture}}"])
