@@ -33,7 +33,7 @@ def test_a_solution_shows_the_sheet_with_its_figures_inline():
     sol = solve(load_problem(EX / "ps3_problem1.toml"))
     md = sol._repr_markdown_()
     assert "## 1. Linear graph" in md and "### Output $v_{M}$" in md
-    assert len(_svgs(md)) == 2                      # the graph and the sketch
+    assert len(_svgs(md)) == 3                      # the system, the graph and the sketch
     assert ".svg)" not in md                         # no link to a file that is not there
     assert sol._repr_latex_().startswith("$$")
 

@@ -126,11 +126,14 @@ def test_figures_are_well_formed_svg(tmp_path):
     sol = solve(load_problem(EXAMPLES / "quarter_car.toml"))
     files = render_markdown(sol, tmp_path / "q.md")
     svgs = [p for p in files if str(p).endswith(".svg")]
-    assert len(svgs) == 3                     # the graph and two sketches
+    assert len(svgs) == 4                     # the system, the graph and two sketches
     for p in svgs:
         root = ET.fromstring(files[p])
         assert root.tag.endswith("svg")
         texts = "".join(root.itertext())
+        if str(p).endswith("-system.svg"):    # the drawing of the system: its masses named
+            assert "m" in texts and "k" in texts
+            continue
         assert ("t (s)" in texts) if "-x_" in str(p) or "-v_" in str(p) else ("g (" in texts)
 
 

@@ -31,6 +31,7 @@ import sympy
 from .elements import Passive, Source
 from ..errors import ExpressionError, ProblemError, ProblemErrors
 from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
+from .figure import read_figure
 from .locator import Locator
 from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, out_of_range, tree_size
 from .usage import output_hint, typed_decimals, unused_parameters
@@ -42,11 +43,7 @@ __all__ = ["Problem", "load_problem", "problem_from_dict", "ProblemBuilder",
 
 TOP_KEYS = ("title", "statement", "notes", "parameters", "element", "initial", "solve", "figure")
 SOLVE_KEYS = ("outputs", "t_end")
-#: The keys of ``[figure]`` (layout hints for ``symdyn draw``) and the directions of a row.
-FIGURE_KEYS = ("order", "below", "above", "direction", "labels")
-FIGURE_DIRECTIONS = ("right", "up", "down")
-#: The longest label ``[figure] labels`` may give.
-MAX_LABEL = 40
+
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
 #: Most faults listed (a line more says how many were left out).
@@ -231,7 +228,7 @@ class _ProblemReader(ElementReading):
         elements = self._check_nodes(elements, raw_elements)
         initial = self._initial(d.get("initial", {}), elements)
         outputs, t_end = self._solve(d.get("solve", {}), elements)
-        figure = self._figure(d.get("figure", {}), elements)
+        figure = read_figure(self, d.get("figure", {}), elements)
         if self.errors:
             if len(self.errors) == 1:
                 raise self.errors[0]
@@ -357,59 +354,6 @@ class _ProblemReader(ElementReading):
             v = self.expr(val, key=f"initial.{var}", line=line)
             if self.number(v, "initial value", key=f"initial.{var}", line=line) is not None:
                 out[var] = v
-        return out
-
-    def _figure(self, raw, elements):
-        """The ``[figure]`` table: ``order`` (node or mass names, left to right),
-        ``below``/``above`` (elements to ground drawn to a floor/ceiling),
-        ``direction`` and ``labels`` (element name -> text)."""
-        if not isinstance(raw, dict):
-            self.fail("expected a [figure] table", key="figure")
-            return {}
-        names = [e.name for e in elements]
-        nodes = {n for e in elements for n in e.nodes}
-        out = {}
-        for k, v in raw.items():
-            key, line = f"figure.{k}", self.loc.key("figure", k)
-            if k not in FIGURE_KEYS:
-                self.fail(f"unknown key {k!r}", key=key, line=line,
-                          hint=nearest(k, FIGURE_KEYS, self) or "one of " + ", ".join(FIGURE_KEYS))
-                continue
-            if k == "direction":
-                if v not in FIGURE_DIRECTIONS:
-                    self.fail(f"the direction must be one of {', '.join(FIGURE_DIRECTIONS)}, "
-                              f"not {v!r}", key=key, line=line)
-                    continue
-                out[k] = v
-            elif k == "labels":
-                if not isinstance(v, dict):
-                    self.fail("expected a table of element name = label", key=key, line=line)
-                    continue
-                good = {}
-                for name, text in v.items():
-                    if name not in names:
-                        self.fail(f"{name!r} names no element", key=f"{key}.{name}", line=line,
-                                  hint=nearest(name, names, self))
-                    elif not isinstance(text, str) or not text.strip() \
-                            or len(text) > MAX_LABEL or "\n" in text:
-                        self.fail(f"a label is one line of text of at most {MAX_LABEL} "
-                                  "characters", key=f"{key}.{name}", line=line)
-                    else:
-                        good[name] = text
-                out[k] = good
-            else:
-                if not isinstance(v, list) or not all(isinstance(x, (str, int)) and
-                                                      not isinstance(x, bool) for x in v):
-                    self.fail("expected a list of names", key=key, line=line)
-                    continue
-                allowed = names if k != "order" else names + sorted(nodes, key=str)
-                bad = [str(x) for x in v if str(x) not in allowed]
-                if bad:
-                    what = "an element" if k != "order" else "a node or an element"
-                    self.fail(f"{bad[0]!r} names no {what.split(' ', 1)[1]} of the problem",
-                              key=key, line=line, hint=nearest(bad[0], allowed, self))
-                    continue
-                out[k] = [str(x) for x in v]
         return out
 
     def _solve(self, raw, elements):

@@ -16,7 +16,8 @@ from __future__ import annotations
 
 from .domains import KINDS, Role
 from .elements_reader import COMMON_KEYS, IDENT, INPUT_SHAPES, SOURCE_KEYS
-from .problem import FIGURE_DIRECTIONS, MAX_ELEMENTS, MAX_LABEL
+from .figure import FIGURE_DIRECTIONS, MAX_LABEL
+from .problem import MAX_ELEMENTS
 from .twoports import FLAG_KEYS, TWO_PORTS
 
 __all__ = ["problem_schema"]

@@ -35,6 +35,7 @@ from __future__ import annotations
 from ..errors import DrawError
 from ..model.domains import Role
 from ..model.elements import Passive, Source
+from .schemacross import AcrossLayout
 from .schembase import LayoutBase, Schematic, is_ground_name
 from .schemcheck import check_drawing
 from .schemports import PortLayout
@@ -44,7 +45,7 @@ from .schemtikz import tikz_picture
 __all__ = ["schematic", "schematic_svg", "schematic_tikz", "check_drawing", "Schematic"]
 
 
-class _Layout(RowLayout, PortLayout, LayoutBase):
+class _Layout(RowLayout, AcrossLayout, PortLayout, LayoutBase):
     """Lays out one problem (see the module's docstring)."""
 
     # -- the whole drawing ------------------------------------------------

@@ -165,9 +165,9 @@ class PortLayout:
         return xe, w
 
     def _num(self, v):
-        if v is None or isinstance(v, (bool, str)):
+        if not isinstance(v, sympy.Basic):        # absent, or a flag (pivot, reverse)
             return None
-        v = v.xreplace(self.subs) if isinstance(v, sympy.Basic) else sympy.sympify(v)
+        v = v.xreplace(self.subs)
         return float(v) if not v.free_symbols and v.is_real else None
 
     def _pair(self, a, b):
