@@ -247,6 +247,9 @@ class AcrossLayout:
                 self.add("element", b.base.name, e)
                 self.text((b.u0 + b.u1) / 2, top + 0.65, text)
                 return
+            if dom == "thermal":             # a reservoir at the source's temperature
+                self.text((b.u0 + b.u1) / 2, top + 0.15, text)
+                return
         else:
             into = True
             text = ", ".join(label_name(o) for o in b.outputs)
