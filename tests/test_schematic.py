@@ -379,3 +379,9 @@ def test_random_series_parallel_networks_draw_cleanly_or_say_why():
         assert check_drawing(s, q) == []
         _assert_matches_model(q, s)
     assert drawn >= 10
+
+
+def test_the_drawing_is_deterministic():
+    p = load_problem(EXAMPLES[[e.stem for e in EXAMPLES].index("dc_motor_gear")])
+    assert schematic_svg(p) == schematic_svg(p)
+    assert schematic_tikz(p, values=True) == schematic_tikz(p, values=True)
