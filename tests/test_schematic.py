@@ -385,3 +385,12 @@ def test_the_drawing_is_deterministic():
     p = load_problem(EXAMPLES[[e.stem for e in EXAMPLES].index("dc_motor_gear")])
     assert schematic_svg(p) == schematic_svg(p)
     assert schematic_tikz(p, values=True) == schematic_tikz(p, values=True)
+
+
+def test_figure_labels_never_reach_tex_raw():
+    p = problem_from_dict(_with_figure({"labels": {"b": r"\input{/etc/passwd} $\def\x{1}$"}}))
+    tikz = schematic_tikz(p)
+    assert r"\input" not in tikz and r"\def" not in tikz
+    assert "textbackslash" in tikz or "input" in tikz        # shown as typed, escaped
+    svg = schematic_svg(p)
+    assert "<svg" in svg and "/etc/passwd" in svg
