@@ -3,7 +3,7 @@
     PYTHONPATH=. python -P benchmarks/draw_pdf.py [PROBLEM.toml ...]
 
 Prints, per problem, the time to lay the drawing out (SVG and TikZ) and the
-time of compile_pdf for the sheet with the drawing and without it (best of 3).
+time of compile_pdf for the sheet with the drawing and without it (best of 5).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from symdyn.presentation.sheet import sheet_context
 from symdyn.solution.solve import solve
 
 
-def best(f, n=3):
+def best(f, n=5):
     out = []
     for _ in range(n):
         t = time.perf_counter()

@@ -4,7 +4,7 @@ The same schemdraw drawing as the SVG (:mod:`symdyn.presentation.schematic`),
 segment by segment: lines, polygons, circles, arcs and labels become TikZ
 paths and nodes. The PDF then needs no external figure (the sheet's TeX stays
 one file, compiled in TeX's sandbox) and no converter at build time; a figure
-of a few hundred paths adds a few hundredths of a second to pdflatex
+of a few hundred paths costs pdflatex about 0.06 s a pass
 (``benchmarks/draw_pdf.py``).
 
 Labels are the layout's own names (``$k$``, ``$M_{1}$``, made from element
