@@ -66,7 +66,6 @@ class AcrossLayout:
         if elec:
             u0 = bodies[0].u0
             u1 = bodies[-1].u1
-            self.rail = (u0, u1, w_floor)
             self.wire((u0, w_floor), (u1, w_floor))
             last = exit_ is not None
             for b in bodies:
@@ -173,7 +172,7 @@ class AcrossLayout:
             level += 2 * HALF + ew + 0.2
 
     def draw_arrows(self, dom, bodies, arrow_lanes, w, entry, exit_):
-        gap_arrows = getattr(self, "gap_arrows", {})
+        gap_arrows = self.gap_arrows
         for k, b in enumerate(bodies):
             sides = list(arrow_lanes.get(k, ()))
             for el, side in zip(b.arrows, sides):
@@ -236,7 +235,7 @@ class AcrossLayout:
     def top_arrow(self, dom, b, w):
         """The arrow over a body: its velocity source, or the displacement asked for."""
         top = w + b.h
-        uc = b.u0 + 0.3 + 0.3 * getattr(b, "spans_in", 0)
+        uc = b.u0 + 0.3 + 0.3 * b.spans_in
         if b.base is not None:
             into = is_ground_name(b.base.nodes[0])
             text = self.label(b.base)

@@ -66,7 +66,13 @@ class Body:
     outputs: list = field(default_factory=list)
     u0: float = 0.0
     u1: float = 0.0
-    h: float = 0.0                        # half height (mechanical), top (electrical)
+    h: float = 0.0                        # half height (0 for a wire or a node dot)
+    width: float = 0.0
+    point: bool = False                   # a junction drawn as a dot
+    lanes: tuple = (0, 0)                 # elements in the gaps left and right of it
+    slots: list = field(default_factory=list)      # (element, offset): to the floor
+    cslots: list = field(default_factory=list)     # (element, offset): to a ceiling
+    spans_in: int = 0                     # elements carried over to it from the left
 
 
 @dataclass
@@ -151,6 +157,7 @@ class LayoutBase:
         self.d.config(fontsize=FONT_SIZE, lw=1.6)
         self.parts, self.ends, self.bodies, self.grounds, self.labels = [], {}, {}, [], []
         self.tex = {}
+        self.gap_arrows = {}              # source name -> (gap, lane) of its arrow
         self.color = "black"
         self.subs = problem.substitutions
 

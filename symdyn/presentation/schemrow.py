@@ -207,8 +207,7 @@ class RowLayout:
             w_floor = min(w_floor, w - 3.0)
         ceil = [b for b in bodies if b.ceiling]
         w_ceil = w + hmax + TOP + 1.8 if ceil else None
-        info = {"u_end": cur, "w": w, "bodies": bodies, "w_floor": w_floor, "dom": dom,
-                "wall_left": wall_left}
+        info = {"u_end": cur, "w": w, "bodies": bodies, "w_floor": w_floor, "dom": dom}
         self.draw_bodies(dom, bodies, w)
         self.draw_gaps(dom, bodies, gaps, sizes, thick, w, wall_left, wall_right)
         self.draw_floor(dom, bodies, w, w_floor, entry, exit_)
@@ -301,7 +300,7 @@ class RowLayout:
                 ub, nb = bodies[k].u0, bodies[k].node
             lo = w if elec else w - thick[k] / 2
             near = [bodies[i] for i in (k - 1, k) if 0 <= i < n]
-            if len(g) == 1 and any(getattr(x, "point", False) for x in near):
+            if len(g) == 1 and any(x.point for x in near):
                 lo = w - (HALF if isinstance(g[0], tuple) else self.lane_half(g[0]))
             cur = lo
             tops = []
@@ -326,7 +325,6 @@ class RowLayout:
                         self.bodies[b.node] = (min(x0, r[0]), min(y0, r[1]), max(x1, r[2]),
                                                max(y1, r[3]))
             if not elec:
-                self.gap_arrows = getattr(self, "gap_arrows", {})
                 for item, wl in zip(g, tops):
                     if isinstance(item, tuple):
                         self.gap_arrows[item[1].name] = (k, wl)
