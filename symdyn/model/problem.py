@@ -43,7 +43,6 @@ __all__ = ["Problem", "load_problem", "problem_from_dict", "ProblemBuilder",
 
 TOP_KEYS = ("title", "statement", "notes", "parameters", "element", "initial", "solve", "figure")
 SOLVE_KEYS = ("outputs", "t_end")
-
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
 #: Most faults listed (a line more says how many were left out).
@@ -75,8 +74,7 @@ class Problem:
     #: the parameters the author typed as decimals (``0.003``), as typed: the
     #: sheet prints their numbers as decimals too, not as fractions
     decimals: dict = field(default_factory=dict)
-    #: the ``[figure]`` table, validated (layout hints for the drawing of the system)
-    figure: dict = field(default_factory=dict)
+    figure: dict = field(default_factory=dict)    # [figure]: the drawing's layout hints
 
     @property
     def sources(self):
