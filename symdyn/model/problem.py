@@ -31,6 +31,7 @@ import sympy
 from .elements import Passive, Source
 from ..errors import ExpressionError, ProblemError, ProblemErrors
 from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
+from .figure import read_figure
 from .locator import Locator
 from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, out_of_range, tree_size
 from .variants import read_variants
@@ -42,7 +43,7 @@ __all__ = ["Problem", "load_problem", "problem_from_dict", "ProblemBuilder",
            "MAX_MAGNITUDE", "RESERVED_NAMES"]
 
 TOP_KEYS = ("title", "statement", "notes", "parameters", "element", "initial", "solve",
-            "variants")
+            "variants", "figure")
 SOLVE_KEYS = ("outputs", "t_end")
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
@@ -78,6 +79,7 @@ class Problem:
     #: the ``[variants]`` table (a :class:`~symdyn.model.variants.VariantSpec`), or None;
     #: the problem itself is solved with its own ``[parameters]``
     variants: object = None
+    figure: dict = field(default_factory=dict)    # [figure]: the drawing's layout hints
 
     @property
     def sources(self):
@@ -233,6 +235,7 @@ class _ProblemReader(ElementReading):
             d.get("variants"), symbols={k: self.symbols[k] for k in params if k in self.symbols},
             params=params, outputs=outputs, fail=self.fail,
             line=lambda k: self.loc.key("variants", k) if k else self.loc.key("variants"))
+        figure = read_figure(self, d.get("figure", {}), elements)
         if self.errors:
             if len(self.errors) == 1:
                 raise self.errors[0]
@@ -245,7 +248,7 @@ class _ProblemReader(ElementReading):
                        symbols=dict(self.symbols), values=values, initial=initial,
                        outputs=tuple(outputs), t_end=t_end, file=self.file,
                        parameter_order=tuple(params), text=self.text,
-                       decimals=typed_decimals(params, values), variants=variants,
+                       decimals=typed_decimals(params, values), variants=variants, figure=figure,
                        warnings=tuple(unused_parameters(
                            params, self.symbols, self._param_exprs, elements, initial, t_end,
                            self.file, lambda name: self.loc.key("parameters", name))))
