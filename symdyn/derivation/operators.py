@@ -19,7 +19,8 @@ from sympy.polys.rings import ring as poly_ring
 from ..model.elements import Passive, TwoPort
 from .generators import ring_generators
 
-__all__ = ["Row", "OperatorSystem", "operator_system", "to_ring", "s_degree", "coefficients"]
+__all__ = ["Row", "OperatorSystem", "operator_system", "to_ring", "s_degree", "coefficients",
+           "term_counts"]
 
 
 @dataclass
@@ -191,14 +192,28 @@ def s_degree(p):
     return max(p.itermonoms())[0] if p else 0
 
 
-def coefficients(system, p, degree=None):
-    """``[c_0, c_1, ...]``: the coefficients of the powers of ``s`` in ``p``."""
+def term_counts(p):
+    """``[n_0, n_1, ...]``: how many terms each power of ``s`` has in ``p``."""
+    counts = [0] * (s_degree(p) + 1)
+    for monom in p.itermonoms():
+        counts[monom[0]] += 1
+    return counts
+
+
+def coefficients(system, p, degree=None, limit=None):
+    """``[c_0, c_1, ...]``: the coefficients of the powers of ``s`` in ``p``;
+    with ``limit``, None in place of one of more terms than that (never built)."""
     deg = s_degree(p) if degree is None else degree
     parts = [[] for _ in range(deg + 1)]
     params = system.stands_for
     dom = system.ring.domain
+    skip = set()
+    if limit is not None:
+        skip = {k for k, n in enumerate(term_counts(p)) if n > limit}
     for monom, coeff in p.iterterms():
+        if monom[0] in skip:
+            continue
         factors = [dom.to_sympy(coeff)]
         factors += [g ** e for g, e in zip(params, monom[1:]) if e]
         parts[monom[0]].append(sympy.Mul(*factors))
-    return [sympy.Add(*terms) for terms in parts]
+    return [None if k in skip else sympy.Add(*terms) for k, terms in enumerate(parts)]

@@ -20,7 +20,7 @@ from __future__ import annotations
 import sympy
 
 from .pagefit import (QUAD, ROW_WIDTH, SIDE_WIDTH, TOO_LONG, TOO_LONG_INLINE, aligned, fit_lines,
-                      fit_pieces, fits)
+                      fit_pieces, fits, unsettable)
 from .forms import textbook_terms
 from .texwidth import TEXT_WIDTH, tex_width
 from .printer import GREEK_NAMES, SheetPrinter, dot_latex, latex, name_latex, number, text_math
@@ -71,6 +71,8 @@ def term_list_latex(terms, width=None):
     >>> term_list_latex([(sympy.Integer(5), r"\\dot{v}"), (sympy.Integer(-2), "v")])
     '5 \\\\dot{v} - 2 v'
     """
+    if width is not None and unsettable(c for c, _ in terms):
+        return None
     items = _term_pieces(terms)
     if width is None:
         if not items:
@@ -177,6 +179,8 @@ def ode_latex(y, lhs, rhs, width=None):
     right = []
     for u, cs in rhs.items():
         right += [(cs[k], deriv_latex(u, k)) for k in range(len(cs) - 1, -1, -1)]
+    if width is not None and unsettable(c for c, _ in left + right):
+        return term_list_latex(left, width), term_list_latex(right, width)
     whole_l, whole_r = term_list_latex(left), term_list_latex(right)
     if width is None or fits(f"{whole_l} = {whole_r}", width):
         return [whole_l], [whole_r]
@@ -257,12 +261,13 @@ def transfer_lines(tf, width=LINE):
     """Aligned lines of a transfer function record (``output``, ``input``,
     ``num``, ``den``: coefficients in ascending powers of s): one fraction when
     it fits ``width`` pt, else ``N(s)`` and ``\\Delta(s)`` on lines of their own."""
-    num = term_list_latex(_powers(tf["num"]))
-    den = term_list_latex(_powers(tf["den"]))
     ratio = f"\\frac{{{name_latex(tf['output'])}(s)}}{{{name_latex(tf['input'])}(s)}}"
-    whole = f"{ratio} = \\frac{{{num}}}{{{den}}}"
-    if fits(whole, width):
-        return [whole.replace(" = ", " &= ", 1)]
+    if not unsettable(list(tf["num"]) + list(tf["den"])):
+        num = term_list_latex(_powers(tf["num"]))
+        den = term_list_latex(_powers(tf["den"]))
+        whole = f"{ratio} = \\frac{{{num}}}{{{den}}}"
+        if fits(whole, width):
+            return [whole.replace(" = ", " &= ", 1)]
     room = width - QUAD - _EQ - max(tex_width(ratio), 30)
     return ([f"{ratio} &= \\frac{{N(s)}}{{\\Delta(s)}}"] +
             _block("N(s)", term_list_latex(_powers(tf["num"]), room)) +

@@ -21,7 +21,8 @@ from .printer import latex
 from .texwidth import TEXT_WIDTH, tex_width
 
 __all__ = ["MAX_LINES", "TOO_LONG", "TOO_LONG_INLINE", "fit_lines", "fit_pieces", "pieces",
-           "fits", "aligned", "ROW_WIDTH", "SIDE_WIDTH", "QUAD"]
+           "fits", "aligned", "ROW_WIDTH", "SIDE_WIDTH", "QUAD", "MAX_SET_TERMS", "TooLong",
+           "unsettable"]
 
 #: most display lines one formula may take on a sheet (the threshold of "too long")
 MAX_LINES = 8
@@ -38,6 +39,31 @@ ROW_WIDTH = 0.97 * TEXT_WIDTH - 110
 #: wide as its widest row), pt
 SIDE_WIDTH = 0.45 * TEXT_WIDTH
 _SAFETY = 0.92                  # the estimate's margin of error
+#: A sum of more terms than this is never set: each term with its sign takes
+#: at least 15 pt (one glyph and a spaced + or -), and MAX_LINES lines of the
+#: text width hold about 250 such terms; deciding it before printing saves a
+#: sheet of a numeric chain of 8 masses printing 44,000 symbolic terms only
+#: to find them too long.
+MAX_SET_TERMS = 400
+
+
+class TooLong:
+    """A coefficient of more than :data:`MAX_SET_TERMS` terms, in a sheet's
+    record in place of the expression (which the JSON result keeps): the
+    filters print :data:`TOO_LONG` for a formula that holds one."""
+
+    def __init__(self, terms):
+        self.terms = terms
+
+    def __repr__(self):
+        return f"TooLong({self.terms})"
+
+
+def unsettable(coeffs):
+    """True when one of ``coeffs`` is too long to set whatever the width (a
+    :class:`TooLong`, or a sum of more than :data:`MAX_SET_TERMS` terms)."""
+    return any(isinstance(c, TooLong) or (isinstance(c, sympy.Add) and len(c.args) > MAX_SET_TERMS)
+               for c in coeffs)
 
 
 def fits(text, width):

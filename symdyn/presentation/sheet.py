@@ -15,10 +15,12 @@ import sympy
 
 from ..model.domains import KINDS, is_ground
 from ..model.elements import Passive, Source, TwoPort
+from ..derivation.operators import coefficients, term_counts
 from ..solution.convolution import SPECIAL
 from ..solution.response import response_expr
 from .elimination import route_context
 from .graphfig import graph_layout
+from .pagefit import MAX_SET_TERMS, TooLong
 from .printer import latex as _printed
 from .sketch import sketch_data
 from .usertext import one_line
@@ -247,9 +249,7 @@ def _output(sol, res):
     ode = out.ode
     y = res.name
     d = {"name": y, "unit": _unit(problem, y, an.graph),
-         "ode": {"output": y, "lhs": [_grouped(c) for c in ode.lhs],
-                 "rhs": {u: [_grouped(c) for c in cs] for u, cs in ode.rhs.items()},
-                 "order": ode.order},
+         "ode": _ode_record(y, ode),
          "displacement": out.displacement, "element": out.of_element,
          "output_equation": _output_equation(out.output_equation, an.state_space, y)
          if not out.displacement and y not in an.state_space.states else None,
@@ -306,13 +306,42 @@ def _grouped(c):
     return sympy.factor(c)
 
 
+def _settable(*polys):
+    """Whether no coefficient of these polynomials (in the operator ring) has
+    more than :data:`~symdyn.presentation.pagefit.MAX_SET_TERMS` terms."""
+    return all(max(term_counts(p), default=0) <= MAX_SET_TERMS for p in polys)
+
+
+def _shown(ode, p, settable=True):
+    """The coefficients of ``p`` (an ODE's side in the operator ring) as the
+    sheet shows them (:func:`_grouped`). A formula holding a coefficient of
+    more than :data:`~symdyn.presentation.pagefit.MAX_SET_TERMS` terms is
+    too long for any page: that coefficient is a :class:`TooLong` (never
+    built as an expression: at 44,000 terms that took seconds; the JSON
+    result keeps it), and with ``settable`` False (the formula holds one)
+    the others are not factored either (they are not printed)."""
+    if _settable(p):
+        cs = ode.lhs if p is ode.lhs_poly else coefficients(ode.system, p)
+        return [_grouped(c) for c in cs] if settable else cs
+    return [TooLong(n) if c is None else c
+            for c, n in zip(coefficients(ode.system, p, limit=MAX_SET_TERMS), term_counts(p))]
+
+
+def _ode_record(y, ode):
+    """``{"output", "lhs", "rhs", "order"}`` of the ODE in the parameters."""
+    whole = _settable(ode.lhs_poly, *ode.rhs_poly.values())
+    return {"output": y, "lhs": _shown(ode, ode.lhs_poly, whole),
+            "rhs": {u: _shown(ode, p, whole) for u, p in ode.rhs_poly.items()},
+            "order": ode.order}
+
+
 def _transfer(y, tf):
     """``{"output", "input", "num", "den"}`` (factored coefficients, ascending
     powers of s) and the poles and zeros, each root as often as its multiplicity."""
     ode = tf.ode
     out = {"output": y, "input": tf.input, "poles": None, "zeros": None,
-           "num": [_grouped(c) for c in ode.rhs[tf.input]],
-           "den": [_grouped(c) for c in ode.lhs]}
+           "num": _shown(ode, ode.rhs_poly[tf.input]),
+           "den": _shown(ode, ode.lhs_poly)}
     if tf.poles is not None:
         out["poles"] = [r for r in _roots(tf.poles) for _ in range(r["multiplicity"])]
         out["zeros"] = [r for r in _roots(tf.zeros) for _ in range(r["multiplicity"])]
