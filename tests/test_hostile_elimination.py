@@ -21,7 +21,7 @@ import pytest
 import sympy
 from scipy.integrate import solve_ivp
 
-from symdyn.derivation.analysis import analyze
+from symdyn.derivation.analysis import MAX_SHOWN_TERMS, analyze
 from symdyn.derivation.determinant import Budget, sparse_det
 from symdyn.errors import LimitError
 from symdyn.model.problem import load_problem
@@ -85,7 +85,7 @@ def test_a_symbolic_chain_of_12_stops_early_and_small(tmp_path):
 def test_a_numeric_chain_is_eliminated_with_its_values(tmp_path, n):
     problem = load_problem(_write(tmp_path, n, numeric=True))
     an = analyze(problem)
-    assert an.numeric_elimination and "100,000 terms" in an.numeric_elimination
+    assert an.numeric_elimination and f"{MAX_SHOWN_TERMS:,} terms" in an.numeric_elimination
     ode = an.output(f"x_m{n}").ode
     assert ode.system.gens[1:] == ()               # a ring in s alone: no symbolic polynomial
     lhs, rhs = ode.numeric(problem.substitutions)

@@ -166,8 +166,11 @@ def analyze(problem, outputs=None):
 
 
 #: The symbolic elimination of a problem with numbers for every parameter
-#: gives way to the numeric one past this many terms in a determinant.
-MAX_SHOWN_TERMS = 100_000
+#: gives way to the numeric one past this many terms in a determinant: its
+#: ODE is too long for a sheet (past 20,000 terms, an ODE of order under 50
+#: has a coefficient of more than the 400 terms a page can set), and a
+#: numeric chain of 8 masses (43,691 terms) spent half its time on them.
+MAX_SHOWN_TERMS = 20_000
 #: The numeric elimination's polynomials are in s alone: their terms are few,
 #: but a hostile topology could still grow the partial sums.
 MAX_NUMERIC_TERMS = 200_000

@@ -72,8 +72,10 @@ def _transfer_check(analysis, res, subs):
     s0 = complex(0.37, 1.13)
 
     def num(M):
-        return np.array(M.xreplace(vals).evalf(20).tolist(), dtype=complex) if M.shape[0] * \
-            M.shape[1] else np.zeros(M.shape, dtype=complex)
+        out = np.zeros(M.shape, dtype=complex)
+        for (i, j), e in M.todok().items():       # the nonzero entries only
+            out[i, j] = _complex(e.xreplace(vals))
+        return out
 
     A, B, E = num(ss.A), num(ss.B), num(ss.E)
     oe = out.output_equation
@@ -95,6 +97,14 @@ def _transfer_check(analysis, res, subs):
         worst = max(worst, abs(lhs - r) / scale)
     return _check(res, "transfer_function", worst < 1e-8, worst, 1e-8,
            "(input-output ODE against the state equations)")
+
+
+def _complex(e):
+    """A number as a complex float: a rational exactly rounded, anything else
+    from 20 digits."""
+    if e.is_Rational:
+        return complex(float(e))
+    return complex(sympy.N(e, 20))
 
 
 def _prestate_check(analysis, ps, res, subs):
@@ -141,9 +151,8 @@ def _prestate_check(analysis, ps, res, subs):
     vals.update(probe_values([q for q in syms if q not in vals]))
     worst, where = 0.0, ""
     for what, r, parts in residuals:
-        err = abs(complex(sympy.N(r.xreplace(vals), 20)))
-        size = max([abs(complex(sympy.N((sympy.Integer(0) + p).xreplace(vals), 20))) for p in parts]
-                   + [1.0])
+        err = abs(_complex(r.xreplace(vals)))
+        size = max([abs(_complex((sympy.Integer(0) + p).xreplace(vals))) for p in parts] + [1.0])
         if err / size > worst:
             worst, where = err / size, what
     return _check(res, "state_at_0-", worst < RESIDUAL_TOL, worst, RESIDUAL_TOL,
