@@ -26,6 +26,12 @@ np = lazy("numpy")
 
 #: Digits of numeric characteristic roots.
 NUMERIC_DIGITS = 30
+#: A characteristic polynomial of higher degree is not factored over the
+#: rationals (sympy took 35 s at degree 50, a ladder of 50 RC sections, and
+#: did not finish at 199): it is split into square-free parts, whose roots
+#: are found numerically; up to this degree rational and quadratic factors
+#: still give exact roots.
+MAX_FACTORED_DEGREE = 24
 
 
 def fit_digits(order):
@@ -191,7 +197,7 @@ def char_roots(coeffs, *, symbolic=False, hint=None, estimates=None):
                 raise SolveError("a characteristic factor of degree > 2 has no "
                                  "closed-form roots in the parameters")
         return Roots([], pairs, True, True, generic)
-    _, factors = q.factor_list()
+    _, factors = q.factor_list() if q.degree() <= MAX_FACTORED_DEGREE else q.sqf_list()
     for f, m in factors:
         d = f.degree()
         if d == 0:
@@ -228,6 +234,21 @@ def _polished_roots(f, estimates=None):
     coeffs = f.all_coeffs()
     n = f.degree()
     digits = NUMERIC_DIGITS + 15 + n // 2       # evaluation near a root cancels more
+    # real roots spread over decades (an RC ladder of 50 sections) cancel
+    # more still: past MAX_FACTORED_DEGREE, twice and four times the extra
+    # digits are tried before mpmath's iteration (which took 35 s there)
+    tries = [digits] if n <= MAX_FACTORED_DEGREE else [digits, digits + n, digits + 3 * n]
+    for given in ((True, False) if estimates is not None and len(estimates) >= n else (False,)):
+        for d in tries:
+            found = _polished_at(coeffs, n, d, estimates if given else None)
+            if found is not None:
+                return found
+    return None
+
+
+def _polished_at(coeffs, n, digits, estimates):
+    """The roots polished at ``digits`` of working precision from
+    ``estimates`` (None: numpy's), or None."""
     with mpmath.workdps(digits):
         try:
             cs = [_mp(c, digits) for c in coeffs]
@@ -236,18 +257,16 @@ def _polished_roots(f, estimates=None):
         if any(isinstance(c, mpmath.mpc) for c in cs):
             return None
         ds = [c * (n - i) for i, c in enumerate(cs[:-1])]
-        roots = None
-        if estimates is not None and len(estimates) >= n:
+        if estimates is not None:
             roots = _distinct([z for z in (_newton(cs, ds, r0) for r0 in estimates)
                                if z is not None])
-            roots = roots if len(roots) == n else None
-        if roots is None:
-            approx = _numpy_estimates(coeffs, n)
-            if approx is None:
-                return None
-            roots = [_newton(cs, ds, r0) for r0 in approx]
-            if any(z is None for z in roots) or len(_distinct(roots)) != n:
-                return None
+            return _split_roots(roots) if len(roots) == n else None
+        approx = _numpy_estimates(coeffs, n)
+        if approx is None:
+            return None
+        roots = [_newton(cs, ds, r0) for r0 in approx]
+        if any(z is None for z in roots) or len(_distinct(roots)) != n:
+            return None
         return _split_roots(roots)
 
 
