@@ -99,3 +99,23 @@ def test_a_sheet_is_the_same_with_and_without_the_bound(tmp_path, monkeypatch):
     monkeypatch.setattr(sheet, "MAX_SET_TERMS", 10 ** 9)
     assert render_markdown(sol, None)[None] == fast_md
     assert render_latex(sol) == fast_tex
+
+
+# --- roots of a high-degree characteristic polynomial -------------------------
+
+def test_roots_past_the_factored_degree_are_found_to_30_digits():
+    """Past MAX_FACTORED_DEGREE the polynomial is not factored: real roots
+    spread over decades (as an RC ladder's) still come out to 30 digits,
+    a double root with its multiplicity."""
+    from symdyn.solution.roots import MAX_FACTORED_DEGREE, char_roots
+    s = sympy.Symbol("s")
+    wanted = [sympy.Rational(k * k, 40) for k in range(1, MAX_FACTORED_DEGREE + 6)]
+    p = sympy.expand((s + wanted[0]) * sympy.Mul(*[s + r for r in wanted]))
+    coeffs = [p.coeff(s, k) for k in range(sympy.degree(p, s) + 1)]
+    roots = char_roots(coeffs)
+    assert not roots.pairs
+    got = sorted(roots.real, key=lambda x: -x[0])
+    assert len(got) == len(wanted)
+    for (r, m), w in zip(got, wanted):
+        assert abs(r + w) < sympy.Float(10) ** -28 * max(1, w)
+        assert m == (2 if w == wanted[0] else 1)
