@@ -235,9 +235,9 @@ def _polished_roots(f, estimates=None):
     n = f.degree()
     digits = NUMERIC_DIGITS + 15 + n // 2       # evaluation near a root cancels more
     # real roots spread over decades (an RC ladder of 50 sections) cancel
-    # more still: past MAX_FACTORED_DEGREE, twice and four times the extra
-    # digits are tried before mpmath's iteration (which took 35 s there)
-    tries = [digits] if n <= MAX_FACTORED_DEGREE else [digits, digits + n, digits + 3 * n]
+    # more still: past MAX_FACTORED_DEGREE, n and then 3 n digits more are
+    # tried before mpmath's iteration (which took 35 s there)
+    tries = [digits] if n <= MAX_FACTORED_DEGREE else [digits + n, digits + 3 * n]
     for given in ((True, False) if estimates is not None and len(estimates) >= n else (False,)):
         for d in tries:
             found = _polished_at(coeffs, n, d, estimates if given else None)
@@ -291,6 +291,7 @@ def _newton(cs, ds, r0):
     ``ds``), at the working precision; None when it does not converge."""
     eps = mpmath.mpf(10) ** (-(NUMERIC_DIGITS + 8))
     z = mpmath.mpc(complex(r0).real, complex(r0).imag)
+    best, stalled = None, 0
     for _ in range(80):
         p = mpmath.polyval(cs, z)
         dp = mpmath.polyval(ds, z)
@@ -298,8 +299,17 @@ def _newton(cs, ds, r0):
             return None
         step = p / dp
         z -= step
-        if abs(step) <= eps * max(1, abs(z)):
+        size = abs(step)
+        if size <= eps * max(1, abs(z)):
             return z
+        # near a root the step shrinks quadratically; one that has not
+        # shrunk for 8 steps has hit the working precision's noise
+        if best is None or size < best / 2:
+            best, stalled = size, 0
+        else:
+            stalled += 1
+            if stalled >= 8 and size < 1e-6 * max(1, abs(z)):
+                return None
     return None
 
 
