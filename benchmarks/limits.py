@@ -1,7 +1,7 @@
 """symdyn's budgets on large problems: prints a Markdown table of wall time,
 peak memory and outcome, one run each (whole processes).
 
-    python benchmarks/limits.py
+    python benchmarks/limits.py [--scale]
 
 The problems are the benchmark chain (``chain.py``): N masses joined by
 springs and dampers, a step force on the first, the displacement of the last
@@ -13,7 +13,8 @@ of 40 masses (order 80) and a numeric RC ladder of 400 elements
 (``chain.ladder_toml``: 199 sections and a load) solve, verified, within
 60 s and 1 GB each, and the cost of a numeric chain grows polynomially in
 its size (the table of N = 8, 16, 32, 64 shows the exponent of each
-doubling, log2 of the time ratio). Exits 1 when a target is missed.
+doubling, log2 of the time ratio; ``--scale``: that table alone). Exits 1
+when a target is missed.
 """
 
 from __future__ import annotations
@@ -77,8 +78,19 @@ MAX_SECONDS, MAX_MB = 60.0, 1024.0
 MAX_EXPONENT = 4.0
 
 
-def main():
+def main(scale_only=False):
     tmp = Path(tempfile.mkdtemp(prefix="symdyn-limits-"))
+    missed = 0
+    if not scale_only:
+        missed += _cases(tmp)
+    missed += _scale(tmp)
+    print()
+    print(f"targets missed: {missed}")
+    return 1 if missed else 0
+
+
+def _cases(tmp):
+    """The large problems, one row each; the number of targets missed."""
     cases = [("symbolic chain, N = 12", chain_toml(12), None),
              ("numeric chain, N = 12", chain_toml(12, numeric=True), None),
              ("numeric chain, N = 20", chain_toml(20, numeric=True), None),
@@ -100,6 +112,12 @@ def main():
             met = "yes" if ok else "**no**"
         print(f"| {label} | {wall:.1f} | {peak:.0f} | {rc} | {line} | {met} |", flush=True)
     print()
+    return missed
+
+
+def _scale(tmp):
+    """The growth table of the numeric chain; the number of targets missed."""
+    missed = 0
     print("| numeric chain, N | order | time (s) | peak memory (MB) | exponent of the doubling |")
     print("|---|---|---|---|---|")
     prev = None
@@ -117,10 +135,8 @@ def main():
         print(f"| {n} | {2 * n} | {wall:.1f} | {peak:.0f} | {exp} |", flush=True)
     if worst > MAX_EXPONENT:
         missed += 1
-    print()
-    print(f"targets missed: {missed}")
-    return 1 if missed else 0
+    return missed
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(scale_only="--scale" in sys.argv))
