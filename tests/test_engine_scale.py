@@ -119,3 +119,25 @@ def test_roots_past_the_factored_degree_are_found_to_30_digits():
     for (r, m), w in zip(got, wanted):
         assert abs(r + w) < sympy.Float(10) ** -28 * max(1, w)
         assert m == (2 if w == wanted[0] else 1)
+
+
+# --- a numeric elimination's sheet -------------------------------------------
+
+def test_a_numeric_elimination_shows_its_ode_once(tmp_path, monkeypatch):
+    """Past MAX_SHOWN_TERMS (forced here on a chain of 3) the ODE is derived
+    in numbers: the sheet shows it once, the same ODE the symbolic route
+    gives with the values put in."""
+    from symdyn.derivation import analysis
+    problem = _chain(tmp_path, 3, numeric=True)
+    usual = render_markdown(solve(problem), None)[None]
+    assert "and with the given values" in usual
+    monkeypatch.setattr(analysis, "MAX_SHOWN_TERMS", 10)
+    sol = solve(problem)
+    assert sol.analysis.numeric_elimination
+    md = render_markdown(sol, None)[None]
+    assert "and with the given values" not in md
+    assert "put in before the determinants are expanded" in md
+    # the ODE shown is the one the usual sheet shows with the given values
+    shown = md.split("The input-output equation of")[1].split("$$")[1]
+    given = usual.split("and with the given values")[1].split("$$")[1]
+    assert shown == given

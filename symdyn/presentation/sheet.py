@@ -273,7 +273,8 @@ def _output(sol, res):
             d["cancelled"] = gexpr
             d["cancelled_zero"] = bool(sympy.Poly(gexpr, sympy.Symbol("D")).as_expr().subs(
                 sympy.Symbol("D"), 0) == 0 and sympy.Poly(gexpr, sympy.Symbol("D")).is_monomial)
-    if res.ode_lhs and problem.values:
+    if res.ode_lhs and problem.values and not (an.numeric_elimination and
+                                               _same_ode(d["ode"], res)):
         dec = _decimals if problem.decimals else (lambda e: e)
         d["numeric_ode"] = {"output": y, "lhs": [dec(c) for c in res.ode_lhs],
                             "rhs": {u: [dec(c) for c in cs] for u, cs in res.ode_rhs.items()},
@@ -304,6 +305,14 @@ def _grouped(c):
     if not isinstance(c, sympy.Basic) or len(sympy.Add.make_args(c)) > MAX_FACTORED_TERMS:
         return c
     return sympy.factor(c)
+
+
+def _same_ode(record, res):
+    """True when the ODE with the values put in is the one already shown (a
+    numeric elimination derives it in numbers): the sheet shows it once."""
+    return (list(record["lhs"]) == list(res.ode_lhs) and
+            {u: list(cs) for u, cs in record["rhs"].items()} ==
+            {u: list(cs) for u, cs in res.ode_rhs.items()})
 
 
 def _settable(*polys):
