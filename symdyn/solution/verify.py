@@ -128,8 +128,10 @@ def _prestate_check(analysis, ps, res, subs):
         rate[fn] = (oe.C * dx)[0] if ss.states else sympy.Integer(0)
     residuals = []
     for eq in se.equations:
-        expr = (eq.eq.lhs - eq.eq.rhs).replace(
-            lambda e: isinstance(e, sympy.Derivative), lambda e: rate[e.expr])
+        expr = eq.eq.lhs - eq.eq.rhs
+        # every derivative by its rate (xreplace: one pass, not replace's
+        # matching of every node)
+        expr = expr.xreplace({d: rate[d.expr] for d in expr.atoms(sympy.Derivative)})
         residuals.append((f"equation ({eq.number})", expr.xreplace(value),
                           [v for f, v in value.items() if eq.eq.has(f)]))
     for var, val in problem.initial.items():
