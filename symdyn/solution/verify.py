@@ -18,6 +18,7 @@ A failed check raises :class:`~symdyn.errors.VerificationError`.
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 
 import sympy
 
@@ -88,15 +89,43 @@ def _transfer_check(analysis, res, subs):
     if out.displacement:
         G = G / s0
     pvals = [complex(sympy.N(vals[g], 20)) for g in system.gens[1:]]
-    q = evaluate(system, ode.lhs_poly, s0, pvals)
+    exact = bool(analysis.numeric_elimination) and not system.gens[1:]    # s alone
+    q = _exact_at(ode.lhs_poly) if exact else evaluate(system, ode.lhs_poly, s0, pvals)
     worst = 0.0
     for j, u in enumerate(ss.inputs):
-        r = evaluate(system, ode.rhs_poly[u], s0, pvals) if ode.rhs_poly.get(u) else 0
-        lhs = q * G[0, j]
+        if exact:
+            # r / q exactly, against G: in floats the terms of an order-199
+            # ODE cancel past the tolerance, and q may pass 1e308
+            lhs = G[0, j]
+            r = _ratio(_exact_at(ode.rhs_poly[u]), q) if ode.rhs_poly.get(u) else 0
+        else:
+            r = evaluate(system, ode.rhs_poly[u], s0, pvals) if ode.rhs_poly.get(u) else 0
+            lhs = q * G[0, j]
         scale = max(abs(lhs), abs(r), 1e-300)
         worst = max(worst, abs(lhs - r) / scale)
     return _check(res, "transfer_function", worst < 1e-8, worst, 1e-8,
            "(input-output ODE against the state equations)")
+
+
+def _exact_at(p):
+    """``(re, im)``: p(0.37 + 1.13 j) of a polynomial in s alone, exactly
+    (Fractions; Horner's rule)."""
+    to = p.ring.domain.to_sympy
+    coeffs = {m[0]: to(c) for m, c in p.iterterms()}
+    re, im = Fraction(0), Fraction(0)
+    x, y = Fraction(37, 100), Fraction(113, 100)
+    for k in range(max(coeffs, default=0), -1, -1):
+        c = coeffs.get(k, 0)
+        c = Fraction(int(sympy.numer(c)), int(sympy.denom(c))) if c else 0
+        re, im = re * x - im * y + c, re * y + im * x
+    return re, im
+
+
+def _ratio(a, b):
+    """a / b of two exact complex numbers ``(re, im)``, rounded to a complex."""
+    den = b[0] * b[0] + b[1] * b[1]
+    return complex(float((a[0] * b[0] + a[1] * b[1]) / den),
+                   float((a[1] * b[0] - a[0] * b[1]) / den))
 
 
 def _complex(e):
