@@ -141,3 +141,17 @@ def test_a_numeric_elimination_shows_its_ode_once(tmp_path, monkeypatch):
     shown = md.split("The input-output equation of")[1].split("$$")[1]
     given = usual.split("and with the given values")[1].split("$$")[1]
     assert shown == given
+
+
+def test_the_exact_evaluation_of_a_numeric_odes_side():
+    from sympy.polys.domains import ZZ
+    from sympy.polys.rings import ring
+    from symdyn.solution.verify import _exact_at, _ratio
+    R, s = ring("s", ZZ)
+    z = complex(0.37, 1.13)
+    a, b = _exact_at(3 * s ** 2 - 2 * s + 7), _exact_at(s + 5)
+    assert abs(complex(float(a[0]), float(a[1])) - (3 * z * z - 2 * z + 7)) < 1e-12
+    assert abs(_ratio(a, b) - (3 * z * z - 2 * z + 7) / (z + 5)) < 1e-12
+    # a side far past 1e308 still gives its ratio
+    big = _exact_at((s + 10 ** 200) ** 2)
+    assert abs(_ratio(big, _exact_at(s + 10 ** 200)) - (z + 1e200)) < 1e188
