@@ -23,7 +23,7 @@ from pathlib import Path
 
 from .errors import SymdynError
 from .interrupt import Terminated, handle_signals
-from .presentation.render import FORMATS
+from .presentation.render import AUDIENCES, FORMATS
 from .presentation.files import check_output, write_atomic, write_files
 
 #: symdyn.solution.solve.METHODS (not imported here: the command line loads sympy only when
@@ -38,6 +38,17 @@ class _Parser(argparse.ArgumentParser):
         self.print_usage(sys.stderr)
         print(f"symdyn: error: {message}", file=sys.stderr)
         sys.exit(2)
+
+
+_AUDIENCE_HELP = ("key (the worked solution, the default) or student (the problem alone: "
+                  "title, statement, given values, what to find; no derivation, no answers)")
+_NO_CHECKS_HELP = "leave the lines of the solution's checks out of the key (md, tex, pdf)"
+
+
+def _sheet_options(p):
+    """--audience and --no-checks (solve and build)."""
+    p.add_argument("--audience", choices=AUDIENCES, default="key", help=_AUDIENCE_HELP)
+    p.add_argument("--no-checks", action="store_false", dest="checks", help=_NO_CHECKS_HELP)
 
 
 _METHOD_HELP = ("the route to each response: textbook (undetermined coefficients, the default) "
@@ -67,6 +78,7 @@ def _parser():
     s.add_argument("-o", "--output", help="the output file (default: stdout; pdf needs -o)")
     s.add_argument("--templates", help="a folder of templates that override the shipped ones")
     s.add_argument("--method", choices=METHODS, default="textbook", help=_METHOD_HELP)
+    _sheet_options(s)
     s.add_argument("-q", "--quiet", action="store_true",
                    help="no line on stderr saying what was written")
     s.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
@@ -87,6 +99,7 @@ def _parser():
     b.add_argument("--templates", help="a folder of templates that override the shipped ones")
     b.add_argument("--title", default=None, help="the answer key's title")
     b.add_argument("--method", choices=METHODS, default="textbook", help=_METHOD_HELP)
+    _sheet_options(b)
     b.add_argument("-q", "--quiet", action="store_true",
                    help="no progress and no summary on stderr")
     b.add_argument("--list", action="store_true",
@@ -130,7 +143,8 @@ def _solve(args):
     for res in sol.outputs.values():
         if res.dsolve is not None and res.dsolve.status != "agreed":
             _note(res.dsolve.message)
-    files = render_solution(sol, fmt, output=args.output, templates=args.templates)
+    files = render_solution(sol, fmt, output=args.output, templates=args.templates,
+                            audience=args.audience, checks=args.checks)
     if args.output is None:
         sys.stdout.write(files[None])
         sys.stdout.flush()

@@ -18,7 +18,8 @@ from enum import StrEnum
 
 import sympy
 
-__all__ = ["Domain", "Kind", "Role", "Law", "DOMAINS", "KINDS", "GROUND_NAMES", "ground_node", "is_ground"]
+__all__ = ["Domain", "Kind", "Role", "Law", "DOMAINS", "KINDS", "GROUND_NAMES", "ground_node", "is_ground",
+           "VARIABLE_WORDS"]
 
 #: The names that mean "the ground node of this domain".
 GROUND_NAMES = ("g", "0", "ground")
@@ -168,3 +169,13 @@ _LAWS = {
 
 KINDS = {name: Kind(name, DOMAINS[dom], Role(role), _LAWS.get(form), word)
          for name, dom, role, form, word in _TABLE}
+
+#: The through, across and displacement variables of each domain in words
+#: (a student's sheet says what to find: "the velocity of the mass M").
+VARIABLE_WORDS = {
+    "translational": ("force", "velocity", "displacement"),
+    "rotational": ("torque", "angular velocity", "angle"),
+    "electrical": ("current", "voltage", None),
+    "fluid": ("volume flow rate", "pressure", None),
+    "thermal": ("heat flow rate", "temperature", None),
+}

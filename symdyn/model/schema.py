@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from .domains import KINDS, Role
 from .elements_reader import COMMON_KEYS, IDENT, INPUT_SHAPES, SOURCE_KEYS
-from .problem import MAX_ELEMENTS
+from .problem import MAX_ELEMENTS, MAX_NUMBER_LENGTH
 from .twoports import FLAG_KEYS, TWO_PORTS
 
 __all__ = ["problem_schema"]
@@ -70,6 +70,17 @@ def problem_schema():
             "title": {"type": "string"},
             "statement": {"type": "string", "description": "printed at the head of the sheet"},
             "notes": {"type": "string", "description": "for the author: never printed"},
+            "number": {"oneOf": [{"type": "integer", "minimum": 1},
+                                 {"type": "string", "minLength": 1,
+                                  "maxLength": MAX_NUMBER_LENGTH}],
+                       "description": "the problem's number in its problem set (3 is "
+                                      "\"Problem 3\"); symdyn build orders by it"},
+            "sheet": {"type": "object", "additionalProperties": False,
+                      "properties": {"student_graph": {
+                          "type": "boolean",
+                          "description": "the student's sheet shows the linear graph "
+                                         "(default false: drawing it is part of the "
+                                         "solution)"}}},
             "parameters": {"type": "object", "propertyNames": ident,
                            "additionalProperties": _VALUE},
             "element": {"type": "array", "minItems": 1, "maxItems": MAX_ELEMENTS,

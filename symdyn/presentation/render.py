@@ -19,16 +19,21 @@ from .sketch import sketch_svg
 from .jsonout import dumps
 from .latex import FILTERS, name_latex, number, ref_latex
 from .sheet import sheet_context
+from .student import SheetFigure, student_context, student_json
 from .texrun import run_latex
 from .usertext import (md_block, md_literal, md_math_text, md_rich, md_url, prose_name,
                        tex_literal, tex_rich)
 
 __all__ = ["environment", "render_template", "render_solution", "render_markdown", "render_latex",
            "compile_pdf", "shipped_templates", "tex_escape", "md_escape", "anchor", "tex_digest",
-           "pdf_digest", "figure_names", "FORMATS"]
+           "pdf_digest", "figure_names", "FORMATS", "AUDIENCES", "render_student_markdown",
+           "render_student_latex", "SheetFigure"]
 
 #: The output formats of a sheet.
 FORMATS = ("md", "tex", "pdf", "json")
+#: Who a sheet is for: ``key`` (the worked solution) or ``student`` (the
+#: problem alone: :mod:`symdyn.presentation.student`).
+AUDIENCES = ("key", "student")
 
 
 def shipped_templates():
@@ -160,11 +165,13 @@ def figure_names(stem, ctx):
              if o["sketch"] is not None})
 
 
-def render_markdown(sol, output=None, templates=None, heading=1, ctx=None, prefix=None):
+def render_markdown(sol, output=None, templates=None, heading=1, ctx=None, prefix=None,
+                    checks=True):
     """``{path: text}``: the Markdown sheet and its SVG figures.
 
     With ``output`` None the figures are not written and the sheet is
-    returned under the key None (for stdout).
+    returned under the key None (for stdout). ``checks`` False leaves the
+    lines of the solution's checks out (a key meant for students).
     """
     ctx = ctx or sheet_context(sol)
     stem = prefix or _stem(output, sol)
@@ -177,15 +184,54 @@ def render_markdown(sol, output=None, templates=None, heading=1, ctx=None, prefi
             if o["name"] in sketches:
                 files[folder / sketches[o["name"]]] = sketch_svg(o["sketch"], _ylabel(o))
     text = render_template(templates, "sheet.md.j2", s=ctx, figures=folder is not None,
-                           graph_file=graph_name, sketch_files=sketches, h="#" * heading)
+                           graph_file=graph_name, sketch_files=sketches, h="#" * heading,
+                           checks=checks)
     files[Path(output) if output else None] = text
     return files
 
 
-def render_latex(sol, templates=None, standalone=True, ctx=None):
-    """The LaTeX sheet as a string."""
+def render_latex(sol, templates=None, standalone=True, ctx=None, checks=True):
+    """The LaTeX sheet as a string (``checks`` False: without the checks' lines)."""
     ctx = ctx or sheet_context(sol)
-    return render_template(templates, "sheet.tex.j2", s=ctx, standalone=standalone)
+    return render_template(templates, "sheet.tex.j2", s=ctx, standalone=standalone,
+                           checks=checks)
+
+
+def render_student_markdown(sol, output=None, templates=None, heading=1, ctx=None,
+                            prefix=None, figure=None):
+    """``{path: text}``: a student's Markdown sheet (the problem, no solution),
+    with its figure (``figure``, a :class:`SheetFigure`, written beside it as
+    ``STEM-figure.svg`` when it is SVG text) and the linear graph when the
+    problem shows it. With ``output`` None the sheet is under the key None
+    and no figure file is written or shown."""
+    ctx = ctx or student_context(sol, figure)
+    stem = prefix or _stem(output, sol)
+    folder = Path(output).parent if output else None
+    files = {}
+    graph_name = f"{stem}-graph.svg"
+    figure_file = None
+    fig = ctx["figure"].for_markdown(stem) if ctx["figure"] is not None else None
+    if folder is not None:
+        if ctx["graph"] is not None:
+            files[folder / graph_name] = graph_svg(ctx["graph"]["layout"], graph_names(ctx))
+        if fig is not None:
+            figure_file, svg = fig
+            if svg is not None:
+                files[folder / figure_file] = svg
+    text = render_template(templates, "student.md.j2", s=ctx, figures=folder is not None,
+                           graph_file=graph_name, figure_file=figure_file, h="#" * heading)
+    files[Path(output) if output else None] = text
+    return files
+
+
+def render_student_latex(sol, templates=None, standalone=True, ctx=None, figure=None,
+                         pdf=False):
+    """A student's LaTeX sheet as a string (``pdf``: to be compiled here, so a
+    figure must be TikZ code)."""
+    ctx = ctx or student_context(sol, figure)
+    fig = ctx["figure"].for_latex(pdf=pdf) if ctx["figure"] is not None else None
+    return render_template(templates, "student.tex.j2", s=ctx, standalone=standalone,
+                           figure=fig)
 
 
 def compile_pdf(tex, name="sheet", *, with_log=False):
@@ -212,16 +258,42 @@ def pdf_digest(pdf):
     return m.group(1).decode() if m else None
 
 
-def render_solution(sol, fmt, output=None, templates=None):
-    """``{path: data}`` for one solved problem in ``fmt`` (md, tex, pdf, json)."""
+def render_solution(sol, fmt, output=None, templates=None, audience="key", checks=True,
+                    figure=None):
+    """``{path: data}`` for one solved problem in ``fmt`` (md, tex, pdf, json).
+
+    ``audience`` "key" is the worked solution (``checks`` False leaves the
+    lines of its checks out); "student" the problem alone (title, statement,
+    given values, what to find, ``figure``: the problem's :class:`SheetFigure`
+    or None), whose JSON holds what the problem gives and asks and nothing
+    derived. The path None (no ``output``) holds what goes to stdout.
+    """
+    if audience not in AUDIENCES:
+        raise RenderError(f"unknown audience {audience!r} (one of {', '.join(AUDIENCES)})")
+    if audience == "student":
+        return _render_student(sol, fmt, output, templates, figure)
     if fmt == "json":
         return {Path(output) if output else None: dumps(sol)}
     if fmt == "md":
-        return render_markdown(sol, output, templates)
-    tex = render_latex(sol, templates)
+        return render_markdown(sol, output, templates, checks=checks)
+    tex = render_latex(sol, templates, checks=checks)
     if fmt == "tex":
         return {Path(output) if output else None: tex}
     if fmt == "pdf":
+        return {Path(output): compile_pdf(tex, _stem(output, sol))}
+    raise RenderError(f"unknown format {fmt!r}")
+
+
+def _render_student(sol, fmt, output, templates, figure):
+    ctx = student_context(sol, figure)
+    if fmt == "json":
+        return {Path(output) if output else None: student_json(ctx)}
+    if fmt == "md":
+        return render_student_markdown(sol, output, templates, ctx=ctx)
+    if fmt in ("tex", "pdf"):
+        tex = render_student_latex(sol, templates, ctx=ctx, pdf=fmt == "pdf")
+        if fmt == "tex":
+            return {Path(output) if output else None: tex}
         return {Path(output): compile_pdf(tex, _stem(output, sol))}
     raise RenderError(f"unknown format {fmt!r}")
 

@@ -23,7 +23,7 @@ from .printer import latex as _printed
 from .sketch import sketch_data
 from .usertext import one_line
 
-__all__ = ["sheet_context"]
+__all__ = ["sheet_context", "given_rows", "graph_context"]
 
 
 def _kind_word(el):
@@ -50,6 +50,22 @@ def _given(problem):
     for var, val in problem.initial.items():
         rows.append({"name": var, "what": "initial", "value": val})
     return rows
+
+
+def given_rows(problem):
+    """The rows of the given values (parameters, inputs, values at 0-), as a
+    sheet's "Given" shows them; a student's sheet shows the same."""
+    return _given(problem)
+
+
+def graph_context(lg, problem):
+    """The linear graph's part of a sheet: its layout, the branches' names
+    (a two-port's port as ``{"element", "port"}``), their rows and the counts."""
+    B, N, P = lg.counts()
+    names = {b.name: _ref(lg, b.name) for b in lg.branches}
+    names.update({el.name: el.name for el in problem.elements if el.is_two_port})
+    return {"layout": graph_layout(lg), "names": names, "branches": _branch_rows(lg),
+            "B": B, "N": N, "P": P}
 
 
 def _ref(lg, name):
@@ -422,10 +438,10 @@ def sheet_context(sol):
              for s in an.steps.substituted]
     ctx = {
         "title": one_line(problem.title),
+        "number": problem.number,
         "statement": problem.statement,
         "given": _given(problem),
-        "graph": {"layout": graph_layout(lg), "names": names, "branches": _branch_rows(lg),
-                  "B": B, "N": N, "P": P},
+        "graph": graph_context(lg, problem),
         "tree": {"tree": [names[x] for x in lg.tree], "links": [names[x] for x in lg.links],
                  "states": list(lg.state_variables), "order": lg.order,
                  "dependent": _dependent(lg), "storage": sum(
