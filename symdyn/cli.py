@@ -183,7 +183,7 @@ def _check(args):
 
 
 def _build(args):
-    from .presentation.build import MAX_JOBS, build_answer_key, job_count
+    from .presentation.build import MAX_JOBS, STUDENT_SUFFIX, build_answer_key, job_count
 
     formats = [f.strip() for f in args.formats.split(",") if f.strip()]
     bad = [f for f in formats if f not in FORMATS]
@@ -211,16 +211,23 @@ def _build(args):
 
     written = build_answer_key(args.folder, args.output, formats=formats, jobs=jobs,
                                templates=args.templates, title=args.title,
-                               method=args.method, warn=_note, progress=progress)
+                               method=args.method, warn=_note, progress=progress,
+                               audience=args.audience, checks=args.checks,
+                               warning=lambda w: print(f"symdyn: warning: {_printable(w)}",
+                                                       file=sys.stderr))
     if args.list:
         for path in written:
             print(path)
     if not args.quiet:
+        student = args.audience == "student"
         sheets = len({Path(p).stem for p in written if Path(p).suffix in (".md", ".tex", ".pdf",
                                                                           ".json")
-                      and Path(p).stem != "answer-key"})
-        print(f"symdyn: wrote {len(written)} files to {_printable(str(args.output))} (the answer "
-              f"key, {sheets} sheets and their figures)", file=sys.stderr)
+                      and Path(p).stem not in ("answer-key", "problem-sheet")
+                      and (not student or Path(p).stem.endswith(STUDENT_SUFFIX))})
+        what = (f"the problem sheet, {sheets} student sheets" if student else
+                f"the answer key, {sheets} sheets")
+        print(f"symdyn: wrote {len(written)} files to {_printable(str(args.output))} ({what} "
+              "and their figures)", file=sys.stderr)
     return 0
 
 

@@ -3,8 +3,11 @@
 Every problem is solved and rendered first (in parallel processes with
 ``jobs > 1``); only when all of them succeed is anything written, so a bad
 problem never leaves half an answer key behind. The key is one combined
-document (Markdown and/or PDF, with a contents list) plus a sheet per
-problem.
+document (Markdown and/or PDF, with a contents list and a summary page)
+plus a sheet per problem, in the problem set's order
+(:mod:`symdyn.presentation.problemset`). With ``audience="student"`` it is
+a problem sheet instead: the students' sheets, in order, and one document
+of them all.
 """
 
 from __future__ import annotations
@@ -20,31 +23,43 @@ from ..interrupt import stop_pool, worker_init, worker_task
 from ..model.problem import load_problem
 from ..solution.solve import solve
 from .files import check_folder, check_output, write_files
-from .render import (FORMATS, anchor, compile_pdf, figure_names, render_latex, render_markdown,
-                     render_solution, render_template)
-from .sheet import sheet_context
+from .problemset import problem_set
+from .render import (AUDIENCES, FORMATS, anchor, compile_pdf, figure_names, render_latex,
+                     render_markdown, render_solution, render_student_latex,
+                     render_student_markdown, render_template)
+from .sheet import sheet_context, with_number
+from .student import student_context, student_json
 from .usertext import one_line
 
-__all__ = ["build_answer_key", "job_count", "KEY_NAME", "MAX_JOBS"]
+__all__ = ["build_answer_key", "job_count", "KEY_NAME", "STUDENT_NAME", "STUDENT_SUFFIX",
+           "MAX_JOBS"]
 
 KEY_NAME = "answer-key"
+#: The students' combined problem sheet (``build --audience student``).
+STUDENT_NAME = "problem-sheet"
+#: A student's sheet of ``STEM.toml`` is ``STEM-student.md`` (beside a key's ``STEM.md``).
+STUDENT_SUFFIX = "-student"
 MAX_JOBS = 64          #: most worker processes, whatever --jobs asks
 
 
 def _one(args):
     """Solve and render one problem; returns plain data (picklable)."""
-    path, outdir, formats, templates, method = args
+    path, outdir, formats, templates, method, number, audience, checks = args
     stem = Path(path).stem
     problem = load_problem(path)
     for w in problem.warnings:      # they stop nothing (the console entry's format)
         print(f"symdyn: warning: {w}", file=sys.stderr)
     sol = solve(problem, method=method)
+    if audience == "student":
+        return _one_student(sol, stem, outdir, formats, templates, number)
     ctx = sheet_context(sol)
+    if number is not None:
+        ctx = with_number(ctx, number)
     files = {}
     if "md" in formats:
         files.update(render_markdown(sol, str(Path(outdir) / f"{stem}.md"), templates,
-                                     ctx=ctx))
-    tex = render_latex(sol, templates, ctx=ctx)
+                                     ctx=ctx, checks=checks))
+    tex = render_latex(sol, templates, ctx=ctx, checks=checks)
     if "tex" in formats:
         files[Path(outdir) / f"{stem}.tex"] = tex
     if "pdf" in formats:
@@ -55,12 +70,50 @@ def _one(args):
     graph_file, sketch_files = figure_names(stem, ctx)
     part_md = render_template(
         templates, "sheet.md.j2", s=ctx, figures="md" in formats, graph_file=graph_file,
-        sketch_files=sketch_files, h="##")
-    body = render_latex(sol, templates, standalone=False, ctx=ctx)
+        sketch_files=sketch_files, h="##", checks=checks)
+    body = render_latex(sol, templates, standalone=False, ctx=ctx, checks=checks)
     notes = [f"{stem}: {res.dsolve.message}" for res in sol.outputs.values()
              if res.dsolve is not None and res.dsolve.status != "agreed"]
-    return {"stem": stem, "title": ctx["title"], "files": files, "md": part_md, "tex": body,
-            "notes": notes}
+    summary = _summary_parts(ctx, templates, formats)
+    return {"stem": stem, "title": ctx["title"], "heading": ctx["heading"], "files": files,
+            "md": part_md, "tex": body, "notes": notes, **summary}
+
+
+def _summary_parts(ctx, templates, formats):
+    """One problem's part of the key's summary page (per output its ODE with
+    the given values and its key figures: the sheet's own context, printed
+    by the templates summary.md.j2 and summary.tex.j2)."""
+    out = {"summary_md": None, "summary_tex": None}
+    if "md" in formats:
+        out["summary_md"] = render_template(templates, "summary.md.j2", s=ctx,
+                                            heading=ctx["heading"], h="###")
+    if "tex" in formats or "pdf" in formats:
+        out["summary_tex"] = render_template(templates, "summary.tex.j2", s=ctx,
+                                             heading=ctx["heading"], standalone=False)
+    return out
+
+
+def _one_student(sol, stem, outdir, formats, templates, number):
+    """A student's sheet of one problem (no solution) and its part of the
+    combined problem sheet; plain data, like :func:`_one`'s."""
+    ctx = student_context(sol, number=number)
+    name = f"{stem}{STUDENT_SUFFIX}"
+    files = {}
+    if "md" in formats:
+        files.update(render_student_markdown(sol, str(Path(outdir) / f"{name}.md"), templates,
+                                             ctx=ctx))
+    if "tex" in formats:
+        files[Path(outdir) / f"{name}.tex"] = render_student_latex(sol, templates, ctx=ctx)
+    if "pdf" in formats:
+        files[Path(outdir) / f"{name}.pdf"] = compile_pdf(
+            render_student_latex(sol, templates, ctx=ctx, pdf=True), name)
+    if "json" in formats:
+        files[Path(outdir) / f"{name}.json"] = student_json(ctx)
+    part_md = render_template(templates, "student.md.j2", s=ctx, figures="md" in formats,
+                              graph_file=f"{name}-graph.svg", figure_file=None, h="##")
+    body = render_template(templates, "student.tex.j2", s=ctx, standalone=False, figure=None)
+    return {"stem": stem, "title": ctx["title"], "heading": ctx["heading"], "files": files,
+            "md": part_md, "tex": body, "notes": []}
 
 
 def job_count(jobs, problems=None):
@@ -97,42 +150,74 @@ def _solve_all(work, jobs, progress=None):
 
 
 def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, templates=None,
-                     title=None, method="textbook", warn=None, progress=None):
-    """Solve every ``*.toml`` in ``folder`` into ``outdir``; returns the paths written.
+                     title=None, method="textbook", warn=None, progress=None, audience="key",
+                     checks=True, warning=None):
+    """Solve every problem of ``folder`` into ``outdir``; returns the paths written.
 
-    ``method`` is :func:`~symdyn.solution.solve.solve`'s; ``warn``, when
-    given, is called with each one-line message of a dsolve route that fell
-    back to the textbook one; ``progress(done, total, stem)`` as each
-    problem is solved and rendered.
+    The problems are read in the problem set's order
+    (:func:`~symdyn.presentation.problemset.problem_set`: ``index.toml``,
+    else the files' ``number`` keys, else their names). ``method`` is
+    :func:`~symdyn.solution.solve.solve`'s; ``warn``, when given, is called
+    with each one-line message of a dsolve route that fell back to the
+    textbook one, ``warning`` with each warning about the set's order (a
+    file the index does not list); ``progress(done, total, stem)`` as each
+    problem is solved and rendered. ``checks`` False leaves the lines of the
+    checks out of the key; ``audience="student"`` writes the students'
+    problem sheet instead of a key (``STEM-student.*`` and
+    ``problem-sheet.*``).
 
     Nothing is written unless every problem is solved and rendered, and no
     output would replace a problem file, a folder or a device, or another
     output (a problem named ``answer-key.toml`` is refused: its sheet would
     be the answer key).
     """
+    if audience not in AUDIENCES:
+        raise ProblemError(f"unknown audience {audience!r} (one of {', '.join(AUDIENCES)})")
     folder = Path(folder)
     if not folder.is_dir():
         raise ProblemError(f"{folder} is not a folder")
-    paths = sorted(folder.glob("*.toml"))
-    if not paths:
-        raise ProblemError(f"{folder} holds no problem files (*.toml)")
+    pset = problem_set(folder)
+    for w in pset.warnings if warning is not None else ():
+        warning(w)
+    paths = pset.paths
     outdir = Path(outdir)
     check_folder(outdir)
+    student = audience == "student"
+    combined = STUDENT_NAME if student else KEY_NAME
+    suffix = STUDENT_SUFFIX if student else ""
     for p in paths:
-        if p.stem == KEY_NAME:
-            raise ProblemError(f"its sheet would be written over the answer key "
-                               f"({KEY_NAME}.md); rename the problem file", file=str(p))
+        if p.stem + suffix == combined:
+            raise ProblemError(f"its sheet would be written over the "
+                               f"{'problem sheet' if student else 'answer key'} "
+                               f"({combined}.md); rename the problem file", file=str(p))
+    inputs = paths + ([pset.index] if pset.index is not None else [])
     key_formats = [f for f in formats if f in FORMATS and f != "json"]
-    for out in [outdir / f"{p.stem}.{f}" for p in paths for f in formats] + \
-            [outdir / f"{KEY_NAME}.{f}" for f in key_formats]:
-        check_output(out, inputs=paths)           # refused before anything is solved
-    work = [(str(p), str(outdir), tuple(formats), templates, method) for p in paths]
+    for out in [outdir / f"{p.stem}{suffix}.{f}" for p in paths for f in formats] + \
+            [outdir / f"{combined}.{f}" for f in key_formats]:
+        check_output(out, inputs=inputs)          # refused before anything is solved
+    work = [(str(e.path), str(outdir), tuple(formats), templates, method, e.number, audience,
+             checks) for e in pset.entries]
     results = _solve_all(work, job_count(jobs, len(work)), progress)
     for r in results:
         for note in r["notes"] if warn is not None else ():
             warn(note)
-    title = one_line(title or f"Answer key: {folder.name}")
-    anchors = [anchor(r["title"]) for r in results]
+    files = _gather(paths, results)
+    title = one_line(title or _default_title(folder, pset, student))
+    docs = _combined_documents(results, title, templates, formats, student)
+    files.update({outdir / f"{combined}.{f}": data for f, data in docs.items()})
+    return write_files(files, inputs=inputs)
+
+
+def _default_title(folder, pset, student):
+    """The combined document's title without --title: the index file's (the
+    key's "Answer key: ..."), else the folder's name."""
+    name = pset.title or folder.name
+    return name if student and pset.title else (f"Problems: {name}" if student
+                                                else f"Answer key: {name}")
+
+
+def _gather(paths, results):
+    """Every problem's files in one dict; two problems writing one file are refused."""
     files, made_by = {}, {}
     for p, r in zip(paths, results):
         for f in r["files"]:
@@ -141,18 +226,29 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
                                 "(rename one of them)")
             made_by[f] = p
         files.update(r["files"])
+    return files
+
+
+def _combined_documents(results, title, templates, formats, student):
+    """``{format: data}`` of the one document of all problems, in order: the
+    answer key (contents, summary page, each problem on a page of its own)
+    or, for students, the problem sheet."""
+    problems = [{"title": r["title"], "heading": r["heading"]} for r in results]
+    anchors = [anchor(r["heading"]) for r in results]
+    md_name, tex_name = ("problems.md.j2", "problems.tex.j2") if student else \
+        ("key.md.j2", "key.tex.j2")
+    summaries_md = [] if student else [r["summary_md"] for r in results]
+    summaries_tex = [] if student else [r["summary_tex"] for r in results]
+    docs = {}
     if "md" in formats:
-        files[outdir / f"{KEY_NAME}.md"] = render_template(
-            templates, "key.md.j2", title=title,
-            problems=[{"title": r["title"]} for r in results],
-            parts=[r["md"] for r in results], anchors=anchors)
+        docs["md"] = render_template(templates, md_name, title=title, problems=problems,
+                                     parts=[r["md"] for r in results], anchors=anchors,
+                                     summaries=summaries_md)
     if "tex" in formats or "pdf" in formats:
-        key_tex = render_template(
-            templates, "key.tex.j2", title=title,
-            problems=[{"title": r["title"]} for r in results],
-            bodies=[r["tex"] for r in results])
+        tex = render_template(templates, tex_name, title=title, problems=problems,
+                              bodies=[r["tex"] for r in results], summaries=summaries_tex)
         if "tex" in formats:
-            files[outdir / f"{KEY_NAME}.tex"] = key_tex
+            docs["tex"] = tex
         if "pdf" in formats:
-            files[outdir / f"{KEY_NAME}.pdf"] = compile_pdf(key_tex, KEY_NAME)
-    return write_files(files, inputs=paths)
+            docs["pdf"] = compile_pdf(tex, STUDENT_NAME if student else KEY_NAME)
+    return docs

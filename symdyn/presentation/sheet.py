@@ -23,7 +23,7 @@ from .printer import latex as _printed
 from .sketch import sketch_data
 from .usertext import one_line
 
-__all__ = ["sheet_context", "given_rows", "graph_context"]
+__all__ = ["sheet_context", "given_rows", "graph_context", "heading", "with_number"]
 
 
 def _kind_word(el):
@@ -50,6 +50,18 @@ def _given(problem):
     for var, val in problem.initial.items():
         rows.append({"name": var, "what": "initial", "value": val})
     return rows
+
+
+def heading(number, title):
+    """A sheet's heading: its title, after its number when it has one
+    (``"Problem 3 — Mass and damper"``)."""
+    return f"{number} \N{EM DASH} {title}" if number else title
+
+
+def with_number(ctx, number):
+    """A sheet's (or a student sheet's) context with another number (an
+    index file's), its heading made again."""
+    return dict(ctx, number=number, heading=heading(number, ctx["title"]))
 
 
 def given_rows(problem):
@@ -439,6 +451,7 @@ def sheet_context(sol):
     ctx = {
         "title": one_line(problem.title),
         "number": problem.number,
+        "heading": heading(problem.number, one_line(problem.title)),
         "statement": problem.statement,
         "given": _given(problem),
         "graph": graph_context(lg, problem),

@@ -26,7 +26,7 @@ import sympy
 from ..errors import RenderError
 from ..model.domains import VARIABLE_WORDS, Role, is_ground
 from ..model.elements import TwoPort
-from .sheet import given_rows, graph_context
+from .sheet import given_rows, graph_context, heading
 from .usertext import one_line
 
 __all__ = ["SheetFigure", "student_context", "student_json", "FIGURE_SUFFIX"]
@@ -136,10 +136,12 @@ def student_context(sol, figure=None, number=None):
         outputs.append({"name": name, **_quantity(lg, name)})
     if figure is not None and not isinstance(figure, SheetFigure):
         raise RenderError("the sheet's figure must be a SheetFigure")
+    number = number if number is not None else problem.number
     return {
         "audience": "student",
         "title": one_line(problem.title),
-        "number": number if number is not None else problem.number,
+        "number": number,
+        "heading": heading(number, one_line(problem.title)),
         "statement": problem.statement,
         "given": given_rows(problem),
         "outputs": outputs,
