@@ -424,3 +424,16 @@ def test_the_pdf_key_and_problem_sheet_compile(tmp_path):
         assert "Contents" in students[0]
         assert "velocity source V drives" in students[1] and "step force F" in students[2]
         assert "Key figures" not in "".join(students)
+
+
+def test_no_latex_is_assembled_in_student_py():
+    """The student sheet's context is data too: its LaTeX comes from the templates."""
+    import ast
+    tree = ast.parse((ROOT / "symdyn" / "presentation" / "student.py").read_text())
+    docs = {id(n.body[0].value) for n in ast.walk(tree)
+            if isinstance(n, (ast.Module, ast.FunctionDef, ast.ClassDef)) and n.body
+            and isinstance(n.body[0], ast.Expr) and isinstance(n.body[0].value, ast.Constant)}
+    bad = [n.value for n in ast.walk(tree) if isinstance(n, ast.Constant)
+           and isinstance(n.value, str) and id(n) not in docs
+           and re.search(r"\\[A-Za-z]|\$|&=|[_^]\{", n.value)]
+    assert not bad, bad

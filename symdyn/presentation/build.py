@@ -109,9 +109,15 @@ def _one_student(sol, stem, outdir, formats, templates, number):
             render_student_latex(sol, templates, ctx=ctx, pdf=True), name)
     if "json" in formats:
         files[Path(outdir) / f"{name}.json"] = student_json(ctx)
+    # the combined document shows the figures the sheets wrote beside it
+    fig = ctx["figure"]
+    md_figure = fig.for_markdown(name) if fig is not None and "md" in formats else None
     part_md = render_template(templates, "student.md.j2", s=ctx, figures="md" in formats,
-                              graph_file=f"{name}-graph.svg", figure_file=None, h="##")
-    body = render_template(templates, "student.tex.j2", s=ctx, standalone=False, figure=None)
+                              graph_file=f"{name}-graph.svg",
+                              figure_file=md_figure[0] if md_figure else None, h="##")
+    body = render_template(templates, "student.tex.j2", s=ctx, standalone=False,
+                           figure=fig.for_latex(pdf="pdf" in formats) if fig is not None
+                           else None)
     return {"stem": stem, "title": ctx["title"], "heading": ctx["heading"], "files": files,
             "md": part_md, "tex": body, "notes": []}
 
