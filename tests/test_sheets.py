@@ -406,14 +406,23 @@ def test_build_no_checks_and_the_warnings_on_the_command_line(tmp_path, capsys):
 
 @needs_tex
 def test_the_pdf_key_and_problem_sheet_compile(tmp_path):
+    """The key (contents, summary page, a page per problem) and the students'
+    problem sheet compile, with no line wider than the page."""
+    from symdyn.presentation.render import compile_pdf
     folder = _set(tmp_path)
-    build_answer_key(folder, tmp_path / "key", formats=("pdf",))
-    build_answer_key(folder, tmp_path / "students", formats=("pdf",), audience="student")
+    build_answer_key(folder, tmp_path / "key", formats=("tex",))
+    build_answer_key(folder, tmp_path / "students", formats=("tex",), audience="student")
     pages = []
-    for pdf in (tmp_path / "key" / "answer-key.pdf", tmp_path / "students" / "problem-sheet.pdf"):
-        assert pdf.read_bytes().startswith(b"%PDF")
+    for tex in (tmp_path / "key" / "answer-key.tex", tmp_path / "students" / "problem-sheet.tex"):
+        pdf, log = compile_pdf(tex.read_text(), with_log=True)
+        assert pdf.startswith(b"%PDF")
+        overfull = [float(w) for w in re.findall(r"Overfull \\hbox \((\d+\.?\d*)pt too wide",
+                                                 log) if float(w) > 1.0]
+        assert overfull == [], (tex.name, overfull)
         if shutil.which("pdftotext"):
-            text = subprocess.run(["pdftotext", "-layout", str(pdf), "-"], capture_output=True,
+            path = tmp_path / (tex.stem + ".pdf")
+            path.write_bytes(pdf)
+            text = subprocess.run(["pdftotext", "-layout", str(path), "-"], capture_output=True,
                                   text=True, check=True).stdout
             pages.append(text.split("\f"))
     if pages:

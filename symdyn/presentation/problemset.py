@@ -94,7 +94,7 @@ def _lines(text):
     top, entries, current = {}, [], None
     for n, ln in enumerate(text.splitlines(), 1):
         s = ln.strip()
-        if s.startswith("[[") and s.rstrip("]").strip("[ ").strip() == "problem":
+        if re.match(r"\[\[\s*problem\s*\]\](\s*#.*)?$", s):
             current = {}
             entries.append((n, current))
             continue
@@ -120,7 +120,8 @@ def read_index(path):
     path = Path(path)
     name = str(path)
     try:
-        raw = path.read_bytes()[:MAX_FILE_SIZE + 1]
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_FILE_SIZE + 1)      # never more than the limit
     except OSError as exc:
         raise ProblemError(f"cannot read the index file: {exc.strerror}", file=name) from None
     if len(raw) > MAX_FILE_SIZE:
