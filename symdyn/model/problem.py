@@ -32,21 +32,18 @@ from .elements import Passive, Source
 from ..errors import ExpressionError, ProblemError, ProblemErrors
 from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
 from .locator import Locator
+from .sheetkeys import read_number, read_sheet
 from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, out_of_range, tree_size
 from .usage import output_hint, typed_decimals, unused_parameters
 from .elements_reader import (IDENT, INPUT_SHAPES, RESERVED_NAMES, ElementReading, nearest, reserved_name)
 
 __all__ = ["Problem", "load_problem", "problem_from_dict", "ProblemBuilder",
            "INPUT_SHAPES", "MAX_FILE_SIZE", "MAX_ELEMENTS", "MAX_FAULTS", "MIN_MAGNITUDE",
-           "MAX_MAGNITUDE", "RESERVED_NAMES", "SHEET_KEYS", "MAX_NUMBER_LENGTH"]
+           "MAX_MAGNITUDE", "RESERVED_NAMES"]
 
 TOP_KEYS = ("title", "statement", "notes", "parameters", "element", "initial", "solve",
             "number", "sheet")
 SOLVE_KEYS = ("outputs", "t_end")
-#: The keys of the ``[sheet]`` table (what a student's problem sheet shows).
-SHEET_KEYS = ("student_graph",)
-#: The longest ``number`` label (``"Problem 3b"``), in characters.
-MAX_NUMBER_LENGTH = 40
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
 #: Most faults listed (a line more says how many were left out).
@@ -78,11 +75,9 @@ class Problem:
     #: the parameters the author typed as decimals (``0.003``), as typed: the
     #: sheet prints their numbers as decimals too, not as fractions
     decimals: dict = field(default_factory=dict)
-    #: the problem's number in its problem set (``number = 3`` is ``"Problem 3"``;
-    #: a string as written), or None: ``symdyn build`` orders by it
+    #: ``number``: its number in a problem set ("Problem 3"; build orders by it), or None
     number: str | None = None
     #: ``[sheet] student_graph``: the student's sheet shows the linear graph
-    #: (by default it is left out: drawing it is part of the solution)
     student_graph: bool = False
 
     @property
@@ -210,8 +205,8 @@ class _ProblemReader(ElementReading):
         statement = statement if isinstance(statement, str) else ""
         if not title:
             title = Path(self.file).stem if self.file else "Problem"
-        number = self._number(d.get("number"))
-        student_graph = self._sheet(d.get("sheet", {}))
+        number = read_number(self, d.get("number"))
+        student_graph = read_sheet(self, d.get("sheet", {}))
 
         raw_elements = d.get("element", [])
         if not isinstance(raw_elements, list) or not all(isinstance(e, dict) for e in raw_elements):
@@ -255,45 +250,6 @@ class _ProblemReader(ElementReading):
                            params, self.symbols, self._param_exprs, elements, initial, t_end,
                            self.file, lambda name: self.loc.key("parameters", name))))
 
-
-    def _number(self, raw):
-        """The ``number`` key: a positive integer (``3`` is ``"Problem 3"``) or a
-        short one-line string (``"Problem 3b"``); None when absent or bad."""
-        if raw is None:
-            return None
-        line = self.loc.key(None, "number")
-        if isinstance(raw, int) and not isinstance(raw, bool):
-            if raw < 1 or raw > 10 ** 6:
-                self.fail(f"expected a positive whole number (or a string such as "
-                          f"\"Problem 3\"), not {raw}", key="number", line=line)
-                return None
-            return f"Problem {raw}"
-        if not isinstance(raw, str):
-            self.fail(f"expected a whole number or a string such as \"Problem 3\", not "
-                      f"{type(raw).__name__}", key="number", line=line)
-            return None
-        label = raw.strip()
-        if not label or not label.isprintable() or len(label) > MAX_NUMBER_LENGTH:
-            self.fail(f"expected a label of one line, 1 to {MAX_NUMBER_LENGTH} characters "
-                      "(such as \"Problem 3\")", key="number", line=line)
-            return None
-        return label
-
-    def _sheet(self, raw):
-        """The ``[sheet]`` table: ``student_graph`` (a boolean, default false)."""
-        if not isinstance(raw, dict):
-            self.fail("expected a [sheet] table", key="sheet", line=self.loc.key(None, "sheet"))
-            return False
-        for k in raw:
-            if k not in SHEET_KEYS:
-                self.fail(f"unknown key {k!r}", key=f"sheet.{k}", line=self.loc.key("sheet", k),
-                          hint=nearest(k, SHEET_KEYS, self))
-        graph = raw.get("student_graph", False)
-        if not isinstance(graph, bool):
-            self.fail(f"expected true or false, not {graph!r}", key="sheet.student_graph",
-                      line=self.loc.key("sheet", "student_graph"))
-            return False
-        return graph
 
     def _symbols(self, params, raw_elements):
         """Every declared name becomes a plain symbol (never a built-in meaning)."""

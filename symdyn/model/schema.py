@@ -16,7 +16,8 @@ from __future__ import annotations
 
 from .domains import KINDS, Role
 from .elements_reader import COMMON_KEYS, IDENT, INPUT_SHAPES, SOURCE_KEYS
-from .problem import MAX_ELEMENTS, MAX_NUMBER_LENGTH
+from .problem import MAX_ELEMENTS
+from .sheetkeys import MAX_NUMBER_LENGTH
 from .twoports import FLAG_KEYS, TWO_PORTS
 
 __all__ = ["problem_schema"]

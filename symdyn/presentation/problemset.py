@@ -34,7 +34,8 @@ from pathlib import Path
 
 from ..errors import ProblemError, ProblemErrors
 from ..model.elements_reader import nearest
-from ..model.problem import MAX_FILE_SIZE, MAX_NUMBER_LENGTH, load_problem
+from ..model.problem import MAX_FILE_SIZE, load_problem
+from ..model.sheetkeys import number_label
 
 __all__ = ["INDEX_NAME", "INDEX_KEYS", "ENTRY_KEYS", "ProblemSet", "Entry", "problem_set",
            "read_index", "natural_key"]
@@ -72,21 +73,6 @@ def natural_key(label):
     """A sort key that orders the numbers inside a label by value."""
     parts = re.split(r"(\d+)", label.casefold())
     return [int(p) if i % 2 else p for i, p in enumerate(parts)]
-
-
-def _number(raw):
-    """An index entry's ``number`` as a label, or an error message."""
-    if isinstance(raw, int) and not isinstance(raw, bool):
-        return (f"Problem {raw}", None) if 1 <= raw <= 10 ** 6 else \
-            (None, f"expected a positive whole number, not {raw}")
-    if isinstance(raw, str):
-        label = raw.strip()
-        if label and label.isprintable() and len(label) <= MAX_NUMBER_LENGTH:
-            return label, None
-        return None, (f"expected a label of one line, 1 to {MAX_NUMBER_LENGTH} characters "
-                      "(such as \"Problem 3\")")
-    return None, f"expected a whole number or a string such as \"Problem 3\", not " \
-                 f"{type(raw).__name__}"
 
 
 def _lines(text):
@@ -180,7 +166,7 @@ def read_index(path):
         seen[file] = line
         number = None
         if "number" in item:
-            number, fault = _number(item["number"])
+            number, fault = number_label(item["number"])
             nline = keys.get("number", header)
             if fault:
                 fail(fault, f"{key}.number", nline)
