@@ -24,7 +24,7 @@ from pathlib import Path
 
 from .errors import SymdynError
 from .interrupt import Terminated, handle_signals
-from .presentation.render import FORMATS
+from .presentation.render import AUDIENCES, FORMATS
 from .presentation.files import check_output, write_atomic, write_files
 
 #: symdyn.solution.solve.METHODS (not imported here: the command line loads sympy only when
@@ -39,6 +39,17 @@ class _Parser(argparse.ArgumentParser):
         self.print_usage(sys.stderr)
         print(f"symdyn: error: {message}", file=sys.stderr)
         sys.exit(2)
+
+
+_AUDIENCE_HELP = ("key (the worked solution, the default) or student (the problem alone: "
+                  "title, statement, given values, what to find; no derivation, no answers)")
+_NO_CHECKS_HELP = "leave the lines of the solution's checks out of the key (md, tex, pdf)"
+
+
+def _sheet_options(p):
+    """--audience and --no-checks (solve and build)."""
+    p.add_argument("--audience", choices=AUDIENCES, default="key", help=_AUDIENCE_HELP)
+    p.add_argument("--no-checks", action="store_false", dest="checks", help=_NO_CHECKS_HELP)
 
 
 _METHOD_HELP = ("the route to each response: textbook (undetermined coefficients, the default) "
@@ -68,6 +79,7 @@ def _parser():
     s.add_argument("-o", "--output", help="the output file (default: stdout; pdf needs -o)")
     s.add_argument("--templates", help="a folder of templates that override the shipped ones")
     s.add_argument("--method", choices=METHODS, default="textbook", help=_METHOD_HELP)
+    _sheet_options(s)
     s.add_argument("-q", "--quiet", action="store_true",
                    help="no line on stderr saying what was written")
     s.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
@@ -104,6 +116,7 @@ def _parser():
     b.add_argument("--templates", help="a folder of templates that override the shipped ones")
     b.add_argument("--title", default=None, help="the answer key's title")
     b.add_argument("--method", choices=METHODS, default="textbook", help=_METHOD_HELP)
+    _sheet_options(b)
     b.add_argument("-q", "--quiet", action="store_true",
                    help="no progress and no summary on stderr")
     b.add_argument("--list", action="store_true",
@@ -215,7 +228,8 @@ def _solve(args):
     for res in sol.outputs.values():
         if res.dsolve is not None and res.dsolve.status != "agreed":
             _note(res.dsolve.message)
-    files = render_solution(sol, fmt, output=args.output, templates=args.templates)
+    files = render_solution(sol, fmt, output=args.output, templates=args.templates,
+                            audience=args.audience, checks=args.checks)
     if args.output is None:
         sys.stdout.write(files[None])
         sys.stdout.flush()
@@ -300,7 +314,7 @@ def _read_text(path):
 
 
 def _build(args):
-    from .presentation.build import MAX_JOBS, build_answer_key, job_count
+    from .presentation.build import MAX_JOBS, STUDENT_SUFFIX, build_answer_key, job_count
 
     formats = [f.strip() for f in args.formats.split(",") if f.strip()]
     bad = [f for f in formats if f not in FORMATS]
@@ -328,16 +342,23 @@ def _build(args):
 
     written = build_answer_key(args.folder, args.output, formats=formats, jobs=jobs,
                                templates=args.templates, title=args.title,
-                               method=args.method, warn=_note, progress=progress)
+                               method=args.method, warn=_note, progress=progress,
+                               audience=args.audience, checks=args.checks,
+                               warning=lambda w: print(f"symdyn: warning: {_printable(w)}",
+                                                       file=sys.stderr))
     if args.list:
         for path in written:
             print(path)
     if not args.quiet:
+        student = args.audience == "student"
         sheets = len({Path(p).stem for p in written if Path(p).suffix in (".md", ".tex", ".pdf",
                                                                           ".json")
-                      and Path(p).stem != "answer-key"})
-        print(f"symdyn: wrote {len(written)} files to {_printable(str(args.output))} (the answer "
-              f"key, {sheets} sheets and their figures)", file=sys.stderr)
+                      and Path(p).stem not in ("answer-key", "problem-sheet")
+                      and (not student or Path(p).stem.endswith(STUDENT_SUFFIX))})
+        what = (f"the problem sheet, {sheets} student sheets" if student else
+                f"the answer key, {sheets} sheets")
+        print(f"symdyn: wrote {len(written)} files to {_printable(str(args.output))} ({what} "
+              "and their figures)", file=sys.stderr)
     return 0
 
 

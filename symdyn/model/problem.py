@@ -33,6 +33,7 @@ from ..errors import ExpressionError, ProblemError, ProblemErrors
 from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
 from .figure import read_figure
 from .locator import Locator
+from .sheetkeys import read_number, read_sheet
 from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, out_of_range, tree_size
 from .variants import read_variants
 from .usage import output_hint, typed_decimals, unused_parameters
@@ -43,7 +44,7 @@ __all__ = ["Problem", "load_problem", "problem_from_dict", "ProblemBuilder",
            "MAX_MAGNITUDE", "RESERVED_NAMES"]
 
 TOP_KEYS = ("title", "statement", "notes", "parameters", "element", "initial", "solve",
-            "variants", "figure")
+            "variants", "figure", "number", "sheet")
 SOLVE_KEYS = ("outputs", "t_end")
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
@@ -80,6 +81,10 @@ class Problem:
     #: the problem itself is solved with its own ``[parameters]``
     variants: object = None
     figure: dict = field(default_factory=dict)    # [figure]: the drawing's layout hints
+    #: ``number``: its number in a problem set ("Problem 3"; build orders by it), or None
+    number: str | None = None
+    #: ``[sheet] student_graph``: the student's sheet shows the linear graph
+    student_graph: bool = False
 
     @property
     def sources(self):
@@ -206,6 +211,8 @@ class _ProblemReader(ElementReading):
         statement = statement if isinstance(statement, str) else ""
         if not title:
             title = Path(self.file).stem if self.file else "Problem"
+        number = read_number(self, d.get("number"))
+        student_graph = read_sheet(self, d.get("sheet", {}))
 
         raw_elements = d.get("element", [])
         if not isinstance(raw_elements, list) or not all(isinstance(e, dict) for e in raw_elements):
@@ -249,6 +256,7 @@ class _ProblemReader(ElementReading):
                        outputs=tuple(outputs), t_end=t_end, file=self.file,
                        parameter_order=tuple(params), text=self.text,
                        decimals=typed_decimals(params, values), variants=variants, figure=figure,
+                       number=number, student_graph=student_graph,
                        warnings=tuple(unused_parameters(
                            params, self.symbols, self._param_exprs, elements, initial, t_end,
                            self.file, lambda name: self.loc.key("parameters", name))))
