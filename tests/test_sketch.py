@@ -19,7 +19,7 @@ from conftest import solved
 from symdyn.model.elements import t as T_
 from symdyn.model.problem import problem_from_dict
 from symdyn.presentation.render import render_latex
-from symdyn.presentation.sketch import sketch_data, sketch_svg
+from symdyn.presentation.sketch import TIKZ_HEIGHT, TIKZ_WIDTH, sketch_data, sketch_svg
 from symdyn.presentation.svg import axis_ticks
 from symdyn.solution.response import NumericResponse, sample
 from symdyn.solution.solve import solve
@@ -205,14 +205,32 @@ def _svg_polylines(svg):
             for pts in re.findall(r'<polyline points="([^"]*)"', svg)]
 
 
-def _tikz_plots(tex):
+def _tikz_pictures(tex):
+    """Each sketch panel of a LaTeX sheet: ``{"draws": [(options, points cm)],
+    "points": [(label, (x, y) cm)]}`` (the graph's pictures have other options)."""
     out = []
-    for opts, body in re.findall(r"\\addplot\[([^\]]*)\] coordinates \{([^}]*)\}", tex):
-        if "fill" in opts:                 # an area: an svg polygon
-            continue
-        out.append(np.array([[float(v) for v in c.split(",")]
-                             for c in re.findall(r"\(([^()]*)\)", body)]))
+    for body in re.findall(r"\\begin\{tikzpicture\}\[line join=round\](.*?)\\end\{tikzpicture\}",
+                           tex, flags=re.S):
+        draws = [(opts, np.array([[float(v) for v in c.split(",")]
+                                  for c in re.findall(r"\(([-0-9.]+,[-0-9.]+)\)", path)]))
+                 for opts, path in re.findall(r"\\draw(?:\[([^\]]*)\])? (\([-0-9.]+,[^;]*);", body)]
+        points = [(label, tuple(float(v) for v in at.split(",")))
+                  for at, label in re.findall(r"\\fill \(([-0-9.]+,[-0-9.]+)\) circle[^\n]*\n"
+                                              r"\\node\[[^\]]*\] at \([^)]*\) \{([^}]*)\}", body)]
+        out.append({"draws": draws, "points": points})
     return out
+
+
+def _tikz_plots(tex):
+    return [pts for pic in _tikz_pictures(tex) for opts, pts in pic["draws"]
+            if "gray!20" not in opts and not opts.startswith("-")]
+
+
+def _to_data(panel, pts):
+    """TikZ centimetres back to the panel's data (its affine map)."""
+    x = panel["x0"] + pts[:, 0] / TIKZ_WIDTH * (panel["x1"] - panel["x0"])
+    y = panel["y0"] + pts[:, 1] / TIKZ_HEIGHT * (panel["y1"] - panel["y0"])
+    return x, y
 
 
 @pytest.mark.parametrize("case", ["light", "cantilever_beam.toml"])
@@ -234,7 +252,7 @@ def test_svg_and_tikz_draw_the_same_points(case):
         for pl in polylines:
             if len(pl) != len(plot):
                 continue
-            # the affine map from data to pixels, fitted on the end points
+            # the affine map from the picture's cm to pixels, fitted on the end points
             sx = (pl[-1, 0] - pl[0, 0]) / (plot[-1, 0] - plot[0, 0])
             ys_ = plot[:, 1]
             k = int(np.argmax(np.abs(ys_ - ys_[0])))
@@ -245,12 +263,59 @@ def test_svg_and_tikz_draw_the_same_points(case):
                 matched += 1
                 break
     assert matched == len(plots)
-    peak = [ln for ln in re.findall(r"mark=\*[^\n]*coordinates \{\(([^)]*)\)\}", tex)]
+    # the drawn peak, mapped back to data, is the key figures' peak
     tp, yp = res.figures.peak_time, res.figures.peak_value
-    assert any(np.allclose([float(v) for v in c.split(",")], [tp, yp], rtol=1e-5) for c in peak)
-    (curve,) = [p for p in plots if len(p) == len(data["t"]) and
-                np.allclose(p[:, 0], data["t"], rtol=1e-5, atol=1e-9)]
-    assert curve[:, 1].max() == pytest.approx(yp, rel=1e-5)
+    pics = _tikz_pictures(tex)[:len(data["panels"])]
+    peaks = [_to_data(panel, np.array([at])) for panel, pic in zip(data["panels"], pics)
+             for label, at in pic["points"] if label == "peak"]
+    assert peaks, "no peak drawn"
+    (pt, py), = peaks
+    assert pt[0] == pytest.approx(tp, rel=1e-4) and py[0] == pytest.approx(yp, rel=1e-4)
+    panel = data["panels"][-1]
+    (curve,) = [p for p in plots if len(p) == len(data["t"])]
+    assert _to_data(panel, curve)[1].max() == pytest.approx(yp, rel=1e-4)
+
+
+PIXEL = 0.2 / 60 * 2.54    #: cm: a fifth of a pixel at 60 dpi
+
+
+@pytest.mark.parametrize("name", ["rlc_series.toml", "cantilever_beam.toml", "thermal_wall.toml",
+                                  "ps3_problem2.toml"])
+def test_tikz_curve_is_the_analytic_response(name):
+    """The LaTeX sheet's plain TikZ curves (no pgfplots), mapped back from
+    centimetres to data by the axes' limits, lie on the response evaluated
+    independently (sympy lambdify of the closed form, or the engine's
+    quadrature for a numeric one) within a fifth of a pixel at 60 dpi, every
+    drawn point inside the plotting area; the tick marks sit at the ticks'
+    values."""
+    sol = solved(name)
+    tex = render_latex(sol)
+    assert "pgfplots" not in tex and "\\addplot" not in tex
+    pics = iter(_tikz_pictures(tex))
+    checked = 0
+    for res in sol.outputs.values():
+        if res.figures is None or res.response is None:
+            continue
+        f = _evaluator(res.response)
+        data = sketch_data(res)
+        for panel in data["panels"]:
+            pic = next(pics)
+            curves = [pts for opts, pts in pic["draws"] if opts == "thick, black" and len(pts) > 2]
+            assert curves
+            for pts in curves:
+                assert (pts[:, 0] >= -1e-9).all() and (pts[:, 0] <= TIKZ_WIDTH + 1e-9).all()
+                assert (pts[:, 1] >= -1e-9).all() and (pts[:, 1] <= TIKZ_HEIGHT + 1e-9).all()
+                t_, y_ = _to_data(panel, pts)
+                exact = f(t_)
+                sy = TIKZ_HEIGHT / (panel["y1"] - panel["y0"])
+                assert np.abs(exact - y_).max() * sy <= PIXEL
+                checked += len(pts)
+            ticks = [pts for opts, pts in pic["draws"] if opts == "" and len(pts) == 2]
+            xs = sorted(p[0, 0] for p in ticks if p[0, 0] == p[1, 0])
+            want = [(v - panel["x0"]) / (panel["x1"] - panel["x0"]) * TIKZ_WIDTH
+                    for v in panel["xticks"]]
+            assert xs == pytest.approx(sorted(want), abs=1e-4)
+    assert checked > 100
 
 
 def test_fast_oscillation_outside_the_exponential_polynomials():

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from ..errors import RenderError
 from .graphfig import graph_svg
-from .sketch import sketch_svg
+from .sketch import sketch_svg, tikz_panel
 from .jsonout import dumps
 from .latex import FILTERS, name_latex, number, ref_latex
 from .sheet import sheet_context
@@ -87,6 +87,7 @@ def _environment(templates):
     env.filters.update(FILTERS)
     env.filters["fixed"] = lambda x, d=3: f"{float(x):.{d}f}"
     env.filters["coord"] = lambda x: f"{float(x):.6g}"
+    env.filters["tikz_panel"] = tikz_panel      # a sketch's panel in its picture's cm
     env.filters["point"] = lambda p: f"({float(p[0]):.3f},{float(p[1]):.3f})"
     return env
 
