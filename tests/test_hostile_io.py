@@ -33,7 +33,7 @@ from symdyn.presentation.texrun import run_latex
 from symdyn.presentation.usertext import md_literal, md_math_text, tex_literal, tex_rich, xml_text
 
 ROOT = Path(__file__).resolve().parent.parent
-needs_tex = pytest.mark.skipif(shutil.which("latexmk") is None, reason="TeX Live missing")
+needs_tex = pytest.mark.skipif(shutil.which("pdflatex") is None, reason="TeX Live missing")
 needs_pdftotext = pytest.mark.skipif(shutil.which("pdftotext") is None,
                                      reason="poppler-utils missing")
 
@@ -446,7 +446,7 @@ def test_interrupted_build_cleans_up(tmp_path, sig, code, jobs):
     src, out = tmp_path / "set", tmp_path / "out"
     src.mkdir()
     out.mkdir()
-    fmt = "md,pdf" if shutil.which("latexmk") else "md"
+    fmt = "md,pdf" if shutil.which("pdflatex") else "md"
     for i in range(8 if "pdf" in fmt else 24):
         _write(src / f"p{i}.toml", _chain(3, i))
     (out / "p0.md").write_text("an earlier sheet\n")
@@ -456,7 +456,7 @@ def test_interrupted_build_cleans_up(tmp_path, sig, code, jobs):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             preexec_fn=_default_sigint)
     seen, deadline = {}, time.monotonic() + 60
-    want = "latexmk" if "pdf" in fmt else None
+    want = "pdflatex" if "pdf" in fmt else None
     ready_at = None
     while time.monotonic() < deadline and proc.poll() is None:
         seen.update(_descendants(proc.pid))

@@ -26,7 +26,7 @@ from symdyn.presentation.texrun import run_latex
 from symdyn.presentation.texwidth import TEXT_WIDTH, tex_width
 
 ROOT = Path(__file__).resolve().parent.parent
-needs_tex = pytest.mark.skipif(shutil.which("latexmk") is None, reason="TeX Live missing")
+needs_tex = pytest.mark.skipif(shutil.which("pdflatex") is None, reason="TeX Live missing")
 needs_pdftotext = pytest.mark.skipif(shutil.which("pdftotext") is None,
                                      reason="pdftotext (poppler-utils) missing")
 OVERFULL = re.compile(r"Overfull \\hbox \(([\d.]+)pt too wide\)")

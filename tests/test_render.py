@@ -18,7 +18,7 @@ EXAMPLES = ROOT / "examples"
 SOLUTIONS = ROOT / "solutions"
 #: the title solutions/ is built with (README: how to regenerate solutions/)
 KEY_TITLE = "symdyn worked examples: answer key"
-needs_tex = pytest.mark.skipif(shutil.which("latexmk") is None, reason="TeX Live missing")
+needs_tex = pytest.mark.skipif(shutil.which("pdflatex") is None, reason="TeX Live missing")
 
 
 def _sol(name):

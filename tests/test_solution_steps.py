@@ -20,7 +20,7 @@ from symdyn.solution.dsolve_route import DsolveTimeout, dsolve_response
 from conftest import EXAMPLES
 from conftest import solved as example_solution
 
-needs_tex = pytest.mark.skipif(shutil.which("latexmk") is None, reason="TeX Live missing")
+needs_tex = pytest.mark.skipif(shutil.which("pdflatex") is None, reason="TeX Live missing")
 t = sp.Symbol("t")
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import os
+import re
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -47,8 +48,11 @@ def _one(args):
     tex = render_latex(sol, templates, ctx=ctx)
     if "tex" in formats:
         files[Path(outdir) / f"{stem}.tex"] = tex
+    pages = None
     if "pdf" in formats:
-        files[Path(outdir) / f"{stem}.pdf"] = compile_pdf(tex, stem)
+        pdf, log = compile_pdf(tex, stem, with_log=True)
+        files[Path(outdir) / f"{stem}.pdf"] = pdf
+        pages = page_count(log)
     if "json" in formats:
         files.update(render_solution(sol, "json", str(Path(outdir) / f"{stem}.json")))
     # the key's part, one heading level down, links to the figures the sheet wrote
@@ -60,7 +64,41 @@ def _one(args):
     notes = [f"{stem}: {res.dsolve.message}" for res in sol.outputs.values()
              if res.dsolve is not None and res.dsolve.status != "agreed"]
     return {"stem": stem, "title": ctx["title"], "files": files, "md": part_md, "tex": body,
-            "notes": notes}
+            "notes": notes, "pages": pages}
+
+
+def page_count(log):
+    """The pages of a PDF, from pdflatex's log ("Output written on ... (N pages")."""
+    m = re.search(r"Output written on .*?\((\d+) pages?", log, flags=re.S)
+    return int(m.group(1)) if m else None
+
+
+def first_pages(pages):
+    """Each problem's first page in the key (numbered from 1 after the
+    contents), from its sheet's page count; None when one is unknown.
+
+    >>> first_pages([3, 5, 2])
+    [1, 4, 9]
+    """
+    if not pages or any(p is None for p in pages):
+        return None
+    return [1 + sum(pages[:i]) for i in range(len(pages))]
+
+
+def _key_pdf(key_tex, starts):
+    """``(tex, pdf)`` of the answer key: one pdflatex pass with the contents
+    list typeset from ``starts`` (the sheets' page counts); if a problem
+    began on another page than its sheet predicts (the log's
+    ``symdyn-problem-page`` lines), the key is set again with the pages it
+    found (a problem's first page does not depend on the contents list)."""
+    tex = key_tex(starts)
+    pdf, log = compile_pdf(tex, KEY_NAME, with_log=True)
+    found = [int(n) for _, n in sorted(
+        (int(i), n) for i, n in re.findall(r"symdyn-problem-page:(\d+):(\d+)", log))]
+    if starts is not None and found and found != starts:
+        tex = key_tex(found)
+        pdf = compile_pdf(tex, KEY_NAME)
+    return tex, pdf
 
 
 def job_count(jobs, problems=None):
@@ -147,12 +185,17 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
             problems=[{"title": r["title"]} for r in results],
             parts=[r["md"] for r in results], anchors=anchors)
     if "tex" in formats or "pdf" in formats:
-        key_tex = render_template(
-            templates, "key.tex.j2", title=title,
-            problems=[{"title": r["title"]} for r in results],
-            bodies=[r["tex"] for r in results])
-        if "tex" in formats:
-            files[outdir / f"{KEY_NAME}.tex"] = key_tex
+        def key_tex(pages):
+            return render_template(
+                templates, "key.tex.j2", title=title,
+                problems=[{"title": r["title"]} for r in results],
+                bodies=[r["tex"] for r in results], pages=pages)
+        starts = first_pages([r["pages"] for r in results])
+        tex, pdf = key_tex(starts), None
         if "pdf" in formats:
-            files[outdir / f"{KEY_NAME}.pdf"] = compile_pdf(key_tex, KEY_NAME)
+            tex, pdf = _key_pdf(key_tex, starts)
+        if "tex" in formats:
+            files[outdir / f"{KEY_NAME}.tex"] = tex
+        if pdf is not None:
+            files[outdir / f"{KEY_NAME}.pdf"] = pdf
     return write_files(files, inputs=paths)

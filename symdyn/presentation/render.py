@@ -190,7 +190,7 @@ def render_latex(sol, templates=None, standalone=True, ctx=None):
 
 
 def compile_pdf(tex, name="sheet", *, with_log=False):
-    """Compile LaTeX to PDF bytes with latexmk (pdflatex); deterministic.
+    """Compile LaTeX to PDF bytes with pdflatex; deterministic.
 
     TeX runs sandboxed and time-limited (:mod:`symdyn.presentation.texrun`); ``name`` is
     kept for compatibility and does not reach TeX. With ``with_log`` returns

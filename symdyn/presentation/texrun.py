@@ -9,7 +9,9 @@ The LaTeX of a sheet holds no raw text from the problem file (see
   written by ``\\input``, ``\\openin`` or ``\\openout``;
 * in a fresh scratch folder, the source always named ``sheet.tex`` (a
   problem's file name never becomes a command-line argument), with
-  ``latexmk -norc`` (no rc file runs);
+  ``pdflatex`` itself (no latexmk, no rc file): one pass, and another
+  only when TeX's log asks for it (a cross-reference or label changed; at
+  most :data:`MAX_PASSES`);
 * in its own process group, killed whole (``os.killpg``) when it takes more
   than :data:`TEX_TIMEOUT` seconds or when symdyn is interrupted; the
   scratch folder is removed in every case;
@@ -25,13 +27,15 @@ import shutil
 import signal
 import subprocess
 import tempfile
+import time
 from pathlib import Path
 
 from ..errors import LimitError, RenderError
 
-__all__ = ["TEX_TIMEOUT", "run_latex", "first_error"]
+__all__ = ["MAX_PASSES", "TEX_TIMEOUT", "run_latex", "first_error", "needs_rerun"]
 
-TEX_TIMEOUT = 60         #: seconds one PDF may take (every latexmk pass together)
+TEX_TIMEOUT = 60         #: seconds one PDF may take (every pdflatex pass together)
+MAX_PASSES = 4           #: most pdflatex passes over one document
 _JOB = "sheet"
 _MAX_MESSAGE = 160
 
@@ -49,8 +53,24 @@ def first_error(log):
     return None
 
 
+_RERUN = re.compile(r"Rerun to get|Label\(s\) may have changed|There were undefined references|"
+                    r"Rerun LaTeX|Please rerun LaTeX")
+
+
+def needs_rerun(log):
+    """Whether TeX's log asks for another pass (a reference, label or
+    contents list not yet resolved).
+
+    >>> needs_rerun("LaTeX Warning: Label(s) may have changed. Rerun to get cross-references right.")
+    True
+    >>> needs_rerun("Output written on sheet.pdf (2 pages, 1000 bytes).")
+    False
+    """
+    return bool(_RERUN.search(log))
+
+
 def _kill_group(proc):
-    """Kill the process group that ``proc`` leads (latexmk and its pdflatex).
+    """Kill the process group that ``proc`` leads (pdflatex).
     Only while ``proc`` is not reaped: its pid (the group's id) is still ours."""
     if proc.returncode is not None:
         return
@@ -65,7 +85,10 @@ def _kill_group(proc):
 
 
 def run_latex(tex, timeout=None):
-    """Compile ``tex`` with latexmk (pdflatex); returns ``(pdf_bytes, log_text)``.
+    """Compile ``tex`` with pdflatex; returns ``(pdf_bytes, log_text)``.
+
+    One pass, and another while the log asks for one (:func:`needs_rerun`,
+    at most :data:`MAX_PASSES`), all within ``timeout``.
 
     Raises
     ------
@@ -74,36 +97,44 @@ def run_latex(tex, timeout=None):
     LimitError
         TeX took longer than ``timeout`` (default :data:`TEX_TIMEOUT`) seconds.
     """
-    exe = shutil.which("latexmk")
+    exe = shutil.which("pdflatex")
     if exe is None:
-        raise RenderError("PDF needs latexmk and pdflatex (TeX Live); install them, e.g. "
+        raise RenderError("PDF needs pdflatex (TeX Live); install it, e.g. "
                           "apt-get install texlive-latex-base texlive-latex-extra "
-                          "texlive-pictures latexmk")
+                          "texlive-pictures lmodern")
     timeout = TEX_TIMEOUT if timeout is None else timeout
+    deadline = time.monotonic() + timeout
     with tempfile.TemporaryDirectory(prefix="symdyn-") as tmp:
         (Path(tmp) / f"{_JOB}.tex").write_text(tex, encoding="utf-8")
         env = dict(os.environ, SOURCE_DATE_EPOCH="0", FORCE_SOURCE_DATE="1",
                    openin_any="p", openout_any="p", shell_escape="f", TEXMFOUTPUT=tmp)
-        cmd = [exe, "-norc", "-pdf", "-interaction=nonstopmode", "-halt-on-error",
-               "-latexoption=-no-shell-escape", f"{_JOB}.tex"]
-        proc = subprocess.Popen(cmd, cwd=tmp, env=env, stdin=subprocess.DEVNULL,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                start_new_session=True)
-        try:
-            code = proc.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            _kill_group(proc)
-            raise LimitError(f"LaTeX did not finish within {timeout} s and was stopped "
-                             "(TEX_TIMEOUT)") from None
-        except BaseException:           # interrupted: TeX must not outlive us
-            _kill_group(proc)
-            raise
-        log_file = Path(tmp) / f"{_JOB}.log"
-        log = log_file.read_text(encoding="utf-8", errors="replace") \
-            if log_file.is_file() else ""
-        pdf = Path(tmp) / f"{_JOB}.pdf"
-        if code != 0 or not pdf.is_file():
-            err = first_error(log)
-            raise RenderError("LaTeX failed: " + (err or f"latexmk exited with status {code} "
-                                                  "and no TeX error"))
+        cmd = [exe, "-interaction=nonstopmode", "-halt-on-error", "-no-shell-escape",
+               f"{_JOB}.tex"]
+        log_file, pdf = Path(tmp) / f"{_JOB}.log", Path(tmp) / f"{_JOB}.pdf"
+        for _ in range(MAX_PASSES):
+            code = _one_pass(cmd, tmp, env, deadline, timeout)
+            log = log_file.read_text(encoding="utf-8", errors="replace") \
+                if log_file.is_file() else ""
+            if code != 0 or not pdf.is_file():
+                err = first_error(log)
+                raise RenderError("LaTeX failed: " + (err or f"pdflatex exited with status "
+                                                      f"{code} and no TeX error"))
+            if not needs_rerun(log):
+                break
         return pdf.read_bytes(), log
+
+
+def _one_pass(cmd, tmp, env, deadline, timeout):
+    """One pdflatex run in its own process group; its exit status."""
+    proc = subprocess.Popen(cmd, cwd=tmp, env=env, stdin=subprocess.DEVNULL,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    try:
+        return proc.wait(timeout=max(0.0, deadline - time.monotonic()))
+    except subprocess.TimeoutExpired:
+        _kill_group(proc)
+        raise LimitError(f"LaTeX did not finish within {timeout} s and was stopped "
+                         "(TEX_TIMEOUT)") from None
+    except BaseException:           # interrupted: TeX must not outlive us
+        _kill_group(proc)
+        raise
