@@ -81,7 +81,10 @@ def _parser():
     b = sub.add_parser("build", help="solve every problem in a folder into an answer key")
     b.add_argument("folder")
     b.add_argument("-o", "--output", required=True, help="the output folder")
-    b.add_argument("--jobs", type=int, default=1, help="parallel processes")
+    b.add_argument("--jobs", type=int, default=None,
+                   help="parallel processes (default: the processors here)")
+    b.add_argument("--force", action="store_true",
+                   help="rebuild every problem, even one unchanged since its outputs were written")
     b.add_argument("--formats", default="md,tex,pdf",
                    help="comma-separated formats (md, tex, pdf, json)")
     b.add_argument("--templates", help="a folder of templates that override the shipped ones")
@@ -170,17 +173,18 @@ def _check(args):
 
 def _build(args):
     from .presentation.build import MAX_JOBS, build_answer_key, job_count
+    from .presentation.buildcache import CACHE_NAME
 
     formats = [f.strip() for f in args.formats.split(",") if f.strip()]
     bad = [f for f in formats if f not in FORMATS]
     if bad:
         print(f"symdyn: error: unknown format {bad[0]!r}", file=sys.stderr)
         return 2
-    if args.jobs < 1:
+    if args.jobs is not None and args.jobs < 1:
         print("symdyn: error: --jobs must be at least 1", file=sys.stderr)
         return 2
     jobs = job_count(args.jobs)
-    if jobs < args.jobs:
+    if args.jobs is not None and jobs < args.jobs:
         print(f"symdyn: --jobs {args.jobs} capped to {jobs} (the processors here, at most "
               f"{MAX_JOBS})", file=sys.stderr)
     tty = sys.stderr.isatty()
@@ -197,16 +201,27 @@ def _build(args):
 
     written = build_answer_key(args.folder, args.output, formats=formats, jobs=jobs,
                                templates=args.templates, title=args.title,
-                               method=args.method, warn=_note, progress=progress)
+                               method=args.method, warn=_note, progress=progress,
+                               force=args.force)
     if args.list:
         for path in written:
             print(path)
     if not args.quiet:
-        sheets = len({Path(p).stem for p in written if Path(p).suffix in (".md", ".tex", ".pdf",
-                                                                          ".json")
-                      and Path(p).stem != "answer-key"})
-        print(f"symdyn: wrote {len(written)} files to {_printable(str(args.output))} (the answer "
-              f"key, {sheets} sheets and their figures)", file=sys.stderr)
+        names = [Path(p) for p in written if Path(p).name != CACHE_NAME]
+        sheets = len({p.stem for p in names if p.suffix in (".md", ".tex", ".pdf", ".json")
+                      and p.stem != "answer-key"})
+        what = ["the answer key"] if any(p.stem == "answer-key" for p in names) else []
+        what.append(f"{sheets} sheets and their figures")
+        skipped = getattr(written, "skipped", 0)
+        if skipped:
+            what.append(f"{skipped} unchanged problems not rebuilt (--force rebuilds them)")
+        if not names:
+            print(f"symdyn: nothing to rebuild in {_printable(str(args.output))} ({skipped} "
+                  "problems unchanged since their outputs were written; --force rebuilds "
+                  "them)", file=sys.stderr)
+        else:
+            print(f"symdyn: wrote {len(written)} files to {_printable(str(args.output))} "
+                  f"({', '.join(what)})", file=sys.stderr)
     return 0
 
 

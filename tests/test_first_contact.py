@@ -47,9 +47,16 @@ def test_build_shows_progress_and_a_summary(tmp_path):
     written = sorted(p.name for p in (tmp_path / "key").iterdir())
     assert lines[2] == (f"symdyn: wrote {len(written)} files to {tmp_path / 'key'} "
                         "(the answer key, 2 sheets and their figures)")
-    listed = _run("build", src, "-o", tmp_path / "key", "--formats", "md", "-q", "--list")
+    listed = _run("build", src, "-o", tmp_path / "key", "--formats", "md", "-q", "--list",
+                  "--force")
     assert listed.stderr == ""
     assert sorted(Path(x).name for x in listed.stdout.split()) == written
+    # nothing changed: nothing solved or written again
+    again = _run("build", src, "-o", tmp_path / "key", "--formats", "md", "--list")
+    assert again.returncode == 0 and again.stdout == ""
+    assert again.stderr.strip() == (
+        f"symdyn: nothing to rebuild in {tmp_path / 'key'} (2 problems unchanged since their "
+        "outputs were written; --force rebuilds them)")
 
 
 def test_the_json_result_names_the_version(tmp_path):

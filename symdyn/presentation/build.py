@@ -20,6 +20,8 @@ from ..errors import FileError, ProblemError
 from ..interrupt import stop_pool, worker_init, worker_task
 from ..model.problem import load_problem
 from ..solution.solve import solve
+from .buildcache import (CACHE_NAME, cache_text, inputs_digest, key_digest, load_cache,
+                         problem_key, record, reuse, cache_changed)
 from .files import check_folder, check_output, write_files
 from .render import (FORMATS, anchor, compile_pdf, figure_names, render_latex, render_markdown,
                      render_solution, render_template)
@@ -64,7 +66,7 @@ def _one(args):
     notes = [f"{stem}: {res.dsolve.message}" for res in sol.outputs.values()
              if res.dsolve is not None and res.dsolve.status != "agreed"]
     return {"stem": stem, "title": ctx["title"], "files": files, "md": part_md, "tex": body,
-            "notes": notes, "pages": pages}
+            "notes": notes, "pages": pages, "warnings": [str(w) for w in problem.warnings]}
 
 
 def page_count(log):
@@ -101,11 +103,20 @@ def _key_pdf(key_tex, starts):
     return tex, pdf
 
 
-def job_count(jobs, problems=None):
-    """The worker processes ``jobs`` asks for, at most the processors here
-    (and :data:`MAX_JOBS`), at most one per problem; at least 1."""
-    cap = min(os.cpu_count() or 1, MAX_JOBS)
-    n = max(1, min(int(jobs), cap))
+def processors():
+    """The processors this process may run on (its CPU affinity, else the machine's)."""
+    try:
+        return len(os.sched_getaffinity(0)) or 1
+    except (AttributeError, OSError):     # pragma: no cover - not on Linux
+        return os.cpu_count() or 1
+
+
+def job_count(jobs=None, problems=None):
+    """The worker processes ``jobs`` asks for (None: one per processor), at
+    most the processors here (and :data:`MAX_JOBS`), at most one per
+    problem; at least 1."""
+    cap = min(processors(), MAX_JOBS)
+    n = cap if jobs is None else max(1, min(int(jobs), cap))
     return min(n, problems) if problems else n
 
 
@@ -135,13 +146,19 @@ def _solve_all(work, jobs, progress=None):
 
 
 def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, templates=None,
-                     title=None, method="textbook", warn=None, progress=None):
-    """Solve every ``*.toml`` in ``folder`` into ``outdir``; returns the paths written.
+                     title=None, method="textbook", warn=None, progress=None, force=False):
+    """Solve every ``*.toml`` in ``folder`` into ``outdir``; returns the paths written
+    (a list with ``skipped``: the problems reused unchanged).
 
     ``method`` is :func:`~symdyn.solution.solve.solve`'s; ``warn``, when
     given, is called with each one-line message of a dsolve route that fell
     back to the textbook one; ``progress(done, total, stem)`` as each
-    problem is solved and rendered.
+    problem is solved and rendered. ``jobs`` None: one per processor.
+
+    A problem whose file, the formats, the templates and symdyn are
+    unchanged since its outputs were written, and whose outputs are still
+    there as written, is not solved again (:mod:`~symdyn.presentation.buildcache`;
+    ``force`` solves every problem).
 
     Nothing is written unless every problem is solved and rendered, and no
     output would replace a problem file, a folder or a device, or another
@@ -162,10 +179,19 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
                                f"({KEY_NAME}.md); rename the problem file", file=str(p))
     key_formats = [f for f in formats if f in FORMATS and f != "json"]
     for out in [outdir / f"{p.stem}.{f}" for p in paths for f in formats] + \
-            [outdir / f"{KEY_NAME}.{f}" for f in key_formats]:
+            [outdir / f"{KEY_NAME}.{f}" for f in key_formats] + [outdir / CACHE_NAME]:
         check_output(out, inputs=paths)           # refused before anything is solved
-    work = [(str(p), str(outdir), tuple(formats), templates, method) for p in paths]
-    results = _solve_all(work, job_count(jobs, len(work)), progress)
+    common = inputs_digest(templates)
+    keys = [problem_key(p, common, formats, method) for p in paths]
+    cache = load_cache(outdir) if not force else {"problems": {}, "key": None}
+    kept = _reusable(cache, paths, keys, outdir)
+    work = [(str(p), str(outdir), tuple(formats), templates, method)
+            for p, k in zip(paths, kept) if k is None]
+    fresh = iter(_solve_all(work, job_count(jobs, len(work)), progress))
+    results = [k if k is not None else next(fresh) for k in kept]
+    for k in kept:
+        for w in k["warnings"] if k is not None else ():
+            print(f"symdyn: warning: {w}", file=sys.stderr)
     for r in results:
         for note in r["notes"] if warn is not None else ():
             warn(note)
@@ -173,12 +199,57 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
     anchors = [anchor(r["title"]) for r in results]
     files, made_by = {}, {}
     for p, r in zip(paths, results):
-        for f in r["files"]:
-            if f in files:
+        for f in r["files"] or [outdir / n for n in r["outputs"]]:
+            if f in made_by:
                 raise FileError(f"cannot write {f}: both {made_by[f]} and {p} would write it "
                                 "(rename one of them)")
             made_by[f] = p
         files.update(r["files"])
+    entries = {p.stem: (_entry(k, r) if c is None else cache["problems"][p.stem])
+               for p, k, r, c in zip(paths, keys, results, kept)}
+    whole = key_digest(common, title, formats, keys)
+    key_entry = cache["key"] if all(k is not None for k in kept) else None
+    key_entry = reuse(key_entry, whole, outdir) if key_formats else None
+    if key_entry is None and key_formats:
+        key_files = _key_files(outdir, formats, templates, title, results, anchors)
+        files.update(key_files)
+        key_entry = record(whole, key_files)
+    text = cache_text(entries, key_entry)
+    if files or cache_changed(outdir, text):
+        files[outdir / CACHE_NAME] = text
+    written = _Written(write_files(files, inputs=paths))
+    written.skipped = sum(k is not None for k in kept)
+    return written
+
+
+class _Written(list):
+    """The paths written; ``skipped``: the problems reused unchanged."""
+    skipped = 0
+
+
+_PARTS = frozenset({"title", "md", "tex", "pages", "notes", "warnings", "outputs"})
+
+
+def _reusable(cache, paths, keys, outdir):
+    """Each problem's recorded result when it can be reused unchanged, else None."""
+    kept = []
+    for p, k in zip(paths, keys):
+        entry = reuse(cache["problems"].get(p.stem), k, outdir)
+        if entry is not None and not _PARTS.issubset(entry):
+            entry = None                # a record of another layout: built again
+        kept.append(None if entry is None else dict(entry, files={}, stem=p.stem))
+    return kept
+
+
+def _entry(key, r):
+    """A freshly built problem's record (its outputs' hashes and key parts)."""
+    return record(key, r["files"], title=r["title"], md=r["md"], tex=r["tex"],
+                  pages=r["pages"], notes=r["notes"], warnings=r["warnings"])
+
+
+def _key_files(outdir, formats, templates, title, results, anchors):
+    """``{path: data}`` of the combined key (Markdown, LaTeX, PDF)."""
+    files = {}
     if "md" in formats:
         files[outdir / f"{KEY_NAME}.md"] = render_template(
             templates, "key.md.j2", title=title,
@@ -198,4 +269,4 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
             files[outdir / f"{KEY_NAME}.tex"] = tex
         if pdf is not None:
             files[outdir / f"{KEY_NAME}.pdf"] = pdf
-    return write_files(files, inputs=paths)
+    return files
