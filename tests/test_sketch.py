@@ -217,13 +217,13 @@ def _tikz_pictures(tex):
         points = [(label, tuple(float(v) for v in at.split(",")))
                   for at, label in re.findall(r"\\fill \(([-0-9.]+,[-0-9.]+)\) circle[^\n]*\n"
                                               r"\\node\[[^\]]*\] at \([^)]*\) \{([^}]*)\}", body)]
-        out.append({"draws": draws, "points": points})
+        out.append({"draws": draws, "points": points, "body": body})
     return out
 
 
 def _tikz_plots(tex):
     return [pts for pic in _tikz_pictures(tex) for opts, pts in pic["draws"]
-            if "gray!20" not in opts and not opts.startswith("-")]
+            if opts and "gray!20" not in opts and not opts.startswith("-")]
 
 
 def _to_data(panel, pts):
@@ -310,8 +310,11 @@ def test_tikz_curve_is_the_analytic_response(name):
                 sy = TIKZ_HEIGHT / (panel["y1"] - panel["y0"])
                 assert np.abs(exact - y_).max() * sy <= PIXEL
                 checked += len(pts)
-            ticks = [pts for opts, pts in pic["draws"] if opts == "" and len(pts) == 2]
-            xs = sorted(p[0, 0] for p in ticks if p[0, 0] == p[1, 0])
+            (ticks,) = [pts for opts, pts in pic["draws"] if opts == ""]    # one path of marks
+            marks = ticks.reshape(-1, 2, 2)
+            xs = sorted(m[0, 0] for m in marks if m[0, 0] == m[1, 0])
+            labels = re.findall(r"\\pgftext\[top,at=\{\\pgfpoint\{([-0-9.]+)cm\}", pic["body"])
+            assert sorted(float(v) for v in labels) == pytest.approx(xs, abs=1e-9)
             want = [(v - panel["x0"]) / (panel["x1"] - panel["x0"]) * TIKZ_WIDTH
                     for v in panel["xticks"]]
             assert xs == pytest.approx(sorted(want), abs=1e-4)

@@ -22,6 +22,7 @@ import sympy
 from .._lazy import lazy
 from ..model.elements import t
 from ..solution.response import NumericResponse, numeric_exp_terms, sample
+from .texwidth import tex_width
 from .svg import Canvas, Run, axis_ticks, label_runs, nice_ticks, text_width
 
 __all__ = ["CAP", "MAX_CYCLES", "PER_PERIOD", "TOLERANCE", "TIKZ_WIDTH", "TIKZ_HEIGHT",
@@ -452,6 +453,7 @@ def _draw_panel(cv, p, top0, W, ylabel, xlabel):
 
 TIKZ_WIDTH = 11.5    #: cm, the plotting area of a panel in the LaTeX sheet
 TIKZ_HEIGHT = 3.8    #: cm
+PT_PER_CM = 72.27 / 2.54
 TIKZ_DIGITS = 4      #: decimals of a centimetre in a TikZ coordinate (1 micrometre)
 
 
@@ -484,8 +486,12 @@ def tikz_panel(p, width=TIKZ_WIDTH, height=TIKZ_HEIGHT):
                           for r in runs)
         return text + (" -- cycle" if closed and len(runs) == 1 else "")
 
+    # the y axis's label left of its widest tick label (\small: 10/11 of the
+    # 11 pt estimate, which errs on the wide side), 0.12 cm + 3 pt from the axis
+    widest = max([tex_width(s) for s in p["ylabels"]] + [0.0]) * 10 / 11
     return {
         "width": width, "height": height, "title": p["title"],
+        "ylabel_x": f"{-(0.12 + (widest + 3.0) / PT_PER_CM):.{TIKZ_DIGITS}f}",
         "xticks": [(f"{(v - x0) * sx:.{TIKZ_DIGITS}f}", s) for v, s in zip(p["xticks"], p["xlabels"])],
         "yticks": [(f"{(v - y0) * sy:.{TIKZ_DIGITS}f}", s) for v, s in zip(p["yticks"], p["ylabels"])],
         "xexp": p["xexp"], "yexp": p["yexp"],
