@@ -223,3 +223,15 @@ def test_key_is_set_again_when_a_problem_begins_elsewhere(tmp_path):
     path.write_bytes(pdf)
     contents = _page_text(path, 1)
     assert re.search(r"Part 2\s*\.*\s*6", contents)
+
+
+def test_built_sheet_is_the_solved_sheet(src, tmp_path):
+    """build renders a sheet's LaTeX once (its body reused for the key): the
+    same text as `symdyn solve -o p.tex`."""
+    import symdyn
+    from symdyn.presentation.render import render_latex
+    out = tmp_path / "out"
+    build_answer_key(src, out, formats=("tex",))
+    for name in PROBLEMS:
+        sol = symdyn.solve(symdyn.load_problem(str(src / f"{name}.toml")))
+        assert (out / f"{name}.tex").read_text() == render_latex(sol)

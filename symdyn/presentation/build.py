@@ -47,7 +47,8 @@ def _one(args):
     if "md" in formats:
         files.update(render_markdown(sol, str(Path(outdir) / f"{stem}.md"), templates,
                                      ctx=ctx))
-    tex = render_latex(sol, templates, ctx=ctx)
+    body = render_latex(sol, templates, standalone=False, ctx=ctx)    # the key's part
+    tex = render_template(templates, "sheet.tex.j2", s=ctx, standalone=True, body=body)
     if "tex" in formats:
         files[Path(outdir) / f"{stem}.tex"] = tex
     pages = None
@@ -62,7 +63,6 @@ def _one(args):
     part_md = render_template(
         templates, "sheet.md.j2", s=ctx, figures="md" in formats, graph_file=graph_file,
         sketch_files=sketch_files, h="##")
-    body = render_latex(sol, templates, standalone=False, ctx=ctx)
     notes = [f"{stem}: {res.dsolve.message}" for res in sol.outputs.values()
              if res.dsolve is not None and res.dsolve.status != "agreed"]
     return {"stem": stem, "title": ctx["title"], "files": files, "md": part_md, "tex": body,
