@@ -19,7 +19,8 @@ from conftest import solved
 from symdyn.model.elements import t as T_
 from symdyn.model.problem import problem_from_dict
 from symdyn.presentation.render import render_latex
-from symdyn.presentation.sketch import TIKZ_HEIGHT, TIKZ_WIDTH, sketch_data, sketch_svg
+from symdyn.presentation.sketch import sketch_data, sketch_svg
+from symdyn.presentation.sketchtikz import TIKZ_HEIGHT, TIKZ_WIDTH
 from symdyn.presentation.svg import axis_ticks
 from symdyn.solution.response import NumericResponse, sample
 from symdyn.solution.solve import solve

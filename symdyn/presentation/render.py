@@ -15,7 +15,8 @@ from pathlib import Path
 
 from ..errors import RenderError
 from .graphfig import graph_svg
-from .sketch import sketch_svg, tikz_panel
+from .sketch import sketch_svg
+from .sketchtikz import tikz_panel
 from .jsonout import dumps
 from .latex import FILTERS, name_latex, number, ref_latex
 from .sheet import sheet_context
