@@ -262,9 +262,7 @@ def _key_files(outdir, formats, templates, title, results, anchors):
                 problems=[{"title": r["title"]} for r in results],
                 bodies=[r["tex"] for r in results], pages=pages)
         starts = first_pages([r["pages"] for r in results])
-        tex, pdf = key_tex(starts), None
-        if "pdf" in formats:
-            tex, pdf = _key_pdf(key_tex, starts)
+        tex, pdf = _key_pdf(key_tex, starts) if "pdf" in formats else (key_tex(starts), None)
         if "tex" in formats:
             files[outdir / f"{KEY_NAME}.tex"] = tex
         if pdf is not None:
