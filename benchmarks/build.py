@@ -4,8 +4,9 @@ wall times and ratios, and exits 1 when a target is missed.
     python benchmarks/build.py [--rounds N] [--quick-rounds N]
 
 Every timing is a whole process (interpreter start included). The jobs of a
-ratio run side by side, in turn, round after round, after a warm-up round,
-and the median is shown:
+ratio run side by side, in turn, round after round, after a warm-up round;
+the times shown are medians, a ratio is the median of the rounds' ratios
+(each of two runs side by side, so a load that drifts over minutes cancels):
 
 1. the examples' answer key with PDF, ``symdyn build examples --formats
    md,tex,pdf --jobs 1``, next to the same build with ``--formats md``
@@ -72,7 +73,7 @@ def whole_keys(rounds, tmp):
                 times[name].append(took)
         print(f"  round {r}: " + ", ".join(f"{k} {v[-1]:.1f} s" for k, v in times.items()
                                            if r and v), file=sys.stderr)
-    return {k: statistics.median(v) for k, v in times.items()}
+    return times
 
 
 def rebuilds(rounds, tmp):
@@ -94,7 +95,7 @@ def rebuilds(rounds, tmp):
             if r:
                 times[f"{kind}-rebuild"].append(took)
                 times[f"{kind}-solve"].append(solve)
-    return {k: statistics.median(v) for k, v in times.items()}
+    return times
 
 
 def main():
@@ -119,8 +120,9 @@ def main():
     print("| job | time (s) | next to | time (s) | ratio | target |")
     print("|---|---|---|---|---|---|")
     missed = []
-    for job, t, ref, tr, target in rows:
-        ratio = t / tr
+    for job, ts, ref, rs, target in rows:
+        # the median of the rounds' ratios: each round's two runs side by side
+        ratio = statistics.median(a / b for a, b in zip(ts, rs))
         if target is None:
             verdict = "(shown)"
         else:
@@ -128,7 +130,8 @@ def main():
             verdict = f"≤ {target:g}× {'met' if ok else 'MISSED'}"
             if not ok:
                 missed.append(job)
-        print(f"| {job} | {t:.2f} | {ref} | {tr:.2f} | {ratio:.2f}× | {verdict} |")
+        print(f"| {job} | {statistics.median(ts):.2f} | {ref} | {statistics.median(rs):.2f} "
+              f"| {ratio:.2f}× | {verdict} |")
     print(f"\n({os.cpu_count()} processors; whole keys: median of {args.rounds} rounds, "
           f"rebuilds: median of {args.quick_rounds}, each after a warm-up round)")
     if missed:
