@@ -7,13 +7,15 @@ document (Markdown and/or PDF, with a contents list and a summary page)
 plus a sheet per problem, in the problem set's order
 (:mod:`symdyn.presentation.problemset`). With ``audience="student"`` it is
 a problem sheet instead: the students' sheets, in order, and one document
-of them all.
+of them all. A problem unchanged since its outputs were written is not
+solved again (:mod:`symdyn.presentation.buildcache`).
 """
 
 from __future__ import annotations
 
 import functools
 import os
+import re
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -22,6 +24,8 @@ from ..errors import FileError, ProblemError
 from ..interrupt import stop_pool, worker_init, worker_task
 from ..model.problem import load_problem
 from ..solution.solve import solve
+from .buildcache import (CACHE_NAME, cache_text, inputs_digest, key_digest, load_cache,
+                         problem_key, record, reuse, cache_changed)
 from .files import check_folder, check_output, write_files
 from .problemset import problem_set
 from .render import (AUDIENCES, FORMATS, anchor, compile_pdf, figure_names, render_latex,
@@ -50,8 +54,10 @@ def _one(args):
     for w in problem.warnings:      # they stop nothing (the console entry's format)
         print(f"symdyn: warning: {w}", file=sys.stderr)
     sol = solve(problem, method=method)
+    warnings = [str(w) for w in problem.warnings]
     if audience == "student":
-        return _one_student(sol, stem, outdir, formats, templates, number)
+        return dict(_one_student(sol, stem, outdir, formats, templates, number),
+                    warnings=warnings)
     ctx = sheet_context(sol)
     if number is not None:
         ctx = with_number(ctx, number)
@@ -59,11 +65,15 @@ def _one(args):
     if "md" in formats:
         files.update(render_markdown(sol, str(Path(outdir) / f"{stem}.md"), templates,
                                      ctx=ctx, checks=checks))
-    tex = render_latex(sol, templates, ctx=ctx, checks=checks)
+    body = render_latex(sol, templates, standalone=False, ctx=ctx, checks=checks)  # key's part
+    tex = render_template(templates, "sheet.tex.j2", s=ctx, standalone=True, body=body)
     if "tex" in formats:
         files[Path(outdir) / f"{stem}.tex"] = tex
+    pages = None
     if "pdf" in formats:
-        files[Path(outdir) / f"{stem}.pdf"] = compile_pdf(tex, stem)
+        pdf, log = compile_pdf(tex, stem, with_log=True)
+        files[Path(outdir) / f"{stem}.pdf"] = pdf
+        pages = page_count(log)
     if "json" in formats:
         files.update(render_solution(sol, "json", str(Path(outdir) / f"{stem}.json")))
     # the key's part, one heading level down, links to the figures the sheet wrote
@@ -73,12 +83,12 @@ def _one(args):
         templates, "sheet.md.j2", s=ctx, figures="md" in formats, graph_file=graph_file,
         sketch_files=sketch_files, h="##", checks=checks,
         system_file=system_file if Path(outdir) / system_file in files else None)
-    body = render_latex(sol, templates, standalone=False, ctx=ctx, checks=checks)
     notes = [f"{stem}: {res.dsolve.message}" for res in sol.outputs.values()
              if res.dsolve is not None and res.dsolve.status != "agreed"]
     summary = _summary_parts(ctx, templates, formats)
     return {"stem": stem, "title": ctx["title"], "heading": ctx["heading"], "files": files,
-            "md": part_md, "tex": body, "notes": notes, **summary}
+            "md": part_md, "tex": body, "notes": notes, "pages": pages, "warnings": warnings,
+            **summary}
 
 
 def _summary_parts(ctx, templates, formats):
@@ -106,9 +116,12 @@ def _one_student(sol, stem, outdir, formats, templates, number):
                                              ctx=ctx))
     if "tex" in formats:
         files[Path(outdir) / f"{name}.tex"] = render_student_latex(sol, templates, ctx=ctx)
+    pages = None
     if "pdf" in formats:
-        files[Path(outdir) / f"{name}.pdf"] = compile_pdf(
-            render_student_latex(sol, templates, ctx=ctx, pdf=True), name)
+        pdf, log = compile_pdf(render_student_latex(sol, templates, ctx=ctx, pdf=True), name,
+                               with_log=True)
+        files[Path(outdir) / f"{name}.pdf"] = pdf
+        pages = page_count(log)
     if "json" in formats:
         files[Path(outdir) / f"{name}.json"] = student_json(ctx)
     # the combined document shows the figures the sheets wrote beside it
@@ -121,14 +134,58 @@ def _one_student(sol, stem, outdir, formats, templates, number):
                            figure=fig.for_latex(pdf="pdf" in formats) if fig is not None
                            else None)
     return {"stem": stem, "title": ctx["title"], "heading": ctx["heading"], "files": files,
-            "md": part_md, "tex": body, "notes": []}
+            "md": part_md, "tex": body, "notes": [], "pages": pages,
+            "summary_md": None, "summary_tex": None}
 
 
-def job_count(jobs, problems=None):
-    """The worker processes ``jobs`` asks for, at most the processors here
-    (and :data:`MAX_JOBS`), at most one per problem; at least 1."""
-    cap = min(os.cpu_count() or 1, MAX_JOBS)
-    n = max(1, min(int(jobs), cap))
+def page_count(log):
+    """The pages of a PDF, from pdflatex's log ("Output written on ... (N pages")."""
+    m = re.search(r"Output written on .*?\((\d+) pages?", log, flags=re.S)
+    return int(m.group(1)) if m else None
+
+
+def first_pages(pages):
+    """Each problem's first page in the key (numbered from 1 after the
+    contents), from its sheet's page count; None when one is unknown.
+
+    >>> first_pages([3, 5, 2])
+    [1, 4, 9]
+    """
+    if not pages or any(p is None for p in pages):
+        return None
+    return [1 + sum(pages[:i]) for i in range(len(pages))]
+
+
+def _key_pdf(key_tex, starts, name=KEY_NAME):
+    """``(tex, pdf)`` of the answer key: one pdflatex pass with the contents
+    list typeset from ``starts`` (the sheets' page counts); if a problem
+    began on another page than its sheet predicts (the log's
+    ``symdyn-problem-page`` lines), the key is set again with the pages it
+    found (a problem's first page does not depend on the contents list)."""
+    tex = key_tex(starts)
+    pdf, log = compile_pdf(tex, name, with_log=True)
+    found = [int(n) for _, n in sorted(
+        (int(i), n) for i, n in re.findall(r"symdyn-problem-page:(\d+):(\d+)", log))]
+    if starts is not None and found and found != starts:
+        tex = key_tex(found)
+        pdf = compile_pdf(tex, name)
+    return tex, pdf
+
+
+def processors():
+    """The processors this process may run on (its CPU affinity, else the machine's)."""
+    try:
+        return len(os.sched_getaffinity(0)) or 1
+    except (AttributeError, OSError):     # pragma: no cover - not on Linux
+        return os.cpu_count() or 1
+
+
+def job_count(jobs=None, problems=None):
+    """The worker processes ``jobs`` asks for (None: one per processor), at
+    most the processors here (and :data:`MAX_JOBS`), at most one per
+    problem; at least 1."""
+    cap = min(processors(), MAX_JOBS)
+    n = cap if jobs is None else max(1, min(int(jobs), cap))
     return min(n, problems) if problems else n
 
 
@@ -159,8 +216,9 @@ def _solve_all(work, jobs, progress=None):
 
 def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, templates=None,
                      title=None, method="textbook", warn=None, progress=None, audience="key",
-                     checks=True, warning=None):
-    """Solve every problem of ``folder`` into ``outdir``; returns the paths written.
+                     checks=True, warning=None, force=False):
+    """Solve every problem of ``folder`` into ``outdir``; returns the paths written
+    (a list with ``skipped``: the problems reused unchanged).
 
     The problems are read in the problem set's order
     (:func:`~symdyn.presentation.problemset.problem_set`: ``index.toml``,
@@ -169,10 +227,15 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
     with each one-line message of a dsolve route that fell back to the
     textbook one, ``warning`` with each warning about the set's order (a
     file the index does not list); ``progress(done, total, stem)`` as each
-    problem is solved and rendered. ``checks`` False leaves the lines of the
-    checks out of the key; ``audience="student"`` writes the students'
-    problem sheet instead of a key (``STEM-student.*`` and
-    ``problem-sheet.*``).
+    problem is solved and rendered. ``jobs`` None: one per processor.
+    ``checks`` False leaves the lines of the checks out of the key;
+    ``audience="student"`` writes the students' problem sheet instead of a
+    key (``STEM-student.*`` and ``problem-sheet.*``).
+
+    A problem whose file, its number, the formats, the audience, the
+    templates and symdyn are unchanged since its outputs were written, and
+    whose outputs are still there as written, is not solved again
+    (:mod:`~symdyn.presentation.buildcache`; ``force`` solves every problem).
 
     Nothing is written unless every problem is solved and rendered, and no
     output would replace a problem file, a folder or a device, or another
@@ -201,19 +264,69 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
     inputs = paths + ([pset.index] if pset.index is not None else [])
     key_formats = [f for f in formats if f in FORMATS and f != "json"]
     for out in [outdir / f"{p.stem}{suffix}.{f}" for p in paths for f in formats] + \
-            [outdir / f"{combined}.{f}" for f in key_formats]:
+            [outdir / f"{combined}.{f}" for f in key_formats] + [outdir / CACHE_NAME]:
         check_output(out, inputs=inputs)          # refused before anything is solved
+    common = inputs_digest(templates)
+    # what else a problem's outputs depend on: its number, the audience, the checks
+    keys = [problem_key(e.path, common, formats,
+                        f"{method}\0{audience}\0{checks}\0{e.number}")
+            for e in pset.entries]
+    cache = load_cache(outdir) if not force else {"problems": {}, "key": None}
+    kept = _reusable(cache, [e.path for e in pset.entries], keys, outdir, suffix)
     work = [(str(e.path), str(outdir), tuple(formats), templates, method, e.number, audience,
-             checks) for e in pset.entries]
-    results = _solve_all(work, job_count(jobs, len(work)), progress)
+             checks) for e, k in zip(pset.entries, kept) if k is None]
+    fresh = iter(_solve_all(work, job_count(jobs, len(work)), progress))
+    results = [k if k is not None else next(fresh) for k in kept]
+    for k in kept:
+        for w in k["warnings"] if k is not None else ():
+            print(f"symdyn: warning: {w}", file=sys.stderr)
     for r in results:
         for note in r["notes"] if warn is not None else ():
             warn(note)
-    files = _gather(paths, results)
+    files = _gather(paths, results, outdir)
     title = one_line(title or _default_title(folder, pset, student))
-    docs = _combined_documents(results, title, templates, formats, student)
-    files.update({outdir / f"{combined}.{f}": data for f, data in docs.items()})
-    return write_files(files, inputs=inputs)
+    entries = {p.stem + suffix: (_entry(k, r) if c is None else cache["problems"][p.stem + suffix])
+               for p, k, r, c in zip(paths, keys, results, kept)}
+    whole = key_digest(common, title, formats, keys)
+    key_entry = cache["key"] if all(k is not None for k in kept) else None
+    key_entry = reuse(key_entry, whole, outdir) if key_formats else None
+    if key_entry is None and key_formats:
+        key_files = _combined_documents(outdir, results, title, templates, formats, student)
+        files.update(key_files)
+        key_entry = record(whole, key_files)
+    text = cache_text(entries, key_entry)
+    if files or cache_changed(outdir, text):
+        files[outdir / CACHE_NAME] = text
+    written = _Written(write_files(files, inputs=inputs))
+    written.skipped = sum(k is not None for k in kept)
+    return written
+
+
+class _Written(list):
+    """The paths written; ``skipped``: the problems reused unchanged."""
+    skipped = 0
+
+
+_PARTS = frozenset({"title", "heading", "md", "tex", "pages", "notes", "warnings", "outputs",
+                    "summary_md", "summary_tex"})
+
+
+def _reusable(cache, paths, keys, outdir, suffix=""):
+    """Each problem's recorded result when it can be reused unchanged, else None."""
+    kept = []
+    for p, k in zip(paths, keys):
+        entry = reuse(cache["problems"].get(p.stem + suffix), k, outdir)
+        if entry is not None and not _PARTS.issubset(entry):
+            entry = None                # a record of another layout: built again
+        kept.append(None if entry is None else dict(entry, files={}, stem=p.stem))
+    return kept
+
+
+def _entry(key, r):
+    """A freshly built problem's record (its outputs' hashes and key parts)."""
+    return record(key, r["files"], title=r["title"], heading=r["heading"], md=r["md"],
+                  tex=r["tex"], pages=r["pages"], notes=r["notes"], warnings=r["warnings"],
+                  summary_md=r["summary_md"], summary_tex=r["summary_tex"])
 
 
 def _default_title(folder, pset, student):
@@ -224,12 +337,13 @@ def _default_title(folder, pset, student):
                                                 else f"Answer key: {name}")
 
 
-def _gather(paths, results):
-    """Every problem's files in one dict; two problems writing one file are refused."""
+def _gather(paths, results, outdir):
+    """Every problem's files in one dict; two problems writing one file are refused
+    (a reused problem's files are those it recorded)."""
     files, made_by = {}, {}
     for p, r in zip(paths, results):
-        for f in r["files"]:
-            if f in files:
+        for f in r["files"] or [outdir / n for n in r.get("outputs", ())]:
+            if f in made_by:
                 raise FileError(f"cannot write {f}: both {made_by[f]} and {p} would write it "
                                 "(rename one of them)")
             made_by[f] = p
@@ -237,26 +351,31 @@ def _gather(paths, results):
     return files
 
 
-def _combined_documents(results, title, templates, formats, student):
-    """``{format: data}`` of the one document of all problems, in order: the
+def _combined_documents(outdir, results, title, templates, formats, student):
+    """``{path: data}`` of the one document of all problems, in order: the
     answer key (contents, summary page, each problem on a page of its own)
-    or, for students, the problem sheet."""
+    or, for students, the problem sheet (the same without the summary)."""
+    name = STUDENT_NAME if student else KEY_NAME
     problems = [{"title": r["title"], "heading": r["heading"]} for r in results]
     anchors = [anchor(r["heading"]) for r in results]
-    md_name, tex_name = ("problems.md.j2", "problems.tex.j2") if student else \
-        ("key.md.j2", "key.tex.j2")
     summaries_md = [] if student else [r["summary_md"] for r in results]
     summaries_tex = [] if student else [r["summary_tex"] for r in results]
-    docs = {}
+    files = {}
     if "md" in formats:
-        docs["md"] = render_template(templates, md_name, title=title, problems=problems,
-                                     parts=[r["md"] for r in results], anchors=anchors,
-                                     summaries=summaries_md)
+        files[outdir / f"{name}.md"] = render_template(
+            templates, "problems.md.j2" if student else "key.md.j2", title=title,
+            problems=problems, parts=[r["md"] for r in results], anchors=anchors,
+            summaries=summaries_md)
     if "tex" in formats or "pdf" in formats:
-        tex = render_template(templates, tex_name, title=title, problems=problems,
-                              bodies=[r["tex"] for r in results], summaries=summaries_tex)
+        def key_tex(pages):
+            return render_template(templates, "key.tex.j2", title=title, problems=problems,
+                                   bodies=[r["tex"] for r in results], pages=pages,
+                                   summaries=summaries_tex)
+        starts = first_pages([r["pages"] for r in results])
+        tex, pdf = _key_pdf(key_tex, starts, name) if "pdf" in formats else \
+            (key_tex(starts), None)
         if "tex" in formats:
-            docs["tex"] = tex
-        if "pdf" in formats:
-            docs["pdf"] = compile_pdf(tex, STUDENT_NAME if student else KEY_NAME)
-    return docs
+            files[outdir / f"{name}.tex"] = tex
+        if pdf is not None:
+            files[outdir / f"{name}.pdf"] = pdf
+    return files

@@ -18,6 +18,7 @@ from ..errors import DrawError
 from .graphfig import graph_svg
 from .schematic import schematic_svg, schematic_tikz
 from .sketch import sketch_svg
+from .sketchtikz import tikz_panel
 from .jsonout import dumps
 from .latex import FILTERS, name_latex, number, ref_latex
 from .sheet import sheet_context
@@ -94,6 +95,7 @@ def _environment(templates):
     env.filters.update(FILTERS)
     env.filters["fixed"] = lambda x, d=3: f"{float(x):.{d}f}"
     env.filters["coord"] = lambda x: f"{float(x):.6g}"
+    env.filters["tikz_panel"] = tikz_panel      # a sketch's panel in its picture's cm
     env.filters["point"] = lambda p: f"({float(p[0]):.3f},{float(p[1]):.3f})"
     return env
 
@@ -257,7 +259,7 @@ def render_student_latex(sol, templates=None, standalone=True, ctx=None, figure=
 
 
 def compile_pdf(tex, name="sheet", *, with_log=False):
-    """Compile LaTeX to PDF bytes with latexmk (pdflatex); deterministic.
+    """Compile LaTeX to PDF bytes with pdflatex; deterministic.
 
     TeX runs sandboxed and time-limited (:mod:`symdyn.presentation.texrun`); ``name`` is
     kept for compatibility and does not reach TeX. With ``with_log`` returns

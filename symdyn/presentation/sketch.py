@@ -1,6 +1,7 @@
 """The response sketch: its samples and marks (:func:`sketch_data`, drawn
 the same by the SVG beside the Markdown sheet and by the LaTeX template's
-TikZ) and its SVG drawing (:func:`sketch_svg`).
+TikZ, :mod:`symdyn.presentation.sketchtikz`) and its SVG drawing
+(:func:`sketch_svg`).
 
 The curve is sampled adaptively: an interval of the polyline is split
 while the response, evaluated at its quarter points, departs from the
@@ -447,3 +448,4 @@ def _draw_panel(cv, p, top0, W, ylabel, xlabel):
         dx, dy, anchor, valign = ANCHORS[m["pos"]]
         cv.text(x + dx, y + dy, label_runs(LABELS[m["label"]]), size=9, anchor=anchor,
                 valign=valign)
+
