@@ -186,7 +186,8 @@ def test_pdf_key_one_pass_contents_every_problem_deterministic(src, tmp_path, mo
     assert passes == [(name, 1) for name in PROBLEMS] + [("answer-key", 1)]
     key = out / "answer-key.pdf"
     sheets = [_pages(out / f"{name}.pdf") for name in PROBLEMS]
-    assert _pages(key) == sum(sheets) + 1              # one page of title and contents
+    front = _pages(key) - sum(sheets)       # title and contents, then the summary page
+    assert front == 2
     contents = _page_text(key, 1)
     assert "Contents" in contents
     starts = first_pages(sheets)
@@ -196,8 +197,8 @@ def test_pdf_key_one_pass_contents_every_problem_deterministic(src, tmp_path, mo
         head = title[:30]
         line = next(ln for ln in contents.splitlines() if head in ln)
         assert line.rstrip().endswith(str(start)), line
-        # the heading is on that page: PDF page = contents page + start
-        assert head in " ".join(_page_text(key, 1 + start).split())
+        # the heading is on that page: PDF page = the front pages + start
+        assert head in " ".join(_page_text(key, front + start).split())
     for name in [*PROBLEMS, "answer-key"]:
         assert pdf_digest((out / f"{name}.pdf").read_bytes()) == \
             tex_digest((out / f"{name}.tex").read_text())
@@ -216,7 +217,7 @@ def test_key_is_set_again_when_a_problem_begins_elsewhere(tmp_path):
 
     def key_tex(pages):
         return render_template(None, "key.tex.j2", title="T", problems=[
-            {"title": f"Part {i}"} for i in range(3)], bodies=bodies, pages=pages)
+            {"title": f"Part {i}", "heading": f"Part {i}"} for i in range(3)], bodies=bodies, pages=pages)
     tex, pdf = build._key_pdf(key_tex, [1, 2, 3])            # really 1, 3, 6
     assert "{Part 1}{3}" in tex and "{Part 2}{6}" in tex
     path = tmp_path / "k.pdf"

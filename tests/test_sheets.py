@@ -378,7 +378,7 @@ def test_the_students_problem_sheet_has_no_summary_and_no_answers(tmp_path):
     folder = _set(tmp_path)
     out = tmp_path / "students"
     written = build_answer_key(folder, out, formats=("md", "json"), audience="student")
-    names = sorted(Path(p).name for p in written)
+    names = sorted(Path(p).name for p in written if Path(p).name != ".symdyn-build.json")
     assert names == ["p1-student.json", "p1-student.md", "p2-student.json", "p2-student.md",
                      "problem-sheet.md"]
     md = (out / "problem-sheet.md").read_text()

@@ -54,7 +54,7 @@ def first_error(log):
 
 
 _RERUN = re.compile(r"Rerun to get|Label\(s\) may have changed|There were undefined references|"
-                    r"Rerun LaTeX|Please rerun LaTeX")
+                    r"Rerun LaTeX|Please rerun LaTeX|No file [^\n]*\.toc\.")
 
 
 def needs_rerun(log):
@@ -62,6 +62,8 @@ def needs_rerun(log):
     contents list not yet resolved).
 
     >>> needs_rerun("LaTeX Warning: Label(s) may have changed. Rerun to get cross-references right.")
+    True
+    >>> needs_rerun("No file texput.toc.")         # a first pass over \\tableofcontents
     True
     >>> needs_rerun("Output written on sheet.pdf (2 pages, 1000 bytes).")
     False
