@@ -14,6 +14,7 @@ import sympy
 from ..model.elements import Passive, TwoPort, t
 from .equations import LinearForm, build_equations
 from .determinant import Budget, sparse_det
+from .dimcheck import assert_dimensions
 from .equivalents import equivalent_elements
 from ..errors import LimitError, ProblemError
 from .graph import build_graph
@@ -162,7 +163,7 @@ def analyze(problem, outputs=None):
             if ode.lhs_poly and ode.lhs_poly.rem(s) == 0:
                 ode = ode.without_integrator()
         outs[name] = OutputAnalysis(name, form, disp, ode, oeq, elname)
-    return Analysis(problem, lg, se, system, ss, outs, numeric, default)
+    return assert_dimensions(Analysis(problem, lg, se, system, ss, outs, numeric, default))
 
 
 #: The symbolic elimination of a problem with numbers for every parameter

@@ -32,6 +32,8 @@ from .elements import Passive, Source
 from ..errors import ExpressionError, ProblemError, ProblemErrors
 from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
 from .locator import Locator
+from .dimensions import dimension_faults
+from .units import is_quantity, parse_quantity
 from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, out_of_range, tree_size
 from .usage import output_hint, typed_decimals, unused_parameters
 from .elements_reader import (IDENT, INPUT_SHAPES, RESERVED_NAMES, ElementReading, nearest, reserved_name)
@@ -73,6 +75,11 @@ class Problem:
     #: the parameters the author typed as decimals (``0.003``), as typed: the
     #: sheet prints their numbers as decimals too, not as fractions
     decimals: dict = field(default_factory=dict)
+    #: ``{(element or None, key): Quantity}`` of the values typed with a unit
+    #: (``"5 kg"``): as typed, in SI, and the unit's dimension
+    units: dict = field(default_factory=dict, repr=False)
+    #: ``{parameter: expression}`` as the file gives them (before values are put in)
+    expressions: dict = field(default_factory=dict, repr=False)
 
     @property
     def sources(self):
@@ -113,6 +120,7 @@ class _ProblemReader(ElementReading):
         self.faults = 0         # every fault found; the first MAX_FAULTS are kept
         self._subs = {}         # parameter symbol -> value
         self.skipped = False    # values left unread once MAX_FAULTS faults were found
+        self.units = {}         # (element, key) -> Quantity of a value typed with a unit
 
     def fail(self, message, *, element=None, key=None, line=None, hint=None):
         self.faults += 1
@@ -148,6 +156,10 @@ class _ProblemReader(ElementReading):
                 self.skipped = True
                 return None
             try:
+                if is_quantity(raw) and not allow_t:       # "5 kg": a value with a unit
+                    q = parse_quantity(raw)
+                    self.units[(element, key)] = q
+                    return q.value
                 return parse_expression(raw, self.symbols, allow_t=allow_t)
             except ExpressionError as exc:
                 self.fail(f"cannot read {raw!r}: {exc.message}", element=element, key=key,
@@ -224,6 +236,21 @@ class _ProblemReader(ElementReading):
         elements = self._check_nodes(elements, raw_elements)
         initial = self._initial(d.get("initial", {}), elements)
         outputs, t_end = self._solve(d.get("solve", {}), elements)
+        if not self.errors:
+            problem = Problem(
+                title=title, statement=statement, elements=tuple(elements),
+                symbols=dict(self.symbols), values=values, initial=initial,
+                outputs=tuple(outputs), t_end=t_end, file=self.file,
+                parameter_order=tuple(params), text=self.text,
+                decimals=typed_decimals(params, values),
+                warnings=tuple(unused_parameters(
+                    params, self.symbols, self._param_exprs, elements, initial, t_end,
+                    self.file, lambda name: self.loc.key("parameters", name))),
+                units=dict(self.units), expressions=dict(self._param_exprs))
+            for fault in dimension_faults(problem):     # a unit that does not fit its role
+                line = self.loc.key(*fault.key.split(".", 1)) if fault.element is None else \
+                    self._element_line(elements, fault.element, fault.key)
+                self.fail(fault.message, element=fault.element, key=fault.key, line=line)
         if self.errors:
             if len(self.errors) == 1:
                 raise self.errors[0]
@@ -232,15 +259,13 @@ class _ProblemReader(ElementReading):
                 errors.append(ProblemError(f"only the first {MAX_FAULTS} faults are listed",
                                            file=self.file))
             raise ProblemErrors(errors, file=self.file)
-        return Problem(title=title, statement=statement, elements=tuple(elements),
-                       symbols=dict(self.symbols), values=values, initial=initial,
-                       outputs=tuple(outputs), t_end=t_end, file=self.file,
-                       parameter_order=tuple(params), text=self.text,
-                       decimals=typed_decimals(params, values),
-                       warnings=tuple(unused_parameters(
-                           params, self.symbols, self._param_exprs, elements, initial, t_end,
-                           self.file, lambda name: self.loc.key("parameters", name))))
+        return problem
 
+
+    def _element_line(self, elements, name, key):
+        index = next((i for i, e in enumerate(self.data.get("element", []))
+                      if isinstance(e, dict) and e.get("name") == name), None)
+        return self.loc.element(index, key) if index is not None else None
 
     def _symbols(self, params, raw_elements):
         """Every declared name becomes a plain symbol (never a built-in meaning)."""
