@@ -185,11 +185,13 @@ WRONG_ODES = [
 def test_wrong_odes(key, output, text, kinds, term):
     verdict = check_ode(PROBLEMS[key], output, text)
     assert not verdict.correct
-    assert sorted(f.kind for f in verdict.findings) == sorted(kinds), verdict.text()
-    assert verdict.findings[0].term == term
+    # the dimension findings come first (tests/test_dimensions.py); the algebra's follow
+    algebra = [f for f in verdict.findings if f.kind != "dimension"]
+    assert sorted(f.kind for f in algebra) == sorted(kinds), verdict.text()
+    assert algebra[0].term == term
     assert all(f.kind in FINDING_KINDS and f.message for f in verdict.findings)
     lines = verdict.text().splitlines()
-    assert lines[0].startswith("incorrect: ") and len(lines) == 1 + len(kinds)
+    assert lines[0].startswith("incorrect: ") and len(lines) == 1 + len(verdict.findings)
 
 
 def test_catalogue_size():
@@ -347,7 +349,8 @@ WRONG_RESPONSES = [
 @pytest.mark.parametrize("key, output, text, kinds", WRONG_RESPONSES)
 def test_wrong_responses(key, output, text, kinds):
     verdict = check_response(PROBLEMS[key], output, text)
-    assert sorted(f.kind for f in verdict.findings) == sorted(kinds), verdict.text()
+    algebra = [f for f in verdict.findings if f.kind != "dimension"]    # (test_dimensions.py)
+    assert sorted(f.kind for f in algebra) == sorted(kinds), verdict.text()
 
 
 def test_response_findings_say_the_values():
@@ -355,14 +358,16 @@ def test_response_findings_say_the_values():
     assert (f.term, f.expected, f.given) == ("v_M(0+)", "0", "10")
     (f,) = check_response(PROBLEMS["P1"], "v_M", "5 - 5*exp(-2*t)").findings
     assert "time constant 5/2" in f.message and "time constant 1/2" in f.message
-    (f,) = check_response(PROBLEMS["P5"], "Omega_J", "T/J*(1 - exp(-b1*t/J))").findings
+    d, f = check_response(PROBLEMS["P5"], "Omega_J", "T/J*(1 - exp(-b1*t/J))").findings
     assert (f.expected, f.given) == ("T/b1", "T/J")
+    assert (d.kind, d.expected, d.given) == ("dimension", "1/s", "1/s²")    # N·m/(kg·m²)
 
 
 def test_response_symbolic_formula_wrong_numbers_right():
     # M = 5, b = 2, F = 10: F/b = 5 = M, so 'M' has the right value, not the right formula
     verdict = check_response(PROBLEMS["P1"], "v_M", "M*(1 - exp(-b*t/M))")
-    assert [f.kind for f in verdict.findings][0] == "symbolic"
+    # a mass is no velocity: the dimension finding first, then the algebra's
+    assert [f.kind for f in verdict.findings][:2] == ["dimension", "symbolic"]
 
 
 @pytest.mark.parametrize("text", ["5 - 5*exp(", "v_M' = 3", "x_M(t) = 2"])

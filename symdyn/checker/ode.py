@@ -38,6 +38,7 @@ from ..errors import ExpressionError, SolveError, SymdynError
 from ..parsing.bounds import input_cost
 from ..parsing.expressions import TIME, linear_terms, parse_ode
 from ..solution.response import exp_poly_terms
+from .dimensions import dimension_findings, with_dimension_findings
 from .response import RESPONSE_TOLERANCE, check_response
 from .verdict import (FINDING_KINDS, Finding, Verdict, Vocabulary, as_number, as_text,
                       check_numbers, read_answer, same_function, unknown_findings, vocabulary)
@@ -193,6 +194,7 @@ def check_ode(problem, output, text):
         return Verdict(output, "ode", unknown_findings(unknown, vocab))
     expr = expr.xreplace(vocab.definitions)
     check_numbers(expr, problem, "the ODE")
+    dimensions = dimension_findings(problem, vocab, expr)     # reported first, by term
     try:
         terms = linear_terms(expr, vocab.functions)
     except ExpressionError:
@@ -200,7 +202,7 @@ def check_ode(problem, output, text):
             "not_linear", f"Your equation is not linear: in an ODE of a lumped linear system, "
             f"{output}, its derivatives and the inputs are each multiplied by a constant and "
             "added, never multiplied together or put inside a function.")])
-    return _compare_ode(problem, vocab, terms, expr)
+    return with_dimension_findings(dimensions, _compare_ode(problem, vocab, terms, expr))
 
 
 def _compare_ode(problem, vocab, terms, expr):

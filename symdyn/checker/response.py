@@ -28,6 +28,7 @@ from ..parsing.expressions import (KNOWN_FUNCTIONS, TIME, UnknownNameError, line
                                    parse_expression, parse_ode)
 from ..solution.response import NumericResponse, exp_poly_terms
 from ..solution.solve import solve
+from .dimensions import response_dimension_findings
 from .verdict import (Finding, Verdict, as_number, as_text, check_numbers, read_answer,
                       same_function, unknown_findings, vocabulary)
 
@@ -84,8 +85,9 @@ def check_response(problem, output, text):
     y = y.xreplace({} if "e" in vocab.symbols else {e: sympy.E}).xreplace(vocab.definitions)
     y = y.xreplace({sympy.Heaviside(t): sympy.S.One, sympy.DiracDelta(t): sympy.S.Zero})
     check_numbers(y, problem, "the response")
+    dimensions = response_dimension_findings(problem, output, y)     # reported first, by term
     res = solve(problem, outputs=[output]).output(output)
-    return Verdict(output, "response", _compare_response(problem, output, y, res))
+    return Verdict(output, "response", dimensions + _compare_response(problem, output, y, res))
 
 
 def _solved_for(expr, output, text):

@@ -33,6 +33,7 @@ __all__ = ["Finding", "Verdict", "FINDING_KINDS", "Vocabulary", "vocabulary", "u
 t = TIME
 #: Every finding kind, in words.
 FINDING_KINDS = {
+    "dimension": "a term has a dimension the others do not have",
     "order": "the ODE has the wrong order",
     "missing_term": "a term of the right ODE is missing",
     "extra_term": "a term is there that the right ODE does not have",

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 from itertools import islice
 
-import sympy
 
 from ..model.dimensions import UNKNOWN, DimensionMismatch, readable, symbol_dimensions
 

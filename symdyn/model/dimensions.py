@@ -310,7 +310,9 @@ class Dimensions:
         if e.is_Number or e.is_NumberSymbol or e is sympy.I:
             if e == 0:
                 return UNKNOWN            # zero has every dimension
-            return DIMENSIONLESS if self.numbers or e.is_NumberSymbol else UNKNOWN
+            # a sign is no value; other numbers may stand for a parameter's value
+            known = self.numbers or e.is_NumberSymbol or e in (1, -1)
+            return DIMENSIONLESS if known else UNKNOWN
         if e.is_Symbol:
             if e in extra:
                 return extra[e]
@@ -365,6 +367,8 @@ class Dimensions:
         return UNKNOWN
 
     def _dimensionless(self, arg, d, whole):
+        if not self.numbers and self.time is not None and arg.free_symbols <= {self.time}:
+            return      # exp(-2*t) with numbers: the 2 stands for a rate in 1/s
         if d is not UNKNOWN and not d.dimensionless:
             raise DimensionMismatch(whole, [(arg, d)], what="argument of")
 
@@ -565,6 +569,35 @@ def _number_fits(role):
     return role.dim.dimensionless
 
 
+def _expression_faults(problem, roles, known, words, by_name):
+    """A value that is an expression in parameters typed with units
+    (``3*E*I/L^3``), whose dimension is not its role's."""
+    typed = {by_name[k.split(".", 1)[1]] for (el, k) in problem.units
+             if el is None and k.startswith("parameters.") and k.split(".", 1)[1] in by_name}
+    if not typed:
+        return []
+    dims = symbol_dimensions(problem)
+    checks = [(r.expr, r.dim, r.words, r.element, r.key, None) for r in roles]
+    checks += [(e, known[by_name[n]], words[by_name[n]], None, f"parameters.{n}", n)
+               for n, e in problem.expressions.items() if n in by_name and by_name[n] in known]
+    out = []
+    for e, want, why, element, key, name in checks:
+        if not isinstance(e, sympy.Basic) or not (e.free_symbols & typed) \
+                or e.free_symbols - set(dims.symbols):
+            continue
+        try:
+            got = dims.of(e)
+        except DimensionMismatch as exc:
+            out.append(DimensionFault(f"the value {e} mixes dimensions: {exc}", element, key))
+            continue
+        if got is not UNKNOWN and got != want:
+            who = f"{name} = {e}" if name else f"the value {e}"
+            out.append(DimensionFault(f"{who} has dimension {readable(got)} (from the units of "
+                                      f"its parameters), but it is {why}, of dimension "
+                                      f"{readable(want)}", element, key))
+    return out
+
+
 @dataclass(frozen=True)
 class DimensionFault:
     """A value whose unit does not fit its role (a mass typed in m)."""
@@ -604,8 +637,16 @@ def dimension_faults(problem):
                 f"{name} = {q.text!r} is {why}: a rate in Hz (cycles per second) is "
                 "ambiguous; give it in 1/s", element, key))
         elif want is not None and q.dimension != want:
+            if key.startswith("initial."):
+                faults.append(DimensionFault(
+                    f"the unit {q.unit!r} of the initial value {name} = {q.text!r} has "
+                    f"dimension {readable(q.dimension)}, but {name} has dimension "
+                    f"{readable(want)}", element, key))
+                continue
             faults.append(DimensionFault(
                 f"the unit {q.unit!r} of {name} = {q.text!r} has dimension "
                 f"{readable(q.dimension)}, but {name} is {why}, of dimension {readable(want)}",
                 element, key))
+    if not faults:
+        faults += _expression_faults(problem, roles, known, words, by_name)
     return faults
