@@ -650,3 +650,43 @@ def dimension_faults(problem):
     if not faults:
         faults += _expression_faults(problem, roles, known, words, by_name)
     return faults
+
+
+def variable_unit(problem, name):
+    """The SI unit a variable is printed in (its domain's: ``"m/s"``, ``"rad/s"``,
+    ``"N m"``), or ``""`` for a name that is no variable of the problem."""
+    for el in problem.elements:
+        if isinstance(el, TwoPort):
+            for k, d in enumerate(el.domains or (), start=1):
+                if d is not None and name in el.port_variables(k):
+                    return d.through_unit if name == el.port_variables(k)[0] else d.across_unit
+            continue
+        d = el.domain
+        if name == el.through or (isinstance(el, Source) and name == el.name
+                                  and el.role == Role.THROUGH_SOURCE):
+            return d.through_unit
+        if name == el.across or (isinstance(el, Source) and name == el.name):
+            return d.across_unit
+        if d.displacement and name == f"{d.displacement}_{el.name}":
+            return d.displacement_unit
+    return ""
+
+
+def given_values(problem):
+    """The values the problem gives, for the JSON result: ``[{"name", "what",
+    "value" (SI, exact), "unit" (SI, readable; "" when its dimension is not
+    known), "typed" (as the author typed it with a unit, or None)}]``."""
+    dims = symbol_dimensions(problem)
+    rows = []
+    for name in problem.parameter_order:
+        if name not in problem.values:
+            continue
+        q = problem.units.get((None, f"parameters.{name}"))
+        d = dims.symbols.get(problem.symbols.get(name))
+        rows.append({"name": name, "what": "parameter", "value": sympy.sstr(problem.values[name]),
+                     "unit": "" if d is None else readable(d), "typed": q.text if q else None})
+    for var, val in problem.initial.items():
+        q = problem.units.get((None, f"initial.{var}"))
+        rows.append({"name": var, "what": "initial", "value": sympy.sstr(val),
+                     "unit": variable_unit(problem, var), "typed": q.text if q else None})
+    return rows

@@ -280,7 +280,7 @@ class _ProblemReader(ElementReading):
                           line=self.loc.key("parameters", name))
                 continue
             positive = not (isinstance(val, (int, float)) and not isinstance(val, bool)
-                            and val <= 0)
+                            and val <= 0) and not (is_quantity(val) and val.strip()[0] in "-0")
             self.symbols[name] = sympy.Symbol(name, positive=True) if positive else \
                 sympy.Symbol(name, real=True)
         for e in raw_elements:

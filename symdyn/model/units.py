@@ -70,6 +70,7 @@ class Quantity:
     dimension: Dim
     unit: str
     cycles: bool = False
+    number: str = ""        # the number as typed ("0.02", "1/3")
 
 
 def is_quantity(text):
@@ -204,4 +205,5 @@ def parse_quantity(text):
         num /= int(m["den"])
     clean = _clean_unit(unit, text.strip())
     factor, dim, cycles = _unit_factor(clean, text.strip())
-    return Quantity(text.strip(), num * factor, dim, unit.strip(), cycles)
+    typed = m["num"] + (f"/{m['den']}" if m["den"] is not None else "")
+    return Quantity(text.strip(), num * factor, dim, unit.strip(), cycles, typed)

@@ -7,6 +7,7 @@ import json
 import sympy
 
 from ..derivation.operators import coefficients, s_degree
+from ..model.dimensions import given_values, variable_unit
 from ..solution.response import NumericResponse
 from .sketch import sketch_data
 
@@ -83,7 +84,15 @@ def _key_figures(fig):
     return out
 
 
-def _extended(res, coefficients_of):
+def _figure_units(unit):
+    """The SI unit of each key figure (the output's for its values)."""
+    return {"time_constants": "s", "wn": "rad/s", "wd": "rad/s", "zeta": "", "decrement": "",
+            "initial_value": unit, "final_value": unit, "peak_value": unit, "peak_time": "s",
+            "overshoot": "%", "rise_time": "s", "settling_time": "s", "settling_estimate": "s",
+            "t_end": "s"}
+
+
+def _extended(res, coefficients_of, unit=""):
     """The per-output fields the sheet shows (DESIGN §6): key figures, the
     values at 0- and 0+, transfer functions, checks and the sketch drawn."""
     sketch = None
@@ -92,6 +101,7 @@ def _extended(res, coefficients_of):
         sketch = {"t": data["t"], "y": data["y"], "t_end": data["t_end"]}
     return {
         "key_figures": _key_figures(res.figures),
+        "key_figure_units": None if res.figures is None else _figure_units(unit),
         "initial_values": {"0-": [sympy.sstr(v) for v in res.initial_before],
                            "0+": [sympy.sstr(v) for v in res.initial]},
         "transfer_functions": [
@@ -126,11 +136,12 @@ def to_json(solution):
 
         lhs = coefficients_of(ode.lhs_poly)
         rhs = {u: coefficients_of(p) for u, p in ode.rhs_poly.items()}
-        outs.append({"variable": name, "ode": {"lhs": lhs, "rhs": rhs},
+        outs.append({"variable": name, "unit": variable_unit(solution.problem, name),
+                     "ode": {"lhs": lhs, "rhs": rhs},
                      "ode_form": "numeric" if an.numeric_elimination else "symbolic",
                      "response": _str(res.response),
                      "response_symbolic": _str(res.response_symbolic),
-                     **_extended(res, coefficients_of)})
+                     **_extended(res, coefficients_of, variable_unit(solution.problem, name))})
     ss = an.state_space
 
     def mat(M):
@@ -146,6 +157,7 @@ def to_json(solution):
         "outputs": outs,
         "state_space": {"states": list(ss.states), "inputs": list(ss.inputs),
                         "A": mat(ss.A), "B": mat(ss.B), "E": mat(ss.E)},
+        "given": given_values(solution.problem),
     }
 
 

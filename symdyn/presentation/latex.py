@@ -17,6 +17,8 @@ that print a sheet's formulas with it, displays broken to fit the page
 
 from __future__ import annotations
 
+import re
+
 import sympy
 
 from .pagefit import (QUAD, ROW_WIDTH, SIDE_WIDTH, TOO_LONG, TOO_LONG_INLINE, aligned, fit_lines,
@@ -139,6 +141,47 @@ def given_latex(v):
     if v.is_Rational and v != 0 and (abs(v) >= 10 ** 6 or abs(v) < sympy.Rational(1, 10 ** 4)):
         return number(v, 6)
     return latex(v)
+
+
+_UNIT_NAMES = {"µ": "\\mu ", "μ": "\\mu ", "Ω": "\\Omega", "°": "^{\\circ}"}
+
+
+def unit_latex(unit):
+    """A unit as typed (``"N*s/m"``, ``"kg*m^2"``, ``"uF"``, ``"m/s"``) in upright
+    LaTeX: ``\\mathrm{N\\cdot s/m}``, ``\\mathrm{kg\\cdot m^{2}}``, ``\\mathrm{\\mu F}``.
+
+    >>> unit_latex("kg*m^2")
+    '\\mathrm{kg\\cdot m^{2}}'
+    """
+    out = []
+    for tok in re.findall(r"[A-Za-zµμΩ°]+|\^\s*\(?\s*[+-]?\d+\s*\)?|[*·/()]|\d+|\s+", unit):
+        if tok[0] == "^":
+            out.append("^{" + re.sub(r"[\s()]", "", tok[1:]) + "}")
+        elif tok in ("*", "·") or tok.isspace():
+            if out and out[-1] != "\\cdot ":
+                out.append("\\cdot ")
+        elif tok[0].isalpha() or tok[0] in "µμΩ°":
+            if len(tok) > 1 and tok[0] in "uµμ" and tok[1:] in ("F", "H", "m", "s", "A", "V", "W",
+                                                                "g", "L", "Pa", "N"):
+                tok = "\\mu " + tok[1:]
+            if tok.endswith("ohm") and len(tok) <= 4:
+                tok = tok[:-3] + "Ω"
+            out.append("".join(_UNIT_NAMES.get(c, c) for c in tok))
+        else:
+            out.append(tok)
+    return "\\mathrm{" + "".join(out).strip() + "}"
+
+
+def quantity_latex(q):
+    """A value as the author typed it, with its unit: ``5\\ \\mathrm{kg}``."""
+    num = q.number
+    m = re.fullmatch(r"([+-]?[0-9.]+)[eE]([+-]?[0-9]+)", num)
+    if m:
+        num = f"{m.group(1)} \\times 10^{{{int(m.group(2))}}}"
+    elif "/" in num:
+        a, b = num.split("/")
+        num = f"{'-' if a.startswith('-') else ''}\\frac{{{a.lstrip('+-')}}}{{{b}}}"
+    return f"{num}\\ {unit_latex(q.unit)}"
 
 
 def matrix_latex(M):
@@ -274,4 +317,4 @@ FILTERS = {"latex": fitted_latex, "name": ref_latex, "sub": sub_latex, "dot": do
            "number": number, "given": given_latex, "matrix": matrix_latex,
            "vector": vector_latex, "terms": terms_latex, "root": root_latex,
            "ode_lines": ode_lines, "char_eq": char_eq_lines, "response_lines": response_lines,
-           "transfer_lines": transfer_lines}
+           "transfer_lines": transfer_lines, "unit": unit_latex, "quantity": quantity_latex}

@@ -41,14 +41,16 @@ def _given(problem):
             typed = problem.decimals.get(name)
             value = sympy.Float(typed, max(4, len(typed.lstrip("+-0.").split("e")[0])))\
                 if typed else problem.values[name]
-            rows.append({"name": name, "what": "parameter", "value": value})
+            rows.append({"name": name, "what": "parameter", "value": value,
+                         "typed": problem.units.get((None, f"parameters.{name}"))})
     for el in problem.elements:
         if isinstance(el, Source):
             inp = el.input
             rows.append({"name": el.name, "what": "input", "shape": inp.shape,
                          "amplitude": inp.amplitude, "smooth": inp.smooth_part()})
     for var, val in problem.initial.items():
-        rows.append({"name": var, "what": "initial", "value": val})
+        rows.append({"name": var, "what": "initial", "value": val,
+                     "typed": problem.units.get((None, f"initial.{var}"))})
     return rows
 
 
@@ -285,7 +287,8 @@ def _output(sol, res):
     if res.symbolic is not None and res.solution is not None:
         d["symbolic"] = res.response_symbolic
     if res.figures:
-        d["figures"] = _figure_rows(res.figures)
+        d["figures"] = [dict(r, unit=d["unit"]) if r["key"] in ("initial", "final", "peak")
+                        else r for r in _figure_rows(res.figures)]     # in the output's SI unit
         d["classification"] = res.figures.classification
         d["sketch"] = sketch_data(res)
     return d
