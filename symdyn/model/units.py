@@ -55,6 +55,7 @@ _MAX_DEPTH = 3
 _NUMBER = r"[+-]?(?:[0-9]{1,100}\.?[0-9]{0,100}|\.[0-9]{1,100})(?:[eE][+-]?[0-9]{1,3})?"
 _QUANTITY = re.compile(rf"\s*(?P<num>{_NUMBER})(?:/(?P<den>[0-9]{{1,30}}))?"
                        rf"(?:\s*(?P<unit>[A-Za-zµμΩ°].*?)|\s+(?P<inv>1\s*/.*?))\s*", re.S)
+_PLAIN = re.compile(rf"\s*{_NUMBER}\s*")
 _UNIT_TOKEN = re.compile(r"\s*(?:(?P<name>[A-Za-zµμΩ°]+)|(?P<op>[*·/()])|"
                          r"(?P<pow>\^\s*\(?\s*(?P<exp>[+-]?[0-9]{1,2})\s*\)?)|(?P<one>1))")
 
@@ -75,7 +76,8 @@ class Quantity:
 
 def is_quantity(text):
     """True when ``text`` is a number followed by a unit (the rule above)."""
-    return isinstance(text, str) and _QUANTITY.fullmatch(text) is not None
+    return isinstance(text, str) and _QUANTITY.fullmatch(text) is not None \
+        and _PLAIN.fullmatch(text) is None
 
 
 def _clean_unit(unit, text):
@@ -195,7 +197,7 @@ def parse_quantity(text):
     if not isinstance(text, str):
         return None
     m = _QUANTITY.fullmatch(text)
-    if m is None:
+    if m is None or _PLAIN.fullmatch(text):       # "-2.5e3" is a number, not -2.5 "e3"
         return None
     unit = m["unit"] if m["unit"] is not None else m["inv"]
     num = sympy.Rational(m["num"])
