@@ -103,11 +103,23 @@ def _inner(dims, exc, where):
                    "dimension.", term=_student(b), expected=readable(da), given=readable(db))
 
 
+def _written_numbers(e):
+    """The numbers a student wrote as factors or terms (not exponents, not the
+    order of a derivative)."""
+    if e.is_Number:
+        return [e]
+    if isinstance(e, sympy.Derivative):
+        return _written_numbers(e.expr)
+    if isinstance(e, sympy.Pow):
+        return _written_numbers(e.base)
+    return [n for a in e.args for n in _written_numbers(a)]
+
+
 def _bare_judged(problem, expr):
     """Whether a term with no parameter in it (``x_M''``, ``F``) is judged: not
     when the student writes numbers (``x'' + 3x' + 2x = F`` has M = 1 in
     ``x''``), nor when a parameter the student does not write has the value 1."""
-    if any(n not in (1, -1) for n in expr.atoms(sympy.Number)):
+    if any(n not in (1, -1) for n in _written_numbers(expr)):
         return False
     written = expr.free_symbols
     return not any(v in (1, -1) and s not in written for s, v in problem.substitutions.items())
