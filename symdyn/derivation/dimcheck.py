@@ -46,7 +46,11 @@ def assert_dimensions(analysis):
     if not dims.numbers:
         return analysis
     for eq in analysis.equations.equations:
-        _check(dims, eq.eq, f"the {eq.kind} equation ({eq.number}) {eq.eq}", problem)
+        try:
+            dims.of(eq.eq)
+        except DimensionMismatch as exc:
+            raise DimensionBug(f"the {eq.kind} equation ({eq.number}) {eq.eq}", exc,
+                               problem) from None
     _state_equations(dims, analysis.state_space, problem)
     for name, out in analysis.outputs.items():
         if analysis.numeric_elimination is None:
@@ -57,13 +61,6 @@ def assert_dimensions(analysis):
             _rows(dims, [(name, int(out.displacement))], [oe.C], [oe.D], [oe.F], analysis.state_space, problem,
                   f"the output equation of {name}")
     return analysis
-
-
-def _check(dims, expr, what, problem):
-    try:
-        dims.of(expr)
-    except DimensionMismatch as exc:
-        raise DimensionBug(what, exc, problem) from None
 
 
 def _state_equations(dims, ss, problem):
@@ -126,23 +123,20 @@ def _ode(dims, ode, name, problem):
 
     def side(poly, var):
         for mono, _c in islice(poly.items(), MAX_POLY_TERMS):
-            k, rest = mono[0], mono[1:]
-            d = var / T ** k
-            for e, gd in zip(rest, gdims):
-                if e:
-                    if gd is UNKNOWN:
-                        d = UNKNOWN
-                        break
-                    d = d * gd ** e
-            if d is not UNKNOWN:
-                seen.append((ode.system.ring({mono: 1}).as_expr(*gens), var, d))
+            powers = [(gd, e) for e, gd in zip(mono[1:], gdims) if e]
+            if any(gd is UNKNOWN for gd, _ in powers):
+                continue
+            d = var.scaled_sum([(T, -mono[0])] + powers)
+            seen.append((mono, var, d))
     side(ode.lhs_poly, y)
     for u, poly in ode.rhs_poly.items():
         ud = dims.variables.get(u)
         if ud is not None and poly:
             side(poly, ud)
+    def shown(mono):
+        return ode.system.ring({mono: 1}).as_expr(*gens)
     for mono, var, d in seen[1:]:
         if d != seen[0][2]:
-            raise DimensionBug(f"the ODE of {name}", f"the term in {mono} has dimension "
-                               f"{readable(d)}, the term in {seen[0][0]} {readable(seen[0][2])}",
-                               problem)
+            raise DimensionBug(f"the ODE of {name}", f"the term in {shown(mono)} has dimension "
+                               f"{readable(d)}, the term in {shown(seen[0][0])} "
+                               f"{readable(seen[0][2])}", problem)

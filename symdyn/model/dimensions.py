@@ -50,10 +50,10 @@ class Dim:
     exps: tuple = (0, 0, 0, 0, 0)
 
     def __init__(self, exps=None, **kw):
-        e = [Fraction(x) for x in (exps or (0,) * len(BASE))]
+        e = list(exps or (0,) * len(BASE))
         for k, v in kw.items():
-            e[BASE.index(k)] = Fraction(v)
-        object.__setattr__(self, "exps", tuple(e))
+            e[BASE.index(k)] = v
+        object.__setattr__(self, "exps", tuple(_exponent(x) for x in e))
 
     @classmethod
     def from_pint(cls, dimensionality):
@@ -73,7 +73,17 @@ class Dim:
         return Dim(tuple(a - b for a, b in zip(self.exps, other.exps)))
 
     def __pow__(self, k):
-        return Dim(tuple(a * Fraction(k) for a in self.exps))
+        k = _exponent(k)
+        return Dim(tuple(a * k for a in self.exps))
+
+    def scaled_sum(self, terms):
+        """``self * prod(d ** e for d, e in terms)``, in one step (for many monomials)."""
+        out = list(self.exps)
+        for d, e in terms:
+            for i, x in enumerate(d.exps):
+                if x:
+                    out[i] += x * e
+        return Dim(out)
 
     @property
     def dimensionless(self):
@@ -84,6 +94,14 @@ class Dim:
 
     def __repr__(self):
         return f"Dim({readable(self)})"
+
+
+def _exponent(x):
+    """An exponent as an int when it is whole, else a Fraction."""
+    if isinstance(x, int):
+        return x
+    f = Fraction(x)
+    return f.numerator if f.denominator == 1 else f
 
 
 DIMENSIONLESS = Dim()
