@@ -73,8 +73,10 @@ def test_expressions_are_no_quantities(text):
 
 @pytest.mark.parametrize("text, match", [
     ("5 kgg", "unknown unit 'kgg'"),
-    ("20 degC", "offset unit"),
-    ("1 mol", "dimension no element has"),
+    ("20 degC", "offset or logarithmic unit"),
+    ("3 dB", "offset or logarithmic unit"),
+    ("1 mol", r"dimension no element has \(substance\)"),
+    ("5 M", "dimension no element has"),      # pint's M is molar
 ])
 def test_bad_units(text, match):
     with pytest.raises(ExpressionError, match=match):
@@ -231,3 +233,19 @@ def test_the_json_has_si_values_units_and_the_typed_text():
     assert out["i_L"]["unit"] == "A" and out["Omega_J2"]["unit"] == "rad/s"
     assert out["i_L"]["key_figure_units"]["final_value"] == "A"
     assert out["i_L"]["key_figure_units"]["settling_time"] == "s"
+
+
+def test_random_unit_text_gives_a_quantity_or_a_clear_error():
+    """Random text from the whitelist's alphabet: pint's surprises (a logarithmic
+    unit, molar M, a malformed product) all become ExpressionError."""
+    import random
+    import string
+    rng = random.Random(7)
+    alphabet = string.ascii_letters + "µΩ°*/^() 1-23·"
+    for _ in range(500):
+        text = "5 " + "".join(rng.choice(alphabet) for _ in range(rng.randint(1, 12)))
+        try:
+            q = parse_quantity(text)
+        except ExpressionError:
+            continue
+        assert q is None or isinstance(q.dimension, Dim)

@@ -20,8 +20,8 @@ value has a unit.
 
 A value in hertz is a frequency in cycles per second: symdyn's frequencies
 and angular velocities are in rad/s, so ``"10 Hz"`` is 2π·10 = 20π rad/s
-(pint's own hertz is 1/s, which would drop the 2π). An offset unit (degC,
-degF) is refused: a temperature is given in K.
+(pint's own hertz is 1/s, which would drop the 2π). An offset or logarithmic
+unit (degC, degF, dB) is refused: a temperature is given in K.
 
 >>> q = parse_quantity("30 mm")
 >>> q.value, str(q.dimension)
@@ -164,20 +164,24 @@ def _unit_factor(clean, text):
     ureg = _registry()
     try:
         q = ureg.Quantity(Fraction(1), clean)
-    except (pint.errors.UndefinedUnitError, AttributeError) as exc:
+        multiplicative = q._is_multiplicative
+        base = q.to_base_units() if multiplicative else None
+    except pint.errors.UndefinedUnitError as exc:
         name = getattr(exc, "unit_names", None) or ""
         name = name[0] if isinstance(name, (tuple, list)) and name else name
         raise ExpressionError(f"unknown unit {name or clean!r} in {text!r}") from None
-    except (pint.errors.PintError, ValueError, TypeError, SyntaxError, ZeroDivisionError):
+    except (pint.errors.PintError, AttributeError, KeyError, ValueError, TypeError, SyntaxError,
+            ArithmeticError, RecursionError):     # a logarithmic unit, a malformed product
         raise ExpressionError(f"cannot read the unit of {text!r}") from None
-    if not q._is_multiplicative:
-        raise ExpressionError(f"the unit of {text!r} is an offset unit (degC, degF): give a "
-                              "temperature, or a temperature change, in K")
-    base = q.to_base_units()
+    if not multiplicative:
+        raise ExpressionError(f"the unit of {text!r} is an offset or logarithmic unit (degC, "
+                              "degF, dB): give a temperature, or a temperature change, in K")
     dim = Dim.from_pint(base.dimensionality)
     if dim is None:
-        raise ExpressionError(f"the unit of {text!r} has a dimension no element has "
-                              f"({base.dimensionality})")
+        other = ", ".join(k.strip("[]") for k in dict(base.dimensionality)
+                          if k not in ("[mass]", "[length]", "[time]", "[current]",
+                                       "[temperature]"))
+        raise ExpressionError(f"the unit of {text!r} has a dimension no element has ({other})")
     cycles = sum(Fraction(k) for n, k in q.units._units.items() if n.endswith("hertz"))
     factor = _exact(base.magnitude)
     if cycles:
