@@ -366,3 +366,16 @@ def test_numbers_stand_for_values():
     p = _ex("ps3_example2_spring_mass_damper")
     v = check_ode(p, "x_M", "2 x'' + 3 x' + 2 x = F")
     assert v.findings and all(f.kind != "dimension" for f in v.findings)
+
+
+@pytest.mark.parametrize("value", ["k + b", "b + 1", "2*k", "k/b", "b"])
+def test_an_authors_inconsistent_value_is_no_internal_error(value):
+    """A value that mixes dimensions (``k + b`` on a damper) is the author's: the
+    engine does not blame itself for the equations it carries into."""
+    p = problem_from_dict({"parameters": {"M": 1, "k": 2, "b": 3, "F": 1}, "element": [
+        {"kind": "force_source", "name": "F", "nodes": ["g", "1"]},
+        {"kind": "mass", "name": "M", "nodes": ["1"]},
+        {"kind": "spring", "name": "k", "nodes": ["1", "g"]},
+        {"kind": "damper", "name": "d", "nodes": ["1", "g"], "value": value}]})
+    assert_dimensions(analyze(p))
+    assert symbol_dimensions(p).numbers == (value in ("k/b", "b"))

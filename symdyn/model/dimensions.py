@@ -570,9 +570,24 @@ def symbol_dimensions(problem):
                 dims = Dimensions(known, {})
         if not grew:
             break
-    numbers = all(_number_fits(r) for r in roles if r.element is not None
-                  and r.key not in _INPUT_KEYS)
+    dims = Dimensions(known, {})
+    in_equations = [r for r in roles if r.element is not None and r.key not in _INPUT_KEYS]
+    # numbers are dimensionless when no value hides a dimension in a number, and the
+    # values as written fit their roles (a value "k + 1" or "2*k" on a damper does not:
+    # then the equations carry the author's inconsistency, not the engine's)
+    numbers = all(_number_fits(r) and _fits(dims, r) for r in in_equations)
     return Dimensions(known, variable_dimensions(problem), words, numbers, TIME)
+
+
+def _fits(dims, role):
+    e = role.expr
+    if not isinstance(e, sympy.Basic) or not e.free_symbols:
+        return True
+    try:
+        d = dims.of(e)
+    except DimensionMismatch:
+        return False
+    return d is UNKNOWN or d == role.dim
 
 
 _INPUT_KEYS = ("amplitude", "frequency", "rate", "expression")

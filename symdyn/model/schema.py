@@ -22,7 +22,8 @@ from .twoports import FLAG_KEYS, TWO_PORTS
 __all__ = ["problem_schema"]
 
 _VALUE = {"type": ["number", "string"],
-          "description": "a number, or an expression in the parameters (a string)"}
+          "description": "a number (SI), a number with a unit (\"5 kg\", \"2 kN/m\"), or an "
+                         "expression in the parameters (a string)"}
 _TYPES = {str: "string", bool: "boolean", list: "array"}
 
 
