@@ -183,7 +183,8 @@ def response_dimension_findings(problem, output, y):
     each term must have the output's dimension, each exponent be dimensionless."""
     dims = _dimensions(problem)
     want = dims.variables.get(output)
-    known, findings = _term_dims(dims, y, "your response", _bare_judged(problem, y))
+    # a term with no parameter in it is numbers (sin(t) has an amplitude 1): not judged
+    known, findings = _term_dims(dims, y, "your response", bare=False)
     if want is None:
         return findings
     for term, d in known:
