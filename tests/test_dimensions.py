@@ -16,7 +16,8 @@ from symdyn.checker.ode import check_ode, check_response
 from symdyn.derivation.analysis import analyze
 from symdyn.derivation.dimcheck import DimensionBug, assert_dimensions
 from symdyn.errors import SymdynError
-from symdyn.model.dimensions import KIND_DIMENSIONS, Dim, readable, symbol_dimensions
+from symdyn.model.dimensions import KIND_DIMENSIONS, Dim, readable
+from symdyn.model.roles import symbol_dimensions
 from symdyn.model.domains import KINDS
 from symdyn.model.problem import load_problem, problem_from_dict
 

@@ -22,7 +22,8 @@ from collections import Counter
 import sympy
 from sympy.core.function import AppliedUndef
 
-from ..model.dimensions import UNKNOWN, DimensionMismatch, readable, symbol_dimensions
+from ..model.dimensions import UNKNOWN, DimensionMismatch, readable
+from ..model.roles import symbol_dimensions
 from ..parsing.expressions import TIME
 from .verdict import Finding, Verdict
 
@@ -151,6 +152,8 @@ def dimension_findings(problem, vocab, expr):
     as one expression): each term whose dimension is not that of most terms
     (on a tie, that of the term in the output's highest derivative)."""
     dims = _dimensions(problem)
+    if not dims.fits:       # the problem's own values mix dimensions: nothing to judge by
+        return []
     known, findings = _term_dims(dims, expr, "your ODE", _bare_judged(problem, expr))
     if len({d for _, d in known}) < 2:
         return findings
@@ -183,6 +186,8 @@ def response_dimension_findings(problem, output, y):
     each term must have the output's dimension, each exponent be dimensionless."""
     dims = _dimensions(problem)
     want = dims.variables.get(output)
+    if not dims.fits:
+        return []
     # a term with no parameter in it is numbers (sin(t) has an amplitude 1): not judged
     known, findings = _term_dims(dims, y, "your response", bare=False)
     if want is None:

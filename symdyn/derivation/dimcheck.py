@@ -21,7 +21,8 @@ from __future__ import annotations
 from itertools import islice
 
 
-from ..model.dimensions import UNKNOWN, DimensionMismatch, readable, symbol_dimensions
+from ..model.dimensions import UNKNOWN, DimensionMismatch, readable
+from ..model.roles import symbol_dimensions
 
 __all__ = ["DimensionBug", "assert_dimensions", "MAX_POLY_TERMS"]
 

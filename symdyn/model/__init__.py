@@ -13,4 +13,9 @@ requested outputs.
   transformers or gyrators. A new two-port goes here.
 * :mod:`.parser`: the safe expression parser (no Python is ever evaluated).
 * :mod:`.problem`: reading and validating a problem file.
+* :mod:`.units`: values with units (``"5 kg"``), through a whitelist, to exact SI.
+* :mod:`.dimensions`: dimensions (exponents of kg, m, s, A, K) of variables,
+  element kinds and two-ports, and of expressions term by term; printed in SI.
+* :mod:`.roles`: each parameter's dimension from its role, and the units that
+  do not fit theirs.
 """

@@ -32,8 +32,7 @@ from .elements import Passive, Source
 from ..errors import ExpressionError, ProblemError, ProblemErrors
 from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
 from .locator import Locator
-from .dimensions import dimension_faults
-from .units import is_quantity, parse_quantity
+from .units import UnitReading, is_quantity
 from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, out_of_range, tree_size
 from .usage import output_hint, typed_decimals, unused_parameters
 from .elements_reader import (IDENT, INPUT_SHAPES, RESERVED_NAMES, ElementReading, nearest, reserved_name)
@@ -75,10 +74,8 @@ class Problem:
     #: the parameters the author typed as decimals (``0.003``), as typed: the
     #: sheet prints their numbers as decimals too, not as fractions
     decimals: dict = field(default_factory=dict)
-    #: ``{(element or None, key): Quantity}`` of the values typed with a unit
-    #: (``"5 kg"``): as typed, in SI, and the unit's dimension
+    #: ``{(element or None, key): Quantity}`` of values typed with units; parameters' expressions
     units: dict = field(default_factory=dict, repr=False)
-    #: ``{parameter: expression}`` as the file gives them (before values are put in)
     expressions: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -108,7 +105,7 @@ class _Names(dict):
         return plain_index(self)
 
 
-class _ProblemReader(ElementReading):
+class _ProblemReader(ElementReading, UnitReading):
     """Turns the raw dict of a problem file into a Problem, collecting faults."""
 
     def __init__(self, data, file=None, text=None):
@@ -157,9 +154,7 @@ class _ProblemReader(ElementReading):
                 return None
             try:
                 if is_quantity(raw) and not allow_t:       # "5 kg": a value with a unit
-                    q = parse_quantity(raw)
-                    self.units[(element, key)] = q
-                    return q.value
+                    return self._quantity(raw, element, key)
                 return parse_expression(raw, self.symbols, allow_t=allow_t)
             except ExpressionError as exc:
                 self.fail(f"cannot read {raw!r}: {exc.message}", element=element, key=key,
@@ -236,21 +231,17 @@ class _ProblemReader(ElementReading):
         elements = self._check_nodes(elements, raw_elements)
         initial = self._initial(d.get("initial", {}), elements)
         outputs, t_end = self._solve(d.get("solve", {}), elements)
-        if not self.errors:
-            problem = Problem(
-                title=title, statement=statement, elements=tuple(elements),
-                symbols=dict(self.symbols), values=values, initial=initial,
-                outputs=tuple(outputs), t_end=t_end, file=self.file,
-                parameter_order=tuple(params), text=self.text,
-                decimals=typed_decimals(params, values),
-                warnings=tuple(unused_parameters(
-                    params, self.symbols, self._param_exprs, elements, initial, t_end,
-                    self.file, lambda name: self.loc.key("parameters", name))),
-                units=dict(self.units), expressions=dict(self._param_exprs))
-            for fault in dimension_faults(problem):     # a unit that does not fit its role
-                line = self.loc.key(*fault.key.split(".", 1)) if fault.element is None else \
-                    self._element_line(elements, fault.element, fault.key)
-                self.fail(fault.message, element=fault.element, key=fault.key, line=line)
+        problem = None if self.errors else Problem(
+            title=title, statement=statement, elements=tuple(elements),
+            symbols=dict(self.symbols), values=values, initial=initial,
+            outputs=tuple(outputs), t_end=t_end, file=self.file,
+            parameter_order=tuple(params), text=self.text,
+            decimals=typed_decimals(params, values),
+            warnings=tuple(unused_parameters(
+                params, self.symbols, self._param_exprs, elements, initial, t_end,
+                self.file, lambda name: self.loc.key("parameters", name))),
+            units=dict(self.units), expressions=dict(self._param_exprs))
+        self._unit_faults(problem)          # a unit that does not fit its role
         if self.errors:
             if len(self.errors) == 1:
                 raise self.errors[0]
@@ -261,11 +252,6 @@ class _ProblemReader(ElementReading):
             raise ProblemErrors(errors, file=self.file)
         return problem
 
-
-    def _element_line(self, elements, name, key):
-        index = next((i for i, e in enumerate(self.data.get("element", []))
-                      if isinstance(e, dict) and e.get("name") == name), None)
-        return self.loc.element(index, key) if index is not None else None
 
     def _symbols(self, params, raw_elements):
         """Every declared name becomes a plain symbol (never a built-in meaning)."""

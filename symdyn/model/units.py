@@ -44,8 +44,9 @@ import sympy
 
 from ..errors import ExpressionError
 from .dimensions import Dim
+from .roles import dimension_faults
 
-__all__ = ["Quantity", "parse_quantity", "is_quantity", "MAX_UNIT_LENGTH"]
+__all__ = ["Quantity", "parse_quantity", "is_quantity", "UnitReading", "MAX_UNIT_LENGTH"]
 
 #: Longest unit text accepted (after the number).
 MAX_UNIT_LENGTH = 40
@@ -213,3 +214,28 @@ def parse_quantity(text):
     factor, dim, cycles = _unit_factor(clean, text.strip())
     typed = m["num"] + (f"/{m['den']}" if m["den"] is not None else "")
     return Quantity(text.strip(), num * factor, dim, unit.strip(), cycles, typed)
+
+
+class UnitReading:
+    """The problem reader's part for values with units (a mixin: it uses the
+    reader's ``fail``, ``loc``, ``data`` and its ``units`` dict)."""
+
+    def _quantity(self, raw, element, key):
+        """The SI value of ``raw`` (a quantity), recorded with where it was typed."""
+        q = parse_quantity(raw)
+        self.units[(element, key)] = q
+        return q.value
+
+    def _unit_faults(self, problem):
+        """A fault for each value whose unit does not fit its role (none to check
+        when ``problem`` is None: the file had faults already)."""
+        if problem is None:
+            return
+        for fault in dimension_faults(problem):
+            if fault.element is None:
+                line = self.loc.key(*fault.key.split(".", 1))
+            else:
+                index = next((i for i, e in enumerate(self.data.get("element", []))
+                              if isinstance(e, dict) and e.get("name") == fault.element), None)
+                line = self.loc.element(index, fault.key) if index is not None else None
+            self.fail(fault.message, element=fault.element, key=fault.key, line=line)

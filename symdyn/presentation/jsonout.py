@@ -7,7 +7,7 @@ import json
 import sympy
 
 from ..derivation.operators import coefficients, s_degree
-from ..model.dimensions import given_values, variable_unit
+from ..model.roles import given_values, variable_unit
 from ..solution.response import NumericResponse
 from .sketch import sketch_data
 

@@ -150,8 +150,8 @@ def unit_latex(unit):
     """A unit as typed (``"N*s/m"``, ``"kg*m^2"``, ``"uF"``, ``"m/s"``) in upright
     LaTeX: ``\\mathrm{N\\cdot s/m}``, ``\\mathrm{kg\\cdot m^{2}}``, ``\\mathrm{\\mu F}``.
 
-    >>> unit_latex("kg*m^2")
-    '\\mathrm{kg\\cdot m^{2}}'
+    >>> print(unit_latex("kg*m^2"))
+    \\mathrm{kg\\cdot m^{2}}
     """
     out = []
     for tok in re.findall(r"[A-Za-zµμΩ°]+|\^\s*\(?\s*[+-]?\d+\s*\)?|[*·/()]|\d+|\s+", unit):
