@@ -47,9 +47,10 @@ def main():
     print(f"{'problem':36} {'analyze (s)':>12} {'check (s)':>10} {'share':>6}")
     for name, total, check in rows:
         print(f"{name:36} {total:12.4f} {check:10.4f} {100 * check / total:5.1f}%")
-    code = "import time; t = time.perf_counter(); import pint; pint.UnitRegistry(non_int_type=__import__('fractions').Fraction); print(time.perf_counter() - t)"
-    t = min(float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout)
-            for _ in range(3))
+    code = ("import time, fractions; t = time.perf_counter(); import pint; "
+            "pint.UnitRegistry(non_int_type=fractions.Fraction); print(time.perf_counter() - t)")
+    t = min(float(subprocess.run([sys.executable, "-c", code], capture_output=True,
+                                 text=True).stdout) for _ in range(3))
     print(f"\nimport pint + build its registry: {t:.3f} s (only for a problem with a unit)")
 
 

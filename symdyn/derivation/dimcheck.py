@@ -59,8 +59,8 @@ def assert_dimensions(analysis):
         oe = out.output_equation
         if oe is not None:
             # a displacement's output equation is its velocity's: x' = C x + D u + F u'
-            _rows(dims, [(name, int(out.displacement))], [oe.C], [oe.D], [oe.F], analysis.state_space, problem,
-                  f"the output equation of {name}")
+            _rows(dims, [(name, int(out.displacement))], [oe.C], [oe.D], [oe.F],
+                  analysis.state_space, problem, f"the output equation of {name}")
     return analysis
 
 

@@ -56,18 +56,18 @@ def _input_roles(el):
     if shape == "expression" and inp.amplitude == 1:
         out.append(ValueRole(inp.expression, d, f"the input of {what}", el.name, "expression"))
     else:
-        out.append(ValueRole(inp.amplitude, amp, f"the amplitude of {what}"
-                         + (" (an impulse's area)" if shape == "impulse" else
-                            " (a ramp's slope)" if shape == "ramp" else ""), el.name,
-                         "amplitude"))
+        note = {"impulse": " (an impulse's area)", "ramp": " (a ramp's slope)"}.get(shape, "")
+        out.append(ValueRole(inp.amplitude, amp, f"the amplitude of {what}{note}", el.name,
+                             "amplitude"))
         if shape == "expression":
             out.append(ValueRole(inp.expression, DIMENSIONLESS, f"the input shape of {what}",
-                             el.name, "expression"))
+                                 el.name, "expression"))
     if inp.frequency is not None:
         out.append(ValueRole(inp.frequency, SECOND ** -1, f"the frequency of {what}", el.name,
-                         "frequency"))
+                             "frequency"))
     if inp.rate is not None:
-        out.append(ValueRole(inp.rate, SECOND ** -1, f"the rate of {what}", el.name, "rate", rate=True))
+        out.append(ValueRole(inp.rate, SECOND ** -1, f"the rate of {what}", el.name, "rate",
+                             rate=True))
     return out
 
 
@@ -77,7 +77,8 @@ def problem_roles(problem):
     for el in problem.elements:
         if isinstance(el, Passive):
             roles.append(ValueRole(el.value, KIND_DIMENSIONS[el.kind],
-                               f"the value of the {el.info.word} {el.name}", el.name, "value"))
+                                   f"the value of the {el.info.word} {el.name}", el.name,
+                                   "value"))
         elif isinstance(el, Source):
             roles += _input_roles(el)
         elif isinstance(el, TwoPort) and el.domains and None not in el.domains:
@@ -88,13 +89,13 @@ def problem_roles(problem):
                 keys.setdefault("modulus", el.modulus)
             for key, value in keys.items():
                 if key in table and isinstance(value, sympy.Basic):
-                    roles.append(ValueRole(value, table[key], f"the {key} of the {word} {el.name}",
-                                       el.name, key))
+                    roles.append(ValueRole(value, table[key],
+                                           f"the {key} of the {word} {el.name}", el.name, key))
     var = variable_dimensions(problem)
     for name, value in problem.initial.items():
         if name in var:
             roles.append(ValueRole(value, var[name], f"the initial value of {name}", None,
-                               f"initial.{name}"))
+                                   f"initial.{name}"))
     return roles
 
 
