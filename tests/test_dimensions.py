@@ -191,6 +191,16 @@ def test_a_wrong_state_matrix_is_caught():
         assert_dimensions(an)
 
 
+def test_a_wrong_ode_is_caught():
+    an = analyze(load_problem(ROOT / "examples" / "ps3_example2_spring_mass_damper.toml"))
+    out = an.outputs["x_M"]
+    s = out.ode.system.ring.gens[0]
+    # the left side times s, the right side not: M x''' + ... = F mixes N/s and N
+    out.ode = dataclasses.replace(out.ode, lhs_poly=out.ode.lhs_poly * s)
+    with pytest.raises(DimensionBug, match="the ODE of x_M"):
+        assert_dimensions(an)
+
+
 def _random_network(rng, domain):
     """A random connected network of one domain: a storage element on every node,
     random passive elements between nodes, one source."""
