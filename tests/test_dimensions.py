@@ -328,11 +328,18 @@ WRONG = [
      "W", "N·m", "J*Omega_J'"),
     ("ps3_problem3", "Omega_J", "J*Omega_J' + (b1 + b2)*Omega_J = Omega", "Omega", "1/s",
      "N·m", None),
-    ("rlc_series", "v_C", "L*C*v_C'' + R*v_C' + v_C = E", "R*v_C'", None, "V", None),
+    # R v_C' is Ω·V/s; times a capacitance (Ω·F = s) it is V, and C is the only one
+    ("rlc_series", "v_C", "L*C*v_C'' + R*v_C' + v_C = E", "R*v_C'", None, "V", "C*R*v_C'"),
     ("fluid_tank", "P_C", "C*P_C' + R*P_C = Qin", "P_C*R", None, "m³/s", None),
     ("thermal_heater", "T_C", "C*T_C'' + T_C/R = qin", "C*T_C''", "W/s", "W", "C*T_C'"),
+    # two arms of dimension m: which to divide by is left open
     ("lever_two_masses", "x_M2", "(M2 + M1)*x'' + b*x' + k*x = -l1*F", "F*l1", "N·m", "N",
      None),
+    # a missing stiffness: K is the only parameter of dimension N/m
+    ("ps3_example2_spring_mass_damper", "x_M", "M*x'' + b*x' + x = F", "x_M", "m", "N",
+     "K*x_M"),
+    ("ps3_example2_spring_mass_damper", "x_M", "M*x'' + b*x' + K*M*x = F", "K*M*x_M", "N·kg",
+     "N", "K*x_M"),
 ]
 
 

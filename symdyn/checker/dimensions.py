@@ -22,6 +22,7 @@ from collections import Counter
 import sympy
 from sympy.core.function import AppliedUndef
 
+from ..model.elements import Passive
 from ..model.dimensions import UNKNOWN, DimensionMismatch, readable
 from ..model.roles import symbol_dimensions
 from ..parsing.expressions import TIME
@@ -89,6 +90,20 @@ def _order_change(dims, term, want):
     return None
 
 
+def _one_factor(dims, term, d, want, expr):
+    """The term times (or over) the one parameter whose dimension makes it
+    ``want`` (``R*v_C'`` for ``R*C*v_C'``), when exactly one such parameter
+    exists; else None (two springs, or two arms, leave the choice open)."""
+    ratio = want / d
+    fixes = []
+    for sym, sd in dims.symbols.items():
+        if sd == ratio and not sd.dimensionless:
+            fixes.append(term * sym)
+        elif sd == ratio ** -1 and not sd.dimensionless:
+            fixes.append(term / sym)
+    return fixes[0] if len(fixes) == 1 else None
+
+
 def _inner(dims, exc, where):
     """A finding for a sum inside a term (or a function's argument) that is inconsistent."""
     if exc.what == "argument of":
@@ -123,7 +138,13 @@ def _bare_judged(problem, expr):
     if any(n not in (1, -1) for n in _written_numbers(expr)):
         return False
     written = expr.free_symbols
-    return not any(v in (1, -1) and s not in written for s, v in problem.substitutions.items())
+    coefficients = set()        # the symbols of the values that multiply a variable
+    for el in problem.elements:
+        value = el.value if isinstance(el, Passive) else el.modulus if el.is_two_port else None
+        if isinstance(value, sympy.Basic):
+            coefficients |= value.free_symbols
+    return not any(v in (1, -1) and s not in written and s in coefficients
+                   for s, v in problem.substitutions.items())
 
 
 def _term_dims(dims, expr, where, bare=True):
@@ -172,6 +193,7 @@ def dimension_findings(problem, vocab, expr):
         if d == want:
             continue
         fix = _order_change(dims, term, want)
+        fix = fix if fix is not None else _one_factor(dims, term, d, want, expr)
         hint = f"; did you mean `{_student(fix)}`?" if fix is not None else \
             ": every term of the ODE must have one dimension."
         findings.append(Finding(
