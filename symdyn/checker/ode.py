@@ -39,6 +39,7 @@ from ..parsing.bounds import input_cost
 from ..parsing.expressions import TIME, linear_terms, parse_ode
 from ..solution.response import exp_poly_terms
 from .laplace import is_laplace, laplace_terms
+from .dimensions import dimension_findings, with_dimension_findings
 from .response import RESPONSE_TOLERANCE, check_response
 from .verdict import (FINDING_KINDS, Finding, Verdict, Vocabulary, as_number, as_text,
                       check_numbers, read_answer, same_function, unknown_findings, vocabulary)
@@ -200,6 +201,7 @@ def check_ode(problem, output, text, *, reference=None):
         return Verdict(output, "ode", unknown_findings(unknown, vocab))
     expr = expr.xreplace(vocab.definitions)
     check_numbers(expr, problem, "the ODE")
+    dimensions = dimension_findings(problem, vocab, expr)     # reported first, by term
     try:
         terms = linear_terms(expr, vocab.functions)
     except ExpressionError:
@@ -207,13 +209,17 @@ def check_ode(problem, output, text, *, reference=None):
             "not_linear", f"Your equation is not linear: in an ODE of a lumped linear system, "
             f"{output}, its derivatives and the inputs are each multiplied by a constant and "
             "added, never multiplied together or put inside a function.")])
-    return _compare_ode(problem, vocab, terms, expr, reference)
+    return with_dimension_findings(dimensions, _compare_ode(problem, vocab, terms, expr,
+                                                            reference))
 
 
 def _check_laplace(problem, vocab, text, reference=None):
     found = laplace_terms(problem, vocab, text)
-    return found if isinstance(found, Verdict) else _compare_ode(problem, vocab, *found,
-                                                                 reference=reference)
+    if isinstance(found, Verdict):
+        return found
+    terms, expr = found                 # the ODE in t: its terms judged as in t
+    return with_dimension_findings(dimension_findings(problem, vocab, expr),
+                                   _compare_ode(problem, vocab, terms, expr, reference))
 
 
 def _reference_ode(problem, output, reference):

@@ -33,7 +33,9 @@ from ..errors import ExpressionError, ProblemError, ProblemErrors
 from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
 from .figure import read_figure
 from .locator import Locator
+from .builder import ProblemBuilder
 from .sheetkeys import read_number, read_sheet
+from .units import UnitReading, is_quantity
 from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, out_of_range, tree_size
 from .variants import read_variants
 from .usage import output_hint, typed_decimals, unused_parameters
@@ -85,6 +87,9 @@ class Problem:
     number: str | None = None
     #: ``[sheet] student_graph``: the student's sheet shows the linear graph
     student_graph: bool = False
+    #: ``{(element or None, key): Quantity}`` of values typed with units; parameters' expressions
+    units: dict = field(default_factory=dict, repr=False)
+    expressions: dict = field(default_factory=dict, repr=False)
 
     @property
     def sources(self):
@@ -113,7 +118,7 @@ class _Names(dict):
         return plain_index(self)
 
 
-class _ProblemReader(ElementReading):
+class _ProblemReader(ElementReading, UnitReading):
     """Turns the raw dict of a problem file into a Problem, collecting faults."""
 
     def __init__(self, data, file=None, text=None):
@@ -125,6 +130,7 @@ class _ProblemReader(ElementReading):
         self.faults = 0         # every fault found; the first MAX_FAULTS are kept
         self._subs = {}         # parameter symbol -> value
         self.skipped = False    # values left unread once MAX_FAULTS faults were found
+        self.units = {}         # (element, key) -> Quantity of a value typed with a unit
 
     def fail(self, message, *, element=None, key=None, line=None, hint=None):
         self.faults += 1
@@ -160,6 +166,8 @@ class _ProblemReader(ElementReading):
                 self.skipped = True
                 return None
             try:
+                if is_quantity(raw) and not allow_t:       # "5 kg": a value with a unit
+                    return self._quantity(raw, element, key)
                 return parse_expression(raw, self.symbols, allow_t=allow_t)
             except ExpressionError as exc:
                 self.fail(f"cannot read {raw!r}: {exc.message}", element=element, key=key,
@@ -243,6 +251,18 @@ class _ProblemReader(ElementReading):
             params=params, outputs=outputs, fail=self.fail,
             line=lambda k: self.loc.key("variants", k) if k else self.loc.key("variants"))
         figure = read_figure(self, d.get("figure", {}), elements)
+        problem = None if self.errors else Problem(
+            title=title, statement=statement, elements=tuple(elements),
+            symbols=dict(self.symbols), values=values, initial=initial,
+            outputs=tuple(outputs), t_end=t_end, file=self.file,
+            parameter_order=tuple(params), text=self.text,
+            decimals=typed_decimals(params, values),
+            warnings=tuple(unused_parameters(
+                params, self.symbols, self._param_exprs, elements, initial, t_end,
+                self.file, lambda name: self.loc.key("parameters", name))),
+            units=dict(self.units), expressions=dict(self._param_exprs),
+            variants=variants, figure=figure, number=number, student_graph=student_graph)
+        self._unit_faults(problem)          # a unit that does not fit its role
         if self.errors:
             if len(self.errors) == 1:
                 raise self.errors[0]
@@ -251,15 +271,7 @@ class _ProblemReader(ElementReading):
                 errors.append(ProblemError(f"only the first {MAX_FAULTS} faults are listed",
                                            file=self.file))
             raise ProblemErrors(errors, file=self.file)
-        return Problem(title=title, statement=statement, elements=tuple(elements),
-                       symbols=dict(self.symbols), values=values, initial=initial,
-                       outputs=tuple(outputs), t_end=t_end, file=self.file,
-                       parameter_order=tuple(params), text=self.text,
-                       decimals=typed_decimals(params, values), variants=variants, figure=figure,
-                       number=number, student_graph=student_graph,
-                       warnings=tuple(unused_parameters(
-                           params, self.symbols, self._param_exprs, elements, initial, t_end,
-                           self.file, lambda name: self.loc.key("parameters", name))))
+        return problem
 
 
     def _symbols(self, params, raw_elements):
@@ -275,7 +287,7 @@ class _ProblemReader(ElementReading):
                           line=self.loc.key("parameters", name))
                 continue
             positive = not (isinstance(val, (int, float)) and not isinstance(val, bool)
-                            and val <= 0)
+                            and val <= 0) and not (is_quantity(val) and val.strip()[0] in "-0")
             self.symbols[name] = sympy.Symbol(name, positive=True) if positive else \
                 sympy.Symbol(name, real=True)
         for e in raw_elements:
@@ -465,44 +477,3 @@ def load_problem(path):
         msg = re.sub(r"\s*\(at line \d+, column \d+\)", "", msg)
         raise ProblemError(f"TOML syntax error: {msg}", file=name, line=line) from None
     return problem_from_dict(data, file=name, text=text)
-
-
-class ProblemBuilder:
-    """Build a problem in Python code; validated exactly like a file.
-
-    >>> b = ProblemBuilder("Mass and damper", "A step force.")
-    >>> b.parameter("M", 5).parameter("b", 2).parameter("F", 10)  # doctest: +ELLIPSIS
-    <...>
-    >>> b.element("force_source", "F", ["g", "1"], input="step")  # doctest: +ELLIPSIS
-    <...>
-    >>> b.element("mass", "M", ["1"]).element("damper", "b", ["1", "g"])  # doctest: +ELLIPSIS
-    <...>
-    >>> p = b.output("v_M").build()
-    >>> p.outputs
-    ('v_M',)
-    """
-
-    def __init__(self, title="", statement=""):
-        self.data = {"title": title, "statement": statement, "parameters": {},
-                     "element": [], "initial": {}, "solve": {"outputs": []}}
-
-    def parameter(self, name, value=None):
-        """Declare a parameter (``value`` None keeps it symbolic)."""
-        self.data["parameters"][name] = name if value is None else value
-        return self
-
-    def element(self, kind, name, nodes, **keys):
-        """Add an element: ``kind``, ``name``, ``nodes`` and any DESIGN §2 keys."""
-        self.data["element"].append({"kind": kind, "name": name, "nodes": list(nodes), **keys})
-        return self
-
-    def initial(self, variable, value):
-        self.data["initial"][variable] = value
-        return self
-
-    def output(self, *names):
-        self.data["solve"]["outputs"].extend(names)
-        return self
-
-    def build(self):
-        return problem_from_dict(self.data)
