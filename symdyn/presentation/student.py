@@ -29,7 +29,7 @@ from ..model.elements import TwoPort
 from .sheet import given_rows, graph_context, heading
 from .usertext import one_line
 
-__all__ = ["SheetFigure", "student_context", "student_json", "FIGURE_SUFFIX"]
+__all__ = ["SheetFigure", "student_context", "student_json", "drawing_figure", "FIGURE_SUFFIX"]
 
 #: A figure's SVG written beside a Markdown sheet is named ``STEM-figure.svg``.
 FIGURE_SUFFIX = "-figure.svg"
@@ -125,7 +125,8 @@ def _quantity(lg, name):
 def student_context(sol, figure=None, number=None):
     """Everything a student's sheet shows, as plain data (no answers).
 
-    ``figure`` is a :class:`SheetFigure` or None; ``number`` replaces the
+    ``figure`` is a :class:`SheetFigure`, or None for the drawing of the
+    system (:func:`drawing_figure`; none when it cannot be drawn); ``number`` replaces the
     problem file's ``number`` (an index file's, in ``symdyn build``). The
     figure's files are chosen by the renderer: here it is kept as it is.
     """
@@ -134,6 +135,8 @@ def student_context(sol, figure=None, number=None):
     outputs = []
     for name in sol.outputs:
         outputs.append({"name": name, **_quantity(lg, name)})
+    if figure is None:
+        figure = drawing_figure(problem)
     if figure is not None and not isinstance(figure, SheetFigure):
         raise RenderError("the sheet's figure must be a SheetFigure")
     number = number if number is not None else problem.number
@@ -149,6 +152,18 @@ def student_context(sol, figure=None, number=None):
         "graph": graph_context(lg, problem) if problem.student_graph else None,
         "figure": figure,
     }
+
+
+def drawing_figure(problem):
+    """The drawing of the problem's system (:mod:`symdyn.presentation.schematic`)
+    as a sheet's figure, SVG and TikZ; None when the layout cannot draw it
+    cleanly (``symdyn draw`` says why)."""
+    from ..errors import DrawError
+    from .schematic import schematic_svg, schematic_tikz
+    try:
+        return SheetFigure(svg=schematic_svg(problem), tikz=schematic_tikz(problem))
+    except DrawError:
+        return None
 
 
 def _given_json(g):
