@@ -23,6 +23,7 @@ import traceback
 from pathlib import Path
 
 from .errors import SymdynError
+from .course.commands import course_parsers, run_grade, run_variants
 from .interrupt import Terminated, handle_signals
 from .presentation.render import AUDIENCES, FORMATS
 from .presentation.files import check_output, write_atomic, write_files
@@ -126,40 +127,9 @@ def _parser():
                    help="print the path of every file written on stdout")
     b.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
     sub.add_parser("schema", help="print the JSON Schema of problem files (for editors)")
-    _course_parsers(sub)
+    course_parsers(sub)
     _draw_parser(sub)
     return p
-
-
-def _course_parsers(sub):
-    """``symdyn variants`` and ``symdyn grade`` (README: Running a course)."""
-    v = sub.add_parser("variants", help="draw per-student variants of a problem, each with its "
-                       "problem file, worked solution and student sheet")
-    v.add_argument("problem", help="the problem file (TOML) with a [variants] table")
-    v.add_argument("--count", type=int, required=True, help="how many variants")
-    v.add_argument("--seed", type=int, required=True, help="the seed (an integer): the same "
-                   "seed gives the same variants")
-    v.add_argument("-o", "--output", required=True, help="the output folder")
-    v.add_argument("--roster", help="a CSV with a student column: writes assignments.csv")
-    v.add_argument("--formats", default="md",
-                   help="comma-separated formats of the sheets (md, tex, pdf, json; md always)")
-    v.add_argument("--templates", help="a folder of templates that override the shipped ones")
-    v.add_argument("--jobs", type=int, default=1, help="parallel processes")
-    v.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
-    v.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
-    g = sub.add_parser("grade", help="grade a class's answers (ANSWERS.csv) against their "
-                       "variants")
-    g.add_argument("answers", help="a CSV with columns student,problem,output,kind,answer")
-    g.add_argument("--problems", required=True, help="the folder of the problem files (or of "
-                   "symdyn variants' output folders)")
-    g.add_argument("--assignments", action="append", default=None,
-                   help="an assignments.csv (default: each variants folder's own); may be "
-                   "given once per variants folder")
-    g.add_argument("--rubric", help="a TOML file of points and deductions per finding kind")
-    g.add_argument("--jobs", type=int, default=1, help="parallel processes")
-    g.add_argument("-o", "--output", required=True, help="the output folder")
-    g.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
-    g.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
 
 
 def _draw_parser(sub):
@@ -377,46 +347,6 @@ def _build(args):
     return 0
 
 
-def _formats(text, always=()):
-    formats = list(dict.fromkeys([*always, *[f.strip() for f in text.split(",") if f.strip()]]))
-    bad = [f for f in formats if f not in FORMATS]
-    return formats, (f"unknown format {bad[0]!r}" if bad else None)
-
-
-def _variants(args):
-    from .course.variants import make_variants
-
-    formats, bad = _formats(args.formats, always=("md",))
-    if bad or args.jobs < 1:
-        print(f"symdyn: error: {bad or '--jobs must be at least 1'}", file=sys.stderr)
-        return 2
-    written = make_variants(args.problem, args.output, count=args.count, seed=args.seed,
-                            formats=formats, templates=args.templates, roster=args.roster,
-                            jobs=args.jobs, warn=lambda m: print(f"symdyn: warning: "
-                                                                 f"{_printable(m)}",
-                                                                 file=sys.stderr))
-    if not args.quiet:
-        print(f"symdyn: wrote {args.count} variants ({len(written)} files) to "
-              f"{_printable(str(args.output))}", file=sys.stderr)
-    return 0
-
-
-def _grade(args):
-    from .course.grade import grade_class
-
-    if args.jobs < 1:
-        print("symdyn: error: --jobs must be at least 1", file=sys.stderr)
-        return 2
-    summary = grade_class(args.answers, args.problems, args.output,
-                          assignments=args.assignments, rubric=args.rubric, jobs=args.jobs)
-    if not args.quiet:
-        counts = ", ".join(f"{n} {v}" for v, n in summary["verdicts"].items())
-        print(f"symdyn: graded {summary['answers']} answers ({counts}); wrote "
-              f"{_printable(str(args.output))}/grades.csv, students.csv, report.md and "
-              "report.json", file=sys.stderr)
-    return 0
-
-
 def _printable(text):
     """A message with no control characters but newlines (a name read from a
     file cannot move the cursor or clear the terminal)."""
@@ -431,9 +361,9 @@ def _run(args):
     if args.command == "schema":
         return _schema(args)
     if args.command == "variants":
-        return _variants(args)
+        return run_variants(args)
     if args.command == "grade":
-        return _grade(args)
+        return run_grade(args)
     if args.command == "draw":
         return _draw(args)
     return _build(args)

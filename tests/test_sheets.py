@@ -234,19 +234,20 @@ def test_a_student_sheet_asks_and_does_not_answer(tmp_path):
         for a in answers:
             assert a not in sheet and _flat(a) not in _flat(sheet)
         for word in ("Key figures", "Checks", "Linear graph", "Response", "Elemental",
-                     "\\tau", "t_s", "e^{", "frac{d", "tikzpicture", "svg"):
+                     "\\tau", "t_s", "e^{", "frac{d"):
             assert word not in sheet, word
+    assert "The system." in tex     # the drawing of the system, its only figure (no file: no md one)
     assert "| $K$ | $4$ |" in md and "$b = 2$" in tex
 
 
 def test_the_linear_graph_is_shown_only_when_the_problem_file_asks(tmp_path):
     plain = render_solution(_solved("ps3_problem1"), "md", str(tmp_path / "a.md"),
                             audience="student")
-    assert sorted(p.name for p in plain) == ["a.md"]
+    assert sorted(p.name for p in plain) == ["a-figure.svg", "a.md"]     # the drawing only
     graph = "\n[sheet]\nstudent_graph = true\n"
     shown = render_solution(_solved("ps3_problem1", last_lines=graph), "md",
                             str(tmp_path / "b.md"), audience="student")
-    assert sorted(p.name for p in shown) == ["b-graph.svg", "b.md"]
+    assert sorted(p.name for p in shown) == ["b-figure.svg", "b-graph.svg", "b.md"]
     assert "(b-graph.svg)" in shown[tmp_path / "b.md"]
     assert shown[tmp_path / "b-graph.svg"].lstrip().startswith("<svg")
     tex = render_solution(_solved("ps3_problem1", last_lines=graph), "tex",
@@ -279,7 +280,10 @@ def test_the_problems_figure_is_shown_from_its_one_slot(tmp_path):
     with pytest.raises(RenderError, match="not a plain file name"):
         SheetFigure(svg_file="../x.svg")
     without = render_solution(sol, "md", str(tmp_path / "u.md"), audience="student")
-    assert "figure" not in without[tmp_path / "u.md"]
+    # without one, the figure is the drawing of the system (symdyn draw's)
+    from symdyn.presentation.schematic import schematic_svg
+    assert "![The system.](u-figure.svg)" in without[tmp_path / "u.md"]
+    assert without[tmp_path / "u-figure.svg"] == schematic_svg(sol.problem)
 
 
 def test_a_students_json_holds_the_question_only():
@@ -369,7 +373,7 @@ def test_the_key_is_in_order_with_contents_and_a_summary(tmp_path):
         tau = re.search(r"\\tau = ([0-9.]+)", figures).group(1)
         assert f"\\tau = {tau}" in part
     assert "\\tau = 0.5\\" in rows[0][2] and "\\tau = 2.5\\" in rows[2][2]
-    assert "final value: $5$" in rows[2][2]                        # F/b = 10/2
+    assert re.search(r"final value: \$5(\\ \\mathrm\{m/s\})?\$", rows[2][2])   # F/b = 10/2
     # the sheets themselves carry the number too
     assert (out / "p2.md").read_text().startswith("# Problem 1 — ")
 
@@ -379,7 +383,8 @@ def test_the_students_problem_sheet_has_no_summary_and_no_answers(tmp_path):
     out = tmp_path / "students"
     written = build_answer_key(folder, out, formats=("md", "json"), audience="student")
     names = sorted(Path(p).name for p in written if Path(p).name != ".symdyn-build.json")
-    assert names == ["p1-student.json", "p1-student.md", "p2-student.json", "p2-student.md",
+    assert names == ["p1-student-figure.svg", "p1-student.json", "p1-student.md",
+                     "p2-student-figure.svg", "p2-student.json", "p2-student.md",
                      "problem-sheet.md"]
     md = (out / "problem-sheet.md").read_text()
     assert md.startswith("# Problem Set 3\n")

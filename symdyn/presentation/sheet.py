@@ -14,11 +14,12 @@ from __future__ import annotations
 import sympy
 
 from ..model.domains import KINDS, is_ground
-from ..model.elements import Passive, Source, TwoPort
+from ..model.elements import Passive, TwoPort
 from ..derivation.operators import coefficients, term_counts
 from ..solution.convolution import SPECIAL
 from ..solution.response import response_expr
 from .elimination import route_context
+from .given import given_rows, heading, with_number
 from .graphfig import graph_layout
 from .pagefit import MAX_SET_TERMS, TooLong
 from .printer import latex as _printed
@@ -32,46 +33,6 @@ def _kind_word(el):
     if isinstance(el, TwoPort):
         return el.kind.replace("_", " ")
     return el.info.word
-
-
-def _given(problem):
-    """Rows of the given values: parameters, inputs (``shape``, ``amplitude``
-    and ``smooth``, the input for t > 0) and values at 0-."""
-    rows = []
-    for name in problem.parameter_order:
-        if name in problem.values:
-            typed = problem.decimals.get(name)
-            value = sympy.Float(typed, max(4, len(typed.lstrip("+-0.").split("e")[0])))\
-                if typed else problem.values[name]
-            rows.append({"name": name, "what": "parameter", "value": value,
-                         "typed": problem.units.get((None, f"parameters.{name}"))})
-    for el in problem.elements:
-        if isinstance(el, Source):
-            inp = el.input
-            rows.append({"name": el.name, "what": "input", "shape": inp.shape,
-                         "amplitude": inp.amplitude, "smooth": inp.smooth_part()})
-    for var, val in problem.initial.items():
-        rows.append({"name": var, "what": "initial", "value": val,
-                     "typed": problem.units.get((None, f"initial.{var}"))})
-    return rows
-
-
-def heading(number, title):
-    """A sheet's heading: its title, after its number when it has one
-    (``"Problem 3 — Mass and damper"``)."""
-    return f"{number} \N{EM DASH} {title}" if number else title
-
-
-def with_number(ctx, number):
-    """A sheet's (or a student sheet's) context with another number (an
-    index file's), its heading made again."""
-    return dict(ctx, number=number, heading=heading(number, ctx["title"]))
-
-
-def given_rows(problem):
-    """The rows of the given values (parameters, inputs, values at 0-), as a
-    sheet's "Given" shows them; a student's sheet shows the same."""
-    return _given(problem)
 
 
 def graph_context(lg, problem):
@@ -494,7 +455,7 @@ def sheet_context(sol):
         "number": problem.number,
         "heading": heading(problem.number, one_line(problem.title)),
         "statement": problem.statement,
-        "given": _given(problem),
+        "given": given_rows(problem),
         "graph": graph_context(lg, problem),
         "tree": {"tree": [names[x] for x in lg.tree], "links": [names[x] for x in lg.links],
                  "states": list(lg.state_variables), "order": lg.order,
