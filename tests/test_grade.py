@@ -26,8 +26,9 @@ from symdyn.model.problem import load_problem
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
-STUDENTS = [f"st{i:02d}" for i in range(1, 9)]
-COUNT = 4
+#: the issue's loop: 30 variants of each PS3 problem for a roster of 30 students
+STUDENTS = [f"st{i:02d}" for i in range(1, 31)]
+COUNT = 30
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +40,7 @@ def course(tmp_path_factory):
     problems = base / "problems"
     for n in range(1, 5):
         make_variants(EXAMPLES / f"ps3_problem{n}.toml", problems / f"p{n}", count=COUNT,
-                      seed=100 + n, roster=roster)
+                      seed=100 + n, roster=roster, jobs=2)
     return base, problems
 
 
@@ -88,8 +89,9 @@ def _class_answers(problems):
         else:
             rows.append((s, "ps3_problem2", "v_K", "ode", f"{_c(b)}*v_K' + {_c(K)}*v_K = 0",
                          "wrong", "input_derivative_missing"))
+            # the forcing counted twice (wrong whatever the values; b K V is right)
             rows.append((s, "ps3_problem2", "F_K", "ode", f"{_c(b)}*F_K' + {_c(K)}*F_K = "
-                         f"{_c(K)}*V", "wrong", "coefficient"))
+                         f"{_c(2 * b * K)}*V", "wrong", "coefficient"))
         # the spring's velocity jumps to V (F_K(0) = 0, so v_b(0+) = 0), then decays: V e^{-Kt/b}
         rows.append((s, "ps3_problem2", "v_K", "response", f"{_c(V)}*exp(-{_c(K / b)}*t)",
                      "right", None))
@@ -187,16 +189,43 @@ def test_ps3_class_is_graded_with_the_expected_verdicts(course):
         assert {f["kind"]: f["count"] for f in p["findings"]} == kinds
         for f in p["findings"]:
             assert f["sentence"].startswith(f"{f['count']} of {len(mine)} ")
-            assert f["example"]["answer"] and "st0" not in json.dumps(f["example"])
+            assert f["example"]["answer"] and not any(st in json.dumps(f["example"]) for st in STUDENTS)
     md = (out / "report.md").read_text(encoding="utf-8")
     n_deriv = sum(1 for r in rows if r[1] == "ps3_problem2" and r[2] == "v_K" and r[3] == "ode")
-    assert f"4 of {n_deriv} missed the input derivative in v_K" in md
+    n_missed = sum(1 for r in rows if r[1:4] == ("ps3_problem2", "v_K", "ode")
+                   and r[6] == "input_derivative_missing")
+    assert n_missed == len(STUDENTS) // 2
+    assert f"{n_missed} of {n_deriv} missed the input derivative in v_K" in md
     students = list(csv.DictReader(io.StringIO((out / "students.csv").read_text(encoding="utf-8"))))
     assert [s["student"] for s in students] == STUDENTS + ["nobody"]
     for s in students:
         mine = [r for r in rows if r[0] == s["student"]]
         assert int(s["right"]) == sum(r[5] == "right" for r in mine)
         assert float(s["score"]) == sum(r[5] == "right" for r in mine)
+
+
+def test_every_variant_has_its_problem_file_solution_and_student_sheet(course):
+    """The loop's sheets: per variant its problem file (values filled in), its
+    worked solution and its student sheet, which asks and does not answer."""
+    base, problems = course
+    for n in range(1, 5):
+        folder = problems / f"p{n}"
+        data = json.loads((folder / "variants.json").read_text(encoding="utf-8"))
+        assert [v["id"] for v in data["variants"]] == [f"{i:02d}" for i in range(1, COUNT + 1)]
+        for v in data["variants"]:
+            stem = f"ps3_problem{n}-{v['id']}"
+            toml = (folder / v["problem_file"]).read_text(encoding="utf-8")
+            assert v["problem_file"] == f"{stem}.toml" and "[variants]" not in toml
+            p = load_problem(folder / v["problem_file"])
+            assert {k: Fraction(str(x)) for k, x in v["values"].items()} == \
+                {k: Fraction(str(p.values[k])) for k in v["values"]}
+            key = (folder / f"{stem}.md").read_text(encoding="utf-8")
+            student = (folder / f"{stem}-student.md").read_text(encoding="utf-8")
+            assert "Key figures" in key and "Key figures" not in student
+            assert "To find" in student and "Checks" not in student
+        rows = list(csv.DictReader(io.StringIO((folder / "assignments.csv").read_text())))
+        assert [r["student"] for r in rows] == STUDENTS
+        assert {r["variant"] for r in rows} <= {v["id"] for v in data["variants"]}
 
 
 def test_reference_is_derived_once_and_gives_the_checkers_verdicts(course, monkeypatch):
