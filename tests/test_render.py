@@ -81,11 +81,13 @@ def test_pdf_compiles_without_overfull_boxes(name):
 
 
 def test_committed_solutions_are_fresh(tmp_path):
+    from symdyn.presentation.buildcache import CACHE_NAME
     """solutions/ is what `symdyn build examples -o solutions` writes."""
     build_answer_key(EXAMPLES, tmp_path, formats=("md", "tex", "json"), title=KEY_TITLE)
-    fresh = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    # the rebuild record (.symdyn-build.json) is the build's own, not a sheet: not committed
+    fresh = {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.name != CACHE_NAME}
     committed = {p.name: p.read_bytes() for p in SOLUTIONS.iterdir()
-                 if p.suffix in (".md", ".tex", ".svg", ".json")}
+                 if p.suffix in (".md", ".tex", ".svg", ".json") and p.name != CACHE_NAME}
     assert sorted(fresh) == sorted(committed), "regenerate solutions/ (see the README)"
     stale = [n for n in fresh if fresh[n] != committed[n]]
     assert not stale, f"stale sheets (regenerate them): {stale}"
