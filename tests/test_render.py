@@ -81,16 +81,28 @@ def test_pdf_compiles_without_overfull_boxes(name):
 
 
 def test_committed_solutions_are_fresh(tmp_path):
-    from symdyn.presentation.buildcache import CACHE_NAME
     """solutions/ is what `symdyn build examples -o solutions` writes."""
+    from symdyn.presentation.buildcache import CACHE_NAME
     build_answer_key(EXAMPLES, tmp_path, formats=("md", "tex", "json"), title=KEY_TITLE)
     # the rebuild record (.symdyn-build.json) is the build's own, not a sheet: not committed
     fresh = {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.name != CACHE_NAME}
     committed = {p.name: p.read_bytes() for p in SOLUTIONS.iterdir()
                  if p.suffix in (".md", ".tex", ".svg", ".json") and p.name != CACHE_NAME}
     assert sorted(fresh) == sorted(committed), "regenerate solutions/ (see the README)"
+    # the key's contents list is typeset from its sheets' page counts when the
+    # PDFs are built (solutions/ has them; this build, for speed, has not), else
+    # it is \tableofcontents: the rest of the key is compared line for line
+    name = "answer-key.tex"
+    fresh[name], committed[name] = (_without_contents(d[name]) for d in (fresh, committed))
     stale = [n for n in fresh if fresh[n] != committed[n]]
     assert not stale, f"stale sheets (regenerate them): {stale}"
+
+
+def _without_contents(tex):
+    drop = ("\\contentsline", "\\section*{\\contentsname}", "\\tableofcontents",
+            "\\addcontentsline")
+    return b"\n".join(ln for ln in tex.splitlines()
+                      if ln.strip() and not ln.decode().startswith(drop))
 
 
 def test_committed_pdfs_match_their_latex():

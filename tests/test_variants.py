@@ -20,10 +20,9 @@ import pytest
 
 from symdyn.course.roster import assign
 from symdyn.course.tomltext import variant_text
-from symdyn.course.variants import _student_files, draw_variants, key_figure
+from symdyn.course.variants import draw_variants, key_figure
 from symdyn.errors import ProblemError
 from symdyn.model.problem import load_problem, problem_from_dict
-from symdyn.presentation.render import render_solution
 from symdyn.solution.solve import solve
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -300,29 +299,28 @@ def test_variants_command_with_roster(tmp_path):
     summary = (out / "variants.csv").read_text()
     assert summary.splitlines()[0].startswith("variant,problem_file,M,b,F,output,ode,zeta")
     assert "| variant | M | b | F |" in (out / "variants.md").read_text()
-    student = out / "ps3_problem1-01-student.md"
-    import inspect
-    if "audience" in inspect.signature(render_solution).parameters:
-        assert student.is_file()
-    else:
-        assert not student.exists() and "student sheets not written" in proc.stderr
+    student = (out / "ps3_problem1-01-student.md").read_text(encoding="utf-8")
+    v = data["variants"][0]
+    assert f"| $M$ | ${v['values']['M']}$ |" in student and "To find" in student
+    assert v["outputs"]["v_M"]["ode"].split("=")[0].strip() not in student
+    assert "Key figures" not in student
 
 
-def test_student_files_need_the_audience_keyword(monkeypatch):
-    import inspect
-    import symdyn.course.variants as mod
-    sol = solve(load_problem(EXAMPLES / "ps3_problem1.toml"))
-    if "audience" not in inspect.signature(render_solution).parameters:
-        with pytest.raises(NotImplementedError, match="audience"):
-            _student_files(sol, "md", "x-student.md", None)
-    seen = {}
-
-    def fake(sol, fmt, output=None, templates=None, audience="key", checks=True):
-        seen.update(fmt=fmt, audience=audience)
-        return {output: "sheet"}
-    monkeypatch.setattr(mod, "render_solution", fake)
-    assert _student_files(sol, "md", "x-student.md", None) == {"x-student.md": "sheet"}
-    assert seen == {"fmt": "md", "audience": "student"}
+@pytest.mark.parametrize("audience, solutions, students", [("student", False, True),
+                                                          ("key", True, False)])
+def test_variants_audience_writes_one_kind_of_sheet(tmp_path, audience, solutions, students):
+    out = tmp_path / "v"
+    proc = _run("variants", EXAMPLES / "ps3_problem1.toml", "--count", 2, "--seed", 5, "-o",
+                out, "-q", "--audience", audience, env=_env())
+    assert proc.returncode == 0, proc.stderr
+    names = {p.name for p in out.iterdir()}
+    for vid in ("01", "02"):
+        assert f"ps3_problem1-{vid}.toml" in names
+        assert (f"ps3_problem1-{vid}.md" in names) == solutions
+        assert (f"ps3_problem1-{vid}-student.md" in names) == students
+    data = json.loads((out / "variants.json").read_text(encoding="utf-8"))
+    assert all(bool(v["solution_files"]) == solutions and bool(v["student_files"]) == students
+               for v in data["variants"])
 
 
 def test_jobs_give_the_same_files(tmp_path):

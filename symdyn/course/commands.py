@@ -24,6 +24,9 @@ def course_parsers(sub):
     v.add_argument("--roster", help="a CSV with a student column: writes assignments.csv")
     v.add_argument("--formats", default="md",
                    help="comma-separated formats of the sheets (md, tex, pdf, json; md always)")
+    v.add_argument("--audience", choices=("key", "student"), default=None,
+                   help="write only the worked solutions (key) or only the student sheets "
+                   "(student); default: both")
     v.add_argument("--templates", help="a folder of templates that override the shipped ones")
     v.add_argument("--jobs", type=int, default=1, help="parallel processes")
     v.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
@@ -59,7 +62,7 @@ def run_variants(args):
         return 2
     written = make_variants(args.problem, args.output, count=args.count, seed=args.seed,
                             formats=formats, templates=args.templates, roster=args.roster,
-                            jobs=args.jobs, warn=lambda m: print(f"symdyn: warning: "
+                            jobs=args.jobs, audience=args.audience, warn=lambda m: print(f"symdyn: warning: "
                                                                  f"{_printable(m)}",
                                                                  file=sys.stderr))
     if not args.quiet:

@@ -22,7 +22,6 @@ from __future__ import annotations
 import csv
 import functools
 import hashlib
-import inspect
 import io
 import json
 import math
@@ -304,48 +303,34 @@ def draw_variants(problem, count, seed, *, stem=None):
 
 # --- solving and rendering -----------------------------------------------------------
 
-def _student_files(sol, fmt, path, templates):
-    """The student sheet (statement, given values, what to find; no solution)
-    of a solved variant in ``fmt``, as ``{path: data}``.
-
-    It is :func:`~symdyn.presentation.render.render_solution` with
-    ``audience="student"``; where that renderer has no audience yet, a clear
-    NotImplementedError.
-    """
-    if "audience" not in inspect.signature(render_solution).parameters:
-        raise NotImplementedError("student sheets need render_solution(..., audience="
-                                  "\"student\"), which this symdyn does not have yet")
-    return render_solution(sol, fmt, output=str(path), templates=templates, audience="student")
-
-
 def _solve_variant(args):
-    """Solve and render one variant; returns plain data (picklable)."""
-    text, name, outdir, formats, templates = args
+    """Solve and render one variant; returns plain data (picklable). ``audience``
+    None writes its worked solution and its student sheet, "key" the solution
+    only, "student" the student's sheet only (no answer in the folder but the
+    summary's)."""
+    text, name, outdir, formats, templates, audience = args
     outdir = Path(outdir)
     problem = _load(text, str(outdir / name))
     sol = solve(problem)
     stem = Path(name).stem
     files = {outdir / name: text}
-    files.update(render_solution(sol, "md", output=str(outdir / f"{stem}.md"),
-                                 templates=templates))
-    for fmt in formats:
-        if fmt != "md":
-            files.update(render_solution(sol, fmt, output=str(outdir / f"{stem}.{fmt}"),
-                                         templates=templates))
-    student, missing = {}, None
-    try:
-        for fmt in ["md", *[f for f in formats if f != "md"]]:
-            student.update(_student_files(sol, fmt, outdir / f"{stem}-student.{fmt}", templates))
-    except NotImplementedError as exc:
-        missing = str(exc)
+    order = ["md", *[f for f in formats if f != "md"]]
+    solution, student = {}, {}
+    for fmt in order if audience != "student" else ():
+        solution.update(render_solution(sol, fmt, output=str(outdir / f"{stem}.{fmt}"),
+                                        templates=templates))
+    for fmt in order if audience != "key" else ():
+        student.update(render_solution(sol, fmt, output=str(outdir / f"{stem}-student.{fmt}"),
+                                       templates=templates, audience="student"))
+    files.update(solution)
     files.update(student)
     outputs = {}
     for out, res in sol.outputs.items():
         outputs[out] = {"ode": ode_text(res, problem), "key_figures": key_figure_values(res),
                         "classification": res.figures.classification if res.figures else None}
-    return {"files": files, "outputs": outputs, "missing": missing,
-            "solution_files": sorted(str(Path(p).name) for p in files
-                                     if Path(p).stem == stem and Path(p).suffix != ".toml"),
+    return {"files": files, "outputs": outputs,
+            "solution_files": sorted(str(Path(p).name) for p in solution
+                                     if Path(p).stem == stem),
             "student_files": sorted(str(Path(p).name) for p in student
                                     if Path(p).stem == f"{stem}-student")}
 
@@ -364,11 +349,13 @@ def _solve_all(work, jobs):
 
 
 def make_variants(path, outdir, *, count, seed, formats=("md",), templates=None, roster=None,
-                  jobs=1, warn=None):
+                  jobs=1, warn=None, audience=None):
     """Draw, solve and render ``count`` variants of the problem file ``path``
     into ``outdir``; with ``roster`` (a CSV with a ``student`` column) also
-    ``assignments.csv``. Nothing is written unless every variant is solved
-    and rendered. Returns the paths written."""
+    ``assignments.csv``. ``audience`` None writes each variant's worked
+    solution and its student sheet; ``"key"`` the solutions only,
+    ``"student"`` the student sheets only. Nothing is written unless every
+    variant is solved and rendered. Returns the paths written."""
     from ..model.problem import load_problem
     from .roster import assign, read_roster
 
@@ -378,14 +365,14 @@ def make_variants(path, outdir, *, count, seed, formats=("md",), templates=None,
     check_folder(outdir)
     stem = path.stem
     variants = draw_variants(problem, count, seed, stem=stem)
-    work = [(v.text, v.problem_file, str(outdir), tuple(formats), templates) for v in variants]
+    if audience not in (None, "key", "student"):
+        raise ProblemError(f"unknown audience {audience!r} (key or student)")
+    work = [(v.text, v.problem_file, str(outdir), tuple(formats), templates, audience)
+            for v in variants]
     for v in variants:
         check_output(outdir / v.problem_file, inputs=[path])
     results = _solve_all(work, job_count(jobs, len(work)))
     files = {}
-    missing = next((r["missing"] for r in results if r["missing"]), None)
-    if missing and warn is not None:
-        warn(f"student sheets not written: {missing}")
     rows = []
     for v, r in zip(variants, results):
         files.update(r["files"])
