@@ -451,3 +451,13 @@ def test_no_latex_is_assembled_in_student_py():
            and isinstance(n.value, str) and id(n) not in docs
            and re.search(r"\\[A-Za-z]|\$|&=|[_^]\{", n.value)]
     assert not bad, bad
+
+
+def test_an_index_that_is_a_fifo_is_refused_unopened(tmp_path):
+    """The index file is read as a problem file is (one reader): a FIFO is
+    refused at once (opening it for reading would block)."""
+    import os
+    fifo = tmp_path / "index.toml"
+    os.mkfifo(fifo)
+    with pytest.raises(ProblemError, match="not a regular file"):
+        read_index(fifo)

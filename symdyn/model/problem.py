@@ -41,7 +41,7 @@ from .variants import read_variants
 from .usage import output_hint, typed_decimals, unused_parameters
 from .elements_reader import (IDENT, INPUT_SHAPES, RESERVED_NAMES, ElementReading, nearest, reserved_name)
 
-__all__ = ["Problem", "load_problem", "problem_from_dict", "ProblemBuilder",
+__all__ = ["Problem", "load_problem", "read_toml", "problem_from_dict", "ProblemBuilder",
            "INPUT_SHAPES", "MAX_FILE_SIZE", "MAX_ELEMENTS", "MAX_FAULTS", "MIN_MAGNITUDE",
            "MAX_MAGNITUDE", "RESERVED_NAMES"]
 
@@ -449,6 +449,16 @@ def load_problem(path):
     ProblemError
         naming the file, the line, the element or key, and what is wrong.
     """
+    name = str(path)
+    text, data = read_toml(path)
+    return problem_from_dict(data, file=name, text=text)
+
+
+def read_toml(path, what="file"):
+    """``(text, data)`` of a TOML file of symdyn's (a problem file, an index
+    file): a regular file of at most :data:`MAX_FILE_SIZE` bytes, UTF-8, TOML;
+    else a ProblemError naming the file (and the line of a syntax error),
+    ``what`` it is in the message ("the index file is larger than ...")."""
     path = Path(path)
     name = str(path)
     not_regular = ProblemError("not a regular file (a folder, device or FIFO)", file=name)
@@ -461,13 +471,14 @@ def load_problem(path):
                 raise not_regular
             raw = fh.read(MAX_FILE_SIZE + 1)      # never more than the limit
     except OSError as exc:
-        raise ProblemError(f"cannot read the file: {exc.strerror}", file=name) from None
+        raise ProblemError(f"cannot read the {what}: {exc.strerror}", file=name) from None
     if len(raw) > MAX_FILE_SIZE:
-        raise ProblemError(f"the file is larger than {MAX_FILE_SIZE} bytes", file=name)
+        raise ProblemError(f"the {what} is larger than {MAX_FILE_SIZE} bytes", file=name)
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise ProblemError(f"the file is not UTF-8 text (byte {exc.start})", file=name) from None
+        raise ProblemError(f"the {what} is not UTF-8 text (byte {exc.start})",
+                           file=name) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -476,4 +487,4 @@ def load_problem(path):
         line = int(m.group(1)) if m else None
         msg = re.sub(r"\s*\(at line \d+, column \d+\)", "", msg)
         raise ProblemError(f"TOML syntax error: {msg}", file=name, line=line) from None
-    return problem_from_dict(data, file=name, text=text)
+    return text, data

@@ -28,13 +28,12 @@ True
 from __future__ import annotations
 
 import re
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import ProblemError, ProblemErrors
 from ..model.elements_reader import nearest
-from ..model.problem import MAX_FILE_SIZE, load_problem
+from ..model.problem import load_problem, read_toml
 from ..model.sheetkeys import number_label
 
 __all__ = ["INDEX_NAME", "INDEX_KEYS", "ENTRY_KEYS", "ProblemSet", "Entry", "problem_set",
@@ -103,27 +102,8 @@ def read_index(path):
         naming the index file, the line and the key of each fault (all of
         them at once).
     """
-    path = Path(path)
     name = str(path)
-    try:
-        with open(path, "rb") as fh:
-            raw = fh.read(MAX_FILE_SIZE + 1)      # never more than the limit
-    except OSError as exc:
-        raise ProblemError(f"cannot read the index file: {exc.strerror}", file=name) from None
-    if len(raw) > MAX_FILE_SIZE:
-        raise ProblemError(f"the index file is larger than {MAX_FILE_SIZE} bytes", file=name)
-    try:
-        text = raw.decode("utf-8")
-        data = tomllib.loads(text)
-    except UnicodeDecodeError as exc:
-        raise ProblemError(f"the index file is not UTF-8 text (byte {exc.start})",
-                           file=name) from None
-    except tomllib.TOMLDecodeError as exc:
-        msg = str(exc)
-        m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
-        msg = re.sub(r"\s*\(at line \d+, column \d+\)", "", msg)
-        raise ProblemError(f"TOML syntax error: {msg}", file=name,
-                           line=int(m.group(1)) if m else None) from None
+    text, data = read_toml(path, "index file")
     top, where = _lines(text)
     errors = []
 
