@@ -10,11 +10,10 @@ from __future__ import annotations
 
 import csv
 import io
-import os
-import stat
 from pathlib import Path
 
 from ..errors import ProblemError
+from ..model.problem import read_bytes
 
 __all__ = ["read_table", "MAX_CSV_SIZE", "MAX_FIELD"]
 
@@ -25,17 +24,7 @@ MAX_FIELD = 10_000_000
 
 
 def _read_bytes(path):
-    name = str(path)
-    try:
-        if not stat.S_ISREG(os.stat(path).st_mode):
-            raise ProblemError("not a regular file", file=name)
-        with open(path, "rb") as fh:
-            raw = fh.read(MAX_CSV_SIZE + 1)
-    except OSError as exc:
-        raise ProblemError(f"cannot read the file: {exc.strerror}", file=name) from None
-    if len(raw) > MAX_CSV_SIZE:
-        raise ProblemError(f"the file is larger than {MAX_CSV_SIZE} bytes", file=name)
-    return raw
+    return read_bytes(path, MAX_CSV_SIZE)
 
 
 def read_table(path, required, *, text=None):

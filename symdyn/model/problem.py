@@ -41,7 +41,7 @@ from .variants import read_variants
 from .usage import output_hint, typed_decimals, unused_parameters
 from .elements_reader import (IDENT, INPUT_SHAPES, RESERVED_NAMES, ElementReading, nearest, reserved_name)
 
-__all__ = ["Problem", "load_problem", "read_toml", "problem_from_dict", "ProblemBuilder",
+__all__ = ["Problem", "load_problem", "read_toml", "read_bytes", "problem_from_dict", "ProblemBuilder",
            "INPUT_SHAPES", "MAX_FILE_SIZE", "MAX_ELEMENTS", "MAX_FAULTS", "MIN_MAGNITUDE",
            "MAX_MAGNITUDE", "RESERVED_NAMES"]
 
@@ -454,26 +454,34 @@ def load_problem(path):
     return problem_from_dict(data, file=name, text=text)
 
 
-def read_toml(path, what="file"):
-    """``(text, data)`` of a TOML file of symdyn's (a problem file, an index
-    file): a regular file of at most :data:`MAX_FILE_SIZE` bytes, UTF-8, TOML;
-    else a ProblemError naming the file (and the line of a syntax error),
-    ``what`` it is in the message ("the index file is larger than ...")."""
-    path = Path(path)
+def read_bytes(path, limit, what="file"):
+    """The bytes of a file a user names, at most ``limit`` of them: a regular
+    file, refused unopened when it is a folder, device or FIFO (a FIFO would
+    block); else a ProblemError naming the file, ``what`` it is in the message."""
     name = str(path)
     not_regular = ProblemError("not a regular file (a folder, device or FIFO)", file=name)
-    try:        # a device, FIFO or folder is refused unopened (a FIFO would block)
+    try:
         if not stat.S_ISREG(os.stat(path).st_mode):
             raise not_regular
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0))
         with os.fdopen(fd, "rb") as fh:
             if not stat.S_ISREG(os.fstat(fd).st_mode):
                 raise not_regular
-            raw = fh.read(MAX_FILE_SIZE + 1)      # never more than the limit
+            raw = fh.read(limit + 1)      # never more than the limit
     except OSError as exc:
         raise ProblemError(f"cannot read the {what}: {exc.strerror}", file=name) from None
-    if len(raw) > MAX_FILE_SIZE:
-        raise ProblemError(f"the {what} is larger than {MAX_FILE_SIZE} bytes", file=name)
+    if len(raw) > limit:
+        raise ProblemError(f"the {what} is larger than {limit} bytes", file=name)
+    return raw
+
+
+def read_toml(path, what="file"):
+    """``(text, data)`` of a TOML file of symdyn's (a problem file, an index
+    file): a regular file of at most :data:`MAX_FILE_SIZE` bytes, UTF-8, TOML;
+    else a ProblemError naming the file (and the line of a syntax error),
+    ``what`` it is in the message ("the index file is larger than ...")."""
+    name = str(path)
+    raw = read_bytes(path, MAX_FILE_SIZE, what)
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
