@@ -155,9 +155,13 @@ MAX_FIT_DIGITS = 720
 
 
 def _fit(roots, rows, rhs, symbolic):
-    """The constants of the basis with the derivative rows ``rows`` at 0
-    equal to ``rhs``: one linear solve (exact, or in extended precision)."""
+    """The constants of the basis with the derivative rows at 0 equal to
+    ``rhs``: one linear solve (exact, or in extended precision). ``rows``:
+    the rows (:meth:`~symdyn.solution.roots.Roots.derivatives_at_zero`) or
+    a function giving them (called only when the solve needs them)."""
     n = len(rhs)
+    if callable(rows) and (roots.exact or not _simple(roots)):
+        rows = rows()
     if roots.exact:
         sol = sympy.Matrix(rows).LUsolve(sympy.Matrix(rhs))
         if symbolic:
@@ -171,12 +175,19 @@ def _fit(roots, rows, rhs, symbolic):
                                    f"{MAX_SYMBOLIC_CONSTANT_OPS})")
         return [sympy.radsimp(sympy.cancel(x)) if not symbolic else sympy.factor(sympy.cancel(x))
                 for x in sol]
-    # numeric roots: one LU solve in extended precision (the matrix is a
-    # confluent Vandermonde one and may be ill-conditioned: its condition grows
-    # like the ratio of the roots' sizes to the power n, so a high order gets
-    # more digits, doubled while the solve finds the matrix singular)
+    # numeric roots, in extended precision (the matrix is a confluent
+    # Vandermonde one and may be ill-conditioned: its condition grows like the
+    # ratio of the roots' sizes to the power n, so a high order gets more
+    # digits): simple roots by Lagrange's formula, else one LU solve, its
+    # digits doubled while it finds the matrix singular
     digits = fit_digits(n) + 15
-    while True:
+    if _simple(roots):
+        with mpmath.workdps(digits):
+            try:
+                xm = _lagrange_fit(roots, rhs, digits)
+            except ZeroDivisionError:       # two roots equal: not simple after all
+                raise SolveError("the initial conditions give a singular system") from None
+    while not _simple(roots):
         with mpmath.workdps(digits):
             try:
                 Am = mpmath.matrix([[_mp(x, digits) for x in r] for r in rows])
@@ -196,6 +207,63 @@ def _fit(roots, rows, rhs, symbolic):
             for x in sol]
 
 
+def _simple(roots):
+    """Every root numeric-or-exact of multiplicity one, none in symbols."""
+    return not roots.generic and all(m == 1 for _, m in roots.real + roots.pairs)
+
+
+def _lagrange_fit(roots, rhs, digits):
+    """The constants of the basis (:meth:`~symdyn.solution.roots.Roots.basis`)
+    when every root is simple, in O(n^2) operations instead of the LU
+    solve's O(n^3): the Vandermonde system ``sum_j c_j z_j^k = b_k`` (k <
+    n) over the roots z_j (each pair as z and its conjugate) has ``c_j =
+    sum_k b_k q_k / q(z_j)`` with ``q = P/(x - z_j)`` (synthetic division
+    of ``P = prod (x - z_i)``; ``q(z_j) = P'(z_j)``), and a pair's
+    ``c e^{zt} + conj(c) e^{conj(z) t}`` is ``2 Re c e^{at} cos bt - 2 Im
+    c e^{at} sin bt``. Raises ZeroDivisionError for two equal roots.
+
+    >>> with mpmath.workdps(30):
+    ...     [mpmath.nstr(c, 6) for c in _lagrange_fit(Roots([(-1, 1), (-2, 1)], [], False),
+    ...                                               [1, 0], 30)]
+    ['2.0', '-1.0']
+    """
+    reals = [_mp(r, digits) for r, _ in roots.real]
+    pairs = [(_mp(a, digits), _mp(b, digits)) for (a, b), _ in roots.pairs]
+    b = [_mp(x, digits) for x in rhs]
+    # P's coefficients, lowest first, in real arithmetic (a pair is a quadratic)
+    P = [mpmath.mpf(1)]
+    def times(poly, factor):
+        out = [mpmath.mpf(0)] * (len(poly) + len(factor) - 1)
+        for i, p in enumerate(poly):
+            for j, f in enumerate(factor):
+                out[i + j] += p * f
+        return out
+    for r in reals:
+        P = times(P, [-r, 1])
+    for a, w in pairs:
+        P = times(P, [a * a + w * w, -2 * a, 1])
+    n = len(P) - 1
+
+    def coefficient(z):
+        q = [mpmath.mpf(0)] * n           # P / (x - z), lowest first
+        q[n - 1] = P[n]
+        for k in range(n - 1, 0, -1):
+            q[k - 1] = P[k] + z * q[k]
+        top = mpmath.fsum(bk * qk for bk, qk in zip(b, q))
+        deriv = mpmath.mpf(0)
+        for qk in reversed(q):              # q(z) = P'(z) by Horner
+            deriv = deriv * z + qk
+        if deriv == 0:
+            raise ZeroDivisionError
+        return top / deriv
+
+    out = [mpmath.re(coefficient(r)) for r in reals]
+    for a, w in pairs:
+        c = coefficient(mpmath.mpc(a, w))
+        out += [2 * c.real, -2 * c.imag]
+    return out
+
+
 def impulse_response(coeffs, roots, rows=None, *, symbolic=False):
     """h(t): the homogeneous solution with ``h(0) = ... = h^(n-2)(0) = 0``
     and ``h^(n-1)(0) = 1/a_n`` (the response to a unit impulse of the forcing).
@@ -204,7 +272,7 @@ def impulse_response(coeffs, roots, rows=None, *, symbolic=False):
     exp(-2*t)
     """
     n = len(coeffs) - 1
-    rows = roots.derivatives_at_zero(n) if rows is None else rows
+    rows = _rows_once(roots, n) if rows is None else rows
     rhs = [sympy.Integer(0)] * (n - 1) + [sympy.Integer(1) / coeffs[n]]
     cs = _fit(roots, rows, rhs, symbolic)
     h = sum((c * f for c, f in zip(cs, roots.basis())), sympy.Integer(0))
@@ -244,7 +312,7 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None, est
         raise SolveError(f"found {len(basis)} characteristic roots for an order-{n} ODE")
     consts = sympy.symbols(f"C1:{n + 1}")
     yh = sum((c * f for c, f in zip(consts, basis)), sympy.Integer(0))
-    rows = roots.derivatives_at_zero(n)
+    rows = _rows_once(roots, n)
     rhs = []
     d = yp
     for k in range(n):
@@ -276,6 +344,17 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None, est
             conv.closed, conv.exp_particular = closed, yp
             y, yp = y + closed, yp + closed
     return OdeSolution(roots, yp, yh, constants, y, forcing, conv)
+
+
+def _rows_once(roots, n):
+    """A function giving ``roots.derivatives_at_zero(n)``, computed on the first call."""
+    memo = []
+
+    def rows():
+        if not memo:
+            memo.append(roots.derivatives_at_zero(n))
+        return memo[0]
+    return rows
 
 
 def tidy(expr):

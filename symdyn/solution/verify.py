@@ -21,6 +21,7 @@ import math
 from fractions import Fraction
 
 import sympy
+from sympy.core.function import AppliedUndef
 
 from .._lazy import lazy
 from ..errors import SolveError, VerificationError
@@ -161,8 +162,10 @@ def _prestate_check(analysis, ps, res, subs):
         # every derivative by its rate (xreplace: one pass, not replace's
         # matching of every node)
         expr = expr.xreplace({d: rate[d.expr] for d in expr.atoms(sympy.Derivative)})
+        # the sizes of the values the equation holds (its functions of t, read once)
+        held = eq.eq.atoms(AppliedUndef)
         residuals.append((f"equation ({eq.number})", expr.xreplace(value),
-                          [v for f, v in value.items() if eq.eq.has(f)]))
+                          [value[f] for f in held if f in value]))
     for var, val in problem.initial.items():
         got = ps.values[var] if var in ps.values else ps.value(analysis, var)
         residuals.append((f"[initial] {var}", got - val, [val]))
