@@ -9,26 +9,41 @@
 True
 """
 
-from ._lazy import lazy
-from .derivation.analysis import analyze
-from .errors import SymdynError
-from .model.problem import Problem, ProblemBuilder, load_problem, problem_from_dict
-from .presentation import notebook
-from .solution.solve import solve
+import importlib
+import sys
 
-notebook.register()
+#: the public API, imported on first use: ``import symdyn`` (and the command
+#: line's start, ``symdyn --version`` or ``--help``) loads no sympy
+_WHERE = {"analyze": "symdyn.derivation.analysis",
+          "SymdynError": "symdyn.errors",
+          "Problem": "symdyn.model.problem",
+          "ProblemBuilder": "symdyn.model.problem",
+          "load_problem": "symdyn.model.problem",
+          "problem_from_dict": "symdyn.model.problem",
+          "solve": "symdyn.solution.solve",
+          "check_ode": "symdyn.checker.ode",
+          "check_response": "symdyn.checker.response",
+          "render_solution": "symdyn.presentation.render",
+          "to_json": "symdyn.presentation.jsonout"}
 
-#: the rest of the public API, imported on first use (``import symdyn`` stays quick)
-_LATER = {"check_ode": lazy("symdyn.checker.ode"),
-          "check_response": lazy("symdyn.checker.response"),
-          "render_solution": lazy("symdyn.presentation.render"),
-          "to_json": lazy("symdyn.presentation.jsonout")}
+
+def _register_display():
+    """The records' notebook display (:mod:`symdyn.presentation.notebook`)."""
+    importlib.import_module("symdyn.presentation.notebook").register()
 
 
 def __getattr__(name):
-    if name in _LATER:
-        return getattr(_LATER[name], name)
+    if name in _WHERE:
+        value = getattr(importlib.import_module(_WHERE[name]), name)
+        _register_display()       # the records show themselves once the API is in use
+        globals()[name] = value
+        return value
     raise AttributeError(f"module 'symdyn' has no attribute {name!r}")
+
+
+if "IPython" in sys.modules:      # in a notebook: every record displays, however imported
+    _register_display()
+
 
 __all__ = ["load_problem", "problem_from_dict", "Problem", "ProblemBuilder", "analyze",
            "solve", "check_ode", "check_response", "render_solution", "to_json",

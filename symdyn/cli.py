@@ -25,7 +25,7 @@ from pathlib import Path
 from .errors import SymdynError
 from .course.commands import course_parsers, run_grade, run_variants
 from .interrupt import Terminated, handle_signals
-from .presentation.render import AUDIENCES, FORMATS
+from .presentation.formats import AUDIENCES, FORMATS
 from .presentation.files import check_output, write_atomic, write_files
 
 #: symdyn.solution.solve.METHODS (not imported here: the command line loads sympy only when

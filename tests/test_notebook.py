@@ -6,9 +6,13 @@ import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import subprocess
+import sys
+
 import symdyn
-from symdyn.model.problem import load_problem
-from symdyn.solution.solve import solve
+
+# the README's route: the package's own names register the display
+load_problem, solve = symdyn.load_problem, symdyn.solve
 
 EX = Path(__file__).resolve().parent.parent / "examples"
 
@@ -53,3 +57,21 @@ def test_a_verdict_shows_right_or_wrong_and_its_findings():
     md = symdyn.check_ode(p, "v_M", "5*v_M' - 2*v_M = F")._repr_markdown_()
     assert md.startswith("**Wrong**: 1 issue with your ODE for v_M")
     assert "wrong sign" in md and "\n- " in md
+
+
+def _fresh(code):
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True).stdout.split()
+
+
+def test_import_symdyn_loads_no_sympy_until_the_api_is_used():
+    assert _fresh("import sys, symdyn; print('sympy' in sys.modules); "
+                  "symdyn.load_problem; print('sympy' in sys.modules)") == ["False", "True"]
+
+
+def test_in_a_notebook_records_display_however_they_are_imported():
+    # a kernel has IPython loaded before any user code runs
+    code = ("import sys, types; sys.modules['IPython'] = types.ModuleType('IPython'); "
+            "import symdyn; from symdyn.model.problem import Problem; "
+            "print(hasattr(Problem, '_repr_markdown_'))")
+    assert _fresh(code) == ["True"]

@@ -7,7 +7,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..presentation.render import FORMATS
+from ..presentation.formats import FORMATS
 
 __all__ = ["course_parsers", "run_variants", "run_grade"]
 

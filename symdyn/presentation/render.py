@@ -13,6 +13,7 @@ import hashlib
 import re
 from pathlib import Path
 
+from .formats import AUDIENCES, FORMATS
 from ..errors import RenderError
 from ..errors import DrawError
 from .graphfig import graph_svg
@@ -32,11 +33,6 @@ __all__ = ["environment", "render_template", "render_solution", "render_markdown
            "pdf_digest", "figure_names", "system_name", "system_figure", "FORMATS",
            "AUDIENCES", "render_student_markdown", "render_student_latex", "SheetFigure"]
 
-#: The output formats of a sheet.
-FORMATS = ("md", "tex", "pdf", "json")
-#: Who a sheet is for: ``key`` (the worked solution) or ``student`` (the
-#: problem alone: :mod:`symdyn.presentation.student`).
-AUDIENCES = ("key", "student")
 
 
 def shipped_templates():
