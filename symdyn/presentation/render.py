@@ -14,6 +14,7 @@ import re
 from pathlib import Path
 
 from .formats import AUDIENCES, FORMATS
+from .templatecache import bytecode_cache
 from ..errors import RenderError
 from ..errors import DrawError
 from .graphfig import graph_svg
@@ -73,10 +74,9 @@ def _environment(templates):
             raise RenderError(f"the template folder {templates} does not exist")
         paths.append(str(p))
     paths.append(str(shipped_templates()))
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(paths),
-                             undefined=jinja2.StrictUndefined, trim_blocks=True,
-                             lstrip_blocks=True, keep_trailing_newline=True,
-                             autoescape=False, extensions=["jinja2.ext.do"])
+    options = dict(undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
+                   keep_trailing_newline=True, autoescape=False, extensions=["jinja2.ext.do"])
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(paths), **options)
     # user text (title, statement, names) only ever through these (symdyn.presentation.usertext)
     env.filters["tex"] = tex_rich
     env.filters["texstr"] = tex_literal
@@ -93,6 +93,9 @@ def _environment(templates):
     env.filters["coord"] = lambda x: f"{float(x):.6g}"
     env.filters["tikz_panel"] = tikz_panel      # a sketch's panel in its picture's cm
     env.filters["point"] = lambda p: f"({float(p[0]):.3f},{float(p[1]):.3f})"
+    # compiled templates kept between runs (keyed by these options and filters' names)
+    env.bytecode_cache = bytecode_cache(f"{sorted(options.items(), key=str)}"
+                                        f"{sorted(env.filters)}")
     return env
 
 
