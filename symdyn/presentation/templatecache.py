@@ -1,19 +1,39 @@
 """The compiled templates kept between runs: jinja2's own bytecode cache
-(``jinja2.FileSystemBytecodeCache``, in the user's private temporary folder
-``_jinja2-cache-UID``, mode 0700, that jinja2 creates and checks), so a
-process renders a sheet without compiling its templates again. A cached
-template is used only while its source is unchanged (jinja2 compares a
-checksum of the source; a user's own template folder is cached the same
-way), and the files' names carry a digest of symdyn's version and the
-environment's options, so another symdyn never reads them. Any failure of
-the cache (no private folder, a full or read-only disk) only means the
-templates are compiled."""
+(``jinja2.FileSystemBytecodeCache``) in the user's cache folder,
+``$XDG_CACHE_HOME/symdyn/templates`` (else ``~/.cache/symdyn/templates``),
+mode 0700, so a process renders a sheet without compiling its templates
+again. A cached template is used only while its source is unchanged (jinja2
+compares a checksum of the source; a user's own template folder is cached
+the same way), and the files' names carry a digest of symdyn's version and
+the environment's options, so another symdyn never reads them. Any failure
+of the cache (no home, a folder that is not the user's, a full or read-only
+disk) only means the templates are compiled."""
 
 from __future__ import annotations
 
 import hashlib
+import os
+import stat
+from pathlib import Path
 
-__all__ = ["bytecode_cache"]
+__all__ = ["bytecode_cache", "cache_folder"]
+
+
+def cache_folder():
+    """The folder of the compiled templates, created private to the user;
+    None when there is none to be had."""
+    base = os.environ.get("XDG_CACHE_HOME") or ""
+    try:
+        root = Path(base) if os.path.isabs(base) else Path.home() / ".cache"
+        folder = root / "symdyn" / "templates"
+        folder.mkdir(parents=True, mode=0o700, exist_ok=True)
+        st = os.lstat(folder)
+    except (OSError, RuntimeError):
+        return None
+    if not stat.S_ISDIR(st.st_mode) or st.st_uid != os.getuid() or \
+            stat.S_IMODE(st.st_mode) & 0o077:
+        return None                     # not a private folder of this user's
+    return folder
 
 
 def bytecode_cache(options):
@@ -36,8 +56,8 @@ def bytecode_cache(options):
             except OSError:
                 pass
 
-    digest = hashlib.sha256(f"{__version__}\0{options}".encode()).hexdigest()[:16]
-    try:
-        return _Quiet(pattern=f"__symdyn_{digest}_%s.cache")
-    except (OSError, RuntimeError):
+    folder = cache_folder()
+    if folder is None:
         return None
+    digest = hashlib.sha256(f"{__version__}\0{options}".encode()).hexdigest()[:16]
+    return _Quiet(str(folder), pattern=f"__symdyn_{digest}_%s.cache")
