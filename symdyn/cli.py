@@ -271,15 +271,15 @@ MAX_ANSWER_BYTES = 20_000
 
 
 def _read_text(path):
-    """The text of an answer file (``@FILE``), bounded; a clear error otherwise."""
-    from .errors import FileError
+    """The text of an answer file (``@FILE``): a regular file (a FIFO or a
+    device is refused unopened, never waited on), bounded, UTF-8; a clear
+    error otherwise."""
+    from .errors import FileError, ProblemError
+    from .model.problem import read_bytes
     try:
-        with open(path, "rb") as fh:
-            data = fh.read(MAX_ANSWER_BYTES + 1)
-    except OSError as exc:
-        raise FileError(f"cannot be read: {exc.strerror or exc}", file=path) from None
-    if len(data) > MAX_ANSWER_BYTES:
-        raise FileError(f"longer than {MAX_ANSWER_BYTES} bytes", file=path)
+        data = read_bytes(path, MAX_ANSWER_BYTES, "answer file")
+    except ProblemError as exc:
+        raise FileError(exc.message, file=path) from None
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError:

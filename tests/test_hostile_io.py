@@ -526,3 +526,22 @@ def test_jobs_are_capped(tmp_path, capsys):
         assert "capped" in err
     code, _, err = _run(["build", src, "-o", tmp_path / "out", "--jobs", "0"], capsys)
     assert code == 2
+
+
+def test_an_answer_file_that_is_a_fifo_is_refused_not_waited_on(tmp_path, capsys):
+    """`check --state-equations @FILE`: a FIFO would block a plain open()
+    for ever; it is refused unopened, like a problem file."""
+    fifo = tmp_path / "answer"
+    os.mkfifo(fifo)
+    problem = Path(__file__).resolve().parent.parent / "examples" / "ps3_problem1.toml"
+    code = subprocess.run([sys.executable, "-m", "symdyn", "check", str(problem),
+                           "--state-equations", f"@{fifo}"], capture_output=True, text=True,
+                          timeout=60)
+    assert code.returncode == 2
+    assert "not a regular file" in code.stderr and str(fifo) in code.stderr
+    big = tmp_path / "big.txt"
+    big.write_text("x" * 30_000)
+    code = subprocess.run([sys.executable, "-m", "symdyn", "check", str(problem),
+                           "--state-equations", f"@{big}"], capture_output=True, text=True,
+                          timeout=60)
+    assert code.returncode == 2 and "larger than" in code.stderr
