@@ -358,3 +358,15 @@ def test_grade_command(course, tmp_path):
                           env={**__import__("os").environ, "PYTHONPATH": str(ROOT)})
     assert proc.returncode == 1 and "bad.csv:2: malformed CSV" in proc.stderr
     assert not (tmp_path / "out2").exists()
+
+
+def test_a_rubric_that_is_a_fifo_is_refused_not_waited_on(tmp_path):
+    """A FIFO named as the rubric would block a plain read for ever."""
+    import os
+
+    from symdyn.course.rubric import read_rubric
+    from symdyn.errors import ProblemError
+    fifo = tmp_path / "rubric.toml"
+    os.mkfifo(fifo)
+    with pytest.raises(ProblemError, match="not a regular file"):
+        read_rubric(fifo)

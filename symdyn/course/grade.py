@@ -25,7 +25,7 @@ from ..checker.ode import check_ode, check_response
 from ..derivation.analysis import analyze
 from ..errors import ExpressionError, ProblemError, SymdynError
 from ..interrupt import stop_pool, worker_init, worker_task
-from ..model.problem import load_problem, output_names
+from ..model.problem import load_problem, output_names, read_bytes
 from ..parsing.expressions import MAX_LENGTH
 from ..presentation.build import job_count
 from ..presentation.files import check_folder, check_output, write_files
@@ -34,6 +34,9 @@ from .csvfile import read_table
 from .report import grades_csv, report_json, report_md, students_csv
 from .roster import read_assignments
 from .rubric import Rubric, read_rubric
+
+#: The largest variants.json read (a thousand variants take some 300 kB).
+MAX_VARIANTS_BYTES = 16_000_000
 
 __all__ = ["grade_class", "grade_rows", "read_answers", "Answer", "Grade", "Reference",
            "ProblemFolder", "VERDICTS", "KINDS", "MAX_ANSWER", "ANSWER_COLUMNS"]
@@ -123,9 +126,10 @@ class ProblemFolder:
 
     def _read_set(self, sub):
         name = str(sub / "variants.json")
+        raw = read_bytes(sub / "variants.json", MAX_VARIANTS_BYTES, "variants file")
         try:
-            data = json.loads((sub / "variants.json").read_text(encoding="utf-8-sig"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            data = json.loads(raw.decode("utf-8-sig"))
+        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise ProblemError(f"cannot read the variants: {exc}", file=name) from None
         ok = (isinstance(data, dict) and isinstance(data.get("problem"), str)
               and isinstance(data.get("variants"), list)

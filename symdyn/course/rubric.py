@@ -24,10 +24,10 @@ from __future__ import annotations
 import difflib
 import tomllib
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from ..checker.verdict import FINDING_KINDS
 from ..errors import ProblemError
+from ..model.problem import MAX_FILE_SIZE, read_bytes
 
 __all__ = ["Rubric", "read_rubric", "RUBRIC_KEYS"]
 
@@ -62,10 +62,9 @@ def _number(v):
 def read_rubric(path):
     """Read and validate a rubric file; errors name the file and key."""
     name = str(path)
+    raw = read_bytes(path, MAX_FILE_SIZE, "rubric")     # a FIFO is refused, not waited on
     try:
-        data = tomllib.loads(Path(path).read_text(encoding="utf-8-sig"))
-    except OSError as exc:
-        raise ProblemError(f"cannot read the rubric: {exc.strerror}", file=name) from None
+        data = tomllib.loads(raw.decode("utf-8-sig"))
     except UnicodeDecodeError:
         raise ProblemError("the rubric is not UTF-8 text", file=name) from None
     except tomllib.TOMLDecodeError as exc:
