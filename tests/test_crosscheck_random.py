@@ -1,0 +1,498 @@
+"""A randomized cross-check of symdyn's responses against an independent model.
+
+Seeded random systems are written as problem files from the README's format only
+(sign conventions, `[initial]`, inputs), solved through the documented Python API
+(`symdyn.load_problem`, `symdyn.solve`, `symdyn.to_json`), and each output's
+JSON `response` (and its `initial_values`, `transfer_functions` poles and
+`key_figures.final_value`) is compared with a model written here from the physics:
+
+* electrical networks: modified nodal analysis in the Laplace domain, from 0-
+  (a capacitor is `i = C s V - C v(0-)`, an inductor `V = L s I - L i(0-)`), solved
+  exactly by Cramer's rule in rationals; the time response is `C e^{At} B` of a
+  realisation of Y(s);
+* translational systems: Newton's second law on every mass and the spring laws
+  `F_k' = k (v_a - v_b)`, as first-order equations in (v, F_k) assembled here,
+  the response by the matrix exponential of the system augmented with the input's
+  own generator (exact, no step-size error).
+
+Nothing here reads symdyn's derivation or solution code. Each assertion names the
+generator's seed and the problem file's text.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import random
+from fractions import Fraction
+
+import numpy as np
+import pytest
+import sympy
+from scipy.linalg import expm
+
+import symdyn
+
+s = sympy.Symbol("s")
+T = sympy.Symbol("t")
+
+VALUES = [Fraction(1, 2), Fraction(1), Fraction(3, 2), Fraction(2), Fraction(3)]
+AMPLITUDES = [Fraction(1), Fraction(2), Fraction(5), Fraction(-3)]
+INITIALS = [Fraction(-2), Fraction(-1), Fraction(1, 2), Fraction(1), Fraction(3)]
+
+
+def toml_value(q: Fraction) -> str:
+    return str(q.numerator) if q.denominator == 1 else f'"{q.numerator}/{q.denominator}"'
+
+
+# ---------------------------------------------------------------------------
+# the independent models
+# ---------------------------------------------------------------------------
+
+
+def input_laplace(shape: str, amp: Fraction, w: Fraction | None):
+    """U(s) of the input for t > 0 (zero before 0), and u(t) as a python function."""
+    a = sympy.Rational(amp.numerator, amp.denominator)
+    if shape == "step":
+        return a / s, lambda t: float(a)
+    if shape == "ramp":
+        return a / s**2, lambda t: float(a) * t
+    ww = sympy.Rational(w.numerator, w.denominator)
+    return a * ww / (s**2 + ww**2), lambda t: float(a) * math.sin(float(ww) * t)
+
+
+def rational_time_response(Y, times):
+    """y(t) for the strictly proper rational Y(s) (exact rational coefficients),
+    by the matrix exponential of its controllable companion realisation."""
+    num, den = sympy.fraction(sympy.cancel(sympy.together(Y)))
+    num_p, den_p = sympy.Poly(num, s), sympy.Poly(den, s)
+    lead = den_p.LC()
+    dc = [c / lead for c in reversed(den_p.all_coeffs())]  # a0..a_{n-1}, 1
+    nc = [c / lead for c in reversed(num_p.all_coeffs())]
+    n = den_p.degree()
+    if num_p.is_zero:
+        return np.zeros(len(times))
+    assert num_p.degree() < n, f"Y(s) not strictly proper: {Y}"
+    A = np.zeros((n, n))
+    A[:-1, 1:] = np.eye(n - 1)
+    A[-1, :] = [-float(c) for c in dc[:-1]]
+    B = np.zeros(n)
+    B[-1] = 1.0
+    C = np.zeros(n)
+    C[: len(nc)] = [float(c) for c in nc]
+    return np.array([C @ expm(A * t) @ B for t in times])
+
+
+class Electrical:
+    """A random RLC network with one source, built as edges (kind, name, a, b, value)."""
+
+    def __init__(self, seed: int, shape: str, initial: str):
+        rng = random.Random(seed)
+        self.seed = seed
+        while True:
+            n = rng.randint(2, 5)
+            nodes = ["g"] + [str(k) for k in range(1, n + 1)]
+            order = nodes[:]
+            rng.shuffle(order)
+            pairs = []
+            for k in range(1, len(order)):  # a random spanning tree
+                pairs.append((order[k], order[rng.randrange(k)]))
+            for _ in range(rng.randint(0, 2)):
+                a, b = rng.sample(nodes, 2)
+                if (a, b) not in pairs and (b, a) not in pairs:
+                    pairs.append((a, b))
+            kinds = [rng.choice("RRCL") for _ in pairs]
+            storage = sum(k in "CL" for k in kinds)
+            if "C" not in kinds or "L" not in kinds or storage > 5:
+                continue
+            src_kind = rng.choice(["voltage_source", "current_source"])
+            src_node = rng.choice(nodes[1:])
+            edges = []
+            count = {"R": 0, "C": 0, "L": 0}
+            for (a, b), k in zip(pairs, kinds):
+                count[k] += 1
+                a, b = (a, b) if rng.random() < 0.5 else (b, a)
+                edges.append((k, f"{k}{count[k]}", a, b, rng.choice(VALUES)))
+            edges.append(("V" if src_kind == "voltage_source" else "I", "U", "g", src_node, None))
+            if self.degenerate(nodes, edges):
+                continue
+            break
+        self.nodes, self.edges, self.src_kind = nodes, edges, src_kind
+        self.shape = shape
+        self.amp = rng.choice(AMPLITUDES)
+        self.w = rng.choice([Fraction(1, 2), Fraction(2), Fraction(3)]) if shape == "sin" else None
+        caps = [e for e in edges if e[0] == "C"]
+        inds = [e for e in edges if e[0] == "L"]
+        self.outputs = [f"v_{rng.choice(caps)[1]}", f"i_{rng.choice(inds)[1]}"]
+        # the state at 0-: "all" gives every capacitor voltage and inductor current
+        self.init = {}
+        if initial == "all":
+            for e in caps + inds:
+                self.init[("v_" if e[0] == "C" else "i_") + e[1]] = rng.choice(INITIALS)
+
+    @staticmethod
+    def degenerate(nodes, edges):
+        """A loop of capacitors and the voltage source, or a cut set of inductors and
+        the current source (dependent storage): excluded from the random cases."""
+        parent = {v: v for v in nodes}
+
+        def find(v):
+            while parent[v] != v:
+                v = parent[v]
+            return v
+
+        for k, _, a, b, _ in edges:
+            if k in "CV":
+                ra, rb = find(a), find(b)
+                if ra == rb:
+                    return True
+                parent[ra] = rb
+        parent = {v: v for v in nodes}
+        for k, _, a, b, _ in edges:
+            if k in "RCV":
+                parent[find(a)] = find(b)
+        return len({find(v) for v in nodes}) > 1
+
+    def toml(self) -> str:
+        kind = {"R": "resistor", "C": "capacitor", "L": "inductor"}
+        lines = [f'title = "crosscheck electrical seed {self.seed}"', ""]
+        for k, name, a, b, val in self.edges:
+            lines.append("[[element]]")
+            if k in "VI":
+                lines += [f'kind = "{self.src_kind}"', f'name = "{name}"', f'nodes = ["{a}", "{b}"]',
+                          f'input = "{self.shape}"', f"amplitude = {toml_value(self.amp)}"]
+                if self.w is not None:
+                    lines.append(f"frequency = {toml_value(self.w)}")
+            else:
+                lines += [f'kind = "{kind[k]}"', f'name = "{name}"', f'nodes = ["{a}", "{b}"]',
+                          f"value = {toml_value(val)}"]
+            lines.append("")
+        if self.init:
+            lines.append("[initial]")
+            lines += [f"{k} = {toml_value(v)}" for k, v in self.init.items()]
+            lines.append("")
+        lines += ["[solve]", "outputs = [" + ", ".join(f'"{o}"' for o in self.outputs) + "]", ""]
+        return "\n".join(lines)
+
+    def laplace(self, with_input=True, with_initial=True):
+        """Y(s) of each output by modified nodal analysis from 0-."""
+        idx = {v: k for k, v in enumerate(self.nodes[1:])}
+        extra = [e for e in self.edges if e[0] in "LV"]
+        size = len(idx) + len(extra)
+        M = sympy.zeros(size, size)
+        rhs = sympy.zeros(size, 1)
+        U, _ = input_laplace(self.shape, self.amp, self.w)
+        U = U if with_input else 0
+        row = {e[1]: len(idx) + k for k, e in enumerate(extra)}
+
+        def stamp_current(a, b, col_coeffs, const):
+            # a current a -> b, sum(coeff * unknown) + const, leaves a and enters b
+            for node, sign in ((a, 1), (b, -1)):
+                if node == "g":
+                    continue
+                for col, c in col_coeffs:
+                    M[idx[node], col] += sign * c
+                rhs[idx[node]] -= sign * const
+
+        def across(a, b):  # (column, coefficient) pairs of v_a - v_b
+            return [(idx[n], sgn) for n, sgn in ((a, 1), (b, -1)) if n != "g"]
+
+        for k, name, a, b, val in self.edges:
+            v = sympy.Rational(val.numerator, val.denominator) if val is not None else None
+            if k == "R":
+                stamp_current(a, b, [(c, g / v) for c, g in across(a, b)], 0)
+            elif k == "C":
+                v0 = self.init.get(f"v_{name}", 0) if with_initial else 0
+                v0 = sympy.Rational(v0.numerator, v0.denominator) if v0 else 0
+                stamp_current(a, b, [(c, g * v * s) for c, g in across(a, b)], -v * v0)
+            elif k == "L":
+                i0 = self.init.get(f"i_{name}", 0) if with_initial else 0
+                i0 = sympy.Rational(i0.numerator, i0.denominator) if i0 else 0
+                r = row[name]
+                stamp_current(a, b, [(r, 1)], 0)
+                for c, g in across(a, b):  # v_a - v_b - L s I = -L i0
+                    M[r, c] += g
+                M[r, r] += -v * s
+                rhs[r] = -v * i0
+            elif k == "I":  # delivers U from a into b
+                stamp_current(a, b, [], U)
+            else:  # V: v_b - v_a = U, its current a -> b through it
+                r = row[name]
+                stamp_current(a, b, [(r, 1)], 0)
+                for c, g in across(a, b):
+                    M[r, c] -= g
+                rhs[r] = U
+        det = M.det(method="berkowitz")
+        out = {}
+        for o in self.outputs:
+            name = o.split("_", 1)[1]
+            e = next(e for e in self.edges if e[1] == name)
+            c = sympy.zeros(1, size)
+            if e[0] == "C":
+                for col, g in across(e[2], e[3]):
+                    c[0, col] += g
+            else:
+                c[0, row[name]] = 1
+            bordered = M.row_join(rhs).col_join(c.row_join(sympy.zeros(1, 1)))
+            out[o] = sympy.cancel(-bordered.det(method="berkowitz") / det)
+        return out, det
+
+
+class Mechanical:
+    """Random masses (one per node), springs and dampers between nodes or to ground,
+    one force source on a mass."""
+
+    def __init__(self, seed: int, shape: str, initial: str):
+        rng = random.Random(seed)
+        self.seed, self.shape = seed, shape
+        n = rng.randint(1, 3)
+        nodes = [str(k) for k in range(1, n + 1)]
+        while True:
+            springs, dampers = [], []
+            for k in range(n):  # connect node k+1 to ground or an earlier node
+                other = "g" if k == 0 else rng.choice(["g"] + nodes[:k])
+                (springs if rng.random() < 0.6 else dampers).append((nodes[k], other))
+            for _ in range(rng.randint(0, 2)):
+                a, b = rng.sample(nodes + ["g"], 2)
+                (springs if rng.random() < 0.5 else dampers).append((a, b))
+            if springs and n + len(springs) <= 6:
+                break
+        orient = lambda p: p if (rng.random() < 0.5 or "g" in p) else (p[1], p[0])  # noqa: E731
+        self.nodes = nodes
+        self.masses = [(f"M{k}", nd, rng.choice(VALUES)) for k, nd in enumerate(nodes, 1)]
+        self.springs = [(f"k{k}", *orient(p), rng.choice(VALUES) * 2) for k, p in enumerate(springs, 1)]
+        self.dampers = [(f"b{k}", *orient(p), rng.choice(VALUES)) for k, p in enumerate(dampers, 1)]
+        self.src_node = rng.choice(nodes)
+        self.amp = rng.choice(AMPLITUDES)
+        self.w = rng.choice([Fraction(1, 2), Fraction(2), Fraction(3)]) if shape == "sin" else None
+        self.outputs = [f"v_{rng.choice(self.masses)[0]}", f"F_{rng.choice(self.springs)[0]}"]
+        self.init = {}
+        if initial == "all":
+            for m in self.masses:
+                self.init[f"v_{m[0]}"] = rng.choice(INITIALS)
+            for k in self.springs:
+                self.init[f"F_{k[0]}"] = rng.choice(INITIALS)
+
+    def toml(self) -> str:
+        lines = [f'title = "crosscheck mechanical seed {self.seed}"', "", "[[element]]",
+                 'kind = "force_source"', 'name = "F"', f'nodes = ["g", "{self.src_node}"]',
+                 f'input = "{self.shape}"', f"amplitude = {toml_value(self.amp)}"]
+        if self.w is not None:
+            lines.append(f"frequency = {toml_value(self.w)}")
+        lines.append("")
+        for name, nd, val in self.masses:
+            lines += ["[[element]]", 'kind = "mass"', f'name = "{name}"', f'nodes = ["{nd}"]',
+                      f"value = {toml_value(val)}", ""]
+        for kind, group in (("spring", self.springs), ("damper", self.dampers)):
+            for name, a, b, val in group:
+                lines += ["[[element]]", f'kind = "{kind}"', f'name = "{name}"',
+                          f'nodes = ["{a}", "{b}"]', f"value = {toml_value(val)}", ""]
+        if self.init:
+            lines.append("[initial]")
+            lines += [f"{k} = {toml_value(v)}" for k, v in self.init.items()]
+            lines.append("")
+        lines += ["[solve]", "outputs = [" + ", ".join(f'"{o}"' for o in self.outputs) + "]", ""]
+        return "\n".join(lines)
+
+    def matrices(self):
+        """x' = A x + B u with x = (v_1..v_n, F_k1..): Newton on each mass, the spring laws."""
+        n, m = len(self.nodes), len(self.springs)
+        idx = {nd: k for k, nd in enumerate(self.nodes)}
+        A = np.zeros((n + m, n + m))
+        B = np.zeros(n + m)
+        mass = {nd: float(val) for _, nd, val in self.masses}
+        # through variable positive a -> b: it leaves node a (a force -F on a) and enters b (+F)
+        for j, (_, a, b, kval) in enumerate(self.springs):
+            for nd, sign in ((a, -1), (b, 1)):
+                if nd != "g":
+                    A[idx[nd], n + j] += sign / mass[nd]
+                    A[n + j, idx[nd]] += -sign * float(kval)  # F' = k (v_a - v_b)
+        for _, a, b, bval in self.dampers:
+            for nd, sign in ((a, -1), (b, 1)):
+                if nd == "g":
+                    continue
+                for nd2, sign2 in ((a, 1), (b, -1)):  # F_b = b (v_a - v_b)
+                    if nd2 != "g":
+                        A[idx[nd], idx[nd2]] += sign * sign2 * float(bval) / mass[nd]
+        B[idx[self.src_node]] = 1 / mass[self.src_node]
+        return A, B
+
+    def simulate(self, times, with_initial=True):
+        A, B = self.matrices()
+        n = A.shape[0]
+        x0 = np.zeros(n)
+        if with_initial:
+            for k, (name, _, _) in enumerate(self.masses):
+                x0[k] = float(self.init.get(f"v_{name}", 0))
+            for j, (name, *_rest) in enumerate(self.springs):
+                x0[len(self.masses) + j] = float(self.init.get(f"F_{name}", 0))
+        a = float(self.amp)
+        # the input's own generator: z' = G z, u = z[0]
+        if self.shape == "step":
+            G, z0 = np.zeros((1, 1)), np.array([a])
+        elif self.shape == "ramp":
+            G, z0 = np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([0.0, a])
+        else:
+            w = float(self.w)
+            G, z0 = np.array([[0.0, w], [-w, 0.0]]), np.array([0.0, a])
+        q = G.shape[0]
+        big = np.zeros((n + q, n + q))
+        big[:n, :n] = A
+        big[:n, n] = B
+        big[n:, n:] = G
+        X0 = np.concatenate([x0, z0])
+        states = np.array([expm(big * t) @ X0 for t in times])
+        col = {f"v_{name}": k for k, (name, _, _) in enumerate(self.masses)}
+        col.update({f"F_{name}": len(self.masses) + j for j, (name, *_r) in enumerate(self.springs)})
+        return {o: states[:, col[o]] for o in self.outputs}, np.linalg.eigvals(A)
+
+
+# ---------------------------------------------------------------------------
+# running symdyn
+# ---------------------------------------------------------------------------
+
+
+def run_symdyn(text: str, tmp_path, tag: str):
+    path = tmp_path / f"{tag}.toml"
+    path.write_text(text)
+    sol = symdyn.solve(symdyn.load_problem(str(path)))
+    return json.loads(json.dumps(symdyn.to_json(sol)))
+
+
+def symdyn_curve(out: dict, times):
+    expr = sympy.sympify(out["response"], locals={"t": T})
+    assert expr.free_symbols <= {T}, f"response has symbols {expr.free_symbols}"
+    f = sympy.lambdify(T, expr, modules=["numpy"])
+    return np.array([complex(f(t)).real for t in times], dtype=float), expr
+
+
+def compare(tag, text, name, mine, theirs, times):
+    scale = max(1.0, float(np.max(np.abs(mine))))
+    err = float(np.max(np.abs(mine - theirs)))
+    if err > 1e-6 * scale:
+        k = int(np.argmax(np.abs(mine - theirs)))
+        raise AssertionError(
+            f"{tag}: {name} differs by {err:.3g} (scale {scale:.3g}); at t = {times[k]:.4g} "
+            f"symdyn {theirs[k]:.10g}, independent {mine[k]:.10g}\n--- problem file ---\n{text}")
+
+
+def poly_roots(expr):
+    """The distinct roots of a polynomial in s (numbers, to 30 digits)."""
+    poly = sympy.Poly(expr, s)
+    if poly.degree() <= 0:
+        return []
+    return [complex(r) for r in poly.sqf_part().nroots(n=30, maxsteps=500)]
+
+
+def as_complex(text):
+    return complex(sympy.N(sympy.sympify(text)))
+
+
+def assert_poles(tag, text, name, symdyn_poles, required, allowed):
+    """Every pole of the minimal transfer function is one of symdyn's, and every one
+    of symdyn's is a natural frequency of the system."""
+    got = [as_complex(p) for p in symdyn_poles]
+    for r in required:
+        assert any(abs(g - r) < 1e-7 * max(1, abs(r)) for g in got), (
+            f"{tag}: {name}: pole {r} missing from symdyn's {got}\n{text}")
+    for g in got:
+        assert any(abs(g - r) < 1e-7 * max(1, abs(r)) for r in allowed), (
+            f"{tag}: {name}: symdyn's pole {g} is no natural frequency {list(allowed)}\n{text}")
+
+
+def sample_times(poles, w):
+    rates = [abs(p.real) for p in poles if abs(p.real) > 1e-9]
+    span = 5.0 / min(rates) if rates else 10.0
+    span = min(max(span, 2.0), 30.0)
+    if w is not None:
+        span = min(span, 12 * math.pi / float(w))
+    return np.linspace(0.0, span, 31)
+
+
+SHAPES = ["step", "step", "step", "ramp", "sin"]
+
+
+def electrical_cases():
+    cases = []
+    for k in range(20):
+        seed = 1000 + k
+        shape = SHAPES[k % len(SHAPES)]
+        initial = "all" if k % 2 else "rest"
+        cases.append(pytest.param(seed, shape, initial, id=f"elec-{seed}-{shape}-{initial}"))
+    return cases
+
+
+def mechanical_cases():
+    cases = []
+    for k in range(16):
+        seed = 2000 + k
+        shape = SHAPES[k % len(SHAPES)]
+        initial = "all" if k % 2 else "rest"
+        cases.append(pytest.param(seed, shape, initial, id=f"mech-{seed}-{shape}-{initial}"))
+    return cases
+
+
+@pytest.mark.parametrize("seed,shape,initial", electrical_cases())
+def test_random_electrical(seed, shape, initial, tmp_path):
+    net = Electrical(seed, shape, initial)
+    text = net.toml()
+    tag = f"electrical seed {seed} ({shape}, {initial})"
+    result = run_symdyn(text, tmp_path, "e")
+    Ys, det = net.laplace()
+    Hs, _ = net.laplace(with_input=True, with_initial=False)
+    U, _ = input_laplace(shape, net.amp, net.w)
+    natural = poly_roots(det)
+    times = sample_times(natural, net.w)
+    for out in result["outputs"]:
+        name = out["variable"]
+        Y = Ys[name]
+        mine = rational_time_response(Y, times)
+        theirs, _ = symdyn_curve(out, times)
+        compare(tag, text, name, mine, theirs, times)
+        # y(0+) = lim s Y(s), y(0-) the given initial value
+        y0p = float(sympy.limit(s * Y, s, sympy.oo))
+        got0p = float(sympy.sympify(out["initial_values"]["0+"][0]))
+        assert abs(got0p - y0p) < 1e-9 * max(1, abs(y0p)), f"{tag}: {name}(0+) {got0p} != {y0p}\n{text}"
+        y0m = float(net.init.get(name, 0))
+        got0m = float(sympy.sympify(out["initial_values"]["0-"][0]))
+        assert abs(got0m - y0m) < 1e-12, f"{tag}: {name}(0-) {got0m} != {y0m}\n{text}"
+        # the poles of the transfer function from the source
+        H = sympy.cancel(Hs[name] / U)
+        hden = sympy.fraction(H)[1]
+        required = poly_roots(hden) if H != 0 else []
+        tfs = out["transfer_functions"]
+        assert len(tfs) == 1, f"{tag}: {name}: {len(tfs)} transfer functions"
+        if H == 0:
+            assert all(sympy.sympify(c) == 0 for c in tfs[0]["numerator"]), f"{tag}: {name}: H(s) = 0\n{text}"
+        else:
+            assert_poles(tag, text, name, tfs[0]["poles"], required, natural)
+        # the final value of a step response when the response settles
+        fv = out["key_figures"]["final_value"] if out["key_figures"] else None
+        sY = sympy.cancel(s * Y)
+        poles_sY = poly_roots(sympy.fraction(sY)[1])
+        if shape == "step" and all(p.real < -1e-9 for p in poles_sY):
+            want = float(sY.subs(s, 0))
+            assert fv is not None, f"{tag}: {name}: no final value, expected {want}\n{text}"
+            assert abs(float(fv) - want) < 1e-7 * max(1, abs(want)), f"{tag}: {name}: final {fv} != {want}\n{text}"
+
+
+@pytest.mark.parametrize("seed,shape,initial", mechanical_cases())
+def test_random_mechanical(seed, shape, initial, tmp_path):
+    sysm = Mechanical(seed, shape, initial)
+    text = sysm.toml()
+    tag = f"mechanical seed {seed} ({shape}, {initial})"
+    result = run_symdyn(text, tmp_path, "m")
+    A, _ = sysm.matrices()
+    eig = np.linalg.eigvals(A)
+    times = sample_times(eig, sysm.w)
+    mine, _ = sysm.simulate(times)
+    for out in result["outputs"]:
+        name = out["variable"]
+        theirs, _ = symdyn_curve(out, times)
+        compare(tag, text, name, mine[name], theirs, times)
+        got0p = float(sympy.sympify(out["initial_values"]["0+"][0]))
+        assert abs(got0p - mine[name][0]) < 1e-9 * max(1, abs(mine[name][0])), (
+            f"{tag}: {name}(0+) {got0p} != {mine[name][0]}\n{text}")
+        for p in out["transfer_functions"][0]["poles"] or []:
+            g = as_complex(p)
+            assert np.min(np.abs(eig - g)) < 1e-6 * max(1, abs(g)), f"{tag}: {name}: pole {g} not in {eig}\n{text}"
