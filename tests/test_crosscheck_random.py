@@ -126,8 +126,11 @@ class Electrical:
         self.outputs = [f"v_{rng.choice(caps)[1]}", f"i_{rng.choice(inds)[1]}"]
         # the state at 0-: "all" gives every capacitor voltage and inductor current
         self.init = {}
-        if initial == "all":
-            for e in caps + inds:
+        storage = caps + inds
+        if initial == "some":  # the others start at rest (README, rule 3)
+            storage = rng.sample(storage, rng.randint(1, len(storage) - 1))
+        if initial in ("all", "some"):
+            for e in storage:
                 self.init[("v_" if e[0] == "C" else "i_") + e[1]] = rng.choice(INITIALS)
 
     @staticmethod
@@ -266,12 +269,20 @@ class Mechanical:
         self.amp = rng.choice(AMPLITUDES)
         self.w = rng.choice([Fraction(1, 2), Fraction(2), Fraction(3)]) if shape == "sin" else None
         self.outputs = [f"v_{rng.choice(self.masses)[0]}", f"F_{rng.choice(self.springs)[0]}"]
+        if rng.random() < 0.5 or initial == "disp":
+            self.outputs.append(f"x_{rng.choice(self.masses)[0]}")
         self.init = {}
-        if initial == "all":
+        if initial in ("all", "disp"):
             for m in self.masses:
                 self.init[f"v_{m[0]}"] = rng.choice(INITIALS)
+        if initial == "all":
             for k in self.springs:
                 self.init[f"F_{k[0]}"] = rng.choice(INITIALS)
+        if initial == "disp":
+            # displacements from the unstretched configuration (README, rule 4): every
+            # spring's force at 0- is k times its deflection, a node not given stays at 0
+            for m in rng.sample(self.masses, rng.randint(1, len(self.masses))):
+                self.init[f"x_{m[0]}"] = rng.choice(INITIALS)
 
     def toml(self) -> str:
         lines = [f'title = "crosscheck mechanical seed {self.seed}"', "", "[[element]]",
@@ -317,15 +328,22 @@ class Mechanical:
         B[idx[self.src_node]] = 1 / mass[self.src_node]
         return A, B
 
-    def simulate(self, times, with_initial=True):
+    def simulate(self, times):
+        """Each output at the times: states (v, F_k, x), x' = v, by the matrix exponential."""
         A, B = self.matrices()
-        n = A.shape[0]
-        x0 = np.zeros(n)
-        if with_initial:
-            for k, (name, _, _) in enumerate(self.masses):
-                x0[k] = float(self.init.get(f"v_{name}", 0))
-            for j, (name, *_rest) in enumerate(self.springs):
-                x0[len(self.masses) + j] = float(self.init.get(f"F_{name}", 0))
+        n, nm = A.shape[0], len(self.masses)
+        big_n = n + nm
+        x0 = np.zeros(big_n)
+        pos = {nd: float(self.init.get(f"x_{name}", 0)) for name, nd, _ in self.masses}
+        pos["g"] = 0.0
+        for k, (name, _, _) in enumerate(self.masses):
+            x0[k] = float(self.init.get(f"v_{name}", 0))
+            x0[n + k] = pos[self.masses[k][1]]
+        for j, (name, a, b, kval) in enumerate(self.springs):
+            if any(key.startswith("x_") for key in self.init):
+                x0[nm + j] = float(kval) * (pos[a] - pos[b])
+            else:
+                x0[nm + j] = float(self.init.get(f"F_{name}", 0))
         a = float(self.amp)
         # the input's own generator: z' = G z, u = z[0]
         if self.shape == "step":
@@ -336,15 +354,18 @@ class Mechanical:
             w = float(self.w)
             G, z0 = np.array([[0.0, w], [-w, 0.0]]), np.array([0.0, a])
         q = G.shape[0]
-        big = np.zeros((n + q, n + q))
+        big = np.zeros((big_n + q, big_n + q))
         big[:n, :n] = A
-        big[:n, n] = B
-        big[n:, n:] = G
+        big[:n, big_n] = B
+        big[n:big_n, :nm] = np.eye(nm)  # x' = v
+        big[big_n:, big_n:] = G
         X0 = np.concatenate([x0, z0])
         states = np.array([expm(big * t) @ X0 for t in times])
-        col = {f"v_{name}": k for k, (name, _, _) in enumerate(self.masses)}
-        col.update({f"F_{name}": len(self.masses) + j for j, (name, *_r) in enumerate(self.springs)})
-        return {o: states[:, col[o]] for o in self.outputs}, np.linalg.eigvals(A)
+        col = {}
+        for k, (name, _, _) in enumerate(self.masses):
+            col[f"v_{name}"], col[f"x_{name}"] = k, n + k
+        col.update({f"F_{name}": nm + j for j, (name, *_r) in enumerate(self.springs)})
+        return {o: states[:, col[o]] for o in self.outputs}
 
 
 # ---------------------------------------------------------------------------
@@ -417,17 +438,17 @@ def electrical_cases():
     for k in range(20):
         seed = 1000 + k
         shape = SHAPES[k % len(SHAPES)]
-        initial = "all" if k % 2 else "rest"
+        initial = ["rest", "all", "some"][k % 3]
         cases.append(pytest.param(seed, shape, initial, id=f"elec-{seed}-{shape}-{initial}"))
     return cases
 
 
 def mechanical_cases():
     cases = []
-    for k in range(16):
+    for k in range(18):
         seed = 2000 + k
         shape = SHAPES[k % len(SHAPES)]
-        initial = "all" if k % 2 else "rest"
+        initial = ["rest", "all", "disp"][k % 3]
         cases.append(pytest.param(seed, shape, initial, id=f"mech-{seed}-{shape}-{initial}"))
     return cases
 
@@ -485,7 +506,7 @@ def test_random_mechanical(seed, shape, initial, tmp_path):
     A, _ = sysm.matrices()
     eig = np.linalg.eigvals(A)
     times = sample_times(eig, sysm.w)
-    mine, _ = sysm.simulate(times)
+    mine = sysm.simulate(times)
     for out in result["outputs"]:
         name = out["variable"]
         theirs, _ = symdyn_curve(out, times)
@@ -493,6 +514,10 @@ def test_random_mechanical(seed, shape, initial, tmp_path):
         got0p = float(sympy.sympify(out["initial_values"]["0+"][0]))
         assert abs(got0p - mine[name][0]) < 1e-9 * max(1, abs(mine[name][0])), (
             f"{tag}: {name}(0+) {got0p} != {mine[name][0]}\n{text}")
+        got0m = float(sympy.sympify(out["initial_values"]["0-"][0]))  # states: continuous
+        assert abs(got0m - mine[name][0]) < 1e-9 * max(1, abs(mine[name][0])), (
+            f"{tag}: {name}(0-) {got0m} != {mine[name][0]}\n{text}")
+        allowed = np.append(eig, 0.0) if name.startswith("x_") else eig  # x = integral of v
         for p in out["transfer_functions"][0]["poles"] or []:
             g = as_complex(p)
-            assert np.min(np.abs(eig - g)) < 1e-6 * max(1, abs(g)), f"{tag}: {name}: pole {g} not in {eig}\n{text}"
+            assert np.min(np.abs(allowed - g)) < 1e-6 * max(1, abs(g)), f"{tag}: {name}: pole {g} not in {eig}\n{text}"
