@@ -86,7 +86,7 @@ def rational_time_response(Y, times):
 class Electrical:
     """A random RLC network with one source, built as edges (kind, name, a, b, value)."""
 
-    def __init__(self, seed: int, shape: str, initial: str):
+    def __init__(self, seed: int, shape: str, initial: str, degenerate: bool = False):
         rng = random.Random(seed)
         self.seed = seed
         while True:
@@ -101,7 +101,9 @@ class Electrical:
                 a, b = rng.sample(nodes, 2)
                 if (a, b) not in pairs and (b, a) not in pairs:
                     pairs.append((a, b))
-            kinds = [rng.choice("RRCL") for _ in pairs]
+            # the degenerate cases lean to capacitor loops (even seeds) or inductor cut sets
+            pool = ("RCCCL" if seed % 2 == 0 else "RCLLL") if degenerate else "RRCL"
+            kinds = [rng.choice(pool) for _ in pairs]
             storage = sum(k in "CL" for k in kinds)
             if "C" not in kinds or "L" not in kinds or storage > 5:
                 continue
@@ -114,7 +116,7 @@ class Electrical:
                 a, b = (a, b) if rng.random() < 0.5 else (b, a)
                 edges.append((k, f"{k}{count[k]}", a, b, rng.choice(VALUES)))
             edges.append(("V" if src_kind == "voltage_source" else "I", "U", "g", src_node, None))
-            if self.degenerate(nodes, edges):
+            if self.degenerate(nodes, edges) != degenerate:
                 continue
             break
         self.nodes, self.edges, self.src_kind = nodes, edges, src_kind
@@ -226,6 +228,7 @@ class Electrical:
                     M[r, c] -= g
                 rhs[r] = U
         det = M.det(method="berkowitz")
+        assert det != 0, "a singular network"
         out = {}
         for o in self.outputs:
             name = o.split("_", 1)[1]
@@ -453,11 +456,22 @@ def mechanical_cases():
     return cases
 
 
-@pytest.mark.parametrize("seed,shape,initial", electrical_cases())
-def test_random_electrical(seed, shape, initial, tmp_path):
-    net = Electrical(seed, shape, initial)
+def degenerate_cases():
+    # capacitor loops (a source across a capacitor included) and inductor cut sets, from
+    # rest: dependent storage, whose variables may jump at 0 under a step; the README
+    # (Correctness rules, DESIGN 4) treats inputs as distributions from 0-, as the
+    # Laplace model here does
+    return [pytest.param(3000 + k, "step", "rest", True, id=f"elec-degenerate-{3000 + k}")
+            for k in range(8)]
+
+
+@pytest.mark.parametrize("seed,shape,initial,degenerate",
+                         [pytest.param(*p.values, False, id=p.id) for p in electrical_cases()]
+                         + degenerate_cases())
+def test_random_electrical(seed, shape, initial, degenerate, tmp_path):
+    net = Electrical(seed, shape, initial, degenerate)
     text = net.toml()
-    tag = f"electrical seed {seed} ({shape}, {initial})"
+    tag = f"electrical seed {seed} ({shape}, {initial}{', degenerate' if degenerate else ''})"
     result = run_symdyn(text, tmp_path, "e")
     Ys, det = net.laplace()
     Hs, _ = net.laplace(with_input=True, with_initial=False)
@@ -470,13 +484,17 @@ def test_random_electrical(seed, shape, initial, tmp_path):
         mine = rational_time_response(Y, times)
         theirs, _ = symdyn_curve(out, times)
         compare(tag, text, name, mine, theirs, times)
-        # y(0+) = lim s Y(s), y(0-) the given initial value
-        y0p = float(sympy.limit(s * Y, s, sympy.oo))
-        got0p = float(sympy.sympify(out["initial_values"]["0+"][0]))
-        assert abs(got0p - y0p) < 1e-9 * max(1, abs(y0p)), f"{tag}: {name}(0+) {got0p} != {y0p}\n{text}"
-        y0m = float(net.init.get(name, 0))
-        got0m = float(sympy.sympify(out["initial_values"]["0-"][0]))
-        assert abs(got0m - y0m) < 1e-12, f"{tag}: {name}(0-) {got0m} != {y0m}\n{text}"
+        # y(0+) = lim s Y(s), y(0-) the given initial value (an ODE of order 0, y = c u,
+        # lists no initial values)
+        if not out["initial_values"]["0+"]:
+            assert len(out["ode"]["lhs"]) == 1, f"{tag}: {name}: no 0+ values\n{text}"
+        else:
+            y0p = float(sympy.limit(s * Y, s, sympy.oo))
+            got0p = float(sympy.sympify(out["initial_values"]["0+"][0]))
+            assert abs(got0p - y0p) < 1e-9 * max(1, abs(y0p)), f"{tag}: {name}(0+) {got0p} != {y0p}\n{text}"
+            y0m = float(net.init.get(name, 0))
+            got0m = float(sympy.sympify(out["initial_values"]["0-"][0]))
+            assert abs(got0m - y0m) < 1e-12, f"{tag}: {name}(0-) {got0m} != {y0m}\n{text}"
         # the poles of the transfer function from the source
         H = sympy.cancel(Hs[name] / U)
         hden = sympy.fraction(H)[1]
@@ -521,3 +539,101 @@ def test_random_mechanical(seed, shape, initial, tmp_path):
         for p in out["transfer_functions"][0]["poles"] or []:
             g = as_complex(p)
             assert np.min(np.abs(allowed - g)) < 1e-6 * max(1, abs(g)), f"{tag}: {name}: pole {g} not in {eig}\n{text}"
+
+
+# ---------------------------------------------------------------------------
+# dependent storage by hand: the jumps a step forces at 0 (README: inputs as
+# distributions from 0-), derived without the Laplace model above
+# ---------------------------------------------------------------------------
+
+CAPACITOR_LOOP = """
+title = "step source across two capacitors in series"
+[[element]]
+kind = "voltage_source"
+name = "U"
+nodes = ["g", "1"]
+input = "step"
+amplitude = 3
+[[element]]
+kind = "capacitor"
+name = "C1"
+nodes = ["1", "2"]
+value = 1
+[[element]]
+kind = "capacitor"
+name = "C2"
+nodes = ["2", "g"]
+value = 2
+[[element]]
+kind = "resistor"
+name = "R"
+nodes = ["2", "g"]
+value = 1
+[solve]
+outputs = ["v_C2", "v_C1"]
+"""
+
+INDUCTOR_CUTSET = """
+title = "step current into two inductors"
+[[element]]
+kind = "current_source"
+name = "U"
+nodes = ["g", "1"]
+input = "step"
+amplitude = 3
+[[element]]
+kind = "inductor"
+name = "L1"
+nodes = ["1", "g"]
+value = 1
+[[element]]
+kind = "inductor"
+name = "L2"
+nodes = ["1", "2"]
+value = 2
+[[element]]
+kind = "resistor"
+name = "R"
+nodes = ["2", "g"]
+value = 1
+[solve]
+outputs = ["i_L2", "i_L1"]
+"""
+
+
+@pytest.mark.parametrize("text,expected", [
+    # the loop U, C1, C2 at rest: the step's impulsive current charges C1 and C2 equally,
+    # C1 v1 = C2 v2 and v1 + v2 = 3, so v_C2(0+) = 1; then (C1 + C2) v2' + v2/R = 0
+    (CAPACITOR_LOOP, {"v_C2": lambda t: math.exp(-t / 3), "v_C1": lambda t: 3 - math.exp(-t / 3)}),
+    # the cut set U, L1, L2: the impulsive voltage at node 1 is across L1 and L2 alike,
+    # L1 i1 = L2 i2 and i1 + i2 = 3, so i_L2(0+) = 1; then (L1 + L2) i2' + R i2 = 0
+    (INDUCTOR_CUTSET, {"i_L2": lambda t: math.exp(-t / 3), "i_L1": lambda t: 3 - math.exp(-t / 3)}),
+], ids=["capacitor-loop", "inductor-cutset"])
+def test_dependent_storage_jump_by_hand(text, expected, tmp_path):
+    result = run_symdyn(text, tmp_path, "d")
+    times = np.linspace(0, 10, 21)
+    for out in result["outputs"]:
+        name = out["variable"]
+        theirs, _ = symdyn_curve(out, times)
+        compare(f"hand case {name}", text, name, np.array([expected[name](t) for t in times]), theirs, times)
+
+
+def test_capacitor_loop_laplace_agrees_with_hand():
+    """The Laplace model of this file on the hand-derived capacitor loop."""
+    net = Electrical.__new__(Electrical)
+    net.nodes = ["g", "1", "2"]
+    net.edges = [("V", "U", "g", "1", None), ("C", "C1", "1", "2", Fraction(1)),
+                 ("C", "C2", "2", "g", Fraction(2)), ("R", "R", "2", "g", Fraction(1))]
+    net.src_kind, net.shape, net.amp, net.w = "voltage_source", "step", Fraction(3), None
+    net.outputs, net.init = ["v_C2"], {}
+    Y, _ = net.laplace()
+    assert sympy.simplify(Y["v_C2"] - 1 / (s + sympy.Rational(1, 3))) == 0
+
+
+def test_inconsistent_capacitor_loop_initial_values_are_an_error(tmp_path):
+    """README, the state at 0-, rules 2 and 5: a value of dependent storage must agree."""
+    # U is zero before 0 (a step), so v_C1 + v_C2 = 0 at 0-: 1 + 1 cannot hold
+    text = CAPACITOR_LOOP + "\n[initial]\nv_C1 = 1\nv_C2 = 1\n"
+    with pytest.raises(symdyn.errors.SymdynError) as err:
+        run_symdyn(text, tmp_path, "bad")
+    assert "v_C1" in str(err.value) or "v_C2" in str(err.value), str(err.value)
