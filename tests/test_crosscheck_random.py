@@ -390,6 +390,14 @@ def symdyn_curve(out: dict, times):
     return np.array([complex(f(t)).real for t in times], dtype=float), expr
 
 
+def sketch_samples(out: dict):
+    """The sketch's samples (at most 40 of them, spread over the curve drawn)."""
+    st, sy = np.asarray(out["sketch"]["t"], float), np.asarray(out["sketch"]["y"], float)
+    assert len(st) == len(sy) and len(st) >= 2
+    pick = np.unique(np.linspace(0, len(st) - 1, min(40, len(st))).astype(int))
+    return st[pick], sy[pick]
+
+
 def compare(tag, text, name, mine, theirs, times):
     scale = max(1.0, float(np.max(np.abs(mine))))
     err = float(np.max(np.abs(mine - theirs)))
@@ -484,6 +492,8 @@ def test_random_electrical(seed, shape, initial, degenerate, tmp_path):
         mine = rational_time_response(Y, times)
         theirs, _ = symdyn_curve(out, times)
         compare(tag, text, name, mine, theirs, times)
+        sk_t, sk_y = sketch_samples(out)
+        compare(tag + " sketch", text, name, rational_time_response(Y, sk_t), sk_y, sk_t)
         # y(0+) = lim s Y(s), y(0-) the given initial value (an ODE of order 0, y = c u,
         # lists no initial values)
         if not out["initial_values"]["0+"]:
@@ -529,6 +539,8 @@ def test_random_mechanical(seed, shape, initial, tmp_path):
         name = out["variable"]
         theirs, _ = symdyn_curve(out, times)
         compare(tag, text, name, mine[name], theirs, times)
+        sk_t, sk_y = sketch_samples(out)
+        compare(tag + " sketch", text, name, sysm.simulate(sk_t)[name], sk_y, sk_t)
         got0p = float(sympy.sympify(out["initial_values"]["0+"][0]))
         assert abs(got0p - mine[name][0]) < 1e-9 * max(1, abs(mine[name][0])), (
             f"{tag}: {name}(0+) {got0p} != {mine[name][0]}\n{text}")
