@@ -80,7 +80,15 @@ def rational_time_response(Y, times):
     B[-1] = 1.0
     C = np.zeros(n)
     C[: len(nc)] = [float(c) for c in nc]
-    return np.array([C @ expm(A * t) @ B for t in times])
+    return expm(A[None] * np.asarray(times, float)[:, None, None]) @ B @ C
+
+
+def poly_det(M):
+    """det M for a matrix of polynomials in s with rational coefficients, exactly."""
+    from sympy.polys.matrices import DomainMatrix
+
+    ring = sympy.QQ[s]
+    return ring.to_sympy(DomainMatrix.from_Matrix(M).convert_to(ring).det())
 
 
 class Electrical:
@@ -227,8 +235,10 @@ class Electrical:
                 for c, g in across(a, b):
                     M[r, c] -= g
                 rhs[r] = U
-        det = M.det(method="berkowitz")
+        det = poly_det(M)
         assert det != 0, "a singular network"
+        q = sympy.fraction(sympy.together(U))[1] if with_input else sympy.Integer(1)
+        rhs = rhs.applyfunc(lambda e: sympy.cancel(e * q))  # polynomials in s
         out = {}
         for o in self.outputs:
             name = o.split("_", 1)[1]
@@ -240,7 +250,7 @@ class Electrical:
             else:
                 c[0, row[name]] = 1
             bordered = M.row_join(rhs).col_join(c.row_join(sympy.zeros(1, 1)))
-            out[o] = sympy.cancel(-bordered.det(method="berkowitz") / det)
+            out[o] = sympy.cancel(-poly_det(bordered) / (det * q))
         return out, det
 
 
@@ -363,7 +373,7 @@ class Mechanical:
         big[n:big_n, :nm] = np.eye(nm)  # x' = v
         big[big_n:, big_n:] = G
         X0 = np.concatenate([x0, z0])
-        states = np.array([expm(big * t) @ X0 for t in times])
+        states = expm(big[None] * np.asarray(times, float)[:, None, None]) @ X0
         col = {}
         for k, (name, _, _) in enumerate(self.masses):
             col[f"v_{name}"], col[f"x_{name}"] = k, n + k
