@@ -51,9 +51,10 @@ def toml_value(q: Fraction) -> str:
 
 
 def input_laplace(shape: str, amp: Fraction, w: Fraction | None):
-    """U(s) of the input for t > 0 (zero before 0), and u(t) as a python function."""
+    """U(s) of the input for t > 0 (zero before 0; a `constant` input is the same for
+    t > 0), and u(t) as a python function."""
     a = sympy.Rational(amp.numerator, amp.denominator)
-    if shape == "step":
+    if shape in ("step", "constant"):
         return a / s, lambda t: float(a)
     if shape == "ramp":
         return a / s**2, lambda t: float(a) * t
@@ -483,9 +484,49 @@ def degenerate_cases():
             for k in range(8)]
 
 
+def constant_cases():
+    """A `constant` input with every storage value given at 0-: for t > 0 the input is
+    the step's, and with no dependent storage nothing jumps, so the response is the
+    step's from that state. (The steady-state start is tested below.)"""
+    return [pytest.param(5000 + k, "constant", "all", False, id=f"elec-{5000 + k}-constant-all")
+            for k in range(3)]
+
+
+def steady_constant_seeds(count=3):
+    """Seeds whose network has a unique DC state (det M(0) != 0)."""
+    seeds, seed = [], 6000
+    while len(seeds) < count:
+        net = Electrical(seed, "constant", "rest")
+        if net.laplace()[1].subs(s, 0) != 0:
+            seeds.append(seed)
+        seed += 1
+    return seeds
+
+
+@pytest.mark.parametrize("seed", steady_constant_seeds())
+def test_random_electrical_constant_input_starts_in_steady_state(seed, tmp_path):
+    """README, the state at 0-, rules 1 and 3: a constant input has its amplitude before
+    0 and the storage starts in its steady state, so every output stays at its DC value
+    A H(0) (capacitors open, inductors shorted) for all t."""
+    net = Electrical(seed, "constant", "rest")
+    text = net.toml()
+    tag = f"electrical seed {seed} (constant, steady state)"
+    result = run_symdyn(text, tmp_path, "c")
+    H, _ = net.laplace(with_initial=False)
+    U, _ = input_laplace("constant", net.amp, None)
+    times = np.linspace(0, 10, 21)
+    for out in result["outputs"]:
+        name = out["variable"]
+        dc = float(sympy.cancel(H[name] / U).subs(s, 0) * U * s)
+        theirs, _ = symdyn_curve(out, times)
+        compare(tag, text, name, np.full(len(times), dc), theirs, times)
+        for v in out["initial_values"]["0-"][:1]:
+            assert abs(float(sympy.sympify(v)) - dc) < 1e-9 * max(1, abs(dc)), f"{tag}: {name}(0-) {v} != {dc}\n{text}"
+
+
 @pytest.mark.parametrize("seed,shape,initial,degenerate",
                          [pytest.param(*p.values, False, id=p.id) for p in electrical_cases()]
-                         + degenerate_cases())
+                         + degenerate_cases() + constant_cases())
 def test_random_electrical(seed, shape, initial, degenerate, tmp_path):
     net = Electrical(seed, shape, initial, degenerate)
     text = net.toml()
@@ -529,7 +570,7 @@ def test_random_electrical(seed, shape, initial, degenerate, tmp_path):
         fv = out["key_figures"]["final_value"] if out["key_figures"] else None
         sY = sympy.cancel(s * Y)
         poles_sY = poly_roots(sympy.fraction(sY)[1])
-        if shape == "step" and all(p.real < -1e-9 for p in poles_sY):
+        if shape in ("step", "constant") and all(p.real < -1e-9 for p in poles_sY):
             want = float(sY.subs(s, 0))
             assert fv is not None, f"{tag}: {name}: no final value, expected {want}\n{text}"
             assert abs(float(fv) - want) < 1e-7 * max(1, abs(want)), f"{tag}: {name}: final {fv} != {want}\n{text}"
