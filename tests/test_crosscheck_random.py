@@ -700,3 +700,39 @@ def test_inconsistent_capacitor_loop_initial_values_are_an_error(tmp_path):
     with pytest.raises(symdyn.errors.SymdynError) as err:
         run_symdyn(text, tmp_path, "bad")
     assert "v_C1" in str(err.value) or "v_C2" in str(err.value), str(err.value)
+
+
+def steady_mechanical_seeds(count=3):
+    """Seeds whose state matrix is nonsingular: a unique steady state under a constant force."""
+    seeds, seed = [], 7000
+    while len(seeds) < count:
+        A, _ = Mechanical(seed, "constant", "rest").matrices()
+        if abs(np.linalg.det(A)) > 1e-9:
+            seeds.append(seed)
+        seed += 1
+    return seeds
+
+
+@pytest.mark.parametrize("seed", steady_mechanical_seeds())
+def test_random_mechanical_constant_force_starts_in_steady_state(seed, tmp_path):
+    """README, the state at 0-, rules 1, 3 and 4: under a constant force the system starts
+    in the steady state of x' = A x + B u (A x = -B F: the springs carry the static load,
+    a mass held only by dampers moves at constant speed) and stays there; a displacement is
+    measured from the configuration at 0-, so x_M = v_M t."""
+    sysm = Mechanical(seed, "constant", "rest")
+    text = sysm.toml()
+    tag = f"mechanical seed {seed} (constant, steady state)"
+    result = run_symdyn(text, tmp_path, "c")
+    A, B = sysm.matrices()
+    xss = np.linalg.solve(A, -B * float(sysm.amp))
+    col = {f"v_{name}": k for k, (name, _, _) in enumerate(sysm.masses)}
+    col.update({f"F_{name}": len(sysm.masses) + j for j, (name, *_r) in enumerate(sysm.springs)})
+    times = np.linspace(0, 10, 21)
+    for out in result["outputs"]:
+        name = out["variable"]
+        if name.startswith("x_"):
+            want = xss[col["v_" + name[2:]]] * times
+        else:
+            want = np.full(len(times), xss[col[name]])
+        theirs, _ = symdyn_curve(out, times)
+        compare(tag, text, name, want, theirs, times)
