@@ -117,14 +117,17 @@ class Electrical:
             if "C" not in kinds or "L" not in kinds or storage > 5:
                 continue
             src_kind = rng.choice(["voltage_source", "current_source"])
-            src_node = rng.choice(nodes[1:])
+            # the source on ["g", node] mostly; reversed, or between two nodes, otherwise
+            src_a, src_b = "g", rng.choice(nodes[1:])
+            if rng.random() < 0.4:
+                src_a, src_b = rng.sample(nodes, 2)
             edges = []
             count = {"R": 0, "C": 0, "L": 0}
             for (a, b), k in zip(pairs, kinds):
                 count[k] += 1
                 a, b = (a, b) if rng.random() < 0.5 else (b, a)
                 edges.append((k, f"{k}{count[k]}", a, b, rng.choice(VALUES)))
-            edges.append(("V" if src_kind == "voltage_source" else "I", "U", "g", src_node, None))
+            edges.append(("V" if src_kind == "voltage_source" else "I", "U", src_a, src_b, None))
             if self.degenerate(nodes, edges) != degenerate:
                 continue
             break
@@ -178,7 +181,9 @@ class Electrical:
                 if self.w is not None:
                     lines.append(f"frequency = {toml_value(self.w)}")
             else:
-                lines += [f'kind = "{kind[k]}"', f'name = "{name}"', f'nodes = ["{a}", "{b}"]',
+                # a capacitor to ground written on its one node, [a] (every other seed)
+                where = f'["{a}"]' if (k == "C" and b == "g" and self.seed % 2) else f'["{a}", "{b}"]'
+                lines += [f'kind = "{kind[k]}"', f'name = "{name}"', f'nodes = {where}',
                           f"value = {toml_value(val)}"]
             lines.append("")
         if self.init:
@@ -279,7 +284,9 @@ class Mechanical:
         self.masses = [(f"M{k}", nd, rng.choice(VALUES)) for k, nd in enumerate(nodes, 1)]
         self.springs = [(f"k{k}", *orient(p), rng.choice(VALUES) * 2) for k, p in enumerate(springs, 1)]
         self.dampers = [(f"b{k}", *orient(p), rng.choice(VALUES)) for k, p in enumerate(dampers, 1)]
-        self.src_node = rng.choice(nodes)
+        self.src = ("g", rng.choice(nodes))  # delivers F out of src[0] into src[1]
+        if rng.random() < 0.4:
+            self.src = tuple(rng.sample(nodes + ["g"], 2))
         self.amp = rng.choice(AMPLITUDES)
         self.w = rng.choice([Fraction(1, 2), Fraction(2), Fraction(3)]) if shape == "sin" else None
         self.outputs = [f"v_{rng.choice(self.masses)[0]}", f"F_{rng.choice(self.springs)[0]}"]
@@ -300,7 +307,7 @@ class Mechanical:
 
     def toml(self) -> str:
         lines = [f'title = "crosscheck mechanical seed {self.seed}"', "", "[[element]]",
-                 'kind = "force_source"', 'name = "F"', f'nodes = ["g", "{self.src_node}"]',
+                 'kind = "force_source"', 'name = "F"', f'nodes = ["{self.src[0]}", "{self.src[1]}"]',
                  f'input = "{self.shape}"', f"amplitude = {toml_value(self.amp)}"]
         if self.w is not None:
             lines.append(f"frequency = {toml_value(self.w)}")
@@ -339,7 +346,9 @@ class Mechanical:
                 for nd2, sign2 in ((a, 1), (b, -1)):  # F_b = b (v_a - v_b)
                     if nd2 != "g":
                         A[idx[nd], idx[nd2]] += sign * sign2 * float(bval) / mass[nd]
-        B[idx[self.src_node]] = 1 / mass[self.src_node]
+        for nd, sign in zip(self.src, (-1, 1)):  # it pulls src[0] back, pushes src[1] on
+            if nd != "g":
+                B[idx[nd]] += sign / mass[nd]
         return A, B
 
     def simulate(self, times):
