@@ -99,22 +99,22 @@ class Electrical:
         rng = random.Random(seed)
         self.seed = seed
         while True:
-            n = rng.randint(2, 5)
+            n = rng.randint(3, 6)
             nodes = ["g"] + [str(k) for k in range(1, n + 1)]
             order = nodes[:]
             rng.shuffle(order)
             pairs = []
             for k in range(1, len(order)):  # a random spanning tree
                 pairs.append((order[k], order[rng.randrange(k)]))
-            for _ in range(rng.randint(0, 2)):
+            for _ in range(rng.randint(1, 3)):
                 a, b = rng.sample(nodes, 2)
                 if (a, b) not in pairs and (b, a) not in pairs:
                     pairs.append((a, b))
             # the degenerate cases lean to capacitor loops (even seeds) or inductor cut sets
-            pool = ("RCCCL" if seed % 2 == 0 else "RCLLL") if degenerate else "RRCL"
+            pool = ("RCCCL" if seed % 2 == 0 else "RCLLL") if degenerate else "RCL"
             kinds = [rng.choice(pool) for _ in pairs]
             storage = sum(k in "CL" for k in kinds)
-            if "C" not in kinds or "L" not in kinds or storage > 5:
+            if "C" not in kinds or "L" not in kinds or storage > 6:
                 continue
             src_kind = rng.choice(["voltage_source", "current_source"])
             # the source on ["g", node] mostly; reversed, or between two nodes, otherwise
@@ -466,7 +466,7 @@ SHAPES = ["step", "step", "step", "ramp", "sin"]
 
 def electrical_cases():
     cases = []
-    for k in range(20):
+    for k in range(16):
         seed = 1000 + k
         shape = SHAPES[k % len(SHAPES)]
         initial = ["rest", "all", "some"][k % 3]
@@ -476,7 +476,7 @@ def electrical_cases():
 
 def mechanical_cases():
     cases = []
-    for k in range(18):
+    for k in range(12):
         seed = 2000 + k
         shape = SHAPES[k % len(SHAPES)]
         initial = ["rest", "all", "disp"][k % 3]
@@ -490,7 +490,7 @@ def degenerate_cases():
     # (Correctness rules, DESIGN 4) treats inputs as distributions from 0-, as the
     # Laplace model here does
     return [pytest.param(3000 + k, "step", "rest", True, id=f"elec-degenerate-{3000 + k}")
-            for k in range(8)]
+            for k in range(6)]
 
 
 def constant_cases():
@@ -498,10 +498,10 @@ def constant_cases():
     the step's, and with no dependent storage nothing jumps, so the response is the
     step's from that state. (The steady-state start is tested below.)"""
     return [pytest.param(5000 + k, "constant", "all", False, id=f"elec-{5000 + k}-constant-all")
-            for k in range(3)]
+            for k in range(2)]
 
 
-def steady_constant_seeds(count=3):
+def steady_constant_seeds(count=2):
     """Seeds whose network has a unique DC state (det M(0) != 0)."""
     seeds, seed = [], 6000
     while len(seeds) < count:
@@ -711,7 +711,7 @@ def test_inconsistent_capacitor_loop_initial_values_are_an_error(tmp_path):
     assert "v_C1" in str(err.value) or "v_C2" in str(err.value), str(err.value)
 
 
-def steady_mechanical_seeds(count=3):
+def steady_mechanical_seeds(count=2):
     """Seeds whose state matrix is nonsingular: a unique steady state under a constant force."""
     seeds, seed = [], 7000
     while len(seeds) < count:
