@@ -279,7 +279,10 @@ class Mechanical:
                 (springs if rng.random() < 0.5 else dampers).append((a, b))
             if springs and n + len(springs) <= 6:
                 break
-        orient = lambda p: p if (rng.random() < 0.5 or "g" in p) else (p[1], p[0])  # noqa: E731
+
+        def orient(pair):  # either end first: the sign conventions are what is tested
+            return pair if rng.random() < 0.5 else (pair[1], pair[0])
+
         self.nodes = nodes
         self.masses = [(f"M{k}", nd, rng.choice(VALUES)) for k, nd in enumerate(nodes, 1)]
         self.springs = [(f"k{k}", *orient(p), rng.choice(VALUES) * 2) for k, p in enumerate(springs, 1)]
