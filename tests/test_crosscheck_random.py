@@ -58,14 +58,26 @@ def input_laplace(shape: str, amp: Fraction, w: Fraction | None):
         return a / s, lambda t: float(a)
     if shape == "ramp":
         return a / s**2, lambda t: float(a) * t
+    if shape == "impulse":  # amplitude = the area
+        return a + 0 * s, None
     ww = sympy.Rational(w.numerator, w.denominator)
+    if shape == "exp":  # A e^{-a t}, w = the rate a
+        return a / (s + ww), lambda t: float(a) * math.exp(-float(ww) * t)
+    if shape == "cos":
+        return a * s / (s**2 + ww**2), lambda t: float(a) * math.cos(float(ww) * t)
     return a * ww / (s**2 + ww**2), lambda t: float(a) * math.sin(float(ww) * t)
+
+
+def strictly_proper(Y):
+    """Y(s) less its polynomial part (the impulses at t = 0, which are no part of y for t > 0)."""
+    num, den = sympy.fraction(sympy.cancel(sympy.together(Y)))
+    return sympy.Poly(num, s).rem(sympy.Poly(den, s)).as_expr() / den
 
 
 def rational_time_response(Y, times):
     """y(t) for the strictly proper rational Y(s) (exact rational coefficients),
     by the matrix exponential of its controllable companion realisation."""
-    num, den = sympy.fraction(sympy.cancel(sympy.together(Y)))
+    num, den = sympy.fraction(sympy.cancel(strictly_proper(Y)))
     num_p, den_p = sympy.Poly(num, s), sympy.Poly(den, s)
     lead = den_p.LC()
     dc = [c / lead for c in reversed(den_p.all_coeffs())]  # a0..a_{n-1}, 1
@@ -134,7 +146,7 @@ class Electrical:
         self.nodes, self.edges, self.src_kind = nodes, edges, src_kind
         self.shape = shape
         self.amp = rng.choice(AMPLITUDES)
-        self.w = rng.choice([Fraction(1, 2), Fraction(2), Fraction(3)]) if shape == "sin" else None
+        self.w = rng.choice([Fraction(1, 2), Fraction(2), Fraction(3)]) if shape in PARAMETRIC else None
         caps = [e for e in edges if e[0] == "C"]
         inds = [e for e in edges if e[0] == "L"]
         self.outputs = [f"v_{rng.choice(caps)[1]}", f"i_{rng.choice(inds)[1]}"]
@@ -179,7 +191,7 @@ class Electrical:
                 lines += [f'kind = "{self.src_kind}"', f'name = "{name}"', f'nodes = ["{a}", "{b}"]',
                           f'input = "{self.shape}"', f"amplitude = {toml_value(self.amp)}"]
                 if self.w is not None:
-                    lines.append(f"frequency = {toml_value(self.w)}")
+                    lines.append(f"{PARAMETRIC[self.shape]} = {toml_value(self.w)}")
             else:
                 # a capacitor to ground written on its one node, [a] (every other seed)
                 where = f'["{a}"]' if (k == "C" and b == "g" and self.seed % 2) else f'["{a}", "{b}"]'
@@ -291,7 +303,7 @@ class Mechanical:
         if rng.random() < 0.4:
             self.src = tuple(rng.sample(nodes + ["g"], 2))
         self.amp = rng.choice(AMPLITUDES)
-        self.w = rng.choice([Fraction(1, 2), Fraction(2), Fraction(3)]) if shape == "sin" else None
+        self.w = rng.choice([Fraction(1, 2), Fraction(2), Fraction(3)]) if shape in PARAMETRIC else None
         self.outputs = [f"v_{rng.choice(self.masses)[0]}", f"F_{rng.choice(self.springs)[0]}"]
         if rng.random() < 0.5 or initial == "disp":
             self.outputs.append(f"x_{rng.choice(self.masses)[0]}")
@@ -313,7 +325,7 @@ class Mechanical:
                  'kind = "force_source"', 'name = "F"', f'nodes = ["{self.src[0]}", "{self.src[1]}"]',
                  f'input = "{self.shape}"', f"amplitude = {toml_value(self.amp)}"]
         if self.w is not None:
-            lines.append(f"frequency = {toml_value(self.w)}")
+            lines.append(f"{PARAMETRIC[self.shape]} = {toml_value(self.w)}")
         lines.append("")
         for name, nd, val in self.masses:
             lines += ["[[element]]", 'kind = "mass"', f'name = "{name}"', f'nodes = ["{nd}"]',
@@ -354,8 +366,9 @@ class Mechanical:
                 B[idx[nd]] += sign / mass[nd]
         return A, B
 
-    def simulate(self, times):
-        """Each output at the times: states (v, F_k, x), x' = v, by the matrix exponential."""
+    def simulate(self, times, before=False):
+        """Each output at the times: states (v, F_k, x), x' = v, by the matrix exponential
+        (before=True: the values at 0-)."""
         A, B = self.matrices()
         n, nm = A.shape[0], len(self.masses)
         big_n = n + nm
@@ -370,27 +383,35 @@ class Mechanical:
                 x0[nm + j] = float(kval) * (pos[a] - pos[b])
             else:
                 x0[nm + j] = float(self.init.get(f"F_{name}", 0))
-        a = float(self.amp)
-        # the input's own generator: z' = G z, u = z[0]
-        if self.shape == "step":
-            G, z0 = np.zeros((1, 1)), np.array([a])
-        elif self.shape == "ramp":
-            G, z0 = np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([0.0, a])
-        else:
-            w = float(self.w)
-            G, z0 = np.array([[0.0, w], [-w, 0.0]]), np.array([0.0, a])
-        q = G.shape[0]
-        big = np.zeros((big_n + q, big_n + q))
-        big[:n, :n] = A
-        big[:n, big_n] = B
-        big[n:big_n, :nm] = np.eye(nm)  # x' = v
-        big[big_n:, big_n:] = G
-        X0 = np.concatenate([x0, z0])
-        states = expm(big[None] * np.asarray(times, float)[:, None, None]) @ X0
         col = {}
         for k, (name, _, _) in enumerate(self.masses):
             col[f"v_{name}"], col[f"x_{name}"] = k, n + k
         col.update({f"F_{name}": nm + j for j, (name, *_r) in enumerate(self.springs)})
+        if before:
+            return {o: x0[col[o]] for o in self.outputs}
+        a = float(self.amp)
+        # the input's own generator: z' = G z, u = z[0]
+        if self.shape in ("step", "constant"):
+            G, z0 = np.zeros((1, 1)), np.array([a])
+        elif self.shape == "ramp":
+            G, z0 = np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([0.0, a])
+        elif self.shape == "impulse":  # the velocities jump by B times the area
+            x0[:n] += B * a
+            G, z0 = np.zeros((0, 0)), np.zeros(0)
+        elif self.shape == "exp":
+            G, z0 = np.array([[-float(self.w)]]), np.array([a])
+        else:
+            w = float(self.w)
+            G, z0 = np.array([[0.0, w], [-w, 0.0]]), np.array([0.0, a] if self.shape == "sin" else [a, 0.0])
+        q = G.shape[0]
+        big = np.zeros((big_n + q, big_n + q))
+        big[:n, :n] = A
+        if q:
+            big[:n, big_n] = B
+        big[n:big_n, :nm] = np.eye(nm)  # x' = v
+        big[big_n:, big_n:] = G
+        X0 = np.concatenate([x0, z0])
+        states = expm(big[None] * np.asarray(times, float)[:, None, None]) @ X0
         return {o: states[:, col[o]] for o in self.outputs}
 
 
@@ -464,7 +485,8 @@ def sample_times(poles, w):
     return np.linspace(0.0, span, 31)
 
 
-SHAPES = ["step", "step", "step", "ramp", "sin"]
+SHAPES = ["step", "impulse", "step", "ramp", "sin", "exp", "step", "cos"]
+PARAMETRIC = {"sin": "frequency", "cos": "frequency", "exp": "rate"}
 
 
 def electrical_cases():
@@ -548,7 +570,7 @@ def test_random_electrical(seed, shape, initial, degenerate, tmp_path):
     Hs, _ = net.laplace(with_input=True, with_initial=False)
     U, _ = input_laplace(shape, net.amp, net.w)
     natural = poly_roots(det)
-    times = sample_times(natural, net.w)
+    times = sample_times(natural, net.w if shape in ("sin", "cos") else None)
     for out in result["outputs"]:
         name = out["variable"]
         Y = Ys[name]
@@ -562,7 +584,7 @@ def test_random_electrical(seed, shape, initial, degenerate, tmp_path):
         if not out["initial_values"]["0+"]:
             assert len(out["ode"]["lhs"]) == 1, f"{tag}: {name}: no 0+ values\n{text}"
         else:
-            y0p = float(sympy.limit(s * Y, s, sympy.oo))
+            y0p = float(sympy.limit(s * strictly_proper(Y), s, sympy.oo))
             got0p = float(sympy.sympify(out["initial_values"]["0+"][0]))
             assert abs(got0p - y0p) < 1e-9 * max(1, abs(y0p)), f"{tag}: {name}(0+) {got0p} != {y0p}\n{text}"
             y0m = float(net.init.get(name, 0))
@@ -596,8 +618,9 @@ def test_random_mechanical(seed, shape, initial, tmp_path):
     result = run_symdyn(text, tmp_path, "m")
     A, _ = sysm.matrices()
     eig = np.linalg.eigvals(A)
-    times = sample_times(eig, sysm.w)
+    times = sample_times(eig, sysm.w if shape in ("sin", "cos") else None)
     mine = sysm.simulate(times)
+    before = sysm.simulate(times, before=True)
     for out in result["outputs"]:
         name = out["variable"]
         theirs, _ = symdyn_curve(out, times)
@@ -607,9 +630,9 @@ def test_random_mechanical(seed, shape, initial, tmp_path):
         got0p = float(sympy.sympify(out["initial_values"]["0+"][0]))
         assert abs(got0p - mine[name][0]) < 1e-9 * max(1, abs(mine[name][0])), (
             f"{tag}: {name}(0+) {got0p} != {mine[name][0]}\n{text}")
-        got0m = float(sympy.sympify(out["initial_values"]["0-"][0]))  # states: continuous
-        assert abs(got0m - mine[name][0]) < 1e-9 * max(1, abs(mine[name][0])), (
-            f"{tag}: {name}(0-) {got0m} != {mine[name][0]}\n{text}")
+        got0m = float(sympy.sympify(out["initial_values"]["0-"][0]))
+        assert abs(got0m - before[name]) < 1e-9 * max(1, abs(before[name])), (
+            f"{tag}: {name}(0-) {got0m} != {before[name]}\n{text}")
         allowed = np.append(eig, 0.0) if name.startswith("x_") else eig  # x = integral of v
         for p in out["transfer_functions"][0]["poles"] or []:
             g = as_complex(p)
