@@ -771,3 +771,150 @@ def test_random_mechanical_constant_force_starts_in_steady_state(seed, tmp_path)
             want = np.full(len(times), xss[col[name]])
         theirs, _ = symdyn_curve(out, times)
         compare(tag, text, name, want, theirs, times)
+
+
+# ---------------------------------------------------------------------------
+# nodes without a mass (springs in series, a spring and a damper in series):
+# Newton in the Laplace domain from 0-, displacements from the unstretched
+# configuration, (M s^2 + B s + K) X = F(s) + M (s x(0-) + v(0-)) + B x(0-)
+# ---------------------------------------------------------------------------
+
+
+class Junctions:
+    def __init__(self, seed: int, shape: str):
+        rng = random.Random(seed)
+        self.seed, self.shape = seed, shape
+        while True:
+            n = rng.randint(2, 4)
+            nodes = [str(k) for k in range(1, n + 1)]
+            massive = set(rng.sample(nodes, rng.randint(1, n - 1)))
+            elements = []
+            for k, nd in enumerate(nodes):  # a spanning tree of springs and dampers
+                other = "g" if k == 0 else rng.choice(["g"] + nodes[:k])
+                elements.append((rng.choice("kkb"), nd, other) if rng.random() < 0.5 else
+                                (rng.choice("kkb"), other, nd))
+            for _ in range(rng.randint(0, 2)):
+                a, b = rng.sample(nodes + ["g"], 2)
+                elements.append((rng.choice("kb"), a, b))
+            src = ("g", rng.choice(sorted(massive)))
+            springs = [e for e in elements if e[0] == "k"]
+            if springs and len(massive) + len(springs) <= 6:
+                break
+        self.nodes, self.src, self.amp = nodes, src, rng.choice(AMPLITUDES)
+        self.masses = {nd: rng.choice(VALUES) for nd in nodes if nd in massive}
+        self.springs = [(f"k{j}", a, b, rng.choice(VALUES) * 2)
+                        for j, (_, a, b) in enumerate([e for e in elements if e[0] == "k"], 1)]
+        self.dampers = [(f"b{j}", a, b, rng.choice(VALUES))
+                        for j, (_, a, b) in enumerate([e for e in elements if e[0] == "b"], 1)]
+        mass_nodes = sorted(self.masses)
+        self.init = {}
+        for nd in mass_nodes:
+            self.init[f"v_M{nd}"] = rng.choice(INITIALS)
+        for nd in rng.sample(mass_nodes, rng.randint(1, len(mass_nodes))):
+            self.init[f"x_M{nd}"] = rng.choice(INITIALS)
+        junction_springs = [k for k in self.springs if k[1] not in massive or k[2] not in massive]
+        self.outputs = [f"v_M{rng.choice(mass_nodes)}",
+                        f"F_{rng.choice(junction_springs or self.springs)[0]}",
+                        f"x_M{rng.choice(mass_nodes)}"]
+
+    def toml(self):
+        lines = [f'title = "crosscheck junctions seed {self.seed}"', "", "[[element]]",
+                 'kind = "force_source"', 'name = "F"', f'nodes = ["{self.src[0]}", "{self.src[1]}"]',
+                 f'input = "{self.shape}"', f"amplitude = {toml_value(self.amp)}", ""]
+        for nd, val in self.masses.items():
+            lines += ["[[element]]", 'kind = "mass"', f'name = "M{nd}"', f'nodes = ["{nd}"]',
+                      f"value = {toml_value(val)}", ""]
+        for kind, group in (("spring", self.springs), ("damper", self.dampers)):
+            for name, a, b, val in group:
+                lines += ["[[element]]", f'kind = "{kind}"', f'name = "{name}"',
+                          f'nodes = ["{a}", "{b}"]', f"value = {toml_value(val)}", ""]
+        lines += ["[initial]"] + [f"{k} = {toml_value(v)}" for k, v in self.init.items()] + [""]
+        lines += ["[solve]", "outputs = [" + ", ".join(f'"{o}"' for o in self.outputs) + "]", ""]
+        return "\n".join(lines)
+
+    def positions(self):
+        """x(0-) by the README's rule 4: given values; a node with a mass or a damper not
+        given stays at 0; a node with neither sits where the spring forces on it balance."""
+        R = sympy.Rational
+        x = {"g": sympy.Integer(0)}
+        for nd in self.nodes:
+            key = f"x_M{nd}"
+            if key in self.init:
+                x[nd] = R(self.init[key].numerator, self.init[key].denominator)
+            elif nd in self.masses or any(nd in d[1:3] for d in self.dampers):
+                x[nd] = sympy.Integer(0)
+        free = [nd for nd in self.nodes if nd not in x]
+        unknowns = sympy.symbols(f"p0:{len(free)}")
+        x.update(dict(zip(free, unknowns)))
+        eqs = []
+        for nd in free:
+            eqs.append(sum(R(k.numerator, k.denominator) * (x[b] - x[a]) * (1 if a == nd else -1)
+                           for _, a, b, k in self.springs if nd in (a, b)))
+        sol = sympy.solve(eqs, unknowns, dict=True) if free else [{}]
+        assert len(sol) == 1, f"no unique balance {sol}"
+        return {nd: sympy.sympify(v).subs(sol[0]) for nd, v in x.items()}
+
+    def laplace(self):
+        R = sympy.Rational
+        idx = {nd: k for k, nd in enumerate(self.nodes)}
+        n = len(self.nodes)
+        x0 = self.positions()
+        M = sympy.zeros(n, n)
+        rhs = sympy.zeros(n, 1)
+        U, _ = input_laplace(self.shape, self.amp, None)
+        for nd, m in self.masses.items():
+            m = R(m.numerator, m.denominator)
+            v0 = self.init[f"v_M{nd}"]
+            M[idx[nd], idx[nd]] += m * s**2
+            rhs[idx[nd]] += m * (s * x0[nd] + R(v0.numerator, v0.denominator))
+        for group, law in ((self.springs, lambda c: c), (self.dampers, lambda c: c * s)):
+            for _, a, b, c in group:
+                c = R(c.numerator, c.denominator)
+                for p, sp in ((a, 1), (b, -1)):
+                    if p == "g":
+                        continue
+                    for q, sq in ((a, 1), (b, -1)):
+                        if q != "g":
+                            M[idx[p], idx[q]] += sp * sq * law(c)
+                    if group is self.dampers:  # b (s X - x(0-)): its x(0-) term
+                        rhs[idx[p]] += sp * c * (x0[a] - x0[b])
+        for nd, sign in zip(self.src, (-1, 1)):
+            if nd != "g":
+                rhs[idx[nd]] += sign * U
+        det = poly_det(M)
+        assert det != 0
+        X = M.LUsolve(rhs).applyfunc(sympy.cancel)
+        out, before = {}, {}
+        for o in self.outputs:
+            kind, name = o.split("_", 1)
+            if kind == "x":
+                out[o], before[o] = X[idx[name[1:]]], x0[name[1:]]
+            elif kind == "v":
+                nd = name[1:]
+                out[o] = sympy.cancel(s * X[idx[nd]] - x0[nd])
+                before[o] = self.init[o]
+            else:
+                _, a, b, k = next(e for e in self.springs if e[0] == name)
+                k = R(k.numerator, k.denominator)
+                xa = X[idx[a]] if a != "g" else 0
+                xb = X[idx[b]] if b != "g" else 0
+                out[o] = sympy.cancel(k * (xa - xb))
+                before[o] = k * (x0[a] - x0[b])
+        return out, before, det
+
+
+@pytest.mark.parametrize("seed", [8000 + k for k in range(6)])
+def test_random_massless_junctions_from_displacements(seed, tmp_path):
+    sysm = Junctions(seed, "step")
+    text = sysm.toml()
+    tag = f"junctions seed {seed}"
+    result = run_symdyn(text, tmp_path, "j")
+    Y, before, _ = sysm.laplace()
+    times = np.linspace(0, 8, 33)
+    for out in result["outputs"]:
+        name = out["variable"]
+        compare(tag, text, name, rational_time_response(Y[name], times), symdyn_curve(out, times)[0], times)
+        b = float(before[name])
+        if out["initial_values"]["0-"]:
+            got = float(sympy.sympify(out["initial_values"]["0-"][0]))
+            assert abs(got - b) < 1e-9 * max(1, abs(b)), f"{tag}: {name}(0-) {got} != {b}\n{text}"
