@@ -796,7 +796,7 @@ class Junctions:
             for _ in range(rng.randint(0, 2)):
                 a, b = rng.sample(nodes + ["g"], 2)
                 elements.append((rng.choice("kb"), a, b))
-            src = ("g", rng.choice(sorted(massive)))
+            src = ("g", rng.choice(nodes))  # on a mass or on a junction
             springs = [e for e in elements if e[0] == "k"]
             if springs and len(massive) + len(springs) <= 6:
                 break
@@ -903,11 +903,11 @@ class Junctions:
         return out, before, det
 
 
-@pytest.mark.parametrize("seed", [8000 + k for k in range(6)])
-def test_random_massless_junctions_from_displacements(seed, tmp_path):
-    sysm = Junctions(seed, "step")
+@pytest.mark.parametrize("seed,shape", [(8000 + k, ["step", "impulse", "ramp"][k % 3]) for k in range(6)])
+def test_random_massless_junctions_from_displacements(seed, shape, tmp_path):
+    sysm = Junctions(seed, shape)
     text = sysm.toml()
-    tag = f"junctions seed {seed}"
+    tag = f"junctions seed {seed} ({shape})"
     result = run_symdyn(text, tmp_path, "j")
     Y, before, _ = sysm.laplace()
     times = np.linspace(0, 8, 33)
