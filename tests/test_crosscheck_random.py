@@ -150,6 +150,12 @@ class Electrical:
         caps = [e for e in edges if e[0] == "C"]
         inds = [e for e in edges if e[0] == "L"]
         self.outputs = [f"v_{rng.choice(caps)[1]}", f"i_{rng.choice(inds)[1]}"]
+        # every other case also a resistor's current or voltage: no storage, it may jump
+        # at 0 (its own generator, so that the systems above stay as they were)
+        extra = random.Random(seed * 7 + 1)
+        resistors = [e for e in edges if e[0] == "R"]
+        if resistors and extra.random() < 0.5:
+            self.outputs.append(extra.choice(["i_", "v_"]) + extra.choice(resistors)[1])
         # the state at 0-: "all" gives every capacitor voltage and inductor current
         self.init = {}
         storage = caps + inds
@@ -262,9 +268,12 @@ class Electrical:
             name = o.split("_", 1)[1]
             e = next(e for e in self.edges if e[1] == name)
             c = sympy.zeros(1, size)
-            if e[0] == "C":
+            if e[0] == "C" or (e[0] == "R" and o.startswith("v_")):
                 for col, g in across(e[2], e[3]):
                     c[0, col] += g
+            elif e[0] == "R":  # i_R = (v_a - v_b)/R
+                for col, g in across(e[2], e[3]):
+                    c[0, col] += g / sympy.Rational(e[4].numerator, e[4].denominator)
             else:
                 c[0, row[name]] = 1
             bordered = M.row_join(rhs).col_join(c.row_join(sympy.zeros(1, 1)))
@@ -589,7 +598,8 @@ def test_random_electrical(seed, shape, initial, degenerate, tmp_path):
             assert abs(got0p - y0p) < 1e-9 * max(1, abs(y0p)), f"{tag}: {name}(0+) {got0p} != {y0p}\n{text}"
             y0m = float(net.init.get(name, 0))
             got0m = float(sympy.sympify(out["initial_values"]["0-"][0]))
-            assert abs(got0m - y0m) < 1e-12, f"{tag}: {name}(0-) {got0m} != {y0m}\n{text}"
+            # a resistor's value at 0- follows from the state (at rest: 0), not checked here
+            assert (name.split("_", 1)[1].startswith("R") and net.init) or abs(got0m - y0m) < 1e-12, f"{tag}: {name}(0-) {got0m} != {y0m}\n{text}"
         # the poles of the transfer function from the source
         H = sympy.cancel(Hs[name] / U)
         hden = sympy.fraction(H)[1]
