@@ -316,6 +316,9 @@ class Mechanical:
         self.outputs = [f"v_{rng.choice(self.masses)[0]}", f"F_{rng.choice(self.springs)[0]}"]
         if rng.random() < 0.5 or initial == "disp":
             self.outputs.append(f"x_{rng.choice(self.masses)[0]}")
+        extra = random.Random(seed * 7 + 1)  # a damper's force, F_b = b (v_a - v_b), may jump
+        if self.dampers and extra.random() < 0.5:
+            self.outputs.append(f"F_{extra.choice(self.dampers)[0]}")
         self.init = {}
         if initial in ("all", "disp"):
             for m in self.masses:
@@ -396,8 +399,9 @@ class Mechanical:
         for k, (name, _, _) in enumerate(self.masses):
             col[f"v_{name}"], col[f"x_{name}"] = k, n + k
         col.update({f"F_{name}": nm + j for j, (name, *_r) in enumerate(self.springs)})
+        col_b = {f"F_{d[0]}" for d in self.dampers}
         if before:
-            return {o: x0[col[o]] for o in self.outputs}
+            return {o: self.damper_force(o, x0) if o in col_b else x0[col[o]] for o in self.outputs}
         a = float(self.amp)
         # the input's own generator: z' = G z, u = z[0]
         if self.shape in ("step", "constant"):
@@ -421,7 +425,14 @@ class Mechanical:
         big[big_n:, big_n:] = G
         X0 = np.concatenate([x0, z0])
         states = expm(big[None] * np.asarray(times, float)[:, None, None]) @ X0
-        return {o: states[:, col[o]] for o in self.outputs}
+        return {o: self.damper_force(o, states.T) if o in col_b else states[:, col[o]]
+                for o in self.outputs}
+
+    def damper_force(self, output, states):
+        _, a, b, bval = next(d for d in self.dampers if f"F_{d[0]}" == output)
+        vel = {nd: states[k] for k, (_, nd, _) in enumerate(self.masses)}
+        vel["g"] = 0.0
+        return float(bval) * (vel[a] - vel[b])
 
 
 # ---------------------------------------------------------------------------
