@@ -447,6 +447,35 @@ def run_symdyn(text: str, tmp_path, tag: str):
     return json.loads(json.dumps(symdyn.to_json(sol)))
 
 
+def named_parameters(text: str):
+    """The same problem with each element's value and the source's amplitude moved into
+    [parameters] under the element's name (README: a value defaults to the parameter of
+    the element's name): symdyn then derives with symbols and puts the numbers in after.
+    Returns the text and the values {name: number}."""
+    lines, values, name = [], {}, None
+    for line in text.splitlines():
+        if line.startswith("name = "):
+            name = line.split('"')[1]
+        if name and line.startswith(("value = ", "amplitude = ")):
+            values[name] = line.split(" = ", 1)[1]
+            continue
+        lines.append(line)
+    params = ["[parameters]"] + [f"{k} = {v}" for k, v in values.items()] + [""]
+    out = lines[:2] + params + lines[2:]
+    return "\n".join(out), {k: sympy.Rational(v.strip('"')) for k, v in values.items()}
+
+
+def assert_symbolic_agrees(tag, text, out, values, times):
+    """response_symbolic with the values put in is the response."""
+    if out.get("response_symbolic") is None:
+        return
+    expr = sympy.sympify(out["response_symbolic"], locals={k: sympy.Symbol(k) for k in values} | {"t": T})
+    expr = expr.subs({sympy.Symbol(k): v for k, v in values.items()})
+    f = sympy.lambdify(T, expr, modules=["numpy"])
+    theirs = np.array([complex(f(x)).real for x in times], dtype=float)
+    compare(tag + " response_symbolic", text, out["variable"], symdyn_curve(out, times)[0], theirs, times)
+
+
 def symdyn_curve(out: dict, times):
     expr = sympy.sympify(out["response"], locals={"t": T})
     assert expr.free_symbols <= {T}, f"response has symbols {expr.free_symbols}"
@@ -583,7 +612,9 @@ def test_random_electrical_constant_input_starts_in_steady_state(seed, tmp_path)
                          + degenerate_cases() + constant_cases())
 def test_random_electrical(seed, shape, initial, degenerate, tmp_path):
     net = Electrical(seed, shape, initial, degenerate)
-    text = net.toml()
+    text, values = net.toml(), {}
+    if seed % 3 == 0:
+        text, values = named_parameters(text)
     tag = f"electrical seed {seed} ({shape}, {initial}{', degenerate' if degenerate else ''})"
     result = run_symdyn(text, tmp_path, "e")
     Ys, det = net.laplace()
@@ -597,6 +628,7 @@ def test_random_electrical(seed, shape, initial, degenerate, tmp_path):
         mine = rational_time_response(Y, times)
         theirs, _ = symdyn_curve(out, times)
         compare(tag, text, name, mine, theirs, times)
+        assert_symbolic_agrees(tag, text, out, values, times)
         sk_t, sk_y = sketch_samples(out)
         compare(tag + " sketch", text, name, rational_time_response(Y, sk_t), sk_y, sk_t)
         # y(0+) = lim s Y(s), y(0-) the given initial value (an ODE of order 0, y = c u,
@@ -634,7 +666,9 @@ def test_random_electrical(seed, shape, initial, degenerate, tmp_path):
 @pytest.mark.parametrize("seed,shape,initial", mechanical_cases())
 def test_random_mechanical(seed, shape, initial, tmp_path):
     sysm = Mechanical(seed, shape, initial)
-    text = sysm.toml()
+    text, values = sysm.toml(), {}
+    if seed % 3 == 0:
+        text, values = named_parameters(text)
     tag = f"mechanical seed {seed} ({shape}, {initial})"
     result = run_symdyn(text, tmp_path, "m")
     A, _ = sysm.matrices()
@@ -646,6 +680,7 @@ def test_random_mechanical(seed, shape, initial, tmp_path):
         name = out["variable"]
         theirs, _ = symdyn_curve(out, times)
         compare(tag, text, name, mine[name], theirs, times)
+        assert_symbolic_agrees(tag, text, out, values, times)
         sk_t, sk_y = sketch_samples(out)
         compare(tag + " sketch", text, name, sysm.simulate(sk_t)[name], sk_y, sk_t)
         got0p = float(sympy.sympify(out["initial_values"]["0+"][0]))
@@ -927,7 +962,9 @@ class Junctions:
 @pytest.mark.parametrize("seed,shape", [(8000 + k, ["step", "impulse", "ramp"][k % 3]) for k in range(6)])
 def test_random_massless_junctions_from_displacements(seed, shape, tmp_path):
     sysm = Junctions(seed, shape)
-    text = sysm.toml()
+    text, values = sysm.toml(), {}
+    if seed % 3 == 0:
+        text, values = named_parameters(text)
     tag = f"junctions seed {seed} ({shape})"
     result = run_symdyn(text, tmp_path, "j")
     Y, before, _ = sysm.laplace()
@@ -935,6 +972,7 @@ def test_random_massless_junctions_from_displacements(seed, shape, tmp_path):
     for out in result["outputs"]:
         name = out["variable"]
         compare(tag, text, name, rational_time_response(Y[name], times), symdyn_curve(out, times)[0], times)
+        assert_symbolic_agrees(tag, text, out, values, times)
         b = float(before[name])
         if out["initial_values"]["0-"]:
             got = float(sympy.sympify(out["initial_values"]["0-"][0]))
