@@ -476,6 +476,16 @@ def assert_symbolic_agrees(tag, text, out, values, times):
     compare(tag + " response_symbolic", text, out["variable"], symdyn_curve(out, times)[0], theirs, times)
 
 
+def ode_transfer_function(out: dict, values: dict):
+    """rhs(s)/lhs(s) of symdyn's input-output ODE (its one source), the values put in."""
+    names = {k: sympy.Symbol(k) for k in values}
+    subs = {names[k]: v for k, v in values.items()}
+    lhs = sum(sympy.sympify(c, locals=names).subs(subs) * s**k for k, c in enumerate(out["ode"]["lhs"]))
+    (rhs_coeffs,) = out["ode"]["rhs"].values()
+    rhs = sum(sympy.sympify(c, locals=names).subs(subs) * s**k for k, c in enumerate(rhs_coeffs))
+    return sympy.cancel(rhs / lhs)
+
+
 def symdyn_curve(out: dict, times):
     expr = sympy.sympify(out["response"], locals={"t": T})
     assert expr.free_symbols <= {T}, f"response has symbols {expr.free_symbols}"
@@ -645,6 +655,8 @@ def test_random_electrical(seed, shape, initial, degenerate, tmp_path):
             assert (name.split("_", 1)[1].startswith("R") and net.init) or abs(got0m - y0m) < 1e-12, f"{tag}: {name}(0-) {got0m} != {y0m}\n{text}"
         # the poles of the transfer function from the source
         H = sympy.cancel(Hs[name] / U)
+        assert sympy.cancel(ode_transfer_function(out, values) - H) == 0, (
+            f"{tag}: {name}: the ODE's transfer function {ode_transfer_function(out, values)} != {H}\n{text}")
         hden = sympy.fraction(H)[1]
         required = poly_roots(hden) if H != 0 else []
         tfs = out["transfer_functions"]
@@ -663,6 +675,12 @@ def test_random_electrical(seed, shape, initial, degenerate, tmp_path):
             assert abs(float(fv) - want) < 1e-7 * max(1, abs(want)), f"{tag}: {name}: final {fv} != {want}\n{text}"
 
 
+def col_of(sysm, name):
+    """The column of v_M or F_k in the state (v_1..v_n, F_k1..)."""
+    names = [f"v_{m[0]}" for m in sysm.masses] + [f"F_{k[0]}" for k in sysm.springs]
+    return names.index(name)
+
+
 @pytest.mark.parametrize("seed,shape,initial", mechanical_cases())
 def test_random_mechanical(seed, shape, initial, tmp_path):
     sysm = Mechanical(seed, shape, initial)
@@ -671,7 +689,7 @@ def test_random_mechanical(seed, shape, initial, tmp_path):
         text, values = named_parameters(text)
     tag = f"mechanical seed {seed} ({shape}, {initial})"
     result = run_symdyn(text, tmp_path, "m")
-    A, _ = sysm.matrices()
+    A, B = sysm.matrices()
     eig = np.linalg.eigvals(A)
     times = sample_times(eig, sysm.w if shape in ("sin", "cos") else None)
     mine = sysm.simulate(times)
@@ -689,6 +707,19 @@ def test_random_mechanical(seed, shape, initial, tmp_path):
         got0m = float(sympy.sympify(out["initial_values"]["0-"][0]))
         assert abs(got0m - before[name]) < 1e-9 * max(1, abs(before[name])), (
             f"{tag}: {name}(0-) {got0m} != {before[name]}\n{text}")
+        # symdyn's ODE against c (sI - A)^-1 B at a few points s
+        H = ode_transfer_function(out, values)
+        for sv in (0.3 + 0.7j, 1.1 - 0.4j, 2.0 + 1.5j):
+            z = np.linalg.solve(sv * np.eye(len(A)) - A, B)
+            if name.startswith("x_"):
+                want = z[col_of(sysm, "v_" + name[2:])] / sv
+            elif name in {f"F_{d[0]}" for d in sysm.dampers}:
+                want = sysm.damper_force(name, z)
+            else:
+                want = z[col_of(sysm, name)]
+            got = complex(H.subs(s, sv))
+            assert abs(got - want) < 1e-9 * max(1, abs(want)), (
+                f"{tag}: {name}: the ODE's H({sv}) = {got}, Newton's {want}\n{text}")
         allowed = np.append(eig, 0.0) if name.startswith("x_") else eig  # x = integral of v
         for p in out["transfer_functions"][0]["poles"] or []:
             g = as_complex(p)
