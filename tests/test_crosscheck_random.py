@@ -140,7 +140,8 @@ class Electrical:
                 a, b = (a, b) if rng.random() < 0.5 else (b, a)
                 edges.append((k, f"{k}{count[k]}", a, b, rng.choice(VALUES)))
             edges.append(("V" if src_kind == "voltage_source" else "I", "U", src_a, src_b, None))
-            if self.degenerate(nodes, edges) != degenerate:
+            kind_of = self.degenerate(nodes, edges)
+            if bool(kind_of) != bool(degenerate) or (degenerate == "cloop" and kind_of != "cloop"):
                 continue
             break
         self.nodes, self.edges, self.src_kind = nodes, edges, src_kind
@@ -164,6 +165,16 @@ class Electrical:
         if initial in ("all", "some"):
             for e in storage:
                 self.init[("v_" if e[0] == "C" else "i_") + e[1]] = rng.choice(INITIALS)
+        if initial == "potentials":
+            # every capacitor charged from node potentials at 0- (the source, zero before
+            # 0, joins equal potentials): consistent around a capacitor loop (README rule 2);
+            # the inductors start at rest
+            phi = {v: Fraction(0) if v == "g" else rng.choice(INITIALS) for v in nodes}
+            src = edges[-1]
+            if src[0] == "V":
+                phi[src[3]] = phi[src[2]]
+            for e in caps:
+                self.init[f"v_{e[1]}"] = phi[e[2]] - phi[e[3]]
 
     @staticmethod
     def degenerate(nodes, edges):
@@ -180,13 +191,13 @@ class Electrical:
             if k in "CV":
                 ra, rb = find(a), find(b)
                 if ra == rb:
-                    return True
+                    return "cloop"
                 parent[ra] = rb
         parent = {v: v for v in nodes}
         for k, _, a, b, _ in edges:
             if k in "RCV":
                 parent[find(a)] = find(b)
-        return len({find(v) for v in nodes}) > 1
+        return "lcut" if len({find(v) for v in nodes}) > 1 else None
 
     def toml(self) -> str:
         kind = {"R": "resistor", "C": "capacitor", "L": "inductor"}
@@ -573,8 +584,12 @@ def degenerate_cases():
     # rest: dependent storage, whose variables may jump at 0 under a step; the README
     # (Correctness rules, DESIGN 4) treats inputs as distributions from 0-, as the
     # Laplace model here does
-    return [pytest.param(3000 + k, "step", "rest", True, id=f"elec-degenerate-{3000 + k}")
-            for k in range(6)]
+    rest = [pytest.param(3000 + k, "step", "rest", True, id=f"elec-degenerate-{3000 + k}")
+            for k in range(4)]
+    # capacitor loops charged consistently at 0-
+    charged = [pytest.param(3100 + k, shape, "potentials", "cloop", id=f"elec-cloop-{3100 + k}-{shape}-charged")
+               for k, shape in enumerate(["step", "impulse", "sin"])]
+    return rest + charged
 
 
 def constant_cases():
