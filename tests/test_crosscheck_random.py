@@ -141,7 +141,7 @@ class Electrical:
                 edges.append((k, f"{k}{count[k]}", a, b, rng.choice(VALUES)))
             edges.append(("V" if src_kind == "voltage_source" else "I", "U", src_a, src_b, None))
             kind_of = self.degenerate(nodes, edges)
-            if bool(kind_of) != bool(degenerate) or (degenerate == "cloop" and kind_of != "cloop"):
+            if bool(kind_of) != bool(degenerate) or (degenerate in ("cloop", "lcut") and kind_of != degenerate):
                 continue
             break
         self.nodes, self.edges, self.src_kind = nodes, edges, src_kind
@@ -165,6 +165,22 @@ class Electrical:
         if initial in ("all", "some"):
             for e in storage:
                 self.init[("v_" if e[0] == "C" else "i_") + e[1]] = rng.choice(INITIALS)
+        if initial == "circulation":
+            # inductor currents from loop currents around the passive elements' cycles:
+            # Kirchhoff's current law holds at 0- at every node, so around an inductor cut
+            # set too (the source is zero before 0); the capacitors start at rest
+            import networkx as nx
+
+            graph = nx.Graph()
+            graph.add_edges_from((e[2], e[3]) for e in edges if e[0] in "RCL")
+            flow = {}
+            for cycle in nx.cycle_basis(graph):
+                amount = rng.choice(INITIALS)
+                for u, v in zip(cycle, cycle[1:] + cycle[:1]):
+                    flow[(u, v)] = flow.get((u, v), 0) + amount
+                    flow[(v, u)] = flow.get((v, u), 0) - amount
+            for e in inds:
+                self.init[f"i_{e[1]}"] = Fraction(flow.get((e[2], e[3]), 0))
         if initial == "potentials":
             # every capacitor charged from node potentials at 0- (the source, zero before
             # 0, joins equal potentials): consistent around a capacitor loop (README rule 2);
@@ -589,6 +605,9 @@ def degenerate_cases():
     # capacitor loops charged consistently at 0-
     charged = [pytest.param(3100 + k, shape, "potentials", "cloop", id=f"elec-cloop-{3100 + k}-{shape}-charged")
                for k, shape in enumerate(["step", "impulse", "sin"])]
+    # inductor cut sets with currents at 0- that satisfy the current law
+    charged += [pytest.param(3200 + k, shape, "circulation", "lcut", id=f"elec-lcut-{3200 + k}-{shape}-charged")
+                for k, shape in enumerate(["step", "ramp"])]
     return rest + charged
 
 
