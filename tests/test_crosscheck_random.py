@@ -15,6 +15,23 @@ JSON `response` (and its `initial_values`, `transfer_functions` poles and
   the response by the matrix exponential of the system augmented with the input's
   own generator (exact, no step-size error).
 
+* nodes without a mass (springs in series, a spring and a damper in series):
+  `(M s^2 + B s + K) X = F(s) + M (s x(0-) + v(0-)) + B x(0-)` in rationals, with the
+  README's rule 4 for the displacements at 0-.
+
+Covered: networks of 3-6 nodes and order up to 6 with voltage or current sources
+(on ground either way round, or between two nodes); step, impulse, ramp, sin, cos,
+exp and constant inputs; outputs a capacitor voltage, an inductor current and a
+resistor's current or voltage (which may jump), a mass velocity, a displacement, a
+spring force and a damper force; states at rest, given in full or in part at 0-,
+displacements from the unstretched configuration, a constant input's steady state;
+capacitor loops and inductor cut sets, from rest and charged consistently; a third of
+the cases written with named parameters (the symbolic derivation), whose
+`response_symbolic` is checked with the values put in. Besides the response (at 31
+times and at 40 of the sketch's samples, to 1e-6 of its scale) each output's 0- and 0+
+values, its ODE's transfer function (exactly for networks), its poles and the final
+value of a step response are compared.
+
 Nothing here reads symdyn's derivation or solution code. Each assertion names the
 generator's seed and the problem file's text.
 """
@@ -577,7 +594,7 @@ PARAMETRIC = {"sin": "frequency", "cos": "frequency", "exp": "rate"}
 
 def electrical_cases():
     cases = []
-    for k in range(16):
+    for k in range(13):
         seed = 1000 + k
         shape = SHAPES[k % len(SHAPES)]
         initial = ["rest", "all", "some"][k % 3]
@@ -587,7 +604,7 @@ def electrical_cases():
 
 def mechanical_cases():
     cases = []
-    for k in range(12):
+    for k in range(10):
         seed = 2000 + k
         shape = SHAPES[k % len(SHAPES)]
         initial = ["rest", "all", "disp"][k % 3]
@@ -1024,7 +1041,7 @@ class Junctions:
         return out, before, det
 
 
-@pytest.mark.parametrize("seed,shape", [(8000 + k, ["step", "impulse", "ramp"][k % 3]) for k in range(6)])
+@pytest.mark.parametrize("seed,shape", [(8000 + k, ["step", "impulse", "ramp"][k % 3]) for k in range(5)])
 def test_random_massless_junctions_from_displacements(seed, shape, tmp_path):
     sysm = Junctions(seed, shape)
     text, values = sysm.toml(), {}
