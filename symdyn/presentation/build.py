@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import functools
 import os
-import re
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -28,7 +27,8 @@ from .buildcache import (CACHE_NAME, cache_text, inputs_digest, key_digest, load
                          problem_key, record, reuse, cache_changed)
 from .files import check_folder, check_output, write_files
 from .problemset import problem_set
-from .render import (AUDIENCES, FORMATS, anchor, compile_pdf, figure_names, render_latex,
+from .keypdf import assemble, body_tex, compile_job, key_parts, key_tex
+from .render import (AUDIENCES, FORMATS, anchor, figure_names, render_latex,
                      render_markdown, render_solution, render_student_latex,
                      render_student_markdown, render_template, system_name)
 from .sheet import sheet_context, with_number
@@ -69,11 +69,6 @@ def _one(args):
     tex = render_template(templates, "sheet.tex.j2", s=ctx, standalone=True, body=body)
     if "tex" in formats:
         files[Path(outdir) / f"{stem}.tex"] = tex
-    pages = None
-    if "pdf" in formats:
-        pdf, log = compile_pdf(tex, stem, with_log=True)
-        files[Path(outdir) / f"{stem}.pdf"] = pdf
-        pages = page_count(log)
     if "json" in formats:
         files.update(render_solution(sol, "json", str(Path(outdir) / f"{stem}.json")))
     # the key's part, one heading level down, links to the figures the sheet wrote
@@ -87,8 +82,13 @@ def _one(args):
              if res.dsolve is not None and res.dsolve.status != "agreed"]
     summary = _summary_parts(ctx, templates, formats)
     return {"stem": stem, "title": ctx["title"], "heading": ctx["heading"], "files": files,
-            "md": part_md, "tex": body, "notes": notes, "pages": pages, "warnings": warnings,
-            **summary}
+            "md": part_md, "tex": body, "notes": notes, "pages": None, "warnings": warnings,
+            "pdf": _pdf_job(outdir, stem, tex, formats), **summary}
+
+
+def _pdf_job(outdir, name, tex, formats):
+    """``(path, LaTeX)`` of a sheet's PDF, compiled later (:func:`_pdfs`), or None."""
+    return (str(Path(outdir) / f"{name}.pdf"), tex) if "pdf" in formats else None
 
 
 def _summary_parts(ctx, templates, formats):
@@ -116,12 +116,8 @@ def _one_student(sol, stem, outdir, formats, templates, number):
                                              ctx=ctx))
     if "tex" in formats:
         files[Path(outdir) / f"{name}.tex"] = render_student_latex(sol, templates, ctx=ctx)
-    pages = None
-    if "pdf" in formats:
-        pdf, log = compile_pdf(render_student_latex(sol, templates, ctx=ctx, pdf=True), name,
-                               with_log=True)
-        files[Path(outdir) / f"{name}.pdf"] = pdf
-        pages = page_count(log)
+    pdf = _pdf_job(outdir, name, render_student_latex(sol, templates, ctx=ctx, pdf=True),
+                   formats) if "pdf" in formats else None
     if "json" in formats:
         files[Path(outdir) / f"{name}.json"] = student_json(ctx)
     # the combined document shows the figures the sheets wrote beside it
@@ -134,42 +130,8 @@ def _one_student(sol, stem, outdir, formats, templates, number):
                            figure=fig.for_latex(pdf="pdf" in formats) if fig is not None
                            else None)
     return {"stem": stem, "title": ctx["title"], "heading": ctx["heading"], "files": files,
-            "md": part_md, "tex": body, "notes": [], "pages": pages,
+            "md": part_md, "tex": body, "notes": [], "pages": None, "pdf": pdf,
             "summary_md": None, "summary_tex": None}
-
-
-def page_count(log):
-    """The pages of a PDF, from pdflatex's log ("Output written on ... (N pages")."""
-    m = re.search(r"Output written on .*?\((\d+) pages?", log, flags=re.S)
-    return int(m.group(1)) if m else None
-
-
-def first_pages(pages):
-    """Each problem's first page in the key (numbered from 1 after the
-    contents), from its sheet's page count; None when one is unknown.
-
-    >>> first_pages([3, 5, 2])
-    [1, 4, 9]
-    """
-    if not pages or any(p is None for p in pages):
-        return None
-    return [1 + sum(pages[:i]) for i in range(len(pages))]
-
-
-def _key_pdf(key_tex, starts, name=KEY_NAME):
-    """``(tex, pdf)`` of the answer key: one pdflatex pass with the contents
-    list typeset from ``starts`` (the sheets' page counts); if a problem
-    began on another page than its sheet predicts (the log's
-    ``symdyn-problem-page`` lines), the key is set again with the pages it
-    found (a problem's first page does not depend on the contents list)."""
-    tex = key_tex(starts)
-    pdf, log = compile_pdf(tex, name, with_log=True)
-    found = [int(n) for _, n in sorted(
-        (int(i), n) for i, n in re.findall(r"symdyn-problem-page:(\d+):(\d+)", log))]
-    if starts is not None and found and found != starts:
-        tex = key_tex(found)
-        pdf = compile_pdf(tex, name)
-    return tex, pdf
 
 
 def processors():
@@ -189,29 +151,72 @@ def job_count(jobs=None, problems=None):
     return min(n, problems) if problems else n
 
 
-def _solve_all(work, jobs, progress=None):
-    """Every problem's rendered files, in order; with ``jobs > 1`` in worker
-    processes, stopped at once (and their TeX killed) on an error or a signal.
+class _Workers:
+    """The build's worker processes (none with ``jobs`` 1: every task runs
+    here, in turn, when its result is asked for); on an error or a signal
+    inside the ``with`` block they are stopped at once and their TeX killed
+    (:func:`~symdyn.interrupt.stop_pool`)."""
+
+    def __init__(self, jobs):
+        self.pool = (ProcessPoolExecutor(max_workers=jobs, initializer=worker_init)
+                     if jobs > 1 else None)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, exc, tb):
+        if self.pool is not None:
+            if kind is None:
+                self.pool.shutdown()
+            else:
+                stop_pool(self.pool)
+        return False
+
+    def map(self, func, items):
+        """``func`` over ``items``: an iterator of the results, in order."""
+        if self.pool is None:
+            return map(func, items)
+        return self.pool.map(functools.partial(worker_task, func), items)
+
+    def submit(self, func, item):
+        """``func(item)`` queued (the order of the calls is the workers'); a
+        function that returns its result."""
+        if self.pool is None:
+            return functools.partial(func, item)
+        return self.pool.submit(worker_task, func, item).result
+
+
+def _solve_all(workers, work, progress=None):
+    """Phase 1: every problem solved and rendered (no TeX run), in order.
     ``progress(done, total, stem)`` is called as each problem is finished."""
-    def tell(results, r):
+    results = []
+    for r in workers.map(_one, work):
         results.append(r)
         if progress is not None:
             progress(len(results), len(work), r["stem"])
-
-    results = []
-    if jobs <= 1:
-        for w in work:
-            tell(results, _one(w))
-        return results
-    pool = ProcessPoolExecutor(max_workers=jobs, initializer=worker_init)
-    try:
-        for r in pool.map(functools.partial(worker_task, _one), work):
-            tell(results, r)
-    except BaseException:
-        stop_pool(pool)
-        raise
-    pool.shutdown()
     return results
+
+
+def _pdfs(workers, results, templates, parts):
+    """Phases 2 and 3: the TeX runs. The key's body (the longest) is queued
+    first, then every fresh sheet; once the body is there the key is
+    assembled here (:func:`~symdyn.presentation.keypdf.assemble`) while the
+    workers compile the sheets left. Each sheet's PDF joins its problem's
+    files; returns ``(the key's one-file LaTeX, its PDF)``, or None without
+    ``parts`` (no key to make)."""
+    body = None if parts is None else workers.submit(
+        compile_job, ("body", body_tex(templates, parts), len(parts["bodies"])))
+    sheets = [(r, workers.submit(compile_job, ("sheet", r["pdf"][1], 0)))
+              for r in results if r.get("pdf")]
+    key = None
+    if body is not None:
+        body_pdf, pages = body()
+        whole = key_tex(templates, parts, pages)
+        key = whole, assemble(templates, parts, pages, body_pdf, whole)
+    for r, done in sheets:
+        pdf, r["pages"] = done()
+        r["files"][Path(r["pdf"][0])] = pdf
+    return key
 
 
 def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, templates=None,
@@ -275,8 +280,16 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
     kept = _reusable(cache, [e.path for e in pset.entries], keys, outdir, suffix)
     work = [(str(e.path), str(outdir), tuple(formats), templates, method, e.number, audience,
              checks) for e, k in zip(pset.entries, kept) if k is None]
-    fresh = iter(_solve_all(work, job_count(jobs, len(work)), progress))
-    results = [k if k is not None else next(fresh) for k in kept]
+    title = one_line(title or _default_title(folder, pset, student))
+    whole = key_digest(common, title, formats, keys)
+    key_entry = cache["key"] if all(k is not None for k in kept) else None
+    key_entry = reuse(key_entry, whole, outdir) if key_formats else None
+    key_pdf = key_entry is None and "pdf" in key_formats
+    with _Workers(job_count(jobs, len(work) + int(key_pdf))) as workers:
+        fresh = iter(_solve_all(workers, work, progress))
+        results = [k if k is not None else next(fresh) for k in kept]
+        parts = key_parts(results, title, student) if key_pdf else None
+        key_latex = _pdfs(workers, results, templates, parts)
     for k in kept:
         for w in k["warnings"] if k is not None else ():
             print(f"symdyn: warning: {w}", file=sys.stderr)
@@ -284,14 +297,11 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
         for note in r["notes"] if warn is not None else ():
             warn(note)
     files = _gather(paths, results, outdir)
-    title = one_line(title or _default_title(folder, pset, student))
     entries = {p.stem + suffix: (_entry(k, r) if c is None else cache["problems"][p.stem + suffix])
                for p, k, r, c in zip(paths, keys, results, kept)}
-    whole = key_digest(common, title, formats, keys)
-    key_entry = cache["key"] if all(k is not None for k in kept) else None
-    key_entry = reuse(key_entry, whole, outdir) if key_formats else None
     if key_entry is None and key_formats:
-        key_files = _combined_documents(outdir, results, title, templates, formats, student)
+        key_files = _combined_documents(outdir, results, title, templates, formats, student,
+                                        key_latex)
         files.update(key_files)
         key_entry = record(whole, key_files)
     text = cache_text(entries, key_entry)
@@ -351,31 +361,24 @@ def _gather(paths, results, outdir):
     return files
 
 
-def _combined_documents(outdir, results, title, templates, formats, student):
+def _combined_documents(outdir, results, title, templates, formats, student, key_latex):
     """``{path: data}`` of the one document of all problems, in order: the
     answer key (contents, summary page, each problem on a page of its own)
-    or, for students, the problem sheet (the same without the summary)."""
+    or, for students, the problem sheet (the same without the summary).
+    ``key_latex``: its LaTeX and PDF, when a PDF is asked for (:func:`_pdfs`)."""
     name = STUDENT_NAME if student else KEY_NAME
-    problems = [{"title": r["title"], "heading": r["heading"]} for r in results]
-    anchors = [anchor(r["heading"]) for r in results]
-    summaries_md = [] if student else [r["summary_md"] for r in results]
-    summaries_tex = [] if student else [r["summary_tex"] for r in results]
     files = {}
     if "md" in formats:
+        problems = [{"title": r["title"], "heading": r["heading"]} for r in results]
         files[outdir / f"{name}.md"] = render_template(
             templates, "problems.md.j2" if student else "key.md.j2", title=title,
-            problems=problems, parts=[r["md"] for r in results], anchors=anchors,
-            summaries=summaries_md)
-    if "tex" in formats or "pdf" in formats:
-        def key_tex(pages):
-            return render_template(templates, "key.tex.j2", title=title, problems=problems,
-                                   bodies=[r["tex"] for r in results], pages=pages,
-                                   summaries=summaries_tex)
-        starts = first_pages([r["pages"] for r in results])
-        tex, pdf = _key_pdf(key_tex, starts, name) if "pdf" in formats else \
-            (key_tex(starts), None)
-        if "tex" in formats:
-            files[outdir / f"{name}.tex"] = tex
-        if pdf is not None:
-            files[outdir / f"{name}.pdf"] = pdf
+            problems=problems, parts=[r["md"] for r in results],
+            anchors=[anchor(r["heading"]) for r in results],
+            summaries=[] if student else [r["summary_md"] for r in results])
+    if key_latex is not None:           # the PDF asked for (and the .tex it is stamped with)
+        tex, files[outdir / f"{name}.pdf"] = key_latex
+    elif "tex" in formats:              # no page known: \tableofcontents, two passes
+        tex = key_tex(templates, key_parts(results, title, student), None)
+    if "tex" in formats:
+        files[outdir / f"{name}.tex"] = tex
     return files

@@ -38,6 +38,7 @@ TEX_TIMEOUT = 60         #: seconds one PDF may take (every pdflatex pass togeth
 MAX_PASSES = 4           #: most pdflatex passes over one document
 _JOB = "sheet"
 _MAX_MESSAGE = 160
+_SCRATCH_NAME = re.compile(r"[a-z][a-z0-9-]*\.[a-z]+")
 
 
 def first_error(log):
@@ -86,11 +87,13 @@ def _kill_group(proc):
         pass
 
 
-def run_latex(tex, timeout=None):
+def run_latex(tex, timeout=None, files=None):
     """Compile ``tex`` with pdflatex; returns ``(pdf_bytes, log_text)``.
 
     One pass, and another while the log asks for one (:func:`needs_rerun`,
-    at most :data:`MAX_PASSES`), all within ``timeout``.
+    at most :data:`MAX_PASSES`), all within ``timeout``. ``files``
+    ``{name: bytes}``: files the LaTeX reads, put beside it in the scratch
+    folder (plain names of symdyn's own choosing, e.g. ``body.pdf``).
 
     Raises
     ------
@@ -108,6 +111,10 @@ def run_latex(tex, timeout=None):
     deadline = time.monotonic() + timeout
     with tempfile.TemporaryDirectory(prefix="symdyn-") as tmp:
         (Path(tmp) / f"{_JOB}.tex").write_text(tex, encoding="utf-8")
+        for name, data in (files or {}).items():
+            if not _SCRATCH_NAME.fullmatch(name) or name.startswith(_JOB + "."):
+                raise ValueError(f"not a scratch file name: {name!r}")
+            (Path(tmp) / name).write_bytes(data)
         env = dict(os.environ, SOURCE_DATE_EPOCH="0", FORCE_SOURCE_DATE="1",
                    openin_any="p", openout_any="p", shell_escape="f", TEXMFOUTPUT=tmp)
         cmd = [exe, "-interaction=nonstopmode", "-halt-on-error", "-no-shell-escape",
