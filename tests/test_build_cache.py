@@ -2,9 +2,9 @@
 templates and symdyn are unchanged since its outputs were written, and whose
 outputs are still there as written, is not solved again; --force, a
 template change, a changed problem or a deleted or edited output rebuild;
-the combined key is the same as a build from scratch. And the PDF key: one
-pdflatex pass, its contents list's page numbers are where each problem
-begins, every problem in it, deterministic."""
+the combined key is the same as a build from scratch. And the PDF key: its
+contents list's page numbers are where each problem begins, every problem
+in it, deterministic."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 import symdyn.presentation.build as build
-from symdyn.presentation.build import build_answer_key, first_pages
+from symdyn.presentation.build import build_answer_key
 from symdyn.presentation.buildcache import CACHE_NAME
 from symdyn.presentation.render import pdf_digest, shipped_templates, tex_digest
 
@@ -168,29 +168,21 @@ def _pages(pdf):
 
 
 @needs_tex
-def test_pdf_key_one_pass_contents_every_problem_deterministic(src, tmp_path, monkeypatch):
-    """The key is one pdflatex pass (its sheets' page counts known); its
-    contents list names every problem with the page (numbered from 1 after
-    the roman contents pages) where the problem's heading is; the PDFs are
-    stamped with their LaTeX and the same bytes when built again."""
-    passes = []
-    real = build.compile_pdf
-
-    def counted(tex, name="sheet", with_log=False):
-        pdf, log = real(tex, name, with_log=True)
-        passes.append((name, log.count("Output written")))
-        return (pdf, log) if with_log else pdf
-    monkeypatch.setattr(build, "compile_pdf", counted)
+def test_pdf_key_contents_every_problem_deterministic(src, tmp_path):
+    """The key's contents list names every problem with the page (numbered
+    from 1 after the roman contents pages) where the problem's heading is,
+    its sheet's pages after the sheets before it; the PDFs are stamped with
+    their LaTeX and the same bytes when built again (the TeX runs of the key:
+    tests/test_build_keypdf.py)."""
     out = tmp_path / "out"
     build_answer_key(src, out, formats=("tex", "pdf"), jobs=1)
-    assert passes == [(name, 1) for name in PROBLEMS] + [("answer-key", 1)]
     key = out / "answer-key.pdf"
     sheets = [_pages(out / f"{name}.pdf") for name in PROBLEMS]
     front = _pages(key) - sum(sheets)       # title and contents, then the summary page
     assert front == 2
     contents = _page_text(key, 1)
     assert "Contents" in contents
-    starts = first_pages(sheets)
+    starts = [1 + sum(sheets[:i]) for i in range(len(sheets))]
     titles = [re.search(r'(?m)^title\s*=\s*"([^"]+)"', (src / f"{n}.toml").read_text()).group(1)
               for n in PROBLEMS]
     for title, start in zip(titles, starts):
@@ -205,25 +197,6 @@ def test_pdf_key_one_pass_contents_every_problem_deterministic(src, tmp_path, mo
     before = _files(out)
     build_answer_key(src, out, formats=("tex", "pdf"), jobs=2, force=True)
     assert _files(out) == before
-
-
-@needs_tex
-def test_key_is_set_again_when_a_problem_begins_elsewhere(tmp_path):
-    """Given wrong first pages, the key is compiled again with the pages TeX
-    found: its contents list is right either way."""
-    from symdyn.presentation.render import render_template
-    bodies = [f"\\section*{{\\symdynanchor{{}}Part {i}}}\n" + "\\newpage x " * (i + 1)
-              for i in range(3)]
-
-    def key_tex(pages):
-        return render_template(None, "key.tex.j2", title="T", problems=[
-            {"title": f"Part {i}", "heading": f"Part {i}"} for i in range(3)], bodies=bodies, pages=pages)
-    tex, pdf = build._key_pdf(key_tex, [1, 2, 3])            # really 1, 3, 6
-    assert "{Part 1}{3}" in tex and "{Part 2}{6}" in tex
-    path = tmp_path / "k.pdf"
-    path.write_bytes(pdf)
-    contents = _page_text(path, 1)
-    assert re.search(r"Part 2\s*\.*\s*6", contents)
 
 
 def test_built_sheet_is_the_solved_sheet(src, tmp_path):
