@@ -285,7 +285,7 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
     key_entry = cache["key"] if all(k is not None for k in kept) else None
     key_entry = reuse(key_entry, whole, outdir) if key_formats else None
     key_pdf = key_entry is None and "pdf" in key_formats
-    with _Workers(job_count(jobs, len(work) + int(key_pdf))) as workers:
+    with _Workers(job_count(jobs, len(work) + int(key_pdf) or 1)) as workers:
         fresh = iter(_solve_all(workers, work, progress))
         results = [k if k is not None else next(fresh) for k in kept]
         parts = key_parts(results, title, student) if key_pdf else None
