@@ -5,7 +5,9 @@ Every problem is solved and rendered first (in parallel processes with
 problem never leaves half an answer key behind. The key is one combined
 document (Markdown and/or PDF, with a contents list and a summary page)
 plus a sheet per problem, in the problem set's order
-(:mod:`symdyn.presentation.problemset`). With ``audience="student"`` it is
+(:mod:`symdyn.presentation.problemset`). The TeX runs come after every
+problem is rendered: the same workers compile the key's body and the
+sheets, then the key's PDF is assembled (:mod:`symdyn.presentation.keypdf`). With ``audience="student"`` it is
 a problem sheet instead: the students' sheets, in order, and one document
 of them all. A problem unchanged since its outputs were written is not
 solved again (:mod:`symdyn.presentation.buildcache`).
