@@ -5,9 +5,10 @@ Every problem is solved and rendered first (in parallel processes with
 problem never leaves half an answer key behind. The key is one combined
 document (Markdown and/or PDF, with a contents list and a summary page)
 plus a sheet per problem, in the problem set's order
-(:mod:`symdyn.presentation.problemset`). The TeX runs come after every
-problem is rendered: the same workers compile the key's body and the
-sheets, then the key's PDF is assembled (:mod:`symdyn.presentation.keypdf`). With ``audience="student"`` it is
+(:mod:`symdyn.presentation.problemset`). The TeX runs come after each
+problem is rendered: the same workers compile the sheets and the key's
+body, then the key's PDF is assembled (:mod:`symdyn.presentation.buildrun`,
+:mod:`symdyn.presentation.keypdf`). With ``audience="student"`` it is
 a problem sheet instead: the students' sheets, in order, and one document
 of them all. A problem unchanged since its outputs were written is not
 solved again (:mod:`symdyn.presentation.buildcache`).
@@ -15,21 +16,19 @@ solved again (:mod:`symdyn.presentation.buildcache`).
 
 from __future__ import annotations
 
-import functools
 import os
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from ..errors import FileError, ProblemError
-from ..interrupt import stop_pool, worker_init, worker_task
 from ..model.problem import load_problem
 from ..solution.solve import solve
 from .buildcache import (CACHE_NAME, cache_text, inputs_digest, key_digest, load_cache,
                          problem_key, record, reuse, cache_changed)
 from .files import check_folder, check_output, write_files
 from .problemset import problem_set
-from .keypdf import assemble, body_tex, compile_job, key_parts, key_tex
+from .buildrun import run_tasks
+from .keypdf import key_parts, key_tex
 from .render import (AUDIENCES, FORMATS, anchor, figure_names, render_latex,
                      render_markdown, render_solution, render_student_latex,
                      render_student_markdown, render_template, system_name)
@@ -89,7 +88,7 @@ def _one(args):
 
 
 def _pdf_job(outdir, name, tex, formats):
-    """``(path, LaTeX)`` of a sheet's PDF, compiled later (:func:`_pdfs`), or None."""
+    """``(path, LaTeX)`` of a sheet's PDF, compiled later (:mod:`~symdyn.presentation.buildrun`), or None."""
     return (str(Path(outdir) / f"{name}.pdf"), tex) if "pdf" in formats else None
 
 
@@ -151,74 +150,6 @@ def job_count(jobs=None, problems=None):
     cap = min(processors(), MAX_JOBS)
     n = cap if jobs is None else max(1, min(int(jobs), cap))
     return min(n, problems) if problems else n
-
-
-class _Workers:
-    """The build's worker processes (none with ``jobs`` 1: every task runs
-    here, in turn, when its result is asked for); on an error or a signal
-    inside the ``with`` block they are stopped at once and their TeX killed
-    (:func:`~symdyn.interrupt.stop_pool`)."""
-
-    def __init__(self, jobs):
-        self.pool = (ProcessPoolExecutor(max_workers=jobs, initializer=worker_init)
-                     if jobs > 1 else None)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, kind, exc, tb):
-        if self.pool is not None:
-            if kind is None:
-                self.pool.shutdown()
-            else:
-                stop_pool(self.pool)
-        return False
-
-    def map(self, func, items):
-        """``func`` over ``items``: an iterator of the results, in order."""
-        if self.pool is None:
-            return map(func, items)
-        return self.pool.map(functools.partial(worker_task, func), items)
-
-    def submit(self, func, item):
-        """``func(item)`` queued (the order of the calls is the workers'); a
-        function that returns its result."""
-        if self.pool is None:
-            return functools.partial(func, item)
-        return self.pool.submit(worker_task, func, item).result
-
-
-def _solve_all(workers, work, progress=None):
-    """Phase 1: every problem solved and rendered (no TeX run), in order.
-    ``progress(done, total, stem)`` is called as each problem is finished."""
-    results = []
-    for r in workers.map(_one, work):
-        results.append(r)
-        if progress is not None:
-            progress(len(results), len(work), r["stem"])
-    return results
-
-
-def _pdfs(workers, results, templates, parts):
-    """Phases 2 and 3: the TeX runs. The key's body (the longest) is queued
-    first, then every fresh sheet; once the body is there the key is
-    assembled here (:func:`~symdyn.presentation.keypdf.assemble`) while the
-    workers compile the sheets left. Each sheet's PDF joins its problem's
-    files; returns ``(the key's one-file LaTeX, its PDF)``, or None without
-    ``parts`` (no key to make)."""
-    body = None if parts is None else workers.submit(
-        compile_job, ("body", body_tex(templates, parts), len(parts["bodies"])))
-    sheets = [(r, workers.submit(compile_job, ("sheet", r["pdf"][1], 0)))
-              for r in results if r.get("pdf")]
-    key = None
-    if body is not None:
-        body_pdf, pages = body()
-        whole = key_tex(templates, parts, pages)
-        key = whole, assemble(templates, parts, pages, body_pdf, whole)
-    for r, done in sheets:
-        pdf, r["pages"] = done()
-        r["files"][Path(r["pdf"][0])] = pdf
-    return key
 
 
 def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, templates=None,
@@ -287,11 +218,14 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
     key_entry = cache["key"] if all(k is not None for k in kept) else None
     key_entry = reuse(key_entry, whole, outdir) if key_formats else None
     key_pdf = key_entry is None and "pdf" in key_formats
-    with _Workers(job_count(jobs, len(work) + int(key_pdf) or 1)) as workers:
-        fresh = iter(_solve_all(workers, work, progress))
-        results = [k if k is not None else next(fresh) for k in kept]
-        parts = key_parts(results, title, student) if key_pdf else None
-        key_latex = _pdfs(workers, results, templates, parts)
+    results = list(kept)
+
+    def parts_of(fresh):            # every problem rendered: the key's parts, in order
+        it = iter(fresh)
+        results[:] = [k if k is not None else next(it) for k in kept]
+        return key_parts(results, title, student) if key_pdf else None
+    _, key_latex = run_tasks(job_count(jobs, len(work) + int(key_pdf) or 1), work, _one,
+                             templates, parts_of, progress)
     for k in kept:
         for w in k["warnings"] if k is not None else ():
             print(f"symdyn: warning: {w}", file=sys.stderr)
@@ -367,7 +301,7 @@ def _combined_documents(outdir, results, title, templates, formats, student, key
     """``{path: data}`` of the one document of all problems, in order: the
     answer key (contents, summary page, each problem on a page of its own)
     or, for students, the problem sheet (the same without the summary).
-    ``key_latex``: its LaTeX and PDF, when a PDF is asked for (:func:`_pdfs`)."""
+    ``key_latex``: its LaTeX and PDF, when a PDF is asked for."""
     name = STUDENT_NAME if student else KEY_NAME
     files = {}
     if "md" in formats:
