@@ -276,3 +276,12 @@ def test_contents_follow_the_body_s_pages(tmp_path):
 def test_a_body_that_does_not_report_its_pages_is_an_error():
     with pytest.raises(RenderError, match="first page"):
         keypdf.problem_pages("symdyn-problem-page:1:1\n", 2)
+
+
+@pytest.mark.parametrize("name", ["../body.pdf", "/tmp/body.pdf", ".body.pdf", "sheet.tex", "sheet.log"])
+def test_files_beside_the_latex_are_plain_scratch_names(name):
+    """What the front pass reads beside its LaTeX is put in the scratch
+    folder under a plain name of symdyn's own; nothing else is accepted."""
+    with pytest.raises(ValueError, match="scratch file name"):
+        run_latex("\\documentclass{article}\\begin{document}x\\end{document}",
+                  files={name: b"%PDF"})
