@@ -53,6 +53,10 @@ class PreState:
     measured_from: str
     steady: tuple = ()
     balanced: tuple = ()
+    #: True when the ``[initial]`` values hold together only with the
+    #: parameters' values (a two-port's modulus in symbols relating them):
+    #: the state at 0- is then in numbers, and no response is given in the symbols
+    values_only: bool = False
 
     def value(self, analysis, name):
         """The value at 0- of any branch variable (``F_k2``, ``v_b``...)."""
@@ -139,6 +143,20 @@ def prestate(analysis):
             hard.append((var, _variable(analysis, var, x, u0) - val))
     geometry = laws if measured == "unstretched" else []
     family = _solve_affine([e for _, e in hard] + geometry, unknowns)
+    subs = problem.substitutions
+    values_only = False
+    if family is None and subs:
+        # values that hold only with the parameters' values (Omega_J2 = -(n1/n2)
+        # Omega_J1 given as 2 and -1 with n1 = 20, n2 = 40): the state at 0- in numbers
+        params = set(problem.symbols.values())
+        hard_v = [(var, e.xreplace(subs)) for var, e in hard]
+        geometry_v = [e.xreplace(subs) for e in geometry]
+        if not any(e.free_symbols & params for e in [e for _, e in hard_v] + geometry_v):
+            family = _solve_affine([e for _, e in hard_v] + geometry_v, unknowns)
+            if family is not None:
+                values_only = True
+                hard, geometry = hard_v, geometry_v
+                laws = [e.xreplace(subs) for e in laws]
     if family is None:
         _report_conflict(problem, hard, geometry, unknowns)
     zp, N = family
@@ -148,6 +166,8 @@ def prestate(analysis):
     # force the displacements fix), zero for the displacements of the nodes
     # that hold a mass, a damper or a source, then zero for the others
     steady = _steady_state(ss, xs, u0, unknowns, laws, nodes, held, X)
+    if values_only and steady is not None:
+        steady = [sympy.expand(v.xreplace(subs)) for v in steady]
     first, second = {}, {}
     for i in range(len(xs)):
         if measured == "unstretched" and i in spring_states:
@@ -180,7 +200,8 @@ def prestate(analysis):
         fixed = {n for n in nodes if _touched(given, disp, n)}
         balanced = tuple(n for n in nodes if n not in fixed and n not in held and
                          node_values[n] != 0)
-    return PreState(values, node_values, inputs_before, measured, from_steady, balanced)
+    return PreState(values, node_values, inputs_before, measured, from_steady, balanced,
+                    values_only)
 
 
 def _mechanical_nodes(lg):

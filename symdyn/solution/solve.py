@@ -358,7 +358,10 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True, method="textbook
                 _take(res, done)
                 res.solution = done.solution
                 res.response = done.solution.response
-        if symbolic and out.ode.order <= MAX_SYMBOLIC_ORDER:
+        if ps.values_only and res.note is None:
+            res.note = ("no response in the symbols (the values in [initial] hold together "
+                        "only with the given values of the parameters)")
+        if symbolic and out.ode.order <= MAX_SYMBOLIC_ORDER and not ps.values_only:
             try:
                 done = _solve_one(analysis, ps, out, {}, True)
             except NoClosedForm as exc:
