@@ -658,3 +658,362 @@ def random_cases():
 def test_random_domains(seed, scenario, initial, tmp_path):
     sysm = RandomSystem(seed, scenario, initial)
     check_against_model(sysm, f"seed {seed} ({'/'.join(scenario)}, {initial})", tmp_path)
+
+
+# ---------------------------------------------------------------------------
+# hand-derived cases: one per two-port (and several sources at once), each reduced
+# by hand to one scalar equation, so that a sign or modulus convention mistake in
+# the general model above or in symdyn shows against the other
+# ---------------------------------------------------------------------------
+
+def hand_check(text, expected, tmp_path, tag):
+    result = run_symdyn(text, tmp_path, "h")
+    times = np.linspace(0, 8, 33)
+    got = {out["variable"]: out for out in result["outputs"]}
+    assert set(got) == set(expected), f"{tag}: outputs {list(got)}\n{text}"
+    for name, f in expected.items():
+        compare(tag, text, name, np.array([f(t) for t in times]), symdyn_curve(got[name], times), times)
+    return got
+
+
+E = math.exp
+
+SHAFTS = """
+title = "{title}"
+[[element]]
+kind = "torque_source"
+name = "T0"
+nodes = ["g", "s1"]
+input = "{shape}"
+amplitude = {amp}
+[[element]]
+kind = "inertia"
+name = "J1"
+nodes = ["s1"]
+value = 1
+[[element]]
+kind = "{kind}"
+name = "G"
+nodes = ["s1", "g", "s2", "g"]
+{keys}
+[[element]]
+kind = "inertia"
+name = "J2"
+nodes = ["s2"]
+value = 4
+[[element]]
+kind = "rotational_damper"
+name = "B"
+nodes = ["s2", "g"]
+value = 8
+[solve]
+outputs = ["Omega_J1", "Omega_J2", "T_B"]
+"""
+
+
+@pytest.mark.parametrize("kind,keys,sign", [
+    ("gear_pair", "n1 = 20\nn2 = 40", -1),                      # an external mesh reverses
+    ("gear_pair", "n1 = 20\nn2 = 40\nreverse = false", 1),
+    ("gear_pair", "r1 = 1\nr2 = 2", -1),
+    ("belt", "r1 = 1\nr2 = 2", 1),
+    ("belt", "r1 = 1\nr2 = 2\ncrossed = true", -1),
+], ids=["gear", "gear-not-reversed", "gear-radii", "belt", "belt-crossed"])
+@pytest.mark.parametrize("shape", ["step", "impulse"])
+def test_hand_gear_and_belt_reflect_inertia_and_damping(kind, keys, sign, shape, tmp_path):
+    """Omega2 = sign (1/2) Omega1 (n1/n2 = r1/r2 = 1/2). The mesh (or belt) passes the
+    power T Omega on, so the torque it puts on shaft 1 is -(sign/2) times what shaft 2
+    needs, J2 Omega2' + B Omega2: Euler on shaft 1 gives
+    (J1 + J2/4) Omega1' + (B/4) Omega1 = T0, J_eq = 1 + 4/4 = 2, B_eq = 8/4 = 2.
+    A step T0 = 3: Omega1 = (3/2)(1 - e^-t); an impulse of area 4 (both inertias move
+    together, J_eq Omega1(0+) = 4): Omega1 = 2 e^-t. T_B = B Omega2."""
+    if shape == "step":
+        w1 = lambda t: 1.5 * (1 - E(-t))  # noqa: E731
+    else:
+        w1 = lambda t: 2 * E(-t)  # noqa: E731
+    text = SHAFTS.format(title=f"hand {kind} {shape}", shape=shape, amp=3 if shape == "step" else 4,
+                         kind=kind, keys=keys)
+    hand_check(text, {"Omega_J1": w1, "Omega_J2": lambda t: sign * w1(t) / 2,
+                      "T_B": lambda t: 8 * sign * w1(t) / 2}, tmp_path, f"hand {kind} ({keys!r}, {shape})")
+
+
+LEVER = """
+title = "hand lever"
+[[element]]
+kind = "force_source"
+name = "F"
+nodes = ["g", "1"]
+input = "step"
+amplitude = 4
+[[element]]
+kind = "mass"
+name = "M1"
+nodes = ["1"]
+value = 2
+[[element]]
+kind = "lever"
+name = "Lv"
+nodes = ["1", "g", "2", "g"]
+l1 = 1
+l2 = 2
+{pivot}
+[[element]]
+kind = "mass"
+name = "M2"
+nodes = ["2"]
+value = "1/2"
+[[element]]
+kind = "damper"
+name = "b"
+nodes = ["2", "g"]
+value = 1
+[solve]
+outputs = ["v_M1", "v_M2", "x_M2"]
+"""
+
+
+@pytest.mark.parametrize("pivot,sign", [("", -1), ('pivot = "end"', 1)], ids=["between", "end"])
+def test_hand_lever_reflects_mass_and_damping(pivot, sign, tmp_path):
+    """v2 = sign (l2/l1) v1 = 2 sign v1; moments about the pivot: the force on end 1 is
+    (l2/l1) times the force end 2 needs, so (M1 + 4 M2) v1' + 4 b v1 = F: 4 v1' + 4 v1 = 4,
+    v1 = 1 - e^-t, v2 = 2 sign v1, x2 = 2 sign (t - 1 + e^-t)."""
+    text = LEVER.format(pivot=pivot)
+    hand_check(text, {"v_M1": lambda t: 1 - E(-t), "v_M2": lambda t: 2 * sign * (1 - E(-t)),
+                      "x_M2": lambda t: 2 * sign * (t - 1 + E(-t))}, tmp_path, f"hand lever {pivot!r}")
+
+
+RACK = """
+title = "hand rack and pinion"
+[[element]]
+kind = "torque_source"
+name = "T0"
+nodes = ["g", "r"]
+input = "step"
+amplitude = 2
+[[element]]
+kind = "inertia"
+name = "J"
+nodes = ["r"]
+value = 1
+[[element]]
+kind = "rack_pinion"
+name = "RP"
+nodes = ["r", "g", "x", "g"]
+radius = "1/2"
+[[element]]
+kind = "mass"
+name = "M"
+nodes = ["x"]
+value = 4
+[[element]]
+kind = "damper"
+name = "b"
+nodes = ["x", "g"]
+value = 8
+[solve]
+outputs = ["Omega_J", "v_M", "F_b"]
+"""
+
+
+def test_hand_rack_and_pinion(tmp_path):
+    """v = r Omega (r = 1/2); the rack needs F = M v' + b v, the pinion's torque r F:
+    (J + r^2 M) Omega' + r^2 b Omega = T0: 2 Omega' + 2 Omega = 2, Omega = 1 - e^-t,
+    v_M = (1 - e^-t)/2, F_b = b v = 4 (1 - e^-t)."""
+    hand_check(RACK, {"Omega_J": lambda t: 1 - E(-t), "v_M": lambda t: 0.5 * (1 - E(-t)),
+                      "F_b": lambda t: 4 * (1 - E(-t))}, tmp_path, "hand rack")
+
+
+PISTON = """
+title = "hand piston"
+[[element]]
+kind = "flow_source"
+name = "Qs"
+nodes = ["g", "p"]
+input = "step"
+amplitude = 1
+[[element]]
+kind = "fluid_capacitor"
+name = "C"
+nodes = ["p"]
+value = 1
+[[element]]
+kind = "piston"
+name = "pis"
+nodes = ["p", "g", "x", "g"]
+area = 1
+[[element]]
+kind = "mass"
+name = "m"
+nodes = ["x"]
+value = 1
+[[element]]
+kind = "damper"
+name = "b"
+nodes = ["x", "g"]
+value = "5/2"
+[solve]
+outputs = ["v_m", "P_C"]
+"""
+
+
+def test_hand_piston(tmp_path):
+    """Volume: C P' = Qs - A v (the piston sweeps A v); Newton: m v' = A P - b v. So
+    V/Qs = A/(C s (m s + b) + A^2) = 1/((s + 2)(s + 1/2)): for a unit step
+    v = 1 - (4/3) e^{-t/2} + (1/3) e^{-2t}, and P = (Qs - A V)/(C s) =
+    5/2 + (1/6) e^{-2t} - (8/3) e^{-t/2} (its final value b v/A = 5/2)."""
+    hand_check(PISTON, {"v_m": lambda t: 1 - 4 / 3 * E(-t / 2) + E(-2 * t) / 3,
+                        "P_C": lambda t: 2.5 + E(-2 * t) / 6 - 8 / 3 * E(-t / 2)}, tmp_path, "hand piston")
+
+
+MOTOR = """
+title = "hand DC motor"
+[[element]]
+kind = "voltage_source"
+name = "Vs"
+nodes = ["g", "a"]
+input = "step"
+amplitude = 4
+[[element]]
+kind = "resistor"
+name = "R"
+nodes = ["a", "b"]
+value = 3
+[[element]]
+kind = "inductor"
+name = "L"
+nodes = ["b", "c"]
+value = 1
+[[element]]
+kind = "dc_motor"
+name = "mot"
+nodes = ["c", "g", "s", "g"]
+constant = 1
+[[element]]
+kind = "inertia"
+name = "J"
+nodes = ["s"]
+value = 1
+[[element]]
+kind = "rotational_damper"
+name = "B"
+nodes = ["s", "g"]
+value = 1
+[solve]
+outputs = ["Omega_J", "i_L"]
+"""
+
+
+def test_hand_dc_motor(tmp_path):
+    """L i' + R i + K Omega = Vs (the back emf), J Omega' + B Omega = K i (the torque):
+    Omega/Vs = K/((L s + R)(J s + B) + K^2) = 1/(s + 2)^2, a double root. Step 4:
+    Omega = 1 - e^{-2t} - 2 t e^{-2t}, i = (J s + B) Omega/K: 1 - e^{-2t} + 2 t e^{-2t}."""
+    hand_check(MOTOR, {"Omega_J": lambda t: 1 - E(-2 * t) - 2 * t * E(-2 * t),
+                       "i_L": lambda t: 1 - E(-2 * t) + 2 * t * E(-2 * t)}, tmp_path, "hand motor")
+
+
+TRANSFORMER = """
+title = "hand transformer"
+[[element]]
+kind = "voltage_source"
+name = "Vs"
+nodes = ["g", "a"]
+input = "step"
+amplitude = 6
+[[element]]
+kind = "resistor"
+name = "R1"
+nodes = ["a", "p"]
+value = 1
+[[element]]
+kind = "electrical_transformer"
+name = "Tr"
+nodes = ["p", "g", "s", "g"]
+n1 = 1
+n2 = 2
+[[element]]
+kind = "resistor"
+name = "R2"
+nodes = ["s", "q"]
+value = 2
+[[element]]
+kind = "inductor"
+name = "L"
+nodes = ["q", "g"]
+value = 3
+[solve]
+outputs = ["i_L", "i_R1"]
+"""
+
+
+def test_hand_electrical_transformer(tmp_path):
+    """v2 = a v1, a = n2/n1 = 2; the secondary current i1/a flows out at s through R2
+    and L. v1 = (R2 + L s) i_L / a and i1 = a i_L: Vs = (a^2 R1 + R2 + L s) i_L / a,
+    i_L = 12/(s (3 s + 6)) = 2 (1 - e^{-2t}), i_R1 = i1 = 4 (1 - e^{-2t})."""
+    hand_check(TRANSFORMER, {"i_L": lambda t: 2 * (1 - E(-2 * t)), "i_R1": lambda t: 4 * (1 - E(-2 * t))},
+               tmp_path, "hand transformer")
+
+
+SOURCES = """
+title = "hand velocity and force sources"
+[[element]]
+kind = "velocity_source"
+name = "V"
+nodes = ["g", "1"]
+input = "step"
+amplitude = 1
+[[element]]
+kind = "damper"
+name = "b"
+nodes = ["1", "2"]
+value = 2
+[[element]]
+kind = "mass"
+name = "M"
+nodes = ["2"]
+value = 1
+[[element]]
+kind = "force_source"
+name = "F"
+nodes = ["2", "g"]
+input = "step"
+amplitude = -2
+[[element]]
+kind = "torque_source"
+name = "Ta"
+nodes = ["g", "r"]
+input = "step"
+amplitude = 3
+[[element]]
+kind = "torque_source"
+name = "Tb"
+nodes = ["r", "g"]
+input = "step"
+amplitude = 1
+[[element]]
+kind = "inertia"
+name = "J"
+nodes = ["r"]
+value = 2
+[[element]]
+kind = "rotational_damper"
+name = "B"
+nodes = ["r", "g"]
+value = 4
+[solve]
+outputs = ["v_M", "F_b", "Omega_J"]
+"""
+
+
+def test_hand_several_sources(tmp_path):
+    """Node 1 moves at V = 1 from 0+; F on ["2", "g"] with amplitude -2 delivers -2 into
+    g, i.e. pushes node 2 with +2: M v' = b (1 - v) + 2, v = 2 (1 - e^{-2t}); the damper's
+    force b (v1 - v2) jumps to 2 at 0+: 2 (2 e^{-2t} - 1). Ta pushes the inertia with 3, Tb
+    (on ["r", "g"]) pulls it back with 1: J Omega' + B Omega = 2, Omega = (1 - e^{-2t})/2."""
+    got = hand_check(SOURCES, {"v_M": lambda t: 2 * (1 - E(-2 * t)), "F_b": lambda t: 2 * (2 * E(-2 * t) - 1),
+                               "Omega_J": lambda t: 0.5 * (1 - E(-2 * t))}, tmp_path, "hand sources")
+    assert float(sympy.sympify(got["F_b"]["initial_values"]["0+"][0])) == pytest.approx(2), SOURCES
+    assert float(sympy.sympify(got["F_b"]["initial_values"]["0-"][0])) == pytest.approx(0), SOURCES
+    # the shaft's ODE is untouched by the translational sources (a right-hand side per
+    # source, DESIGN 2: theirs are zero); Ta and Tb enter with opposite signs
+    rhs = {k: [sympy.sympify(c) for c in v] for k, v in got["Omega_J"]["ode"]["rhs"].items()}
+    assert all(c == 0 for k in ("F", "V") for c in rhs.get(k, [])), (rhs, SOURCES)
+    assert rhs["Ta"] == [-c for c in rhs["Tb"]] and any(c != 0 for c in rhs["Ta"]), (rhs, SOURCES)
