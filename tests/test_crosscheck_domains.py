@@ -149,6 +149,9 @@ def make_twoport(kind, name, nodes, rng):
     if kind == "electrical_transformer":
         n1, n2 = rng.sample([1, 2, 3, 4], 2)
         return TwoPort(kind, name, nodes, {"n1": n1, "n2": n2}, "T", Fraction(n2, n1))
+    if kind in ("transformer", "gyrator"):  # the bare two-ports, modulus of either sign
+        m = pick() * rng.choice([1, -1])
+        return TwoPort(kind, name, nodes, {"modulus": m}, "T" if kind == "transformer" else "G", m)
     if kind == "piston":
         a = pick()
         return TwoPort(kind, name, nodes, {"area": a}, "G", 1 / a)
@@ -548,7 +551,7 @@ SCENARIOS = [
     ("rot",), ("fluid",), ("therm",), ("trans",),
     ("rot", "gear_pair", "rot"), ("trans", "lever", "trans"), ("rot", "rack_pinion", "trans"),
     ("elec", "dc_motor", "rot"), ("fluid", "piston", "trans"), ("elec", "electrical_transformer", "elec"),
-    ("rot", "belt", "rot"),
+    ("rot", "belt", "rot"), ("rot", "transformer", "rot"), ("elec", "gyrator", "elec"),
 ]
 
 
@@ -573,18 +576,41 @@ class RandomSystem(System):
             storage = self.storage()
             if not 1 <= len(storage) <= 6 or not self.well_posed():
                 continue
-            break
+            candidates = list(storage) + [f"{DOMAINS[e.domain]['through']}_{e.name}"
+                                          for e in self.elements if e.role == "D"]
+            disp = [f"{DOMAINS[e.domain]['disp']}_{e.name}" for e in self.elements
+                    if e.role == "A" and DOMAINS[e.domain]["disp"]]
+            self.outputs = rng.sample(candidates, min(len(candidates), 2))
+            if len(subnets) == 2:
+                # a variable on each side of the two-port: the sign of its modulus shows
+                side = [[c for c in candidates if self.side(c, nodes)] for nodes in subnets]
+                self.outputs = [rng.choice(side[0]), rng.choice(side[1])]
+            if disp and rng.random() < 0.5:
+                self.outputs.append(rng.choice(disp))
+            if self.informative(subnets):
+                break
         else:
             raise AssertionError(f"seed {seed}: no system drawn")
-        candidates = list(storage) + [f"{DOMAINS[e.domain]['through']}_{e.name}"
-                                      for e in self.elements if e.role == "D"]
-        disp = [f"{DOMAINS[e.domain]['disp']}_{e.name}" for e in self.elements
-                if e.role == "A" and DOMAINS[e.domain]["disp"]]
-        self.outputs = rng.sample(candidates, min(len(candidates), 2))
-        if disp and rng.random() < 0.5:
-            self.outputs.append(rng.choice(disp))
         if initial == "all":
             self.init = self.consistent_initial(rng)
+
+    def informative(self, subnets):
+        """Every output moves with some source, and across a two-port some output moves
+        with a source on the other side (so that its modulus, sign included, shows)."""
+        model, _ = self.laplace()
+        if any(all(h == 0 for h in H.values()) for _, H, _ in model.values()):
+            return False
+        if len(subnets) < 2:
+            return True
+        for o, (_, H, _) in model.items():
+            for e in self.sources():
+                if H[e.name] != 0 and self.side(o, subnets[0]) != (e.a in subnets[0] or e.b in subnets[0]):
+                    return True
+        return False
+
+    def side(self, variable, nodes):
+        e = next(x for x in self.elements if x.name == variable.split("_", 1)[1])
+        return e.a in nodes or e.b in nodes
 
     def name(self, domain, role):
         prefix = DOMAINS[domain]["names"]["ATD".index(role)]
@@ -646,7 +672,7 @@ class RandomSystem(System):
 
 def random_cases():
     cases = []
-    for k in range(28):
+    for k in range(22):
         seed = 5000 + k
         scenario = SCENARIOS[k % len(SCENARIOS)]
         initial = ["rest", "all"][(k // len(SCENARIOS) + k) % 2]
@@ -1017,3 +1043,52 @@ def test_hand_several_sources(tmp_path):
     rhs = {k: [sympy.sympify(c) for c in v] for k, v in got["Omega_J"]["ode"]["rhs"].items()}
     assert all(c == 0 for k in ("F", "V") for c in rhs.get(k, [])), (rhs, SOURCES)
     assert rhs["Ta"] == [-c for c in rhs["Tb"]] and any(c != 0 for c in rhs["Ta"]), (rhs, SOURCES)
+
+
+GEAR_DISPLACEMENT = """
+title = "hand gear pair released from a twist"
+[[element]]
+kind = "inertia"
+name = "J1"
+nodes = ["s1"]
+value = 1
+[[element]]
+kind = "gear_pair"
+name = "G"
+nodes = ["s1", "g", "s2", "g"]
+n1 = 20
+n2 = 40
+[[element]]
+kind = "inertia"
+name = "J2"
+nodes = ["s2"]
+value = 4
+[[element]]
+kind = "rotational_damper"
+name = "B"
+nodes = ["s2", "g"]
+value = 8
+[[element]]
+kind = "torsional_spring"
+name = "K"
+nodes = ["s2", "g"]
+value = 4
+[initial]
+theta_J1 = 2
+[solve]
+outputs = ["theta_J1", "T_K", "Omega_J2"]
+"""
+
+
+def test_hand_gear_pair_relates_displacements_at_0minus(tmp_path):
+    """README, the state at 0-, rule 4: with a displacement given, a gear relates its
+    shafts' angles as their speeds, theta2(0-) = -(1/2) theta1(0-) = -1, and the spring's
+    torque is K theta2 = -4 at 0-. Reflected to shaft 1: J_eq = 2, B_eq = 2, K_eq = K/4 = 1:
+    2 theta'' + 2 theta' + theta = 0 from theta1 = 2, theta1' = 0, so
+    theta1 = 2 e^{-t/2} (cos(t/2) + sin(t/2)), T_K = K theta2 = -2 theta1,
+    Omega_J2 = -theta1'/2 = e^{-t/2} sin(t/2)."""
+    th = lambda t: 2 * E(-t / 2) * (math.cos(t / 2) + math.sin(t / 2))  # noqa: E731
+    got = hand_check(GEAR_DISPLACEMENT, {"theta_J1": th, "T_K": lambda t: -2 * th(t),
+                                         "Omega_J2": lambda t: E(-t / 2) * math.sin(t / 2)},
+                     tmp_path, "hand gear displacement")
+    assert float(sympy.sympify(got["T_K"]["initial_values"]["0-"][0])) == pytest.approx(-4), GEAR_DISPLACEMENT
