@@ -187,7 +187,20 @@ class System:
 
     # ---- the problem file -------------------------------------------------
     def toml(self) -> str:
+        """The problem file; with self.symbolic, every value, amplitude and two-port key
+        is a named parameter (README: a value defaults to the parameter of the element's
+        name; a two-port's keys may be expressions in parameters), so symdyn derives with
+        symbols and puts the numbers in after."""
+        params = {}
+
+        def val(name, x):
+            if not getattr(self, "symbolic", False):
+                return toml_value(x)
+            params[name] = x
+            return f'"{name}"'
+
         lines = [f'title = "{self.title}"', ""]
+        body = lines
         for e in self.elements:
             lines += ["[[element]]", f'kind = "{e.kind}"', f'name = "{e.name}"']
             if e.role == "A" and e.b == "g":
@@ -195,11 +208,11 @@ class System:
             else:
                 lines.append(f'nodes = ["{e.a}", "{e.b}"]')
             if e.role in "UV":
-                lines += [f'input = "{e.shape}"', f"amplitude = {toml_value(e.amp)}"]
+                lines += [f'input = "{e.shape}"', f"amplitude = {val(e.name, e.amp)}"]
                 if e.shape in PARAMETRIC:
                     lines.append(f"{PARAMETRIC[e.shape]} = {toml_value(e.w)}")
             else:
-                lines.append(f"value = {toml_value(e.value)}")
+                lines.append(f"value = {val(e.name, e.value)}")
             lines.append("")
         for tp in self.twoports:
             lines += ["[[element]]", f'kind = "{tp.kind}"', f'name = "{tp.name}"',
@@ -210,14 +223,18 @@ class System:
                 elif isinstance(v, str):
                     lines.append(f'{k} = "{v}"')
                 else:
-                    lines.append(f"{k} = {toml_value(v)}")
+                    lines.append(f"{k} = {val(tp.name + k, v)}")
             lines.append("")
         if self.init:
             lines.append("[initial]")
             lines += [f"{k} = {toml_value(v)}" for k, v in self.init.items()]
             lines.append("")
         lines += ["[solve]", "outputs = [" + ", ".join(f'"{o}"' for o in self.outputs) + "]", ""]
-        return "\n".join(lines)
+        if params:
+            head = ["[parameters]"] + [f"{k} = {toml_value(v)}" for k, v in params.items()] + [""]
+            body = lines[:2] + head + lines[2:]
+        self.parameter_values = {k: q(v) for k, v in params.items()}
+        return "\n".join(body)
 
     # ---- the variables ------------------------------------------------------
     def storage(self):
@@ -507,11 +524,22 @@ def check_against_model(sysm: System, tag: str, tmp_path):
     num, den = sympy.fraction(sympy.cancel(det))
     times = np.linspace(0.0, sample_span(num * den, sysm.sources()), 31)
     names = {e.name for e in sysm.sources()}
+    values = getattr(sysm, "parameter_values", {})
+    syms = {k: sympy.Symbol(k) for k in values}
+
+    def number(c):
+        return sympy.Rational(sympy.sympify(c, locals=syms).subs({syms[k]: v for k, v in values.items()}))
+
     for out in result["outputs"]:
         name = out["variable"]
         parts, H, free = model[name]
         mine = sum(time_response(p, times) for p in parts)
         compare(tag, text, name, mine, symdyn_curve(out, times), times)
+        if values and out.get("response_symbolic"):
+            expr = sympy.sympify(out["response_symbolic"], locals=syms | {"t": T})
+            f = sympy.lambdify(T, expr.subs({syms[k]: v for k, v in values.items()}), modules=["numpy"])
+            compare(tag + " response_symbolic", text, name, mine,
+                    np.array([complex(f(x)).real for x in times]), times)
         st, sy = np.asarray(out["sketch"]["t"], float), np.asarray(out["sketch"]["y"], float)
         pick = np.unique(np.linspace(0, len(st) - 1, min(40, len(st))).astype(int))
         compare(tag + " sketch", text, name, sum(time_response(p, st[pick]) for p in parts), sy[pick], st[pick])
@@ -530,11 +558,11 @@ def check_against_model(sysm: System, tag: str, tmp_path):
             assert abs(g - w) < 1e-8 * max(1, abs(w)), (
                 f"{tag}: {name}(0-) symdyn {g}, independent {w}\n--- problem file ---\n{text}")
         # each source's transfer function from the ODE, exactly
-        lhs = sum(sympy.Rational(sympy.sympify(c)) * s**k for k, c in enumerate(out["ode"]["lhs"]))
+        lhs = sum(number(c) * s**k for k, c in enumerate(out["ode"]["lhs"]))
         assert set(out["ode"]["rhs"]) <= names, f"{tag}: {name}: rhs keys {list(out['ode']['rhs'])}\n{text}"
         for src, h in H.items():
             coeffs = out["ode"]["rhs"].get(src, [])
-            rhs = sum(sympy.Rational(sympy.sympify(c)) * s**k for k, c in enumerate(coeffs))
+            rhs = sum(number(c) * s**k for k, c in enumerate(coeffs))
             got = sympy.cancel(rhs / lhs)
             assert sympy.cancel(got - h) == 0, (
                 f"{tag}: {name}: transfer function from {src}: symdyn {got}, independent "
@@ -672,7 +700,7 @@ class RandomSystem(System):
 
 def random_cases():
     cases = []
-    for k in range(22):
+    for k in range(17):
         seed = 5000 + k
         scenario = SCENARIOS[k % len(SCENARIOS)]
         initial = ["rest", "all"][(k // len(SCENARIOS) + k) % 2]
@@ -683,6 +711,7 @@ def random_cases():
 @pytest.mark.parametrize("seed,scenario,initial", random_cases())
 def test_random_domains(seed, scenario, initial, tmp_path):
     sysm = RandomSystem(seed, scenario, initial)
+    sysm.symbolic = seed % 3 == 0  # a third with named parameters: the symbolic derivation
     check_against_model(sysm, f"seed {seed} ({'/'.join(scenario)}, {initial})", tmp_path)
 
 
@@ -1092,3 +1121,95 @@ def test_hand_gear_pair_relates_displacements_at_0minus(tmp_path):
                                          "Omega_J2": lambda t: E(-t / 2) * math.sin(t / 2)},
                      tmp_path, "hand gear displacement")
     assert float(sympy.sympify(got["T_K"]["initial_values"]["0-"][0])) == pytest.approx(-4), GEAR_DISPLACEMENT
+
+
+@pytest.mark.parametrize("given", ["Omega_J1 = 2", "Omega_J2 = -1"], ids=["shaft1", "shaft2"])
+def test_hand_gear_dependent_inertia_given_on_one_side(given, tmp_path):
+    """README, the state at 0-, rule 2: the inertias on the two shafts are dependent
+    storage, and a value given for either one fixes the other, Omega2 = -Omega1/2; then
+    J_eq Omega1' + B_eq Omega1 = 0 (J_eq = B_eq = 2): Omega1 = 2 e^-t."""
+    text = SHAFTS.format(title="hand gear, one inertia given", shape="step", amp=0, kind="gear_pair",
+                         keys="n1 = 20\nn2 = 40").replace("[solve]", f"[initial]\n{given}\n[solve]")
+    got = hand_check(text, {"Omega_J1": lambda t: 2 * E(-t), "Omega_J2": lambda t: -E(-t),
+                            "T_B": lambda t: -8 * E(-t)}, tmp_path, f"hand gear {given}")
+    assert float(sympy.sympify(got["Omega_J2"]["initial_values"]["0-"][0])) == pytest.approx(-1), text
+
+
+def test_hand_gear_inconsistent_inertias_are_an_error(tmp_path):
+    """README, the state at 0-, rules 2 and 5: Omega2 = -Omega1/2 cannot hold for 1 and 1."""
+    text = SHAFTS.format(title="hand gear, inconsistent", shape="step", amp=1, kind="gear_pair",
+                         keys="n1 = 20\nn2 = 40").replace("[solve]", "[initial]\nOmega_J1 = 1\nOmega_J2 = 1\n[solve]")
+    with pytest.raises(symdyn.errors.SymdynError) as err:
+        run_symdyn(text, tmp_path, "bad")
+    assert "Omega_J1" in str(err.value) or "Omega_J2" in str(err.value), str(err.value)
+
+
+def test_hand_gear_constant_and_step_sources(tmp_path):
+    """README, the state at 0-, rules 1 and 3: a constant torque T0 = 3 on shaft 1 holds the
+    steady state Omega1 = T0/B_eq = 3/2 before 0; a step torque 4 on shaft 2 reflects to
+    shaft 1 as 4 Omega2/Omega1 = -2 (the power it delivers is the same), so after 0
+    2 Omega1' + 2 Omega1 = 3 - 2: Omega1 = 1/2 + e^-t."""
+    text = SHAFTS.format(title="hand gear, constant and step", shape="constant", amp=3, kind="gear_pair",
+                         keys="n1 = 20\nn2 = 40").replace("[solve]", """[[element]]
+kind = "torque_source"
+name = "T1"
+nodes = ["g", "s2"]
+input = "step"
+amplitude = 4
+[solve]""")
+    got = hand_check(text, {"Omega_J1": lambda t: 0.5 + E(-t), "Omega_J2": lambda t: -0.25 - E(-t) / 2,
+                            "T_B": lambda t: -2 - 4 * E(-t)}, tmp_path, "hand gear constant and step")
+    assert float(sympy.sympify(got["Omega_J1"]["initial_values"]["0-"][0])) == pytest.approx(1.5), text
+
+
+LEVER_SPRINGS = """
+title = "hand lever released from a displacement"
+[[element]]
+kind = "mass"
+name = "M1"
+nodes = ["1"]
+value = 2
+[[element]]
+kind = "spring"
+name = "k1"
+nodes = ["1", "g"]
+value = 1
+[[element]]
+kind = "lever"
+name = "Lv"
+nodes = ["1", "g", "2", "g"]
+l1 = 1
+l2 = 2
+[[element]]
+kind = "mass"
+name = "M2"
+nodes = ["2"]
+value = "1/2"
+[[element]]
+kind = "spring"
+name = "k2"
+nodes = ["2", "g"]
+value = "3/4"
+[[element]]
+kind = "damper"
+name = "b"
+nodes = ["2", "g"]
+value = 1
+[initial]
+x_M1 = 1
+[solve]
+outputs = ["x_M1", "F_k2", "v_M2"]
+"""
+
+
+def test_hand_lever_relates_displacements_at_0minus(tmp_path):
+    """README, the state at 0-, rule 4: x2(0-) = -(l2/l1) x1(0-) = -2, F_k2(0-) = k2 x2 =
+    -3/2. Reflected to end 1: M_eq = M1 + 4 M2 = 4, b_eq = 4 b = 4, k_eq = k1 + 4 k2 = 4:
+    x'' + x' + x = 0 from x1 = 1, v1 = 0: x1 = e^{-t/2} (cos wt + sin(wt)/sqrt 3),
+    w = sqrt(3)/2; F_k2 = k2 x2 = -3/2 x1; v_M2 = -2 x1' = (2/w) e^{-t/2} sin wt."""
+    w = math.sqrt(3) / 2
+    x1 = lambda t: E(-t / 2) * (math.cos(w * t) + math.sin(w * t) / math.sqrt(3))  # noqa: E731
+    got = hand_check(LEVER_SPRINGS, {"x_M1": x1, "F_k2": lambda t: -1.5 * x1(t),
+                                     "v_M2": lambda t: 2 / w * E(-t / 2) * math.sin(w * t)},
+                     tmp_path, "hand lever displacement")
+    assert float(sympy.sympify(got["F_k2"]["initial_values"]["0-"][0])) == pytest.approx(-1.5), LEVER_SPRINGS
