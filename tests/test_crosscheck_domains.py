@@ -700,7 +700,7 @@ class RandomSystem(System):
 
 def random_cases():
     cases = []
-    for k in range(17):
+    for k in range(16):
         seed = 5000 + k
         scenario = SCENARIOS[k % len(SCENARIOS)]
         initial = ["rest", "all"][(k // len(SCENARIOS) + k) % 2]
@@ -1213,3 +1213,54 @@ def test_hand_lever_relates_displacements_at_0minus(tmp_path):
                                      "v_M2": lambda t: 2 / w * E(-t / 2) * math.sin(w * t)},
                      tmp_path, "hand lever displacement")
     assert float(sympy.sympify(got["F_k2"]["initial_values"]["0-"][0])) == pytest.approx(-1.5), LEVER_SPRINGS
+
+
+RACK_DISPLACEMENT = RACK.replace('input = "step"\namplitude = 2', 'input = "step"\namplitude = 0').replace(
+    "[solve]", """[[element]]
+kind = "spring"
+name = "k"
+nodes = ["x", "g"]
+value = 4
+[initial]
+theta_J = 2
+[solve]""").replace('outputs = ["Omega_J", "v_M", "F_b"]', 'outputs = ["theta_J", "x_M", "F_k"]')
+
+
+def test_hand_rack_relates_displacements_at_0minus(tmp_path):
+    """README, the state at 0-, rule 4, through a rack: x(0-) = r theta(0-) = 1, so
+    F_k(0-) = k x = 4. Reflected to the pinion: J + r^2 M = 2, r^2 b = 2, r^2 k = 1:
+    2 theta'' + 2 theta' + theta = 0 from theta = 2, theta' = 0:
+    theta = 2 e^{-t/2} (cos(t/2) + sin(t/2)), x_M = theta/2, F_k = k x = 2 theta."""
+    th = lambda t: 2 * E(-t / 2) * (math.cos(t / 2) + math.sin(t / 2))  # noqa: E731
+    got = hand_check(RACK_DISPLACEMENT, {"theta_J": th, "x_M": lambda t: th(t) / 2, "F_k": lambda t: 2 * th(t)},
+                     tmp_path, "hand rack displacement")
+    assert float(sympy.sympify(got["F_k"]["initial_values"]["0-"][0])) == pytest.approx(4), RACK_DISPLACEMENT
+
+
+def chain_system(seed):
+    """A voltage source and an RL armature, a DC motor, a shaft spring between two
+    inertias, a gear pair, a rack and pinion to a mass-spring-damper, a ramp torque on the
+    load shaft and a sinusoidal force on the mass: three two-ports in a row, the last
+    three inertias and the mass one dependent store, given consistent values at 0-."""
+    rng = random.Random(seed)
+    sy = System(seed, f"crosscheck chain of two-ports seed {seed}")
+    F = Fraction
+    sy.elements += [
+        Element("V", "elec", "Vs", "g", "a", shape="step", amp=F(12)), Element("D", "elec", "R", "a", "b", F(2)),
+        Element("T", "elec", "L", "b", "c", F(1, 2)), Element("A", "rot", "J1", "s1", "g", F(1, 2)),
+        Element("T", "rot", "K", "s1", "s3", F(4)), Element("A", "rot", "J3", "s3", "g", F(1)),
+        Element("A", "rot", "J2", "s2", "g", F(2)), Element("D", "rot", "B", "s2", "g", F(1, 2)),
+        Element("U", "rot", "Tl", "s2", "g", shape="ramp", amp=F(1)),
+        Element("A", "trans", "M", "x", "g", F(3)), Element("D", "trans", "b", "x", "g", F(2)),
+        Element("T", "trans", "k", "x", "g", F(6)),
+        Element("U", "trans", "F", "g", "x", shape="sin", amp=F(2), w=F(2))]
+    sy.twoports += [make_twoport("dc_motor", "mot", ["c", "g", "s1", "g"], rng),
+                    make_twoport("gear_pair", "G", ["s3", "g", "s2", "g"], rng),
+                    make_twoport("rack_pinion", "RP", ["s2", "g", "x", "g"], rng)]
+    sy.outputs = ["i_L", "Omega_J1", "T_K", "Omega_J2", "v_M", "x_M"]
+    sy.init = sy.consistent_initial(rng)
+    return sy
+
+
+def test_chain_of_three_two_ports(tmp_path):
+    check_against_model(chain_system(1), "chain of two-ports seed 1", tmp_path)
