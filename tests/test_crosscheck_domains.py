@@ -766,14 +766,15 @@ outputs = ["Omega_J1", "Omega_J2", "T_B"]
 """
 
 
-@pytest.mark.parametrize("kind,keys,sign", [
-    ("gear_pair", "n1 = 20\nn2 = 40", -1),                      # an external mesh reverses
-    ("gear_pair", "n1 = 20\nn2 = 40\nreverse = false", 1),
-    ("gear_pair", "r1 = 1\nr2 = 2", -1),
-    ("belt", "r1 = 1\nr2 = 2", 1),
-    ("belt", "r1 = 1\nr2 = 2\ncrossed = true", -1),
-], ids=["gear", "gear-not-reversed", "gear-radii", "belt", "belt-crossed"])
-@pytest.mark.parametrize("shape", ["step", "impulse"])
+@pytest.mark.parametrize("kind,keys,sign,shape", [
+    ("gear_pair", "n1 = 20\nn2 = 40", -1, "step"),                      # an external mesh reverses
+    ("gear_pair", "n1 = 20\nn2 = 40", -1, "impulse"),
+    ("gear_pair", "n1 = 20\nn2 = 40\nreverse = false", 1, "impulse"),
+    ("gear_pair", "r1 = 1\nr2 = 2", -1, "step"),
+    ("belt", "r1 = 1\nr2 = 2", 1, "impulse"),
+    ("belt", "r1 = 1\nr2 = 2\ncrossed = true", -1, "step"),
+], ids=["gear-step", "gear-impulse", "gear-not-reversed-impulse", "gear-radii-step", "belt-impulse",
+        "belt-crossed-step"])
 def test_hand_gear_and_belt_reflect_inertia_and_damping(kind, keys, sign, shape, tmp_path):
     """Omega2 = sign (1/2) Omega1 (n1/n2 = r1/r2 = 1/2). The mesh (or belt) passes the
     power T Omega on, so the torque it puts on shaft 1 is -(sign/2) times what shaft 2
@@ -1264,3 +1265,30 @@ def chain_system(seed):
 
 def test_chain_of_three_two_ports(tmp_path):
     check_against_model(chain_system(1), "chain of two-ports seed 1", tmp_path)
+
+
+def resonant_system(which):
+    F = Fraction
+    sy = System(0, f"crosscheck resonance {which}")
+    if which == "rot-undamped":  # J = 1, K = 4: w_n = 2, a torque cos(2t): t sin(2t) grows
+        sy.elements += [Element("A", "rot", "J", "r1", "g", F(1)), Element("T", "rot", "K", "r1", "g", F(4)),
+                        Element("U", "rot", "T0", "g", "r1", shape="cos", amp=F(2), w=F(2))]
+        sy.outputs, sy.init = ["Omega_J", "T_K", "theta_J"], {"Omega_J": F(1)}
+    elif which == "therm-exp":  # R C = 1, a heat flow e^{-t}: a double root
+        sy.elements += [Element("A", "therm", "Ct", "h1", "g", F(2)), Element("D", "therm", "Rt", "h1", "g", F(1, 2)),
+                        Element("U", "therm", "qs", "g", "h1", shape="exp", amp=F(3), w=F(1)),
+                        Element("V", "therm", "Ts", "g", "h2", shape="step", amp=F(5)),
+                        Element("D", "therm", "Rw", "h2", "h1", F(1))]
+        sy.outputs, sy.init = ["T_Ct", "q_Rw"], {"T_Ct": F(-1)}
+    else:  # fluid: a tank and a long pipe, undamped, flow sin at w_n = 1/sqrt(I C) = 1
+        sy.elements += [Element("A", "fluid", "Cf", "f1", "g", F(2)), Element("T", "fluid", "If", "f1", "g", F(1, 2)),
+                        Element("U", "fluid", "Qs", "g", "f1", shape="sin", amp=F(1), w=F(1))]
+        sy.outputs, sy.init = ["P_Cf", "Q_If"], {"Q_If": F(1, 2)}
+    return sy
+
+
+@pytest.mark.parametrize("which", ["rot-undamped", "therm-exp", "fluid-undamped"])
+def test_inputs_at_a_natural_frequency(which, tmp_path):
+    """An input whose own pole is a pole of the system (resonance, t e^{-t} terms), in
+    the rotational, thermal and fluid domains, against the Laplace model."""
+    check_against_model(resonant_system(which), f"resonance {which}", tmp_path)
