@@ -34,6 +34,20 @@ Hand-derived cases (reflected inertia and damping through a gear pair or a lever
 a rack, a piston, a DC motor, a transformer's reflected load) pin the sign and
 modulus conventions down independently of the general model.
 
+Covered: 16 random systems (order <= 6) over 13 scenarios -- one domain
+(rotational, fluid, thermal, translational with velocity sources) or two domains
+joined by a gear pair, lever, belt, rack and pinion, DC motor, piston, electrical
+transformer, bare transformer or gyrator (a port written [node, "g"] or
+["g", node]; an output on each side, so the modulus' sign shows) -- with one to
+three through or across sources at once (step, impulse, ramp, sin, cos, exp), at
+rest or with every store given consistent values at 0-, a third with named
+parameters (the symbolic derivation; `response_symbolic` checked with the values
+put in); a chain of three two-ports; inputs at a natural frequency. By hand: each
+two-port's reflected load, under a step and an impulse (dependent inertias jump
+together), a dependent inertia given on one side only, inconsistent ones refused,
+a constant source's steady state under a step of another, displacements at 0-
+related through a gear, a lever and a rack (rule 4), several sources of two domains.
+
 Compared per output: the response at 31 times and at 40 sketch samples (to 1e-6
 of its scale), the values at 0- and 0+ and the derivatives at 0+, and each
 source's transfer function from the ODE (exactly). Each assertion names the seed
@@ -55,6 +69,7 @@ from scipy.linalg import expm
 from sympy.polys.matrices import DomainMatrix
 
 import symdyn
+from symdyn.errors import SymdynError
 
 s = sympy.Symbol("s")
 T = sympy.Symbol("t")
@@ -1140,7 +1155,7 @@ def test_hand_gear_inconsistent_inertias_are_an_error(tmp_path):
     """README, the state at 0-, rules 2 and 5: Omega2 = -Omega1/2 cannot hold for 1 and 1."""
     text = SHAFTS.format(title="hand gear, inconsistent", shape="step", amp=1, kind="gear_pair",
                          keys="n1 = 20\nn2 = 40").replace("[solve]", "[initial]\nOmega_J1 = 1\nOmega_J2 = 1\n[solve]")
-    with pytest.raises(symdyn.errors.SymdynError) as err:
+    with pytest.raises(SymdynError) as err:
         run_symdyn(text, tmp_path, "bad")
     assert "Omega_J1" in str(err.value) or "Omega_J2" in str(err.value), str(err.value)
 
@@ -1292,3 +1307,120 @@ def test_inputs_at_a_natural_frequency(which, tmp_path):
     """An input whose own pole is a pole of the system (resonance, t e^{-t} terms), in
     the rotational, thermal and fluid domains, against the Laplace model."""
     check_against_model(resonant_system(which), f"resonance {which}", tmp_path)
+
+
+# ---------------------------------------------------------------------------
+# symdyn mismatches found by this file (not fixed here: the engine is others' to
+# change). Each is the minimal case, derived by hand, marked xfail(strict=True):
+# when the engine is fixed the mark must go.
+# ---------------------------------------------------------------------------
+
+NAMED_GEAR_GIVEN = """
+title = "gear pair, named teeth, dependent inertias given"
+[parameters]
+n1 = 20
+n2 = 40
+[[element]]
+kind = "torque_source"
+name = "T0"
+nodes = ["g", "s1"]
+input = "step"
+amplitude = 3
+[[element]]
+kind = "inertia"
+name = "J1"
+nodes = ["s1"]
+value = 1
+[[element]]
+kind = "gear_pair"
+name = "G"
+nodes = ["s1", "g", "s2", "g"]
+n1 = "n1"
+n2 = "n2"
+[[element]]
+kind = "inertia"
+name = "J2"
+nodes = ["s2"]
+value = 4
+[[element]]
+kind = "rotational_damper"
+name = "B"
+nodes = ["s2", "g"]
+value = 8
+[initial]
+Omega_J1 = 2
+Omega_J2 = -1
+[solve]
+outputs = ["Omega_J1"]
+"""
+
+NAMED_MOTOR_GIVEN = """
+title = "DC motor, named constant, capacitor and inertia given"
+[parameters]
+Km = 2
+[[element]]
+kind = "current_source"
+name = "Is"
+nodes = ["g", "e"]
+input = "step"
+amplitude = 3
+[[element]]
+kind = "capacitor"
+name = "C"
+nodes = ["e"]
+value = 1
+[[element]]
+kind = "dc_motor"
+name = "mot"
+nodes = ["e", "g", "s", "g"]
+constant = "Km"
+[[element]]
+kind = "inertia"
+name = "J"
+nodes = ["s"]
+value = 4
+[[element]]
+kind = "rotational_damper"
+name = "B"
+nodes = ["s", "g"]
+value = 4
+[initial]
+v_C = 2
+Omega_J = 1
+[solve]
+outputs = ["v_C", "Omega_J"]
+"""
+
+
+def named_modulus_case(which):
+    if which == "gear":
+        # Omega_J2(0-) = -(n1/n2) Omega_J1(0-) = -(20/40) 2 = -1: consistent. J_eq = 1 + 4/4 = 2,
+        # B_eq = 8/4 = 2: 2 Omega1' + 2 Omega1 = 3 from 2, Omega1 = 3/2 + e^-t/2 (the same file
+        # with n1 = 20, n2 = 40 written as numbers gives exactly this)
+        return NAMED_GEAR_GIVEN, {"Omega_J1": lambda t: 1.5 + E(-t) / 2}
+    # Omega_J(0-) = v_C(0-)/Km = 1: consistent. C v' = Is - i, Km i = J Omega' + B Omega with
+    # Omega = v/Km: (C + J/Km^2) v' + (B/Km^2) v = Is, 2 v' + v = 3 from 2: v = 3 - e^{-t/2}
+    return NAMED_MOTOR_GIVEN, {"v_C": lambda t: 3 - E(-t / 2), "Omega_J": lambda t: (3 - E(-t / 2)) / 2}
+
+
+@pytest.mark.parametrize("which", ["gear", "motor"])
+def test_numeric_modulus_accepts_consistent_dependent_values(which, tmp_path):
+    """The control of the xfail below: the same files with the modulus written as a number."""
+    text, expected = named_modulus_case(which)
+    text = (text.replace('n1 = "n1"', "n1 = 20").replace('n2 = "n2"', "n2 = 40")
+            .replace('constant = "Km"', "constant = 2").replace("[parameters]\nn1 = 20\nn2 = 40\n", "")
+            .replace("[parameters]\nKm = 2\n", ""))
+    hand_check(text, expected, tmp_path, f"numeric modulus {which}")
+
+
+@pytest.mark.xfail(strict=True, raises=SymdynError, reason=(
+    "symdyn refuses consistent [initial] values of storage made dependent by a two-port when "
+    "the two-port's keys are named parameters: 'the values at t = 0- in [initial] cannot all "
+    "hold: Omega_J1, Omega_J2' (gear n1 = \"n1\" = 20, n2 = \"n2\" = 40, Omega_J1 = 2, "
+    "Omega_J2 = -1 = -(20/40) 2) and 'v_C, Omega_J' (dc_motor constant = \"Km\" = 2, v_C = 2, "
+    "Omega_J = 1 = v_C/Km); with the numbers written in, it solves: Omega_J1 = 3/2 + e^-t/2, "
+    "v_C = 3 - e^{-t/2}"))
+@pytest.mark.parametrize("which", ["gear", "motor"])
+def test_named_modulus_accepts_consistent_dependent_values(which, tmp_path):
+    text, expected = named_modulus_case(which)
+    hand_check(text, expected, tmp_path, f"named modulus {which}")
