@@ -1310,9 +1310,10 @@ def test_inputs_at_a_natural_frequency(which, tmp_path):
 
 
 # ---------------------------------------------------------------------------
-# symdyn mismatches found by this file (not fixed here: the engine is others' to
-# change). Each is the minimal case, derived by hand, marked xfail(strict=True):
-# when the engine is fixed the mark must go.
+# A fault this file found, now fixed (symdyn.solution.prestate: values that hold
+# together only with the parameters' values): consistent dependent [initial]
+# values across a two-port whose modulus is a named parameter were refused.
+# Each is the minimal case, derived by hand, with its numeric control.
 # ---------------------------------------------------------------------------
 
 NAMED_GEAR_GIVEN = """
@@ -1405,7 +1406,7 @@ def named_modulus_case(which):
 
 @pytest.mark.parametrize("which", ["gear", "motor"])
 def test_numeric_modulus_accepts_consistent_dependent_values(which, tmp_path):
-    """The control of the xfail below: the same files with the modulus written as a number."""
+    """The control of the test below: the same files with the modulus written as a number."""
     text, expected = named_modulus_case(which)
     text = (text.replace('n1 = "n1"', "n1 = 20").replace('n2 = "n2"', "n2 = 40")
             .replace('constant = "Km"', "constant = 2").replace("[parameters]\nn1 = 20\nn2 = 40\n", "")
@@ -1413,13 +1414,6 @@ def test_numeric_modulus_accepts_consistent_dependent_values(which, tmp_path):
     hand_check(text, expected, tmp_path, f"numeric modulus {which}")
 
 
-@pytest.mark.xfail(strict=True, raises=SymdynError, reason=(
-    "symdyn refuses consistent [initial] values of storage made dependent by a two-port when "
-    "the two-port's keys are named parameters: 'the values at t = 0- in [initial] cannot all "
-    "hold: Omega_J1, Omega_J2' (gear n1 = \"n1\" = 20, n2 = \"n2\" = 40, Omega_J1 = 2, "
-    "Omega_J2 = -1 = -(20/40) 2) and 'v_C, Omega_J' (dc_motor constant = \"Km\" = 2, v_C = 2, "
-    "Omega_J = 1 = v_C/Km); with the numbers written in, it solves: Omega_J1 = 3/2 + e^-t/2, "
-    "v_C = 3 - e^{-t/2}"))
 @pytest.mark.parametrize("which", ["gear", "motor"])
 def test_named_modulus_accepts_consistent_dependent_values(which, tmp_path):
     text, expected = named_modulus_case(which)
