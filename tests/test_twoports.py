@@ -279,3 +279,16 @@ def test_dependent_values_consistent_only_with_the_named_modulus(tmp_path):
     path.write_text(_NAMED_GEAR.replace("OMEGA2", "1"))
     with pytest.raises(ProblemError, match="cannot all hold: Omega_J1, Omega_J2"):
         solve(load_problem(path))
+
+
+def test_a_slow_response_in_the_symbols_is_bounded(monkeypatch):
+    """Simplifying this lever's constants in the symbols took sympy 460 s
+    (found by the domains cross-check); past the bound the response is given
+    in numbers only, with a note, and the run ends."""
+    import symdyn.solution.solve as solve_module
+    monkeypatch.setattr(solve_module, "SYMBOLIC_SECONDS", 1.0)
+    path = Path(__file__).resolve().parent / "data" / "lever_symbolic_slow.toml"
+    res = solve(load_problem(path)).output("F_k1")
+    assert res.response is not None and res.response_symbolic is None
+    assert "took longer than 1 s" in res.note
+    assert all(c.passed for c in res.checks)

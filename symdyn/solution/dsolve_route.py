@@ -10,15 +10,13 @@ line and the textbook route's response stands.
 
 from __future__ import annotations
 
-import signal
-import threading
 import time
-from contextlib import contextmanager
 from dataclasses import dataclass
 
 import sympy
 
 from ..model.elements import t
+from .timebound import time_bound
 
 __all__ = ["DsolveOutcome", "DSOLVE_SECONDS", "dsolve_response", "compare_routes",
            "DsolveTimeout"]
@@ -45,21 +43,14 @@ class DsolveOutcome:
     error: float | None = None
 
 
-@contextmanager
+def _timeout(seconds):
+    if seconds is None:
+        return DsolveTimeout("was not run (no time bound can be set outside the main thread)")
+    return DsolveTimeout(f"gave no answer within {seconds:g} s")
+
+
 def _bound(seconds):
-    if threading.current_thread() is not threading.main_thread():
-        raise DsolveTimeout("was not run (no time bound can be set outside the main thread)")
-
-    def alarm(signum, frame):
-        raise DsolveTimeout(f"gave no answer within {seconds:g} s")
-
-    old = signal.signal(signal.SIGALRM, alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, old)
+    return time_bound(seconds, _timeout)
 
 
 def dsolve_response(coeffs, forcing, initial, seconds=DSOLVE_SECONDS):

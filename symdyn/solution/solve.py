@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import sympy
 
+from .timebound import time_bound
 from .._lazy import lazy
 from ..derivation.analysis import analyze
 from ..derivation.operators import s_degree
@@ -320,6 +321,18 @@ def _dsolve_route(res, seconds):
                         "route)")
 
 
+#: The time the response in the symbols may take (seconds; the examples take
+#: well under one): past it the response is given in numbers only.
+SYMBOLIC_SECONDS = 30.0
+
+
+class _SymbolicTimeout(BaseException):
+    """The response in the symbols took longer than :data:`SYMBOLIC_SECONDS`."""
+
+    def __init__(self, seconds):
+        super().__init__(f"its simplification took longer than {seconds:g} s")
+
+
 def solve(problem, outputs=None, *, verify=True, symbolic=True, method="textbook",
           dsolve_seconds=DSOLVE_SECONDS):
     """Analyse ``problem`` and solve each output for t > 0, verified.
@@ -363,7 +376,15 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True, method="textbook
                         "only with the given values of the parameters)")
         if symbolic and out.ode.order <= MAX_SYMBOLIC_ORDER and not ps.values_only:
             try:
-                done = _solve_one(analysis, ps, out, {}, True)
+                # bounded: simplifying constants in several symbols can take
+                # sympy minutes (the response is then in numbers only)
+                with time_bound(SYMBOLIC_SECONDS, _SymbolicTimeout, strict=False):
+                    done = _solve_one(analysis, ps, out, {}, True)
+            except _SymbolicTimeout as exc:
+                if not numeric_ok and res.note is None:
+                    res.note = f"no closed form in the symbols: {exc}"
+                elif res.note is None:
+                    res.note = f"no response in the symbols ({exc})"
             except NoClosedForm as exc:
                 if not numeric_ok and res.note is None:
                     res.note = f"no closed form in the symbols: {exc.message}"
