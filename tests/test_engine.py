@@ -391,7 +391,8 @@ def test_eighth_order_chain_against_nodal_simulation():
 
 
 def test_notebook_display():
-    sol = solve(_md([{"kind": "force_source", "name": "F", "nodes": ["g", "1"]}],
+    import symdyn     # the package's own names give the records their display
+    sol = symdyn.solve(_md([{"kind": "force_source", "name": "F", "nodes": ["g", "1"]}],
                     {"M": 5, "b": 2, "F": 10}))
     assert "Linear graph" in sol._repr_markdown_()
     assert r"\frac{d v_{M}}{dt}" in sol._repr_latex_()
