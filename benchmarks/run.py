@@ -195,8 +195,10 @@ def main(quick=False):
     seed.mkdir()
     for name in SEED:
         shutil.copy(ROOT / "examples" / f"{name}.toml", seed)
+    # --force: every run solves and renders the four problems (the same folder
+    # each round would otherwise be reused unchanged from the rebuild record)
     key_cmd = [PY, "-m", "symdyn", "build", str(seed), "-o", str(tmp / "key"), "--formats",
-               "md,tex"]
+               "md,tex", "--force"]
     imports, key = interleaved([[PY, "-c", "import sympy, networkx, jinja2"], key_cmd], repeat)
     imp_symdyn, imp_sympy = interleaved([[PY, "-c", "import symdyn"], [PY, "-c", "import sympy"]],
                                         max(repeat, 5))
