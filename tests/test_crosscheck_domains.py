@@ -69,7 +69,7 @@ from scipy.linalg import expm
 from sympy.polys.matrices import DomainMatrix
 
 import symdyn
-from symdyn.errors import SymdynError
+from symdyn.errors import ProblemError, SymdynError
 
 s = sympy.Symbol("s")
 T = sympy.Symbol("t")
@@ -1418,3 +1418,17 @@ def test_numeric_modulus_accepts_consistent_dependent_values(which, tmp_path):
 def test_named_modulus_accepts_consistent_dependent_values(which, tmp_path):
     text, expected = named_modulus_case(which)
     hand_check(text, expected, tmp_path, f"named modulus {which}")
+
+
+def test_named_modulus_values_give_no_response_in_the_symbols(tmp_path):
+    """The gear above: the state at 0- holds only with n1 = 20, n2 = 40, so no
+    response is given in the symbols (a note says why); values that hold for
+    no n1, n2 at all are still refused, naming them."""
+    path = tmp_path / "gear.toml"
+    path.write_text(NAMED_GEAR_GIVEN)
+    res = symdyn.solve(symdyn.load_problem(path)).output("Omega_J1")
+    assert res.response_symbolic is None and "only with the given values" in res.note
+    path.write_text(NAMED_GEAR_GIVEN.replace("Omega_J2 = -1", "Omega_J2 = 1"))
+    with pytest.raises(ProblemError, match="cannot all hold: Omega_J1, Omega_J2"):
+        symdyn.solve(symdyn.load_problem(path))
+

@@ -222,65 +222,6 @@ def test_belt_drive_with_a_torsional_spring(crossed):
     _same_ode(an.output("T_K").ode, lhs, {"T": [f"{s}*K*r1*r2"]})
 
 
-_NAMED_GEAR = """
-title = "gear pair with named teeth, both inertias given at 0-"
-[parameters]
-n1 = 20
-n2 = 40
-[[element]]
-kind = "torque_source"
-name = "T0"
-nodes = ["g", "s1"]
-input = "step"
-amplitude = 3
-[[element]]
-kind = "inertia"
-name = "J1"
-nodes = ["s1"]
-value = 1
-[[element]]
-kind = "gear_pair"
-name = "G"
-nodes = ["s1", "g", "s2", "g"]
-n1 = "n1"
-n2 = "n2"
-[[element]]
-kind = "inertia"
-name = "J2"
-nodes = ["s2"]
-value = 4
-[[element]]
-kind = "rotational_damper"
-name = "B"
-nodes = ["s2", "g"]
-value = 8
-[initial]
-Omega_J1 = 2
-Omega_J2 = OMEGA2
-[solve]
-outputs = ["Omega_J1"]
-"""
-
-
-def test_dependent_values_consistent_only_with_the_named_modulus(tmp_path):
-    """Omega_J2 = -(n1/n2) Omega_J1: 2 and -1 hold together for n1 = 20,
-    n2 = 40 (not for every n1, n2). By hand: J_eq = J1 + (n1/n2)^2 J2 = 2,
-    B_eq = (n1/n2)^2 B = 2 on shaft 1, so 2 W' + 2 W = 3, W(0) = 2:
-    W = 3/2 + e^{-t}/2."""
-    path = tmp_path / "gear.toml"
-    path.write_text(_NAMED_GEAR.replace("OMEGA2", "-1"))
-    res = solve(load_problem(path)).output("Omega_J1")
-    from symdyn.model.elements import t
-    want = sympy.Rational(3, 2) + sympy.exp(-t) / 2
-    for x in (0, 0.3, 1.7):
-        assert abs(float(res.response.subs(t, x)) - float(want.subs(t, x))) < 1e-9
-    assert res.response_symbolic is None and "only with the given values" in res.note
-    # values that hold for no n1, n2 at all are still refused, naming them
-    path.write_text(_NAMED_GEAR.replace("OMEGA2", "1"))
-    with pytest.raises(ProblemError, match="cannot all hold: Omega_J1, Omega_J2"):
-        solve(load_problem(path))
-
-
 def test_a_slow_response_in_the_symbols_is_bounded(monkeypatch):
     """Simplifying this lever's constants in the symbols took sympy 460 s
     (found by the domains cross-check); past the bound the response is given

@@ -151,8 +151,9 @@ def prestate(analysis):
         params = set(problem.symbols.values())
         hard_v = [(var, e.xreplace(subs)) for var, e in hard]
         geometry_v = [e.xreplace(subs) for e in geometry]
-        if not any(e.free_symbols & params for e in [e for _, e in hard_v] + geometry_v):
-            family = _solve_affine([e for _, e in hard_v] + geometry_v, unknowns)
+        conditions = [e for _, e in hard_v] + geometry_v
+        if not any(e.free_symbols & params for e in conditions):
+            family = _solve_affine(conditions, unknowns)
             if family is not None:
                 values_only = True
                 hard, geometry = hard_v, geometry_v

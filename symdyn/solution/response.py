@@ -23,6 +23,7 @@ the special functions sympy knows, numerically otherwise.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import mpmath
@@ -348,13 +349,7 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None, est
 
 def _rows_once(roots, n):
     """A function giving ``roots.derivatives_at_zero(n)``, computed on the first call."""
-    memo = []
-
-    def rows():
-        if not memo:
-            memo.append(roots.derivatives_at_zero(n))
-        return memo[0]
-    return rows
+    return functools.cache(lambda: roots.derivatives_at_zero(n))
 
 
 def tidy(expr):
