@@ -39,7 +39,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
-PROBLEM = "rlc_series"        #: the problem changed for target 3 (a middling one)
+PROBLEM = "domains/rlc_series"        #: the problem changed for target 3 (a middling one)
 #: Python caches bytecode as it would on a user's machine.
 ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
 ENV["PYTHONPATH"] = str(ROOT)

@@ -43,5 +43,5 @@ def main(paths):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:] or ["examples/ps3_problem1.toml", "examples/three_dof.toml",
-                          "examples/dc_motor_gear.toml"])
+    main(sys.argv[1:] or ["examples/ps3/problem1.toml", "examples/mechanical/three_dof.toml",
+                          "examples/two-ports/dc_motor_gear.toml"])

@@ -27,7 +27,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-PROBLEM = ROOT / "examples" / "ps3_problem2.toml"
+PROBLEM = ROOT / "examples" / "ps3/problem2.toml"
 TARGET = 5.0
 ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
 

@@ -49,7 +49,7 @@ sys.path.insert(0, str(HERE))
 from chain import chain_toml  # the benchmark's own helper
 
 PY = sys.executable
-SEED = ["ps3_problem1", "ps3_problem2", "ps3_problem3", "ps3_problem4"]
+SEED = ["ps3/problem1", "ps3/problem2", "ps3/problem3", "ps3/problem4"]
 
 
 #: Python caches bytecode as it would on a user's machine (this sandbox sets

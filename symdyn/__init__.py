@@ -1,7 +1,7 @@
 """symdyn: textbook-quality worked solutions for lumped-parameter system dynamics.
 
 >>> import symdyn
->>> p = symdyn.load_problem("examples/ps3_problem1.toml")   # doctest: +SKIP
+>>> p = symdyn.load_problem("examples/ps3/problem1.toml")   # doctest: +SKIP
 >>> sol = symdyn.solve(p)                                     # doctest: +SKIP
 >>> sol.output("v_M").response                                # doctest: +SKIP
 5 - 5*exp(-2*t/5)

@@ -26,7 +26,7 @@ from symdyn.presentation.texrun import run_latex
 
 EX = Path(__file__).resolve().parent.parent / "examples"
 #: three small problems with short titles (one line each in the contents)
-PROBLEMS = ("rc_parallel", "fluid_tank", "ps3_problem1")
+PROBLEMS = ("domains/rc_parallel", "domains/fluid_tank", "ps3/problem1")
 pytestmark = pytest.mark.skipif(
     any(shutil.which(t) is None for t in ("pdflatex", "pdftotext", "pdftohtml")),
     reason="TeX Live or poppler missing")
@@ -210,7 +210,7 @@ def test_a_changed_problem_rebuilds_the_key_from_the_recorded_parts(built, tmp_p
     copy, work = tmp_path / "src", tmp_path / "out"
     shutil.copytree(src, copy)
     shutil.copytree(out, work)
-    p = copy / "fluid_tank.toml"
+    p = copy / "domains/fluid_tank.toml"
     p.write_text(p.read_text() + "\n# changed\n")
     written = build_answer_key(copy, work, formats=("md", "tex", "pdf"), jobs=2)
     assert written.skipped == 2

@@ -35,29 +35,29 @@ def _p(name):
 #: X/F = 1/(M s^2 + b s + K), V/F = s/(M s^2 + b s + K); two independent stores (M, K): order
 #: 2, states v_M and F_K with v_M' = (F - b v_M - F_K)/M (node balance F = F_M + F_K + F_b)
 #: and F_K' = K v_M. At rest before a step: x(0+) = v(0+) = 0, v'(0+) = F/M = 1.
-MSD = "ps3_example2_spring_mass_damper"
+MSD = "ps3/example2_spring_mass_damper"
 #: Rotational: a step angular-velocity source Omega drives inertia J through damper b1;
 #: damper b2 from J to ground (b1 = 1, b2 = 2, J = 4, Omega = 10). J W' = b1 (Omega - W) -
 #: b2 W, so W/Omega = b1/(J s + b1 + b2); T_b1 = b1 (Omega - W) jumps to b1 Omega = 10 at
 #: the step while W(0+) = 0 and W'(0+) = b1 Omega / J = 5/2.
-ROT = "ps3_problem3"
+ROT = "ps3/problem3"
 #: Electrical: a step voltage E across R, L and C in series (R = 3, L = 1, C = 1/2, E = 1).
 #: L C v_C'' + R C v_C' + v_C = E; V_C/E = 1/(L C s^2 + R C s + 1), I_L = C s V_C; states v_C
 #: and i_L with v_C' = i_L/C, i_L' = (E - R i_L - v_C)/L; i_L(0+) = 0, i_L'(0+) = E/L = 1.
-RLC = "rlc_series"
+RLC = "domains/rlc_series"
 #: Fluid: a step flow Qin into a tank C drained by a resistance R (C = 2, R = 3, Qin = 1).
 #: C P' + P/R = Qin: P/Qin = R/(R C s + 1); Q_R = P/R follows P and cannot jump: Q_R(0+) = 0.
-TANK = "fluid_tank"
+TANK = "domains/fluid_tank"
 #: Thermal: a step heat flow qin into a capacitance C losing heat through R (C = 10, R = 1/5,
 #: qin = 50, T_C(0-) = 4). C T' + T/R = qin: T(0+) = 4 (stored heat cannot jump) and
 #: T'(0+) = (qin - T(0+)/R)/C = (50 - 20)/10 = 3.
-HEAT = "thermal_heater"
+HEAT = "domains/thermal_heater"
 #: Two-port: a force F on M1 at one end of a lever (l1 = 1, l2 = 2, pivot between); M2, k
 #: and b at the other end (M1 = 1, M2 = 2, k = 10, b = 3). M1 and M2 move together through
 #: the lever (v2 = -(l2/l1) v1): one independent mass, so order 2 (a mass and the spring).
 #: Reflected to end 1: (M1 + M2 (l2/l1)^2) x1'' + b (l2/l1)^2 x1' + k (l2/l1)^2 x1 = F, i.e.
 #: V1/F = l1^2 s/((M1 l1^2 + M2 l2^2) s^2 + b l2^2 s + k l2^2) = s/(9 s^2 + 12 s + 40).
-LEVER = "lever_two_masses"
+LEVER = "two-ports/lever_two_masses"
 
 
 def _kinds(verdict):
@@ -67,9 +67,9 @@ def _kinds(verdict):
 # --- the order -------------------------------------------------------------------------
 
 @pytest.mark.parametrize("name, n", [(MSD, 2), (ROT, 1), (RLC, 2), (TANK, 1), (HEAT, 1),
-                                     (LEVER, 2), ("quarter_car", 4),
-                                     ("dependent_series_springs", 1),
-                                     ("dependent_two_masses", 1)])
+                                     (LEVER, 2), ("mechanical/quarter_car", 4),
+                                     ("mechanical/dependent_series_springs", 1),
+                                     ("mechanical/dependent_two_masses", 1)])
 def test_right_order(name, n):
     assert check_order(_p(name), str(n)).correct
     wrong = check_order(_p(name), str(n + 1))
@@ -78,7 +78,7 @@ def test_right_order(name, n):
 
 def test_order_counting_dependent_storage_is_explained():
     # K1 and K2 in series with nothing between carry one force: order 1, not 2
-    v = check_order(_p("dependent_series_springs"), "2")
+    v = check_order(_p("mechanical/dependent_series_springs"), "2")
     msg = v.findings[0].message
     assert "You counted" in msg and "series" in msg and "no mass between" in msg
     assert "F_K1 = F_K2" in msg or "F_K2 = F_K1" in msg
@@ -95,8 +95,8 @@ def test_order_unreadable():
     (MSD, "v_M, F_K"), (MSD, "F_K, v_M"), (MSD, "[v_M; F_K]"), (MSD, "x = (v_M, F_K)"),
     (ROT, "Omega_J"), (RLC, "v_C, i_L"), (TANK, "P_C"), (HEAT, "T_C"),
     (LEVER, "v_M1, F_k"), (LEVER, "v_M2, F_k"),     # either mass: they are one through the lever
-    ("dependent_series_springs", "F_K1"), ("dependent_series_springs", "F_K2"),
-    ("dependent_two_masses", "v_M2")])
+    ("mechanical/dependent_series_springs", "F_K1"), ("mechanical/dependent_series_springs", "F_K2"),
+    ("mechanical/dependent_two_masses", "v_M2")])
 def test_right_states(name, text):
     assert check_states(_p(name), text).correct
 
@@ -109,9 +109,9 @@ def test_right_states(name, text):
     (MSD, "v_M, F_k", "unknown_name", "F_k"),
     (RLC, "v_C, i_C", "not_storage", "i_C"),
     (LEVER, "v_M1, v_M2, F_k", "dependent_state", "v_M2"),
-    ("dependent_series_springs", "F_K1, F_K2", "dependent_state", "F_K2"),
-    ("dependent_two_masses", "v_M1, v_M2", "dependent_state", "v_M2"),
-    ("quarter_car", "v_V, v_m1, F_k1, F_k2", "not_storage", "v_V"),
+    ("mechanical/dependent_series_springs", "F_K1, F_K2", "dependent_state", "F_K2"),
+    ("mechanical/dependent_two_masses", "v_M1, v_M2", "dependent_state", "v_M2"),
+    ("mechanical/quarter_car", "v_V, v_m1, F_k1, F_k2", "not_storage", "v_V"),
 ])
 def test_wrong_states(name, text, kind, term):
     v = check_states(_p(name), text)
@@ -120,7 +120,7 @@ def test_wrong_states(name, text, kind, term):
 
 
 def test_dependent_spring_is_explained_by_the_graph():
-    msg = check_states(_p("dependent_series_springs"), "F_K1, F_K2").findings[0].message
+    msg = check_states(_p("mechanical/dependent_series_springs"), "F_K1, F_K2").findings[0].message
     assert "in series" in msg and "no mass between" in msg and "not an independent state" in msg
 
 
@@ -141,8 +141,8 @@ def test_missing_state_names_one_that_would_do():
     (TANK, "P_C' = (Qin - P_C/R)/C"),
     (HEAT, "C*T_C' = qin - T_C/R"),
     # series springs: k = K1 K2/(K1 + K2) carries F = k (V t - x_b), F = b v_b; in either force
-    ("dependent_series_springs", "F_K1' = K1*K2/(K1 + K2)*(V - F_K1/b)"),
-    ("dependent_series_springs", "F_K2' = K1*K2/(K1 + K2)*(V - F_K2/b)"),
+    ("mechanical/dependent_series_springs", "F_K1' = K1*K2/(K1 + K2)*(V - F_K1/b)"),
+    ("mechanical/dependent_series_springs", "F_K2' = K1*K2/(K1 + K2)*(V - F_K2/b)"),
     # the lever in M1's velocity: 9 v1' = F - 2 F_k... with F_k the spring at end 2, whose
     # velocity is -2 v1: F_k' = -k l2/l1 v1; the force at end 1 is -(l2/l1) times end 2's
     (LEVER, "v_M1' = (l1^2*F + l1*l2*(F_k + b*(-l2/l1)*v_M1))/(M1*l1^2 + M2*l2^2); "
@@ -228,7 +228,7 @@ def test_transfer_function_wrong_coefficient_says_what_it_should_be():
 
 def test_transfer_function_input():
     # the quarter car has one source: the input defaults to it
-    p = _p("quarter_car")
+    p = _p("mechanical/quarter_car")
     assert check_transfer_function(p, "v_m2", "(b*k2*s + k1*k2)/(m1*m2*s^4 + (b*m1 + b*m2)*s^3"
                                    " + (k1*m1 + k1*m2 + k2*m2)*s^2 + b*k2*s + k1*k2)",
                                    source="V").correct
@@ -336,7 +336,7 @@ QUARTER_LHS = ("m1*m2*x_m2'''' + (b*m1 + b*m2)*x_m2''' + (k1*m1 + k1*m2 + k2*m2)
 
 
 def test_quarter_car_in_road_displacement_is_right():
-    p = _p("quarter_car")
+    p = _p("mechanical/quarter_car")
     assert check_ode(p, "x_m2", f"{QUARTER_LHS} = b*k2*x_V' + k1*k2*x_V").correct
     # the same in the road's velocity, the equation once differentiated (x_m2' = v_m2)
     lhs_v = QUARTER_LHS.replace("x_m2", "v_m2")
@@ -346,7 +346,7 @@ def test_quarter_car_in_road_displacement_is_right():
 
 
 def test_quarter_car_in_road_displacement_with_a_mistake_names_it():
-    v = check_ode(_p("quarter_car"), "x_m2", f"{QUARTER_LHS} = b*k2*x_V' - k1*k2*x_V")
+    v = check_ode(_p("mechanical/quarter_car"), "x_m2", f"{QUARTER_LHS} = b*k2*x_V' - k1*k2*x_V")
     assert _kinds(v) == ["sign"] and v.findings[0].term == "x_V"
 
 

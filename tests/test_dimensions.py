@@ -20,9 +20,10 @@ from symdyn.model.dimensions import KIND_DIMENSIONS, Dim, readable
 from symdyn.model.roles import symbol_dimensions
 from symdyn.model.domains import KINDS
 from symdyn.model.problem import load_problem, problem_from_dict
+from conftest import EXAMPLE_FILES
 
 ROOT = Path(__file__).resolve().parents[1]
-EXAMPLES = sorted((ROOT / "examples").glob("*.toml"))
+EXAMPLES = EXAMPLE_FILES
 
 # --- the dimension of every element kind, from its law, by hand -----------------------
 # N = kg m s^-2, V = kg m^2 s^-3 A^-1, Pa = kg m^-1 s^-2, W = kg m^2 s^-3; rad = 1
@@ -37,7 +38,7 @@ BY_HAND = {
     "inductor": dict(M=1, L=2, T=-2, I=-2),              # H = V s/A
     "resistor": dict(M=1, L=2, T=-3, I=-2),              # ohm = V/A
     "fluid_capacitor": dict(M=-1, L=4, T=2),             # m^3/Pa
-    "fluid_inertor": dict(M=1, L=-4),                    # Pa s^2/m^3
+    "domains/fluid_inertor": dict(M=1, L=-4),                    # Pa s^2/m^3
     "fluid_resistor": dict(M=1, L=-4, T=-1),             # Pa s/m^3
     "thermal_capacitor": dict(M=1, L=2, T=-2, K=-1),     # J/K
     "thermal_resistor": dict(M=-1, L=-2, T=3, K=1),      # K/W
@@ -106,9 +107,9 @@ TWO_PORTS = [
     # T = K i: K = N m/A = V s/rad = kg m^2 s^-2 A^-1
     ("dc_motor", {"constant": "a"}, ("1", "2"), ("capacitor", "inertia"),
      {"a": dict(M=1, L=2, T=-2, I=-1)}),
-    ("electrical_transformer", {"n1": "a", "n2": "c"}, ("1", "2"), ("capacitor", "capacitor"),
+    ("two-ports/electrical_transformer", {"n1": "a", "n2": "c"}, ("1", "2"), ("capacitor", "capacitor"),
      {"a": {}, "c": {}}),
-    ("electrical_transformer", {"ratio": "a"}, ("1", "2"), ("capacitor", "capacitor"),
+    ("two-ports/electrical_transformer", {"ratio": "a"}, ("1", "2"), ("capacitor", "capacitor"),
      {"a": {}}),
     # transformer v2 = n v1, translational to rotational: n = (1/s)/(m/s) = 1/m
     ("transformer", {"modulus": "a"}, ("1", "2"), ("mass", "inertia"), {"a": dict(L=-1)}),
@@ -171,7 +172,7 @@ def test_every_example_is_dimensionally_consistent(path):
 
 
 def test_a_wrong_equation_is_caught():
-    an = analyze(load_problem(ROOT / "examples" / "ps3_example2_spring_mass_damper.toml"))
+    an = analyze(load_problem(ROOT / "examples" / "ps3/example2_spring_mass_damper.toml"))
     eqs = an.equations.equations
     i = next(k for k, e in enumerate(eqs) if e.kind == "elemental" and e.label == "M")
     eq = eqs[i].eq                                  # F_M = M dv_M/dt
@@ -185,14 +186,14 @@ def test_a_wrong_equation_is_caught():
 
 
 def test_a_wrong_state_matrix_is_caught():
-    an = analyze(load_problem(ROOT / "examples" / "ps3_example2_spring_mass_damper.toml"))
+    an = analyze(load_problem(ROOT / "examples" / "ps3/example2_spring_mass_damper.toml"))
     an.state_space.A[0, 0] = an.state_space.A[0, 0] * an.problem.symbols["M"]
     with pytest.raises(DimensionBug, match="state equation"):
         assert_dimensions(an)
 
 
 def test_a_wrong_ode_is_caught():
-    an = analyze(load_problem(ROOT / "examples" / "ps3_example2_spring_mass_damper.toml"))
+    an = analyze(load_problem(ROOT / "examples" / "ps3/example2_spring_mass_damper.toml"))
     out = an.outputs["x_M"]
     s = out.ode.system.ring.gens[0]
     # the left side times s, the right side not: M x''' + ... = F mixes N/s and N
@@ -292,19 +293,19 @@ def _ex(name):
 
 # (example, output, a right ODE by hand, in several forms)
 RIGHT = [
-    ("ps3_example2_spring_mass_damper", "x_M", [
+    ("ps3/example2_spring_mass_damper", "x_M", [
         "M x'' + b x' + K x = F", "x'' + (b/M) x' + (K/M) x = F/M", "(M D^2 + b D + K) x = F",
         "M*d^2x/dt^2 + b*dx/dt + K*x - F = 0", "x'' + 3 x' + 2 x = F", "F = M x'' + b x' + K x"]),
-    ("ps3_problem3", "Omega_J", [            # J Omega' + (b1 + b2) Omega = b1 Omega_source
+    ("ps3/problem3", "Omega_J", [            # J Omega' + (b1 + b2) Omega = b1 Omega_source
         "J*Omega_J' + (b1 + b2)*Omega_J = b1*Omega", "J/b1*Omega_J' + (1 + b2/b1)*Omega_J = Omega",
         "4 Omega_J' + 3 Omega_J = Omega"]),
-    ("rlc_series", "v_C", [                  # L C v'' + R C v' + v = E
+    ("domains/rlc_series", "v_C", [                  # L C v'' + R C v' + v = E
         "L*C*v_C'' + R*C*v_C' + v_C = E", "v_C'' + R/L*v_C' + v_C/(L*C) = E/(L*C)"]),
-    ("fluid_tank", "P_C", [                  # C P' + P/R = Qin
+    ("domains/fluid_tank", "P_C", [                  # C P' + P/R = Qin
         "C*P_C' + P_C/R = Qin", "R*C*P_C' + P_C = R*Qin", "6 P_C' + P_C = 3 Qin"]),
-    ("thermal_heater", "T_C", [              # C T' + T/R = qin
+    ("domains/thermal_heater", "T_C", [              # C T' + T/R = qin
         "C*T_C' + T_C/R = qin", "R*C*T_C' + T_C = R*qin"]),
-    ("lever_two_masses", "x_M2", [           # (M2 + M1 l1²/l2²) x'' + b x' + k x = -(l1/l2) F
+    ("two-ports/lever_two_masses", "x_M2", [           # (M2 + M1 l1²/l2²) x'' + b x' + k x = -(l1/l2) F
         "(M2 + M1*l1^2/l2^2)*x'' + b*x' + k*x = -(l1/l2)*F",
         "(M2*l2^2 + M1*l1^2)*x'' + b*l2^2*x' + k*l2^2*x = -l1*l2*F"]),
 ]
@@ -320,25 +321,25 @@ def test_right_answers_have_no_dimension_finding(name, output, texts):
 
 # (example, output, wrong ODE, the term named, its dimension, the others', the fix or None)
 WRONG = [
-    ("ps3_example2_spring_mass_damper", "x_M", "M*x'' + b*x + K*x = F", "b*x_M", "N·s",
+    ("ps3/example2_spring_mass_damper", "x_M", "M*x'' + b*x + K*x = F", "b*x_M", "N·s",
      "N", "b*x_M'"),
-    ("ps3_example2_spring_mass_damper", "x_M", "M*x'' + b*x' + K*x' = F", "K*x_M'", "N/s",
+    ("ps3/example2_spring_mass_damper", "x_M", "M*x'' + b*x' + K*x' = F", "K*x_M'", "N/s",
      "N", "K*x_M"),
-    ("ps3_problem3", "Omega_J", "J*Omega_J'' + (b1 + b2)*Omega_J = b1*Omega", "J*Omega_J''",
+    ("ps3/problem3", "Omega_J", "J*Omega_J'' + (b1 + b2)*Omega_J = b1*Omega", "J*Omega_J''",
      "W", "N·m", "J*Omega_J'"),
-    ("ps3_problem3", "Omega_J", "J*Omega_J' + (b1 + b2)*Omega_J = Omega", "Omega", "1/s",
+    ("ps3/problem3", "Omega_J", "J*Omega_J' + (b1 + b2)*Omega_J = Omega", "Omega", "1/s",
      "N·m", None),
     # R v_C' is Ω·V/s; times a capacitance (Ω·F = s) it is V, and C is the only one
-    ("rlc_series", "v_C", "L*C*v_C'' + R*v_C' + v_C = E", "R*v_C'", None, "V", "C*R*v_C'"),
-    ("fluid_tank", "P_C", "C*P_C' + R*P_C = Qin", "P_C*R", None, "m³/s", None),
-    ("thermal_heater", "T_C", "C*T_C'' + T_C/R = qin", "C*T_C''", "W/s", "W", "C*T_C'"),
+    ("domains/rlc_series", "v_C", "L*C*v_C'' + R*v_C' + v_C = E", "R*v_C'", None, "V", "C*R*v_C'"),
+    ("domains/fluid_tank", "P_C", "C*P_C' + R*P_C = Qin", "P_C*R", None, "m³/s", None),
+    ("domains/thermal_heater", "T_C", "C*T_C'' + T_C/R = qin", "C*T_C''", "W/s", "W", "C*T_C'"),
     # two arms of dimension m: which to divide by is left open
-    ("lever_two_masses", "x_M2", "(M2 + M1)*x'' + b*x' + k*x = -l1*F", "F*l1", "N·m", "N",
+    ("two-ports/lever_two_masses", "x_M2", "(M2 + M1)*x'' + b*x' + k*x = -l1*F", "F*l1", "N·m", "N",
      None),
     # a missing stiffness: K is the only parameter of dimension N/m
-    ("ps3_example2_spring_mass_damper", "x_M", "M*x'' + b*x' + x = F", "x_M", "m", "N",
+    ("ps3/example2_spring_mass_damper", "x_M", "M*x'' + b*x' + x = F", "x_M", "m", "N",
      "K*x_M"),
-    ("ps3_example2_spring_mass_damper", "x_M", "M*x'' + b*x' + K*M*x = F", "K*M*x_M", "N·kg",
+    ("ps3/example2_spring_mass_damper", "x_M", "M*x'' + b*x' + K*M*x = F", "K*M*x_M", "N·kg",
      "N", "K*x_M"),
 ]
 
@@ -357,13 +358,13 @@ def test_a_term_of_the_wrong_dimension_is_found_first(name, output, text, term, 
 
 
 def test_the_message_works_out_the_dimension_factor_by_factor():
-    v = check_ode(_ex("ps3_example2_spring_mass_damper"), "x_M", "M*x'' + b*x = F")
+    v = check_ode(_ex("ps3/example2_spring_mass_damper"), "x_M", "M*x'' + b*x = F")
     assert v.findings[0].message == ("The term `b*x_M` has dimension N·s/m·m = N·s, but "
                                      "`M*x_M''` has N; did you mean `b*x_M'`?")
 
 
 def test_a_sum_inside_a_term_and_an_exponent_are_judged():
-    p = _ex("ps3_example2_spring_mass_damper")
+    p = _ex("ps3/example2_spring_mass_damper")
     (f, *_) = check_ode(p, "x_M", "M*(x'' + b*x') + K*x = F").findings
     assert f.kind == "dimension" and f.message.startswith("Inside `")
     (f, *_) = check_response(p, "x_M", "F/K*(1 - exp(-b*t))").findings
@@ -371,7 +372,7 @@ def test_a_sum_inside_a_term_and_an_exponent_are_judged():
 
 
 def test_responses_are_judged_against_the_output():
-    p = _ex("fluid_tank")       # P_C = R Qin (1 - exp(-t/(R C))) by hand
+    p = _ex("domains/fluid_tank")       # P_C = R Qin (1 - exp(-t/(R C))) by hand
     assert check_response(p, "P_C", "R*Qin*(1 - exp(-t/(R*C)))").correct
     assert check_response(p, "P_C", "3*(1 - exp(-t/6))").correct      # numbers: not judged
     v = check_response(p, "P_C", "Qin*(1 - exp(-t/(R*C)))")
@@ -381,7 +382,7 @@ def test_responses_are_judged_against_the_output():
 
 def test_numbers_stand_for_values():
     """A student who writes numbers is not judged on them: 5 x'' may be M x''."""
-    p = _ex("ps3_example2_spring_mass_damper")
+    p = _ex("ps3/example2_spring_mass_damper")
     v = check_ode(p, "x_M", "2 x'' + 3 x' + 2 x = F")
     assert v.findings and all(f.kind != "dimension" for f in v.findings)
 

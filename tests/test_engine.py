@@ -413,7 +413,7 @@ def test_symbolic_response_singular_at_the_values_is_dropped():
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
-@pytest.mark.parametrize("name", sorted(p.stem for p in EXAMPLES.glob("*.toml")))
+@pytest.mark.parametrize("name", EXAMPLE_NAMES)
 def test_numeric_ode_from_specialised_matrices(name):
     """The numeric ODE comes from the determinants of the matrices with the
     values put in; it must equal the symbolic polynomials with the values put
@@ -456,6 +456,7 @@ def test_derivative_values_match_sympy_diff(text):
 
 
 from symdyn.model.elements import t as T_  # noqa: E402
+from conftest import EXAMPLE_NAMES
 
 
 def test_expm_matches_scipy():
@@ -471,8 +472,8 @@ def test_expm_matches_scipy():
         assert np.allclose(_expm(M), want, rtol=1e-9, atol=1e-12 * np.abs(want).max())
 
 
-@pytest.mark.parametrize("name", ["ps3_problem1", "rlc_series", "dependent_series_springs",
-                                  "quarter_car", "nise_2dof", "thermal_heater"])
+@pytest.mark.parametrize("name", ["ps3/problem1", "domains/rlc_series", "mechanical/dependent_series_springs",
+                                  "mechanical/quarter_car", "mechanical/nise_2dof", "domains/thermal_heater"])
 def test_state_space_check_tells_a_wrong_response(name):
     """The independent state-space route agrees with the response, and tells
     one that is wrong by a small decaying term."""
@@ -574,7 +575,7 @@ def test_chain_characteristic_polynomial_is_the_continuant(n):
 def test_irrational_parameter_values_solve(tmp_path):
     """Regression (review): a value given as an irrational expression made the
     numeric root polishing read a coefficient as a fraction and crash."""
-    text = (EXAMPLES / "quarter_car.toml").read_text().replace("b = 1000", 'b = "1000*sqrt(2)"')
+    text = (EXAMPLES / "mechanical/quarter_car.toml").read_text().replace("b = 1000", 'b = "1000*sqrt(2)"')
     path = tmp_path / "q.toml"
     path.write_text(text)
     sol = solve(load_problem(path))
@@ -601,7 +602,7 @@ def test_exponents_equal_as_numbers_are_merged():
 def test_without_integrator_forgets_numeric_values():
     """Regression (review): numeric values cached before the integrator of a
     displacement output was divided out were returned stale."""
-    problem = load_problem(EXAMPLES / "quarter_car.toml")
+    problem = load_problem(EXAMPLES / "mechanical/quarter_car.toml")
     full = analyze(problem).outputs["x_m2"].ode
     subs = problem.substitutions
     before = full.numeric(subs)[0]

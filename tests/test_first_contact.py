@@ -25,25 +25,25 @@ def test_version():
 
 def test_solve_says_what_it_wrote(tmp_path):
     out = tmp_path / "p1.md"
-    proc = _run("solve", EX / "ps3_problem1.toml", "-o", out)
+    proc = _run("solve", EX / "ps3/problem1.toml", "-o", out)
     assert proc.returncode == 0
     line, = proc.stderr.strip().splitlines()
     assert line == (f"symdyn: wrote {out} and its figures {tmp_path / 'p1-system.svg'}, "
                     f"{tmp_path / 'p1-graph.svg'}, {tmp_path / 'p1-v_M.svg'}")
     assert proc.stdout == ""
-    quiet = _run("solve", EX / "ps3_problem1.toml", "-o", out, "-q")
+    quiet = _run("solve", EX / "ps3/problem1.toml", "-o", out, "-q")
     assert quiet.returncode == 0 and quiet.stderr == ""
 
 
 def test_build_shows_progress_and_a_summary(tmp_path):
     src = tmp_path / "src"
     src.mkdir()
-    for name in ("ps3_problem1", "ps3_problem2"):
+    for name in ("ps3/problem1", "ps3/problem2"):
         shutil.copy(EX / f"{name}.toml", src)
     proc = _run("build", src, "-o", tmp_path / "key", "--formats", "md")
     assert proc.returncode == 0 and proc.stdout == ""
     lines = proc.stderr.strip().splitlines()
-    assert lines[:2] == ["symdyn: [1/2] ps3_problem1", "symdyn: [2/2] ps3_problem2"]
+    assert lines[:2] == ["symdyn: [1/2] ps3/problem1", "symdyn: [2/2] ps3/problem2"]
     written = sorted(p.name for p in (tmp_path / "key").iterdir())
     assert lines[2] == (f"symdyn: wrote {len(written)} files to {tmp_path / 'key'} "
                         "(the answer key, 2 sheets and their figures)")
@@ -60,5 +60,5 @@ def test_build_shows_progress_and_a_summary(tmp_path):
 
 
 def test_the_json_result_names_the_version(tmp_path):
-    proc = _run("solve", EX / "ps3_problem1.toml", "--format", "json")
+    proc = _run("solve", EX / "ps3/problem1.toml", "--format", "json")
     assert json.loads(proc.stdout)["symdyn_version"] == symdyn.__version__

@@ -28,8 +28,9 @@ from symdyn.model.problem import load_problem, problem_from_dict
 from symdyn.presentation.graphfig import graph_layout, graph_svg, ground_tex, link_tex
 from symdyn.presentation.latex import name_latex, port_latex
 from symdyn.presentation.svg import math_runs, text_width
+from conftest import EXAMPLE_FILES, ROOT
 
-EXAMPLES = sorted(glob.glob("examples/*.toml"))
+EXAMPLES = [str(p.relative_to(ROOT)) for p in EXAMPLE_FILES]
 DOT = 2.0           # the dot's radius in points (TikZ: circle (2pt); SVG: r=2)
 
 
@@ -195,7 +196,7 @@ def test_random_graphs_are_clear(seed):
 
 def test_checker_finds_faults():
     """The checks are not vacuous: a moved label, a branch through a node."""
-    lg = build_graph(load_problem("examples/three_dof.toml"))
+    lg = build_graph(load_problem("examples/mechanical/three_dof.toml"))
     lay = graph_layout(lg)
     e = lay["edges"][1]
     e["label_at"] = list(e["mid"])
@@ -221,11 +222,11 @@ def test_parallel_branches_are_separate_arcs():
 
 
 def test_multi_domain_side_by_side_with_links():
-    lay = graph_layout(build_graph(load_problem("examples/dc_motor_gear.toml")))
+    lay = graph_layout(build_graph(load_problem("examples/two-ports/dc_motor_gear.toml")))
     planes = sorted(lay["planes"], key=lambda p: p["x1"])
     assert [p["domain"] for p in planes] == ["electrical", "rotational"]
     assert planes[0]["x2"] < planes[1]["x1"] and planes[0]["y"] == planes[1]["y"]
-    lg = build_graph(load_problem("examples/dc_motor_gear.toml"))
+    lg = build_graph(load_problem("examples/two-ports/dc_motor_gear.toml"))
     assert {c["name"]: c["law"] for c in lay["couplings"]} == {
         el.name: el.law.value for el, _, _ in lg.two_ports()}
     # the motor's link crosses from the last electrical node's drop to the first
@@ -237,7 +238,7 @@ def test_multi_domain_side_by_side_with_links():
 def test_too_wide_goes_on_two_rows(monkeypatch):
     """On a narrower page the two subgraphs stack, unshrunk and still clear."""
     import symdyn.presentation.graphfig as gf
-    lg = build_graph(load_problem("examples/dc_motor_gear.toml"))
+    lg = build_graph(load_problem("examples/two-ports/dc_motor_gear.toml"))
     wide = graph_layout(lg)
     monkeypatch.setattr(gf, "PAGE_CM", 8.0)
     lay = graph_layout(lg)

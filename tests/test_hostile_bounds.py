@@ -64,7 +64,7 @@ def _run(*args, timeout=60):
                                     "exp(exp(exp(100)))*x_M'' + b*x_M' + k*x_M = F",
                                     "--ode", "(M+b+1)^300*x_M'' + b*x_M' + k*x_M = F"][1::2])
 def test_hostile_answers_are_decided_within_a_budget(tmp_path, answer):
-    problem = ROOT / "examples" / "ps3_problem1.toml"
+    problem = ROOT / "examples" / "ps3/problem1.toml"
     flag = "--response" if answer.startswith("(M+b+F)") else "--ode"
     out, took = _run("check", str(problem), "--output", "v_M", flag, answer)
     assert took < 30, took

@@ -58,8 +58,8 @@ EXAMPLES = ROOT / "examples"
 BUDGET = 20.0
 
 #: Small problems of different kinds: a source, passives, a two-port, [initial].
-BASE_NAMES = ["ps3_problem1.toml", "rlc_series.toml", "lever_two_masses.toml",
-              "thermal_heater.toml"]
+BASE_NAMES = ["ps3/problem1.toml", "domains/rlc_series.toml", "two-ports/lever_two_masses.toml",
+              "domains/thermal_heater.toml"]
 BASES = {n: tomllib.loads((EXAMPLES / n).read_text(encoding="utf-8")) for n in BASE_NAMES}
 
 #: ``SYMDYN_FUZZ=N`` runs N times as many examples, from random seeds (a
@@ -104,10 +104,10 @@ NAMES = ["M", "b", "F", "k", "R", "L", "C", "E", "t", "g", "D", "I", "pi", "exp"
 KINDS = ["mass", "spring", "damper", "force_source", "velocity_source", "inertia",
          "torsional_spring", "rotational_damper", "torque_source", "angular_velocity_source",
          "capacitor", "inductor", "resistor", "current_source", "voltage_source",
-         "fluid_capacitor", "fluid_inertor", "fluid_resistor", "flow_source",
+         "fluid_capacitor", "domains/fluid_inertor", "fluid_resistor", "flow_source",
          "pressure_source", "thermal_capacitor", "thermal_resistor", "heat_source",
          "temperature_source", "transformer", "gyrator", "lever", "gear_pair", "belt",
-         "rack_pinion", "piston", "dc_motor", "electrical_transformer",
+         "rack_pinion", "piston", "dc_motor", "two-ports/electrical_transformer",
          "Mass", "mass ", "thermal_inductor", "", "element", "__init__"]
 KEYS = ["kind", "name", "nodes", "value", "description", "input", "amplitude", "frequency",
         "rate", "expression", "modulus", "domains", "l1", "l2", "pivot", "n1", "n2", "r1",
@@ -404,10 +404,10 @@ def _derivative(y):
 #: (v = 5 - 5 e^{-2t/5}); the series RLC (R = 3, L = 1, C = 1/2, E = 1):
 #: L C v_C'' + R C v_C' + v_C = E, v_C = 1 - 2 e^{-t} + e^{-2t}, and
 #: i_L = C v_C' = e^{-t} - e^{-2t}.
-RIGHT = {("ps3_problem1.toml", "v_M"): ("M*v_M' + b*v_M = F", "5 - 5*exp(-2*t/5)"),
-         ("rlc_series.toml", "v_C"): ("L*C*v_C'' + R*C*v_C' + v_C = E",
+RIGHT = {("ps3/problem1.toml", "v_M"): ("M*v_M' + b*v_M = F", "5 - 5*exp(-2*t/5)"),
+         ("domains/rlc_series.toml", "v_C"): ("L*C*v_C'' + R*C*v_C' + v_C = E",
                                       "1 - 2*exp(-t) + exp(-2*t)"),
-         ("rlc_series.toml", "i_L"): ("L*C*i_L'' + R*C*i_L' + i_L = C*E'",
+         ("domains/rlc_series.toml", "i_L"): ("L*C*i_L'' + R*C*i_L' + i_L = C*E'",
                                       "exp(-t) - exp(-2*t)")}
 CHECK_BASES = list(RIGHT)
 
@@ -771,7 +771,7 @@ def test_a_fault_in_a_key_with_a_newline_is_still_one_line(tmp_path, capsys):
     """Found by test_hostile_problem_files: a key of [initial] or of an
     element holding a newline or a tab was printed as typed, so its fault
     took two lines (the key is shown escaped, like a name in quotes)."""
-    text = (EXAMPLES / "ps3_problem1.toml").read_text(encoding="utf-8")
+    text = (EXAMPLES / "ps3/problem1.toml").read_text(encoding="utf-8")
     text = text.replace('name = "M"', 'name = "M"\n"val\\tue" = 3')
     text += '\n[initial]\n"v_M\\n" = 1\n'
     problem = tmp_path / "p.toml"
@@ -790,7 +790,7 @@ def test_a_derivative_past_the_order_limit_says_so(capsys):
     """Found while checking the README's limits: ``diff(v_M, t, 11)`` was
     refused as "differentiate with respect to t only" (the order, not the
     variable, is what passes the limit of 10)."""
-    problem = str(EXAMPLES / "ps3_problem1.toml")
+    problem = str(EXAMPLES / "ps3/problem1.toml")
     code = cli.main(["check", problem, "--output", "v_M", "--ode", "diff(v_M, t, 11) + v_M = F"])
     err = capsys.readouterr().err
     assert code == 2 and len(err.splitlines()) == 1, err
@@ -803,7 +803,7 @@ def test_an_unknown_name_lists_each_known_name_once(capsys):
     """Seen while checking the README's limit of 19 unknown names: the hint
     listed an input twice (F is a parameter and, as an input, a function of t)."""
     names = " + ".join(f"q{i}" for i in range(20))       # past the 19 listed as findings
-    code = cli.main(["check", str(EXAMPLES / "ps3_problem1.toml"), "--output", "v_M",
+    code = cli.main(["check", str(EXAMPLES / "ps3/problem1.toml"), "--output", "v_M",
                      "--ode", f"{names} = F"])
     err = capsys.readouterr().err
     assert code == 2 and len(err.splitlines()) == 1, err
@@ -821,7 +821,7 @@ def test_an_answer_whose_numbers_explode_with_the_values_is_refused(capsys, answ
     built exactly (1000^390625, 1.2 million digits) before its size was
     checked, and sympy gave up printing it: an internal error."""
     start = time.monotonic()
-    code = cli.main(["check", str(EXAMPLES / "ps3_problem1.toml"), "--output", "v_M",
+    code = cli.main(["check", str(EXAMPLES / "ps3/problem1.toml"), "--output", "v_M",
                      f"--ode={answer}"])
     err = capsys.readouterr().err
     assert time.monotonic() - start < 5
@@ -844,7 +844,7 @@ def test_an_answer_nested_past_any_input_is_checked_quickly(capsys, flag, answer
     starts at 0 like the right one, with the slope 1 (the right one: 10/M =
     2); the right-hand side is not the step F = 10."""
     start = time.monotonic()
-    code = cli.main(["check", str(EXAMPLES / "ps3_problem1.toml"), "--output", "v_M",
+    code = cli.main(["check", str(EXAMPLES / "ps3/problem1.toml"), "--output", "v_M",
                      flag, answer])
     out = capsys.readouterr().out
     assert time.monotonic() - start < 10
@@ -860,7 +860,7 @@ def test_a_symbolic_solve_too_long_to_simplify_is_given_in_numbers(tmp_path):
     import time
     from symdyn.model.problem import load_problem
     from symdyn.solution.solve import solve
-    text = (ROOT / "examples" / "lever_two_masses.toml").read_text().replace(
+    text = (ROOT / "examples" / "two-ports/lever_two_masses.toml").read_text().replace(
         'kind = "force_source"\nname = "F"\nnodes = ["g", "1"]\n',
         'kind = "force_source"\nname = "F"\nnodes = ["g", "1"]\ninput = "expression"\n'
         'expression = "t*sin(2*t)"\n')

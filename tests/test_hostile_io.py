@@ -533,7 +533,7 @@ def test_an_answer_file_that_is_a_fifo_is_refused_not_waited_on(tmp_path, capsys
     for ever; it is refused unopened, like a problem file."""
     fifo = tmp_path / "answer"
     os.mkfifo(fifo)
-    problem = Path(__file__).resolve().parent.parent / "examples" / "ps3_problem1.toml"
+    problem = Path(__file__).resolve().parent.parent / "examples" / "ps3/problem1.toml"
     code = subprocess.run([sys.executable, "-m", "symdyn", "check", str(problem),
                            "--state-equations", f"@{fifo}"], capture_output=True, text=True,
                           timeout=60)

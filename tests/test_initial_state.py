@@ -48,6 +48,7 @@ from hypothesis import strategies as st
 from scipy.linalg import expm
 
 import symdyn
+from conftest import EXAMPLE_NAMES
 
 try:
     from conftest import (
@@ -826,7 +827,7 @@ def test_unbalanced_spring_forces_at_massless_node_is_an_error():
 # C. Element order never changes a result (every example)
 # ===========================================================================
 
-EXAMPLE_FILES = sorted(p.name for p in EXAMPLES.glob("*.toml"))
+EXAMPLE_FILES = [n + ".toml" for n in EXAMPLE_NAMES]
 SLOW_SOLVE = 1.0      # seconds: an example slower than this (uncached) is skipped, for speed
 
 

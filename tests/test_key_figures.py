@@ -105,7 +105,7 @@ def test_value_at_zero_is_exact_not_round_off():
     from symdyn import load_problem
     from pathlib import Path
     sol = solve(load_problem(Path(__file__).resolve().parent.parent / "examples" /
-                             "quarter_car.toml"))
+                             "mechanical/quarter_car.toml"))
     for out in sol.outputs.values():
         if out.figures is not None and out.initial and out.initial[0] == 0:
             assert out.figures.initial_value == 0.0

@@ -90,7 +90,7 @@ def test_solving_leaves_no_global_state():
     import symdyn
     root = PACKAGE.parent / "examples"
     before = mpmath.mp.dps
-    for name in ("quarter_car.toml", "ps3_problem3.toml"):
+    for name in ("mechanical/quarter_car.toml", "ps3/problem3.toml"):
         symdyn.solve(symdyn.load_problem(root / name))
     assert mpmath.mp.dps == before
     assert gc.isenabled() and gc.get_freeze_count() == 0

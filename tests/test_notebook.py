@@ -26,7 +26,7 @@ def _svgs(md):
 
 
 def test_a_problem_shows_its_statement_and_graph():
-    p = load_problem(EX / "ps3_problem1.toml")
+    p = load_problem(EX / "ps3/problem1.toml")
     md = p._repr_markdown_()
     assert md.startswith("**Problem Set 3, Problem 1")
     assert "a step force F is applied to a mass M" in md
@@ -34,7 +34,7 @@ def test_a_problem_shows_its_statement_and_graph():
 
 
 def test_a_solution_shows_the_sheet_with_its_figures_inline():
-    sol = solve(load_problem(EX / "ps3_problem1.toml"))
+    sol = solve(load_problem(EX / "ps3/problem1.toml"))
     md = sol._repr_markdown_()
     assert "## 1. Linear graph" in md and "### Output $v_{M}$" in md
     assert len(_svgs(md)) == 3                      # the system, the graph and the sketch
@@ -43,7 +43,7 @@ def test_a_solution_shows_the_sheet_with_its_figures_inline():
 
 
 def test_an_output_shows_its_ode_response_and_sketch():
-    res = solve(load_problem(EX / "ps3_problem1.toml")).outputs["v_M"]
+    res = solve(load_problem(EX / "ps3/problem1.toml")).outputs["v_M"]
     md = res._repr_markdown_()
     assert r"M \frac{d v_{M}}{dt} + b v_{M} = F" in md
     # by hand: v = F/b (1 - exp(-b t / M)) = 5 - 5 exp(-2t/5)
@@ -52,7 +52,7 @@ def test_an_output_shows_its_ode_response_and_sketch():
 
 
 def test_a_verdict_shows_right_or_wrong_and_its_findings():
-    p = load_problem(EX / "ps3_problem1.toml")
+    p = load_problem(EX / "ps3/problem1.toml")
     assert symdyn.check_ode(p, "v_M", "5*v_M' + 2*v_M = F")._repr_markdown_() == "**Right.**"
     md = symdyn.check_ode(p, "v_M", "5*v_M' - 2*v_M = F")._repr_markdown_()
     assert md.startswith("**Wrong**: 1 issue with your ODE for v_M")

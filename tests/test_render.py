@@ -12,6 +12,7 @@ from symdyn.model.problem import load_problem
 from symdyn.presentation.render import (compile_pdf, environment, pdf_digest, render_latex,
                            render_markdown, tex_digest)
 from symdyn.solution.solve import solve
+from conftest import EXAMPLE_NAMES
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
@@ -32,7 +33,7 @@ def test_names_print_as_a_textbook_does():
 
 
 def test_markdown_sheet_has_every_part(tmp_path):
-    files = render_markdown(_sol("ps3_problem1"), str(tmp_path / "p1.md"))
+    files = render_markdown(_sol("ps3/problem1"), str(tmp_path / "p1.md"))
     md = files[tmp_path / "p1.md"]
     for part in ("Linear graph", "Normal tree", "Elemental equations", "Continuity",
                  "Compatibility", "Elimination", "Solution", "Key figures", "Checks"):
@@ -48,13 +49,13 @@ def test_markdown_sheet_has_every_part(tmp_path):
 
 
 def test_problem2_sheet_explains_the_jump():
-    md = render_markdown(_sol("ps3_problem2"), None)[None]
+    md = render_markdown(_sol("ps3/problem2"), None)[None]
     assert "jumps from $0$ at $0^-$ to $10$" in md
 
 
 def test_user_templates_override_the_shipped_ones(tmp_path):
     (tmp_path / "sheet.md.j2").write_text("custom {{ s.title }}\n")
-    md = render_markdown(_sol("ps3_problem1"), None, templates=str(tmp_path))[None]
+    md = render_markdown(_sol("ps3/problem1"), None, templates=str(tmp_path))[None]
     assert md.startswith("custom ")
 
 
@@ -66,14 +67,14 @@ def test_templates_are_strict():
 
 
 def test_output_is_deterministic():
-    a = render_latex(_sol("ps3_problem3"))
-    b = render_latex(_sol("ps3_problem3"))
+    a = render_latex(_sol("ps3/problem3"))
+    b = render_latex(_sol("ps3/problem3"))
     assert a == b
 
 
 @needs_tex
-@pytest.mark.parametrize("name", ["ps3_problem2", "quarter_car", "nise_2dof",
-                                  "dependent_series_springs", "rlc_series"])
+@pytest.mark.parametrize("name", ["ps3/problem2", "mechanical/quarter_car", "mechanical/nise_2dof",
+                                  "mechanical/dependent_series_springs", "domains/rlc_series"])
 def test_pdf_compiles_without_overfull_boxes(name):
     pdf, log = compile_pdf(render_latex(_sol(name)), name, with_log=True)
     assert pdf.startswith(b"%PDF")
@@ -137,7 +138,7 @@ def test_figures_are_well_formed_svg(tmp_path):
     from symdyn.model.problem import load_problem
     from symdyn.presentation.render import render_markdown
     from symdyn.solution.solve import solve
-    sol = solve(load_problem(EXAMPLES / "quarter_car.toml"))
+    sol = solve(load_problem(EXAMPLES / "mechanical/quarter_car.toml"))
     files = render_markdown(sol, tmp_path / "q.md")
     svgs = [p for p in files if str(p).endswith(".svg")]
     assert len(svgs) == 4                     # the system, the graph and two sketches
@@ -159,7 +160,7 @@ def test_build_in_parallel_writes_the_same_key(tmp_path):
     from symdyn.presentation.build import build_answer_key
     src = tmp_path / "set"
     src.mkdir()
-    for name in ("ps3_problem1", "ps3_problem2", "rc_parallel"):
+    for name in ("ps3/problem1", "ps3/problem2", "domains/rc_parallel"):
         shutil.copy(EXAMPLES / f"{name}.toml", src)
     one = build_answer_key(src, tmp_path / "one", formats=("md", "json"), jobs=1)
     two = build_answer_key(src, tmp_path / "two", formats=("md", "json"), jobs=2)
@@ -196,7 +197,7 @@ def test_no_latex_is_assembled_in_sheet_py():
     assert not bad, bad
 
 
-@pytest.mark.parametrize("name", ["ps3_problem2", "dc_motor_gear", "dependent_series_springs"])
+@pytest.mark.parametrize("name", ["ps3/problem2", "two-ports/dc_motor_gear", "mechanical/dependent_series_springs"])
 def test_sheet_context_holds_no_latex(name):
     from symdyn.presentation.sheet import sheet_context
     ctx = sheet_context(_sol(name))
@@ -235,7 +236,7 @@ def _structure_tex(tex):
     return heads[1:], leads, displays, tex.count("&=") + tex.count("\\boxed{")
 
 
-@pytest.mark.parametrize("name", sorted(p.stem for p in EXAMPLES.glob("*.toml")))
+@pytest.mark.parametrize("name", EXAMPLE_NAMES)
 def test_markdown_and_latex_say_the_same_things(name):
     """One body for both formats: the same headings, lead-ins, displays and
     aligned equations, in the same order."""
@@ -257,6 +258,6 @@ def test_user_dialect_overrides_the_shipped_one(tmp_path):
     (tmp_path / "_md.j2").write_text(text.replace(
         "{% macro lead(text) %}**{{ text }}**{% endmacro %}",
         "{% macro lead(text) %}__{{ text }}__{% endmacro %}"))
-    md = render_markdown(_sol("ps3_problem1"), None, templates=str(tmp_path))[None]
+    md = render_markdown(_sol("ps3/problem1"), None, templates=str(tmp_path))[None]
     assert "__Elemental equations__" in md and "**Elemental equations**" not in md
     assert "## 1. Linear graph" in md

@@ -11,6 +11,7 @@ from symdyn.derivation.routes import (D, SubstitutionRoute, _check_against_ode,
                                       elimination_route)
 from symdyn.errors import VerificationError
 from symdyn.model.problem import load_problem
+from conftest import EXAMPLE_NAMES
 
 EX = Path(__file__).resolve().parent.parent / "examples"
 
@@ -28,7 +29,7 @@ def test_substitution_of_the_bar_problem_by_hand():
     """PS3 problem 4: F = F_b1 + F_K, F_b1 = b1 v1, D F_K = K (v1 - v2),
     F_K = b2 v2. Eliminating v1, v2 and F_K by hand gives
     (b1 b2 D + K (b1 + b2)) F_b1 = b1 (b2 D + K) F."""
-    an, r = _route("ps3_problem4", "F_b1")
+    an, r = _route("ps3/problem4", "F_b1")
     assert r.kind == "substitution"
     b1, b2, K = _sym("b1", "b2", "K")
     F, Fb1 = sympy.Symbol("F"), sympy.Symbol("F_b1")
@@ -50,7 +51,7 @@ def test_substitution_of_the_bar_problem_by_hand():
 def test_a_displacement_by_substitution_cancels_the_integrator():
     """Shock absorber: m D v + b v + k x = f with D x = v gives
     (m D^2 + b D + k) x = f."""
-    an, r = _route("shock_absorber", "x_m")
+    an, r = _route("mechanical/shock_absorber", "x_m")
     m, b, k = _sym("m", "b", "k")
     x, f = sympy.Symbol("x_m"), sympy.Symbol("f")
     lhs = sympy.expand(r.final.lhs).coeff(x)
@@ -61,7 +62,7 @@ def test_a_displacement_by_substitution_cancels_the_integrator():
 def test_nise_two_dof_in_nise_form():
     """Nise Example 2.17: X2/F = (fv3 s + K2) / Delta, Delta =
     [M1 s^2 + (fv1+fv3) s + (K1+K2)][M2 s^2 + (fv2+fv3) s + (K2+K3)] - (fv3 s + K2)^2."""
-    an, r = _route("nise_2dof", "x_M2")
+    an, r = _route("mechanical/nise_2dof", "x_M2")
     assert r.kind == "impedances"
     s = sympy.Symbol("s")
     M1, M2, K1, K2, K3, fv1, fv2, fv3 = _sym("M1", "M2", "K1", "K2", "K3", "fv1", "fv2", "fv3")
@@ -77,7 +78,7 @@ def test_nise_two_dof_in_nise_form():
 
 
 def test_a_larger_system_is_shown_by_its_determinants():
-    an, r = _route("quarter_car", "x_m2")
+    an, r = _route("mechanical/quarter_car", "x_m2")
     assert r.kind == "determinants"
     # the cofactor expansion along the chosen row sums to the determinant
     Mx, _ = an.system.matrix()
@@ -87,7 +88,7 @@ def test_a_larger_system_is_shown_by_its_determinants():
     assert r.det_terms == len(sympy.Add.make_args(sympy.expand(r.det)))
 
 
-@pytest.mark.parametrize("example", sorted(p.stem for p in EX.glob("*.toml")))
+@pytest.mark.parametrize("example", EXAMPLE_NAMES)
 def test_every_example_has_a_route_that_leads_to_its_ode(example):
     an = analyze(load_problem(EX / f"{example}.toml"))
     for name in an.outputs:
@@ -95,7 +96,7 @@ def test_every_example_has_a_route_that_leads_to_its_ode(example):
 
 
 def test_a_route_that_does_not_lead_to_the_ode_is_refused():
-    an, r = _route("ps3_problem1", "v_M")
+    an, r = _route("ps3/problem1", "v_M")
     M, b = _sym("M", "b")
     wrong = SubstitutionRoute(output="v_M", equations=r.equations, steps=r.steps,
                               final=sympy.Eq((M * D + 2 * b) * sympy.Symbol("v_M"),
@@ -107,11 +108,11 @@ def test_a_route_that_does_not_lead_to_the_ode_is_refused():
 def test_the_sheet_shows_each_step():
     from symdyn.presentation.render import render_markdown
     from symdyn.solution.solve import solve
-    md = render_markdown(solve(load_problem(EX / "ps3_problem4.toml")), None)[None]
+    md = render_markdown(solve(load_problem(EX / "ps3/problem4.toml")), None)[None]
     assert "Elimination for $F_{b_{1}}$, by substitution." in md
     assert "Equation (a) gives $v_{b_{1}}$; put into (b)" in md
     assert r"\text{(e, from (a), (b))}" in md            # each new equation names its sources
-    md = render_markdown(solve(load_problem(EX / "nise_2dof.toml")), None)[None]
+    md = render_markdown(solve(load_problem(EX / "mechanical/nise_2dof.toml")), None)[None]
     assert "by impedances." in md and r"\Delta(s) &=" in md
     assert r"- \left(K_{2} + f_{v3} s\right)^{2}" in md   # Nise's form: minus the coupling squared
 
@@ -126,6 +127,6 @@ def test_the_steps_are_the_same_whatever_the_hash_seed(tmp_path):
     for seed in ("1", "7"):
         env = dict(os.environ, PYTHONHASHSEED=seed)
         outs.append(subprocess.run([sys.executable, "-m", "symdyn", "solve",
-                                    str(EX / "dependent_series_springs.toml"), "-q"],
+                                    str(EX / "mechanical/dependent_series_springs.toml"), "-q"],
                                    capture_output=True, text=True, env=env, check=True).stdout)
     assert outs[0] == outs[1]

@@ -42,7 +42,7 @@ def test_every_example_is_valid(path):
     assert not list(VALIDATOR.iter_errors(data))
 
 
-BASE = tomllib.loads((EX / "ps3_problem1.toml").read_text())
+BASE = tomllib.loads((EX / "ps3/problem1.toml").read_text())
 
 
 def _bad(change):

@@ -23,10 +23,10 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 needs_tex = pytest.mark.skipif(shutil.which("latexmk") is None, reason="TeX Live missing")
 
-#: ps3_problem2 by hand: F_K = b (V - v_K) and dF_K/dt = K v_K, so
+#: ps3/problem2 by hand: F_K = b (V - v_K) and dF_K/dt = K v_K, so
 #: b dF_K/dt + K F_K = K b V; with b = 2, K = 4: dF_K/dt + 2 F_K = 4 V, tau = b/K = 0.5 s
 P2_ODE = r"\frac{d F_{K}}{dt} + 2 F_{K} = 4 V"
-#: ps3_problem1 by hand: M dv/dt + b v = F, tau = M/b = 2.5 s, v(inf) = F/b = 5
+#: ps3/problem1 by hand: M dv/dt + b v = F, tau = M/b = 2.5 s, v(inf) = F/b = 5
 P1_ODE = r"5 \frac{d v_{M}}{dt} + 2 v_{M} = F"
 
 
@@ -85,7 +85,7 @@ def test_bad_number_and_sheet_keys_are_named(extra, match):
 
 def test_a_bad_key_names_its_line(tmp_path):
     p = tmp_path / "p.toml"
-    p.write_text((EXAMPLES / "ps3_problem1.toml").read_text().replace(
+    p.write_text((EXAMPLES / "ps3/problem1.toml").read_text().replace(
         "[parameters]", "number = false\n\n[parameters]", 1) + "\n[sheet]\nstudent_graph = 1\n")
     lines = p.read_text().splitlines()
     with pytest.raises(ProblemError) as err:
@@ -113,7 +113,7 @@ def _names(pset):
 
 
 def test_without_index_or_numbers_the_order_is_the_file_names(tmp_path):
-    for stem, name in (("c", "ps3_problem1"), ("a", "ps3_problem2"), ("b", "rc_parallel")):
+    for stem, name in (("c", "ps3/problem1"), ("a", "ps3/problem2"), ("b", "domains/rc_parallel")):
         _copy(tmp_path, name, stem)
     pset = problem_set(tmp_path)
     assert _names(pset) == ["a.toml", "b.toml", "c.toml"]
@@ -122,10 +122,10 @@ def test_without_index_or_numbers_the_order_is_the_file_names(tmp_path):
 
 
 def test_number_keys_order_the_set_by_value_not_by_text(tmp_path):
-    _copy(tmp_path, "ps3_problem1", "a", 'number = "Problem 10"\n')
-    _copy(tmp_path, "ps3_problem2", "b", "number = 2\n")
-    _copy(tmp_path, "rc_parallel", "c", 'number = "Problem 9"\n')
-    _copy(tmp_path, "ps3_problem3", "d")        # no number: last, with a warning
+    _copy(tmp_path, "ps3/problem1", "a", 'number = "Problem 10"\n')
+    _copy(tmp_path, "ps3/problem2", "b", "number = 2\n")
+    _copy(tmp_path, "domains/rc_parallel", "c", 'number = "Problem 9"\n')
+    _copy(tmp_path, "ps3/problem3", "d")        # no number: last, with a warning
     pset = problem_set(tmp_path)
     assert _names(pset) == ["b.toml", "c.toml", "a.toml", "d.toml"]
     assert [e.number for e in pset.entries] == ["Problem 2", "Problem 9", "Problem 10", None]
@@ -133,8 +133,8 @@ def test_number_keys_order_the_set_by_value_not_by_text(tmp_path):
 
 
 def test_two_problems_with_one_number_are_refused(tmp_path):
-    _copy(tmp_path, "ps3_problem1", "a", "number = 2\n")
-    _copy(tmp_path, "ps3_problem2", "b", 'number = "problem 2"\n')
+    _copy(tmp_path, "ps3/problem1", "a", "number = 2\n")
+    _copy(tmp_path, "ps3/problem2", "b", 'number = "problem 2"\n')
     with pytest.raises(ProblemError, match=r"b.toml: key number: the number 'problem 2' is also "
                                            r"that of .*a.toml"):
         problem_set(tmp_path)
@@ -152,10 +152,10 @@ file = "p1.toml"
 
 
 def test_the_index_file_orders_and_numbers_the_set(tmp_path):
-    _copy(tmp_path, "ps3_problem1", "p1", "number = 7\n")      # its own number, kept
-    _copy(tmp_path, "ps3_problem2", "p2", "number = 9\n")      # the index's replaces it
-    _copy(tmp_path, "rc_parallel", "b_extra")
-    _copy(tmp_path, "ps3_problem3", "a_extra")
+    _copy(tmp_path, "ps3/problem1", "p1", "number = 7\n")      # its own number, kept
+    _copy(tmp_path, "ps3/problem2", "p2", "number = 9\n")      # the index's replaces it
+    _copy(tmp_path, "domains/rc_parallel", "b_extra")
+    _copy(tmp_path, "ps3/problem3", "a_extra")
     (tmp_path / "index.toml").write_text(INDEX)
     pset = problem_set(tmp_path)
     assert _names(pset) == ["p2.toml", "p1.toml", "a_extra.toml", "b_extra.toml"]
@@ -183,8 +183,8 @@ def test_the_index_file_orders_and_numbers_the_set(tmp_path):
      r"index.toml:8: TOML syntax error"),
 ])
 def test_a_bad_index_file_is_an_error_naming_file_line_and_key(tmp_path, text, match):
-    _copy(tmp_path, "ps3_problem1", "p1")
-    _copy(tmp_path, "ps3_problem2", "p2")
+    _copy(tmp_path, "ps3/problem1", "p1")
+    _copy(tmp_path, "ps3/problem2", "p2")
     (tmp_path / "index.toml").write_text(text)
     with pytest.raises(ProblemError, match=match):
         problem_set(tmp_path)
@@ -201,7 +201,7 @@ def test_every_fault_of_an_index_file_is_listed_at_once(tmp_path):
 
 
 def test_the_command_line_refuses_a_bad_index_in_one_line(tmp_path, capsys):
-    _copy(tmp_path / "set", "ps3_problem1", "p1")
+    _copy(tmp_path / "set", "ps3/problem1", "p1")
     (tmp_path / "set" / "index.toml").write_text('[[problem]]\nfile = "nope.toml"\n')
     assert main(["build", str(tmp_path / "set"), "-o", str(tmp_path / "out")]) == 1
     err = capsys.readouterr().err.strip()
@@ -212,7 +212,7 @@ def test_the_command_line_refuses_a_bad_index_in_one_line(tmp_path, capsys):
 # -- the student's sheet -------------------------------------------------------
 
 def test_a_student_sheet_asks_and_does_not_answer(tmp_path):
-    sol = _solved("ps3_problem2")
+    sol = _solved("ps3/problem2")
     key = render_solution(sol, "md")[None]
     assert P2_ODE in _flat(key)                        # the key holds the answer ...
     ctx = sheet_context(sol)
@@ -241,16 +241,16 @@ def test_a_student_sheet_asks_and_does_not_answer(tmp_path):
 
 
 def test_the_linear_graph_is_shown_only_when_the_problem_file_asks(tmp_path):
-    plain = render_solution(_solved("ps3_problem1"), "md", str(tmp_path / "a.md"),
+    plain = render_solution(_solved("ps3/problem1"), "md", str(tmp_path / "a.md"),
                             audience="student")
     assert sorted(p.name for p in plain) == ["a-figure.svg", "a.md"]     # the drawing only
     graph = "\n[sheet]\nstudent_graph = true\n"
-    shown = render_solution(_solved("ps3_problem1", last_lines=graph), "md",
+    shown = render_solution(_solved("ps3/problem1", last_lines=graph), "md",
                             str(tmp_path / "b.md"), audience="student")
     assert sorted(p.name for p in shown) == ["b-figure.svg", "b-graph.svg", "b.md"]
     assert "(b-graph.svg)" in shown[tmp_path / "b.md"]
     assert shown[tmp_path / "b-graph.svg"].lstrip().startswith("<svg")
-    tex = render_solution(_solved("ps3_problem1", last_lines=graph), "tex",
+    tex = render_solution(_solved("ps3/problem1", last_lines=graph), "tex",
                           audience="student")[None]
     assert "tikzpicture" in tex and "Linear graph." in tex
 
@@ -260,7 +260,7 @@ SVG = ('<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20">'
 
 
 def test_the_problems_figure_is_shown_from_its_one_slot(tmp_path):
-    sol = _solved("ps3_problem1")
+    sol = _solved("ps3/problem1")
     files = render_solution(sol, "md", str(tmp_path / "s.md"), audience="student",
                             figure=SheetFigure(svg=SVG, caption="Mass and damper."))
     assert files[tmp_path / "s-figure.svg"] == SVG
@@ -287,7 +287,7 @@ def test_the_problems_figure_is_shown_from_its_one_slot(tmp_path):
 
 
 def test_a_students_json_holds_the_question_only():
-    data = json.loads(render_solution(_solved("ps3_problem2"), "json",
+    data = json.loads(render_solution(_solved("ps3/problem2"), "json",
                                       audience="student")[None])
     assert data["audience"] == "student"
     assert {g["name"]: g.get("value") for g in data["given"] if g["what"] == "parameter"} == \
@@ -301,7 +301,7 @@ def test_a_students_json_holds_the_question_only():
 
 
 def test_the_command_line_writes_a_student_sheet(tmp_path, capsys):
-    problem = _copy(tmp_path, "ps3_problem1", "p", "number = 4\n")
+    problem = _copy(tmp_path, "ps3/problem1", "p", "number = 4\n")
     assert main(["solve", str(problem), "--audience", "student"]) == 0
     out = capsys.readouterr().out
     assert out.startswith("# Problem 4 — ") and "the velocity of the mass $M$ (m/s)" in out
@@ -310,13 +310,13 @@ def test_the_command_line_writes_a_student_sheet(tmp_path, capsys):
 
 def test_an_unknown_audience_is_refused():
     with pytest.raises(RenderError, match="unknown audience 'teacher'"):
-        render_solution(_solved("ps3_problem1"), "md", audience="teacher")
+        render_solution(_solved("ps3/problem1"), "md", audience="teacher")
 
 
 # -- a key without its checks --------------------------------------------------
 
 def test_no_checks_leaves_the_verification_lines_out(tmp_path, capsys):
-    sol = _solved("ps3_problem2")
+    sol = _solved("ps3/problem2")
     with_md, without_md = (render_solution(sol, "md", checks=c)[None] for c in (True, False))
     with_tex, without_tex = (render_solution(sol, "tex", checks=c)[None] for c in (True, False))
     gone = [ln for ln in with_md.splitlines() if ln not in without_md.splitlines()]
@@ -325,7 +325,7 @@ def test_no_checks_leaves_the_verification_lines_out(tmp_path, capsys):
     assert with_tex.count("\\paragraph{Checks}") == 2 and "Checks" not in without_tex
     # everything else stays: the answer
     assert P2_ODE in _flat(without_md) and "Key figures" in without_md
-    problem = _copy(tmp_path, "ps3_problem1", "p")
+    problem = _copy(tmp_path, "ps3/problem1", "p")
     assert main(["solve", str(problem), "--no-checks"]) == 0
     out = capsys.readouterr().out
     assert "Checks" not in out and P1_ODE in _flat(out)
@@ -335,8 +335,8 @@ def test_no_checks_leaves_the_verification_lines_out(tmp_path, capsys):
 
 def _set(tmp_path):
     folder = tmp_path / "set"
-    _copy(folder, "ps3_problem1", "p1")
-    _copy(folder, "ps3_problem2", "p2")
+    _copy(folder, "ps3/problem1", "p1")
+    _copy(folder, "ps3/problem2", "p2")
     (folder / "index.toml").write_text(INDEX)
     return folder
 
@@ -395,7 +395,7 @@ def test_the_students_problem_sheet_has_no_summary_and_no_answers(tmp_path):
 
 def test_build_no_checks_and_the_warnings_on_the_command_line(tmp_path, capsys):
     folder = _set(tmp_path)
-    _copy(folder, "rc_parallel", "extra")
+    _copy(folder, "domains/rc_parallel", "extra")
     out = tmp_path / "key"
     assert main(["build", str(folder), "-o", str(out), "--formats", "md", "--no-checks"]) == 0
     err = capsys.readouterr().err

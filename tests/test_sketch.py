@@ -165,7 +165,7 @@ def test_first_order_tau_mark_and_the_jump_of_a_capacitor_current():
     """examples/rc_parallel (R = 2, C = 1/2, Is = 3, at rest): by hand v_C =
     6 (1 - e^{-t}) has no jump, tau = 1 with v_C(tau) = 6 (1 - 1/e); i_C = 3
     e^{-t} jumps from 0 at 0- to 3 at 0+, drawn dotted at t = 0."""
-    sol = solved("rc_parallel.toml")
+    sol = solved("domains/rc_parallel.toml")
     v = sketch_data(sol.outputs["v_C"])
     (panel,) = v["panels"]
     assert _points(panel, "tau") == [(pytest.approx(1.0), pytest.approx(6 * (1 - math.exp(-1))))]
@@ -234,7 +234,7 @@ def _to_data(panel, pts):
     return x, y
 
 
-@pytest.mark.parametrize("case", ["light", "cantilever_beam.toml"])
+@pytest.mark.parametrize("case", ["light", "mechanical/cantilever_beam.toml"])
 def test_svg_and_tikz_draw_the_same_points(case):
     """Every curve of the TikZ, mapped to the SVG's pixels by the panel's
     affine map, is a polyline of the SVG; and the drawn peak is the key
@@ -280,8 +280,8 @@ def test_svg_and_tikz_draw_the_same_points(case):
 PIXEL = 0.2 / 60 * 2.54    #: cm: a fifth of a pixel at 60 dpi
 
 
-@pytest.mark.parametrize("name", ["rlc_series.toml", "cantilever_beam.toml", "thermal_wall.toml",
-                                  "ps3_problem2.toml"])
+@pytest.mark.parametrize("name", ["domains/rlc_series.toml", "mechanical/cantilever_beam.toml", "domains/thermal_wall.toml",
+                                  "ps3/problem2.toml"])
 def test_tikz_curve_is_the_analytic_response(name):
     """The LaTeX sheet's plain TikZ curves (no pgfplots), mapped back from
     centimetres to data by the axes' limits, lie on the response evaluated

@@ -19,6 +19,7 @@ from symdyn.solution.dsolve_route import DsolveTimeout, dsolve_response
 
 from conftest import EXAMPLES
 from conftest import solved as example_solution
+from conftest import EXAMPLE_FILES
 
 needs_tex = pytest.mark.skipif(shutil.which("pdflatex") is None, reason="TeX Live missing")
 t = sp.Symbol("t")
@@ -259,7 +260,7 @@ def test_dsolve_agrees_with_the_textbook_route_on_every_example():
     0+ values) against the textbook route, wherever dsolve answers within
     20 s (the slow ones are skipped by the measured bound)."""
     compared, slow = 0, []
-    for path in sorted(glob.glob(str(EXAMPLES / "*.toml"))):
+    for path in [str(p) for p in EXAMPLE_FILES]:
         sol = example_solution(path.rsplit("/", 1)[-1])
         for name, res in sol.outputs.items():
             if res.solution is None or not isinstance(res.response, sp.Basic):
@@ -302,7 +303,7 @@ def test_cli_method_flag():
     import json
     import subprocess
     import sys
-    run = [sys.executable, "-m", "symdyn", "solve", str(EXAMPLES / "rlc_series.toml")]
+    run = [sys.executable, "-m", "symdyn", "solve", str(EXAMPLES / "domains/rlc_series.toml")]
     done = subprocess.run(run + ["--method", "dsolve", "--format", "json"],
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
@@ -331,7 +332,7 @@ def test_numeric_roots_steps():
     """A quartic factor with no readable roots (the quarter car): roots to
     30 digits, checked here by Vieta's formula and by the polynomial itself;
     the constants' system is satisfied by its solution."""
-    sol = example_solution("quarter_car.toml")
+    sol = example_solution("mechanical/quarter_car.toml")
     res = sol.outputs["x_m2"]
     st = res.steps
     ch = st.characteristic

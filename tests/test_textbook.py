@@ -45,31 +45,31 @@ CASES = [
     # elemental: F_M = M v_M',  F_b = b v_b;  compatibility: v_b = v_M = v_1;
     # continuity at 1: F = F_M + F_b   =>   M v_M' + b v_M = F.
     # step, rest: v_M = (F/b)(1 - e^{-b t/M}) = 5 - 5 e^{-2t/5};  v_M(0+) = 0 (mass velocity is a state).
-    ("ps3_problem1.toml", "v_M", ["b", "M"], {"F": ["1"]},
+    ("ps3/problem1.toml", "v_M", ["b", "M"], {"F": ["1"]},
      lambda t: 5 - 5 * exp(-2 * t / 5), 0),
 
     # --- PS3 Problem 2: V holds v_1; damper b (1-2); spring K (2-g).  b=2, K=4, V=10.
     # elemental: F_b = b (V - v_2),  F_K' = K v_K,  v_K = v_2;  continuity at 2: F_b = F_K.
     # => F_K = b (V - v_K)  and  F_K' = K v_K  =>  b F_K' + K F_K = K b V.
     # F_K = b V (1 - e^{-K t/b}) = 20 (1 - e^{-2t});  F_K(0+) = 0 (spring force is a state).
-    ("ps3_problem2.toml", "F_K", ["K", "b"], {"V": ["K*b"]},
+    ("ps3/problem2.toml", "F_K", ["K", "b"], {"V": ["K*b"]},
      lambda t: 20 * (1 - exp(-2 * t)), 0),
     # v_K = F_K'/K  =>  b v_K' + K v_K = b V'.  v_K = V e^{-K t/b} = 10 e^{-2t}.
     # v_K jumps 0 -> V at 0+: the spring force cannot jump, so the damper carries no force
     # and the whole step velocity appears across the spring.
-    ("ps3_problem2.toml", "v_K", ["K", "b"], {"V": ["0", "b"]},
+    ("ps3/problem2.toml", "v_K", ["K", "b"], {"V": ["0", "b"]},
      lambda t: 10 * exp(-2 * t), 10),
 
     # --- PS3 Problem 3: Omega holds Omega_1; b1 (1-2); J (2-g); b2 (2-g).  b1=1, b2=2, J=4, Omega=10.
     # elemental: T_b1 = b1 (Omega - Omega_J), T_J = J Omega_J', T_b2 = b2 Omega_J;
     # continuity at 2: T_b1 = T_J + T_b2   =>   J Omega_J' + (b1 + b2) Omega_J = b1 Omega.
     # Omega_J = b1 Omega/(b1+b2) (1 - e^{-(b1+b2) t/J}) = (10/3)(1 - e^{-3t/4}).
-    ("ps3_problem3.toml", "Omega_J", ["b1 + b2", "J"], {"Omega": ["b1"]},
+    ("ps3/problem3.toml", "Omega_J", ["b1 + b2", "J"], {"Omega": ["b1"]},
      lambda t: 10 / 3 * (1 - exp(-3 * t / 4)), 0),
     # Omega_J = Omega - T_b1/b1 substituted: J T_b1' + (b1+b2) T_b1 = b1 b2 Omega + b1 J Omega'.
     # T_b1 = b1 (Omega - Omega_J) = 20/3 + (10/3) e^{-3t/4};  T_b1(0+) = b1 Omega = 10 (jump),
     # T_b1(inf) = b1 b2 Omega/(b1+b2) = 20/3.
-    ("ps3_problem3.toml", "T_b1", ["b1 + b2", "J"], {"Omega": ["b1*b2", "b1*J"]},
+    ("ps3/problem3.toml", "T_b1", ["b1 + b2", "J"], {"Omega": ["b1*b2", "b1*J"]},
      lambda t: 20 / 3 + 10 / 3 * exp(-3 * t / 4), 10),
 
     # --- PS3 Problem 4 (topology chosen, see the file): F -> bar node 1; b1 (1-g);
@@ -78,99 +78,99 @@ CASES = [
     # continuity: node 1: F = F_b1 + F_K; node 2: F_K = F_b2.
     # => F_K' = K[(F - F_K)/b1 - F_K/b2]  =>  b1 b2 F_K' + K (b1 + b2) F_K = K b2 F.
     # tau = b1 b2/(K(b1+b2)) = 2/9; F_K = b2 F/(b1+b2) (1 - e^{-t/tau}) = (20/3)(1 - e^{-9t/2}).
-    ("ps3_problem4.toml", "F_K", ["K*(b1 + b2)", "b1*b2"], {"F": ["K*b2"]},
+    ("ps3/problem4.toml", "F_K", ["K*(b1 + b2)", "b1*b2"], {"F": ["K*b2"]},
      lambda t: 20 / 3 * (1 - exp(-9 * t / 2)), 0),
     # F_b1 = F - F_K:  b1 b2 F_b1' + K (b1+b2) F_b1 = b1 b2 F' + K b1 F.
     # F_b1 = 10/3 + (20/3) e^{-9t/2};  F_b1(0+) = F = 10 (spring force still 0, so b1 takes it all).
-    ("ps3_problem4.toml", "F_b1", ["K*(b1 + b2)", "b1*b2"], {"F": ["K*b1", "b1*b2"]},
+    ("ps3/problem4.toml", "F_b1", ["K*(b1 + b2)", "b1*b2"], {"F": ["K*b1", "b1*b2"]},
      lambda t: 10 / 3 + 20 / 3 * exp(-9 * t / 2), 10),
 
     # --- PS3 Example 1 (symbolic): F -> node 1; M (1-g); K (1-g).
     # continuity: F = M v' + F_K; spring: F_K' = K v  =>  M v'' + K v = F';  M x'' + K x = F.
-    ("ps3_example1_spring_mass.toml", "v_M", ["K", "0", "M"], {"F": ["0", "1"]}, None, None),
-    ("ps3_example1_spring_mass.toml", "x_M", ["K", "0", "M"], {"F": ["1"]}, None, None),
+    ("ps3/example1_spring_mass.toml", "v_M", ["K", "0", "M"], {"F": ["0", "1"]}, None, None),
+    ("ps3/example1_spring_mass.toml", "x_M", ["K", "0", "M"], {"F": ["1"]}, None, None),
 
     # --- PS3 Example 2: F -> node 1; M, K, b all (1-g).  M=1, b=3, K=2, F=1.
     # M x'' + b x' + K x = F;  s^2 + 3 s + 2 = (s+1)(s+2);
     # x = 1/2 - e^{-t} + e^{-2t}/2  (x(0)=0, x'(0)=0);  v = e^{-t} - e^{-2t}.
-    ("ps3_example2_spring_mass_damper.toml", "x_M", ["K", "b", "M"], {"F": ["1"]},
+    ("ps3/example2_spring_mass_damper.toml", "x_M", ["K", "b", "M"], {"F": ["1"]},
      lambda t: 0.5 - exp(-t) + 0.5 * exp(-2 * t), 0),
-    ("ps3_example2_spring_mass_damper.toml", "v_M", ["K", "b", "M"], {"F": ["0", "1"]},
+    ("ps3/example2_spring_mass_damper.toml", "v_M", ["K", "b", "M"], {"F": ["0", "1"]},
      lambda t: exp(-t) - exp(-2 * t), 0),
 
     # --- Chapter Example 1, shock absorber: m x'' + b x' + k x = f.  m=1, b=2, k=5, f=1.
     # poles -1 +/- 2j:  x = (1/5)[1 - e^{-t}(cos 2t + (1/2) sin 2t)]   (x' = (1/2) e^{-t} sin 2t).
-    ("shock_absorber.toml", "x_m", ["k", "b", "m"], {"f": ["1"]},
+    ("mechanical/shock_absorber.toml", "x_m", ["k", "b", "m"], {"f": ["1"]},
      lambda t: 0.2 * (1 - exp(-t) * (cos(2 * t) + 0.5 * sin(2 * t))), 0),
 
     # --- Chapter Example 6: M y'' + b y' + k y = r,  G(s) = 1/(M s^2 + b s + k) (published).
-    ("mass_spring_damper_tf.toml", "x_M", ["k", "b", "M"], {"r": ["1"]}, None, None),
+    ("mechanical/mass_spring_damper_tf.toml", "x_M", ["k", "b", "M"], {"r": ["1"]}, None, None),
 
     # --- Series RLC: E holds v_1; R (1-2); L (2-3); C (3-g).  R=3, L=1, C=1/2, E=1.
     # KVL: E = R i + L i' + v_C,  i = C v_C'   =>   L C v_C'' + R C v_C' + v_C = E.
     # v_C'' + 3 v_C' + 2 v_C = 2  =>  v_C = 1 - 2 e^{-t} + e^{-2t}.
-    ("rlc_series.toml", "v_C", ["1", "R*C", "L*C"], {"E": ["1"]},
+    ("domains/rlc_series.toml", "v_C", ["1", "R*C", "L*C"], {"E": ["1"]},
      lambda t: 1 - 2 * exp(-t) + exp(-2 * t), 0),
     # differentiate KVL:  L C i'' + R C i' + i = C E';  i_L = C v_C' = e^{-t} - e^{-2t}
     # (i_L(0+) = 0, i_L'(0+) = E/L = 1).
-    ("rlc_series.toml", "i_L", ["1", "R*C", "L*C"], {"E": ["0", "C"]},
+    ("domains/rlc_series.toml", "i_L", ["1", "R*C", "L*C"], {"E": ["0", "C"]},
      lambda t: exp(-t) - exp(-2 * t), 0),
 
     # --- Current source into R || C: Is -> node 1; R (1-g); C (1-g).  R=2, C=1/2, Is=3.
     # KCL: Is = v/R + C v'  =>  R C v_C' + v_C = R Is;  v_C = 6 (1 - e^{-t}).
-    ("rc_parallel.toml", "v_C", ["1", "R*C"], {"Is": ["R"]},
+    ("domains/rc_parallel.toml", "v_C", ["1", "R*C"], {"Is": ["R"]},
      lambda t: 6 * (1 - exp(-t)), 0),
     # i_C = C v_C':  R C i_C' + i_C = R C Is';  i_C = Is e^{-t/RC} = 3 e^{-t};  i_C(0+) = Is = 3.
-    ("rc_parallel.toml", "i_C", ["1", "R*C"], {"Is": ["0", "R*C"]},
+    ("domains/rc_parallel.toml", "i_C", ["1", "R*C"], {"Is": ["0", "R*C"]},
      lambda t: 3 * exp(-t), 3),
 
     # --- Tank: Qin -> node 1; fluid capacitor C (1-g); valve R (1-g).  C=2, R=3, Qin=1.
     # Qin = C P' + P/R  =>  R C P_C' + P_C = R Qin;  P_C = 3 (1 - e^{-t/6}).
-    ("fluid_tank.toml", "P_C", ["1", "R*C"], {"Qin": ["R"]},
+    ("domains/fluid_tank.toml", "P_C", ["1", "R*C"], {"Qin": ["R"]},
      lambda t: 3 * (1 - exp(-t / 6)), 0),
     # Q_R = P_C/R:  R C Q_R' + Q_R = Qin;  Q_R = 1 - e^{-t/6}.
-    ("fluid_tank.toml", "Q_R", ["1", "R*C"], {"Qin": ["1"]},
+    ("domains/fluid_tank.toml", "Q_R", ["1", "R*C"], {"Qin": ["1"]},
      lambda t: 1 - exp(-t / 6), 0),
 
     # --- Pipe inertance and valve: Ps holds P_1; inertor I (1-2); resistor R (2-g).
     # I=2, R=4, Ps=8.  Ps = I Q' + R Q  =>  I Q_I' + R Q_I = Ps;  Q_I = (Ps/R)(1 - e^{-R t/I}) = 2 (1 - e^{-2t}).
-    ("fluid_inertor.toml", "Q_I", ["R", "I"], {"Ps": ["1"]},
+    ("domains/fluid_inertor.toml", "Q_I", ["R", "I"], {"Ps": ["1"]},
      lambda t: 2 * (1 - exp(-2 * t)), 0),
     # P_R = R Q_I:  I P_R' + R P_R = R Ps;  P_R = 8 (1 - e^{-2t}).
-    ("fluid_inertor.toml", "P_R", ["R", "I"], {"Ps": ["R"]},
+    ("domains/fluid_inertor.toml", "P_R", ["R", "I"], {"Ps": ["R"]},
      lambda t: 8 * (1 - exp(-2 * t)), 0),
 
     # --- Wall: Ts holds T_1; thermal resistor R (1-2); capacitor C (2-g).  R=1/2, C=4, Ts=20.
     # q_R = (Ts - T_C)/R = C T_C'  =>  R C T_C' + T_C = Ts;  T_C = 20 (1 - e^{-t/2}).
-    ("thermal_wall.toml", "T_C", ["1", "R*C"], {"Ts": ["1"]},
+    ("domains/thermal_wall.toml", "T_C", ["1", "R*C"], {"Ts": ["1"]},
      lambda t: 20 * (1 - exp(-t / 2)), 0),
     # q_R = C T_C':  R C q_R' + q_R = C Ts';  q_R = (Ts/R) e^{-t/RC} = 40 e^{-t/2};  q_R(0+) = 40 (jump).
-    ("thermal_wall.toml", "q_R", ["1", "R*C"], {"Ts": ["0", "C"]},
+    ("domains/thermal_wall.toml", "q_R", ["1", "R*C"], {"Ts": ["0", "C"]},
      lambda t: 40 * exp(-t / 2), 40),
 
     # --- Heater: qin -> node 1; C (1-g); R (1-g).  C=10, R=1/5, qin=50, T_C(0-) = 4.
     # qin = C T' + T/R  =>  R C T_C' + T_C = R qin;  T_C = 10 + (4 - 10) e^{-t/2} = 10 - 6 e^{-t/2}.
-    ("thermal_heater.toml", "T_C", ["1", "R*C"], {"qin": ["R"]},
+    ("domains/thermal_heater.toml", "T_C", ["1", "R*C"], {"qin": ["R"]},
      lambda t: 10 - 6 * exp(-t / 2), 4),
 
     # --- Two masses on one node (dependent A-types): F -> 1; M1, M2, b all (1-g).
     # M1=1, M2=3, b=2, F=8.  F = M1 v' + M2 v' + b v  =>  (M1+M2) v' + b v = F (first order);
     # v = (F/b)(1 - e^{-b t/(M1+M2)}) = 4 (1 - e^{-t/2}).
-    ("dependent_two_masses.toml", "v_M1", ["b", "M1 + M2"], {"F": ["1"]},
+    ("mechanical/dependent_two_masses.toml", "v_M1", ["b", "M1 + M2"], {"F": ["1"]},
      lambda t: 4 * (1 - exp(-t / 2)), 0),
     # F_M1 = M1 v':  (M1+M2) F_M1' + b F_M1 = M1 F';  F_M1 = M1 F/(M1+M2) e^{-t/2} = 2 e^{-t/2};
     # F_M1(0+) = 2: the step force splits between the masses in proportion to their mass.
-    ("dependent_two_masses.toml", "F_M1", ["b", "M1 + M2"], {"F": ["0", "M1"]},
+    ("mechanical/dependent_two_masses.toml", "F_M1", ["b", "M1 + M2"], {"F": ["0", "M1"]},
      lambda t: 2 * exp(-t / 2), 2),
 
     # --- Springs in series (dependent T-types): V holds v_1; K1 (1-2); K2 (2-3); b (3-g).
     # K1=2, K2=6, b=3, V=1.  Node 2: F_K1 = F_K2 = F.  V - v_3 = F'/K1 + F'/K2 = F'/keq, v_3 = F/b
     # => b (K1+K2) F' + K1 K2 F = b K1 K2 V;  keq = 3/2, tau = b/keq = 2;  F = b V (1 - e^{-t/2}).
-    ("dependent_series_springs.toml", "F_K1", ["K1*K2", "b*(K1 + K2)"], {"V": ["b*K1*K2"]},
+    ("mechanical/dependent_series_springs.toml", "F_K1", ["K1*K2", "b*(K1 + K2)"], {"V": ["b*K1*K2"]},
      lambda t: 3 * (1 - exp(-t / 2)), 0),
     # v_K2 = F'/K2:  b (K1+K2) v_K2' + K1 K2 v_K2 = b K1 V';  v_K2 = K1 V/(K1+K2) e^{-t/2} = e^{-t/2}/4;
     # v_K2(0+) = 1/4: at 0+ the damper is still (F = 0) and V divides between the springs as 1/K.
-    ("dependent_series_springs.toml", "v_K2", ["K1*K2", "b*(K1 + K2)"], {"V": ["0", "b*K1"]},
+    ("mechanical/dependent_series_springs.toml", "v_K2", ["K1*K2", "b*(K1 + K2)"], {"V": ["0", "b*K1"]},
      lambda t: 0.25 * exp(-t / 2), 0.25),
 ]
 
@@ -201,29 +201,29 @@ def test_response(file, output, lhs, rhs, response, zero_plus):
 
 SYMBOLIC = [
     # P1: v_M = (F/b)(1 - e^{-b t/M})
-    ("ps3_problem1.toml", "v_M", {"M": 3, "b": 7, "F": 2},
+    ("ps3/problem1.toml", "v_M", {"M": 3, "b": 7, "F": 2},
      lambda t: 2 / 7 * (1 - exp(-7 * t / 3))),
     # P2: F_K = b V (1 - e^{-K t/b}),  v_K = V e^{-K t/b}
-    ("ps3_problem2.toml", "F_K", {"b": 3, "K": 5, "V": 2}, lambda t: 6 * (1 - exp(-5 * t / 3))),
-    ("ps3_problem2.toml", "v_K", {"b": 3, "K": 5, "V": 2}, lambda t: 2 * exp(-5 * t / 3)),
+    ("ps3/problem2.toml", "F_K", {"b": 3, "K": 5, "V": 2}, lambda t: 6 * (1 - exp(-5 * t / 3))),
+    ("ps3/problem2.toml", "v_K", {"b": 3, "K": 5, "V": 2}, lambda t: 2 * exp(-5 * t / 3)),
     # P3: Omega_J = b1 W/(b1+b2)(1 - e^{-(b1+b2)t/J}),  T_b1 = b1 W - b1 Omega_J
-    ("ps3_problem3.toml", "Omega_J", {"b1": 2, "b2": 3, "J": 5, "Omega": 7},
+    ("ps3/problem3.toml", "Omega_J", {"b1": 2, "b2": 3, "J": 5, "Omega": 7},
      lambda t: 14 / 5 * (1 - exp(-t))),
-    ("ps3_problem3.toml", "T_b1", {"b1": 2, "b2": 3, "J": 5, "Omega": 7},
+    ("ps3/problem3.toml", "T_b1", {"b1": 2, "b2": 3, "J": 5, "Omega": 7},
      lambda t: 14 - 28 / 5 * (1 - exp(-t))),
     # P4: F_K = b2 F/(b1+b2)(1 - e^{-t/tau}), tau = b1 b2/(K (b1+b2));  F_b1 = F - F_K
-    ("ps3_problem4.toml", "F_K", {"b1": 3, "b2": 1, "K": 2, "F": 4},
+    ("ps3/problem4.toml", "F_K", {"b1": 3, "b2": 1, "K": 2, "F": 4},
      lambda t: 1 * (1 - exp(-t * 8 / 3))),
-    ("ps3_problem4.toml", "F_b1", {"b1": 3, "b2": 1, "K": 2, "F": 4},
+    ("ps3/problem4.toml", "F_b1", {"b1": 3, "b2": 1, "K": 2, "F": 4},
      lambda t: 4 - (1 - exp(-t * 8 / 3))),
     # Example 1 (no values in the file): omega = sqrt(K/M);
     # x_M = (F/K)(1 - cos(omega t)),  v_M = F/sqrt(K M) sin(omega t).  F=3, M=2, K=8 -> omega = 2.
-    ("ps3_example1_spring_mass.toml", "x_M", {"F": 3, "M": 2, "K": 8},
+    ("ps3/example1_spring_mass.toml", "x_M", {"F": 3, "M": 2, "K": 8},
      lambda t: 3 / 8 * (1 - cos(2 * t))),
-    ("ps3_example1_spring_mass.toml", "v_M", {"F": 3, "M": 2, "K": 8},
+    ("ps3/example1_spring_mass.toml", "v_M", {"F": 3, "M": 2, "K": 8},
      lambda t: 3 / 4 * sin(2 * t)),
     # heater with T_C(0-) = 4: T_C = R qin + (4 - R qin) e^{-t/(R C)}
-    ("thermal_heater.toml", "T_C", {"R": 2, "C": 3, "qin": 1},
+    ("domains/thermal_heater.toml", "T_C", {"R": 2, "C": 3, "qin": 1},
      lambda t: 2 + 2 * exp(-t / 6)),
 ]
 
@@ -238,9 +238,9 @@ def test_symbolic_response(file, output, values, expected):
 
 def test_symbolic_problems_have_no_numeric_response():
     # DESIGN: `response` is null when parameter values are missing.
-    for file, output in [("ps3_example1_spring_mass.toml", "x_M"),
-                         ("mass_spring_damper_tf.toml", "x_M"),
-                         ("nise_2dof.toml", "x_M2"), ("three_dof.toml", "v_M1")]:
+    for file, output in [("ps3/example1_spring_mass.toml", "x_M"),
+                         ("mechanical/mass_spring_damper_tf.toml", "x_M"),
+                         ("mechanical/nise_2dof.toml", "x_M2"), ("mechanical/three_dof.toml", "v_M1")]:
         assert solved(file).output(output).response is None, (file, output)
 
 
@@ -249,7 +249,7 @@ def test_impulse_response_symbolic_mass_spring_damper():
     # x_M = r (e^{p1 t} - e^{p2 t}) / (M (p1 - p2)),  p1,2 = (-b +/- sqrt(b^2 - 4 M k))/(2 M).
     # x_M(0+) = 0 (position continuous), x_M'(0+) = r/M (the impulse makes the velocity jump).
     # Valid in every damping regime; checked underdamped and overdamped.
-    out = solved("mass_spring_damper_tf.toml").output("x_M")
+    out = solved("mechanical/mass_spring_damper_tf.toml").output("x_M")
     assert out.response_symbolic is not None, "the symbolic impulse response is missing"
 
     def expected(M, b, k, r):
@@ -268,30 +268,30 @@ def test_impulse_response_symbolic_mass_spring_damper():
 # ---------------------------------------------------------------------------
 
 ORDERS = [
-    ("ps3_problem1.toml", 1, [{"v_M"}]),
-    ("ps3_problem2.toml", 1, [{"F_K"}]),
-    ("ps3_problem3.toml", 1, [{"Omega_J"}]),
-    ("ps3_problem4.toml", 1, [{"F_K"}]),
-    ("ps3_example1_spring_mass.toml", 2, [{"v_M", "F_K"}]),
-    ("ps3_example2_spring_mass_damper.toml", 2, [{"v_M", "F_K"}]),
-    ("shock_absorber.toml", 2, [{"v_m", "F_k"}]),
-    ("mass_spring_damper_tf.toml", 2, [{"v_M", "F_k"}]),
-    ("quarter_car.toml", 4, [{"v_m1", "v_m2", "F_k1", "F_k2"}]),
+    ("ps3/problem1.toml", 1, [{"v_M"}]),
+    ("ps3/problem2.toml", 1, [{"F_K"}]),
+    ("ps3/problem3.toml", 1, [{"Omega_J"}]),
+    ("ps3/problem4.toml", 1, [{"F_K"}]),
+    ("ps3/example1_spring_mass.toml", 2, [{"v_M", "F_K"}]),
+    ("ps3/example2_spring_mass_damper.toml", 2, [{"v_M", "F_K"}]),
+    ("mechanical/shock_absorber.toml", 2, [{"v_m", "F_k"}]),
+    ("mechanical/mass_spring_damper_tf.toml", 2, [{"v_M", "F_k"}]),
+    ("mechanical/quarter_car.toml", 4, [{"v_m1", "v_m2", "F_k1", "F_k2"}]),
     # Nise 2.17: tree = {M1, M2}; links K1, K2, K3 are all independent T-types (they form a loop
     # through ground, not a cut set), so the linear-graph order is 5 although the IO ODE of x_M2 is
     # 4th order: F_K1/K1 - F_K2/K2 - F_K3/K3 is constant (a mode at s = 0 the force cannot excite).
-    ("nise_2dof.toml", 5, [{"v_M1", "v_M2", "F_K1", "F_K2", "F_K3"}]),
-    ("three_dof.toml", 5, [{"v_M1", "v_M2", "v_M3", "F_K1", "F_K2"}]),
-    ("rlc_series.toml", 2, [{"v_C", "i_L"}]),
-    ("rc_parallel.toml", 1, [{"v_C"}]),
-    ("fluid_tank.toml", 1, [{"P_C"}]),
-    ("fluid_inertor.toml", 1, [{"Q_I"}]),
-    ("thermal_wall.toml", 1, [{"T_C"}]),
-    ("thermal_heater.toml", 1, [{"T_C"}]),
+    ("mechanical/nise_2dof.toml", 5, [{"v_M1", "v_M2", "F_K1", "F_K2", "F_K3"}]),
+    ("mechanical/three_dof.toml", 5, [{"v_M1", "v_M2", "v_M3", "F_K1", "F_K2"}]),
+    ("domains/rlc_series.toml", 2, [{"v_C", "i_L"}]),
+    ("domains/rc_parallel.toml", 1, [{"v_C"}]),
+    ("domains/fluid_tank.toml", 1, [{"P_C"}]),
+    ("domains/fluid_inertor.toml", 1, [{"Q_I"}]),
+    ("domains/thermal_wall.toml", 1, [{"T_C"}]),
+    ("domains/thermal_heater.toml", 1, [{"T_C"}]),
     # one mass in the tree, the other a link (dependent); either may be chosen
-    ("dependent_two_masses.toml", 1, [{"v_M1"}, {"v_M2"}]),
+    ("mechanical/dependent_two_masses.toml", 1, [{"v_M1"}, {"v_M2"}]),
     # one spring in the links, the other forced into the tree (dependent)
-    ("dependent_series_springs.toml", 1, [{"F_K1"}, {"F_K2"}]),
+    ("mechanical/dependent_series_springs.toml", 1, [{"F_K1"}, {"F_K2"}]),
 ]
 
 
@@ -305,17 +305,17 @@ def test_order_and_state_variables(file, order, states):
 
 # First-order state equations x' = A x + B u (E = 0): unique once the state is named.
 STATE_SPACE_1 = [
-    ("ps3_problem1.toml", "F", "-b/M", "1/M"),                 # M v' = F - b v
-    ("ps3_problem2.toml", "V", "-K/b", "K"),                   # F_K' = K (V - F_K/b)
-    ("ps3_problem3.toml", "Omega", "-(b1 + b2)/J", "b1/J"),    # J W' = b1 (Omega - W) - b2 W
-    ("ps3_problem4.toml", "F", "-K*(b1 + b2)/(b1*b2)", "K/b1"),  # F_K' = K[(F - F_K)/b1 - F_K/b2]
-    ("rc_parallel.toml", "Is", "-1/(R*C)", "1/C"),             # C v' = Is - v/R
-    ("fluid_tank.toml", "Qin", "-1/(R*C)", "1/C"),             # C P' = Qin - P/R
-    ("fluid_inertor.toml", "Ps", "-R/I", "1/I"),               # I Q' = Ps - R Q
-    ("thermal_wall.toml", "Ts", "-1/(R*C)", "1/(R*C)"),        # C T' = (Ts - T)/R
-    ("thermal_heater.toml", "qin", "-1/(R*C)", "1/C"),         # C T' = qin - T/R
-    ("dependent_two_masses.toml", "F", "-b/(M1 + M2)", "1/(M1 + M2)"),
-    ("dependent_series_springs.toml", "V", "-K1*K2/(b*(K1 + K2))", "K1*K2/(K1 + K2)"),  # F' = keq (V - F/b)
+    ("ps3/problem1.toml", "F", "-b/M", "1/M"),                 # M v' = F - b v
+    ("ps3/problem2.toml", "V", "-K/b", "K"),                   # F_K' = K (V - F_K/b)
+    ("ps3/problem3.toml", "Omega", "-(b1 + b2)/J", "b1/J"),    # J W' = b1 (Omega - W) - b2 W
+    ("ps3/problem4.toml", "F", "-K*(b1 + b2)/(b1*b2)", "K/b1"),  # F_K' = K[(F - F_K)/b1 - F_K/b2]
+    ("domains/rc_parallel.toml", "Is", "-1/(R*C)", "1/C"),             # C v' = Is - v/R
+    ("domains/fluid_tank.toml", "Qin", "-1/(R*C)", "1/C"),             # C P' = Qin - P/R
+    ("domains/fluid_inertor.toml", "Ps", "-R/I", "1/I"),               # I Q' = Ps - R Q
+    ("domains/thermal_wall.toml", "Ts", "-1/(R*C)", "1/(R*C)"),        # C T' = (Ts - T)/R
+    ("domains/thermal_heater.toml", "qin", "-1/(R*C)", "1/C"),         # C T' = qin - T/R
+    ("mechanical/dependent_two_masses.toml", "F", "-b/(M1 + M2)", "1/(M1 + M2)"),
+    ("mechanical/dependent_series_springs.toml", "V", "-K1*K2/(b*(K1 + K2))", "K1*K2/(K1 + K2)"),  # F' = keq (V - F/b)
 ]
 
 
@@ -383,14 +383,14 @@ def test_quarter_car_delta_expansion_selfcheck():
 
 
 CHAR_POLYS = [
-    ("ps3_example1_spring_mass.toml", "M*s**2 + K"),
-    ("ps3_example2_spring_mass_damper.toml", "M*s**2 + b*s + K"),
-    ("shock_absorber.toml", "m*s**2 + b*s + k"),
-    ("mass_spring_damper_tf.toml", "M*s**2 + b*s + k"),
-    ("rlc_series.toml", "L*C*s**2 + R*C*s + 1"),
-    ("quarter_car.toml", QC_DELTA),
+    ("ps3/example1_spring_mass.toml", "M*s**2 + K"),
+    ("ps3/example2_spring_mass_damper.toml", "M*s**2 + b*s + K"),
+    ("mechanical/shock_absorber.toml", "m*s**2 + b*s + k"),
+    ("mechanical/mass_spring_damper_tf.toml", "M*s**2 + b*s + k"),
+    ("domains/rlc_series.toml", "L*C*s**2 + R*C*s + 1"),
+    ("mechanical/quarter_car.toml", QC_DELTA),
     # the extra root s = 0 of the K1-K2-K3 spring loop (see ORDERS)
-    ("nise_2dof.toml", f"s*({NISE_DELTA})"),
+    ("mechanical/nise_2dof.toml", f"s*({NISE_DELTA})"),
 ]
 
 
@@ -401,11 +401,11 @@ def test_characteristic_polynomial(file, poly):
 
 def test_three_dof_characteristic_polynomial():
     delta3, _, _ = _three_dof()
-    assert char_poly_equal(solved("three_dof.toml").state_space.A, delta3)
+    assert char_poly_equal(solved("mechanical/three_dof.toml").state_space.A, delta3)
 
 
 def test_quarter_car_io_odes():
-    sol = solved("quarter_car.toml")
+    sol = solved("mechanical/quarter_car.toml")
     delta = coeffs(QC_DELTA)                      # [k1 k2, b k2, ..., m1 m2]
     num = ["k1*k2", "b*k2"]                       # k2 (b D + k1)
     assert_ode(sol.output("x_m2").ode, ["0"] + delta, {"V": num})
@@ -424,7 +424,7 @@ def test_quarter_car_response_matches_hand_model():
     A[3, :] = [k1 / m2, -k1 / m2, b / m2, -b / m2, 0, 0]
     A[4, 5] = 1.0
     z0 = np.array([0, 0, 0, 0, 0, V])
-    sol = solved("quarter_car.toml")
+    sol = solved("mechanical/quarter_car.toml")
     times = (0.01, 0.1, 0.3, 0.7, 1.5, 3.0)
     assert_response(sol.output("x_m2").response, lambda t: (expm(A * t) @ z0)[1], times,
                     rtol=1e-6, atol=1e-9)
@@ -435,12 +435,12 @@ def test_quarter_car_response_matches_hand_model():
 def test_nise_2dof_transfer_function():
     # Nise Example 2.17 (published): Delta(D) x_M2 = (fv3 D + K2) f.  The uncontrollable s = 0
     # mode of the spring loop must not appear as a common factor in the IO ODE.
-    assert_ode(solved("nise_2dof.toml").output("x_M2").ode, coeffs(NISE_DELTA), {"f": ["K2", "fv3"]})
+    assert_ode(solved("mechanical/nise_2dof.toml").output("x_M2").ode, coeffs(NISE_DELTA), {"f": ["K2", "fv3"]})
 
 
 def test_three_dof_io_odes():
     delta3, n1, n3 = _three_dof()
-    sol = solved("three_dof.toml")
+    sol = solved("mechanical/three_dof.toml")
     assert_ode(sol.output("v_M1").ode, coeffs(delta3), {"f": coeffs(_s * n1)})
     assert_ode(sol.output("v_M3").ode, coeffs(delta3), {"f": coeffs(_s * n3)})
     # x_M1 = integral of v_M1: the common factor D cancels, leaving the order-5 ODE
@@ -486,7 +486,7 @@ def test_illposed_error_names_an_offending_source(file, names):
 # ---------------------------------------------------------------------------
 
 def test_problem1_json():
-    data = symdyn.to_json(solved("ps3_problem1.toml"))
+    data = symdyn.to_json(solved("ps3/problem1.toml"))
     assert data["title"].startswith("Problem Set 3, Problem 1")
     assert data["order"] == 1
     assert data["state_variables"] == ["v_M"]

@@ -17,7 +17,7 @@ EX = Path(__file__).resolve().parent.parent / "examples"
 
 
 def test_typed_decimals_stay_decimals(tmp_path):
-    text = (EX / "ps3_problem1.toml").read_text().replace("M = 5", "M = 0.5") \
+    text = (EX / "ps3/problem1.toml").read_text().replace("M = 5", "M = 0.5") \
         .replace("b = 2", 'b = "0.25"')
     p = tmp_path / "p.toml"
     p.write_text(text)
@@ -30,8 +30,8 @@ def test_typed_decimals_stay_decimals(tmp_path):
 
 
 def test_fractions_stay_fractions_when_typed_as_fractions():
-    md = render_markdown(solve(load_problem(EX / "rc_parallel.toml")), None)[None]
-    assert load_problem(EX / "rc_parallel.toml").decimals == {}
+    md = render_markdown(solve(load_problem(EX / "domains/rc_parallel.toml")), None)[None]
+    assert load_problem(EX / "domains/rc_parallel.toml").decimals == {}
     assert r"\frac{1}{2}" in md
 
 
@@ -60,9 +60,9 @@ def test_poles_are_listed_with_their_meaning():
     """Shock absorber m = 1, b = 2, k = 5: poles -1 +- 2j, so omega_n = sqrt(5)
     = 2.236 rad/s and zeta = 1/sqrt(5) = 0.4472 (by hand); PS3 problem 4:
     the pole -9/2 is a time constant of 2/9 = 0.2222 s."""
-    md = render_markdown(solve(load_problem(EX / "shock_absorber.toml")), None)[None]
+    md = render_markdown(solve(load_problem(EX / "mechanical/shock_absorber.toml")), None)[None]
     assert r"$-1 \pm 2\ j$ ($\omega_n = 2.236$ rad/s, $\zeta = 0.4472$)" in md
-    md = render_markdown(solve(load_problem(EX / "ps3_problem4.toml")), None)[None]
+    md = render_markdown(solve(load_problem(EX / "ps3/problem4.toml")), None)[None]
     assert r"($\tau = 0.2222$ s)" in md
 
 
@@ -81,7 +81,7 @@ def test_surds_are_printed_as_decimals_when_shorter():
     """Cantilever: omega_d = sqrt(239) = 15.46 rad/s (by hand from k/m); the
     exact constants hold sqrt(239)/11472, longer than their decimals."""
     from symdyn.presentation.sheet import _surds
-    md = render_markdown(solve(load_problem(EX / "cantilever_beam.toml")), None)[None]
+    md = render_markdown(solve(load_problem(EX / "mechanical/cantilever_beam.toml")), None)[None]
     resp = md.split("**Response**")[1].split("$$")[1]
     assert r"\sqrt{239}" not in resp and "15.46 t" in resp
     assert "in decimals" in md.split("**Response**")[1].split("$$")[0]

@@ -10,6 +10,7 @@ from symdyn.derivation.analysis import analyze
 from symdyn.errors import ProblemError
 from symdyn.model.problem import load_problem, problem_from_dict
 from symdyn.solution.solve import solve
+from conftest import EXAMPLE_FILES
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
@@ -47,7 +48,7 @@ def test_dc_motor_through_gear_pair():
     # writing Omega2 = -(n1/n2) Omega1, times n2^2:
     # L Jm Omega2'' + (R Jm + L B n1^2) Omega2' + (R B n1^2 + Km^2 n2^2) Omega2 = -Km n1 n2 Vs
     # with Jm = J1 n2^2 + J2 n1^2.
-    an = analyze(load_problem(EXAMPLES / "dc_motor_gear.toml"))
+    an = analyze(load_problem(EXAMPLES / "two-ports/dc_motor_gear.toml"))
     Jm = "(J1*n2**2 + J2*n1**2)"
     _same_ode(an.output("Omega_J2").ode,
               ["B*R*n1**2 + Km**2*n2**2", f"R*{Jm} + L*B*n1**2", f"L*{Jm}"],
@@ -59,7 +60,7 @@ def test_dc_motor_through_gear_pair():
 def test_piston_pushing_mass_spring():
     # Fluid: Qs = C P' + A v. Mass: m v' = A P - b v - F_k, F_k' = k v.
     # v: C m v'' + C b v' + (A^2 + C k) v = A Qs.
-    an = analyze(load_problem(EXAMPLES / "piston_mass_spring.toml"))
+    an = analyze(load_problem(EXAMPLES / "two-ports/piston_mass_spring.toml"))
     _same_ode(an.output("v_m").ode, ["A**2 + C*k", "C*b", "C*m"], {"Qs": ["A"]})
     assert an.order == 3
 
@@ -67,7 +68,7 @@ def test_piston_pushing_mass_spring():
 def test_lever_with_two_masses():
     # v2 = -(l2/l1) v1, F2 = -(l1/l2) F1 at the ends. With F on M1:
     # (M1 l1^2 + M2 l2^2) x2'' + b l2^2 x2' + k l2^2 x2 = -l1 l2 F.
-    an = analyze(load_problem(EXAMPLES / "lever_two_masses.toml"))
+    an = analyze(load_problem(EXAMPLES / "two-ports/lever_two_masses.toml"))
     _same_ode(an.output("x_M2").ode, ["k*l2**2", "b*l2**2", "M1*l1**2 + M2*l2**2"],
               {"F": ["-l1*l2"]})
     assert an.order == 2          # v_M2 and F_k; M1 is dependent
@@ -76,7 +77,7 @@ def test_lever_with_two_masses():
 def test_electrical_transformer():
     # i1 = (n2/n1) i_L, v2 = (n2/n1) v1, Vs = R1 i1 + v1, v2 = R2 i_L + L i_L':
     # L n1^2 i_L' + (R1 n2^2 + R2 n1^2) i_L = n1 n2 Vs.
-    sol = solve(load_problem(EXAMPLES / "electrical_transformer.toml"))
+    sol = solve(load_problem(EXAMPLES / "two-ports/electrical_transformer.toml"))
     _same_ode(sol.output("i_L").analysis.ode, ["R1*n2**2 + R2*n1**2", "L*n1**2"],
               {"Vs": ["n1*n2"]})
     t = sympy.Symbol("t")
@@ -87,7 +88,7 @@ def test_electrical_transformer():
 
 def test_cantilever_equivalent_spring():
     # k_eq = 3 E I / L^3: m x'' + b x' + (3 E I/L^3) x = F, times L^3.
-    an = analyze(load_problem(EXAMPLES / "cantilever_beam.toml"))
+    an = analyze(load_problem(EXAMPLES / "mechanical/cantilever_beam.toml"))
     _same_ode(an.output("x_m").ode, ["3*E*I", "b*L**3", "m*L**3"], {"F": ["L**3"]})
 
 
@@ -131,7 +132,7 @@ def test_spring_on_an_electrical_node_is_an_error():
             "solve": {"outputs": ["F_K"]}})
 
 
-@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", EXAMPLE_FILES, ids=lambda p: p.stem)
 def test_power_is_conserved(path):
     """Sum of through x across over all branches vanishes (Tellegen), and each
     two-port passes on exactly the power it takes in."""

@@ -103,8 +103,8 @@ def test_hostile_unit_strings_never_reach_pint(text, monkeypatch):
 
 def test_pint_is_imported_only_for_a_value_with_a_unit():
     code = ("import sys; from symdyn.model.problem import load_problem; "
-            "load_problem('examples/rc_parallel.toml'); a = 'pint' in sys.modules; "
-            "load_problem('examples/rlc_series.toml'); print(a, 'pint' in sys.modules)")
+            "load_problem('examples/domains/rc_parallel.toml'); a = 'pint' in sys.modules; "
+            "load_problem('examples/domains/rlc_series.toml'); print(a, 'pint' in sys.modules)")
     out = subprocess.run([sys.executable, "-P", "-c", code], cwd=ROOT, capture_output=True,
                          text=True, env={"PYTHONPATH": str(ROOT)}, check=True).stdout
     assert out.split() == ["False", "True"]
@@ -189,16 +189,16 @@ def test_a_derived_value_from_parameters_in_units_is_checked():
 def test_the_typed_examples_keep_their_si_values():
     """Each example typed in units has the SI values its earlier version had in numbers."""
     expected = {   # by hand from the units
-        "cantilever_beam": {"m": 2, "E": 200 * 10 ** 9, "I": sympy.Rational(1, 10 ** 10),
+        "mechanical/cantilever_beam": {"m": 2, "E": 200 * 10 ** 9, "I": sympy.Rational(1, 10 ** 10),
                             "L": sympy.Rational(1, 2), "b": 4, "F": 10},
-        "dc_motor_gear": {"R": 2, "L": sympy.Rational(1, 2), "Km": sympy.Rational(1, 10),
+        "two-ports/dc_motor_gear": {"R": 2, "L": sympy.Rational(1, 2), "Km": sympy.Rational(1, 10),
                           "J1": sympy.Rational(1, 100), "J2": sympy.Rational(1, 5),
                           "B": sympy.Rational(1, 20), "n1": 20, "n2": 60, "Vs": 12},
-        "rlc_series": {"R": 3, "L": 1, "C": sympy.Rational(1, 2), "E": 1},
-        "thermal_heater": {"C": 10, "R": sympy.Rational(1, 5), "qin": 50},
-        "piston_mass_spring": {"A": sympy.Rational(1, 100), "m": 10, "k": 1000, "b": 50,
+        "domains/rlc_series": {"R": 3, "L": 1, "C": sympy.Rational(1, 2), "E": 1},
+        "domains/thermal_heater": {"C": 10, "R": sympy.Rational(1, 5), "qin": 50},
+        "two-ports/piston_mass_spring": {"A": sympy.Rational(1, 100), "m": 10, "k": 1000, "b": 50,
                                "Qs": sympy.Rational(1, 1000), "C": sympy.Rational(1, 10 ** 6)},
-        "quarter_car": {"m1": 50, "m2": 250, "k1": 10000, "k2": 100000, "b": 1000, "V": 1},
+        "mechanical/quarter_car": {"m1": 50, "m2": 250, "k1": 10000, "k2": 100000, "b": 1000, "V": 1},
     }
     from symdyn.model.problem import load_problem
     for name, values in expected.items():
@@ -213,7 +213,7 @@ def _cli(*args):
 
 
 def test_the_sheet_shows_values_as_typed_and_results_in_si():
-    md = _cli("solve", "examples/dc_motor_gear.toml").stdout
+    md = _cli("solve", "examples/two-ports/dc_motor_gear.toml").stdout
     assert r"| $L$ | $500\ \mathrm{mH}$ |" in md
     assert r"| $J_{1}$ | $0.01\ \mathrm{kg\cdot m^{2}}$ |" in md
     assert r"**Response** for $t > 0$ (in $\mathrm{A}$)" in md
@@ -224,7 +224,7 @@ def test_the_sheet_shows_values_as_typed_and_results_in_si():
 
 
 def test_the_json_has_si_values_units_and_the_typed_text():
-    d = json.loads(_cli("solve", "examples/dc_motor_gear.toml", "--format", "json").stdout)
+    d = json.loads(_cli("solve", "examples/two-ports/dc_motor_gear.toml", "--format", "json").stdout)
     given = {g["name"]: g for g in d["given"]}
     assert given["L"] == {"name": "L", "what": "parameter", "value": "1/2", "unit": "H",
                           "typed": "500 mH"}

@@ -15,7 +15,7 @@ from symdyn.model.problem import load_problem, problem_from_dict
 from symdyn.solution.solve import solve
 
 ROOT = Path(__file__).resolve().parent.parent
-GOOD = (ROOT / "examples" / "ps3_problem1.toml").read_text()
+GOOD = (ROOT / "examples" / "ps3/problem1.toml").read_text()
 
 
 def _write(tmp_path, text, name="p.toml"):
@@ -216,7 +216,7 @@ def test_cli_leaves_the_garbage_collector_as_it_found_it(tmp_path):
     from symdyn.cli import main
     root = Path(__file__).resolve().parent.parent
     assert gc.isenabled() and gc.get_freeze_count() == 0
-    assert main(["solve", str(root / "examples" / "ps3_problem1.toml"), "--format", "json",
+    assert main(["solve", str(root / "examples" / "ps3/problem1.toml"), "--format", "json",
                  "-o", str(tmp_path / "a.json")]) == 0
     assert gc.isenabled() and gc.get_freeze_count() == 0
     assert main(["solve", str(tmp_path / "missing.toml")]) == 1

@@ -99,7 +99,7 @@ def _values(v):
 def test_solve_uses_the_files_own_values(tmp_path):
     """A file with [variants] is solved with its [parameters]: PS3 problem 1 with
     M = 5, b = 2, F = 10 settles at F/b = 5 with tau = M/b = 2.5."""
-    p = load_problem(EXAMPLES / "ps3_problem1.toml")
+    p = load_problem(EXAMPLES / "ps3/problem1.toml")
     assert p.variants is not None and p.variants.names == ("M", "b", "F")
     res = solve(p).output("v_M")
     assert key_figure(res, "final") == pytest.approx(10 / 2)
@@ -146,7 +146,7 @@ def test_draws_are_the_documented_hash_and_the_same_every_time():
     """Variant values follow from SHA-256 of the seed alone (no hash(), no
     generator state): recomputed independently here for PS3 problem 2, whose
     require (0.2 <= b/K <= 2) the draws are also checked against."""
-    p = load_problem(EXAMPLES / "ps3_problem2.toml")
+    p = load_problem(EXAMPLES / "ps3/problem2.toml")
     a, b = draw_variants(p, 4, 11), draw_variants(p, 4, 11)
     assert [v.values for v in a] == [v.values for v in b]
     bs, Ks, Vs = [1, 2, 3, 4, 5], [2, 4, 6, 8, 10], [5, 10, 20]
@@ -165,12 +165,12 @@ def test_python_hash_seed_does_not_change_the_variants(tmp_path):
     outs = []
     for hs in ("0", "12345"):
         out = tmp_path / f"v{hs}"
-        proc = _run("variants", EXAMPLES / "ps3_problem1.toml", "--count", 3, "--seed", 5,
+        proc = _run("variants", EXAMPLES / "ps3/problem1.toml", "--count", 3, "--seed", 5,
                     "-o", out, "-q", env=_env(PYTHONHASHSEED=hs))
         assert proc.returncode == 0, proc.stderr
         data = json.loads((out / "variants.json").read_text())
         outs.append(([v["values"] for v in data["variants"]],
-                     (out / "ps3_problem1-02.toml").read_text()))
+                     (out / "ps3/problem1-02.toml").read_text()))
     assert outs[0] == outs[1]
 
 
@@ -219,7 +219,7 @@ def test_impossible_require_says_which_condition_failed(tmp_path, cond, expect):
 
 
 def test_figure_that_does_not_apply_is_said(tmp_path):
-    text = (EXAMPLES / "ps3_problem1.toml").read_text().replace(
+    text = (EXAMPLES / "ps3/problem1.toml").read_text().replace(
         '"1 <= tau(v_M) <= 5"', '"zeta(v_M) < 1"')
     with pytest.raises(ProblemError, match=r"zeta\(v_M\) does not apply"):
         draw_variants(load_problem(_write(tmp_path, text, "p1.toml")), 2, 1)
@@ -254,7 +254,7 @@ def test_variant_text_of_an_unusual_layout_is_written_afresh():
 
 
 def test_statement_template_is_filled(tmp_path):
-    p = load_problem(EXAMPLES / "ps3_problem1.toml")
+    p = load_problem(EXAMPLES / "ps3/problem1.toml")
     v = draw_variants(p, 1, 4)[0]
     st = tomllib.loads(v.text)["statement"]
     assert f"M = {v.values['M']}" in st and "{{" not in st
@@ -278,11 +278,11 @@ def test_variants_command_with_roster(tmp_path):
     roster = tmp_path / "roster.csv"
     roster.write_text("\ufeffname,student\nAda,s1\nBob,s2\n\"Lee, C\",s3\n", encoding="utf-8")
     out = tmp_path / "out"
-    proc = _run("variants", EXAMPLES / "ps3_problem1.toml", "--count", 3, "--seed", 8, "-o", out,
+    proc = _run("variants", EXAMPLES / "ps3/problem1.toml", "--count", 3, "--seed", 8, "-o", out,
                 "--roster", roster, "--formats", "md,json", env=_env())
     assert proc.returncode == 0, proc.stderr
     data = json.loads((out / "variants.json").read_text())
-    assert data["problem"] == "ps3_problem1" and data["seed"] == 8
+    assert data["problem"] == "ps3/problem1" and data["seed"] == 8
     assert [v["id"] for v in data["variants"]] == ["01", "02", "03"]
     for v in data["variants"]:
         assert (out / v["problem_file"]).is_file()
@@ -299,7 +299,7 @@ def test_variants_command_with_roster(tmp_path):
     summary = (out / "variants.csv").read_text()
     assert summary.splitlines()[0].startswith("variant,problem_file,M,b,F,output,ode,zeta")
     assert "| variant | M | b | F |" in (out / "variants.md").read_text()
-    student = (out / "ps3_problem1-01-student.md").read_text(encoding="utf-8")
+    student = (out / "ps3/problem1-01-student.md").read_text(encoding="utf-8")
     v = data["variants"][0]
     assert f"| $M$ | ${v['values']['M']}$ |" in student and "To find" in student
     assert v["outputs"]["v_M"]["ode"].split("=")[0].strip() not in student
@@ -310,14 +310,14 @@ def test_variants_command_with_roster(tmp_path):
                                                           ("key", True, False)])
 def test_variants_audience_writes_one_kind_of_sheet(tmp_path, audience, solutions, students):
     out = tmp_path / "v"
-    proc = _run("variants", EXAMPLES / "ps3_problem1.toml", "--count", 2, "--seed", 5, "-o",
+    proc = _run("variants", EXAMPLES / "ps3/problem1.toml", "--count", 2, "--seed", 5, "-o",
                 out, "-q", "--audience", audience, env=_env())
     assert proc.returncode == 0, proc.stderr
     names = {p.name for p in out.iterdir()}
     for vid in ("01", "02"):
-        assert f"ps3_problem1-{vid}.toml" in names
-        assert (f"ps3_problem1-{vid}.md" in names) == solutions
-        assert (f"ps3_problem1-{vid}-student.md" in names) == students
+        assert f"ps3/problem1-{vid}.toml" in names
+        assert (f"ps3/problem1-{vid}.md" in names) == solutions
+        assert (f"ps3/problem1-{vid}-student.md" in names) == students
     data = json.loads((out / "variants.json").read_text(encoding="utf-8"))
     assert all(bool(v["solution_files"]) == solutions and bool(v["student_files"]) == students
                for v in data["variants"])
@@ -327,7 +327,7 @@ def test_jobs_give_the_same_files(tmp_path):
     outs = []
     for jobs in (1, 2):
         out = tmp_path / f"j{jobs}"
-        proc = _run("variants", EXAMPLES / "ps3_problem4.toml", "--count", 3, "--seed", 2,
+        proc = _run("variants", EXAMPLES / "ps3/problem4.toml", "--count", 3, "--seed", 2,
                     "-o", out, "-q", "--jobs", jobs, env=_env())
         assert proc.returncode == 0, proc.stderr
         outs.append({p.name: p.read_bytes() for p in sorted(out.iterdir())})
@@ -335,10 +335,10 @@ def test_jobs_give_the_same_files(tmp_path):
 
 
 def test_a_file_without_variants_is_refused(tmp_path):
-    proc = _run("variants", EXAMPLES / "rc_parallel.toml", "--count", 2, "--seed", 1, "-o",
+    proc = _run("variants", EXAMPLES / "domains/rc_parallel.toml", "--count", 2, "--seed", 1, "-o",
                 tmp_path / "out", env=_env())
     assert proc.returncode == 1 and "has no [variants] table" in proc.stderr
-    proc = _run("variants", EXAMPLES / "ps3_problem1.toml", "--count", 0, "--seed", 1, "-o",
+    proc = _run("variants", EXAMPLES / "ps3/problem1.toml", "--count", 0, "--seed", 1, "-o",
                 tmp_path / "out", env=_env())
     assert proc.returncode == 1 and "--count must be from 1" in proc.stderr
     assert not (tmp_path / "out").exists()

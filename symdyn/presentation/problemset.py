@@ -8,7 +8,7 @@ In order of precedence (README, "Problem sets"):
        title = "Problem Set 3"
 
        [[problem]]
-       file = "ps3_problem1.toml"
+       file = "ps3/problem1.toml"
        number = "Problem 1"          # optional: else the file's own number
 
    lists the problem files in order. A listed file that does not exist is
