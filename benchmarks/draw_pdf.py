@@ -12,8 +12,8 @@ import sys
 import time
 
 from symdyn.model.problem import load_problem
-from symdyn.presentation.render import compile_pdf, render_template, system_figure
-from symdyn.presentation.sheet import sheet_context
+from symdyn.presentation.writers.render import compile_pdf, render_template, system_figure
+from symdyn.presentation.sheet.content import sheet_context
 from symdyn.solution.solve import solve
 
 

@@ -19,7 +19,7 @@ from chain import chain_toml  # noqa: E402
 RUN = """
 import gc, sys, time
 import symdyn
-from symdyn.presentation.files import write_atomic
+from symdyn.presentation.writers.files import write_atomic
 from symdyn.solution.solve import solve
 from symdyn.model.problem import load_problem
 mode = sys.argv[1]

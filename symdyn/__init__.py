@@ -17,19 +17,19 @@ import sys
 _WHERE = {"analyze": "symdyn.derivation.analysis",
           "SymdynError": "symdyn.errors",
           "Problem": "symdyn.model.problem",
-          "ProblemBuilder": "symdyn.model.problem",
+          "ProblemBuilder": "symdyn.model.builder",
           "load_problem": "symdyn.model.problem",
           "problem_from_dict": "symdyn.model.problem",
           "solve": "symdyn.solution.solve",
           "check_ode": "symdyn.checker.ode",
           "check_response": "symdyn.checker.response",
-          "render_solution": "symdyn.presentation.render",
-          "to_json": "symdyn.presentation.jsonout"}
+          "render_solution": "symdyn.presentation.writers.render",
+          "to_json": "symdyn.presentation.writers.json_result"}
 
 
 def _register_display():
-    """The records' notebook display (:mod:`symdyn.presentation.notebook`)."""
-    importlib.import_module("symdyn.presentation.notebook").register()
+    """The records' notebook display (:mod:`symdyn.presentation.writers.notebook`)."""
+    importlib.import_module("symdyn.presentation.writers.notebook").register()
 
 
 def __getattr__(name):
@@ -48,4 +48,4 @@ if "IPython" in sys.modules:      # in a notebook: every record displays, howeve
 __all__ = ["load_problem", "problem_from_dict", "Problem", "ProblemBuilder", "analyze",
            "solve", "check_ode", "check_response", "render_solution", "to_json",
            "SymdynError", "__version__"]
-__version__ = "0.1.0"
+from .version import __version__  # noqa: E402

@@ -23,10 +23,11 @@ import traceback
 from pathlib import Path
 
 from .errors import SymdynError
+from .terminal import printable
 from .course.commands import course_parsers, run_grade, run_variants
 from .interrupt import Terminated, handle_signals
-from .presentation.formats import AUDIENCES, FORMATS
-from .presentation.files import check_output, write_atomic, write_files
+from .presentation.writers.formats import AUDIENCES, FORMATS
+from .presentation.writers.files import check_output, write_atomic, write_files
 
 #: symdyn.solution.solve.METHODS (not imported here: the command line loads sympy only when
 #: it solves)
@@ -59,11 +60,11 @@ _METHOD_HELP = ("the route to each response: textbook (undetermined coefficients
 
 
 def _note(message):
-    print(f"symdyn: note: {_printable(message)}", file=sys.stderr)
+    print(f"symdyn: note: {printable(message)}", file=sys.stderr)
 
 
 def _version():
-    from . import __version__
+    from .version import __version__
     return __version__
 
 
@@ -148,7 +149,7 @@ def _draw_parser(sub):
 
 def _draw(args):
     from .model.problem import load_problem
-    from .presentation.schematic import schematic_svg, schematic_tikz
+    from .presentation.schematics.drawing import schematic_svg, schematic_tikz
 
     fmt = args.format or ("tikz" if args.output and args.output.lower().endswith(".tex")
                           else "svg")
@@ -163,13 +164,13 @@ def _draw(args):
         return 0
     write_atomic(args.output, text, inputs=[args.problem])
     if not args.quiet:
-        print(f"symdyn: wrote {_printable(str(args.output))}", file=sys.stderr)
+        print(f"symdyn: wrote {printable(str(args.output))}", file=sys.stderr)
     return 0
 
 
 def _schema(args):
     import json
-    from .model.schema import problem_schema
+    from .presentation.writers.problem_schema import problem_schema
     print(json.dumps(problem_schema(), indent=2))
     return 0
 
@@ -186,7 +187,7 @@ def _fmt(args):
 
 def _solve(args):
     from .model.problem import load_problem
-    from .presentation.render import render_solution
+    from .presentation.writers.render import render_solution
     from .solution.solve import solve
 
     fmt = _fmt(args)
@@ -211,8 +212,8 @@ def _solve(args):
     if not args.quiet:
         main_file = str(args.output)
         figures = [str(k) for k in files if k is not None and str(k) != main_file]
-        print(f"symdyn: wrote {_printable(main_file)}"
-              + (f" and its figures {', '.join(_printable(f) for f in figures)}" if figures else ""),
+        print(f"symdyn: wrote {printable(main_file)}"
+              + (f" and its figures {', '.join(printable(f) for f in figures)}" if figures else ""),
               file=sys.stderr)
     return 0
 
@@ -220,7 +221,7 @@ def _solve(args):
 def _warn(problem):
     """The problem's warnings on stderr (they stop nothing)."""
     for w in problem.warnings:
-        print(f"symdyn: warning: {_printable(w)}", file=sys.stderr)
+        print(f"symdyn: warning: {printable(w)}", file=sys.stderr)
 
 
 def _check(args):
@@ -287,8 +288,8 @@ def _read_text(path):
 
 
 def _build(args):
-    from .presentation.build import MAX_JOBS, STUDENT_SUFFIX, build_answer_key, job_count
-    from .presentation.buildcache import CACHE_NAME
+    from .presentation.problemset.build import MAX_JOBS, STUDENT_SUFFIX, build_answer_key, job_count
+    from .presentation.problemset.cache import CACHE_NAME
 
     formats = [f.strip() for f in args.formats.split(",") if f.strip()]
     bad = [f for f in formats if f not in FORMATS]
@@ -307,7 +308,7 @@ def _build(args):
     def progress(done, total, stem):
         if args.quiet:
             return
-        line = f"symdyn: [{done}/{total}] {_printable(stem)}"
+        line = f"symdyn: [{done}/{total}] {printable(stem)}"
         if tty:
             sys.stderr.write("\r\x1b[K" + line + ("\n" if done == total else ""))
         else:
@@ -318,7 +319,7 @@ def _build(args):
                                templates=args.templates, title=args.title,
                                method=args.method, warn=_note, progress=progress,
                                audience=args.audience, checks=args.checks,
-                               warning=lambda w: print(f"symdyn: warning: {_printable(w)}",
+                               warning=lambda w: print(f"symdyn: warning: {printable(w)}",
                                                        file=sys.stderr),
                                force=args.force)
     if args.list:
@@ -338,19 +339,14 @@ def _build(args):
         if skipped:
             what.append(f"{skipped} unchanged problems not rebuilt (--force rebuilds them)")
         if not names:
-            print(f"symdyn: nothing to rebuild in {_printable(str(args.output))} ({skipped} "
+            print(f"symdyn: nothing to rebuild in {printable(str(args.output))} ({skipped} "
                   "problems unchanged since their outputs were written; --force rebuilds "
                   "them)", file=sys.stderr)
         else:
-            print(f"symdyn: wrote {len(written)} files to {_printable(str(args.output))} "
+            print(f"symdyn: wrote {len(written)} files to {printable(str(args.output))} "
                   f"({', '.join(what)})", file=sys.stderr)
     return 0
 
-
-def _printable(text):
-    """A message with no control characters but newlines (a name read from a
-    file cannot move the cursor or clear the terminal)."""
-    return "".join(c if c == "\n" or c.isprintable() else f"\\x{ord(c):02x}" for c in text)
 
 
 def _run(args):
@@ -385,7 +381,7 @@ def main(argv=None):
     except SymdynError as exc:
         if debug:
             traceback.print_exc()
-        print(f"symdyn: {_printable(str(exc))}", file=sys.stderr)
+        print(f"symdyn: {printable(str(exc))}", file=sys.stderr)
         return failed
     except KeyboardInterrupt:
         print("symdyn: interrupted", file=sys.stderr)
@@ -403,12 +399,12 @@ def main(argv=None):
         if debug:
             traceback.print_exc()
         where = exc.filename or "a file"
-        print(f"symdyn: {_printable(str(where))}: {exc.strerror or exc}", file=sys.stderr)
+        print(f"symdyn: {printable(str(where))}: {exc.strerror or exc}", file=sys.stderr)
         return failed
     except Exception as exc:             # a bug, not bad input: say so briefly
         if debug:
             traceback.print_exc()
-        print(f"symdyn: internal error ({type(exc).__name__}: {_printable(str(exc))}); please "
+        print(f"symdyn: internal error ({type(exc).__name__}: {printable(str(exc))}); please "
               "report it with the problem file (--debug shows the traceback)", file=sys.stderr)
         return failed
     finally:

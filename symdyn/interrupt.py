@@ -2,8 +2,8 @@
 
 SIGTERM and SIGHUP raise :class:`Terminated` in the main thread (as SIGINT
 raises ``KeyboardInterrupt``), so every ``finally`` runs: TeX's process group
-is killed (:mod:`symdyn.presentation.texrun`), temporary files and scratch folders are
-removed (:mod:`symdyn.presentation.files`), and the command line exits 128 + the signal
+is killed (:mod:`symdyn.presentation.writers.tex`), temporary files and scratch folders are
+removed (:mod:`symdyn.presentation.writers.files`), and the command line exits 128 + the signal
 (130 for SIGINT, 143 for SIGTERM).
 
 Worker processes of ``build --jobs N`` (:func:`worker_init`) do the same

@@ -58,7 +58,7 @@ def test_every_toml_block_of_the_readme_is_a_problem_that_solves(tmp_path):
     import jsonschema
 
     from symdyn.model.problem import load_problem
-    from symdyn.model.schema import problem_schema
+    from symdyn.presentation.writers.problem_schema import problem_schema
     from symdyn.solution.solve import solve
 
     blocks = _blocks("toml")

@@ -1,4 +1,11 @@
-"""Running a course (issue #15): per-student variants of a problem
-(:mod:`symdyn.course.variants`), rosters and assignments
-(:mod:`symdyn.course.roster`), and class grading with the checker
-(:mod:`symdyn.course.grade`, its rubric and report)."""
+"""Stage 6, the course: what a class needs around the answer keys.
+
+Reads problem files, rosters, a class's answers and rubrics; writes variant
+folders, student and key sheets per variant, grades and reports. Per-student
+variants (:mod:`.variants`, their TOML text in :mod:`.tomltext`), rosters and
+assignments (:mod:`.roster`, :mod:`.csvfile`), class grading with the
+checker (:mod:`.grade`, its rubric in :mod:`.rubric` and report in
+:mod:`.report`) and the command line's parsers for them (:mod:`.commands`).
+Export to learning platforms (PrairieLearn, Gradescope, Moodle, QTI) goes in
+a sub-package ``course/export`` of its own.
+"""

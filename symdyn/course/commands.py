@@ -7,7 +7,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..presentation.formats import FORMATS
+from ..presentation.writers.formats import FORMATS
+from ..terminal import printable
 
 __all__ = ["course_parsers", "run_variants", "run_grade"]
 
@@ -54,7 +55,6 @@ def _formats(text, always=()):
 
 def run_variants(args):
     from .variants import make_variants
-    from ..cli import _printable
 
     formats, bad = _formats(args.formats, always=("md",))
     if bad or args.jobs < 1:
@@ -63,17 +63,16 @@ def run_variants(args):
     written = make_variants(args.problem, args.output, count=args.count, seed=args.seed,
                             formats=formats, templates=args.templates, roster=args.roster,
                             jobs=args.jobs, audience=args.audience, warn=lambda m: print(f"symdyn: warning: "
-                                                                 f"{_printable(m)}",
+                                                                 f"{printable(m)}",
                                                                  file=sys.stderr))
     if not args.quiet:
         print(f"symdyn: wrote {args.count} variants ({len(written)} files) to "
-              f"{_printable(str(args.output))}", file=sys.stderr)
+              f"{printable(str(args.output))}", file=sys.stderr)
     return 0
 
 
 def run_grade(args):
     from .grade import grade_class
-    from ..cli import _printable
 
     if args.jobs < 1:
         print("symdyn: error: --jobs must be at least 1", file=sys.stderr)
@@ -83,6 +82,6 @@ def run_grade(args):
     if not args.quiet:
         counts = ", ".join(f"{n} {v}" for v, n in summary["verdicts"].items())
         print(f"symdyn: graded {summary['answers']} answers ({counts}); wrote "
-              f"{_printable(str(args.output))}/grades.csv, students.csv, report.md and "
+              f"{printable(str(args.output))}/grades.csv, students.csv, report.md and "
               "report.json", file=sys.stderr)
     return 0

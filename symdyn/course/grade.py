@@ -27,8 +27,8 @@ from ..errors import ExpressionError, ProblemError, SymdynError
 from ..interrupt import stop_pool, worker_init, worker_task
 from ..model.problem import load_problem, output_names, read_bytes
 from ..parsing.expressions import MAX_LENGTH
-from ..presentation.build import job_count
-from ..presentation.files import check_folder, check_output, write_files
+from ..presentation.problemset.build import job_count
+from ..presentation.writers.files import check_folder, check_output, write_files
 from ..solution.solve import solve
 from .csvfile import read_table
 from .report import grades_csv, report_json, report_md, students_csv

@@ -37,9 +37,9 @@ from ..errors import ProblemError
 from ..interrupt import stop_pool, worker_init, worker_task
 from ..model.problem import problem_from_dict
 from ..model.variants import KEY_FIGURES, Choices, fill_statement, two_figures
-from ..presentation.build import job_count
-from ..presentation.files import check_folder, check_output, write_files
-from ..presentation.render import render_solution
+from ..presentation.problemset.build import job_count
+from ..presentation.writers.files import check_folder, check_output, write_files
+from ..presentation.writers.render import render_solution
 from ..solution.solve import solve
 from .tomltext import literal, number_literal, variant_text
 

@@ -6,4 +6,7 @@ normal tree (:mod:`.graph`), the elemental, continuity and compatibility
 equations (:mod:`.equations`), the operator system and one input-output
 ODE per output (:mod:`.ode`), the state equations (:mod:`.statespace`) and
 the equivalent elements a sheet mentions (:mod:`.equivalents`).
+The elimination's routes (:mod:`.routes`) are the graph route's; the
+energy (Lagrange) route and impedances by inspection go beside them here, as
+modules of their own, each ending in the same I/O ODE.
 """

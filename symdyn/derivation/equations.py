@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import sympy
 
-from .._lazy import lazy
+from ..lazyimport import lazy
 from ..model.domains import Role, is_ground
 from ..model.elements import Passive, TwoPort, t
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .._lazy import lazy
+from ..lazyimport import lazy
 from ..model.domains import GROUND_NAMES, Role, ground_node, is_ground
 from ..model.elements import Passive, PortLaw, Source, TwoPort
 from ..errors import IllPosedError, TopologyError

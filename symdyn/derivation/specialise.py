@@ -12,7 +12,7 @@ import itertools
 import sympy
 from sympy.polys.domains import ZZ
 
-from .._lazy import lazy
+from ..lazyimport import lazy
 from .operators import coefficients
 
 np = lazy("numpy")

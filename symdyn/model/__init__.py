@@ -11,8 +11,8 @@ requested outputs.
   input shape goes in :class:`~symdyn.model.elements.Input`.
 * :mod:`.twoports`: the named two-ports (lever, gear pair, ...) as
   transformers or gyrators. A new two-port goes here.
-* :mod:`.parser`: the safe expression parser (no Python is ever evaluated).
-* :mod:`.problem`: reading and validating a problem file.
+* :mod:`.problem`: reading and validating a problem file; :mod:`.builder`,
+  problems built in Python code, validated the same way.
 * :mod:`.units`: values with units (``"5 kg"``), through a whitelist, to exact SI.
 * :mod:`.dimensions`: dimensions (exponents of kg, m, s, A, K) of variables,
   element kinds and two-ports, and of expressions term by term; printed in SI.

@@ -33,7 +33,6 @@ from ..errors import ExpressionError, ProblemError, ProblemErrors
 from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
 from .figure import read_figure
 from .locator import Locator
-from .builder import ProblemBuilder
 from .sheetkeys import read_number, read_sheet
 from .units import UnitReading, is_quantity
 from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, out_of_range, tree_size
@@ -41,7 +40,7 @@ from .variants import read_variants
 from .usage import output_hint, typed_decimals, unused_parameters
 from .elements_reader import (IDENT, INPUT_SHAPES, RESERVED_NAMES, ElementReading, nearest, reserved_name)
 
-__all__ = ["Problem", "load_problem", "read_toml", "read_bytes", "problem_from_dict", "ProblemBuilder",
+__all__ = ["Problem", "load_problem", "read_toml", "read_bytes", "problem_from_dict",
            "INPUT_SHAPES", "MAX_FILE_SIZE", "MAX_ELEMENTS", "MAX_FAULTS", "MIN_MAGNITUDE",
            "MAX_MAGNITUDE", "RESERVED_NAMES"]
 

@@ -7,5 +7,8 @@ response (:mod:`.response`), its key figures (:mod:`.keyfigures`), the
 checks it passed (:mod:`.verify`), its working step by step for the sheet
 (:mod:`.steps`, records in :mod:`.steprecords`) and, with
 ``method="dsolve"``, sympy's dsolve as a second route (:mod:`.dsolve_route`).
-Nothing here formats text.
+The frequency response (G(jω), Bode asymptotes, resonance, bandwidth)
+goes beside the key figures. Nonlinear problems have a stage of their own,
+``symdyn/nonlinear`` (laws, operating points, linearization, simulation),
+whose linear model comes back here. Nothing here formats text.
 """

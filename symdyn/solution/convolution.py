@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import sympy
 
-from .._lazy import lazy
+from ..lazyimport import lazy
 from ..model.elements import t
 from .exppoly import NoClosedForm, exp_poly_terms, is_exp_poly
 from .numresponse import TAU, NumericResponse, function_derivatives, integral_expr

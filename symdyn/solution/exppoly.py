@@ -13,7 +13,7 @@ import math
 import mpmath
 import sympy
 
-from .._lazy import lazy
+from ..lazyimport import lazy
 from ..model.elements import t
 from ..errors import SolveError
 

@@ -17,7 +17,7 @@ from dataclasses import replace
 import sympy
 
 from ..model.elements import t
-from .._lazy import lazy
+from ..lazyimport import lazy
 from ..errors import SolveError
 from .records import KeyFigures, Oscillation
 from .response import derivative_values, numeric_exp_terms

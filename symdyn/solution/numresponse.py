@@ -18,7 +18,7 @@ import math
 import mpmath
 import sympy
 
-from .._lazy import lazy
+from ..lazyimport import lazy
 from ..model.elements import t
 from ..errors import SolveError
 from .exppoly import (_mp, at_zero_plus, exp_poly_derivatives, exp_poly_sample,

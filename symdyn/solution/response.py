@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import mpmath
 import sympy
 
-from .._lazy import lazy
+from ..lazyimport import lazy
 from ..errors import SolveError
 from ..model.elements import t
 from .convolution import Convolution, convolve, split_forcing

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import mpmath
 import sympy
 
-from .._lazy import lazy
+from ..lazyimport import lazy
 from ..errors import SolveError
 from ..model.elements import t
 from .exppoly import _mp, _NotFast

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import sympy
 
 from .timebound import time_bound
-from .._lazy import lazy
+from ..lazyimport import lazy
 from ..derivation.analysis import analyze
 from ..derivation.operators import s_degree
 from ..errors import SolveError, UnknownOutputError

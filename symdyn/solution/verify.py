@@ -23,7 +23,7 @@ from fractions import Fraction
 import sympy
 from sympy.core.function import AppliedUndef
 
-from .._lazy import lazy
+from ..lazyimport import lazy
 from ..errors import SolveError, VerificationError
 from ..model.domains import Role
 from ..model.elements import t

@@ -1,0 +1,139 @@
+"""Running ``symdyn build``'s tasks: in turn here (one job), or in worker
+processes, the most urgent first.
+
+A build's tasks: each problem solved and rendered (no TeX), then TeX runs:
+every problem's sheet, the key's body once every problem is rendered
+(:mod:`symdyn.presentation.problemset.key_pdf`), and the key's front pass here once
+the body is there. With workers, a free worker takes the next problem to
+solve; with none left, the key's body as soon as it can be made, else a
+rendered problem's sheet (so the workers that finish solving first are not
+idle while the last problems are solved). The body, the longest run, goes
+to the first free worker; while the front pass runs here, the workers
+compile the sheets left. An error or a signal stops the workers at once and
+kills their TeX (:func:`~symdyn.interrupt.stop_pool`); nothing is written
+before every task has succeeded (the caller writes).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from pathlib import Path
+
+from ...interrupt import stop_pool, worker_init, worker_task
+from .key_pdf import assemble, body_tex, compile_job, key_tex
+
+__all__ = ["run_tasks"]
+
+
+def run_tasks(jobs, work, solve, templates, parts_of, progress=None):
+    """Solve ``work`` with ``solve`` (each returns a problem's result; a
+    sheet to compile is its ``"pdf"``: ``(path, LaTeX)``), compile the
+    sheets (each PDF joins the result's ``"files"``, its page count its
+    ``"pages"``) and, when ``parts_of(results)`` gives the key's parts (else
+    None: no key PDF to make), the key's PDF. ``progress(done, total,
+    stem)`` as each problem is solved, in order. Returns ``(results, key)``
+    with ``key`` ``(the key's one-file LaTeX, its PDF)`` or None."""
+    if jobs <= 1:
+        return _in_turn(work, solve, templates, parts_of, progress)
+    pool = ProcessPoolExecutor(max_workers=jobs, initializer=worker_init)
+    try:
+        out = _Pooled(pool, jobs, work, solve, templates, parts_of, progress).run()
+    except BaseException:
+        stop_pool(pool)
+        raise
+    pool.shutdown()
+    return out
+
+
+def _sheet(r, compiled):
+    pdf, r["pages"] = compiled
+    r["files"][Path(r["pdf"][0])] = pdf
+
+
+def _key(templates, parts, body):
+    body_pdf, pages = body
+    whole = key_tex(templates, parts, pages)
+    return whole, assemble(templates, parts, pages, body_pdf, whole)
+
+
+def _body_job(templates, parts):
+    return ("body", body_tex(templates, parts), len(parts["bodies"]))
+
+
+def _in_turn(work, solve, templates, parts_of, progress):
+    results = []
+    for w in work:
+        results.append(solve(w))
+        if progress is not None:
+            progress(len(results), len(work), results[-1]["stem"])
+    parts = parts_of(results)
+    key = None if parts is None else _key(templates, parts,
+                                          compile_job(_body_job(templates, parts)))
+    for r in results:
+        if r.get("pdf"):
+            _sheet(r, compile_job(("sheet", r["pdf"][1], 0)))
+    return results, key
+
+
+class _Pooled:
+    """One build's tasks over a process pool, at most ``jobs`` at a time
+    (so that the most urgent task is the next one a worker takes)."""
+
+    def __init__(self, pool, jobs, work, solve, templates, parts_of, progress):
+        self.pool, self.jobs, self.solve = pool, jobs, solve
+        self.templates, self.parts_of, self.progress = templates, parts_of, progress
+        self.work = work
+        self.todo = deque(enumerate(work))      # problems to solve
+        self.sheets = deque()                   # rendered problems whose sheet waits
+        self.results = [None] * len(work)
+        self.pending = {}                       # future -> (kind, index)
+        self.told = 0
+        self.parts = self.key = None
+
+    def submit(self, func, arg, tag):
+        self.pending[self.pool.submit(worker_task, func, arg)] = tag
+
+    def submit_sheet(self):
+        i = self.sheets.popleft()
+        self.submit(compile_job, ("sheet", self.results[i]["pdf"][1], 0), ("sheet", i))
+
+    def all_solved(self):
+        self.parts = self.parts_of(self.results)
+        if self.parts is not None:          # ahead of every sheet not yet handed out
+            self.submit(compile_job, _body_job(self.templates, self.parts), ("body", None))
+
+    def run(self):
+        if not self.work:
+            self.all_solved()
+        while True:
+            while len(self.pending) < self.jobs and (self.todo or self.sheets):
+                if self.todo:
+                    i, w = self.todo.popleft()
+                    self.submit(self.solve, w, ("solve", i))
+                else:
+                    self.submit_sheet()
+            if not self.pending:
+                return self.results, self.key
+            done, _ = wait(self.pending, return_when=FIRST_COMPLETED)
+            for f in done:
+                kind, i = self.pending.pop(f)
+                self.finished(kind, i, f.result())
+
+    def finished(self, kind, i, result):
+        if kind == "solve":
+            self.results[i] = result
+            while self.told < len(self.work) and self.results[self.told] is not None:
+                self.told += 1
+                if self.progress is not None:
+                    self.progress(self.told, len(self.work), self.results[self.told - 1]["stem"])
+            if result.get("pdf"):
+                self.sheets.append(i)
+            if self.told == len(self.work) and not self.todo:
+                self.all_solved()
+        elif kind == "body":
+            while self.sheets:              # nothing else waits: all to the workers,
+                self.submit_sheet()
+            self.key = _key(self.templates, self.parts, result)     # and the front here
+        else:
+            _sheet(self.results[i], result)

@@ -1,0 +1,105 @@
+"""The combined document's LaTeX and its PDF, built in two TeX documents.
+
+The ``.tex`` written is the whole key in one file (``key.tex.j2``, part
+"whole"): it compiles alone. Its PDF is made of two documents instead, so
+that ``build --jobs N`` spreads the TeX runs over its workers:
+
+* the *body* (part "body"): the key's preamble and every problem's part,
+  each on pages of its own numbered from 1, set page for page as in the
+  whole key; it needs nothing but the problems' LaTeX, so a worker compiles
+  it beside the sheets. Its log's ``symdyn-problem-page`` lines give each
+  problem's first page;
+* the *front* (part "front"): the title, the contents list typeset from
+  those pages, the summary (pages i, ii, ...), then the body's pages
+  included with pdfpages (``\\includepdf[link, linkname=body]``: the body's
+  page P is the named destination ``body.P``, where the contents links and
+  the PDF outline point), numbered 1, 2, ... as printed on them. One
+  pdflatex pass in the main process, once the body is there.
+
+The key's PDF is stamped with the digest of the whole key's LaTeX
+(:func:`~symdyn.presentation.writers.render.tex_digest`), the ``.tex`` beside it.
+"""
+
+from __future__ import annotations
+
+import re
+
+from ...errors import RenderError
+from ..writers.render import compile_pdf, render_template, tex_digest
+from ..writers.tex import run_latex
+
+__all__ = ["key_parts", "key_tex", "body_tex", "front_tex", "problem_pages", "compile_job",
+           "assemble", "BODY_FILE"]
+
+#: The body's file name in the front's scratch folder.
+BODY_FILE = "body.pdf"
+
+
+def key_parts(results, title, student=False):
+    """The combined document's parts: its title, each problem's title and
+    heading, LaTeX body and (for a key, not for students) summary rows."""
+    return {"title": title,
+            "problems": [{"title": r["title"], "heading": r["heading"]} for r in results],
+            "bodies": [r["tex"] for r in results],
+            "summaries": [] if student else [r["summary_tex"] for r in results]}
+
+
+def key_tex(templates, parts, pages):
+    """The whole key in one LaTeX file (the ``.tex`` written): with
+    ``pages`` (each problem's first page) its contents list typeset, one
+    pdflatex pass; without, ``\\tableofcontents`` (two passes)."""
+    return render_template(templates, "key.tex.j2", part="whole", pages=pages, **parts)
+
+
+def body_tex(templates, parts):
+    """The body document: every problem's part, pages numbered from 1."""
+    return render_template(templates, "key.tex.j2", part="body", pages=None, **parts)
+
+
+def front_tex(templates, parts, pages):
+    """The front document: title, contents, summary, then the body's pages."""
+    return render_template(templates, "key.tex.j2", part="front", pages=pages,
+                           body_pdf=BODY_FILE, **dict(parts, bodies=[]))
+
+
+def problem_pages(log, count):
+    """Each problem's first page, from the body's log (its
+    ``symdyn-problem-page:I:P`` lines), in order; ``count`` problems.
+
+    >>> problem_pages("symdyn-problem-page:2:4\\nsymdyn-problem-page:1:1", 2)
+    [1, 4]
+    """
+    found = dict((int(i), int(p)) for i, p in re.findall(r"symdyn-problem-page:(\d+):(\d+)", log))
+    if sorted(found) != list(range(1, count + 1)):
+        raise RenderError("LaTeX failed: the key's body did not report every problem's "
+                          "first page")
+    return [found[i] for i in range(1, count + 1)]
+
+
+def page_count(log):
+    """The pages of a PDF, from pdflatex's log ("Output written on ... (N pages")."""
+    m = re.search(r"Output written on .*?\((\d+) pages?", log, flags=re.S)
+    return int(m.group(1)) if m else None
+
+
+def compile_job(job):
+    """One TeX run of a build (a worker's task; plain data in and out):
+    ``("sheet", tex, count)`` -> ``(pdf, its pages)`` (``tex`` compiled
+    as :func:`~symdyn.presentation.writers.render.compile_pdf` does); ``("body",
+    tex, count)`` -> ``(pdf, the first page of each of its count problems)``."""
+    kind, tex, count = job
+    if kind == "sheet":
+        pdf, log = compile_pdf(tex, with_log=True)
+        return pdf, page_count(log)
+    pdf, log = run_latex(tex)
+    return pdf, problem_pages(log, count)
+
+
+def assemble(templates, parts, pages, body_pdf, whole):
+    """The key's PDF: the front document over ``body_pdf`` (one pass),
+    stamped with the digest of ``whole`` (the key's one-file LaTeX)."""
+    tex = front_tex(templates, parts, pages)
+    stamp = f"\\pdfinfo{{/Keywords (symdyn-tex-sha256:{tex_digest(whole)})}}\n"
+    tex = tex.replace("\\begin{document}", stamp + "\\begin{document}", 1)
+    pdf, _ = run_latex(tex, files={BODY_FILE: body_pdf})
+    return pdf

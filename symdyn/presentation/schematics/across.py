@@ -1,0 +1,261 @@
+"""The parts of a subsystem's row drawn across it: floors, ceilings, spans, arrows.
+
+A mixin of :class:`symdyn.presentation.schematics.drawing._Layout`: the elements to a
+floor (a circuit's shunts to its ground wire, with the junction dots) or a
+ceiling, the elements carried over the bodies between their two, the arrows
+of force, torque and heat sources, the arrow over a body (its velocity source
+or the displacement asked for).
+"""
+
+from __future__ import annotations
+
+from ...lazyimport import lazy
+from ...errors import DrawError
+from ...model.domains import Role
+from .parts import HALF, TOP, is_ground_name, label_name
+
+elm = lazy("schemdraw.elements")
+sym = lazy("symdyn.presentation.schematics.symbols")
+
+__all__ = ["AcrossLayout"]
+
+
+class AcrossLayout:
+    """Draws what runs across a row (a mixin of the layout)."""
+
+    def ceiling_slots(self, b, zone):
+        """``([(element, offset along the body)], width)`` of the elements to a
+        ceiling over a body (right of the arrow over it, if any)."""
+        slots, cur = [], zone + 0.15
+        for e in b.ceiling:
+            cur += self.half(e)
+            slots.append((e, cur))
+            cur += self.half(e) + self.ext(self.label(e))[0] + 0.25
+        return slots, (cur if slots else 0.0)
+
+    def draw_ceiling(self, dom, bodies, w, w_ceil):
+        """The elements drawn to a ceiling (``[figure] above``) and the ceiling."""
+        used = [b for b in bodies if b.cslots]
+        if not used:
+            return
+        for b in used:
+            for e, du in b.cslots:
+                uu = b.u0 + du
+                self.vertical(dom, e, b, uu, w + b.h, w_ceil)
+                self.text(uu + self.half(e) + 0.05, (w + b.h + w_ceil) / 2, self.label(e),
+                          side="u")
+        u0 = min(b.u0 for b in used) - 0.2
+        u1 = max(b.u1 for b in used) + 0.2
+        self.ground_line((u0, w_ceil), (u1, w_ceil), (0, 1))
+
+    def draw_floor(self, dom, bodies, w, w_floor, entry, exit_):
+        elec = dom == "electrical"
+        if w_floor is None:
+            return
+        used = [b for b in bodies if b.floor]
+        if not used and not elec:
+            return
+        for b in bodies:
+            top = w if elec else w - b.h
+            for e, du in b.slots:
+                uu = b.u0 + du
+                self.vertical(dom, e, b, uu, top, w_floor)
+                self.text(uu + self.half(e) + 0.05, (top + w_floor) / 2, self.label(e), side="u")
+            if elec:
+                self.dots(b, w)
+        if elec:
+            u0 = bodies[0].u0
+            u1 = bodies[-1].u1
+            self.wire((u0, w_floor), (u1, w_floor))
+            last = exit_ is not None
+            for b in bodies:
+                for _, du in b.slots:
+                    if u0 + 1e-6 < b.u0 + du < u1 - 1e-6 or (last and b.u0 + du > u0 + 1e-6):
+                        self.add("wire", None, elm.Dot(radius=0.08).at(
+                            self.pt(b.u0 + du, w_floor)).color(self.color))
+            self.grounds.append((self.pt(u0, w_floor), self.pt(u1, w_floor)))
+            g = elm.Ground().at(self.pt(u0, w_floor)).color(self.color)
+            if self.direction != "right":
+                g = g.theta(0)
+            self.add("ground", None, g)
+        else:
+            u0 = min(b.u0 for b in used) - 0.2
+            u1 = max(b.u1 for b in used) + 0.2
+            self.ground_line((u0, w_floor), (u1, w_floor), (0, -1))
+
+    def dots(self, b, w):
+        """The dots of a circuit node: where three wires or more meet."""
+        eps = 1e-6
+        shunts = [b.u0 + du for _, du in b.slots]
+        points = list(shunts)
+        for uu, k in ((b.u0, 0), (b.u1, 1)):
+            if b.lanes[k] and not any(abs(uu - q) < eps for q in points):
+                points.append(uu)
+        for uu in points:
+            at0, at1 = abs(uu - b.u0) < eps, abs(uu - b.u1) < eps
+            deg = (1 if not at0 or b.lanes[0] else 0) + (1 if not at1 or b.lanes[1] else 0)
+            deg += any(abs(uu - q) < eps for q in shunts)
+            deg += (at0 and b.lanes[0] >= 2) or (at1 and b.lanes[1] >= 2)
+            if deg >= 3:
+                self.add("wire", None, elm.Dot(radius=0.08).at(self.pt(uu, w)).color(self.color))
+
+    def half(self, el):
+        """Half the width of a symbol drawn across the row."""
+        if el.kind in ("voltage_source", "current_source"):
+            return 0.55
+        if el.kind in ("flow_source", "pressure_source", "inductor"):
+            return 0.45
+        return HALF
+
+    def floor_slots(self, b, elec):
+        """``([(element, offset along the body)], width)`` of a body's shunts or
+        elements to the floor (a circuit's sources first)."""
+        items = list(b.floor)
+        if elec:
+            items.sort(key=lambda e: 0 if e.role.is_source else 1)
+        slots, cur = [], 0.0 if elec else 0.15
+        for k, e in enumerate(items):
+            h = self.half(e)
+            if not (elec and k == 0):
+                cur += h
+            slots.append((e, cur))
+            cur += h + self.ext(self.label(e))[0] + 0.25
+        if elec:
+            return slots, (slots[-1][1] if slots else 0.0)
+        return slots, cur
+
+    def vertical(self, dom, el, b, uu, top, w_floor):
+        """An element from its body down to the floor (or the circuit's ground wire)."""
+        node = b.node
+        a, z = (uu, top), (uu, w_floor)
+        if dom == "electrical":
+            if el.nodes[0] == node:
+                return self.electrical(el, a, z, node, "g")
+            return self.electrical(el, z, a, "g", node)
+        cls = self.symbol(el)
+        kw = {"pressure": el.role == Role.ACROSS_SOURCE} if cls is sym.Pump else {}
+        if el.role.is_source and is_ground_name(el.nodes[0]):
+            return self.two_term(cls, el, z, a, "g", node, **kw)
+        return self.two_term(cls, el, a, z, node, "g", **kw)
+
+    def draw_spans(self, dom, bodies, spans, w, ceil):
+        if not spans:
+            return
+        if ceil:
+            raise DrawError("cannot draw elements over the bodies and to a ceiling together; "
+                            "remove [figure] above", key="figure.above")
+        level = w + max(b.h for b in bodies) + TOP + 0.3
+        used_right = {}
+        for i, j, el in sorted(spans, key=lambda s: s[1] - s[0]):
+            bi, bj = bodies[i], bodies[j]
+            top = max(b.h for b in bodies[i:j + 1])
+            level = max(level, w + top + TOP + 0.3)
+            ka = used_right.get(i, 0)
+            kb = used_right.get(("l", j), 0)
+            used_right[i] = ka + 1
+            used_right[("l", j)] = kb + 1
+            ua = bi.u1 - 0.15 - 0.3 * ka
+            ub = bj.u0 + 0.15 + 0.3 * kb
+            bj.spans_in = kb + 1
+            wi = w + (0 if dom == "electrical" else bi.h)
+            wj = w + (0 if dom == "electrical" else bj.h)
+            na, nb = bi.node, bj.node
+            self.wire((ua, wi), (ua, level))
+            self.wire((ub, level), (ub, wj))
+            if dom == "electrical":
+                self.electrical(el, (ua, level), (ub, level), na, nb)
+            else:
+                self.two_term(self.symbol(el), el, (ua, level), (ub, level), na, nb)
+            self.ends[el.name] = [(na, self.pt(ua, wi)), (nb, self.pt(ub, wj))]
+            self.text((ua + ub) / 2, level + HALF, self.label(el))
+            _, ew = self.ext(self.label(el))
+            level += 2 * HALF + ew + 0.2
+
+    def draw_arrows(self, dom, bodies, arrow_lanes, w, entry, exit_):
+        gap_arrows = self.gap_arrows
+        for k, b in enumerate(bodies):
+            sides = list(arrow_lanes.get(k, ()))
+            for el, side in zip(b.arrows, sides):
+                into = is_ground_name(el.nodes[0])     # delivered into the body (+ direction)
+                text = self.label(el)
+                ln = self.arrow_len(el)
+                lift = 0.2
+                if dom == "rotational":         # under the curved arrow, clear of the disk's name
+                    lift = -0.55 - self.ext(text)[1]
+                if side == "left":
+                    wl = w
+                    tail, head = (b.u0 - ln, wl), (b.u0, wl)
+                    if not into:
+                        tail, head = head, tail
+                    self.text(b.u0 - ln / 2, wl + lift, text)
+                    pa = (b.u0, wl)
+                elif side == "right":
+                    wl = w
+                    tail, head = (b.u1, wl), (b.u1 + ln, wl)
+                    if dom == "thermal":
+                        tail, head = head, tail
+                    if not into:
+                        tail, head = head, tail
+                    self.text(b.u1 + ln / 2, wl + lift, text)
+                    pa = (b.u1, wl)
+                else:
+                    gk, wl = gap_arrows[el.name]
+                    if gk == k + 1:
+                        tail, head = (b.u1, wl), (b.u1 + ln, wl)
+                        pa = (b.u1, wl)
+                        if dom == "thermal":
+                            tail, head = head, tail
+                    else:
+                        tail, head = (b.u0 - ln, wl), (b.u0, wl)
+                        pa = (b.u0, wl)
+                        if dom == "thermal":
+                            tail, head = head, tail
+                    if not into:
+                        tail, head = head, tail
+                    mid = (tail[0] + head[0]) / 2
+                    self.text(mid, wl + lift, text)
+                if dom == "rotational":        # a shaft stub, the torque around it
+                    self.add("element", el.name, sym.Rod(self.pt(*tail), self.pt(*head),
+                                                         color=self.color))
+                    e = sym.TorqueArrow(self.pt((tail[0] + head[0]) / 2, wl),
+                                        clockwise=not into, color=self.color)
+                    self.add("element", el.name, e)
+                else:
+                    e = sym.Arrow(self.pt(*tail), self.pt(*head), color=self.color)
+                    self.add("element", el.name, e)
+                self.ends[el.name] = [(b.node, self.pt(*pa))]
+            if b.base is not None or b.outputs:
+                self.top_arrow(dom, b, w)
+
+    def top_text(self, b):
+        if b.base is not None:
+            return self.label(b.base)
+        return ", ".join(label_name(o) for o in b.outputs)
+
+    def top_arrow(self, dom, b, w):
+        """The arrow over a body: its velocity source, or the displacement asked for."""
+        top = w + b.h
+        uc = b.u0 + 0.3 + 0.3 * b.spans_in
+        if b.base is not None:
+            into = is_ground_name(b.base.nodes[0])
+            text = self.label(b.base)
+            self.ends[b.base.name] = [(b.node, self.pt((b.u0 + b.u1) / 2, w - b.h))]
+            if dom == "rotational":
+                e = sym.TorqueArrow(self.pt((b.u0 + b.u1) / 2, top + 0.35), height=0.5,
+                                    width=0.6, clockwise=not into, color=self.color)
+                self.add("element", b.base.name, e)
+                self.text((b.u0 + b.u1) / 2, top + 0.65, text)
+                return
+            if dom == "thermal":             # a reservoir at the source's temperature
+                self.text((b.u0 + b.u1) / 2, top + 0.15, text)
+                return
+        else:
+            into = True
+            text = ", ".join(label_name(o) for o in b.outputs)
+        tail, head = (uc, top + 0.35), (uc + 0.9, top + 0.35)
+        if not into:
+            tail, head = (uc + 0.9, top + 0.35), (uc, top + 0.35)
+        e = sym.Arrow(self.pt(*tail), self.pt(*head), color=self.color,
+                      tick=(self.pt(uc, top), self.pt(uc, top + 0.5)))
+        self.add("element" if b.base is not None else "arrow", b.base.name if b.base else None, e)
+        self.text(uc + 0.45, top + 0.55, text)
