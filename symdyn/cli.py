@@ -198,12 +198,15 @@ def _solve(args):
         check_output(args.output, inputs=[args.problem])   # before any work
     problem = load_problem(args.problem)
     _warn(problem)
-    sol = solve(problem, method=args.method)
-    for res in sol.outputs.values():
-        if res.dsolve is not None and res.dsolve.status != "agreed":
-            _note(res.dsolve.message)
-    files = render_solution(sol, fmt, output=args.output, templates=args.templates,
-                            audience=args.audience, checks=args.checks)
+    if problem.nonlinear:
+        files = _solve_nonlinear(args, problem, fmt)
+    else:
+        sol = solve(problem, method=args.method)
+        for res in sol.outputs.values():
+            if res.dsolve is not None and res.dsolve.status != "agreed":
+                _note(res.dsolve.message)
+        files = render_solution(sol, fmt, output=args.output, templates=args.templates,
+                                audience=args.audience, checks=args.checks)
     if args.output is None:
         sys.stdout.write(files[None])
         sys.stdout.flush()
@@ -216,6 +219,24 @@ def _solve(args):
               + (f" and its figures {', '.join(printable(f) for f in figures)}" if figures else ""),
               file=sys.stderr)
     return 0
+
+
+def _solve_nonlinear(args, problem, fmt):
+    """A nonlinear problem's files (the nonlinear stage, then its writer)."""
+    from .errors import ProblemError
+    from .nonlinear.solve import solve_nonlinear
+    from .presentation.writers.nonlinear import render_nonlinear
+
+    if args.audience != "key":
+        raise ProblemError("the student's sheet of a nonlinear problem is not written yet "
+                           "(solve it as a key)", file=problem.file)
+    if args.method != "textbook":
+        _note("a nonlinear problem is solved by its own route (--method applies to the "
+              "linearized model's textbook solution only)")
+    sol = solve_nonlinear(problem)
+    if sol.simulation.stopped:
+        _note(sol.simulation.stopped)
+    return render_nonlinear(sol, fmt, output=args.output, templates=args.templates)
 
 
 def _warn(problem):

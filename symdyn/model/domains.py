@@ -19,7 +19,7 @@ from enum import StrEnum
 import sympy
 
 __all__ = ["Domain", "Kind", "Role", "Law", "DOMAINS", "KINDS", "GROUND_NAMES", "ground_node", "is_ground",
-           "VARIABLE_WORDS"]
+           "VARIABLE_WORDS", "FRICTION_KINDS", "LAW_LETTERS"]
 
 #: The names that mean "the ground node of this domain".
 GROUND_NAMES = ("g", "0", "ground")
@@ -156,6 +156,9 @@ _TABLE = [
     ("thermal_resistor", "thermal", "D", "v=p f", "thermal resistor"),
     ("heat_source", "thermal", "through_source", None, "heat source"),
     ("temperature_source", "thermal", "across_source", None, "temperature source"),
+    # Coulomb friction between two nodes: a D-type whose law is not a parameter times v
+    ("dry_friction", "translational", "D", None, "dry friction"),
+    ("rotational_dry_friction", "rotational", "D", None, "rotational dry friction"),
 ]
 
 #: The laws by the short names the table uses.
@@ -169,6 +172,19 @@ _LAWS = {
 
 KINDS = {name: Kind(name, DOMAINS[dom], Role(role), _LAWS.get(form), word)
          for name, dom, role, form, word in _TABLE}
+
+#: The kinds of Coulomb friction (``kinetic`` and ``static`` instead of a value).
+FRICTION_KINDS = ("dry_friction", "rotational_dry_friction")
+
+#: The variable a ``law`` is written in: a D-type's across drop (the domain's
+#: across letter), a T-type's integral of it (deflection, angle, flux linkage,
+#: pressure momentum).
+LAW_LETTERS = {
+    ("translational", "D"): "v", ("rotational", "D"): "Omega", ("electrical", "D"): "v",
+    ("fluid", "D"): "P", ("thermal", "D"): "T",
+    ("translational", "T"): "x", ("rotational", "T"): "theta", ("electrical", "T"): "lambda",
+    ("fluid", "T"): "Gamma",
+}
 
 #: The through, across and displacement variables of each domain in words
 #: (a student's sheet says what to find: "the velocity of the mass M").

@@ -126,6 +126,25 @@ class Passive(_OnePort, Element):
 
     info: Kind = field(default=None, repr=False)
     value: sympy.Expr = None
+    #: a nonlinear ``law``: the through variable as an expression in ``law_symbol``
+    #: (a D-type's across drop, a T-type's displacement); None for a linear element
+    law: sympy.Expr | None = None
+    law_symbol: sympy.Symbol | None = None
+    #: Coulomb friction (dry_friction kinds): the kinetic force F_k and the static limit F_s
+    kinetic: sympy.Expr | None = None
+    static: sympy.Expr | None = None
+
+    @property
+    def nonlinear(self):
+        """True for an element whose law is not a parameter times its variable."""
+        return self.law is not None or self.kinetic is not None
+
+    def law_value(self, x):
+        """The through variable at ``x`` (the law's own variable): the law, or the
+        linear law's ``p x`` (mechanical) or ``x / p`` (the others)."""
+        if self.law is not None:
+            return self.law.xreplace({self.law_symbol: x})
+        return self.value * x if self.info.law.parameter_on == "across" else x / self.value
 
     def operator_coefficients(self, s):
         """``(alpha, beta)`` with the elemental equation ``alpha f = beta v``.

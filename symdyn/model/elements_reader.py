@@ -13,11 +13,11 @@ from dataclasses import replace
 
 import sympy
 
-from .domains import DOMAINS, GROUND_NAMES, KINDS, Role, is_ground
+from .domains import DOMAINS, FRICTION_KINDS, GROUND_NAMES, KINDS, LAW_LETTERS, Role, is_ground
 from .elements import Input, Passive, Source, TwoPort
-from ..errors import ProblemError
+from ..errors import ExpressionError, ProblemError
 from ..parsing.bounds import input_cost
-from ..parsing.expressions import TIME
+from ..parsing.expressions import TIME, parse_expression
 from .numbers import constants, out_of_range
 from .twoports import FLAG_KEYS, TWO_PORTS, two_port_law
 
@@ -29,12 +29,17 @@ __all__ = ["ElementReading", "INPUT_SHAPES", "COMMON_KEYS", "SOURCE_KEYS", "IDEN
 INPUT_SHAPES = ("step", "impulse", "ramp", "sin", "cos", "exp", "constant", "expression")
 
 COMMON_KEYS = ("kind", "name", "nodes", "value", "description")
+#: The keys of a T- or D-type: its value, or a ``law``.
+LAW_KEYS = COMMON_KEYS + ("law",)
+#: The keys of Coulomb friction (its forces instead of a value).
+FRICTION_KEYS = ("kind", "name", "nodes", "kinetic", "static", "description")
 
 SOURCE_KEYS = ("kind", "name", "nodes", "input", "amplitude", "frequency", "rate",
                "expression", "description")
 
 #: Every key an element table may hold (a kind has its own subset).
 ELEMENT_KEYS = frozenset(COMMON_KEYS) | frozenset(SOURCE_KEYS) | frozenset(FLAG_KEYS) | {
+    "law", "kinetic", "static",
     "ratio", "modulus", "n1", "n2", "l1", "l2", "r", "radius", "area", "Km"}
 
 IDENT = re.compile(r"[A-Za-z][A-Za-z0-9_]*")      # fullmatch: no "M\n"
@@ -169,7 +174,16 @@ class ElementReading:
 
     def _passive(self, i, name, kind, nodes, e):
         info = KINDS[kind]
-        self._unknown_keys(i, name, e, COMMON_KEYS)
+        if kind in FRICTION_KINDS:
+            return self._friction(i, name, kind, nodes, e)
+        self._unknown_keys(i, name, e, LAW_KEYS if (info.domain.name, info.role) in LAW_LETTERS
+                           else COMMON_KEYS)
+        if "law" in e:
+            if "value" in e:
+                self.fail("give a value or a law, not both", element=name, key="law",
+                          line=self.loc.element(i, "law"))
+                return None
+            return self._law(i, name, kind, nodes, e)
         if len(nodes) == 1:
             if info.role != Role.A:
                 self.fail(f"a {kind} needs two nodes (only masses, inertias and capacitors "
@@ -185,6 +199,78 @@ class ElementReading:
                        line=self.loc.element(i, "value")) is None:
             return None
         return Passive(name, kind, nodes, info, value)
+
+    def _friction(self, i, name, kind, nodes, e):
+        """Coulomb friction: ``kinetic`` F_k (required) and ``static`` F_s >= F_k."""
+        info = KINDS[kind]
+        self._unknown_keys(i, name, e, FRICTION_KEYS)
+        if "kinetic" not in e:
+            self.fail("dry friction needs its kinetic force", element=name, key="kinetic",
+                      line=self.loc.element(i), hint='give kinetic = 2 (or "mu*N")')
+            return None
+        forces = {}
+        for key in ("kinetic", "static"):
+            if key not in e:
+                continue
+            where = dict(element=name, key=key, line=self.loc.element(i, key))
+            value = self.expr(e[key], **where)
+            if value is None or self.number(value, f"{key} friction", positive=True,
+                                            **where) is None:
+                return None
+            forces[key] = value
+        kinetic = forces["kinetic"]
+        static = forces.get("static", kinetic)
+        gap = (static - kinetic).xreplace(self._subs)
+        if gap.is_number and gap < 0:
+            self.fail(f"the static friction {static} is less than the kinetic {kinetic} "
+                      "(a body breaks free at F_s >= F_k)", element=name, key="static",
+                      line=self.loc.element(i, "static"))
+            return None
+        return Passive(name, kind, nodes, info, None, kinetic=kinetic, static=static)
+
+    def _law(self, i, name, kind, nodes, e):
+        """A nonlinear law: the through variable as an expression in the element's
+        own variable (:data:`~symdyn.model.domains.LAW_LETTERS`) and the parameters.
+        A law that is a parameter times its variable is the linear element."""
+        info = KINDS[kind]
+        letter = LAW_LETTERS[(info.domain.name, info.role)]
+        where = dict(element=name, key="law", line=self.loc.element(i, "law"))
+        raw = e["law"]
+        if not isinstance(raw, (str, int, float)) or isinstance(raw, bool):
+            self.fail("the law must be an expression (a string)", **where)
+            return None
+        if letter in self.symbols:
+            self.fail(f"the law's variable {letter!r} is also the name of a parameter or an "
+                      f"element; rename that one", **where)
+            return None
+        x = sympy.Symbol(letter, real=True)
+        names = dict(self.symbols)
+        names[letter] = x
+        try:
+            law = parse_expression(raw, names)
+        except ExpressionError as exc:
+            self.fail(f"cannot read the law {raw!r}: {exc.message}", hint=exc.hint, **where)
+            return None
+        others = sorted(str(s) for s in law.free_symbols
+                        if s != x and s.name in {el.get("name") for el in self.data.get(
+                            "element", []) if isinstance(el, dict)}
+                        - set(self.data.get("parameters", {}) or {}))
+        if others:
+            self.fail(f"the law names the element {others[0]!r}: a law is written in the "
+                      f"element's own variable {letter!r} and the parameters", **where)
+            return None
+        if x not in law.free_symbols:
+            self.fail(f"the law does not depend on its variable {letter!r}", **where)
+            return None
+        slope = sympy.diff(law, x)
+        if x not in slope.free_symbols and law.xreplace({x: 0}) == 0 and not law.has(
+                sympy.Abs, sympy.sign, sympy.Heaviside):
+            # "k*x": the linear element, solved as any other
+            value = slope if info.law.parameter_on == "across" else 1 / slope
+            if self.number(value, f"{info.word} value", positive=True, **where) is None:
+                return None
+            return Passive(name, kind, nodes, info, sympy.simplify(value))
+        return Passive(name, kind, nodes, info, None, law=law, law_symbol=x)
 
     def _source(self, i, name, kind, nodes, e):
         info = KINDS[kind]

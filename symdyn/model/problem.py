@@ -45,7 +45,7 @@ __all__ = ["Problem", "load_problem", "read_toml", "read_bytes", "problem_from_d
            "MAX_MAGNITUDE", "RESERVED_NAMES"]
 
 TOP_KEYS = ("title", "statement", "notes", "parameters", "element", "initial", "solve",
-            "variants", "figure", "number", "sheet")
+            "variants", "figure", "number", "sheet", "operating_point")
 SOLVE_KEYS = ("outputs", "t_end")
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
@@ -89,6 +89,13 @@ class Problem:
     #: ``{(element or None, key): Quantity}`` of values typed with units; parameters' expressions
     units: dict = field(default_factory=dict, repr=False)
     expressions: dict = field(default_factory=dict, repr=False)
+    #: ``[operating_point]``: ``{source name: constant input}`` to linearize about (nonlinear)
+    operating_point: dict = field(default_factory=dict)
+
+    @property
+    def nonlinear(self):
+        """True when an element has a nonlinear law or is dry friction."""
+        return any(isinstance(e, Passive) and e.nonlinear for e in self.elements)
 
     @property
     def sources(self):
@@ -250,6 +257,7 @@ class _ProblemReader(ElementReading, UnitReading):
             params=params, outputs=outputs, fail=self.fail,
             line=lambda k: self.loc.key("variants", k) if k else self.loc.key("variants"))
         figure = read_figure(self, d.get("figure", {}), elements)
+        operating_point = self._operating_point(d.get("operating_point", {}), elements)
         problem = None if self.errors else Problem(
             title=title, statement=statement, elements=tuple(elements),
             symbols=dict(self.symbols), values=values, initial=initial,
@@ -260,7 +268,8 @@ class _ProblemReader(ElementReading, UnitReading):
                 params, self.symbols, self._param_exprs, elements, initial, t_end,
                 self.file, lambda name: self.loc.key("parameters", name))),
             units=dict(self.units), expressions=dict(self._param_exprs),
-            variants=variants, figure=figure, number=number, student_graph=student_graph)
+            variants=variants, figure=figure, number=number, student_graph=student_graph,
+            operating_point=operating_point)
         self._unit_faults(problem)          # a unit that does not fit its role
         if self.errors:
             if len(self.errors) == 1:
@@ -354,6 +363,28 @@ class _ProblemReader(ElementReading, UnitReading):
             return
         values[name] = v
 
+    def _operating_point(self, raw, elements):
+        """``[operating_point]``: each source's constant input to linearize about."""
+        if not isinstance(raw, dict):
+            self.fail("expected a table of the inputs' constant values", key="operating_point")
+            return {}
+        sources = [e.name for e in elements if isinstance(e, Source)]
+        out = {}
+        for name, val in raw.items():
+            where = dict(key=f"operating_point.{name}", line=self.loc.key("operating_point", name))
+            if name not in sources:
+                self.fail(f"{name!r} is no source of the problem (the operating point gives "
+                          "the sources' constant values)", hint=nearest(name, sources, self),
+                          **where)
+                continue
+            e = self.expr(val, **where)
+            if e is not None and self.number(e, "operating value", **where) is not None:
+                out[name] = e
+        if out and not any(isinstance(e, Passive) and e.nonlinear for e in elements):
+            self.fail("an operating point is given but every element is linear (there is "
+                      "nothing to linearize)", key="operating_point")
+        return out
+
     def _storage_variables(self, elements):
         names = {}
         for el in elements:
@@ -362,6 +393,8 @@ class _ProblemReader(ElementReading, UnitReading):
                     names[el.energy_variable()] = el
                 if el.domain.displacement:
                     names[f"{el.domain.displacement}_{el.name}"] = el
+                if el.law is not None and el.role.is_storage:      # lambda_L, Gamma_I
+                    names[f"{el.law_symbol.name}_{el.name}"] = el
         return names
 
     def _initial(self, raw, elements):

@@ -17,7 +17,7 @@ def unused_parameters(params, symbols, param_exprs, elements, initial, t_end, fi
     spring named ``k``: the spring stays symbolic)."""
     used = set()
     for el in elements:
-        for attr in ("value", "modulus"):
+        for attr in ("value", "modulus", "law", "kinetic", "static"):
             used |= getattr(getattr(el, attr, None), "free_symbols", set())
         inp = getattr(el, "input", None)
         if inp is not None:

@@ -55,6 +55,8 @@ _MATH = {f.__name__: f for f in (
     sympy.exp, sympy.sin, sympy.cos, sympy.tan, sympy.sqrt, sympy.log,
     sympy.sinh, sympy.cosh, sympy.tanh, sympy.atan, sympy.asin, sympy.acos,
     sympy.Abs, sympy.Heaviside, sympy.DiracDelta)}
+_MATH["abs"] = sympy.Abs        # as a law is written: c2*v*abs(v)
+_MATH["sign"] = sympy.sign
 #: Functions an expression may call unless told otherwise.
 DEFAULT_FUNCTIONS = tuple(n for n in _MATH if n not in ("Heaviside", "DiracDelta"))
 #: Every function the parser knows; an ODE may use all of them.

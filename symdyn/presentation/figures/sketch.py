@@ -449,3 +449,8 @@ def _draw_panel(cv, p, top0, W, ylabel, xlabel):
         cv.text(x + dx, y + dy, label_runs(LABELS[m["label"]]), size=9, anchor=anchor,
                 valign=valign)
 
+
+
+#: A panel from its lines and values (axes, ticks): for figures of samples, such as a
+#: nonlinear simulation's.
+finish_panel = _finish

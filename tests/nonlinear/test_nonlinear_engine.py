@@ -1,0 +1,247 @@
+"""The nonlinear stage against answers derived without the engine (tests/nonlinear/reference.py:
+closed forms, elliptic integrals, hand Jacobians and an integrator written for the test)."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from reference import (coulomb_free_vibration, duffing_period, hardening_damper_jacobian,  # noqa: E402
+                       hardening_equilibrium, kinetic_friction_step, pendulum_jacobian,
+                       pendulum_period, stick_slip_reference, tank_empty_time_pressure,
+                       tank_pressure)
+
+from symdyn.errors import ProblemError  # noqa: E402
+from symdyn.model.problem import problem_from_dict  # noqa: E402
+from symdyn.nonlinear.equations import nonlinear_model  # noqa: E402
+from symdyn.nonlinear.linearize import linearize  # noqa: E402
+from symdyn.nonlinear.operating import equilibria  # noqa: E402
+from symdyn.nonlinear.simulate import simulate  # noqa: E402
+from symdyn.nonlinear.solve import solve_nonlinear  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _problem(params, elements, initial=None, outputs=(), **more):
+    return problem_from_dict({"title": "t", "parameters": params, "element": elements,
+                              "initial": initial or {}, "solve": {"outputs": list(outputs)},
+                              **more})
+
+
+def _friction_spring(m, k, Fk, Fs, x0):
+    return _problem({"M": m, "K": k},
+                    [{"kind": "mass", "name": "M", "nodes": ["1"]},
+                     {"kind": "spring", "name": "K", "nodes": ["1", "g"]},
+                     {"kind": "dry_friction", "name": "f", "nodes": ["1", "g"],
+                      "kinetic": Fk, "static": Fs}],
+                    {"F_K": k * x0, "x_M": x0}, ["x_M", "v_M"])
+
+
+@pytest.mark.parametrize("m, k, Fk, Fs, x0", [(1, 4, 0.5, 0.6, 1.0), (2, 3, 0.25, 0.4, 1.7),
+                                                (1, 1, 0.1, 0.1, -0.93)])
+def test_coulomb_free_vibration_turns_and_stops_where_the_half_cycles_say(m, k, Fk, Fs, x0):
+    ref = coulomb_free_vibration(m, k, Fk, Fs, x0)
+    model = nonlinear_model(_friction_spring(m, k, Fk, Fs, x0))
+    sim = simulate(model, ref["stop_time"] + 2.0, samples=801)
+    turns = [t for t, what in sim.events if "reverses" in what or "sticks" in what]
+    want = [t for t, _ in ref["turning_points"][1:]]
+    assert turns == pytest.approx(want, abs=1e-6)
+    assert sim.events[-1][1] == "f sticks"
+    assert sim.events[-1][0] == pytest.approx(ref["stop_time"], abs=1e-6)
+    assert sim.y["x_M"][-1] == pytest.approx(ref["rest_position"], abs=1e-7)
+    t = np.array(sim.t)
+    assert np.max(np.abs(np.array(sim.y["x_M"]) - ref["x"](t))) < 1e-6
+    # the amplitude falls by 4 F_k / k a cycle
+    amps = [abs(x) for _, x in ref["turning_points"]]
+    assert amps[0] - amps[2] == pytest.approx(4 * Fk / k)
+
+
+def test_stick_slip_under_a_ramp_force_breaks_free_and_sticks_like_the_reference():
+    """A ramp force on a mass held by a spring and dry friction: it sticks until
+    |F(t) - k x| passes F_s, slips, sticks again (an integrator written for the test)."""
+    m, k, Fk, Fs, rate = 1.0, 4.0, 0.5, 0.8, 0.3
+    p = _problem({"M": m, "K": k, "F": rate},
+                 [{"kind": "force_source", "name": "F", "nodes": ["g", "1"], "input": "ramp"},
+                  {"kind": "mass", "name": "M", "nodes": ["1"]},
+                  {"kind": "spring", "name": "K", "nodes": ["1", "g"]},
+                  {"kind": "dry_friction", "name": "f", "nodes": ["1", "g"], "kinetic": Fk,
+                   "static": Fs}], {}, ["x_M"])
+    sim = simulate(nonlinear_model(p), 8.0, samples=801)
+    ref = stick_slip_reference(m, k, Fk, Fs, lambda t: rate * t, t_end=8.0, dt=1e-4)
+    assert sim.events[0][1] == "f sticks"
+    breaks = [t for t, w in sim.events if "breaks free" in w]
+    ref_breaks = [t for t, w in ref.events if w == "slip"]
+    assert breaks[0] == pytest.approx(Fs / rate, abs=1e-6)
+    assert breaks == pytest.approx(ref_breaks[:len(breaks)], abs=1e-3)
+    x_ref = np.interp(sim.t, ref.t, ref.x)
+    assert np.max(np.abs(np.array(sim.y["x_M"]) - x_ref)) < 1e-4
+
+
+def _pendulum(theta0, B=None):
+    elements = [{"kind": "inertia", "name": "J", "nodes": ["1"]},
+                {"kind": "torsional_spring", "name": "K", "nodes": ["1", "g"],
+                 "law": "m*g*l*sin(theta)"}]
+    params = {"J": "m*l**2", "m": 1, "l": 1, "g": "981/100"}
+    if B is not None:
+        elements.append({"kind": "rotational_damper", "name": "B", "nodes": ["1", "g"]})
+        params["B"] = B
+    return _problem(params, elements, {"theta_K": theta0}, ["theta_K", "Omega_J"])
+
+
+@pytest.mark.parametrize("degrees", [10, 90, 170])
+def test_pendulum_period_is_the_elliptic_integral(degrees):
+    theta0 = math.radians(degrees)
+    T = pendulum_period(1.0, 9.81, theta0)
+    model = nonlinear_model(_pendulum(f"{degrees}*pi/180"))
+    sim = simulate(model, 1.1 * T, samples=40001)
+    t, th = np.array(sim.t), np.array(sim.y["theta_K"])
+    down = [i for i in range(1, len(t)) if th[i - 1] > 0 >= th[i]]
+    up = [i for i in range(1, len(t)) if th[i - 1] < 0 <= th[i]]
+
+    def cross(i):          # theta'' = 0 at theta = 0: the chord is exact to O(dt^3)
+        return t[i - 1] + (t[i] - t[i - 1]) * th[i - 1] / (th[i - 1] - th[i])
+    period = 2 * (cross(up[0]) - cross(down[0]))
+    assert period == pytest.approx(T, rel=1e-6)
+
+
+def test_pendulum_equilibria_and_their_stability_from_the_hand_jacobians():
+    model = nonlinear_model(_pendulum("pi/3", B="1/2"))
+    points = equilibria(model)
+    thetas = sorted(float(p.values[next(x for x in p.values if x.name == "theta_K")])
+                    for p in points)
+    assert thetas == pytest.approx([0.0, math.pi])
+    for p in points:
+        th = float(p.values[next(x for x in p.values if x.name == "theta_K")])
+        ref = pendulum_jacobian(1.0, 1.0, 9.81, 0.5, th)
+        assert sorted(np.round(p.eigenvalues, 9), key=lambda z: (z.real, z.imag)) == \
+            pytest.approx(sorted(np.round(ref["eigenvalues"], 9),
+                                 key=lambda z: (z.real, z.imag)), abs=1e-7)
+        assert p.stable is (th == 0.0)
+        lin = linearize(model, p)
+        A = np.array(lin.A.evalf(), dtype=float)           # states (Omega_J, theta_K)
+        assert A == pytest.approx(np.array([[-0.5, -9.81 * math.cos(th)], [1.0, 0.0]]))
+
+
+def test_duffing_period_against_the_energy_quadrature():
+    m, k, k3, x0 = 1, 1, 0.5, 1.2
+    T = duffing_period(m, k, k3, x0)
+    p = _problem({"M": m, "k": k, "k3": k3},
+                 [{"kind": "mass", "name": "M", "nodes": ["1"]},
+                  {"kind": "spring", "name": "K", "nodes": ["1", "g"], "law": "k*x + k3*x**3"}],
+                 {"x_K": x0}, ["x_K"])
+    sim = simulate(nonlinear_model(p), 1.2 * T, samples=40001)
+    t, x = np.array(sim.t), np.array(sim.y["x_K"])
+    down = [i for i in range(1, len(t)) if x[i - 1] > 0 >= x[i]]
+    up = [i for i in range(1, len(t)) if x[i - 1] < 0 <= x[i]]
+
+    def cross(i):
+        return t[i - 1] + (t[i] - t[i - 1]) * x[i - 1] / (x[i - 1] - x[i])
+    assert 2 * (cross(up[0]) - cross(down[0])) == pytest.approx(T, rel=1e-6)
+
+
+def test_hardening_spring_and_quadratic_damper_linearized_about_a_constant_force():
+    k, k3, c2, F0, m = 4.0, 1.0, 0.3, 2.0, 1.0
+    p = _problem({"M": m, "k": k, "k3": k3, "c2": c2, "F": F0},
+                 [{"kind": "force_source", "name": "F", "nodes": ["g", "1"], "input": "step"},
+                  {"kind": "mass", "name": "M", "nodes": ["1"]},
+                  {"kind": "spring", "name": "K", "nodes": ["1", "g"], "law": "k*x + k3*x**3"},
+                  {"kind": "damper", "name": "b", "nodes": ["1", "g"], "law": "c2*v*abs(v)"}],
+                 {}, ["x_K"], operating_point={"F": F0})
+    model = nonlinear_model(p)
+    point = equilibria(model)[0]
+    x_star = float(next(v for x, v in point.values.items() if x.name == "x_K"))
+    assert x_star == pytest.approx(hardening_equilibrium(k, k3, F0), rel=1e-10)
+    lin = linearize(model, point)
+    ref = hardening_damper_jacobian(m, k, k3, c2, F0)
+    # states (v_M, x_K): A = [[-2 c2 |v|/m, -(k + 3 k3 x*^2)/m], [1, 0]]
+    A = np.array(lin.A.evalf(), dtype=float)
+    assert A == pytest.approx(np.array([[ref["A"][1][1], ref["A"][1][0]], [1.0, 0.0]]))
+    assert point.stable is None                   # no damping at v = 0: marginal
+
+
+def test_tank_draining_through_an_orifice_follows_torricelli_and_stops_when_empty():
+    C, Cd, a, rho, P0 = 1e-4, 0.6, 0.01, 1000.0, 9810.0
+    p = _problem({"C": C, "Cd": Cd, "a": a, "rho": rho},
+                 [{"kind": "fluid_capacitor", "name": "C", "nodes": ["1"]},
+                  {"kind": "fluid_resistor", "name": "R", "nodes": ["1", "g"],
+                   "law": "Cd*a*sqrt(2*P/rho)"}],
+                 {"P_C": P0}, ["P_C"])
+    model = nonlinear_model(p)
+    t_empty = tank_empty_time_pressure(P0, C, Cd, a, rho)
+    sim = simulate(model, 2 * t_empty, samples=801)
+    assert sim.stopped and "reaches 0" in sim.stopped
+    assert sim.events[-1][0] == pytest.approx(t_empty, rel=1e-5)
+    t = np.array(sim.t)
+    assert np.max(np.abs(np.array(sim.y["P_C"]) - tank_pressure(t, P0, C, Cd, a, rho))) < 1e-3 * P0
+
+
+def test_the_seeds_kinetic_friction_model_against_the_true_friction():
+    """Seed problem 1 with kinetic friction: a step force F = 10 on M = 5 and b = 2,
+    F_k = 2: v(t) = (F - F_k)/b (1 - e^{-bt/M}) while it slides (F > F_s)."""
+    ref = kinetic_friction_step(5, 2, 10, 2, 3)
+    sol = solve_nonlinear(problem_from_dict(json.loads(json.dumps({
+        "title": "t", "parameters": {"M": 5, "b": 2, "F": 10},
+        "element": [{"kind": "force_source", "name": "F", "nodes": ["g", "1"]},
+                    {"kind": "mass", "name": "M", "nodes": ["1"]},
+                    {"kind": "damper", "name": "b", "nodes": ["1", "g"]},
+                    {"kind": "dry_friction", "name": "f", "nodes": ["1", "g"], "kinetic": 2,
+                     "static": 3}],
+        "solve": {"outputs": ["v_M"]}}))))
+    assert sol.linearization.why and "not differentiable" in sol.linearization.why
+    t = np.array(sol.simulation.t)
+    assert np.max(np.abs(np.array(sol.simulation.y["v_M"]) - ref["v"](t))) < 1e-6
+
+
+def test_a_linear_law_is_the_linear_element():
+    p = _problem({"M": 5, "k": 3}, [{"kind": "mass", "name": "M", "nodes": ["1"]},
+                                    {"kind": "spring", "name": "K", "nodes": ["1", "g"],
+                                     "law": "k*x"}], {}, ["v_M"])
+    assert not p.nonlinear and p.element("K").value.xreplace(p.substitutions) == 3
+
+
+@pytest.mark.parametrize("law, words", [
+    ("k*x + v_M", "unknown name 'v_M'"),
+    ("k*x + t", "unknown name 't'"),
+    ("k*x + q", "unknown name 'q'"),
+    ("k", "does not depend on its variable 'x'"),
+    ("k*x + M*x**3", "names the element 'M'"),
+])
+def test_a_bad_law_names_the_element_and_the_symbol(law, words):
+    with pytest.raises(ProblemError) as e:
+        _problem({"k": 3}, [{"kind": "mass", "name": "M", "nodes": ["1"], "value": 2},
+                            {"kind": "spring", "name": "K", "nodes": ["1", "g"], "law": law}])
+    assert words in str(e.value) and "K" in str(e.value)
+
+
+def test_static_below_kinetic_is_refused():
+    with pytest.raises(ProblemError, match="less than the kinetic"):
+        _problem({"M": 1}, [{"kind": "mass", "name": "M", "nodes": ["1"]},
+                            {"kind": "dry_friction", "name": "f", "nodes": ["1", "g"],
+                             "kinetic": 2, "static": 1}])
+
+
+def test_finite_escape_time_stops_and_says_so():
+    """x' = x^2 (a softening law on a capacitor-like store) escapes at t = 1/x0."""
+    p = _problem({"C": 1}, [{"kind": "capacitor", "name": "C", "nodes": ["1"]},
+                            {"kind": "resistor", "name": "R", "nodes": ["1", "g"],
+                             "law": "-v**2"}], {"v_C": 1}, ["v_C"])
+    sim = simulate(nonlinear_model(p), 3.0)
+    assert sim.stopped and "escapes in finite time" in sim.stopped
+    assert sim.events[-1][0] == pytest.approx(1.0, abs=1e-3)
+
+
+def test_the_seed_friction_example_solves_from_the_command_line(tmp_path):
+    from symdyn.cli import main
+    out = tmp_path / "friction.json"
+    assert main(["solve", str(ROOT / "examples" / "nonlinear" / "seed_kinetic_friction.toml"),
+                 "--format", "json", "-o", str(out), "-q"]) == 0
+    data = json.loads(out.read_text())
+    assert data["nonlinear"] is True and data["linearization"]["differentiable"] is False
+    assert data["simulation"]["method"] == "LSODA" and data["simulation"]["events"]
