@@ -30,7 +30,7 @@ import sympy
 from ..parsing.expressions import TIME
 from .domains import Domain, Kind, Role
 
-__all__ = ["Element", "Passive", "Source", "TwoPort", "PortLaw", "Input", "t", "variable_name"]
+__all__ = ["output_names", "Element", "Passive", "Source", "TwoPort", "PortLaw", "Input", "t", "variable_name"]
 
 #: The time variable of every expression symdyn produces (the parser's).
 t = TIME
@@ -246,3 +246,20 @@ class TwoPort(Element):
     def equations(self, f1, v1, f2, v2):
         """The two two-port equations as sympy ``Eq``."""
         return self.law.equations(self.modulus, f1, v1, f2, v2)
+
+
+def output_names(elements):
+    """Every variable a problem can ask for, in declaration order."""
+    names = []
+    for el in elements:
+        if el.is_two_port:
+            if el.domains and None not in el.domains:
+                for k in (1, 2):
+                    names.extend(el.port_variables(k))
+            continue
+        names += [el.through, el.across]
+        if el.domain.displacement:
+            names.append(f"{el.domain.displacement}_{el.name}")
+        elif getattr(el, "law", None) is not None and el.role == Role.T:
+            names.append(f"{el.law_symbol.name}_{el.name}")      # lambda_L, Gamma_I
+    return names

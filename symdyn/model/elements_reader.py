@@ -200,6 +200,28 @@ class ElementReading:
             return None
         return Passive(name, kind, nodes, info, value)
 
+    def _operating_point(self, raw, elements):
+        """``[operating_point]``: each source's constant input to linearize about."""
+        if not isinstance(raw, dict):
+            self.fail("expected a table of the inputs' constant values", key="operating_point")
+            return {}
+        sources = [e.name for e in elements if isinstance(e, Source)]
+        out = {}
+        for name, val in raw.items():
+            where = dict(key=f"operating_point.{name}", line=self.loc.key("operating_point", name))
+            if name not in sources:
+                self.fail(f"{name!r} is no source of the problem (the operating point gives "
+                          "the sources' constant values)", hint=nearest(name, sources, self),
+                          **where)
+                continue
+            e = self.expr(val, **where)
+            if e is not None and self.number(e, "operating value", **where) is not None:
+                out[name] = e
+        if out and not any(isinstance(e, Passive) and e.nonlinear for e in elements):
+            self.fail("an operating point is given but every element is linear (there is "
+                      "nothing to linearize)", key="operating_point")
+        return out
+
     def _friction(self, i, name, kind, nodes, e):
         """Coulomb friction: ``kinetic`` F_k (required) and ``static`` F_s >= F_k."""
         info = KINDS[kind]

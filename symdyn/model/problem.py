@@ -28,7 +28,7 @@ from pathlib import Path
 
 import sympy
 
-from .elements import Passive, Source
+from .elements import Passive, Source, output_names
 from ..errors import ExpressionError, ProblemError, ProblemErrors
 from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
 from .figure import read_figure
@@ -93,8 +93,7 @@ class Problem:
     operating_point: dict = field(default_factory=dict)
 
     @property
-    def nonlinear(self):
-        """True when an element has a nonlinear law or is dry friction."""
+    def nonlinear(self):          # an element with a nonlinear law, or dry friction
         return any(isinstance(e, Passive) and e.nonlinear for e in self.elements)
 
     @property
@@ -111,8 +110,6 @@ class Problem:
             if e.name == name:
                 return e
         raise KeyError(name)
-
-
 
 
 class _Names(dict):
@@ -363,28 +360,6 @@ class _ProblemReader(ElementReading, UnitReading):
             return
         values[name] = v
 
-    def _operating_point(self, raw, elements):
-        """``[operating_point]``: each source's constant input to linearize about."""
-        if not isinstance(raw, dict):
-            self.fail("expected a table of the inputs' constant values", key="operating_point")
-            return {}
-        sources = [e.name for e in elements if isinstance(e, Source)]
-        out = {}
-        for name, val in raw.items():
-            where = dict(key=f"operating_point.{name}", line=self.loc.key("operating_point", name))
-            if name not in sources:
-                self.fail(f"{name!r} is no source of the problem (the operating point gives "
-                          "the sources' constant values)", hint=nearest(name, sources, self),
-                          **where)
-                continue
-            e = self.expr(val, **where)
-            if e is not None and self.number(e, "operating value", **where) is not None:
-                out[name] = e
-        if out and not any(isinstance(e, Passive) and e.nonlinear for e in elements):
-            self.fail("an operating point is given but every element is linear (there is "
-                      "nothing to linearize)", key="operating_point")
-        return out
-
     def _storage_variables(self, elements):
         names = {}
         for el in elements:
@@ -451,21 +426,6 @@ class _ProblemReader(ElementReading, UnitReading):
 
 
 
-
-
-def output_names(elements):
-    """Every variable a problem can ask for, in declaration order."""
-    names = []
-    for el in elements:
-        if el.is_two_port:
-            if el.domains and None not in el.domains:
-                for k in (1, 2):
-                    names.extend(el.port_variables(k))
-            continue
-        names += [el.through, el.across]
-        if el.domain.displacement:
-            names.append(f"{el.domain.displacement}_{el.name}")
-    return names
 
 
 def problem_from_dict(data, *, file=None, text=None):

@@ -26,7 +26,7 @@ from ..errors import ProblemError
 from ..model.domains import FRICTION_KINDS, LAW_LETTERS, Role
 from ..model.elements import Passive, Source, TwoPort
 
-__all__ = ["NonlinearModel", "Friction", "nonlinear_model", "state_symbol"]
+__all__ = ["NonlinearModel", "Friction", "nonlinear_model", "state_symbol", "as_expr"]
 
 
 @dataclass(frozen=True)
@@ -70,7 +70,16 @@ class NonlinearModel:
 
     def substituted(self, expr):
         """``expr`` with the parameters' values put in."""
-        return sympy.sympify(expr).xreplace(self.problem.substitutions)
+        return as_expr(expr).xreplace(self.problem.substitutions)
+
+
+def as_expr(x):
+    """A number or sympy object as a sympy expression (never text: nothing is parsed)."""
+    if isinstance(x, sympy.Basic):
+        return x
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        raise TypeError(f"not a number: {x!r}")
+    return sympy.Integer(x) if isinstance(x, int) else sympy.Float(x)
 
 
 def state_symbol(name):

@@ -14,6 +14,8 @@ from dataclasses import dataclass, replace
 
 import sympy
 
+from .equations import as_expr
+
 from ..model.domains import FRICTION_KINDS, Role
 from ..model.elements import Passive
 from .operating import jacobians, operating_values
@@ -77,7 +79,7 @@ def linearize(model, point):
     at = dict(u)
     at.update(point.values)
     for x in model.integrals:
-        at[x] = sympy.sympify(model.problem.initial.get(x.name, 0))
+        at[x] = as_expr(model.problem.initial.get(x.name, 0))
     for fr in model.frictions:
         at[fr.phi] = 0
     A, B = jacobians(model, at)
@@ -91,7 +93,7 @@ def linearize(model, point):
     if model.frictions:
         names = ", ".join(f.name for f in model.frictions)
         lin.why = (f"dry friction ({names}) is not differentiable at rest: its force jumps "
-                   "from -F_k to +F_k as the velocity passes 0, and while it sticks it is "
+                   "from $-F_k$ to $+F_k$ as the velocity passes 0, and while it sticks it is "
                    "whatever holds the body; the sheet goes straight to the simulation")
         return lin
     for el in model.problem.elements:
@@ -101,7 +103,8 @@ def linearize(model, point):
         law = model.substituted(el.law.xreplace({el.law_symbol: var}))
         why = _differentiable(law, var, value)
         if why:
-            lin.why = f"the law of {el.name}, {el.law}, is not differentiable there: {why}"
+            lin.why = (f"the law of ${el.name}$, ${sympy.latex(el.law)}$, is not differentiable "
+                       f"there: {why}")
             return lin
         slope = sympy.nsimplify(sympy.diff(law, var).xreplace({var: value}))
         lin.slopes[el.name] = (var, value, slope)
@@ -125,7 +128,7 @@ def _linear_problem(model, lin, at):
     for x in model.states:
         if x in model.integrals:
             continue
-        x0 = sympy.sympify(problem.initial.get(x.name, 0))
+        x0 = as_expr(problem.initial.get(x.name, 0))
         dx = sympy.nsimplify(model.substituted(x0 - at[x]))
         el = problem.element(x.name.partition("_")[2])
         if isinstance(el, Passive) and el.name in lin.slopes and el.role == Role.T:

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import sympy
 
+from .equations import as_expr
+
 from ..errors import ProblemError
 from ..solution.timebound import time_bound
 
@@ -53,7 +55,7 @@ def operating_values(model):
     for name, s in model.inputs.items():
         src = model.problem.element(name)
         value = op.get(name, src.input.value_before())
-        out[s] = model.substituted(sympy.sympify(value))
+        out[s] = model.substituted(as_expr(value))
     return out
 
 
@@ -107,7 +109,7 @@ def equilibria(model, linear_states=()):
         raise ProblemError("the system has no equilibrium at its operating inputs: "
                            f"{_no_solution(eqs, free)}", file=model.problem.file,
                            key="operating_point")
-    x0 = {x: float(model.substituted(sympy.sympify(model.problem.initial.get(x.name, 0))))
+    x0 = {x: float(model.substituted(as_expr(model.problem.initial.get(x.name, 0))))
           for x in free}
     found.sort(key=lambda sol: sum((float(sol[x]) - x0[x]) ** 2 for x in free))
     out = []
@@ -115,7 +117,7 @@ def equilibria(model, linear_states=()):
         at = dict(u)
         at.update(sol)
         for x in model.integrals:
-            at[x] = sympy.sympify(model.problem.initial.get(x.name, 0))
+            at[x] = as_expr(model.problem.initial.get(x.name, 0))
         for fr in model.frictions:
             at[fr.phi] = 0
         A, _ = jacobians(model, at)
@@ -153,7 +155,7 @@ def _numeric(model, eqs, xs):
     from scipy.optimize import root
 
     fn = sympy.lambdify(xs, eqs, "numpy")
-    start = np.array([float(model.substituted(sympy.sympify(model.problem.initial.get(x.name, 0))))
+    start = np.array([float(model.substituted(as_expr(model.problem.initial.get(x.name, 0))))
                       for x in xs], dtype=float)
     res = root(lambda z: np.array(fn(*z), dtype=float), start + 1e-3, tol=1e-12)
     resid = float(np.max(np.abs(fn(*res.x)))) if xs else 0.0

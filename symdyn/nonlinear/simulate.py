@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 
 import sympy
 
+from .equations import as_expr
+
 from ..model.elements import t as TIME
 
 __all__ = ["Simulation", "simulate", "RTOL", "ATOL", "METHOD"]
@@ -84,7 +86,7 @@ def simulate(model, t_end, x0=None, inputs=None, samples=SAMPLES):
                               + problem.element(name).input.smooth_part())
                   for name, s in model.inputs.items()}
     if x0 is None:
-        x0 = {x: float(_numeric(model, sympy.sympify(problem.initial.get(x.name, 0)))) for x in xs}
+        x0 = {x: float(_numeric(model, as_expr(problem.initial.get(x.name, 0)))) for x in xs}
     phis = [fr.phi for fr in model.frictions]
     args = [t, *xs, *phis]
     f_exprs = [_numeric(model, model.f[x]).xreplace(inputs) for x in xs]
@@ -235,14 +237,14 @@ def simulate(model, t_end, x0=None, inputs=None, samples=SAMPLES):
                 events.append((te, f"{model.frictions[i].name} {what}"))
         elif hit < len(phis) + len(sing_fns):
             arg = singular[hit - len(phis)]
-            stopped = (f"at t = {te:.6g} the argument {arg} of a square root or logarithm "
+            stopped = (f"at t = {te:.6g} the argument ${sympy.latex(arg)}$ of a square root or logarithm "
                        "reaches 0 (a tank that empties, a flow that stops): the model holds no "
                        "further and the simulation stops there")
             events.append((te, "stop: " + str(arg) + " = 0"))
             break
         else:
             worst = int(np.argmax(np.abs(ze)))
-            stopped = (f"{xs[worst]} passes {BLOW_UP * scale:.3g} at t = {te:.6g}: the "
+            stopped = (f"${sympy.latex(xs[worst])}$ passes {BLOW_UP * scale:.3g} at t = {te:.6g}: the "
                        "response escapes in finite time, and the simulation stops there")
             events.append((te, f"stop: {xs[worst]} escapes"))
             break

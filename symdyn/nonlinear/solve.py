@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import sympy
 
 from ..solution.solve import solve as solve_linear
-from .equations import nonlinear_model
+from .equations import as_expr, nonlinear_model
 from .linearize import linearize
 from .operating import equilibria
 from .simulate import simulate
@@ -96,7 +96,7 @@ def solve_nonlinear(problem, **options):
     points = equilibria(model)
     notes = []
     point = points[0]
-    at_rest = all(abs(float(sympy.sympify(problem.initial.get(x.name, 0)).xreplace(
+    at_rest = all(abs(float(as_expr(problem.initial.get(x.name, 0)).xreplace(
         problem.substitutions)) - float(v)) < 1e-12 for x, v in point.values.items())
     if not at_rest:
         notes.append("the state at 0- is no equilibrium: the model is linearized about the "

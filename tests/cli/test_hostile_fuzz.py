@@ -104,10 +104,10 @@ NAMES = ["M", "b", "F", "k", "R", "L", "C", "E", "t", "g", "D", "I", "pi", "exp"
 KINDS = ["mass", "spring", "damper", "force_source", "velocity_source", "inertia",
          "torsional_spring", "rotational_damper", "torque_source", "angular_velocity_source",
          "capacitor", "inductor", "resistor", "current_source", "voltage_source",
-         "fluid_capacitor", "domains/fluid_inertor", "fluid_resistor", "flow_source",
+         "fluid_capacitor", "fluid_inertor", "fluid_resistor", "flow_source",
          "pressure_source", "thermal_capacitor", "thermal_resistor", "heat_source",
          "temperature_source", "transformer", "gyrator", "lever", "gear_pair", "belt",
-         "rack_pinion", "piston", "dc_motor", "two-ports/electrical_transformer",
+         "rack_pinion", "piston", "dc_motor", "electrical_transformer",
          "Mass", "mass ", "thermal_inductor", "", "element", "__init__"]
 KEYS = ["kind", "name", "nodes", "value", "description", "input", "amplitude", "frequency",
         "rate", "expression", "modulus", "domains", "l1", "l2", "pivot", "n1", "n2", "r1",

@@ -70,30 +70,30 @@ def _class_answers(problems):
               "M*v_M' + b*v_M = F",                                    # in the symbols
               f"{_c(M)}*diff(v_M, t) + {_c(b)}*v_M = F"]              # a comma in the answer
         if i < 5:
-            rows.append((s, "ps3/problem1", "v_M", "ode", p1[i], "right", None))
+            rows.append((s, "problem1", "v_M", "ode", p1[i], "right", None))
         else:
-            rows.append((s, "ps3/problem1", "v_M", "ode", f"{_c(M)}*v_M' - {_c(b)}*v_M = F",
+            rows.append((s, "problem1", "v_M", "ode", f"{_c(M)}*v_M' - {_c(b)}*v_M = F",
                          "wrong", "sign"))
         # its response: v = (F/b)(1 - exp(-b t/M))
-        rows.append((s, "ps3/problem1", "v_M", "response",
+        rows.append((s, "problem1", "v_M", "response",
                      f"{_c(F / b)}*(1 - exp(-{_c(b / M)}*t))", "right", None))
         # P2: V -> damper b -> spring K -> ground, one loop: V = v_b + v_K, b v_b = F_K,
         # F_K' = K v_K  =>  b v_K' + K v_K = b V',  b F_K' + K F_K = b K V
         v = _assigned(problems, 2, s)
         b, K, V = v["b"], v["K"], v["V"]
         if i % 2 == 0:
-            rows.append((s, "ps3/problem2", "v_K", "ode", f"{_c(b)}*v_K' + {_c(K)}*v_K = "
+            rows.append((s, "problem2", "v_K", "ode", f"{_c(b)}*v_K' + {_c(K)}*v_K = "
                          f"{_c(b)}*V'", "right", None))
-            rows.append((s, "ps3/problem2", "F_K", "ode",
+            rows.append((s, "problem2", "F_K", "ode",
                          f"F_K'/{_c(K)} + F_K/{_c(b)} = V", "right", None))   # divided by bK
         else:
-            rows.append((s, "ps3/problem2", "v_K", "ode", f"{_c(b)}*v_K' + {_c(K)}*v_K = 0",
+            rows.append((s, "problem2", "v_K", "ode", f"{_c(b)}*v_K' + {_c(K)}*v_K = 0",
                          "wrong", "input_derivative_missing"))
             # the forcing counted twice (wrong whatever the values; b K V is right)
-            rows.append((s, "ps3/problem2", "F_K", "ode", f"{_c(b)}*F_K' + {_c(K)}*F_K = "
+            rows.append((s, "problem2", "F_K", "ode", f"{_c(b)}*F_K' + {_c(K)}*F_K = "
                          f"{_c(2 * b * K)}*V", "wrong", "coefficient"))
         # the spring's velocity jumps to V (F_K(0) = 0, so v_b(0+) = 0), then decays: V e^{-Kt/b}
-        rows.append((s, "ps3/problem2", "v_K", "response", f"{_c(V)}*exp(-{_c(K / b)}*t)",
+        rows.append((s, "problem2", "v_K", "response", f"{_c(V)}*exp(-{_c(K / b)}*t)",
                      "right", None))
         # P3: Omega -> b1 -> J (node 2), b2 to ground: J W' = b1 (Omega - W) - b2 W
         #  => J W' + (b1 + b2) W = b1 Omega;  T = b1 (Omega - W)
@@ -101,17 +101,17 @@ def _class_answers(problems):
         v = _assigned(problems, 3, s)
         b1, b2, J, Om = v["b1"], v["b2"], v["J"], v["Omega"]
         if i % 3 != 2:
-            rows.append((s, "ps3/problem3", "Omega_J", "ode", f"{_c(J)}*Omega_J' + "
+            rows.append((s, "problem3", "Omega_J", "ode", f"{_c(J)}*Omega_J' + "
                          f"{_c(b1 + b2)}*Omega_J = {_c(b1)}*Omega", "right", None))
-            rows.append((s, "ps3/problem3", "T_b1", "ode", f"{_c(J)}*T_b1' + {_c(b1 + b2)}*T_b1"
+            rows.append((s, "problem3", "T_b1", "ode", f"{_c(J)}*T_b1' + {_c(b1 + b2)}*T_b1"
                          f" = {_c(b1 * b2)}*Omega + {_c(b1 * J)}*Omega'", "right", None))
         else:
-            rows.append((s, "ps3/problem3", "Omega_J", "ode", f"{_c(J)}*Omega_J' + "
+            rows.append((s, "problem3", "Omega_J", "ode", f"{_c(J)}*Omega_J' + "
                          f"{_c(b2)}*Omega_J = {_c(b1)}*Omega", "wrong", "coefficient"))
-            rows.append((s, "ps3/problem3", "T_b1", "ode", f"{_c(J)}*T_b1' + {_c(b1 + b2)}*T_b1"
+            rows.append((s, "problem3", "T_b1", "ode", f"{_c(J)}*T_b1' + {_c(b1 + b2)}*T_b1"
                          f" = {_c(b1 * b2)}*Omega", "wrong", "input_derivative_missing"))
         # the inertia starts at rest and settles at b1 Omega/(b1 + b2), time constant J/(b1 + b2)
-        rows.append((s, "ps3/problem3", "Omega_J", "response", f"{_c(b1 * Om / (b1 + b2))}*(1 - "
+        rows.append((s, "problem3", "Omega_J", "response", f"{_c(b1 * Om / (b1 + b2))}*(1 - "
                      f"exp(-t/{_c(J / (b1 + b2))}))", "right", None))
         # P4: F on the bar (node 1), b1 to ground, K to node 2, b2 to ground:
         #  F = F_b1 + F_K, F_b1 = b1 v1, F_K = b2 v2, F_K' = K (v1 - v2)
@@ -119,26 +119,26 @@ def _class_answers(problems):
         #  => b1 b2 F_b1' + K (b1 + b2) F_b1 = b1 b2 F' + K b1 F
         v = _assigned(problems, 4, s)
         b1, b2, K, F = v["b1"], v["b2"], v["K"], v["F"]
-        rows.append((s, "ps3/problem4", "F_K", "ode", "b1*b2*F_K' + K*(b1 + b2)*F_K = K*b2*F",
+        rows.append((s, "problem4", "F_K", "ode", "b1*b2*F_K' + K*(b1 + b2)*F_K = K*b2*F",
                      "right", None))
         if i < 4:
-            rows.append((s, "ps3/problem4", "F_b1", "ode", f"{_c(b1 * b2)}*F_b1' + "
+            rows.append((s, "problem4", "F_b1", "ode", f"{_c(b1 * b2)}*F_b1' + "
                          f"{_c(K * (b1 + b2))}*F_b1 =\n{_c(b1 * b2)}*F' + {_c(K * b1)}*F",
                          "right", None))                          # a newline in the answer
         else:
-            rows.append((s, "ps3/problem4", "F_b1", "ode", f"{_c(b1 * b2)}*F_b1' + "
+            rows.append((s, "problem4", "F_b1", "ode", f"{_c(b1 * b2)}*F_b1' + "
                          f"{_c(K * (b1 + b2))}*F_b1 = {_c(K * b1)}*F", "wrong",
                          "input_derivative_missing"))
     # garbage and rows that cannot be graded
     s = STUDENTS[0]
-    rows += [(s, "ps3/problem1", "v_M", "ode", "v_M' + * = 3", "unreadable", None),
-             (s, "ps3/problem1", "v_M", "ode", "))((", "unreadable", None),
-             (s, "ps3/problem1", "v_M", "ode", "", "unreadable", None),
-             (s, "ps3/problem7", "v_M", "ode", "v_M' = F", "unknown_problem", None),
-             (s, "ps3/problem1", "v_Q", "ode", "v_Q' = F", "unknown_output", None),
-             (s, "ps3/problem1", "v_M", "ode", "v_M' + " * 400 + "v_M = F", "too_large", None),
-             (s, "ps3/problem1", "v_M", "transfer", "1/(s+1)", "unknown_kind", None),
-             ("nobody", "ps3/problem1", "v_M", "ode", "v_M' = F", "unknown_problem", None)]
+    rows += [(s, "problem1", "v_M", "ode", "v_M' + * = 3", "unreadable", None),
+             (s, "problem1", "v_M", "ode", "))((", "unreadable", None),
+             (s, "problem1", "v_M", "ode", "", "unreadable", None),
+             (s, "problem7", "v_M", "ode", "v_M' = F", "unknown_problem", None),
+             (s, "problem1", "v_Q", "ode", "v_Q' = F", "unknown_output", None),
+             (s, "problem1", "v_M", "ode", "v_M' + " * 400 + "v_M = F", "too_large", None),
+             (s, "problem1", "v_M", "transfer", "1/(s+1)", "unknown_kind", None),
+             ("nobody", "problem1", "v_M", "ode", "v_M' = F", "unknown_problem", None)]
     return rows
 
 
@@ -191,8 +191,8 @@ def test_ps3_class_is_graded_with_the_expected_verdicts(course):
             assert f["sentence"].startswith(f"{f['count']} of {len(mine)} ")
             assert f["example"]["answer"] and not any(st in json.dumps(f["example"]) for st in STUDENTS)
     md = (out / "report.md").read_text(encoding="utf-8")
-    n_deriv = sum(1 for r in rows if r[1] == "ps3/problem2" and r[2] == "v_K" and r[3] == "ode")
-    n_missed = sum(1 for r in rows if r[1:4] == ("ps3/problem2", "v_K", "ode")
+    n_deriv = sum(1 for r in rows if r[1] == "problem2" and r[2] == "v_K" and r[3] == "ode")
+    n_missed = sum(1 for r in rows if r[1:4] == ("problem2", "v_K", "ode")
                    and r[6] == "input_derivative_missing")
     assert n_missed == len(STUDENTS) // 2
     assert f"{n_missed} of {n_deriv} missed the input derivative in v_K" in md
@@ -213,7 +213,7 @@ def test_every_variant_has_its_problem_file_solution_and_student_sheet(course):
         data = json.loads((folder / "variants.json").read_text(encoding="utf-8"))
         assert [v["id"] for v in data["variants"]] == [f"{i:02d}" for i in range(1, COUNT + 1)]
         for v in data["variants"]:
-            stem = f"ps3/problem{n}-{v['id']}"
+            stem = f"problem{n}-{v['id']}"
             toml = (folder / v["problem_file"]).read_text(encoding="utf-8")
             assert v["problem_file"] == f"{stem}.toml" and "[variants]" not in toml
             p = load_problem(folder / v["problem_file"])
@@ -230,7 +230,7 @@ def test_every_variant_has_its_problem_file_solution_and_student_sheet(course):
 
 def test_reference_is_derived_once_and_gives_the_checkers_verdicts(course, monkeypatch):
     base, problems = course
-    path = problems / "p2" / "ps3/problem2-01.toml"
+    path = problems / "p2" / "problem2-01.toml"
     p = load_problem(path)
     # the last: an ODE in F_K, not in v_K (its F_K analysis is derived once too)
     answers = ["2*v_K' + 4*v_K = 0", "v_K' = V'", "v_K + v_K' = V", "3*exp(-t)",
@@ -251,23 +251,23 @@ def test_reference_is_derived_once_and_gives_the_checkers_verdicts(course, monke
 def test_assigned_variant_wins_over_the_named_one(course):
     base, problems = course
     folder = ProblemFolder(problems)
-    mine = folder.sets["ps3/problem1"].assignments[STUDENTS[0]]
-    other = next(i for i in folder.sets["ps3/problem1"].files if i != mine)
-    path, stem, vid, note = folder.resolve(STUDENTS[0], f"ps3/problem1-{other}")
-    assert (stem, vid) == ("ps3/problem1", mine) and "assigned variant" in note
-    path, stem, vid, note = folder.resolve("visitor", f"ps3/problem1-{other}")
-    assert vid == other and path.name == f"ps3/problem1-{other}.toml"
+    mine = folder.sets["problem1"].assignments[STUDENTS[0]]
+    other = next(i for i in folder.sets["problem1"].files if i != mine)
+    path, stem, vid, note = folder.resolve(STUDENTS[0], f"problem1-{other}")
+    assert (stem, vid) == ("problem1", mine) and "assigned variant" in note
+    path, stem, vid, note = folder.resolve("visitor", f"problem1-{other}")
+    assert vid == other and path.name == f"problem1-{other}.toml"
 
 
 def test_plain_problem_files_and_jobs(tmp_path):
     problems = tmp_path / "problems"
     problems.mkdir()
     for n in (1, 2):
-        (problems / f"ps3/problem{n}.toml").write_text(
+        (problems / f"problem{n}.toml").write_text(
             (EXAMPLES / f"ps3/problem{n}.toml").read_text(encoding="utf-8"), encoding="utf-8")
-    rows = [("a", "ps3/problem1", "v_M", "ode", "5*v_M' + 2*v_M = F", "right", None),
-            ("a", "ps3/problem2", "v_K", "ode", "2*v_K' + 4*v_K = 2*V'", "right", None),
-            ("b", "ps3/problem2", "v_K", "ode", "2*v_K' - 4*v_K = 2*V'", "wrong", "sign")]
+    rows = [("a", "problem1", "v_M", "ode", "5*v_M' + 2*v_M = F", "right", None),
+            ("a", "problem2", "v_K", "ode", "2*v_K' + 4*v_K = 2*V'", "right", None),
+            ("b", "problem2", "v_K", "ode", "2*v_K' - 4*v_K = 2*V'", "wrong", "sign")]
     answers = tmp_path / "answers.csv"
     _write_answers(answers, rows)
     for jobs in (1, 2):
@@ -303,13 +303,13 @@ def test_rubric_gives_partial_credit(tmp_path):
     rubric.write_text("points = 2\n[deduct]\nsign = 0.5\ncoefficient = 1\n", encoding="utf-8")
     problems = tmp_path / "problems"
     problems.mkdir()
-    (problems / "ps3/problem1.toml").write_text(
+    (problems / "problem1.toml").write_text(
         (EXAMPLES / "ps3/problem1.toml").read_text(encoding="utf-8"), encoding="utf-8")
-    rows = [("a", "ps3/problem1", "v_M", "ode", "5*v_M' + 2*v_M = F", "right", None),
-            ("b", "ps3/problem1", "v_M", "ode", "5*v_M' - 2*v_M = F", "wrong", "sign"),
-            ("c", "ps3/problem1", "v_M", "ode", "-5*v_M' + 3*v_M = F", "wrong", None),
-            ("d", "ps3/problem1", "v_M", "ode", "5*v_M'' + 2*v_M' = F'", "wrong", "order"),
-            ("e", "ps3/problem1", "v_M", "ode", "(((", "unreadable", None)]
+    rows = [("a", "problem1", "v_M", "ode", "5*v_M' + 2*v_M = F", "right", None),
+            ("b", "problem1", "v_M", "ode", "5*v_M' - 2*v_M = F", "wrong", "sign"),
+            ("c", "problem1", "v_M", "ode", "-5*v_M' + 3*v_M = F", "wrong", None),
+            ("d", "problem1", "v_M", "ode", "5*v_M'' + 2*v_M' = F'", "wrong", "order"),
+            ("e", "problem1", "v_M", "ode", "(((", "unreadable", None)]
     answers = tmp_path / "answers.csv"
     _write_answers(answers, rows)
     grade_class(answers, problems, tmp_path / "out", rubric=rubric)
@@ -339,7 +339,7 @@ def test_grade_command(course, tmp_path):
     base, problems = course
     answers = tmp_path / "answers.csv"
     s = STUDENTS[0]
-    _write_answers(answers, [(s, "ps3/problem1", "v_M", "ode", "M*v_M' + b*v_M = F")])
+    _write_answers(answers, [(s, "problem1", "v_M", "ode", "M*v_M' + b*v_M = F")])
     out = tmp_path / "out"
     proc = subprocess.run([sys.executable, "-P", "-m", "symdyn", "grade", str(answers),
                            "--problems", str(problems), "--assignments",

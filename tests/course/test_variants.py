@@ -170,7 +170,7 @@ def test_python_hash_seed_does_not_change_the_variants(tmp_path):
         assert proc.returncode == 0, proc.stderr
         data = json.loads((out / "variants.json").read_text())
         outs.append(([v["values"] for v in data["variants"]],
-                     (out / "ps3/problem1-02.toml").read_text()))
+                     (out / "problem1-02.toml").read_text()))
     assert outs[0] == outs[1]
 
 
@@ -282,7 +282,7 @@ def test_variants_command_with_roster(tmp_path):
                 "--roster", roster, "--formats", "md,json", env=_env())
     assert proc.returncode == 0, proc.stderr
     data = json.loads((out / "variants.json").read_text())
-    assert data["problem"] == "ps3/problem1" and data["seed"] == 8
+    assert data["problem"] == "problem1" and data["seed"] == 8
     assert [v["id"] for v in data["variants"]] == ["01", "02", "03"]
     for v in data["variants"]:
         assert (out / v["problem_file"]).is_file()
@@ -299,7 +299,7 @@ def test_variants_command_with_roster(tmp_path):
     summary = (out / "variants.csv").read_text()
     assert summary.splitlines()[0].startswith("variant,problem_file,M,b,F,output,ode,zeta")
     assert "| variant | M | b | F |" in (out / "variants.md").read_text()
-    student = (out / "ps3/problem1-01-student.md").read_text(encoding="utf-8")
+    student = (out / "problem1-01-student.md").read_text(encoding="utf-8")
     v = data["variants"][0]
     assert f"| $M$ | ${v['values']['M']}$ |" in student and "To find" in student
     assert v["outputs"]["v_M"]["ode"].split("=")[0].strip() not in student
@@ -315,9 +315,9 @@ def test_variants_audience_writes_one_kind_of_sheet(tmp_path, audience, solution
     assert proc.returncode == 0, proc.stderr
     names = {p.name for p in out.iterdir()}
     for vid in ("01", "02"):
-        assert f"ps3/problem1-{vid}.toml" in names
-        assert (f"ps3/problem1-{vid}.md" in names) == solutions
-        assert (f"ps3/problem1-{vid}-student.md" in names) == students
+        assert f"problem1-{vid}.toml" in names
+        assert (f"problem1-{vid}.md" in names) == solutions
+        assert (f"problem1-{vid}-student.md" in names) == students
     data = json.loads((out / "variants.json").read_text(encoding="utf-8"))
     assert all(bool(v["solution_files"]) == solutions and bool(v["student_files"]) == students
                for v in data["variants"])

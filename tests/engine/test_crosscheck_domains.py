@@ -106,7 +106,7 @@ DOMAINS = {
                 names=("J", "K", "B"), tlaw="k", dlaw="b"),
     "elec": dict(A="capacitor", T="inductor", D="resistor", thr="current_source", acr="voltage_source",
                  across="v", through="i", disp=None, names=("C", "L", "R"), tlaw="L", dlaw="R"),
-    "fluid": dict(A="fluid_capacitor", T="domains/fluid_inertor", D="fluid_resistor", thr="flow_source",
+    "fluid": dict(A="fluid_capacitor", T="fluid_inertor", D="fluid_resistor", thr="flow_source",
                   acr="pressure_source", across="P", through="Q", disp=None, names=("Cf", "If", "Rf"),
                   tlaw="L", dlaw="R"),
     "therm": dict(A="thermal_capacitor", T=None, D="thermal_resistor", thr="heat_source",
@@ -161,7 +161,7 @@ def make_twoport(kind, name, nodes, rng):
     if kind == "dc_motor":
         k = pick()
         return TwoPort(kind, name, nodes, {"constant": k}, "T", 1 / k)
-    if kind == "two-ports/electrical_transformer":
+    if kind == "electrical_transformer":
         n1, n2 = rng.sample([1, 2, 3, 4], 2)
         return TwoPort(kind, name, nodes, {"n1": n1, "n2": n2}, "T", Fraction(n2, n1))
     if kind in ("transformer", "gyrator"):  # the bare two-ports, modulus of either sign
@@ -593,7 +593,7 @@ SHAPES = ["step", "impulse", "ramp", "sin", "exp", "cos", "step"]
 SCENARIOS = [
     ("rot",), ("fluid",), ("therm",), ("trans",),
     ("rot", "gear_pair", "rot"), ("trans", "lever", "trans"), ("rot", "rack_pinion", "trans"),
-    ("elec", "dc_motor", "rot"), ("fluid", "piston", "trans"), ("elec", "two-ports/electrical_transformer", "elec"),
+    ("elec", "dc_motor", "rot"), ("fluid", "piston", "trans"), ("elec", "electrical_transformer", "elec"),
     ("rot", "belt", "rot"), ("rot", "transformer", "rot"), ("elec", "gyrator", "elec"),
 ]
 
@@ -995,7 +995,7 @@ name = "R1"
 nodes = ["a", "p"]
 value = 1
 [[element]]
-kind = "two-ports/electrical_transformer"
+kind = "electrical_transformer"
 name = "Tr"
 nodes = ["p", "g", "s", "g"]
 n1 = 1

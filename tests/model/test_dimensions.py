@@ -38,7 +38,7 @@ BY_HAND = {
     "inductor": dict(M=1, L=2, T=-2, I=-2),              # H = V s/A
     "resistor": dict(M=1, L=2, T=-3, I=-2),              # ohm = V/A
     "fluid_capacitor": dict(M=-1, L=4, T=2),             # m^3/Pa
-    "domains/fluid_inertor": dict(M=1, L=-4),                    # Pa s^2/m^3
+    "fluid_inertor": dict(M=1, L=-4),                    # Pa s^2/m^3
     "fluid_resistor": dict(M=1, L=-4, T=-1),             # Pa s/m^3
     "thermal_capacitor": dict(M=1, L=2, T=-2, K=-1),     # J/K
     "thermal_resistor": dict(M=-1, L=-2, T=3, K=1),      # K/W
@@ -107,9 +107,9 @@ TWO_PORTS = [
     # T = K i: K = N m/A = V s/rad = kg m^2 s^-2 A^-1
     ("dc_motor", {"constant": "a"}, ("1", "2"), ("capacitor", "inertia"),
      {"a": dict(M=1, L=2, T=-2, I=-1)}),
-    ("two-ports/electrical_transformer", {"n1": "a", "n2": "c"}, ("1", "2"), ("capacitor", "capacitor"),
+    ("electrical_transformer", {"n1": "a", "n2": "c"}, ("1", "2"), ("capacitor", "capacitor"),
      {"a": {}, "c": {}}),
-    ("two-ports/electrical_transformer", {"ratio": "a"}, ("1", "2"), ("capacitor", "capacitor"),
+    ("electrical_transformer", {"ratio": "a"}, ("1", "2"), ("capacitor", "capacitor"),
      {"a": {}}),
     # transformer v2 = n v1, translational to rotational: n = (1/s)/(m/s) = 1/m
     ("transformer", {"modulus": "a"}, ("1", "2"), ("mass", "inertia"), {"a": dict(L=-1)}),

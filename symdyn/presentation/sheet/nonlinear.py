@@ -9,6 +9,8 @@ import math
 
 import sympy
 
+from ...nonlinear.equations import as_expr
+
 from ...model.domains import FRICTION_KINDS
 from ...model.elements import Passive
 from ..figures.sketch import finish_panel
@@ -25,7 +27,7 @@ def _sym(name):
 
 def _plain(expr):
     """An expression with the model's real symbols as the printer's plain ones."""
-    expr = sympy.sympify(expr)
+    expr = as_expr(expr)
     return expr.xreplace({s: sympy.Symbol(s.name) for s in expr.free_symbols})
 
 

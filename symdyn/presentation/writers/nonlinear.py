@@ -8,6 +8,8 @@ from pathlib import Path
 
 import sympy
 
+from ...nonlinear.equations import as_expr
+
 from ...errors import RenderError
 from ..figures.sketch import sketch_svg
 from ..sheet.nonlinear import nonlinear_context
@@ -17,7 +19,7 @@ __all__ = ["render_nonlinear", "nonlinear_json"]
 
 
 def _str(e):
-    return None if e is None else sympy.sstr(sympy.sympify(e))
+    return None if e is None else sympy.sstr(as_expr(e))
 
 
 def _mat(M):
