@@ -42,7 +42,7 @@ def test_readme_python_block(monkeypatch):
             assert got == want, (line, got, want)
         checked += 1
     assert checked >= 6
-    assert os.path.exists(ROOT / "examples" / "ps3_problem1.toml")
+    assert os.path.exists(ROOT / "examples" / "ps3/problem1.toml")
 
 
 def _blocks(lang):

@@ -81,13 +81,14 @@ def test_pdf_compiles_without_overfull_boxes(name):
     assert "Overfull \\hbox" not in log, re.findall(r"Overfull \\hbox.*", log)[:3]
 
 
-def test_committed_solutions_are_fresh(tmp_path):
-    """solutions/ is what `symdyn build examples -o solutions` writes."""
+@pytest.mark.parametrize("folder", ["ps3", "mechanical", "two-ports", "domains"])
+def test_committed_solutions_are_fresh(tmp_path, folder):
+    """solutions/FOLDER is what `symdyn build examples/FOLDER -o solutions/FOLDER` writes."""
     from symdyn.presentation.problemset.cache import CACHE_NAME
-    build_answer_key(EXAMPLES, tmp_path, formats=("md", "tex", "json"), title=KEY_TITLE)
+    build_answer_key(EXAMPLES / folder, tmp_path, formats=("md", "tex", "json"))
     # the rebuild record (.symdyn-build.json) is the build's own, not a sheet: not committed
     fresh = {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.name != CACHE_NAME}
-    committed = {p.name: p.read_bytes() for p in SOLUTIONS.iterdir()
+    committed = {p.name: p.read_bytes() for p in (SOLUTIONS / folder).iterdir()
                  if p.suffix in (".md", ".tex", ".svg", ".json") and p.name != CACHE_NAME}
     assert sorted(fresh) == sorted(committed), "regenerate solutions/ (see the README)"
     # the key's contents list is typeset from its sheets' page counts when the
