@@ -43,7 +43,7 @@ def test_build_shows_progress_and_a_summary(tmp_path):
     proc = _run("build", src, "-o", tmp_path / "key", "--formats", "md")
     assert proc.returncode == 0 and proc.stdout == ""
     lines = proc.stderr.strip().splitlines()
-    assert lines[:2] == ["symdyn: [1/2] ps3/problem1", "symdyn: [2/2] ps3/problem2"]
+    assert lines[:2] == ["symdyn: [1/2] problem1", "symdyn: [2/2] problem2"]
     written = sorted(p.name for p in (tmp_path / "key").iterdir())
     assert lines[2] == (f"symdyn: wrote {len(written)} files to {tmp_path / 'key'} "
                         "(the answer key, 2 sheets and their figures)")
