@@ -10,7 +10,6 @@ or the displacement asked for).
 from __future__ import annotations
 
 from ...lazyimport import lazy
-from ...errors import DrawError
 from ...model.domains import Role
 from .parts import HALF, TOP, is_ground_name, label_name
 
@@ -141,9 +140,6 @@ class AcrossLayout:
     def draw_spans(self, dom, bodies, spans, w, ceil):
         if not spans:
             return
-        if ceil:
-            raise DrawError("cannot draw elements over the bodies and to a ceiling together; "
-                            "remove [figure] above", key="figure.above")
         level = w + max(b.h for b in bodies) + TOP + 0.3
         used_right = {}
         for i, j, el in sorted(spans, key=lambda s: s[1] - s[0]):
@@ -174,58 +170,67 @@ class AcrossLayout:
     def draw_arrows(self, dom, bodies, arrow_lanes, w, entry, exit_):
         gap_arrows = self.gap_arrows
         for k, b in enumerate(bodies):
-            sides = list(arrow_lanes.get(k, ()))
-            for el, side in zip(b.arrows, sides):
-                into = is_ground_name(el.nodes[0])     # delivered into the body (+ direction)
-                text = self.label(el)
-                ln = self.arrow_len(el)
-                lift = 0.2
-                if dom == "rotational":         # under the curved arrow, clear of the disk's name
-                    lift = -0.55 - self.ext(text)[1]
-                if side == "left":
-                    wl = w
-                    tail, head = (b.u0 - ln, wl), (b.u0, wl)
-                    if not into:
-                        tail, head = head, tail
-                    self.text(b.u0 - ln / 2, wl + lift, text)
-                    pa = (b.u0, wl)
-                elif side == "right":
-                    wl = w
-                    tail, head = (b.u1, wl), (b.u1 + ln, wl)
-                    if dom == "thermal":
-                        tail, head = head, tail
-                    if not into:
-                        tail, head = head, tail
-                    self.text(b.u1 + ln / 2, wl + lift, text)
-                    pa = (b.u1, wl)
-                else:
+            placed = []
+            for side, items in b.sides.items():
+                for el, off in items:
+                    placed.append((el, side, w + off))
+            for el, side in zip(b.arrows, arrow_lanes.get(k, ())):
+                if side == "gap":
                     gk, wl = gap_arrows[el.name]
-                    if gk == k + 1:
-                        tail, head = (b.u1, wl), (b.u1 + ln, wl)
-                        pa = (b.u1, wl)
-                        if dom == "thermal":
-                            tail, head = head, tail
-                    else:
-                        tail, head = (b.u0 - ln, wl), (b.u0, wl)
-                        pa = (b.u0, wl)
-                        if dom == "thermal":
-                            tail, head = head, tail
-                    if not into:
-                        tail, head = head, tail
-                    mid = (tail[0] + head[0]) / 2
-                    self.text(mid, wl + lift, text)
-                if dom == "rotational":        # a shaft stub, the torque around it
-                    self.add("element", el.name, sym.Rod(self.pt(*tail), self.pt(*head),
-                                                         color=self.color))
-                    e = sym.TorqueArrow(self.pt((tail[0] + head[0]) / 2, wl),
-                                        clockwise=not into, color=self.color)
-                    self.add("element", el.name, e)
-                else:
-                    e = sym.Arrow(self.pt(*tail), self.pt(*head), color=self.color)
-                    self.add("element", el.name, e)
-                self.ends[el.name] = [(b.node, self.pt(*pa))]
+                    placed.append((el, "right" if gk == k + 1 else "left", wl))
+            for el, side, wl in placed:
+                self.side_arrow(dom, b, el, side, wl)
+            if b.tops:
+                self.top_torques(dom, b, w)
             if b.base is not None or b.outputs:
                 self.top_arrow(dom, b, w)
+
+    def side_arrow(self, dom, b, el, side, wl):
+        """The arrow of a source on one side of its body, on lane ``wl``."""
+        into = is_ground_name(el.nodes[0])     # delivered into the body (+ direction)
+        text = self.label(el)
+        ln = self.arrow_len(el)
+        lift = 0.2
+        if dom == "rotational":         # under the curved arrow, clear of the disk's name
+            lift = -0.55 - self.ext(text)[1]
+        if side == "left":
+            tail, head = (b.u0 - ln, wl), (b.u0, wl)
+            pa = (b.u0, wl)
+        else:
+            tail, head = (b.u1, wl), (b.u1 + ln, wl)
+            pa = (b.u1, wl)
+            if dom == "thermal":        # a heat flow points into its body
+                tail, head = head, tail
+        if not into:
+            tail, head = head, tail
+        self.text((tail[0] + head[0]) / 2, wl + lift, text)
+        if dom == "rotational":        # a shaft stub, the torque around it
+            self.add("element", el.name, sym.Rod(self.pt(*tail), self.pt(*head),
+                                                 color=self.color))
+            e = sym.TorqueArrow(self.pt((tail[0] + head[0]) / 2, wl),
+                                clockwise=not into, color=self.color)
+            self.add("element", el.name, e)
+        else:
+            e = sym.Arrow(self.pt(*tail), self.pt(*head), color=self.color)
+            self.add("element", el.name, e)
+        self.ends[el.name] = [(b.node, self.pt(*pa))]
+
+    def top_torques(self, dom, b, w):
+        """The curved arrows of torques drawn over their disk (a disk between two
+        two-ports), one over the other, each named beside it."""
+        uc = (b.u0 + b.u1) / 2
+        cur = w + b.h + (1.0 if b.base is not None else 0.1)
+        name = self.body_label(b)
+        if name and b.base is None:             # over the disk's name
+            cur += self.ext(name)[1] + 0.1
+        for el in b.tops:
+            into = is_ground_name(el.nodes[0])
+            e = sym.TorqueArrow(self.pt(uc, cur + 0.35), height=0.5, width=0.6,
+                                clockwise=not into, color=self.color)
+            self.add("element", el.name, e)
+            self.text(uc + 0.4, cur + 0.35, self.label(el), side="u")
+            self.ends[el.name] = [(b.node, self.pt(uc, w + b.h))]
+            cur += max(0.7, self.ext(self.label(el))[1] + 0.2)
 
     def top_text(self, b):
         if b.base is not None:

@@ -72,8 +72,11 @@ class PortLayout:
             self.wire((out_u, mid), (out_u + shaft, mid))
             self.end(tp, b, out_u + shaft, mid)
             return out_u + shaft, mid
-        x0 = last.u1
-        self.end(tp, a, x0, w)
+        x0 = last.u1 + prev.get("exit_pad", 0.0)
+        self.end(tp, a, last.u1, w)
+        if x0 > last.u1:            # room over the rod for the body's arrows
+            self.add("wire", tp.name, sym.Rod(self.pt(last.u1, w), self.pt(x0, w),
+                                              color=self.color))
         if kind in ("gear_pair", "belt"):
             r1, r2 = self._radii(tp)
             cx = x0 + 1.0 + max(r1, r2)

@@ -80,28 +80,85 @@ class RowLayout:
                 live = [n for n in el.nodes if not is_ground_name(n)]
                 if live and live[0] in index:
                     bodies[index[live[0]]].outputs.append(o)
-        # the arrows of through sources: a free side, else a lane of a gap
-        arrow_lanes = {}
-        for k, b in enumerate(bodies):
-            for el in b.arrows:
-                if k == 0 and entry is None and not b.left and "left" not in arrow_lanes.get(k, ()):
-                    arrow_lanes.setdefault(k, []).append("left")
-                elif k == len(bodies) - 1 and exit_ is None and not b.right \
-                        and "right" not in arrow_lanes.get(k, ()):
-                    arrow_lanes.setdefault(k, []).append("right")
-                elif k + 1 < len(bodies):
-                    gaps[k + 1].append(("arrow", el, k))
-                    arrow_lanes.setdefault(k, []).append("gap")
-                elif k > 0:
-                    gaps[k].append(("arrow", el, k))
-                    arrow_lanes.setdefault(k, []).append("gap")
-                else:
-                    raise DrawError(f"cannot place the arrow of {el.name!r}: both sides of its "
-                                    "body are taken; add [figure] below = [...] naming an "
-                                    "element to ground", element=el.name, key="figure.below")
+        arrow_lanes = self.arrow_sides(bodies, gaps, entry, exit_)
+        if spans:
+            for b in bodies:            # spans run where a ceiling would: the ceiling's
+                b.floor.extend(b.ceiling)   # elements go to the floor instead
+                b.ceiling = []
         gaps[0] = list(bodies[0].left)
         gaps[len(order)] = list(bodies[-1].right)
         return self.place(dom, bodies, gaps, spans, arrow_lanes, u, w, entry, exit_)
+
+    def arrow_sides(self, bodies, gaps, entry, exit_):
+        """Where each body's force, torque or heat arrow goes: body index ->
+        a side per arrow (``left``, ``right``, ``gap``, ``top``).
+
+        In turn: a free end of the row (the first body's left, the last one's
+        right, when no two-port and no wall is there); a lane of the gap to a
+        neighbour; an end of the row whose wall's elements then go to the
+        floor; beside an arrow already on a free end (stacked); over the body
+        (a body between two two-ports, with no neighbour and no end of its own).
+        """
+        n = len(bodies)
+        arrow_lanes = {}
+        for k, b in enumerate(bodies):
+            sides = arrow_lanes.setdefault(k, [])
+            left_end = k == 0 and entry is None
+            right_end = k == n - 1 and exit_ is None
+            for el in b.arrows:
+                if left_end and not b.left and "left" not in sides:
+                    sides.append("left")
+                elif right_end and not b.right and "right" not in sides:
+                    sides.append("right")
+                elif k + 1 < n:
+                    gaps[k + 1].append(("arrow", el, k))
+                    sides.append("gap")
+                elif k > 0:
+                    gaps[k].append(("arrow", el, k))
+                    sides.append("gap")
+                elif left_end and b.left:
+                    b.floor.extend(b.left)      # the wall's elements to the floor
+                    b.left = []
+                    sides.append("left")
+                elif right_end and b.right:
+                    b.floor.extend(b.right)
+                    b.right = []
+                    sides.append("right")
+                elif left_end or right_end:
+                    sides.append("left" if left_end and (not right_end or sides.count("left")
+                                                         <= sides.count("right")) else "right")
+                elif el.domain.name == "rotational":
+                    sides.append("top")
+                else:                           # beside the rod to the next two-port
+                    sides.append("right")
+        for k, b in enumerate(bodies):
+            for side in ("left", "right"):
+                els = [el for el, sd in zip(b.arrows, arrow_lanes[k]) if sd == side]
+                if els:
+                    raised = side == "right" and k == n - 1 and exit_ is not None
+                    b.sides[side] = self.stack_arrows(els, raised)
+            b.tops = [el for el, sd in zip(b.arrows, arrow_lanes[k]) if sd == "top"]
+        return arrow_lanes
+
+    def stack_arrows(self, els, raised):
+        """``[(source, offset across the row)]`` of the arrows on one side of a
+        body: centred on the row, or over the rod to a two-port (``raised``)."""
+        pitch = []
+        for el in els:
+            ew = self.ext(self.label(el))[1]
+            pitch.append(max(1.2, ew + 1.05) if el.domain.name == "rotational"
+                         else max(2 * HALF, ew + 0.45))
+        cur = 0.4 if raised else -sum(pitch) / 2
+        out = []
+        for el, p in zip(els, pitch):
+            out.append((el, cur if raised else cur + p / 2))
+            cur += p
+        return out
+
+    def side_reach(self, b):
+        """How far from the row's line a body's side arrows are (its half height
+        holds them)."""
+        return max([abs(off) + 0.15 for side in b.sides.values() for _, off in side] + [0.0])
 
     # -- sizes ------------------------------------------------------------
     def lane_size(self, item):
@@ -150,7 +207,7 @@ class RowLayout:
                 b.h = 0.0
             else:
                 eu, ew = self.ext(self.body_label(b) or "M")
-                b.h = max(0.7, side / 2 + 0.1, ew / 2 + 0.2)
+                b.h = max(0.7, side / 2 + 0.1, ew / 2 + 0.2, self.side_reach(b))
             b.slots, floor_w = self.floor_slots(b, elec)
             if dom == "rotational" and (b.masses or b.base):
                 width = max(0.4, floor_w)
@@ -180,20 +237,23 @@ class RowLayout:
             cur += length[0]
         else:
             wall_left = None
-            if entry is None and any(a == "left" for a in arrow_lanes.get(0, ())):
-                cur += self.arrow_len(bodies[0].arrows[0]) + 0.4
+            if entry is None and "left" in bodies[0].sides:
+                cur += max(self.arrow_len(el) for el, _ in bodies[0].sides["left"]) + 0.4
         for k, b in enumerate(bodies):
             if k > 0:
                 cur += length[k]
             b.u0, b.u1 = cur, cur + b.width
             cur = b.u1
         wall_right = None
+        exit_pad = 0.0
         if exit_ is None and gaps[n]:
             cur += length[n]
             wall_right = cur
-        elif exit_ is None and any(a == "right" for a in arrow_lanes.get(n - 1, ())):
-            sides = arrow_lanes[n - 1]
-            cur += self.arrow_len(bodies[-1].arrows[sides.index("right")]) + 0.4
+        elif "right" in bodies[-1].sides:
+            room = max(self.arrow_len(el) for el, _ in bodies[-1].sides["right"]) + 0.4
+            cur += room
+            if exit_ is not None:         # the arrows over the rod to the two-port
+                exit_pad = room
         # the floor
         floor_bodies = [b for b in bodies if b.floor]
         depth = 0.0
@@ -207,7 +267,8 @@ class RowLayout:
             w_floor = min(w_floor, w - 3.0)
         ceil = [b for b in bodies if b.ceiling]
         w_ceil = w + hmax + TOP + 1.8 if ceil else None
-        info = {"u_end": cur, "w": w, "bodies": bodies, "w_floor": w_floor, "dom": dom}
+        info = {"u_end": cur, "w": w, "bodies": bodies, "w_floor": w_floor, "dom": dom,
+                "exit_pad": exit_pad}
         self.draw_bodies(dom, bodies, w)
         self.draw_gaps(dom, bodies, gaps, sizes, thick, w, wall_left, wall_right)
         self.draw_floor(dom, bodies, w, w_floor, entry, exit_)
