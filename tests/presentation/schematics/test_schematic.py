@@ -19,13 +19,18 @@ from symdyn.cli import main
 from symdyn.errors import DrawError, ProblemError
 from symdyn.model.problem import load_problem, problem_from_dict
 from symdyn.presentation.schematics.drawing import check_drawing, schematic, schematic_svg, schematic_tikz
-from conftest import EXAMPLE_FILES
+from conftest import EXAMPLE_FILES, EXAMPLE_NAMES
 
 EXAMPLES = EXAMPLE_FILES
 #: more two-ports and domains than the examples hold: a belt, a rack and pinion, a lever
 #: pivoted at its end, a gyrator and a transformer (boxes), torques, two thermal bodies
 MORE = sorted((Path(__file__).resolve().parents[3] / "tests" / "data" / "draw").glob("*.toml"))
 GROUND = ("g", "0", "ground")
+
+
+def _example(name):
+    """The shipped example ``<folder>/<name>``."""
+    return EXAMPLES[EXAMPLE_NAMES.index(name)]
 
 
 def _model_nodes(el):
@@ -62,7 +67,7 @@ def _bodies_x(problem, s):
 
 def test_chain_is_drawn_in_order_and_walls_at_the_ends():
     """Nise 2-DOF: M1 left of M2, K1 on a wall left of M1, K3 on a wall right of M2."""
-    p = load_problem(EXAMPLES[[e.stem for e in EXAMPLES].index("mechanical/nise_2dof")])
+    p = load_problem(_example("mechanical/nise_2dof"))
     s = schematic(p)
     x = _bodies_x(p, s)
     assert x["1"] < x["2"]
@@ -76,7 +81,7 @@ def test_chain_is_drawn_in_order_and_walls_at_the_ends():
 
 
 def test_vertical_quarter_car_road_at_the_bottom():
-    p = load_problem(EXAMPLES[[e.stem for e in EXAMPLES].index("mechanical/quarter_car")])
+    p = load_problem(_example("mechanical/quarter_car"))
     assert p.figure == {"direction": "up"}
     s = schematic(p)
     y = {n: (r[1] + r[3]) / 2 for n, r in s.bodies.items()}
@@ -152,7 +157,7 @@ def test_random_ladders_draw_cleanly(seed):
 def test_the_checker_finds_overlaps_and_loose_ends():
     from symdyn.presentation.schematics.symbols import Spring, Text
 
-    p = load_problem(EXAMPLES[[e.stem for e in EXAMPLES].index("ps3/example2_spring_mass_damper")])
+    p = load_problem(_example("ps3/example2_spring_mass_damper"))
     s = schematic(p)
     # a spring drawn over the damper's symbol
     (a, b) = [pt for _, pt in s.ends["b"]]
@@ -175,7 +180,7 @@ def test_the_checker_finds_overlaps_and_loose_ends():
 
 def test_span_over_a_body_is_drawn_with_leads():
     """three_dof: fv3 joins M1 and M3 over M2; it is carried above the bodies."""
-    p = load_problem(EXAMPLES[[e.stem for e in EXAMPLES].index("mechanical/three_dof")])
+    p = load_problem(_example("mechanical/three_dof"))
     s = schematic(p)
     top_m2 = s.bodies["2"][3]
     ends = dict(s.ends["fv3"])
@@ -249,14 +254,14 @@ def test_below_and_labels_and_down():
 
 
 def test_values_on_the_figure():
-    p = load_problem(EXAMPLES[[e.stem for e in EXAMPLES].index("ps3/example2_spring_mass_damper")])
+    p = load_problem(_example("ps3/example2_spring_mass_damper"))
     labels = [t for t, _, _ in schematic(p, values=True).labels]
     assert "$K$ = 2 N/m" in labels and "$b$ = 3 N s/m" in labels and "$M$ = 1 kg" in labels
     assert "$F$ = 1 N" in labels
 
 
 def test_cli_draw(tmp_path, capsys):
-    src = EXAMPLES[[e.stem for e in EXAMPLES].index("mechanical/shock_absorber")]
+    src = _example("mechanical/shock_absorber")
     out = tmp_path / "fig.svg"
     assert main(["draw", str(src), "-o", str(out), "--values"]) == 0
     text = out.read_text()
@@ -309,7 +314,7 @@ def test_sheets_carry_the_drawing(tmp_path):
     from symdyn.presentation.writers.render import render_latex, render_markdown
     from symdyn.solution.solve import solve
 
-    sol = solve(load_problem(EXAMPLES[[e.stem for e in EXAMPLES].index("ps3/problem1")]))
+    sol = solve(load_problem(_example("ps3/problem1")))
     files = render_markdown(sol, str(tmp_path / "p1.md"))
     assert tmp_path / "p1-system.svg" in files
     md = files[tmp_path / "p1.md"]
@@ -383,7 +388,7 @@ def test_random_series_parallel_networks_draw_cleanly_or_say_why():
 
 
 def test_the_drawing_is_deterministic():
-    p = load_problem(EXAMPLES[[e.stem for e in EXAMPLES].index("two-ports/dc_motor_gear")])
+    p = load_problem(_example("two-ports/dc_motor_gear"))
     assert schematic_svg(p) == schematic_svg(p)
     assert schematic_tikz(p, values=True) == schematic_tikz(p, values=True)
 
