@@ -47,7 +47,7 @@ class AcrossLayout:
         u1 = max(b.u1 for b in used) + 0.2
         self.ground_line((u0, w_ceil), (u1, w_ceil), (0, 1))
 
-    def draw_floor(self, dom, bodies, w, w_floor, entry, exit_):
+    def draw_floor(self, dom, bodies, w, w_floor, entry, exit_, rail=None):
         elec = dom == "electrical"
         if w_floor is None:
             return
@@ -65,6 +65,8 @@ class AcrossLayout:
         if elec:
             u0 = bodies[0].u0
             u1 = bodies[-1].u1
+            if rail is not None and rail > w_floor + 1e-9:     # down from the two-port's
+                self.wire((u0, rail), (u0, w_floor))            # ground wire
             self.wire((u0, w_floor), (u1, w_floor))
             last = exit_ is not None
             for b in bodies:
@@ -106,16 +108,18 @@ class AcrossLayout:
             return 0.45
         return HALF
 
-    def floor_slots(self, b, elec):
+    def floor_slots(self, b, elec, after_port=False):
         """``([(element, offset along the body)], width)`` of a body's shunts or
-        elements to the floor (a circuit's sources first)."""
+        elements to the floor (a circuit's sources first; a circuit's first shunt
+        on its corner, but clear of a two-port before it)."""
         items = list(b.floor)
         if elec:
             items.sort(key=lambda e: 0 if e.role.is_source else 1)
-        slots, cur = [], 0.0 if elec else 0.15
+        corner = elec and not after_port
+        slots, cur = [], 0.0 if corner else 0.15
         for k, e in enumerate(items):
             h = self.half(e)
-            if not (elec and k == 0):
+            if not (corner and k == 0):
                 cur += h
             slots.append((e, cur))
             cur += h + self.ext(self.label(e))[0] + 0.25

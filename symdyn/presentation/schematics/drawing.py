@@ -165,7 +165,7 @@ class _Layout(RowLayout, AcrossLayout, PortLayout, LayoutBase):
                 adj[live[1]].append(live[0])
         if pos:
             rest = [n for n in nodes if n not in pos]
-            return sorted(pos, key=pos.get) + rest
+            return self.ends_of_row(sorted(pos, key=pos.get) + rest, entry, exit_)
         first = None
         if entry is not None:
             first = entry[2]
@@ -191,11 +191,17 @@ class _Layout(RowLayout, AcrossLayout, PortLayout, LayoutBase):
         if exit_ is not None and out[-1] != exit_[1]:
             if len(out) > 1 and out[0] == exit_[1] and entry is None:
                 out.reverse()
-            else:
-                raise DrawError(f"cannot draw the two-port {exit_[0].name!r}: its node "
-                                f"{exit_[1]!r} must be the last body of its part; add [figure] "
-                                "order = [...] with it last", element=exit_[0].name,
-                                key="figure.order")
+        return self.ends_of_row(out, entry, exit_)
+
+    @staticmethod
+    def ends_of_row(out, entry, exit_):
+        """The row with the node a two-port enters first and the one it leaves
+        last (the two-ports are drawn at the ends of the row; the elements of a
+        node moved there are carried over the bodies between)."""
+        if entry is not None and out[0] != entry[2]:
+            out = [entry[2]] + [n for n in out if n != entry[2]]
+        if exit_ is not None and out[-1] != exit_[1]:
+            out = [n for n in out if n != exit_[1]] + [exit_[1]]
         return out
 
 

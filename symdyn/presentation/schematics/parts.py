@@ -45,6 +45,9 @@ _WIDE = 1.22
 GAP = 2.4          # the least length of a gap between two bodies
 HALF = 0.3         # half the thickness of a lane's symbol
 TOP = 1.0          # the room over a body for its arrow or label
+#: the two-ports drawn only in a row that runs right (a lever's bar and a belt's
+#: pulleys stand across the row, a rack under its pinion)
+HORIZONTAL_ONLY = ("lever", "rack_pinion", "belt")
 
 
 def is_ground_name(node):
@@ -155,11 +158,14 @@ class LayoutBase:
         self.values = values
         self.fig = dict(getattr(problem, "figure", None) or {})
         self.direction = self.fig.get("direction", "right")
+        if any(el.kind in HORIZONTAL_ONLY for el in problem.elements):
+            self.direction = "right"      # drawn across the row only: the hint is not taken
         self.d = schemdraw.Drawing(show=False, canvas="svg")
         self.d.config(fontsize=FONT_SIZE, lw=1.6)
         self.parts, self.ends, self.bodies, self.grounds, self.labels = [], {}, {}, [], []
         self.tex = {}
         self.gap_arrows = {}              # source name -> (gap, lane) of its arrow
+        self.rail = None                  # the ground wire a two-port leaves to a circuit
         self.color = "black"
         self.subs = problem.substitutions
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 import sympy
 
 from ...lazyimport import lazy
-from ...errors import DrawError
 from .parts import label_name, number_text
 
 elm = lazy("schemdraw.elements")
@@ -58,7 +57,24 @@ class PortLayout:
                 self.wire((x + 1.0, w), (x + 1.6, w))
                 self.wire((x + 1.0, w_rail), (x + 1.6, w_rail))
                 self.end(tp, b, x + 1.6, w)
+                self.rail = w_rail
                 return x + 1.6, w
+            elif dom2 == "electrical":      # a box between two circuits: a pair of
+                xl, xr = x - 0.3, x + 0.3   # terminals on each side
+                e = sym.PortBox(*self.rect(x - 0.5, w_rail + 0.4, x + 0.5, w - 0.4),
+                                color=self.color)
+                self.add("element", tp.name, e)
+                self.wire((x, w), (xl, w), (xl, w - 0.4))
+                self.wire((x, w_rail), (xl, w_rail), (xl, w_rail + 0.4))
+                self.wire((xr, w - 0.4), (xr, w), (x + 1.1, w))
+                self.wire((xr, w_rail + 0.4), (xr, w_rail), (x + 1.1, w_rail))
+                self.grounds.append((self.pt(xr, w_rail), self.pt(x + 1.1, w_rail)))
+                self.end(tp, a, last.u1, w)
+                self.end(tp, "g", xr, w_rail)
+                self.text(x, w + 0.15, text)
+                self.end(tp, b, x + 1.1, w)
+                self.rail = w_rail
+                return x + 1.1, w
             else:
                 e = sym.PortBox(*self.rect(x - 0.35, w_rail + 0.4, x + 0.35, w - 0.4),
                                 color=self.color)
@@ -91,8 +107,7 @@ class PortLayout:
             if kind == "belt":
                 crossed = dict(tp.parameters).get("crossed", False)
                 self.add("element", tp.name, sym.Belt(self.pt(cx, w), r1, self.pt(cx, w2), r2,
-                                                      crossed=bool(crossed), color=self.color)
-                         if self.direction == "right" else sym.Shape())
+                                                      crossed=bool(crossed), color=self.color))
             self.text(cx + (r1 if teeth else max(r1, r2)) + 0.25, w + 0.1, text, side="u")
             xe = cx + max(r1, r2) + 1.2
             self.add("wire", tp.name, sym.Rod(self.pt(cx, w2), self.pt(xe, w2), color=self.color))
@@ -104,24 +119,31 @@ class PortLayout:
             s = 1.6 / max(l1, l2)
             a_len, b_len = max(0.5, l1 * s), max(0.5, l2 * s)
             xb = x0 + 1.2
+            between = prm.get("pivot", "between") == "between"
+            if not between and abs(a_len - b_len) < 0.8:
+                # both ends on one side of the pivot, too close to tell apart (or one
+                # point: equal arms): the longer arm drawn longer than to scale
+                if b_len >= a_len:
+                    b_len = a_len + 0.8
+                else:
+                    a_len = b_len + 0.8
             pivot = w - a_len
-            w2 = pivot - b_len if prm.get("pivot", "between") == "between" else pivot + b_len
-            if abs(w2 - w) < 0.8:
-                raise DrawError("cannot draw a lever whose two ends are this close; give "
-                                "arms of different lengths", element=tp.name)
+            w2 = pivot - b_len if between else pivot + b_len
             self.add("wire", tp.name, sym.Rod(self.pt(x0, w), self.pt(xb, w), color=self.color))
             top, bot = max(w, w2, pivot), min(w, w2, pivot)
-            if self.direction != "right":
-                raise DrawError("a lever is drawn only with direction = \"right\"",
-                                element=tp.name, key="figure.direction")
             self.add("element", tp.name, sym.Lever((xb, top), (xb, bot), (xb, pivot),
                                                    color=self.color))
             self.grounds.append((self.pt(xb + 0.22, pivot - 0.4), self.pt(xb + 0.22, pivot + 0.4)))
-            self.text(xb - 0.1, (w + pivot) / 2, self._arm(prm, "l1"), side="-u")
-            if prm.get("pivot", "between") == "between":
+            if between or w2 > w:
+                self.text(xb - 0.1, (w + pivot) / 2, self._arm(prm, "l1"), side="-u")
+            else:
                 self.text(xb - 0.1, (w2 + pivot) / 2, self._arm(prm, "l2"), side="-u")
-            else:              # both arms above the pivot: l2 labels the part beyond l1
-                self.text(xb - 0.1, (w2 + w) / 2, self._arm(prm, "l2"), side="-u")
+            if between:
+                self.text(xb - 0.1, (w2 + pivot) / 2, self._arm(prm, "l2"), side="-u")
+            else:              # both arms above the pivot: the longer one's label is
+                near = min(w, w2)              # beside the part beyond the shorter
+                self.text(xb - 0.1, (max(w, w2) + near) / 2, self._arm(prm, "l2"
+                          if w2 > w else "l1"), side="-u")
             self.text(xb + 0.65, pivot, self.label(tp), side="u")
             eu, _ = self.ext(self.label(tp))
             xe = xb + 1.0 + eu
@@ -135,9 +157,6 @@ class PortLayout:
             self.add("element", tp.name, sym.Gear(self.pt(cx, w), r, color=self.color))
             w2 = w - r - 0.2
             xe = cx + r + 1.4
-            if self.direction != "right":
-                raise DrawError("a rack and pinion is drawn only with direction = \"right\"",
-                                element=tp.name, key="figure.direction")
             self.add("element", tp.name, sym.Rack(cx - r - 0.3, xe, w - r - 0.1,
                                                   color=self.color))
             self.text(cx, w + r + 0.2, text)
@@ -153,6 +172,23 @@ class PortLayout:
             self.text((xc0 + xc1) / 2, w + 0.55, text)
             self.end(tp, b, xe, w)
             return xe, w
+        if dom2 == "electrical":        # into a circuit: a box between its wire and its
+            shaft = max(1.4, self.ext(text)[0] + 0.6)       # ground, the shaft to its side
+            x = x0 + shaft + 0.5
+            top, rail = w + 1.5, w - 1.5
+            self.add("wire", tp.name, sym.Rod(self.pt(x0, w), self.pt(x - 0.5, w),
+                                              color=self.color))
+            self.text(x0 + 0.2, w - 0.45, text, side="u")
+            self.add("element", tp.name, sym.PortBox(*self.rect(x - 0.5, rail + 0.4, x + 0.5,
+                                                                top - 0.4), color=self.color))
+            self.color = "#8b1a1a"
+            self.wire((x, top - 0.4), (x, top), (x + 0.9, top))
+            self.wire((x, rail + 0.4), (x, rail), (x + 0.9, rail))
+            self.grounds.append((self.pt(x, rail), self.pt(x + 0.9, rail)))
+            self.end(tp, "g", x, rail)
+            self.end(tp, b, x + 0.9, top)
+            self.rail = rail
+            return x + 0.9, top
         # any other two-port: a box
         xb0, xb1 = x0 + 0.8, x0 + 2.0
         self.add("wire", tp.name, sym.Rod(self.pt(x0, w), self.pt(xb0, w), color=self.color))
@@ -162,9 +198,6 @@ class PortLayout:
         xe = xb1 + 1.0
         self.add("wire", tp.name, sym.Rod(self.pt(xb1, w), self.pt(xe, w), color=self.color))
         self.end(tp, b, xe, w)
-        if dom2 == "electrical":
-            raise DrawError(f"cannot draw the {kind} {tp.name!r} into a circuit",
-                            element=tp.name)
         return xe, w
 
     def _num(self, v):

@@ -208,7 +208,7 @@ class RowLayout:
             else:
                 eu, ew = self.ext(self.body_label(b) or "M")
                 b.h = max(0.7, side / 2 + 0.1, ew / 2 + 0.2, self.side_reach(b))
-            b.slots, floor_w = self.floor_slots(b, elec)
+            b.slots, floor_w = self.floor_slots(b, elec, k == 0 and entry is not None)
             if dom == "rotational" and (b.masses or b.base):
                 width = max(0.4, floor_w)
             elif b.masses or b.base:
@@ -263,15 +263,19 @@ class RowLayout:
         hmax = max(b.h for b in bodies)
         w_floor = w - (hmax + 2.2 + (depth if self.direction != "right" else 0.0)) \
             if (floor_bodies or elec) else None
+        rail = None
         if elec:
             w_floor = min(w_floor, w - 3.0)
+            rail, self.rail = (self.rail, None) if entry is not None else (None, None)
+            if rail is not None:        # the ground wire of the two-port before it
+                w_floor = min(w_floor, rail)
         ceil = [b for b in bodies if b.ceiling]
         w_ceil = w + hmax + TOP + 1.8 if ceil else None
         info = {"u_end": cur, "w": w, "bodies": bodies, "w_floor": w_floor, "dom": dom,
                 "exit_pad": exit_pad}
         self.draw_bodies(dom, bodies, w)
         self.draw_gaps(dom, bodies, gaps, sizes, thick, w, wall_left, wall_right)
-        self.draw_floor(dom, bodies, w, w_floor, entry, exit_)
+        self.draw_floor(dom, bodies, w, w_floor, entry, exit_, rail)
         self.draw_ceiling(dom, bodies, w, w_ceil)
         self.draw_spans(dom, bodies, spans, w, ceil)
         self.draw_arrows(dom, bodies, arrow_lanes, w, entry, exit_)
