@@ -6,6 +6,8 @@ docstring for the rules).
 
 from __future__ import annotations
 
+import functools
+
 from ...lazyimport import lazy
 from ...errors import DrawError
 from ...model.domains import Role
@@ -166,8 +168,8 @@ class RowLayout:
         if isinstance(item, tuple):
             el = item[1]
             eu, ew = self.ext(self.label(el))
-            if el.domain.name == "rotational":
-                return max(1.2, ew + 0.7), self.arrow_len(el) + 0.6
+            if el.domain.name == "rotational":      # the curved arrow, its name under it
+                return max(1.2, ew + 1.1), self.arrow_len(el) + 0.6
             return max(2 * HALF, ew + 0.3), self.arrow_len(el) + 0.6
         eu, ew = self.ext(self.label(item))
         return 2 * self.lane_half(item) + ew + 0.15, max(GAP, eu + 0.8)
@@ -345,8 +347,8 @@ class RowLayout:
             return table[kind]
         if el.role.is_source:
             return sym.Actuator
-        raise DrawError(f"cannot draw the {kind} {el.name!r} between two bodies; add [figure] "
-                        "order = [...]", element=el.name, key="figure.order")
+        fill = {"inertia": "#dde4f0", "thermal_capacitor": "#fbe3cf"}.get(kind, "#eeeeee")
+        return functools.partial(sym.Lump, fill=fill)   # a mass between two bodies
 
     def draw_gaps(self, dom, bodies, gaps, sizes, thick, w, wall_left, wall_right):
         elec = dom == "electrical"
@@ -371,6 +373,8 @@ class RowLayout:
             tops = []
             for item, (th, _) in zip(g, sizes[k]):
                 half = HALF if isinstance(item, tuple) else self.lane_half(item)
+                if isinstance(item, tuple) and dom == "rotational":
+                    half = th - 0.5         # the arrow at the lane's top, its name under it
                 wl = cur if elec and cur == lo else cur + half
                 cur += th
                 tops.append(wl)

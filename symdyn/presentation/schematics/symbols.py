@@ -23,7 +23,7 @@ from schemdraw.segments import Segment, SegmentArc, SegmentCircle, SegmentPoly, 
 
 __all__ = ["Shape", "Spring", "Dashpot", "Shaft", "Valve", "Pipe", "Pump", "Actuator", "Block",
            "Ground", "Arrow", "TorqueArrow", "Disk", "Gear", "Tank", "Text", "Rod", "Lever",
-           "Cylinder", "Rack", "Belt", "PortBox", "HATCH"]
+           "Cylinder", "Rack", "Belt", "PortBox", "Lump", "HATCH"]
 
 #: The spacing of hatch strokes on a ground (drawing units).
 HATCH = 0.22
@@ -199,6 +199,23 @@ class Actuator(_TwoTerm):
         s0, b, h = self.s0, self.body, 0.25
         self.poly([self.p(s0, h), self.p(s0 + b, h), self.p(s0 + b, -h), self.p(s0, -h)])
         self.line(self.p(s0 + 0.15), self.p(s0 + b - 0.12), arrow="->", lw=1.2)
+
+
+class Lump(_TwoTerm):
+    """A storage element between two bodies (a mass, an inertia or a thermal
+    capacitance whose second node is not the ground): a filled block on the line."""
+
+    body = 0.8
+
+    def __init__(self, start, end, fill="#eeeeee", **kwargs):
+        self.fill = fill
+        super().__init__(start, end, **kwargs)
+
+    def draw(self):
+        self.leads()
+        s0, b, h = self.s0, self.body, 0.28
+        self.poly([self.p(s0, h), self.p(s0 + b, h), self.p(s0 + b, -h), self.p(s0, -h)],
+                  fill=self.fill)
 
 
 class Rod(_TwoTerm):
