@@ -223,10 +223,12 @@ class AcrossLayout:
         """The curved arrows of torques drawn over their disk (a disk between two
         two-ports), one over the other, each named beside it."""
         uc = (b.u0 + b.u1) / 2
-        cur = w + b.h + (1.0 if b.base is not None else 0.1)
+        cur = w + b.h + 0.1
         name = self.body_label(b)
-        if name and b.base is None:             # over the disk's name
+        if name:                                # over the disk's name
             cur += self.ext(name)[1] + 0.1
+        if b.base is not None:                  # and the arrow of its base
+            cur += 0.65 + self.ext(self.label(b.base))[1]
         for el in b.tops:
             into = is_ground_name(el.nodes[0])
             e = sym.TorqueArrow(self.pt(uc, cur + 0.35), height=0.5, width=0.6,
@@ -250,6 +252,9 @@ class AcrossLayout:
             text = self.label(b.base)
             self.ends[b.base.name] = [(b.node, self.pt((b.u0 + b.u1) / 2, w - b.h))]
             if dom == "rotational":
+                name = self.body_label(b)
+                if name:                     # over the disk's name
+                    top += self.ext(name)[1] + 0.1
                 e = sym.TorqueArrow(self.pt((b.u0 + b.u1) / 2, top + 0.35), height=0.5,
                                     width=0.6, clockwise=not into, color=self.color)
                 self.add("element", b.base.name, e)

@@ -23,11 +23,17 @@ layout cannot guess: the ``order`` of the bodies, ``below``/``above``
 (elements to ground drawn to a floor or a ceiling), ``direction`` (``right``,
 ``up``, ``down``: a vertical system) and ``labels`` (the text of a name).
 
-What the layout cannot draw cleanly (a body between two two-ports, a span
-that would cross another element) raises :class:`~symdyn.errors.DrawError`
-naming what to add to ``[figure]``; :func:`check_drawing` verifies the drawn
-figure: no two element boxes overlap, no label overlaps anything, and every
-element's ends touch the bodies its nodes are.
+Every valid problem is drawn without hints: a source's arrow goes where there
+is room (see :meth:`RowLayout.arrow_sides`), a node a two-port leaves is moved
+to the end of its row, and a two-port that cannot join two parts in the row
+(a port between two bodies, a second two-port leaving or entering a part, a
+loop of them) is drawn as its two ports, each a box in its own part, named
+with the two-port and the port. :func:`check_drawing` verifies the drawn
+figure (no two element boxes overlap, no label overlaps anything, every
+element's ends touch the bodies its nodes are); a drawing that fails it is
+laid out again without the hints, then with every element to ground on a
+floor (:func:`schematic`). Only an ill-posed system (two velocity sources on
+one node) raises :class:`~symdyn.errors.DrawError`.
 """
 
 from __future__ import annotations
@@ -36,7 +42,7 @@ from ...errors import DrawError
 from ...model.domains import Role
 from ...model.elements import Passive, Source
 from .across import AcrossLayout
-from .parts import LayoutBase, Schematic, is_ground_name
+from .parts import LayoutBase, PortHalf, Schematic, is_ground_name
 from .checks import check_drawing
 from .ports import PortLayout
 from .rows import RowLayout
@@ -67,9 +73,13 @@ class _Layout(RowLayout, AcrossLayout, PortLayout, LayoutBase):
     def subsystems(self):
         """The subsystems (node lists by domain and connection) and the two-ports."""
         adj, domain_of, order = {}, {}, []
-        for el in self.p.elements:
-            if el.is_two_port:
-                continue
+        twoports = [el for el in self.p.elements if el.is_two_port]
+        self.halves = []
+        for tp in twoports:
+            if any(not is_ground_name(x) and not is_ground_name(y)
+                   for x, y in (tp.nodes[0:2], tp.nodes[2:4])):
+                self.halves.extend(self.port_halves(tp))    # a port between two bodies
+        for el in self.branches():
             nodes = [n for n in el.nodes if not is_ground_name(n)]
             for n in nodes:
                 if n not in adj:
@@ -79,7 +89,6 @@ class _Layout(RowLayout, AcrossLayout, PortLayout, LayoutBase):
             if len(nodes) == 2:
                 adj[nodes[0]].add(nodes[1])
                 adj[nodes[1]].add(nodes[0])
-        twoports = [el for el in self.p.elements if el.is_two_port]
         for tp in twoports:
             for k, n in enumerate(tp.nodes):
                 if not is_ground_name(n) and n not in adj:
@@ -103,29 +112,48 @@ class _Layout(RowLayout, AcrossLayout, PortLayout, LayoutBase):
         self.domain_of = domain_of
         return subs, twoports
 
+    @staticmethod
+    def port_halves(tp):
+        return [PortHalf(tp.name, tuple(tp.nodes[2 * k:2 * k + 2]), tp.domains[k], k + 1, tp)
+                for k in range(2)]
+
     def chain(self, subs, twoports):
-        """The subsystems in drawing order: each two-port's port 1 before its port 2."""
+        """The subsystems in drawing order: each two-port's port 1 before its port 2.
+
+        The two-ports that join one part's last body to the next part's first
+        make chains of parts, drawn one after the other; a two-port that cannot
+        (a port between two bodies, a second one leaving or entering a part, one
+        closing a loop, both ports in one part) is drawn as its two ports, each
+        a branch of its own part.
+        """
         where = {n: i for i, s in enumerate(subs) for n in s}
-        nxt = {}
+        nxt, entered = {}, set()
+        drawn_as_halves = {h.name for h in self.halves}
         for tp in twoports:
+            if tp.name in drawn_as_halves:
+                continue
             a = [n for n in tp.nodes[0:2] if not is_ground_name(n)]
             b = [n for n in tp.nodes[2:4] if not is_ground_name(n)]
-            if len(a) != 1 or len(b) != 1:
-                raise DrawError("cannot draw a two-port whose port joins two bodies (each port "
-                                "must be written [node, \"g\"])", element=tp.name)
             i, j = where[a[0]], where[b[0]]
-            if i in nxt:
-                raise DrawError("cannot draw two two-ports leaving one subsystem: only a chain "
-                                "of subsystems is drawn", element=tp.name)
+            x = j
+            while x in nxt and x != i:            # would it close a loop?
+                x = nxt[x][0]
+            if i in nxt or j in entered or x == i:
+                self.halves.extend(self.port_halves(tp))
+                continue
+            if any(v[0] == i and v[3] == a[0] for v in nxt.values()) and len(subs[i]) > 1 or \
+                    any(k == j and v[2] == b[0] for k, v in nxt.items()) and len(subs[j]) > 1:
+                # the node another two-port enters would have to be its part's first body
+                # and the last: this one is drawn as its two ports
+                self.halves.extend(self.port_halves(tp))
+                continue
             nxt[i] = (j, tp, a[0], b[0])
-        targets = {v[0] for v in nxt.values()}
-        starts = [i for i in range(len(subs)) if i not in targets]
+            entered.add(j)
+        starts = [i for i in range(len(subs)) if i not in entered]
         order, ports = [], []
         for s in starts:
             i = s
             while True:
-                if i in order:
-                    raise DrawError("cannot draw a loop of two-ports")
                 order.append(i)
                 if i not in nxt:
                     break
@@ -134,9 +162,6 @@ class _Layout(RowLayout, AcrossLayout, PortLayout, LayoutBase):
                 i = j
             if s != starts[-1]:
                 ports.append(None)          # a separate system beside the last
-        if len(order) != len(subs):
-            raise DrawError("cannot draw this arrangement of two-ports (two entering one "
-                            "subsystem)")
         self.exit_node = {p[1]: p[0] for p in ports if p}
         self.entry_node = {p[2]: p[0] for p in ports if p}
         return [subs[i] for i in order], ports
@@ -156,9 +181,7 @@ class _Layout(RowLayout, AcrossLayout, PortLayout, LayoutBase):
             if n in nodes:
                 pos[n] = k
         adj = {n: [] for n in nodes}
-        for el in self.p.elements:
-            if el.is_two_port:
-                continue
+        for el in self.branches():
             live = [n for n in el.nodes if not is_ground_name(n)]
             if len(live) == 2 and live[0] in adj:
                 adj[live[0]].append(live[1])
@@ -205,20 +228,41 @@ class _Layout(RowLayout, AcrossLayout, PortLayout, LayoutBase):
         return out
 
 
+def _layouts(problem):
+    """The ``[figure]`` tables a drawing is tried with, in turn: the problem's
+    own; its labels and direction alone (its hints set aside); every element
+    to ground on a floor; the same in a row that runs right."""
+    fig = dict(getattr(problem, "figure", None) or {})
+    keep = {k: fig[k] for k in ("labels", "direction") if k in fig}
+    grounded = [el.name for el in problem.elements]     # (what is on a body stays there)
+    out = [fig, keep, dict(keep, below=grounded), dict(keep, below=grounded, direction="right")]
+    seen, tables = [], []
+    for t in out:
+        if t not in seen:
+            seen.append(t)
+            tables.append(t)
+    return tables
+
+
 def schematic(problem, values=False):
-    """The :class:`Schematic` of a problem (raises :class:`DrawError` when it
-    cannot be drawn cleanly)."""
-    try:
-        s = _Layout(problem, values).run()
-    except DrawError as exc:
-        exc.file = exc.file or problem.file
-        raise
-    faults = check_drawing(s, problem)
-    if faults:
-        raise DrawError("cannot draw the system cleanly (" + faults[0] + "); add [figure] "
-                        "order = [...] or below = [...] to arrange it", key="figure",
-                        file=problem.file)
-    return s
+    """The :class:`Schematic` of a problem: laid out with its ``[figure]`` hints,
+    else (when that drawing is not clean) without them, else with every element
+    to ground on a floor; :class:`DrawError` only when none of these is clean
+    (an ill-posed problem: two velocity sources on one node)."""
+    first = None
+    for fig in _layouts(problem):
+        try:
+            s = _Layout(problem, values, figure=fig).run()
+        except DrawError as exc:
+            exc.file = exc.file or problem.file
+            first = first or exc
+            continue
+        faults = check_drawing(s, problem)
+        if not faults:
+            return s
+        first = first or DrawError("cannot draw the system cleanly (" + faults[0] + ")",
+                                   key="figure", file=problem.file)
+    raise first
 
 
 def schematic_svg(problem, values=False):

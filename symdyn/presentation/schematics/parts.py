@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 import sympy
 
 from ...lazyimport import lazy
-from ...errors import DrawError
 from ...model.domains import GROUND_NAMES, Role
 from ...model.elements import Passive, Source
 from ..text.latex import name_latex
@@ -24,7 +23,7 @@ elm = lazy("schemdraw.elements")
 sym = lazy("symdyn.presentation.schematics.symbols")
 svgtext = lazy("schemdraw.backends.svgtext")
 
-__all__ = ["LayoutBase", "Body", "Schematic", "COLORS", "UNITS", "FONT_SIZE", "GAP", "HALF", "TOP",
+__all__ = ["LayoutBase", "Body", "PortHalf", "Schematic", "COLORS", "UNITS", "FONT_SIZE", "GAP", "HALF", "TOP",
            "is_ground_name", "label_name", "number_text"]
 
 #: Label size (points) and drawing units per point (schemdraw: 0.5 inch a unit).
@@ -78,6 +77,26 @@ class Body:
     spans_in: int = 0                     # elements carried over to it from the left
     sides: dict = field(default_factory=dict)      # side -> [(arrow's source, offset across)]
     tops: list = field(default_factory=list)       # the arrows drawn over it (rotational)
+
+
+@dataclass(frozen=True)
+class PortHalf:
+    """One port of a two-port drawn as a branch of its own part (a box between
+    its two nodes, named with the two-port and the port): how a two-port is
+    drawn that cannot join two parts in the row (a port between two moving
+    bodies, a part that two two-ports leave or enter, a loop of two-ports)."""
+
+    name: str                     # the two-port's name (its ends are the two-port's)
+    nodes: tuple
+    domain: object
+    port: int                     # 1 or 2
+    twoport: object
+    kind: str = "port_half"
+    role: Role = Role.PORT
+
+    @property
+    def is_two_port(self):
+        return False
 
 
 @dataclass
@@ -153,10 +172,10 @@ def number_text(v):
 class LayoutBase:
     """What every part of the layout uses: coordinates, labels, drawing a symbol."""
 
-    def __init__(self, problem, values=False):
+    def __init__(self, problem, values=False, figure=None):
         self.p = problem
         self.values = values
-        self.fig = dict(getattr(problem, "figure", None) or {})
+        self.fig = dict((getattr(problem, "figure", None) or {}) if figure is None else figure)
         self.direction = self.fig.get("direction", "right")
         if any(el.kind in HORIZONTAL_ONLY for el in problem.elements):
             self.direction = "right"      # drawn across the row only: the hint is not taken
@@ -166,8 +185,14 @@ class LayoutBase:
         self.tex = {}
         self.gap_arrows = {}              # source name -> (gap, lane) of its arrow
         self.rail = None                  # the ground wire a two-port leaves to a circuit
+        self.halves = []                  # the ports of two-ports drawn as branches (PortHalf)
         self.color = "black"
         self.subs = problem.substitutions
+
+    def branches(self):
+        """The elements drawn within a part: the one-ports and the ports of the
+        two-ports drawn as branches."""
+        return [el for el in self.p.elements if not el.is_two_port] + self.halves
 
     # -- coordinates ------------------------------------------------------
     def pt(self, u, w):
@@ -216,6 +241,8 @@ class LayoutBase:
     def label(self, el, extra=""):
         """The label of an element: its name (``[figure] labels``), with ``--values``
         its value and unit."""
+        if isinstance(el, PortHalf):
+            return self.label(el.twoport) + f", port {el.port}"
         user = self.fig.get("labels", {}).get(el.name)
         text = user or label_name(el.name)
         tail = ""
@@ -267,8 +294,8 @@ class LayoutBase:
             e = elm.SourceV()
         elif kind == "current_source":
             e = elm.SourceI()
-        else:
-            raise DrawError(f"cannot draw the {kind} {el.name!r} in a circuit", element=el.name)
+        else:                   # a two-port's port: a box on the branch
+            return self.two_term(sym.Lump, el, a, b, na, nb, fill="#f4f4f4")
         e = e.endpoints(self.pt(*a), self.pt(*b)).color(self.color)
         self.add("element", el.name, e)
         self.end(el, na, *a)

@@ -108,8 +108,9 @@ class PortLayout:
                 crossed = dict(tp.parameters).get("crossed", False)
                 self.add("element", tp.name, sym.Belt(self.pt(cx, w), r1, self.pt(cx, w2), r2,
                                                       crossed=bool(crossed), color=self.color))
-            self.text(cx + (r1 if teeth else max(r1, r2)) + 0.25, w + 0.1, text, side="u")
-            xe = cx + max(r1, r2) + 1.2
+            tu = cx + (r1 if teeth else max(r1, r2)) + 0.25
+            self.text(tu, w + 0.1, text, side="u")
+            xe = max(cx + max(r1, r2) + 1.2, tu + self.ext(text)[0] + 0.2)   # clear of its name
             self.add("wire", tp.name, sym.Rod(self.pt(cx, w2), self.pt(xe, w2), color=self.color))
             self.end(tp, b, xe, w2)
             return xe, w2

@@ -34,9 +34,7 @@ class RowLayout:
         above = set(self.fig.get("above", []))
         gaps = [[] for _ in range(len(order) + 1)]     # gap k is left of body k
         spans = []
-        for el in self.p.elements:
-            if el.is_two_port:
-                continue
+        for el in self.branches():
             live = [n for n in el.nodes if not is_ground_name(n)]
             if not live or live[0] not in index:
                 continue
@@ -170,7 +168,7 @@ class RowLayout:
             eu, ew = self.ext(self.label(el))
             if el.domain.name == "rotational":      # the curved arrow, its name under it
                 return max(1.2, ew + 1.1), self.arrow_len(el) + 0.6
-            return max(2 * HALF, ew + 0.3), self.arrow_len(el) + 0.6
+            return max(2 * HALF, ew + 0.45), self.arrow_len(el) + 0.6
         eu, ew = self.ext(self.label(item))
         return 2 * self.lane_half(item) + ew + 0.15, max(GAP, eu + 0.8)
 
@@ -246,6 +244,9 @@ class RowLayout:
                 cur += length[k]
             b.u0, b.u1 = cur, cur + b.width
             cur = b.u1
+        if elec and bodies[-1].slots:       # the name of the last shunt, beside it
+            e, du = bodies[-1].slots[-1]
+            cur = max(cur, bodies[-1].u0 + du + self.half(e) + 0.05 + self.ext(self.label(e))[0])
         wall_right = None
         exit_pad = 0.0
         if exit_ is None and gaps[n]:
@@ -342,7 +343,8 @@ class RowLayout:
         table = {"spring": sym.Spring, "damper": sym.Dashpot, "torsional_spring": sym.Shaft,
                  "rotational_damper": sym.Dashpot, "fluid_resistor": sym.Valve,
                  "fluid_inertor": sym.Pipe, "flow_source": sym.Pump, "pressure_source": sym.Pump,
-                 "thermal_resistor": sym.Spring, "fluid_capacitor": sym.Pipe}
+                 "thermal_resistor": sym.Spring, "fluid_capacitor": sym.Pipe,
+                 "port_half": functools.partial(sym.Lump, fill="#f4f4f4")}
         if kind in table:
             return table[kind]
         if el.role.is_source:
