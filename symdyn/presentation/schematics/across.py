@@ -141,7 +141,9 @@ class AcrossLayout:
             return self.two_term(cls, el, z, a, "g", node, **kw)
         return self.two_term(cls, el, a, z, node, "g", **kw)
 
-    def draw_spans(self, dom, bodies, spans, w, ceil):
+    def draw_spans(self, dom, bodies, spans, w, ceil, lane_tops=None):
+        """The elements between bodies that are not neighbours, each on a level
+        of its own over the bodies (and a circuit's raised lanes) between."""
         if not spans:
             return
         level = w + max(b.h for b in bodies) + TOP + 0.3
@@ -150,6 +152,8 @@ class AcrossLayout:
             bi, bj = bodies[i], bodies[j]
             top = max(b.h for b in bodies[i:j + 1])
             level = max(level, w + top + TOP + 0.3)
+            if lane_tops:
+                level = max([level] + [t + self.lane_half(el) + 0.2 for t in lane_tops[i + 1:j + 1]])
             ka = used_right.get(i, 0)
             kb = used_right.get(("l", j), 0)
             used_right[i] = ka + 1
@@ -167,9 +171,10 @@ class AcrossLayout:
             else:
                 self.two_term(self.symbol(el), el, (ua, level), (ub, level), na, nb)
             self.ends[el.name] = [(na, self.pt(ua, wi)), (nb, self.pt(ub, wj))]
-            self.text((ua + ub) / 2, level + HALF, self.label(el))
+            half = self.lane_half(el)
+            self.text((ua + ub) / 2, level + half, self.label(el))
             _, ew = self.ext(self.label(el))
-            level += 2 * HALF + ew + 0.2
+            level += 2 * half + ew + 0.2
 
     def draw_arrows(self, dom, bodies, arrow_lanes, w, entry, exit_):
         gap_arrows = self.gap_arrows
@@ -255,10 +260,12 @@ class AcrossLayout:
                 name = self.body_label(b)
                 if name:                     # over the disk's name
                     top += self.ext(name)[1] + 0.1
-                e = sym.TorqueArrow(self.pt((b.u0 + b.u1) / 2, top + 0.35), height=0.5,
+                n_in, n_out = b.span_ends    # between the leads of its spans
+                uc = (b.u0 + 0.3 * n_in + b.u1 - 0.3 * n_out) / 2
+                e = sym.TorqueArrow(self.pt(uc, top + 0.35), height=0.5,
                                     width=0.6, clockwise=not into, color=self.color)
                 self.add("element", b.base.name, e)
-                self.text((b.u0 + b.u1) / 2, top + 0.65, text)
+                self.text(uc, top + 0.65, text)
                 return
             if dom == "thermal":             # a reservoir at the source's temperature
                 self.text((b.u0 + b.u1) / 2, top + 0.15, text)

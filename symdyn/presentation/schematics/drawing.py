@@ -52,7 +52,13 @@ __all__ = ["schematic", "schematic_svg", "schematic_tikz", "check_drawing", "Sch
 
 
 class _Layout(RowLayout, AcrossLayout, PortLayout, LayoutBase):
-    """Lays out one problem (see the module's docstring)."""
+    """Lays out one problem (see the module's docstring); ``order`` says how a
+    part's bodies are put in a row without ``[figure] order``: ``path`` (its
+    longest chain of neighbours first) or ``bfs`` (breadth first)."""
+
+    def __init__(self, problem, values=False, figure=None, order="path"):
+        super().__init__(problem, values, figure)
+        self.order_mode = order
 
     # -- the whole drawing ------------------------------------------------
     def run(self):
@@ -65,6 +71,8 @@ class _Layout(RowLayout, AcrossLayout, PortLayout, LayoutBase):
             exit_ = ports[k] if k < len(order) - 1 else None
             if entry is not None:
                 u, w = self.junction(entry, prev, u, w)
+            elif prev is not None:
+                u += 1.2                    # a separate system, apart from the last
             prev = self.subsystem(sub, u, w, entry, exit_)
             u = prev["u_end"]
         return Schematic(self.d, self.parts, self.ends, self.bodies, self.grounds, self.labels,
@@ -211,10 +219,31 @@ class _Layout(RowLayout, AcrossLayout, PortLayout, LayoutBase):
                 if y not in seen:
                     seen.add(y)
                     queue.append(y)
+        if self.order_mode == "path":
+            path = self.longest_path(adj, first, exit_[1] if exit_ is not None else None)
+            out = path + [n for n in out if n not in path]
         if exit_ is not None and out[-1] != exit_[1]:
             if len(out) > 1 and out[0] == exit_[1] and entry is None:
                 out.reverse()
         return self.ends_of_row(out, entry, exit_)
+
+    @staticmethod
+    def longest_path(adj, first, last=None, budget=20000):
+        """The longest chain of neighbours from ``first`` (ending at ``last``
+        when it can): the row, the other nodes' elements carried over it. A
+        depth-first search of the simple paths, within ``budget`` steps."""
+        best, steps = [first], 0
+        stack = [(first, [first])]
+        while stack and steps < budget:
+            steps += 1
+            x, path = stack.pop()
+            key = (last is None or path[-1] == last, len(path))
+            if key > (last is None or best[-1] == last, len(best)):
+                best = path
+            for y in reversed(adj[x]):
+                if y not in path:
+                    stack.append((y, path + [y]))
+        return best
 
     @staticmethod
     def ends_of_row(out, entry, exit_):
@@ -229,17 +258,19 @@ class _Layout(RowLayout, AcrossLayout, PortLayout, LayoutBase):
 
 
 def _layouts(problem):
-    """The ``[figure]`` tables a drawing is tried with, in turn: the problem's
-    own; its labels and direction alone (its hints set aside); every element
-    to ground on a floor; the same in a row that runs right."""
+    """``(figure table, order)`` a drawing is tried with, in turn: the problem's
+    own table; its labels and direction alone (its hints set aside), the
+    bodies in their longest chain, then breadth first; the same with every
+    element to ground on a floor; that in a row that runs right."""
     fig = dict(getattr(problem, "figure", None) or {})
     keep = {k: fig[k] for k in ("labels", "direction") if k in fig}
     grounded = [el.name for el in problem.elements]     # (what is on a body stays there)
-    out = [fig, keep, dict(keep, below=grounded), dict(keep, below=grounded, direction="right")]
-    seen, tables = [], []
+    out = [(fig, "path"), (keep, "path"), (keep, "bfs"), (dict(keep, below=grounded), "path"),
+           (dict(keep, below=grounded), "bfs"),
+           (dict(keep, below=grounded, direction="right"), "path")]
+    tables = []
     for t in out:
-        if t not in seen:
-            seen.append(t)
+        if t not in tables:
             tables.append(t)
     return tables
 
@@ -250,9 +281,9 @@ def schematic(problem, values=False):
     to ground on a floor; :class:`DrawError` only when none of these is clean
     (an ill-posed problem: two velocity sources on one node)."""
     first = None
-    for fig in _layouts(problem):
+    for fig, order in _layouts(problem):
         try:
-            s = _Layout(problem, values, figure=fig).run()
+            s = _Layout(problem, values, figure=fig, order=order).run()
         except DrawError as exc:
             exc.file = exc.file or problem.file
             first = first or exc

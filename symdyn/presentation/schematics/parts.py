@@ -75,6 +75,7 @@ class Body:
     slots: list = field(default_factory=list)      # (element, offset): to the floor
     cslots: list = field(default_factory=list)     # (element, offset): to a ceiling
     spans_in: int = 0                     # elements carried over to it from the left
+    span_ends: tuple = (0, 0)             # the spans that end on it, from the left and right
     sides: dict = field(default_factory=dict)      # side -> [(arrow's source, offset across)]
     tops: list = field(default_factory=list)       # the arrows drawn over it (rotational)
 

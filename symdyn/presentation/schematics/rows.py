@@ -224,12 +224,29 @@ class RowLayout:
                 width = floor_w
             else:
                 width = max(0.16, floor_w)
+            b.span_ends = (sum(1 for _, j, _ in spans if j == k),
+                           sum(1 for i, _, _ in spans if i == k))
+            if sum(b.span_ends) >= (1 if elec else 2):     # each span's lead on its own place
+                width = max(width, 0.3 * sum(b.span_ends) + 0.1)
+            if dom == "rotational" and b.base is not None and any(b.span_ends):
+                # its curved arrow and name between the leads of its spans
+                width = max(width, 0.3 * sum(b.span_ends) + 0.4
+                            + max(0.7, self.ext(self.label(b.base))[0]))
             if dom == "translational" and len(b.masses) > 1:
                 width = max(width, sum(self.ext(self.label(m))[0] + 0.4 for m in b.masses))
             zone = 0.6 + max(0.9, self.ext(self.top_text(b))[0]) \
                 if (b.outputs or b.base) and dom != "rotational" else 0.0
             b.cslots, ceil_w = self.ceiling_slots(b, zone)
             b.width = max(width, ceil_w)
+        if elec:            # a gap holds the name of the shunt before it
+            for k in range(1, n):
+                if bodies[k - 1].slots:
+                    e, du = bodies[k - 1].slots[-1]
+                    over = du + self.half(e) + 0.05 + self.ext(self.label(e))[0] \
+                        - bodies[k - 1].width
+                    first = bodies[k].slots[0] if bodies[k].slots else None
+                    room = self.half(first[0]) if first and first[1] < 1e-9 else 0.0
+                    length[k] = max(length[k], over + room + 0.2)
         # positions along the row
         cur = u
         if entry is None and gaps[0]:
@@ -280,7 +297,8 @@ class RowLayout:
         self.draw_gaps(dom, bodies, gaps, sizes, thick, w, wall_left, wall_right)
         self.draw_floor(dom, bodies, w, w_floor, entry, exit_, rail)
         self.draw_ceiling(dom, bodies, w, w_ceil)
-        self.draw_spans(dom, bodies, spans, w, ceil)
+        self.draw_spans(dom, bodies, spans, w, ceil,
+                        [w + t for t in thick] if elec else None)
         self.draw_arrows(dom, bodies, arrow_lanes, w, entry, exit_)
         return info
 
@@ -326,6 +344,13 @@ class RowLayout:
             text = self.body_label(b)
             if text and dom != "rotational":
                 self.text((b.u0 + b.u1) / 2, w, text, side="c", owner=b.node)
+            elif text and any(b.span_ends):     # beside the leads of its spans
+                n_in, n_out = b.span_ends
+                ew = self.ext(text)[1]
+                if n_in:
+                    self.text(b.u0 + 0.25 + 0.3 * n_in, w + b.h + 0.1 + ew / 2, text, side="u")
+                else:
+                    self.text(b.u1 - 0.25 - 0.3 * n_out, w + b.h + 0.1 + ew / 2, text, side="-u")
             elif text:
                 self.text((b.u0 + b.u1) / 2, w + b.h + 0.1, text)
 

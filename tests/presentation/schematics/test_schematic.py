@@ -189,7 +189,9 @@ def test_span_over_a_body_is_drawn_with_leads():
     assert top_m2 <= max(s.bodies["1"][3], s.bodies["3"][3]) + 1e-9 or True
 
 
-def test_undrawable_two_ports_are_refused_with_a_reason():
+def test_two_ports_leaving_one_part_are_drawn_as_their_ports():
+    """A shaft that drives two gear pairs: G1 joins the rows, G2 is drawn as its
+    two ports (a box on each shaft, named with the two-port and the port)."""
     els = [{"kind": "torque_source", "name": "T", "nodes": ["g", "a"]},
            {"kind": "inertia", "name": "J", "nodes": ["a"]},
            {"kind": "gear_pair", "name": "G1", "nodes": ["a", "g", "b", "g"], "n1": 1, "n2": 2},
@@ -197,11 +199,17 @@ def test_undrawable_two_ports_are_refused_with_a_reason():
            {"kind": "inertia", "name": "J2", "nodes": ["b"]},
            {"kind": "inertia", "name": "J3", "nodes": ["c"]}]
     p = _build(els)
-    with pytest.raises(DrawError, match="two two-ports leaving one subsystem"):
-        schematic(p)
+    s = schematic(p)
+    assert check_drawing(s, p) == []
+    _assert_matches_model(p, s)
+    texts = [t for t, _, _ in s.labels]
+    assert "$G_{2}$, port 1" in texts and "$G_{2}$, port 2" in texts
+    assert not any(t.startswith("$G_{1}$,") for t in texts)       # G1 is drawn as gears
 
 
-def test_port_in_the_middle_names_figure_order():
+def test_port_in_the_middle_is_drawn_without_a_hint():
+    """The lever leaves M2, in the middle of its chain: M2 is moved to the end of
+    the row (k2 carried over M3), with or without [figure] order."""
     els = [{"kind": "force_source", "name": "F", "nodes": ["g", "1"]},
            {"kind": "mass", "name": "M1", "nodes": ["1"]},
            {"kind": "spring", "name": "k1", "nodes": ["1", "2"]},
@@ -210,16 +218,14 @@ def test_port_in_the_middle_names_figure_order():
            {"kind": "mass", "name": "M3", "nodes": ["3"]},
            {"kind": "lever", "name": "L", "nodes": ["2", "g", "4", "g"], "l1": 1, "l2": 2},
            {"kind": "mass", "name": "M4", "nodes": ["4"]}]
-    with pytest.raises(DrawError, match=r"\[figure\] order"):
-        schematic(_build(els))
-    # the hint works: with node 2 last, k1 is carried over M3 and the lever follows M2
-    p = problem_from_dict({"title": "t", "parameters": {}, "element": els,
-                           "solve": {"outputs": []}, "figure": {"order": ["M1", "3", "2"]}})
-    s = schematic(p)
-    assert check_drawing(s, p) == []
-    _assert_matches_model(p, s)
-    x = _bodies_x(p, s)
-    assert x["1"] < x["3"] < x["2"] < x["4"]
+    for figure in ({}, {"order": ["M1", "3", "2"]}, {"order": ["M2", "M1", "M3"]}):
+        p = problem_from_dict({"title": "t", "parameters": {}, "element": els,
+                               "solve": {"outputs": []}, "figure": figure})
+        s = schematic(p)
+        assert check_drawing(s, p) == []
+        _assert_matches_model(p, s)
+        x = _bodies_x(p, s)
+        assert max(x["1"], x["3"]) < x["2"] < x["4"]
 
 
 def _with_figure(figure):
@@ -272,41 +278,13 @@ def test_cli_draw(tmp_path, capsys):
 
 
 def test_cli_draw_refuses_cleanly(tmp_path, capsys):
-    bad = tmp_path / "bad.toml"
-    bad.write_text('''
-[[element]]
-kind = "torque_source"
-name = "T"
-nodes = ["g", "a"]
-[[element]]
-kind = "inertia"
-name = "J"
-nodes = ["a"]
-[[element]]
-kind = "gear_pair"
-name = "G1"
-nodes = ["a", "g", "b", "g"]
-n1 = 1
-n2 = 2
-[[element]]
-kind = "gear_pair"
-name = "G2"
-nodes = ["a", "g", "c", "g"]
-n1 = 1
-n2 = 3
-[[element]]
-kind = "inertia"
-name = "J2"
-nodes = ["b"]
-[[element]]
-kind = "inertia"
-name = "J3"
-nodes = ["c"]
-''')
+    """Only an ill-posed system is refused: two velocity sources on one node."""
+    bad = _example("invalid/illposed_across_loop") if "invalid/illposed_across_loop" in \
+        EXAMPLE_NAMES else EXAMPLES[0].parents[1] / "invalid" / "illposed_across_loop.toml"
     out = tmp_path / "fig.svg"
     assert main(["draw", str(bad), "-o", str(out)]) == 1
     err = capsys.readouterr().err
-    assert "two-ports" in err and len(err.strip().splitlines()) == 1
+    assert "velocity sources" in err and len(err.strip().splitlines()) == 1
     assert not out.exists()
 
 
@@ -338,23 +316,18 @@ def test_above_draws_to_a_ceiling():
     assert gk[1] < s.bodies["1"][3]              # the spring stays on its wall
 
 
-def test_a_sheet_without_its_drawing_when_it_cannot_be_drawn(tmp_path):
-    """Two gear pairs leave one shaft: the sheet is written, without the drawing."""
+def test_a_sheet_without_its_drawing_when_it_cannot_be_drawn(tmp_path, monkeypatch):
+    """A drawing that fails (here made to): the sheet is written, without it."""
+    from symdyn.presentation.writers import render
     from symdyn.presentation.writers.render import render_latex, render_markdown
     from symdyn.solution.solve import solve
 
-    els = [{"kind": "torque_source", "name": "T", "nodes": ["g", "a"], "input": "step"},
-           {"kind": "inertia", "name": "J", "nodes": ["a"]},
-           {"kind": "gear_pair", "name": "G1", "nodes": ["a", "g", "b", "g"], "n1": 1, "n2": 2},
-           {"kind": "gear_pair", "name": "G2", "nodes": ["a", "g", "c", "g"], "n1": 1, "n2": 3},
-           {"kind": "inertia", "name": "J2", "nodes": ["b"]},
-           {"kind": "rotational_damper", "name": "B2", "nodes": ["b", "g"]},
-           {"kind": "inertia", "name": "J3", "nodes": ["c"]},
-           {"kind": "rotational_damper", "name": "B3", "nodes": ["c", "g"]}]
-    p = problem_from_dict({"title": "two gears", "parameters": {"T": 1, "J": 1, "J2": 1, "J3": 1,
-                                                                 "B2": 1, "B3": 1},
-                           "element": els, "solve": {"outputs": ["Omega_J"]}})
-    sol = solve(p)
+    def refuse(problem, values=False):
+        raise DrawError("cannot draw")
+
+    monkeypatch.setattr(render, "schematic_svg", refuse)
+    monkeypatch.setattr(render, "schematic_tikz", refuse)
+    sol = solve(load_problem(_example("ps3/problem1")))
     files = render_markdown(sol, str(tmp_path / "s.md"))
     assert tmp_path / "s-system.svg" not in files
     assert "![The system]" not in files[tmp_path / "s.md"]
