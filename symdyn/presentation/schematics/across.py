@@ -10,7 +10,6 @@ or the displacement asked for).
 from __future__ import annotations
 
 from ...lazyimport import lazy
-from ...errors import DrawError
 from ...model.domains import Role
 from .parts import HALF, TOP, is_ground_name, label_name
 
@@ -48,7 +47,7 @@ class AcrossLayout:
         u1 = max(b.u1 for b in used) + 0.2
         self.ground_line((u0, w_ceil), (u1, w_ceil), (0, 1))
 
-    def draw_floor(self, dom, bodies, w, w_floor, entry, exit_):
+    def draw_floor(self, dom, bodies, w, w_floor, entry, exit_, rail=None):
         elec = dom == "electrical"
         if w_floor is None:
             return
@@ -66,6 +65,8 @@ class AcrossLayout:
         if elec:
             u0 = bodies[0].u0
             u1 = bodies[-1].u1
+            if rail is not None and rail > w_floor + 1e-9:     # down from the two-port's
+                self.wire((u0, rail), (u0, w_floor))            # ground wire
             self.wire((u0, w_floor), (u1, w_floor))
             last = exit_ is not None
             for b in bodies:
@@ -107,16 +108,18 @@ class AcrossLayout:
             return 0.45
         return HALF
 
-    def floor_slots(self, b, elec):
+    def floor_slots(self, b, elec, after_port=False):
         """``([(element, offset along the body)], width)`` of a body's shunts or
-        elements to the floor (a circuit's sources first)."""
+        elements to the floor (a circuit's sources first; a circuit's first shunt
+        on its corner, but clear of a two-port before it)."""
         items = list(b.floor)
         if elec:
             items.sort(key=lambda e: 0 if e.role.is_source else 1)
-        slots, cur = [], 0.0 if elec else 0.15
+        corner = elec and not after_port
+        slots, cur = [], 0.0 if corner else 0.15
         for k, e in enumerate(items):
             h = self.half(e)
-            if not (elec and k == 0):
+            if not (corner and k == 0):
                 cur += h
             slots.append((e, cur))
             cur += h + self.ext(self.label(e))[0] + 0.25
@@ -138,18 +141,19 @@ class AcrossLayout:
             return self.two_term(cls, el, z, a, "g", node, **kw)
         return self.two_term(cls, el, a, z, node, "g", **kw)
 
-    def draw_spans(self, dom, bodies, spans, w, ceil):
+    def draw_spans(self, dom, bodies, spans, w, ceil, lane_tops=None):
+        """The elements between bodies that are not neighbours, each on a level
+        of its own over the bodies (and a circuit's raised lanes) between."""
         if not spans:
             return
-        if ceil:
-            raise DrawError("cannot draw elements over the bodies and to a ceiling together; "
-                            "remove [figure] above", key="figure.above")
         level = w + max(b.h for b in bodies) + TOP + 0.3
         used_right = {}
         for i, j, el in sorted(spans, key=lambda s: s[1] - s[0]):
             bi, bj = bodies[i], bodies[j]
             top = max(b.h for b in bodies[i:j + 1])
             level = max(level, w + top + TOP + 0.3)
+            if lane_tops:
+                level = max([level] + [t + self.lane_half(el) + 0.2 for t in lane_tops[i + 1:j + 1]])
             ka = used_right.get(i, 0)
             kb = used_right.get(("l", j), 0)
             used_right[i] = ka + 1
@@ -167,65 +171,77 @@ class AcrossLayout:
             else:
                 self.two_term(self.symbol(el), el, (ua, level), (ub, level), na, nb)
             self.ends[el.name] = [(na, self.pt(ua, wi)), (nb, self.pt(ub, wj))]
-            self.text((ua + ub) / 2, level + HALF, self.label(el))
+            half = self.lane_half(el)
+            self.text((ua + ub) / 2, level + half, self.label(el))
             _, ew = self.ext(self.label(el))
-            level += 2 * HALF + ew + 0.2
+            level += 2 * half + ew + 0.2
 
     def draw_arrows(self, dom, bodies, arrow_lanes, w, entry, exit_):
         gap_arrows = self.gap_arrows
         for k, b in enumerate(bodies):
-            sides = list(arrow_lanes.get(k, ()))
-            for el, side in zip(b.arrows, sides):
-                into = is_ground_name(el.nodes[0])     # delivered into the body (+ direction)
-                text = self.label(el)
-                ln = self.arrow_len(el)
-                lift = 0.2
-                if dom == "rotational":         # under the curved arrow, clear of the disk's name
-                    lift = -0.55 - self.ext(text)[1]
-                if side == "left":
-                    wl = w
-                    tail, head = (b.u0 - ln, wl), (b.u0, wl)
-                    if not into:
-                        tail, head = head, tail
-                    self.text(b.u0 - ln / 2, wl + lift, text)
-                    pa = (b.u0, wl)
-                elif side == "right":
-                    wl = w
-                    tail, head = (b.u1, wl), (b.u1 + ln, wl)
-                    if dom == "thermal":
-                        tail, head = head, tail
-                    if not into:
-                        tail, head = head, tail
-                    self.text(b.u1 + ln / 2, wl + lift, text)
-                    pa = (b.u1, wl)
-                else:
+            placed = []
+            for side, items in b.sides.items():
+                for el, off in items:
+                    placed.append((el, side, w + off))
+            for el, side in zip(b.arrows, arrow_lanes.get(k, ())):
+                if side == "gap":
                     gk, wl = gap_arrows[el.name]
-                    if gk == k + 1:
-                        tail, head = (b.u1, wl), (b.u1 + ln, wl)
-                        pa = (b.u1, wl)
-                        if dom == "thermal":
-                            tail, head = head, tail
-                    else:
-                        tail, head = (b.u0 - ln, wl), (b.u0, wl)
-                        pa = (b.u0, wl)
-                        if dom == "thermal":
-                            tail, head = head, tail
-                    if not into:
-                        tail, head = head, tail
-                    mid = (tail[0] + head[0]) / 2
-                    self.text(mid, wl + lift, text)
-                if dom == "rotational":        # a shaft stub, the torque around it
-                    self.add("element", el.name, sym.Rod(self.pt(*tail), self.pt(*head),
-                                                         color=self.color))
-                    e = sym.TorqueArrow(self.pt((tail[0] + head[0]) / 2, wl),
-                                        clockwise=not into, color=self.color)
-                    self.add("element", el.name, e)
-                else:
-                    e = sym.Arrow(self.pt(*tail), self.pt(*head), color=self.color)
-                    self.add("element", el.name, e)
-                self.ends[el.name] = [(b.node, self.pt(*pa))]
+                    placed.append((el, "right" if gk == k + 1 else "left", wl))
+            for el, side, wl in placed:
+                self.side_arrow(dom, b, el, side, wl)
+            if b.tops:
+                self.top_torques(dom, b, w)
             if b.base is not None or b.outputs:
                 self.top_arrow(dom, b, w)
+
+    def side_arrow(self, dom, b, el, side, wl):
+        """The arrow of a source on one side of its body, on lane ``wl``."""
+        into = is_ground_name(el.nodes[0])     # delivered into the body (+ direction)
+        text = self.label(el)
+        ln = self.arrow_len(el)
+        lift = 0.2
+        if dom == "rotational":         # under the curved arrow, clear of the disk's name
+            lift = -0.55 - self.ext(text)[1]
+        if side == "left":
+            tail, head = (b.u0 - ln, wl), (b.u0, wl)
+            pa = (b.u0, wl)
+        else:
+            tail, head = (b.u1, wl), (b.u1 + ln, wl)
+            pa = (b.u1, wl)
+            if dom == "thermal":        # a heat flow points into its body
+                tail, head = head, tail
+        if not into:
+            tail, head = head, tail
+        self.text((tail[0] + head[0]) / 2, wl + lift, text)
+        if dom == "rotational":        # a shaft stub, the torque around it
+            self.add("element", el.name, sym.Rod(self.pt(*tail), self.pt(*head),
+                                                 color=self.color))
+            e = sym.TorqueArrow(self.pt((tail[0] + head[0]) / 2, wl),
+                                clockwise=not into, color=self.color)
+            self.add("element", el.name, e)
+        else:
+            e = sym.Arrow(self.pt(*tail), self.pt(*head), color=self.color)
+            self.add("element", el.name, e)
+        self.ends[el.name] = [(b.node, self.pt(*pa))]
+
+    def top_torques(self, dom, b, w):
+        """The curved arrows of torques drawn over their disk (a disk between two
+        two-ports), one over the other, each named beside it."""
+        uc = (b.u0 + b.u1) / 2
+        cur = w + b.h + 0.1
+        name = self.body_label(b)
+        if name:                                # over the disk's name
+            cur += self.ext(name)[1] + 0.1
+        if b.base is not None:                  # and the arrow of its base
+            cur += 0.65 + self.ext(self.label(b.base))[1]
+        for el in b.tops:
+            into = is_ground_name(el.nodes[0])
+            e = sym.TorqueArrow(self.pt(uc, cur + 0.35), height=0.5, width=0.6,
+                                clockwise=not into, color=self.color)
+            self.add("element", el.name, e)
+            self.text(uc + 0.4, cur + 0.35, self.label(el), side="u")
+            self.ends[el.name] = [(b.node, self.pt(uc, w + b.h))]
+            cur += max(0.7, self.ext(self.label(el))[1] + 0.2)
 
     def top_text(self, b):
         if b.base is not None:
@@ -241,10 +257,15 @@ class AcrossLayout:
             text = self.label(b.base)
             self.ends[b.base.name] = [(b.node, self.pt((b.u0 + b.u1) / 2, w - b.h))]
             if dom == "rotational":
-                e = sym.TorqueArrow(self.pt((b.u0 + b.u1) / 2, top + 0.35), height=0.5,
+                name = self.body_label(b)
+                if name:                     # over the disk's name
+                    top += self.ext(name)[1] + 0.1
+                n_in, n_out = b.span_ends    # between the leads of its spans
+                uc = (b.u0 + 0.3 * n_in + b.u1 - 0.3 * n_out) / 2
+                e = sym.TorqueArrow(self.pt(uc, top + 0.35), height=0.5,
                                     width=0.6, clockwise=not into, color=self.color)
                 self.add("element", b.base.name, e)
-                self.text((b.u0 + b.u1) / 2, top + 0.65, text)
+                self.text(uc, top + 0.65, text)
                 return
             if dom == "thermal":             # a reservoir at the source's temperature
                 self.text((b.u0 + b.u1) / 2, top + 0.15, text)

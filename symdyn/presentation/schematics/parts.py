@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 import sympy
 
 from ...lazyimport import lazy
-from ...errors import DrawError
 from ...model.domains import GROUND_NAMES, Role
 from ...model.elements import Passive, Source
 from ..text.latex import name_latex
@@ -24,7 +23,7 @@ elm = lazy("schemdraw.elements")
 sym = lazy("symdyn.presentation.schematics.symbols")
 svgtext = lazy("schemdraw.backends.svgtext")
 
-__all__ = ["LayoutBase", "Body", "Schematic", "COLORS", "UNITS", "FONT_SIZE", "GAP", "HALF", "TOP",
+__all__ = ["LayoutBase", "Body", "PortHalf", "Schematic", "COLORS", "UNITS", "FONT_SIZE", "GAP", "HALF", "TOP",
            "is_ground_name", "label_name", "number_text"]
 
 #: Label size (points) and drawing units per point (schemdraw: 0.5 inch a unit).
@@ -45,6 +44,9 @@ _WIDE = 1.22
 GAP = 2.4          # the least length of a gap between two bodies
 HALF = 0.3         # half the thickness of a lane's symbol
 TOP = 1.0          # the room over a body for its arrow or label
+#: the two-ports drawn only in a row that runs right (a lever's bar and a belt's
+#: pulleys stand across the row, a rack under its pinion)
+HORIZONTAL_ONLY = ("lever", "rack_pinion", "belt")
 
 
 def is_ground_name(node):
@@ -73,6 +75,29 @@ class Body:
     slots: list = field(default_factory=list)      # (element, offset): to the floor
     cslots: list = field(default_factory=list)     # (element, offset): to a ceiling
     spans_in: int = 0                     # elements carried over to it from the left
+    span_ends: tuple = (0, 0)             # the spans that end on it, from the left and right
+    sides: dict = field(default_factory=dict)      # side -> [(arrow's source, offset across)]
+    tops: list = field(default_factory=list)       # the arrows drawn over it (rotational)
+
+
+@dataclass(frozen=True)
+class PortHalf:
+    """One port of a two-port drawn as a branch of its own part (a box between
+    its two nodes, named with the two-port and the port): how a two-port is
+    drawn that cannot join two parts in the row (a port between two moving
+    bodies, a part that two two-ports leave or enter, a loop of two-ports)."""
+
+    name: str                     # the two-port's name (its ends are the two-port's)
+    nodes: tuple
+    domain: object
+    port: int                     # 1 or 2
+    twoport: object
+    kind: str = "port_half"
+    role: Role = Role.PORT
+
+    @property
+    def is_two_port(self):
+        return False
 
 
 @dataclass
@@ -148,18 +173,27 @@ def number_text(v):
 class LayoutBase:
     """What every part of the layout uses: coordinates, labels, drawing a symbol."""
 
-    def __init__(self, problem, values=False):
+    def __init__(self, problem, values=False, figure=None):
         self.p = problem
         self.values = values
-        self.fig = dict(getattr(problem, "figure", None) or {})
+        self.fig = dict((getattr(problem, "figure", None) or {}) if figure is None else figure)
         self.direction = self.fig.get("direction", "right")
+        if any(el.kind in HORIZONTAL_ONLY for el in problem.elements):
+            self.direction = "right"      # drawn across the row only: the hint is not taken
         self.d = schemdraw.Drawing(show=False, canvas="svg")
         self.d.config(fontsize=FONT_SIZE, lw=1.6)
         self.parts, self.ends, self.bodies, self.grounds, self.labels = [], {}, {}, [], []
         self.tex = {}
         self.gap_arrows = {}              # source name -> (gap, lane) of its arrow
+        self.rail = None                  # the ground wire a two-port leaves to a circuit
+        self.halves = []                  # the ports of two-ports drawn as branches (PortHalf)
         self.color = "black"
         self.subs = problem.substitutions
+
+    def branches(self):
+        """The elements drawn within a part: the one-ports and the ports of the
+        two-ports drawn as branches."""
+        return [el for el in self.p.elements if not el.is_two_port] + self.halves
 
     # -- coordinates ------------------------------------------------------
     def pt(self, u, w):
@@ -208,6 +242,8 @@ class LayoutBase:
     def label(self, el, extra=""):
         """The label of an element: its name (``[figure] labels``), with ``--values``
         its value and unit."""
+        if isinstance(el, PortHalf):
+            return self.label(el.twoport) + f", port {el.port}"
         user = self.fig.get("labels", {}).get(el.name)
         text = user or label_name(el.name)
         tail = ""
@@ -259,8 +295,8 @@ class LayoutBase:
             e = elm.SourceV()
         elif kind == "current_source":
             e = elm.SourceI()
-        else:
-            raise DrawError(f"cannot draw the {kind} {el.name!r} in a circuit", element=el.name)
+        else:                   # a two-port's port: a box on the branch
+            return self.two_term(sym.Lump, el, a, b, na, nb, fill="#f4f4f4")
         e = e.endpoints(self.pt(*a), self.pt(*b)).color(self.color)
         self.add("element", el.name, e)
         self.end(el, na, *a)

@@ -6,6 +6,8 @@ docstring for the rules).
 
 from __future__ import annotations
 
+import functools
+
 from ...lazyimport import lazy
 from ...errors import DrawError
 from ...model.domains import Role
@@ -32,9 +34,7 @@ class RowLayout:
         above = set(self.fig.get("above", []))
         gaps = [[] for _ in range(len(order) + 1)]     # gap k is left of body k
         spans = []
-        for el in self.p.elements:
-            if el.is_two_port:
-                continue
+        for el in self.branches():
             live = [n for n in el.nodes if not is_ground_name(n)]
             if not live or live[0] not in index:
                 continue
@@ -80,28 +80,85 @@ class RowLayout:
                 live = [n for n in el.nodes if not is_ground_name(n)]
                 if live and live[0] in index:
                     bodies[index[live[0]]].outputs.append(o)
-        # the arrows of through sources: a free side, else a lane of a gap
-        arrow_lanes = {}
-        for k, b in enumerate(bodies):
-            for el in b.arrows:
-                if k == 0 and entry is None and not b.left and "left" not in arrow_lanes.get(k, ()):
-                    arrow_lanes.setdefault(k, []).append("left")
-                elif k == len(bodies) - 1 and exit_ is None and not b.right \
-                        and "right" not in arrow_lanes.get(k, ()):
-                    arrow_lanes.setdefault(k, []).append("right")
-                elif k + 1 < len(bodies):
-                    gaps[k + 1].append(("arrow", el, k))
-                    arrow_lanes.setdefault(k, []).append("gap")
-                elif k > 0:
-                    gaps[k].append(("arrow", el, k))
-                    arrow_lanes.setdefault(k, []).append("gap")
-                else:
-                    raise DrawError(f"cannot place the arrow of {el.name!r}: both sides of its "
-                                    "body are taken; add [figure] below = [...] naming an "
-                                    "element to ground", element=el.name, key="figure.below")
+        arrow_lanes = self.arrow_sides(bodies, gaps, entry, exit_)
+        if spans:
+            for b in bodies:            # spans run where a ceiling would: the ceiling's
+                b.floor.extend(b.ceiling)   # elements go to the floor instead
+                b.ceiling = []
         gaps[0] = list(bodies[0].left)
         gaps[len(order)] = list(bodies[-1].right)
         return self.place(dom, bodies, gaps, spans, arrow_lanes, u, w, entry, exit_)
+
+    def arrow_sides(self, bodies, gaps, entry, exit_):
+        """Where each body's force, torque or heat arrow goes: body index ->
+        a side per arrow (``left``, ``right``, ``gap``, ``top``).
+
+        In turn: a free end of the row (the first body's left, the last one's
+        right, when no two-port and no wall is there); a lane of the gap to a
+        neighbour; an end of the row whose wall's elements then go to the
+        floor; beside an arrow already on a free end (stacked); over the body
+        (a body between two two-ports, with no neighbour and no end of its own).
+        """
+        n = len(bodies)
+        arrow_lanes = {}
+        for k, b in enumerate(bodies):
+            sides = arrow_lanes.setdefault(k, [])
+            left_end = k == 0 and entry is None
+            right_end = k == n - 1 and exit_ is None
+            for el in b.arrows:
+                if left_end and not b.left and "left" not in sides:
+                    sides.append("left")
+                elif right_end and not b.right and "right" not in sides:
+                    sides.append("right")
+                elif k + 1 < n:
+                    gaps[k + 1].append(("arrow", el, k))
+                    sides.append("gap")
+                elif k > 0:
+                    gaps[k].append(("arrow", el, k))
+                    sides.append("gap")
+                elif left_end and b.left:
+                    b.floor.extend(b.left)      # the wall's elements to the floor
+                    b.left = []
+                    sides.append("left")
+                elif right_end and b.right:
+                    b.floor.extend(b.right)
+                    b.right = []
+                    sides.append("right")
+                elif left_end or right_end:
+                    sides.append("left" if left_end and (not right_end or sides.count("left")
+                                                         <= sides.count("right")) else "right")
+                elif el.domain.name == "rotational":
+                    sides.append("top")
+                else:                           # beside the rod to the next two-port
+                    sides.append("right")
+        for k, b in enumerate(bodies):
+            for side in ("left", "right"):
+                els = [el for el, sd in zip(b.arrows, arrow_lanes[k]) if sd == side]
+                if els:
+                    raised = side == "right" and k == n - 1 and exit_ is not None
+                    b.sides[side] = self.stack_arrows(els, raised)
+            b.tops = [el for el, sd in zip(b.arrows, arrow_lanes[k]) if sd == "top"]
+        return arrow_lanes
+
+    def stack_arrows(self, els, raised):
+        """``[(source, offset across the row)]`` of the arrows on one side of a
+        body: centred on the row, or over the rod to a two-port (``raised``)."""
+        pitch = []
+        for el in els:
+            ew = self.ext(self.label(el))[1]
+            pitch.append(max(1.2, ew + 1.05) if el.domain.name == "rotational"
+                         else max(2 * HALF, ew + 0.45))
+        cur = 0.4 if raised else -sum(pitch) / 2
+        out = []
+        for el, p in zip(els, pitch):
+            out.append((el, cur if raised else cur + p / 2))
+            cur += p
+        return out
+
+    def side_reach(self, b):
+        """How far from the row's line a body's side arrows are (its half height
+        holds them)."""
+        return max([abs(off) + 0.15 for side in b.sides.values() for _, off in side] + [0.0])
 
     # -- sizes ------------------------------------------------------------
     def lane_size(self, item):
@@ -109,9 +166,9 @@ class RowLayout:
         if isinstance(item, tuple):
             el = item[1]
             eu, ew = self.ext(self.label(el))
-            if el.domain.name == "rotational":
-                return max(1.2, ew + 0.7), self.arrow_len(el) + 0.6
-            return max(2 * HALF, ew + 0.3), self.arrow_len(el) + 0.6
+            if el.domain.name == "rotational":      # the curved arrow, its name under it
+                return max(1.2, ew + 1.1), self.arrow_len(el) + 0.6
+            return max(2 * HALF, ew + 0.45), self.arrow_len(el) + 0.6
         eu, ew = self.ext(self.label(item))
         return 2 * self.lane_half(item) + ew + 0.15, max(GAP, eu + 0.8)
 
@@ -150,8 +207,8 @@ class RowLayout:
                 b.h = 0.0
             else:
                 eu, ew = self.ext(self.body_label(b) or "M")
-                b.h = max(0.7, side / 2 + 0.1, ew / 2 + 0.2)
-            b.slots, floor_w = self.floor_slots(b, elec)
+                b.h = max(0.7, side / 2 + 0.1, ew / 2 + 0.2, self.side_reach(b))
+            b.slots, floor_w = self.floor_slots(b, elec, k == 0 and entry is not None)
             if dom == "rotational" and (b.masses or b.base):
                 width = max(0.4, floor_w)
             elif b.masses or b.base:
@@ -167,12 +224,29 @@ class RowLayout:
                 width = floor_w
             else:
                 width = max(0.16, floor_w)
+            b.span_ends = (sum(1 for _, j, _ in spans if j == k),
+                           sum(1 for i, _, _ in spans if i == k))
+            if sum(b.span_ends) >= (1 if elec else 2):     # each span's lead on its own place
+                width = max(width, 0.3 * sum(b.span_ends) + 0.1)
+            if dom == "rotational" and b.base is not None and any(b.span_ends):
+                # its curved arrow and name between the leads of its spans
+                width = max(width, 0.3 * sum(b.span_ends) + 0.4
+                            + max(0.7, self.ext(self.label(b.base))[0]))
             if dom == "translational" and len(b.masses) > 1:
                 width = max(width, sum(self.ext(self.label(m))[0] + 0.4 for m in b.masses))
             zone = 0.6 + max(0.9, self.ext(self.top_text(b))[0]) \
                 if (b.outputs or b.base) and dom != "rotational" else 0.0
             b.cslots, ceil_w = self.ceiling_slots(b, zone)
             b.width = max(width, ceil_w)
+        if elec:            # a gap holds the name of the shunt before it
+            for k in range(1, n):
+                if bodies[k - 1].slots:
+                    e, du = bodies[k - 1].slots[-1]
+                    over = du + self.half(e) + 0.05 + self.ext(self.label(e))[0] \
+                        - bodies[k - 1].width
+                    first = bodies[k].slots[0] if bodies[k].slots else None
+                    room = self.half(first[0]) if first and first[1] < 1e-9 else 0.0
+                    length[k] = max(length[k], over + room + 0.2)
         # positions along the row
         cur = u
         if entry is None and gaps[0]:
@@ -180,20 +254,26 @@ class RowLayout:
             cur += length[0]
         else:
             wall_left = None
-            if entry is None and any(a == "left" for a in arrow_lanes.get(0, ())):
-                cur += self.arrow_len(bodies[0].arrows[0]) + 0.4
+            if entry is None and "left" in bodies[0].sides:
+                cur += max(self.arrow_len(el) for el, _ in bodies[0].sides["left"]) + 0.4
         for k, b in enumerate(bodies):
             if k > 0:
                 cur += length[k]
             b.u0, b.u1 = cur, cur + b.width
             cur = b.u1
+        if elec and bodies[-1].slots:       # the name of the last shunt, beside it
+            e, du = bodies[-1].slots[-1]
+            cur = max(cur, bodies[-1].u0 + du + self.half(e) + 0.05 + self.ext(self.label(e))[0])
         wall_right = None
+        exit_pad = 0.0
         if exit_ is None and gaps[n]:
             cur += length[n]
             wall_right = cur
-        elif exit_ is None and any(a == "right" for a in arrow_lanes.get(n - 1, ())):
-            sides = arrow_lanes[n - 1]
-            cur += self.arrow_len(bodies[-1].arrows[sides.index("right")]) + 0.4
+        elif "right" in bodies[-1].sides:
+            room = max(self.arrow_len(el) for el, _ in bodies[-1].sides["right"]) + 0.4
+            cur += room
+            if exit_ is not None:         # the arrows over the rod to the two-port
+                exit_pad = room
         # the floor
         floor_bodies = [b for b in bodies if b.floor]
         depth = 0.0
@@ -203,16 +283,22 @@ class RowLayout:
         hmax = max(b.h for b in bodies)
         w_floor = w - (hmax + 2.2 + (depth if self.direction != "right" else 0.0)) \
             if (floor_bodies or elec) else None
+        rail = None
         if elec:
             w_floor = min(w_floor, w - 3.0)
+            rail, self.rail = (self.rail, None) if entry is not None else (None, None)
+            if rail is not None:        # the ground wire of the two-port before it
+                w_floor = min(w_floor, rail)
         ceil = [b for b in bodies if b.ceiling]
         w_ceil = w + hmax + TOP + 1.8 if ceil else None
-        info = {"u_end": cur, "w": w, "bodies": bodies, "w_floor": w_floor, "dom": dom}
+        info = {"u_end": cur, "w": w, "bodies": bodies, "w_floor": w_floor, "dom": dom,
+                "exit_pad": exit_pad}
         self.draw_bodies(dom, bodies, w)
         self.draw_gaps(dom, bodies, gaps, sizes, thick, w, wall_left, wall_right)
-        self.draw_floor(dom, bodies, w, w_floor, entry, exit_)
+        self.draw_floor(dom, bodies, w, w_floor, entry, exit_, rail)
         self.draw_ceiling(dom, bodies, w, w_ceil)
-        self.draw_spans(dom, bodies, spans, w, ceil)
+        self.draw_spans(dom, bodies, spans, w, ceil,
+                        [w + t for t in thick] if elec else None)
         self.draw_arrows(dom, bodies, arrow_lanes, w, entry, exit_)
         return info
 
@@ -258,6 +344,13 @@ class RowLayout:
             text = self.body_label(b)
             if text and dom != "rotational":
                 self.text((b.u0 + b.u1) / 2, w, text, side="c", owner=b.node)
+            elif text and any(b.span_ends):     # beside the leads of its spans
+                n_in, n_out = b.span_ends
+                ew = self.ext(text)[1]
+                if n_in:
+                    self.text(b.u0 + 0.25 + 0.3 * n_in, w + b.h + 0.1 + ew / 2, text, side="u")
+                else:
+                    self.text(b.u1 - 0.25 - 0.3 * n_out, w + b.h + 0.1 + ew / 2, text, side="-u")
             elif text:
                 self.text((b.u0 + b.u1) / 2, w + b.h + 0.1, text)
 
@@ -275,13 +368,14 @@ class RowLayout:
         table = {"spring": sym.Spring, "damper": sym.Dashpot, "torsional_spring": sym.Shaft,
                  "rotational_damper": sym.Dashpot, "fluid_resistor": sym.Valve,
                  "fluid_inertor": sym.Pipe, "flow_source": sym.Pump, "pressure_source": sym.Pump,
-                 "thermal_resistor": sym.Spring, "fluid_capacitor": sym.Pipe}
+                 "thermal_resistor": sym.Spring, "fluid_capacitor": sym.Pipe,
+                 "port_half": functools.partial(sym.Lump, fill="#f4f4f4")}
         if kind in table:
             return table[kind]
         if el.role.is_source:
             return sym.Actuator
-        raise DrawError(f"cannot draw the {kind} {el.name!r} between two bodies; add [figure] "
-                        "order = [...]", element=el.name, key="figure.order")
+        fill = {"inertia": "#dde4f0", "thermal_capacitor": "#fbe3cf"}.get(kind, "#eeeeee")
+        return functools.partial(sym.Lump, fill=fill)   # a mass between two bodies
 
     def draw_gaps(self, dom, bodies, gaps, sizes, thick, w, wall_left, wall_right):
         elec = dom == "electrical"
@@ -306,6 +400,8 @@ class RowLayout:
             tops = []
             for item, (th, _) in zip(g, sizes[k]):
                 half = HALF if isinstance(item, tuple) else self.lane_half(item)
+                if isinstance(item, tuple) and dom == "rotational":
+                    half = th - 0.5         # the arrow at the lane's top, its name under it
                 wl = cur if elec and cur == lo else cur + half
                 cur += th
                 tops.append(wl)

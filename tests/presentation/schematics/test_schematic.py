@@ -19,13 +19,18 @@ from symdyn.cli import main
 from symdyn.errors import DrawError, ProblemError
 from symdyn.model.problem import load_problem, problem_from_dict
 from symdyn.presentation.schematics.drawing import check_drawing, schematic, schematic_svg, schematic_tikz
-from conftest import EXAMPLE_FILES
+from conftest import EXAMPLE_FILES, EXAMPLE_NAMES
 
 EXAMPLES = EXAMPLE_FILES
 #: more two-ports and domains than the examples hold: a belt, a rack and pinion, a lever
 #: pivoted at its end, a gyrator and a transformer (boxes), torques, two thermal bodies
 MORE = sorted((Path(__file__).resolve().parents[3] / "tests" / "data" / "draw").glob("*.toml"))
 GROUND = ("g", "0", "ground")
+
+
+def _example(name):
+    """The shipped example ``<folder>/<name>``."""
+    return EXAMPLES[EXAMPLE_NAMES.index(name)]
 
 
 def _model_nodes(el):
@@ -62,7 +67,7 @@ def _bodies_x(problem, s):
 
 def test_chain_is_drawn_in_order_and_walls_at_the_ends():
     """Nise 2-DOF: M1 left of M2, K1 on a wall left of M1, K3 on a wall right of M2."""
-    p = load_problem(EXAMPLES[[e.stem for e in EXAMPLES].index("mechanical/nise_2dof")])
+    p = load_problem(_example("mechanical/nise_2dof"))
     s = schematic(p)
     x = _bodies_x(p, s)
     assert x["1"] < x["2"]
@@ -76,7 +81,7 @@ def test_chain_is_drawn_in_order_and_walls_at_the_ends():
 
 
 def test_vertical_quarter_car_road_at_the_bottom():
-    p = load_problem(EXAMPLES[[e.stem for e in EXAMPLES].index("mechanical/quarter_car")])
+    p = load_problem(_example("mechanical/quarter_car"))
     assert p.figure == {"direction": "up"}
     s = schematic(p)
     y = {n: (r[1] + r[3]) / 2 for n, r in s.bodies.items()}
@@ -152,7 +157,7 @@ def test_random_ladders_draw_cleanly(seed):
 def test_the_checker_finds_overlaps_and_loose_ends():
     from symdyn.presentation.schematics.symbols import Spring, Text
 
-    p = load_problem(EXAMPLES[[e.stem for e in EXAMPLES].index("ps3/example2_spring_mass_damper")])
+    p = load_problem(_example("ps3/example2_spring_mass_damper"))
     s = schematic(p)
     # a spring drawn over the damper's symbol
     (a, b) = [pt for _, pt in s.ends["b"]]
@@ -175,7 +180,7 @@ def test_the_checker_finds_overlaps_and_loose_ends():
 
 def test_span_over_a_body_is_drawn_with_leads():
     """three_dof: fv3 joins M1 and M3 over M2; it is carried above the bodies."""
-    p = load_problem(EXAMPLES[[e.stem for e in EXAMPLES].index("mechanical/three_dof")])
+    p = load_problem(_example("mechanical/three_dof"))
     s = schematic(p)
     top_m2 = s.bodies["2"][3]
     ends = dict(s.ends["fv3"])
@@ -184,7 +189,9 @@ def test_span_over_a_body_is_drawn_with_leads():
     assert top_m2 <= max(s.bodies["1"][3], s.bodies["3"][3]) + 1e-9 or True
 
 
-def test_undrawable_two_ports_are_refused_with_a_reason():
+def test_two_ports_leaving_one_part_are_drawn_as_their_ports():
+    """A shaft that drives two gear pairs: G1 joins the rows, G2 is drawn as its
+    two ports (a box on each shaft, named with the two-port and the port)."""
     els = [{"kind": "torque_source", "name": "T", "nodes": ["g", "a"]},
            {"kind": "inertia", "name": "J", "nodes": ["a"]},
            {"kind": "gear_pair", "name": "G1", "nodes": ["a", "g", "b", "g"], "n1": 1, "n2": 2},
@@ -192,11 +199,17 @@ def test_undrawable_two_ports_are_refused_with_a_reason():
            {"kind": "inertia", "name": "J2", "nodes": ["b"]},
            {"kind": "inertia", "name": "J3", "nodes": ["c"]}]
     p = _build(els)
-    with pytest.raises(DrawError, match="two two-ports leaving one subsystem"):
-        schematic(p)
+    s = schematic(p)
+    assert check_drawing(s, p) == []
+    _assert_matches_model(p, s)
+    texts = [t for t, _, _ in s.labels]
+    assert "$G_{2}$, port 1" in texts and "$G_{2}$, port 2" in texts
+    assert not any(t.startswith("$G_{1}$,") for t in texts)       # G1 is drawn as gears
 
 
-def test_port_in_the_middle_names_figure_order():
+def test_port_in_the_middle_is_drawn_without_a_hint():
+    """The lever leaves M2, in the middle of its chain: M2 is moved to the end of
+    the row (k2 carried over M3), with or without [figure] order."""
     els = [{"kind": "force_source", "name": "F", "nodes": ["g", "1"]},
            {"kind": "mass", "name": "M1", "nodes": ["1"]},
            {"kind": "spring", "name": "k1", "nodes": ["1", "2"]},
@@ -205,16 +218,14 @@ def test_port_in_the_middle_names_figure_order():
            {"kind": "mass", "name": "M3", "nodes": ["3"]},
            {"kind": "lever", "name": "L", "nodes": ["2", "g", "4", "g"], "l1": 1, "l2": 2},
            {"kind": "mass", "name": "M4", "nodes": ["4"]}]
-    with pytest.raises(DrawError, match=r"\[figure\] order"):
-        schematic(_build(els))
-    # the hint works: with node 2 last, k1 is carried over M3 and the lever follows M2
-    p = problem_from_dict({"title": "t", "parameters": {}, "element": els,
-                           "solve": {"outputs": []}, "figure": {"order": ["M1", "3", "2"]}})
-    s = schematic(p)
-    assert check_drawing(s, p) == []
-    _assert_matches_model(p, s)
-    x = _bodies_x(p, s)
-    assert x["1"] < x["3"] < x["2"] < x["4"]
+    for figure in ({}, {"order": ["M1", "3", "2"]}, {"order": ["M2", "M1", "M3"]}):
+        p = problem_from_dict({"title": "t", "parameters": {}, "element": els,
+                               "solve": {"outputs": []}, "figure": figure})
+        s = schematic(p)
+        assert check_drawing(s, p) == []
+        _assert_matches_model(p, s)
+        x = _bodies_x(p, s)
+        assert max(x["1"], x["3"]) < x["2"] < x["4"]
 
 
 def _with_figure(figure):
@@ -249,14 +260,14 @@ def test_below_and_labels_and_down():
 
 
 def test_values_on_the_figure():
-    p = load_problem(EXAMPLES[[e.stem for e in EXAMPLES].index("ps3/example2_spring_mass_damper")])
+    p = load_problem(_example("ps3/example2_spring_mass_damper"))
     labels = [t for t, _, _ in schematic(p, values=True).labels]
     assert "$K$ = 2 N/m" in labels and "$b$ = 3 N s/m" in labels and "$M$ = 1 kg" in labels
     assert "$F$ = 1 N" in labels
 
 
 def test_cli_draw(tmp_path, capsys):
-    src = EXAMPLES[[e.stem for e in EXAMPLES].index("mechanical/shock_absorber")]
+    src = _example("mechanical/shock_absorber")
     out = tmp_path / "fig.svg"
     assert main(["draw", str(src), "-o", str(out), "--values"]) == 0
     text = out.read_text()
@@ -267,41 +278,13 @@ def test_cli_draw(tmp_path, capsys):
 
 
 def test_cli_draw_refuses_cleanly(tmp_path, capsys):
-    bad = tmp_path / "bad.toml"
-    bad.write_text('''
-[[element]]
-kind = "torque_source"
-name = "T"
-nodes = ["g", "a"]
-[[element]]
-kind = "inertia"
-name = "J"
-nodes = ["a"]
-[[element]]
-kind = "gear_pair"
-name = "G1"
-nodes = ["a", "g", "b", "g"]
-n1 = 1
-n2 = 2
-[[element]]
-kind = "gear_pair"
-name = "G2"
-nodes = ["a", "g", "c", "g"]
-n1 = 1
-n2 = 3
-[[element]]
-kind = "inertia"
-name = "J2"
-nodes = ["b"]
-[[element]]
-kind = "inertia"
-name = "J3"
-nodes = ["c"]
-''')
+    """Only an ill-posed system is refused: two velocity sources on one node."""
+    bad = _example("invalid/illposed_across_loop") if "invalid/illposed_across_loop" in \
+        EXAMPLE_NAMES else EXAMPLES[0].parents[1] / "invalid" / "illposed_across_loop.toml"
     out = tmp_path / "fig.svg"
     assert main(["draw", str(bad), "-o", str(out)]) == 1
     err = capsys.readouterr().err
-    assert "two-ports" in err and len(err.strip().splitlines()) == 1
+    assert "velocity sources" in err and len(err.strip().splitlines()) == 1
     assert not out.exists()
 
 
@@ -309,7 +292,7 @@ def test_sheets_carry_the_drawing(tmp_path):
     from symdyn.presentation.writers.render import render_latex, render_markdown
     from symdyn.solution.solve import solve
 
-    sol = solve(load_problem(EXAMPLES[[e.stem for e in EXAMPLES].index("ps3/problem1")]))
+    sol = solve(load_problem(_example("ps3/problem1")))
     files = render_markdown(sol, str(tmp_path / "p1.md"))
     assert tmp_path / "p1-system.svg" in files
     md = files[tmp_path / "p1.md"]
@@ -333,23 +316,18 @@ def test_above_draws_to_a_ceiling():
     assert gk[1] < s.bodies["1"][3]              # the spring stays on its wall
 
 
-def test_a_sheet_without_its_drawing_when_it_cannot_be_drawn(tmp_path):
-    """Two gear pairs leave one shaft: the sheet is written, without the drawing."""
+def test_a_sheet_without_its_drawing_when_it_cannot_be_drawn(tmp_path, monkeypatch):
+    """A drawing that fails (here made to): the sheet is written, without it."""
+    from symdyn.presentation.writers import render
     from symdyn.presentation.writers.render import render_latex, render_markdown
     from symdyn.solution.solve import solve
 
-    els = [{"kind": "torque_source", "name": "T", "nodes": ["g", "a"], "input": "step"},
-           {"kind": "inertia", "name": "J", "nodes": ["a"]},
-           {"kind": "gear_pair", "name": "G1", "nodes": ["a", "g", "b", "g"], "n1": 1, "n2": 2},
-           {"kind": "gear_pair", "name": "G2", "nodes": ["a", "g", "c", "g"], "n1": 1, "n2": 3},
-           {"kind": "inertia", "name": "J2", "nodes": ["b"]},
-           {"kind": "rotational_damper", "name": "B2", "nodes": ["b", "g"]},
-           {"kind": "inertia", "name": "J3", "nodes": ["c"]},
-           {"kind": "rotational_damper", "name": "B3", "nodes": ["c", "g"]}]
-    p = problem_from_dict({"title": "two gears", "parameters": {"T": 1, "J": 1, "J2": 1, "J3": 1,
-                                                                 "B2": 1, "B3": 1},
-                           "element": els, "solve": {"outputs": ["Omega_J"]}})
-    sol = solve(p)
+    def refuse(problem, values=False):
+        raise DrawError("cannot draw")
+
+    monkeypatch.setattr(render, "schematic_svg", refuse)
+    monkeypatch.setattr(render, "schematic_tikz", refuse)
+    sol = solve(load_problem(_example("ps3/problem1")))
     files = render_markdown(sol, str(tmp_path / "s.md"))
     assert tmp_path / "s-system.svg" not in files
     assert "![The system]" not in files[tmp_path / "s.md"]
@@ -383,7 +361,7 @@ def test_random_series_parallel_networks_draw_cleanly_or_say_why():
 
 
 def test_the_drawing_is_deterministic():
-    p = load_problem(EXAMPLES[[e.stem for e in EXAMPLES].index("two-ports/dc_motor_gear")])
+    p = load_problem(_example("two-ports/dc_motor_gear"))
     assert schematic_svg(p) == schematic_svg(p)
     assert schematic_tikz(p, values=True) == schematic_tikz(p, values=True)
 
