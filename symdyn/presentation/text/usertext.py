@@ -65,30 +65,47 @@ def one_line(text):
     return " ".join(str(text).split())
 
 
-def math_latex(src):
+#: the relations a ``$...$`` span may hold between its sides (``t < 0``, ``t \\geq 0``)
+_RELATION = re.compile(r"(<=|>=|\\leq?(?![A-Za-z])|\\geq?(?![A-Za-z])|<|>|=)")
+#: each relation as LaTeX and as Markdown math (``\\lt``: no ``<`` for HTML to read)
+_RELATION_TEX = {"=": ("=", "="), "<": ("<", "\\lt"), ">": (">", "\\gt"),
+                 "<=": ("\\leq", "\\leq"), ">=": ("\\geq", "\\geq")}
+
+
+def math_latex(src, md=False):
     """``src`` (the inside of ``$...$``) as the sheet prints it, or None when it
-    is not an expression or equation of the safe parser.
+    is not an expression, or expressions joined by up to two relations (``=``,
+    ``<``, ``>``, ``<=``, ``>=``, ``\\leq``, ``\\geq``), of the safe parser.
+    ``md``: for Markdown math (``<`` as ``\\lt``).
 
     >>> math_latex("F = M*a"), math_latex(r"\\tau = M/b"), math_latex(r"\\def\\x{\\x}\\x")
     ('F = M a', '\\\\tau = \\\\frac{M}{b}', None)
+    >>> math_latex("t < 0"), math_latex("t < 0", md=True), math_latex(r"0 \\leq t")
+    ('t < 0', 't \\\\lt 0', '0 \\\\leq t')
     """
     if len(src) > MAX_MATH:
         return None
     # a Greek letter may be written as LaTeX (\tau, \omega_n): it is that name
     src = re.sub(r"\\([A-Za-z]+)", lambda m: m.group(1) if m.group(1) in GREEK_NAMES
                  else m.group(0), src)
-    sides = src.split("=")
+    parts = _RELATION.split(src)
+    sides, relations = parts[::2], parts[1::2]
     if len(sides) > 3:
         return None
+    relations = [{"\\le": "<=", "\\leq": "<=", "\\ge": ">=", "\\geq": ">="}.get(r, r)
+                 for r in relations]
     symbols = {n: sympy.Symbol(n) for n in _NAME.findall(src) if n not in _CONSTANTS}
     try:
-        exprs = [parse_expression(side, symbols, allow_t=True) for side in sides]
-        return " = ".join(latex(e) for e in exprs)
+        exprs = [latex(parse_expression(side, symbols, allow_t=True)) for side in sides]
     except (SymdynError, ValueError, TypeError, ArithmeticError, RecursionError):
         return None
+    out = exprs[0]
+    for rel, expr in zip(relations, exprs[1:]):
+        out += f" {_RELATION_TEX[rel][md]} {expr}"
+    return out
 
 
-def _rich(text, escape, newlines):
+def _rich(text, escape, newlines, md=False):
     """Text with ``$math$``: math re-printed, the rest through ``escape``."""
     text = _clean(text, "\ufffd")
     if not newlines:
@@ -97,7 +114,7 @@ def _rich(text, escape, newlines):
     for i, m in enumerate(_MATH_SPAN.finditer(text)):
         if i >= MAX_MATH_SPANS:          # a bound on the time a long text takes
             break
-        tex = math_latex(m.group(1))
+        tex = math_latex(m.group(1), md=md)
         if tex is None:
             continue
         out.append(escape(text[pos:m.start()]))
@@ -153,14 +170,14 @@ def md_literal(text):
 
 def md_rich(text):
     """A title as Markdown: ``$math$`` re-printed, the rest escaped, one line."""
-    return _rich(text, _md_escape, newlines=False)
+    return _rich(text, _md_escape, newlines=False, md=True)
 
 
 def md_block(text):
     """A statement as Markdown: as :func:`md_rich`, line by line; a line never
     starts a heading, list, quote, rule or code block."""
     lines = []
-    for line in _rich(text, _md_escape, newlines=True).split("\n"):
+    for line in _rich(text, _md_escape, newlines=True, md=True).split("\n"):
         body = line.lstrip()
         indent = line[:min(len(line) - len(body), 3)]     # 4 spaces would be code
         line = body
