@@ -39,8 +39,9 @@ import urllib.parse
 import sympy
 
 from ...errors import SymdynError
+from ...model.units import parse_quantity
 from ...parsing.expressions import DEFAULT_FUNCTIONS, parse_expression
-from .latex import GREEK_NAMES, latex, text_math
+from .latex import GREEK_NAMES, latex, quantity_latex, text_math
 
 __all__ = ["tex_rich", "tex_literal", "md_rich", "md_literal", "md_block", "md_math_text",
            "md_url", "prose_name", "xml_text", "one_line", "MAX_MATH", "MAX_MATH_SPANS"]
@@ -75,13 +76,17 @@ _RELATION_TEX = {"=": ("=", "="), "<": ("<", "\\lt"), ">": (">", "\\gt"),
 def math_latex(src, md=False):
     """``src`` (the inside of ``$...$``) as the sheet prints it, or None when it
     is not an expression, or expressions joined by up to two relations (``=``,
-    ``<``, ``>``, ``<=``, ``>=``, ``\\leq``, ``\\geq``), of the safe parser.
+    ``<``, ``>``, ``<=``, ``>=``, ``\\leq``, ``\\geq``), of the safe parser. A
+    side may be a number with a unit, as a problem file's values are
+    (``$J = 0.01 kg*m^2$``): it prints as the sheet's given values do.
     ``md``: for Markdown math (``<`` as ``\\lt``).
 
     >>> math_latex("F = M*a"), math_latex(r"\\tau = M/b"), math_latex(r"\\def\\x{\\x}\\x")
     ('F = M a', '\\\\tau = \\\\frac{M}{b}', None)
     >>> math_latex("t < 0"), math_latex("t < 0", md=True), math_latex(r"0 \\leq t")
     ('t < 0', 't \\\\lt 0', '0 \\\\leq t')
+    >>> math_latex("J_1 = 0.01 kg*m^2"), math_latex("b = 2 N s/m"), math_latex("M = 5 gallons of")
+    ('J_{1} = 0.01\\\\ \\\\mathrm{kg\\\\cdot m^{2}}', 'b = 2\\\\ \\\\mathrm{N\\\\cdot s/m}', None)
     """
     if len(src) > MAX_MATH:
         return None
@@ -96,13 +101,21 @@ def math_latex(src, md=False):
                  for r in relations]
     symbols = {n: sympy.Symbol(n) for n in _NAME.findall(src) if n not in _CONSTANTS}
     try:
-        exprs = [latex(parse_expression(side, symbols, allow_t=True)) for side in sides]
+        exprs = [_side_latex(side, symbols) for side in sides]
     except (SymdynError, ValueError, TypeError, ArithmeticError, RecursionError):
         return None
     out = exprs[0]
     for rel, expr in zip(relations, exprs[1:]):
         out += f" {_RELATION_TEX[rel][md]} {expr}"
     return out
+
+
+def _side_latex(side, symbols):
+    """A side of a ``$...$`` span as LaTeX: an expression, or a number with a unit."""
+    q = parse_quantity(side)            # None (quickly, without pint) when it has no unit
+    if q is not None:
+        return quantity_latex(q)
+    return latex(parse_expression(side, symbols, allow_t=True))
 
 
 def _rich(text, escape, newlines, md=False):
