@@ -487,7 +487,7 @@ def test_illposed_error_names_an_offending_source(file, names):
 
 def test_problem1_json():
     data = symdyn.to_json(solved("ps3/problem1.toml"))
-    assert data["title"].startswith("Problem Set 3, Problem 1")
+    assert data["title"] == "Force source, mass and damper"
     assert data["order"] == 1
     assert data["state_variables"] == ["v_M"]
     (out,) = data["outputs"]

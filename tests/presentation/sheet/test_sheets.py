@@ -224,7 +224,7 @@ def test_a_student_sheet_asks_and_does_not_answer(tmp_path):
     tex = render_solution(sol, "tex", audience="student")[None]
     for sheet in (md, tex):
         # ... the student's sheet the question: statement, given values, what to find
-        assert "a velocity source V drives one end of a damper" in sheet
+        assert "a velocity source $V$, reacting against ground, drives one end" in sheet
         assert "F_{K}" in sheet and "v_{K}" in sheet
         assert "the force through the spring $K$" in sheet
         assert "the velocity across the spring $K$" in sheet
@@ -354,14 +354,14 @@ def test_the_key_is_in_order_with_contents_and_a_summary(tmp_path):
     head, first, second = _sections(md)
     assert head.startswith("# Answer key: Problem Set 3\n")
     contents = re.findall(r"^\d+\. \[(.*?)\]\(#(.*?)\)$", head, flags=re.M)
-    assert [c[0].split(" — ")[0] for c in contents] == ["Problem 1", "Problem Set 3, Problem 1: "
-                                                        "force source, mass and damper"]
+    assert [c[0] for c in contents] == ["Problem 1 — Velocity source, damper and spring",
+                                        "Force source, mass and damper"]
     # each link is the anchor of its part's heading
     for (text, target), part in zip(contents, (first, second)):
         heading = part.strip().splitlines()[0]
         assert heading == f"## {text}"
         assert target == re.sub(r"[^a-z0-9 -]", "", text.lower()).strip().replace(" ", "-")
-    assert "velocity source, damper and spring" in first        # p2 first, as indexed
+    assert "Velocity source, damper and spring" in first        # p2 first, as indexed
     # the summary: per output the sheet's own ODE and key figures
     summary = head.split("## Summary")[1]
     rows = re.findall(r"^\| \$(.+?)\$ \| \$(.+?)\$ \| (.*) \|$", summary, flags=re.M)
@@ -388,7 +388,7 @@ def test_the_students_problem_sheet_has_no_summary_and_no_answers(tmp_path):
                      "problem-sheet.md"]
     md = (out / "problem-sheet.md").read_text()
     assert md.startswith("# Problem Set 3\n")
-    assert md.index("velocity source V drives") < md.index("a step force F is applied")
+    assert md.index("a velocity source $V$, reacting") < md.index("a force source $F$, reacting")
     assert "Summary" not in md and P1_ODE not in _flat(md) and P2_ODE not in _flat(md)
     assert "Key figures" not in md and "Checks" not in md
 
@@ -402,7 +402,7 @@ def test_build_no_checks_and_the_warnings_on_the_command_line(tmp_path, capsys):
     assert "symdyn: warning: " in err and "extra.toml is not listed" in err
     md = (out / "answer-key.md").read_text()
     assert "Checks" not in md and "Checks" not in (out / "p1.md").read_text()
-    assert md.index("velocity source, damper and spring") < md.index("parallel RC")
+    assert md.index("Velocity source, damper and spring") < md.index("parallel RC")
     assert main(["build", str(folder), "-o", str(out), "--formats", "md", "--audience",
                  "student", "-q"]) == 0
     assert (out / "problem-sheet.md").is_file() and (out / "p1-student.md").is_file()
@@ -436,7 +436,7 @@ def test_the_pdf_key_and_problem_sheet_compile(tmp_path):
         assert key[1].lstrip().startswith("Summary")
         assert "Problem 1" in key[2]            # each problem on a page of its own
         assert "Contents" in students[0]
-        assert "velocity source V drives" in students[1] and "step force F" in students[2]
+        assert "velocity source V" in students[1] and "force source F" in students[2]
         assert "Key figures" not in "".join(students)
 
 
