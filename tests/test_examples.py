@@ -255,6 +255,9 @@ def test_the_checker_reads_math_units_and_english_words():
     bad = "A = 2, I = 3, a = 1, beam = 4; M, m, b, fv1, K1 and qin. Find E(t)."
     assert bare_names(bad, names) == ["A", "I", "a", "beam", "M", "m", "b", "fv1", "K1", "qin",
                                       "E"]
+    # relations, units and a name at an argument are math the sheets print
+    assert statement_faults("At rest for $t < 0$, $v_M(0) = 3 m/s$, $J = 0.01 kg*m^2$; find "
+                            "$x$ for $0 \\leq t <= 1$.", {"J"}) == []
     assert statement_faults("Find $F(t) = F u_s(t)$ and $x$.", {"F"}) == [
         "$F(t) = F u_s(t)$ is not math the sheets can print"]
     assert statement_faults("Find $x$ for $5.", set()) == ["an unpaired $ is not math the sheets "

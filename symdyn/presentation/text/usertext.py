@@ -78,13 +78,16 @@ def math_latex(src, md=False):
     is not an expression, or expressions joined by up to two relations (``=``,
     ``<``, ``>``, ``<=``, ``>=``, ``\\leq``, ``\\geq``), of the safe parser. A
     side may be a number with a unit, as a problem file's values are
-    (``$J = 0.01 kg*m^2$``): it prints as the sheet's given values do.
+    (``$J = 0.01 kg*m^2$``): it prints as the sheet's given values do; or a
+    name at an argument (``$v_M(0) = 3 m/s$``, ``$F(t)$``).
     ``md``: for Markdown math (``<`` as ``\\lt``).
 
     >>> math_latex("F = M*a"), math_latex(r"\\tau = M/b"), math_latex(r"\\def\\x{\\x}\\x")
     ('F = M a', '\\\\tau = \\\\frac{M}{b}', None)
     >>> math_latex("t < 0"), math_latex("t < 0", md=True), math_latex(r"0 \\leq t")
     ('t < 0', 't \\\\lt 0', '0 \\\\leq t')
+    >>> math_latex("v_M(0) = 3 m/s"), math_latex("F(t) < 1"), math_latex("sin(t)")
+    ('v_{M}(0) = 3\\\\ \\\\mathrm{m/s}', 'F(t) < 1', '\\\\sin{\\\\left(t \\\\right)}')
     >>> math_latex("J_1 = 0.01 kg*m^2"), math_latex("b = 2 N s/m"), math_latex("M = 5 gallons of")
     ('J_{1} = 0.01\\\\ \\\\mathrm{kg\\\\cdot m^{2}}', 'b = 2\\\\ \\\\mathrm{N\\\\cdot s/m}', None)
     """
@@ -110,11 +113,20 @@ def math_latex(src, md=False):
     return out
 
 
+#: a side that is a name at an argument: ``v_M(0)``, ``F(t)``
+_APPLIED = re.compile(r"\s*([A-Za-z][A-Za-z0-9]*(?:_[A-Za-z0-9]+)*)\s*\(([^()]*)\)\s*")
+
+
 def _side_latex(side, symbols):
-    """A side of a ``$...$`` span as LaTeX: an expression, or a number with a unit."""
+    """A side of a ``$...$`` span as LaTeX: an expression, a number with a
+    unit, or a name (not a function's) at an argument, ``v_M(0)``."""
     q = parse_quantity(side)            # None (quickly, without pint) when it has no unit
     if q is not None:
         return quantity_latex(q)
+    m = _APPLIED.fullmatch(side)
+    if m and m.group(1) not in _CONSTANTS:
+        arg = latex(parse_expression(m.group(2), symbols, allow_t=True))
+        return f"{latex(sympy.Symbol(m.group(1)))}({arg})"
     return latex(parse_expression(side, symbols, allow_t=True))
 
 
