@@ -28,8 +28,8 @@ def _svgs(md):
 def test_a_problem_shows_its_statement_and_graph():
     p = load_problem(EX / "ps3/problem1.toml")
     md = p._repr_markdown_()
-    assert md.startswith("**Problem Set 3, Problem 1")
-    assert "a step force F is applied to a mass M" in md
+    assert md.startswith("**Force source, mass and damper**")
+    assert "a force source $F$, reacting against ground, pushes a mass $M$" in md
     assert len(_svgs(md)) == 1
 
 
