@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import sympy
 
+from ..errors import ProblemError
+
 from ..lazyimport import lazy
 from ..model.domains import Role, is_ground
 from ..model.elements import Passive, TwoPort, t
@@ -92,7 +94,21 @@ def _fn(functions, name):
 
 
 def build_equations(lg, problem):
-    """The equations of ``lg`` (a :class:`~symdyn.derivation.graph.LinearGraph`)."""
+    """The equations of ``lg`` (a :class:`~symdyn.derivation.graph.LinearGraph`).
+
+    Raises
+    ------
+    ProblemError
+        for a nonlinear element: the linear route has no elemental equation
+        for it (the nonlinear stage, ``symdyn.nonlinear``, solves such problems).
+    """
+    odd = next((b.element for b in lg.branches if isinstance(b.element, Passive)
+                and b.element.nonlinear), None)
+    if odd is not None:
+        raise ProblemError(f"{odd.kind} {odd.name!r} is nonlinear: this step takes linear "
+                           "problems only (symdyn solve writes a nonlinear problem's sheet; "
+                           "check, build, variants and grade do not take one yet)",
+                           file=problem.file, element=odd.name)
     functions = {}
     tree = set(lg.tree)
     through, drop, primaries = {}, {}, []

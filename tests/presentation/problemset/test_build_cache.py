@@ -22,7 +22,7 @@ from symdyn.presentation.problemset.cache import CACHE_NAME
 from symdyn.presentation.writers.render import pdf_digest, shipped_templates, tex_digest
 
 EX = Path(__file__).resolve().parents[3] / "examples"
-PROBLEMS = ("ps3/problem1", "domains/rc_parallel")
+PROBLEMS = ("problem1", "rc_parallel")
 needs_tex = pytest.mark.skipif(shutil.which("pdflatex") is None or shutil.which("pdftotext") is None,
                                reason="TeX Live or poppler missing")
 
@@ -32,7 +32,7 @@ def src(tmp_path):
     folder = tmp_path / "src"
     folder.mkdir()
     for name in PROBLEMS:
-        shutil.copy(EX / f"{name}.toml", folder)
+        shutil.copy(next(EX.glob(f"*/{name}.toml")), folder)
     return folder
 
 
@@ -69,15 +69,15 @@ def test_a_changed_problem_is_rebuilt_and_the_key_is_as_from_scratch(src, tmp_pa
     out, scratch = tmp_path / "out", tmp_path / "scratch"
     build_answer_key(src, out, formats=("md", "tex"))
     old_sheet = (out / "rc_parallel.md").read_text()
-    p = src / "domains/rc_parallel.toml"
+    p = src / "rc_parallel.toml"
     text = p.read_text()
     changed = re.sub(r"(?m)^(\s*R\s*=\s*)[^\n#]+", r"\g<1>7", text, count=1)
     assert changed != text
     p.write_text(changed)
     solved.clear()
     written = build_answer_key(src, out, formats=("md", "tex"))
-    assert solved == ["domains/rc_parallel"] and written.skipped == 1
-    assert str(out / "ps3/problem1.md") not in written
+    assert solved == ["rc_parallel"] and written.skipped == 1
+    assert str(out / "problem1.md") not in written
     assert str(out / "answer-key.md") in written
     build_answer_key(src, scratch, formats=("md", "tex"))
     got, want = _files(out), _files(scratch)
@@ -126,7 +126,7 @@ def test_a_deleted_or_edited_output_is_rebuilt(src, tmp_path, solved, how):
     out = tmp_path / "out"
     build_answer_key(src, out, formats=("md",))
     before = _files(out)
-    victim = out / "ps3/problem1-graph.svg"
+    victim = out / "problem1-graph.svg"
     assert victim.is_file()
     if how == "deleted":
         victim.unlink()
@@ -134,7 +134,7 @@ def test_a_deleted_or_edited_output_is_rebuilt(src, tmp_path, solved, how):
         victim.write_text("<svg/>")
     solved.clear()
     build_answer_key(src, out, formats=("md",))
-    assert solved == ["ps3/problem1"]
+    assert solved == ["problem1"]
     assert victim.read_bytes() == before[victim.name]
     # the key itself, deleted, is written again without solving anything
     (out / "answer-key.md").unlink()
@@ -146,7 +146,7 @@ def test_a_deleted_or_edited_output_is_rebuilt(src, tmp_path, solved, how):
 
 
 @pytest.mark.parametrize("damage", ["{not json", json.dumps({"layout": 99}), '{"layout": 1, '
-                                    '"problems": {"domains/rc_parallel": {"key": 3}}, "key": []}'])
+                                    '"problems": {"rc_parallel": {"key": 3}}, "key": []}'])
 def test_a_damaged_record_rebuilds_everything(src, tmp_path, solved, damage):
     out = tmp_path / "out"
     build_answer_key(src, out, formats=("md",))

@@ -26,7 +26,7 @@ from symdyn.presentation.writers.tex import run_latex
 
 EX = Path(__file__).resolve().parents[3] / "examples"
 #: three small problems with short titles (one line each in the contents)
-PROBLEMS = ("domains/rc_parallel", "domains/fluid_tank", "ps3/problem1")
+PROBLEMS = ("rc_parallel", "fluid_tank", "problem1")
 pytestmark = pytest.mark.skipif(
     any(shutil.which(t) is None for t in ("pdflatex", "pdftotext", "pdftohtml")),
     reason="TeX Live or poppler missing")
@@ -39,7 +39,7 @@ def built(tmp_path_factory):
     src = tmp / "src"
     src.mkdir()
     for name in PROBLEMS:
-        shutil.copy(EX / f"{name}.toml", src)
+        shutil.copy(next(EX.glob(f"*/{name}.toml")), src)
     out = tmp / "out"
     build_answer_key(src, out, formats=("md", "tex", "pdf"), jobs=1)
     return src, out
@@ -210,7 +210,7 @@ def test_a_changed_problem_rebuilds_the_key_from_the_recorded_parts(built, tmp_p
     copy, work = tmp_path / "src", tmp_path / "out"
     shutil.copytree(src, copy)
     shutil.copytree(out, work)
-    p = copy / "domains/fluid_tank.toml"
+    p = copy / "fluid_tank.toml"
     p.write_text(p.read_text() + "\n# changed\n")
     written = build_answer_key(copy, work, formats=("md", "tex", "pdf"), jobs=2)
     assert written.skipped == 2
