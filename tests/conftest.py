@@ -40,9 +40,10 @@ from sympy.parsing.sympy_parser import parse_expr, standard_transformations
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
-#: every valid shipped example (examples/<folder>/<name>.toml; not invalid/, not an index)
+#: every valid shipped example (examples/<folder>/<name>.toml; not invalid/, not course/ (a
+#: roster, answers and a rubric), not an index)
 EXAMPLE_FILES = sorted(p for p in EXAMPLES.glob("*/*.toml")
-                       if p.parent.name != "invalid" and p.name != "index.toml")
+                       if p.parent.name not in ("invalid", "course") and p.name != "index.toml")
 #: their names as the tests write them: "<folder>/<name>"
 EXAMPLE_NAMES = [p.relative_to(EXAMPLES).with_suffix("").as_posix() for p in EXAMPLE_FILES]
 
