@@ -1,5 +1,7 @@
 """Issue #21, first contact: the version, what a command wrote, a build's
-progress and summary (and --quiet, --list), the version in the JSON."""
+progress and summary (and --quiet, --list), the version in the JSON; as
+docs/commands.md ("What every command shares", "symdyn build") and
+docs/index.md ("One problem, one sheet") say."""
 
 import json
 import shutil
@@ -9,7 +11,7 @@ from pathlib import Path
 
 import symdyn
 
-EX = Path(__file__).resolve().parent.parent / "examples"
+EX = Path(__file__).resolve().parents[2] / "examples"
 
 
 def _run(*args, cwd=None):
@@ -43,7 +45,7 @@ def test_build_shows_progress_and_a_summary(tmp_path):
     proc = _run("build", src, "-o", tmp_path / "key", "--formats", "md")
     assert proc.returncode == 0 and proc.stdout == ""
     lines = proc.stderr.strip().splitlines()
-    assert lines[:2] == ["symdyn: [1/2] ps3/problem1", "symdyn: [2/2] ps3/problem2"]
+    assert lines[:2] == ["symdyn: [1/2] problem1", "symdyn: [2/2] problem2"]
     written = sorted(p.name for p in (tmp_path / "key").iterdir())
     assert lines[2] == (f"symdyn: wrote {len(written)} files to {tmp_path / 'key'} "
                         "(the answer key, 2 sheets and their figures)")
@@ -62,3 +64,33 @@ def test_build_shows_progress_and_a_summary(tmp_path):
 def test_the_json_result_names_the_version(tmp_path):
     proc = _run("solve", EX / "ps3/problem1.toml", "--format", "json")
     assert json.loads(proc.stdout)["symdyn_version"] == symdyn.__version__
+
+
+def test_without_tex_live_a_pdf_build_says_so_and_writes_nothing(tmp_path):
+    """README: the PDFs need TeX Live; without it the build stops with a
+    message saying so and writes nothing (--formats md still works)."""
+    import os
+
+    src = tmp_path / "src"
+    src.mkdir()
+    shutil.copy(EX / "ps3/problem1.toml", src)
+    bare = tmp_path / "bin"               # a PATH holding no pdflatex
+    bare.mkdir()
+    env = dict(os.environ, PATH=str(bare))
+    proc = subprocess.run([sys.executable, "-m", "symdyn", "build", str(src), "-o",
+                           str(tmp_path / "key")], capture_output=True, text=True, timeout=300,
+                          env=env)
+    assert proc.returncode == 1
+    assert "PDF needs pdflatex (TeX Live)" in proc.stderr.splitlines()[-1]
+    assert not (tmp_path / "key").exists()
+    md = subprocess.run([sys.executable, "-m", "symdyn", "build", str(src), "-o",
+                         str(tmp_path / "key"), "--formats", "md", "-q"], capture_output=True,
+                        text=True, timeout=300, env=env)
+    assert md.returncode == 0 and (tmp_path / "key" / "answer-key.md").is_file()
+
+
+def test_help_lists_every_command():
+    """docs/commands.md: symdyn --help names the version and every command."""
+    out = _run("--help").stdout
+    for name in ("solve", "check", "build", "variants", "grade", "draw", "schema"):
+        assert name in out, name
