@@ -158,11 +158,10 @@ def test_every_toml_block_is_what_it_says(tmp_path):
 
     import jsonschema
 
+    import symdyn
     from symdyn.course.rubric import read_rubric
-    from symdyn.model.problem import load_problem
     from symdyn.model.schema import problem_schema
-    from symdyn.presentation.problemset import problem_set
-    from symdyn.solution.solve import solve
+    from symdyn.presentation.problemset import problem_set    # symdyn build's reader
 
     kinds = []
     for i, block in enumerate(b for p in PAGES for b in blocks(p, "toml")):
@@ -172,7 +171,7 @@ def test_every_toml_block_is_what_it_says(tmp_path):
             path = tmp_path / f"block{i}.toml"
             path.write_text(block.text, encoding="utf-8")
             jsonschema.validate(data, problem_schema())
-            assert solve(load_problem(path)).outputs, where
+            assert symdyn.solve(symdyn.load_problem(path)).outputs, where
             kinds.append("problem")
         elif "problem" in data:
             folder = tmp_path / f"set{i}"
@@ -327,3 +326,29 @@ def test_every_problem_file_key_is_in_the_problem_file_page():
         keys |= set(branch["then"]["properties"]["kind"]["enum"])
     for key in sorted(keys):
         assert f"`{key}`" in text, key
+
+
+def _fields(page, heading):
+    """The backticked names in the first column of the table under a heading."""
+    text = (DOCS / page).read_text(encoding="utf-8").split(f"\n## {heading}\n", 1)[1]
+    table = text.split("\n#", 1)[0]
+    names = []
+    for row in re.findall(r"^\| (.+?) \|", table, re.M):
+        names += [n.rstrip("[]") for n in re.findall(r"`([\w-]+(?:\[\])?)`", row)]
+    return names
+
+
+def test_the_json_page_has_every_field():
+    """docs/json.md's tables name exactly the fields of the key's and the
+    student's JSON (top level, each output)."""
+    import json
+
+    import symdyn
+
+    problem = symdyn.load_problem(ROOT / "examples" / "ps3" / "problem1.toml")
+    sol = symdyn.solve(problem)
+    key = symdyn.to_json(sol)
+    assert sorted(_fields("json.md", "The whole result")) == sorted(key)
+    assert sorted(_fields("json.md", "Each output")) == sorted(key["outputs"][0])
+    student = json.loads(symdyn.render_solution(sol, "json", audience="student")[None])
+    assert sorted(_fields("json.md", "The student's JSON")) == sorted(student)
