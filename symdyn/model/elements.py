@@ -30,7 +30,7 @@ import sympy
 from ..parsing.expressions import TIME
 from .domains import Domain, Kind, Role
 
-__all__ = ["Element", "Passive", "Source", "TwoPort", "PortLaw", "Input", "t", "variable_name"]
+__all__ = ["output_names", "Element", "Passive", "Source", "TwoPort", "PortLaw", "Input", "t", "variable_name"]
 
 #: The time variable of every expression symdyn produces (the parser's).
 t = TIME
@@ -126,6 +126,25 @@ class Passive(_OnePort, Element):
 
     info: Kind = field(default=None, repr=False)
     value: sympy.Expr = None
+    #: a nonlinear ``law``: the through variable as an expression in ``law_symbol``
+    #: (a D-type's across drop, a T-type's displacement); None for a linear element
+    law: sympy.Expr | None = None
+    law_symbol: sympy.Symbol | None = None
+    #: Coulomb friction (dry_friction kinds): the kinetic force F_k and the static limit F_s
+    kinetic: sympy.Expr | None = None
+    static: sympy.Expr | None = None
+
+    @property
+    def nonlinear(self):
+        """True for an element whose law is not a parameter times its variable."""
+        return self.law is not None or self.kinetic is not None
+
+    def law_value(self, x):
+        """The through variable at ``x`` (the law's own variable): the law, or the
+        linear law's ``p x`` (mechanical) or ``x / p`` (the others)."""
+        if self.law is not None:
+            return self.law.xreplace({self.law_symbol: x})
+        return self.value * x if self.info.law.parameter_on == "across" else x / self.value
 
     def operator_coefficients(self, s):
         """``(alpha, beta)`` with the elemental equation ``alpha f = beta v``.
@@ -227,3 +246,20 @@ class TwoPort(Element):
     def equations(self, f1, v1, f2, v2):
         """The two two-port equations as sympy ``Eq``."""
         return self.law.equations(self.modulus, f1, v1, f2, v2)
+
+
+def output_names(elements):
+    """Every variable a problem can ask for, in declaration order."""
+    names = []
+    for el in elements:
+        if el.is_two_port:
+            if el.domains and None not in el.domains:
+                for k in (1, 2):
+                    names.extend(el.port_variables(k))
+            continue
+        names += [el.through, el.across]
+        if el.domain.displacement:
+            names.append(f"{el.domain.displacement}_{el.name}")
+        elif getattr(el, "law", None) is not None and el.role == Role.T:
+            names.append(f"{el.law_symbol.name}_{el.name}")      # lambda_L, Gamma_I
+    return names

@@ -28,12 +28,11 @@ from pathlib import Path
 
 import sympy
 
-from .elements import Passive, Source
+from .elements import Passive, Source, output_names
 from ..errors import ExpressionError, ProblemError, ProblemErrors
 from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
 from .figure import read_figure
 from .locator import Locator
-from .builder import ProblemBuilder
 from .sheetkeys import read_number, read_sheet
 from .units import UnitReading, is_quantity
 from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, out_of_range, tree_size
@@ -41,12 +40,12 @@ from .variants import read_variants
 from .usage import output_hint, typed_decimals, unused_parameters
 from .elements_reader import (IDENT, INPUT_SHAPES, RESERVED_NAMES, ElementReading, nearest, reserved_name)
 
-__all__ = ["Problem", "load_problem", "read_toml", "read_bytes", "problem_from_dict", "ProblemBuilder",
+__all__ = ["Problem", "load_problem", "read_toml", "read_bytes", "problem_from_dict",
            "INPUT_SHAPES", "MAX_FILE_SIZE", "MAX_ELEMENTS", "MAX_FAULTS", "MIN_MAGNITUDE",
            "MAX_MAGNITUDE", "RESERVED_NAMES"]
 
 TOP_KEYS = ("title", "statement", "notes", "parameters", "element", "initial", "solve",
-            "variants", "figure", "number", "sheet")
+            "variants", "figure", "number", "sheet", "operating_point")
 SOLVE_KEYS = ("outputs", "t_end")
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
@@ -90,6 +89,12 @@ class Problem:
     #: ``{(element or None, key): Quantity}`` of values typed with units; parameters' expressions
     units: dict = field(default_factory=dict, repr=False)
     expressions: dict = field(default_factory=dict, repr=False)
+    #: ``[operating_point]``: ``{source name: constant input}`` to linearize about (nonlinear)
+    operating_point: dict = field(default_factory=dict)
+
+    @property
+    def nonlinear(self):          # an element with a nonlinear law, or dry friction
+        return any(isinstance(e, Passive) and e.nonlinear for e in self.elements)
 
     @property
     def sources(self):
@@ -105,8 +110,6 @@ class Problem:
             if e.name == name:
                 return e
         raise KeyError(name)
-
-
 
 
 class _Names(dict):
@@ -251,6 +254,7 @@ class _ProblemReader(ElementReading, UnitReading):
             params=params, outputs=outputs, fail=self.fail,
             line=lambda k: self.loc.key("variants", k) if k else self.loc.key("variants"))
         figure = read_figure(self, d.get("figure", {}), elements)
+        operating_point = self._operating_point(d.get("operating_point", {}), elements)
         problem = None if self.errors else Problem(
             title=title, statement=statement, elements=tuple(elements),
             symbols=dict(self.symbols), values=values, initial=initial,
@@ -261,7 +265,8 @@ class _ProblemReader(ElementReading, UnitReading):
                 params, self.symbols, self._param_exprs, elements, initial, t_end,
                 self.file, lambda name: self.loc.key("parameters", name))),
             units=dict(self.units), expressions=dict(self._param_exprs),
-            variants=variants, figure=figure, number=number, student_graph=student_graph)
+            variants=variants, figure=figure, number=number, student_graph=student_graph,
+            operating_point=operating_point)
         self._unit_faults(problem)          # a unit that does not fit its role
         if self.errors:
             if len(self.errors) == 1:
@@ -363,6 +368,8 @@ class _ProblemReader(ElementReading, UnitReading):
                     names[el.energy_variable()] = el
                 if el.domain.displacement:
                     names[f"{el.domain.displacement}_{el.name}"] = el
+                if el.law is not None and el.role.is_storage:      # lambda_L, Gamma_I
+                    names[f"{el.law_symbol.name}_{el.name}"] = el
         return names
 
     def _initial(self, raw, elements):
@@ -419,21 +426,6 @@ class _ProblemReader(ElementReading, UnitReading):
 
 
 
-
-
-def output_names(elements):
-    """Every variable a problem can ask for, in declaration order."""
-    names = []
-    for el in elements:
-        if el.is_two_port:
-            if el.domains and None not in el.domains:
-                for k in (1, 2):
-                    names.extend(el.port_variables(k))
-            continue
-        names += [el.through, el.across]
-        if el.domain.displacement:
-            names.append(f"{el.domain.displacement}_{el.name}")
-    return names
 
 
 def problem_from_dict(data, *, file=None, text=None):

@@ -210,6 +210,8 @@ def test_the_regenerate_command_writes_solutions_per_folder(page_runs):
     work, done = page_runs["architecture.md"]
     if work is None:
         pytest.skip(done)
+    for suffix in (".md", ".json", ".pdf", "-v_M.svg"):
+        assert (work / "solutions" / "nonlinear" / f"seed_kinetic_friction{suffix}").is_file()
     for folder in ("ps3", "mechanical", "two-ports", "domains"):
         sheets = {p.stem for p in (work / "examples" / folder).glob("*.toml")} - {"index"}
         out = work / "solutions" / folder

@@ -160,8 +160,8 @@ def test_every_toml_block_is_what_it_says(tmp_path):
 
     import symdyn
     from symdyn.course.rubric import read_rubric
-    from symdyn.model.schema import problem_schema
-    from symdyn.presentation.problemset import problem_set    # symdyn build's reader
+    from symdyn.presentation.writers.problem_schema import problem_schema
+    from symdyn.presentation.problemset.order import problem_set    # symdyn build's reader
 
     kinds = []
     for i, block in enumerate(b for p in PAGES for b in blocks(p, "toml")):
@@ -314,7 +314,7 @@ def test_every_verdict_of_grade_is_in_the_course_page():
 
 
 def test_every_problem_file_key_is_in_the_problem_file_page():
-    from symdyn.model.schema import problem_schema
+    from symdyn.presentation.writers.problem_schema import problem_schema
 
     text = (DOCS / "problem-file.md").read_text(encoding="utf-8")
     schema = problem_schema()
