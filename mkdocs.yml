@@ -5,6 +5,8 @@ site_description: Textbook-quality worked solutions for lumped-parameter system 
 docs_dir: docs
 theme:
   name: readthedocs
+extra_css:
+  - css/extra.css
 strict: true
 validation:
   nav:
