@@ -423,20 +423,27 @@ def test_cli_state_equations_from_a_file(capsys, tmp_path):
     assert code == 2 and "missing.txt" in out.err
 
 
-def test_readme_check_examples_print_what_they_say(capsys, monkeypatch):
-    """Each `$ symdyn check ...` example of the README prints the lines shown under it."""
+def test_docs_check_examples_print_what_they_say(capsys, monkeypatch):
+    """Each `$ symdyn check ...` transcript of docs/checking.md (the reference moved
+    there from the README) prints the lines shown under it; tests/docs runs every
+    command of the docs, this one holds the checker's pages to it directly."""
     import re
     import shlex
 
     root = EXAMPLES.parent
     monkeypatch.chdir(root)
-    text = (root / "README.md").read_text()
+    text = (root / "docs" / "checking.md").read_text(encoding="utf-8")
     seen = 0
-    for block in re.findall(r"```\n\s*(\$ symdyn check .*?)\n\s*```", text, re.S):
-        command, *shown = [line.strip() for line in block.strip().splitlines()]
-        main(shlex.split(command[2:])[1:])
-        assert capsys.readouterr().out.strip().splitlines() == shown, command
-        seen += 1
+    for block in re.findall(r"```console\n(.*?)```", text, re.S):
+        for one in re.split(r"\n(?=\$ )", block.strip()):
+            command, *shown = [line.strip() for line in one.splitlines()]
+            if not command.startswith("$ symdyn check "):
+                continue
+            command = re.sub(r"\s+#\s*exits\s+\d+\s*$", "", command)
+            main(shlex.split(command[2:])[1:])
+            got = [line.strip() for line in capsys.readouterr().out.strip().splitlines()]
+            assert got == shown, command
+            seen += 1
     assert seen >= 7
 
 
