@@ -39,7 +39,18 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
-PROBLEM = "domains/rlc_series"        #: the problem changed for target 3 (a middling one)
+#: the linear examples of every folder (what the benchmarks build, in one flat folder)
+LINEAR = sorted(p for p in EXAMPLES.glob("*/*.toml")
+                if p.parent.name not in ("invalid", "course", "nonlinear") and p.name != "index.toml")
+
+
+def flat_examples(folder):
+    """The linear examples copied side by side into ``folder`` (one key of them all)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for p in LINEAR:
+        shutil.copy(p, folder)
+    return folder
+PROBLEM = "rlc_series"        #: the problem changed for target 3 (a middling one)
 #: Python caches bytecode as it would on a user's machine.
 ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
 ENV["PYTHONPATH"] = str(ROOT)
@@ -63,10 +74,11 @@ def whole_keys(rounds, tmp):
     """Medians of the three whole-key builds, each into a new folder."""
     jobs = {"md": ("md", 1), "pdf1": ("md,tex,pdf", 1), "pdf2": ("md,tex,pdf", 2)}
     times = {k: [] for k in jobs}
+    flat = flat_examples(Path(tmp) / "examples")
     for r in range(rounds + 1):                 # round 0: the warm-up
         for name, (formats, n) in jobs.items():
             out = Path(tmp) / f"{name}-{r}"
-            took = timed(symdyn("build", EXAMPLES, "-o", out, "--formats", formats,
+            took = timed(symdyn("build", flat, "-o", out, "--formats", formats,
                                 "--jobs", n, "-q"))
             shutil.rmtree(out)
             if r:
@@ -79,7 +91,7 @@ def whole_keys(rounds, tmp):
 def rebuilds(rounds, tmp):
     """Medians of a rebuild after one change, and of one solve, per format."""
     src = Path(tmp) / "src"
-    shutil.copytree(EXAMPLES, src, ignore=shutil.ignore_patterns("invalid"))
+    flat_examples(src)
     problem = src / f"{PROBLEM}.toml"
     text = problem.read_text()
     kinds = {"md": ("md", "md"), "pdf": ("md,tex,pdf", "pdf")}

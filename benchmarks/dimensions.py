@@ -35,7 +35,9 @@ def best(f, n=3):
 
 def main():
     rows = []
-    problems = [(Path(p).stem, load_problem(p)) for p in sorted(glob.glob("examples/*.toml"))]
+    problems = [(Path(p).stem, load_problem(p)) for p in sorted(glob.glob("examples/*/*.toml"))
+                if Path(p).parent.name not in ("invalid", "course", "nonlinear")
+                and not p.endswith("index.toml")]
     for n in (4, 8):
         problems.append((f"chain of {n} (symbolic)",
                          problem_from_dict(tomllib.loads(chain_toml(n)))))

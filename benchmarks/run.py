@@ -194,7 +194,7 @@ def main(quick=False):
     seed = tmp / "seed"
     seed.mkdir()
     for name in SEED:
-        shutil.copy(ROOT / "examples" / f"{name}.toml", seed)
+        shutil.copy(ROOT / "examples" / f"{name}.toml", seed)   # "ps3/problem1"
     # --force: every run solves and renders the four problems (the same folder
     # each round would otherwise be reused unchanged from the rebuild record)
     key_cmd = [PY, "-m", "symdyn", "build", str(seed), "-o", str(tmp / "key"), "--formats",

@@ -14,8 +14,9 @@ an output that names nothing) the reader still reports.
 
 from __future__ import annotations
 
-from ...model.domains import KINDS, Role
-from ...model.elements_reader import COMMON_KEYS, IDENT, INPUT_SHAPES, SOURCE_KEYS
+from ...model.domains import FRICTION_KINDS, KINDS, LAW_LETTERS, Role
+from ...model.elements_reader import (COMMON_KEYS, FRICTION_KEYS, IDENT, INPUT_SHAPES, LAW_KEYS,
+                                      SOURCE_KEYS)
 from ...model.figure import FIGURE_DIRECTIONS, MAX_LABEL
 from ...model.problem import MAX_ELEMENTS
 from ...model.sheetkeys import MAX_NUMBER_LENGTH
@@ -51,7 +52,17 @@ def problem_schema():
         return {"type": "array", "items": node, "minItems": lo, "maxItems": hi or lo}
 
     branches.append(element(a_types, COMMON_KEYS, nodes(1, 2)))
-    branches.append(element([k for k in one_port if k not in a_types], COMMON_KEYS, nodes(2)))
+    law = {"type": "string", "description": "a nonlinear law: the through variable as an "
+           "expression in the element's own variable (a D-type's across drop v, Omega, P, T; "
+           "a T-type's displacement x, theta, lambda, Gamma) and the parameters"}
+    lawful = [k for k in one_port if k not in a_types and k not in FRICTION_KINDS
+              and (KINDS[k].domain.name, KINDS[k].role) in LAW_LETTERS]
+    plain = [k for k in one_port if k not in a_types and k not in FRICTION_KINDS
+             and k not in lawful]
+    branches.append(element(lawful, LAW_KEYS, nodes(2), {"law": law}))
+    if plain:
+        branches.append(element(plain, COMMON_KEYS, nodes(2)))
+    branches.append(element(list(FRICTION_KINDS), FRICTION_KEYS, nodes(2)))
     branches.append(element(sources, SOURCE_KEYS, nodes(2),
                             {"input": {"enum": list(INPUT_SHAPES)},
                              "expression": {"type": "string",
@@ -94,6 +105,10 @@ def problem_schema():
             "initial": {"type": "object", "propertyNames": ident, "additionalProperties": _VALUE,
                         "description": "values at t = 0- of storage variables and "
                                        "displacements (v_M, F_K, x_M, ...)"},
+            "operating_point": {"type": "object", "propertyNames": ident,
+                                "additionalProperties": _VALUE,
+                                "description": "the sources' constant inputs to linearize a "
+                                               "nonlinear problem about"},
             "figure": {"type": "object", "additionalProperties": False,
                        "description": "layout hints for symdyn draw",
                        "properties": {

@@ -25,8 +25,9 @@ from symdyn.presentation.figures.svg import axis_ticks
 from symdyn.solution.response import NumericResponse, sample
 from symdyn.solution.solve import solve
 
-EXAMPLES = sorted(p.name for p in (Path(__file__).resolve().parents[3] / "examples")
-                  .glob("*.toml"))
+from conftest import EXAMPLE_NAMES
+
+EXAMPLES = [n + ".toml" for n in EXAMPLE_NAMES]
 FRACTIONS = np.array([0.125, 0.25, 1 / 3, 0.5, 2 / 3, 0.75, 0.875])
 
 

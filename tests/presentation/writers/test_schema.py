@@ -36,7 +36,9 @@ def test_the_schema_knows_the_readers_keys_and_kinds():
     assert set(kinds) == set(KINDS) | set(TWO_PORTS)
 
 
-@pytest.mark.parametrize("path", sorted(EX.glob("*.toml")), ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", sorted(p for p in EX.glob("*/*.toml")
+                                         if p.parent.name not in ("invalid", "course")
+                                         and p.name != "index.toml"), ids=lambda p: p.stem)
 def test_every_example_is_valid(path):
     data = tomllib.loads(path.read_text())
     assert not list(VALIDATOR.iter_errors(data))
