@@ -43,6 +43,19 @@ class Linearization:
     dropped: tuple = ()
 
 
+#: an exact slope or deviation longer than this (nested radicals of a cubic's root) is
+#: carried as its 12-digit decimal: the linear model is an approximation already
+MAX_EXACT_OPS = 12
+
+
+def tidy(x):
+    """``x`` exact when it is short, else its value to 12 significant digits."""
+    x = sympy.nsimplify(x) if x.is_number else x
+    if x.is_number and sympy.count_ops(x) > MAX_EXACT_OPS:
+        return sympy.Float(f"{float(x):.12g}", 12)
+    return x
+
+
 def _where(model, el, at):
     """The law's variable at the point: a D-type's drop, a T-type's state."""
     b = model.graph.branch(el.name)
@@ -63,12 +76,14 @@ def _differentiable(law, var, at):
         left = (f(x0) - f(x0 - h)) / h
         right2 = (f(x0 + h / 10) - f(x0)) / (h / 10)
     except (ValueError, ZeroDivisionError, OverflowError):
-        return f"the law is not defined on both sides of {var} = {sympy.nsimplify(at)}"
+        return (f"the law is not defined on both sides of ${sympy.latex(var)} = "
+                f"{sympy.latex(sympy.nsimplify(at))}$")
     if not all(map(lambda d: d == d and abs(d) < 1e300, (left, right))):
-        return f"its slope is infinite at {var} = {sympy.nsimplify(at)}"
+        return f"its slope is infinite at ${sympy.latex(var)} = {sympy.latex(sympy.nsimplify(at))}$"
     scale = max(1.0, abs(left), abs(right))
     if abs(right - left) > 1e-3 * scale or abs(right2 - right) > 1e-3 * scale:
-        return (f"its slope jumps at {var} = {sympy.nsimplify(at)} (from {left:.4g} on the "
+        return (f"its slope jumps at ${sympy.latex(var)} = {sympy.latex(sympy.nsimplify(at))}$ "
+                f"(from {left:.4g} on the "
                 f"left to {right:.4g} on the right)")
     return None
 
@@ -82,7 +97,7 @@ def linearize(model, point):
         at[x] = as_expr(model.problem.initial.get(x.name, 0))
     for fr in model.frictions:
         at[fr.phi] = 0
-    A, B = jacobians(model, at)
+    A, B = (M.applyfunc(tidy) for M in jacobians(model, at))
     ys = [model.substituted(model.outputs[o]) for o in model.problem.outputs]
     Y = sympy.Matrix(ys) if ys else sympy.zeros(0, 1)
     us = list(model.inputs.values())
@@ -106,7 +121,7 @@ def linearize(model, point):
             lin.why = (f"the law of ${el.name}$, ${sympy.latex(el.law)}$, is not differentiable "
                        f"there: {why}")
             return lin
-        slope = sympy.nsimplify(sympy.diff(law, var).xreplace({var: value}))
+        slope = tidy(sympy.diff(law, var).xreplace({var: value}))
         lin.slopes[el.name] = (var, value, slope)
     lin.problem, lin.dropped = _linear_problem(model, lin, at)
     return lin
@@ -129,11 +144,11 @@ def _linear_problem(model, lin, at):
         if x in model.integrals:
             continue
         x0 = as_expr(problem.initial.get(x.name, 0))
-        dx = sympy.nsimplify(model.substituted(x0 - at[x]))
+        dx = tidy(model.substituted(x0 - at[x]))
         el = problem.element(x.name.partition("_")[2])
         if isinstance(el, Passive) and el.name in lin.slopes and el.role == Role.T:
             b = model.graph.branch(el.name)           # the linear spring's state: its force
-            initial[b.through] = sympy.nsimplify(lin.slopes[el.name][2] * dx)
+            initial[b.through] = lin.slopes[el.name][2] * dx
             if el.domain.displacement:                # and its deflection, which it sets
                 initial[x.name] = dx
         else:

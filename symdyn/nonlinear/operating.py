@@ -74,7 +74,11 @@ def stability(A):
     if A.shape[0] == 0:
         return (), True
     import numpy as np
-    eig = tuple(complex(e) for e in np.linalg.eigvals(np.array(A.evalf(), dtype=float)))
+    entries = [complex(e) if e.is_number else complex("nan") for e in A.evalf()]
+    if not all(np.isfinite(entries)) or any(abs(e.imag) > 1e-12 for e in entries):
+        return (), None                  # a slope that is infinite there (sqrt at 0)
+    eig = tuple(complex(e) for e in np.linalg.eigvals(
+        np.array([e.real for e in entries]).reshape(A.shape)))
     re = [e.real for e in eig]
     scale = max([abs(e) for e in eig] + [1.0])
     if max(re) > 1e-9 * scale:

@@ -159,6 +159,11 @@ def simulate(model, t_end, x0=None, inputs=None, samples=SAMPLES):
                    for i in range(len(phis))]
     ts, ys, xsamp = [], [], []
     grid = np.linspace(0.0, float(t_end), samples)
+    # a bound on the step: with the states at rest (stuck, x' = 0 exactly) LSODA's steps
+    # grow without limit and an event driven by the input alone would be stepped over
+    periods = [2 * math.pi / float(_numeric(model, problem.element(n).input.frequency))
+               for n in model.inputs if problem.element(n).input.frequency is not None]
+    max_step = min([float(t_end) / max(samples - 1, 1)] + [T / 50 for T in periods if T > 0])
     t0 = 0.0
     scale = max(1.0, float(np.abs(x).max()))
     while t0 < t_end and len(events) < MAX_EVENTS:
@@ -203,7 +208,7 @@ def simulate(model, t_end, x0=None, inputs=None, samples=SAMPLES):
         t_eval = grid[(grid > t0) & (grid <= t_end)]
         first = len(ts) == 0
         sol = solve_ivp(rhs, (t0, float(t_end)), x, method=METHOD, rtol=RTOL, atol=ATOL,
-                        events=evs, t_eval=np.concatenate([[t0], t_eval]) if first else t_eval,
+                        events=evs, max_step=max_step, t_eval=np.concatenate([[t0], t_eval]) if first else t_eval,
                         dense_output=False)
         for k, tt in enumerate(sol.t):
             z = sol.y[:, k]

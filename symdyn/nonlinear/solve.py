@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import sympy
 
 from ..solution.solve import solve as solve_linear
+from .closedforms import closed_form
 from .equations import as_expr, nonlinear_model
 from .linearize import linearize
 from .operating import equilibria
@@ -46,6 +47,10 @@ class NonlinearSolution:
     t_end: float
     differences: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
+    #: the textbook closed form (:mod:`.closedforms`) or None, and per output its
+    #: largest difference from the simulation (the cross-check)
+    closed: object = None
+    closed_differences: dict = field(default_factory=dict)
 
     nonlinear = True
 
@@ -97,7 +102,8 @@ def solve_nonlinear(problem, **options):
     notes = []
     point = points[0]
     at_rest = all(abs(float(as_expr(problem.initial.get(x.name, 0)).xreplace(
-        problem.substitutions)) - float(v)) < 1e-12 for x, v in point.values.items())
+        problem.substitutions)) - float(v)) <= 1e-9 * max(1.0, abs(float(v)))
+        for x, v in point.values.items())
     if not at_rest:
         notes.append("the state at 0- is no equilibrium: the model is linearized about the "
                      "equilibrium nearest to it")
@@ -107,11 +113,28 @@ def solve_nonlinear(problem, **options):
         options.pop("method", None)
         linear = solve_linear(lin.problem)
     eig = point.eigenvalues
+    closed = closed_form(model)
     t_end = _t_end(problem, eig)
+    if problem.t_end is None and closed is not None and closed.stop:
+        t_end = 1.25 * closed.stop            # past the stop the closed form names
     sim = simulate(model, t_end)
     sol = NonlinearSolution(problem, model, points, point, lin, linear, sim, t_end, {}, notes)
     for out in problem.outputs:
         approx = sol.linearized(out, sim.t)
         if approx is not None:
             sol.differences[out] = max(abs(a - b) for a, b in zip(approx, sim.y[out]))
+    sol.closed = closed
+    if sol.closed is not None:
+        for out in problem.outputs:
+            exact = sol.closed.at(out, sim.t)
+            if exact is None:
+                continue
+            pairs = [(a, b) for a, b in zip(exact, sim.y[out]) if a is not None]
+            if pairs:
+                sol.closed_differences[out] = max(abs(a - b) for a, b in pairs)
+        scale = max([abs(v) for y in sim.y.values() for v in y] + [1.0])
+        worst = max(sol.closed_differences.values(), default=0.0)
+        if worst > 1e-5 * scale:
+            raise AssertionError(f"the closed form and the simulation differ by {worst:.3g}: "
+                                 "one of them is wrong")
     return sol

@@ -245,3 +245,19 @@ def test_the_seed_friction_example_solves_from_the_command_line(tmp_path):
     data = json.loads(out.read_text())
     assert data["nonlinear"] is True and data["linearization"]["differentiable"] is False
     assert data["simulation"]["method"] == "LSODA" and data["simulation"]["events"]
+
+
+def test_a_body_at_rest_breaks_free_when_the_input_alone_says_so():
+    """At rest and stuck, x' = 0 exactly: the break-free time asin(F_s/F)/w of a force
+    F sin(wt) must not be stepped over (found by the benchmark: 9.69 s instead of 0.262 s)."""
+    F, w, Fk, Fs = 2.0, 2.0, 0.6, 1.0
+    p = _problem({"M": 1, "K": 4, "F": F, "w": w},
+                 [{"kind": "force_source", "name": "F", "nodes": ["g", "1"], "input": "sin",
+                   "frequency": "w"},
+                  {"kind": "mass", "name": "M", "nodes": ["1"]},
+                  {"kind": "spring", "name": "K", "nodes": ["1", "g"]},
+                  {"kind": "dry_friction", "name": "f", "nodes": ["1", "g"], "kinetic": Fk,
+                   "static": Fs}], {}, ["x_M"])
+    sim = simulate(nonlinear_model(p), 10.0)
+    first = next(t for t, what in sim.events if "breaks free" in what)
+    assert first == pytest.approx(math.asin(Fs / F) / w, abs=1e-6)

@@ -33,6 +33,9 @@ from ..writers.render import (AUDIENCES, FORMATS, anchor, figure_names, render_l
                      render_markdown, render_solution, render_student_latex,
                      render_student_markdown, render_template, system_name)
 from ..sheet.content import sheet_context, with_number
+from ..sheet.nonlinear import nonlinear_context
+from ..writers.nonlinear import render_nonlinear
+from ...nonlinear.solve import solve_nonlinear
 from ..sheet.student import student_context, student_json
 from ..text.usertext import one_line
 
@@ -54,8 +57,11 @@ def _one(args):
     problem = load_problem(path)
     for w in problem.warnings:      # they stop nothing (the console entry's format)
         print(f"symdyn: warning: {w}", file=sys.stderr)
-    sol = solve(problem, method=method)
     warnings = [str(w) for w in problem.warnings]
+    if problem.nonlinear:
+        return dict(_one_nonlinear(problem, stem, outdir, formats, templates, number, audience),
+                    warnings=warnings)
+    sol = solve(problem, method=method)
     if audience == "student":
         return dict(_one_student(sol, stem, outdir, formats, templates, number),
                     warnings=warnings)
@@ -85,6 +91,41 @@ def _one(args):
     return {"stem": stem, "title": ctx["title"], "heading": ctx["heading"], "files": files,
             "md": part_md, "tex": body, "notes": notes, "pages": None, "warnings": warnings,
             "pdf": _pdf_job(outdir, stem, tex, formats), **summary}
+
+
+def _one_nonlinear(problem, stem, outdir, formats, templates, number, audience):
+    """A nonlinear problem's sheets and its parts of the key (the nonlinear stage)."""
+    if audience == "student":
+        raise ProblemError("the student's sheet of a nonlinear problem is not written yet",
+                           file=problem.file)
+    sol = solve_nonlinear(problem)
+    ctx = nonlinear_context(sol)
+    if number is not None:
+        ctx = with_number(ctx, number)
+    files = {}
+    if "md" in formats:
+        files.update(render_nonlinear(sol, "md", str(Path(outdir) / f"{stem}.md"), templates,
+                                      ctx=ctx))
+    tex = render_template(templates, "nonlinear.tex.j2", s=ctx, standalone=True, checks=True)
+    body = render_template(templates, "nonlinear.tex.j2", s=ctx, standalone=False, checks=True)
+    if "tex" in formats:
+        files[Path(outdir) / f"{stem}.tex"] = tex
+    if "json" in formats:
+        files.update(render_nonlinear(sol, "json", str(Path(outdir) / f"{stem}.json")))
+    part_md = render_template(templates, "nonlinear.md.j2", s=ctx, figures="md" in formats,
+                              sketch_files={o["name"]: f"{stem}-{o['name']}.svg"
+                                            for o in ctx["outputs"]}, h="##", checks=True)
+    out = {"summary_md": None, "summary_tex": None}
+    if "md" in formats:
+        out["summary_md"] = render_template(templates, "summary_nonlinear.md.j2", s=ctx,
+                                            heading=ctx["heading"], h="###")
+    if "tex" in formats or "pdf" in formats:
+        out["summary_tex"] = render_template(templates, "summary_nonlinear.tex.j2", s=ctx,
+                                             heading=ctx["heading"], standalone=False)
+    notes = [f"{stem}: {sol.simulation.stopped}"] if sol.simulation.stopped else []
+    return {"stem": stem, "title": ctx["title"], "heading": ctx["heading"], "files": files,
+            "md": part_md, "tex": body, "notes": notes, "pages": None,
+            "pdf": _pdf_job(outdir, stem, tex, formats), **out}
 
 
 def _pdf_job(outdir, name, tex, formats):

@@ -17,6 +17,7 @@ from ..figures.sketch import finish_panel
 from ..text.latex import latex, name_latex
 from ..text.usertext import one_line
 from .heading import heading
+from ...nonlinear.linearize import tidy
 
 __all__ = ["nonlinear_context", "simulation_sketch"]
 
@@ -45,6 +46,25 @@ def _complex(z):
     if abs(im) < 1e-12 * max(1.0, abs(re)):
         return _num(re)
     return f"{_num(re)} {'+' if im >= 0 else '-'} {_num(abs(im))}\\,j"
+
+
+def _closed_values(closed):
+    """The closed form's numbers as the sheet prints them (4 figures) and its
+    formulas as sympy (the printer prints them)."""
+    out = {}
+    for k, v in closed.values.items():
+        if isinstance(v, bool) or v is None:
+            out[k] = v
+        elif isinstance(v, float):
+            out[k] = _num(v)
+        elif k == "half_cycles":
+            out[k] = [[str(n), _num(a), _num(b), _num(x), _num(c), _num(x1)]
+                      for n, a, b, x, c, x1 in v]
+        elif isinstance(v, (int, str)):
+            out[k] = v
+        else:
+            out[k] = _plain(v)
+    return out
 
 
 def simulation_sketch(sol, output):
@@ -82,7 +102,7 @@ def nonlinear_context(sol):
                   "state": x.name, "rhs": _plain(model.f[x])} for x in model.states]
     points = []
     for i, p in enumerate(sol.equilibria):
-        points.append({"values": ", ".join(f"${name_latex(x.name)} = {latex(_plain(v))}$"
+        points.append({"values": ", ".join(f"${name_latex(x.name)} = {latex(tidy(_plain(v)))}$"
                                            for x, v in p.values.items()),
                        "eigenvalues": ", ".join(f"${_complex(e)}$" for e in p.eigenvalues),
                        "stability": p.stability, "how": p.how, "residual": p.residual,
@@ -117,7 +137,7 @@ def nonlinear_context(sol):
         "inputs": [(name, problem.operating_point.get(name)) for name in model.inputs],
         "points": points, "notes": list(sol.notes),
         "jacobian": {"states": xs, "A": sympy.Matrix(jac) if jac else None, "why": lin.why,
-                     "slopes": [{"element": k, "variable": str(v[0]), "at": v[1], "slope": v[2]}
+                     "slopes": [{"element": k, "variable": str(v[0]), "at": tidy(v[1]), "slope": v[2]}
                                 for k, v in lin.slopes.items()]},
         "frictions": frictions,
         "simulation": {"method": sol.simulation.method, "rtol": sol.simulation.rtol,
@@ -125,6 +145,9 @@ def nonlinear_context(sol):
                        "events": [(round(t, 9), what) for t, what in sol.simulation.events],
                        "stopped": sol.simulation.stopped},
         "outputs": outputs,
+        "closed": None if sol.closed is None else {
+            "kind": sol.closed.kind, "v": _closed_values(sol.closed), "what": sol.closed.what,
+            "differences": [(o, d) for o, d in sol.closed_differences.items()]},
         "nonlinear_elements": [e.name for e in problem.elements
                                if isinstance(e, Passive) and e.nonlinear],
         "friction_kinds": FRICTION_KINDS,

@@ -39,7 +39,10 @@ def nonlinear_json(sol):
             "operating_value": _str(lin.y_star.get(out)),
             "linearized": lo,
             "largest_difference": sol.differences.get(out),
-            "closed_form": None,
+            "closed_form": None if sol.closed is None or out not in sol.closed.responses else [
+                {"from": a, "to": None if b == float("inf") else b, "expression": _str(e)}
+                for a, b, e in sol.closed.responses[out]],
+            "closed_form_difference": sol.closed_differences.get(out),
         })
     return {
         "symdyn_version": __version__,
@@ -67,14 +70,15 @@ def nonlinear_json(sol):
     }
 
 
-def render_nonlinear(sol, fmt, output=None, templates=None):
-    """``{path: data}`` of a nonlinear problem's sheet in ``fmt``."""
+def render_nonlinear(sol, fmt, output=None, templates=None, ctx=None):
+    """``{path: data}`` of a nonlinear problem's sheet in ``fmt`` (``ctx``: its
+    content, when the caller has it already, e.g. with a problem set's number)."""
     from .render import _stem, compile_pdf, render_template
 
     if fmt == "json":
         text = json.dumps(nonlinear_json(sol), indent=2, ensure_ascii=False) + "\n"
         return {Path(output) if output else None: text}
-    ctx = nonlinear_context(sol)
+    ctx = ctx or nonlinear_context(sol)
     if fmt == "md":
         files = {}
         folder = Path(output).parent if output else None
