@@ -28,7 +28,7 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 #: every shipped example (not invalid/, which holds problems to refuse; not an index file)
 FILES = sorted(p for p in EXAMPLES.glob("*/*.toml")
-               if p.parent.name != "invalid" and p.name != "index.toml")
+               if p.parent.name not in ("invalid", "course") and p.name != "index.toml")
 IDS = [p.relative_to(EXAMPLES).with_suffix("").as_posix() for p in FILES]
 
 # --- what a statement must not say ----------------------------------------------------
@@ -191,7 +191,7 @@ def test_the_statement_prints_as_math_in_markdown_and_latex(path):
 
 def test_every_example_is_checked():
     assert len(FILES) >= 20 and all(p.parent.name in {"ps3", "mechanical", "two-ports",
-                                                      "domains"} for p in FILES)
+                                                      "domains", "nonlinear"} for p in FILES)
 
 
 # --- the checker catches a bad statement -------------------------------------------------
