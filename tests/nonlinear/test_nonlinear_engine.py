@@ -261,3 +261,66 @@ def test_a_body_at_rest_breaks_free_when_the_input_alone_says_so():
     sim = simulate(nonlinear_model(p), 10.0)
     first = next(t for t, what in sim.events if "breaks free" in what)
     assert first == pytest.approx(math.asin(Fs / F) / w, abs=1e-6)
+
+
+EX_NL = ROOT / "examples" / "nonlinear"
+
+
+def test_closed_forms_are_the_textbooks():
+    from reference import kinetic_friction_coast
+    from symdyn.model.problem import load_problem
+
+    sol = solve_nonlinear(load_problem(EX_NL / "coulomb_oscillator.toml"))
+    ref = coulomb_free_vibration(1, 4, 0.5, 0.6, 1.0)
+    v = sol.closed.values
+    assert sol.closed.kind == "coulomb"
+    assert v["decrement_per_cycle"] == pytest.approx(ref["decrement_per_cycle"])
+    assert v["stop_time"] == pytest.approx(ref["stop_time"])
+    assert v["rest_position"] == pytest.approx(ref["rest_position"], abs=1e-12)
+    assert [row[5] for row in v["half_cycles"]] == pytest.approx(
+        [x for _, x in ref["turning_points"][1:]])
+    sol = solve_nonlinear(load_problem(EX_NL / "seed_kinetic_friction.toml"))
+    ref = kinetic_friction_coast(5, 2, 3, 2, 3)
+    assert sol.closed.kind == "kinetic" and sol.closed.values["stuck"]
+    assert sol.closed.stop == pytest.approx(ref["t_star"])
+    sol = solve_nonlinear(load_problem(EX_NL / "draining_tank.toml"))
+    assert sol.closed.kind == "separable"
+    assert sol.closed.stop == pytest.approx(tank_empty_time_pressure(9810, 1e-4, 0.6, 1e-4, 1000))
+    t = np.array(sol.simulation.t)
+    closed = np.array(sol.closed.at("P_C", t), dtype=float)
+    assert np.max(np.abs(closed - tank_pressure(t, 9810, 1e-4, 0.6, 1e-4, 1000))) < 1e-6 * 9810
+
+
+def test_the_simulation_figure_draws_the_simulation_and_the_linearized_response():
+    from symdyn.model.problem import load_problem
+    from symdyn.presentation.sheet.nonlinear import simulation_sketch
+
+    sol = solve_nonlinear(load_problem(EX_NL / "pendulum.toml"))
+    panel = simulation_sketch(sol, "theta_K")["panels"][0]
+    drawn, dashed = panel["lines"]
+    assert drawn["style"] == "curve" and dashed["style"] == "final"
+    assert [p[1] for p in drawn["pts"]] == sol.simulation.y["theta_K"]
+    lin = sol.linearized("theta_K", [p[0] for p in dashed["pts"]])
+    assert [p[1] for p in dashed["pts"]] == pytest.approx(lin)
+    # the linearized pendulum from pi/2: (pi/2) e^{-t/20} (cos wd t + sin(wd t)/(20 wd))
+    wd = math.sqrt(9.81 - 0.0025)
+    for t, y in dashed["pts"][::40]:
+        want = math.pi / 2 * math.exp(-t / 20) * (math.cos(wd * t) + math.sin(wd * t) / (20 * wd))
+        assert y == pytest.approx(want, abs=1e-9)
+    assert panel["y0"] <= min(p[1] for p in drawn["pts"]) and panel["y1"] >= max(
+        p[1] for p in drawn["pts"])
+
+
+def test_build_takes_a_folder_of_nonlinear_problems(tmp_path):
+    from symdyn.presentation.problemset.build import build_answer_key
+
+    src = tmp_path / "src"
+    src.mkdir()
+    for name in ("coulomb_oscillator", "draining_tank"):
+        (src / f"{name}.toml").write_text((EX_NL / f"{name}.toml").read_text())
+    build_answer_key(src, tmp_path / "key", formats=("md", "json"))
+    key = (tmp_path / "key" / "answer-key.md").read_text()
+    assert "Closed form" in key and "half cycle" in key
+    data = json.loads((tmp_path / "key" / "draining_tank.json").read_text())
+    assert data["outputs"][0]["closed_form"][0]["to"] == pytest.approx(
+        tank_empty_time_pressure(9810, 1e-4, 0.6, 1e-4, 1000))
