@@ -21,7 +21,7 @@ from symdyn.solution.solve import solve
 
 ROOT = Path(__file__).resolve().parents[3]
 EXAMPLES = ROOT / "examples"
-needs_tex = pytest.mark.skipif(shutil.which("latexmk") is None, reason="TeX Live missing")
+needs_tex = pytest.mark.skipif(shutil.which("pdflatex") is None, reason="TeX Live missing")
 
 #: ps3/problem2 by hand: F_K = b (V - v_K) and dF_K/dt = K v_K, so
 #: b dF_K/dt + K F_K = K b V; with b = 2, K = 4: dF_K/dt + 2 F_K = 4 V, tau = b/K = 0.5 s
