@@ -223,17 +223,17 @@ def _solve(args):
 
 def _solve_nonlinear(args, problem, fmt):
     """A nonlinear problem's files (the nonlinear stage, then its writer)."""
-    from .errors import ProblemError
     from .nonlinear.solve import solve_nonlinear
     from .presentation.writers.nonlinear import render_nonlinear
 
-    if args.audience != "key":
-        raise ProblemError("the student's sheet of a nonlinear problem is not written yet "
-                           "(solve it as a key)", file=problem.file)
     if args.method != "textbook":
         _note("a nonlinear problem is solved by its own route (--method applies to the "
               "linearized model's textbook solution only)")
     sol = solve_nonlinear(problem)
+    if args.audience != "key":
+        from .presentation.writers.render import render_solution
+        return render_solution(sol, fmt, output=args.output, templates=args.templates,
+                               audience=args.audience)
     if sol.simulation.stopped:
         _note(sol.simulation.stopped)
     return render_nonlinear(sol, fmt, output=args.output, templates=args.templates)

@@ -44,8 +44,8 @@ class OperatingPoint:
 
     @property
     def stability(self):
-        return {True: "stable", False: "unstable", None: "marginal (the linearization cannot "
-                "tell)"}[self.stable]
+        return {True: "stable", False: "unstable", None: "not decided by the linearization"
+                }[self.stable]
 
 
 def operating_values(model):

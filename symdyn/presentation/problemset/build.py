@@ -95,10 +95,9 @@ def _one(args):
 
 def _one_nonlinear(problem, stem, outdir, formats, templates, number, audience):
     """A nonlinear problem's sheets and its parts of the key (the nonlinear stage)."""
-    if audience == "student":
-        raise ProblemError("the student's sheet of a nonlinear problem is not written yet",
-                           file=problem.file)
     sol = solve_nonlinear(problem)
+    if audience == "student":
+        return _one_student(sol, stem, outdir, formats, templates, number)
     ctx = nonlinear_context(sol)
     if number is not None:
         ctx = with_number(ctx, number)

@@ -91,7 +91,9 @@ def nonlinear_context(sol):
     for kind, el, eq in model.laws:
         if kind == "friction":
             laws.append({"element": el.name, "friction": True, "through": el.through,
-                         "across": el.across, "kinetic": el.kinetic, "static": el.static})
+                         "across": el.across,
+                         "kinetic": el.kinetic.xreplace(problem.substitutions),
+                         "static": el.static.xreplace(problem.substitutions)})
         elif kind == "law":
             laws.append({"element": el.name, "lhs": eq.lhs, "rhs": eq.rhs, "nonlinear": True,
                          "friction": False})

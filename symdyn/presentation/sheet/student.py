@@ -131,9 +131,10 @@ def student_context(sol, figure=None, number=None):
     figure's files are chosen by the renderer: here it is kept as it is.
     """
     problem = sol.problem
-    lg = sol.analysis.graph
+    nonlinear = getattr(sol, "nonlinear", False)
+    lg = sol.model.graph if nonlinear else sol.analysis.graph
     outputs = []
-    for name in sol.outputs:
+    for name in (problem.outputs if nonlinear else sol.outputs):
         outputs.append({"name": name, **_quantity(lg, name)})
     if figure is None:
         figure = drawing_figure(problem)
@@ -142,13 +143,14 @@ def student_context(sol, figure=None, number=None):
     number = number if number is not None else problem.number
     return {
         "audience": "student",
+        "nonlinear": nonlinear,
         "title": one_line(problem.title),
         "number": number,
         "heading": heading(number, one_line(problem.title)),
         "statement": problem.statement,
         "given": given_rows(problem),
         "outputs": outputs,
-        "default_outputs": sol.analysis.default_outputs,
+        "default_outputs": False if nonlinear else sol.analysis.default_outputs,
         "graph": graph_context(lg, problem) if problem.student_graph else None,
         "figure": figure,
     }
@@ -180,6 +182,7 @@ def student_json(ctx):
     data = {
         "symdyn_version": __version__,
         "audience": "student",
+        "nonlinear": nonlinear,
         "title": ctx["title"],
         "number": ctx["number"],
         "statement": ctx["statement"],
