@@ -311,6 +311,9 @@ def _solve_variant(args):
     text, name, outdir, formats, templates, audience = args
     outdir = Path(outdir)
     problem = _load(text, str(outdir / name))
+    if problem.nonlinear:
+        return _solve_nonlinear_variant(problem, text, name, outdir, formats, templates,
+                                        audience)
     sol = solve(problem)
     stem = Path(name).stem
     files = {outdir / name: text}
@@ -328,6 +331,39 @@ def _solve_variant(args):
     for out, res in sol.outputs.items():
         outputs[out] = {"ode": ode_text(res, problem), "key_figures": key_figure_values(res),
                         "classification": res.figures.classification if res.figures else None}
+    return {"files": files, "outputs": outputs,
+            "solution_files": sorted(str(Path(p).name) for p in solution
+                                     if Path(p).stem == stem),
+            "student_files": sorted(str(Path(p).name) for p in student
+                                    if Path(p).stem == f"{stem}-student")}
+
+
+def _solve_nonlinear_variant(problem, text, name, outdir, formats, templates, audience):
+    """A nonlinear variant: its sheet by the nonlinear stage, the summary's row from the
+    linearized model where there is one."""
+    from ..nonlinear.solve import solve_nonlinear
+    from ..presentation.writers.nonlinear import render_nonlinear
+
+    sol = solve_nonlinear(problem)
+    stem = Path(name).stem
+    order = ["md", *[f for f in formats if f != "md"]]
+    solution, student = {}, {}
+    for fmt in order if audience != "student" else ():
+        solution.update(render_nonlinear(sol, fmt, output=str(outdir / f"{stem}.{fmt}"),
+                                         templates=templates))
+    for fmt in order if audience != "key" else ():
+        student.update(render_solution(sol, fmt, output=str(outdir / f"{stem}-student.{fmt}"),
+                                       templates=templates, audience="student"))
+    files = {outdir / name: text, **solution, **student}
+    outputs = {}
+    for out in problem.outputs:
+        res = sol.linear.outputs.get(out) if sol.linear is not None else None
+        outputs[out] = {"ode": ("nonlinear; linearized: " + ode_text(res, sol.linear.problem))
+                        if res is not None else "nonlinear (no linearization)",
+                        "key_figures": key_figure_values(res) if res is not None else
+                        {k: None for k in KEY_FIGURES},
+                        "classification": res.figures.classification
+                        if res is not None and res.figures else None}
     return {"files": files, "outputs": outputs,
             "solution_files": sorted(str(Path(p).name) for p in solution
                                      if Path(p).stem == stem),

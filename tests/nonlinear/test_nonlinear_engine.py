@@ -324,3 +324,26 @@ def test_build_takes_a_folder_of_nonlinear_problems(tmp_path):
     data = json.loads((tmp_path / "key" / "draining_tank.json").read_text())
     assert data["outputs"][0]["closed_form"][0]["to"] == pytest.approx(
         tank_empty_time_pressure(9810, 1e-4, 0.6, 1e-4, 1000))
+
+
+def test_variants_of_a_nonlinear_problem(tmp_path):
+    """Per-student pendulums: each variant's sheet, student sheet, and the summary's
+    linearized ODE J theta'' + B theta' + m g l theta = 0 at its own values (by hand)."""
+    from symdyn.course.variants import make_variants
+
+    src = tmp_path / "pv.toml"
+    src.write_text((EX_NL / "pendulum.toml").read_text()
+                   + "\n[variants]\nl = [0.5, 2]\nB = [0.05, 0.2]\n")
+    make_variants(src, tmp_path / "out", count=2, seed=3)
+    data = json.loads((tmp_path / "out" / "variants.json").read_text())
+    rows = (tmp_path / "out" / "variants.csv").read_text().splitlines()
+    for v in data["variants"]:
+        l, B = (float(v["values"][k]) for k in ("l", "B"))
+        assert (tmp_path / "out" / f"pv-{v['id']}.md").is_file()
+        assert (tmp_path / "out" / f"pv-{v['id']}-student.md").is_file()
+        row = next(r for r in rows if r.startswith(v["id"]) and "theta_K" in r)
+        ode = row.split("linearized: ")[1].split(" = 0")[0]
+        coeffs = [float(c.split("*")[0]) for c in ode.replace(" + ", "|").split("|")]
+        J, K = l * l, 9.81 * l
+        assert coeffs[1] / coeffs[0] == pytest.approx(B / J)
+        assert coeffs[2] / coeffs[0] == pytest.approx(K / J)
