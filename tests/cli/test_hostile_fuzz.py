@@ -50,6 +50,17 @@ from symdyn import cli
 from symdyn.errors import ProblemErrors, SymdynError
 
 ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _templates_loaded():
+    """The sheets' jinja2 environment (and its compiled-template cache in the user's
+    cache folder) made before any audited run, as a first render in any process
+    makes it: a run is audited for what the hostile file makes it do, not for
+    the process's one-time set-up (whose order depends on which tests ran first)."""
+    from symdyn.presentation.writers.render import environment, render_template
+    environment(None)
+    render_template(None, "_words.j2")
 EXAMPLES = ROOT / "examples"
 
 #: Seconds one run may take. The slowest base problem here (the lever, two
@@ -496,8 +507,11 @@ def _inside(path, roots):
 def _audit_faults(events, folder):
     """What the run did outside its folder (reads of the templates and of
     Python's library, imports, are fine)."""
+    from symdyn.presentation.writers.template_cache import cache_folder
+    cache = cache_folder()            # the compiled templates: symdyn's own, documented
     here = [os.path.realpath(folder)]
-    readable = here + [os.path.realpath(p) for p in
+    ours = here + ([os.path.realpath(cache)] if cache else [])
+    readable = ours + [os.path.realpath(p) for p in
                        [ROOT / "templates", ROOT / "symdyn", sys.prefix, sys.base_prefix,
                         *[p for p in sys.path if p]]]
     faults = []
@@ -508,7 +522,7 @@ def _audit_faults(events, folder):
                 continue
             writes = (isinstance(mode, str) and any(c in mode for c in "wax+")) or \
                 (isinstance(flags, int) and flags & _WRITE_FLAGS)
-            if not _inside(path, here if writes else readable):
+            if not _inside(path, ours if writes else readable):
                 faults.append(f"{'wrote' if writes else 'read'} {path}")
         elif name in ("os.mkdir", "os.chmod", "os.utime") and isinstance(args[0], int):
             continue

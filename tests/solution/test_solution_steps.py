@@ -260,8 +260,8 @@ def test_dsolve_agrees_with_the_textbook_route_on_every_example():
     0+ values) against the textbook route, wherever dsolve answers within
     20 s (the slow ones are skipped by the measured bound)."""
     compared, slow = 0, []
-    for path in [str(p) for p in EXAMPLE_FILES]:
-        sol = example_solution(path.rsplit("/", 1)[-1])
+    for path in EXAMPLE_FILES:
+        sol = example_solution(path.relative_to(EXAMPLES).as_posix())
         for name, res in sol.outputs.items():
             if res.solution is None or not isinstance(res.response, sp.Basic):
                 continue

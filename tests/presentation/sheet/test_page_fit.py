@@ -17,6 +17,8 @@ import sys
 from pathlib import Path
 
 import pytest
+
+from conftest import EXAMPLE_FILES
 import sympy
 
 from symdyn.presentation.problemset.build import build_answer_key
@@ -124,7 +126,11 @@ def _lonely_checks(pages):
 @needs_tex
 @needs_pdftotext
 def test_every_example_fits_the_page_in_the_answer_key(tmp_path):
-    pdf, log = _compile_key(ROOT / "examples", tmp_path / "key")
+    flat = tmp_path / "examples"            # every linear example in one key
+    flat.mkdir()
+    for path in EXAMPLE_FILES:
+        shutil.copy(path, flat)
+    pdf, log = _compile_key(flat, tmp_path / "key")
     assert _overfull(log) == [], "overfull lines (pt) in the examples' answer key"
     assert _lonely_checks(_pages(pdf, tmp_path)) == []
 

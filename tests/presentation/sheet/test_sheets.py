@@ -443,7 +443,7 @@ def test_the_pdf_key_and_problem_sheet_compile(tmp_path):
 def test_no_latex_is_assembled_in_student_py():
     """The student sheet's context is data too: its LaTeX comes from the templates."""
     import ast
-    tree = ast.parse((ROOT / "symdyn" / "presentation" / "student.py").read_text())
+    tree = ast.parse((ROOT / "symdyn" / "presentation" / "sheet" / "student.py").read_text())
     docs = {id(n.body[0].value) for n in ast.walk(tree)
             if isinstance(n, (ast.Module, ast.FunctionDef, ast.ClassDef)) and n.body
             and isinstance(n.body[0], ast.Expr) and isinstance(n.body[0].value, ast.Constant)}

@@ -108,10 +108,10 @@ def _without_contents(tex):
 
 
 def test_committed_pdfs_match_their_latex():
-    pdfs = sorted(SOLUTIONS.glob("*.pdf"))
-    assert pdfs
+    pdfs = sorted(SOLUTIONS.glob("*/*.pdf"))
+    assert len(pdfs) >= 30
     for pdf in pdfs:
-        tex = (SOLUTIONS / f"{pdf.stem}.tex").read_text(encoding="utf-8")
+        tex = (pdf.parent / f"{pdf.stem}.tex").read_text(encoding="utf-8")
         assert pdf_digest(pdf.read_bytes()) == tex_digest(tex), f"{pdf.name} is stale"
 
 
@@ -193,7 +193,7 @@ LATEX_BITS = re.compile(r"\\[A-Za-z]|\$|&=|[_^]\{")
 def test_no_latex_is_assembled_in_sheet_py():
     """The sheet's context is sympy objects, names and records: the LaTeX
     comes from the printer's filters in the templates (issue #12, item 8)."""
-    bad = [s for s in _literals(ROOT / "symdyn" / "presentation" / "sheet.py")
+    bad = [s for s in _literals(ROOT / "symdyn" / "presentation" / "sheet" / "content.py")
            if LATEX_BITS.search(s)]
     assert not bad, bad
 
