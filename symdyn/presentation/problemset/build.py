@@ -31,7 +31,8 @@ from .jobs import run_tasks
 from .key_pdf import key_parts, key_tex
 from ..writers.render import (AUDIENCES, FORMATS, anchor, figure_names, render_latex,
                      render_markdown, render_solution, render_student_latex,
-                     render_student_markdown, render_template, system_name)
+                     render_student_markdown, render_template, system_figure,
+                              system_name)
 from ..sheet.content import sheet_context, with_number
 from ..sheet.nonlinear import nonlinear_context
 from ..writers.nonlinear import render_nonlinear
@@ -105,15 +106,22 @@ def _one_nonlinear(problem, stem, outdir, formats, templates, number, audience):
     if "md" in formats:
         files.update(render_nonlinear(sol, "md", str(Path(outdir) / f"{stem}.md"), templates,
                                       ctx=ctx))
-    tex = render_template(templates, "nonlinear.tex.j2", s=ctx, standalone=True, checks=True)
-    body = render_template(templates, "nonlinear.tex.j2", s=ctx, standalone=False, checks=True)
+    tikz = system_figure(problem, "tikz")
+    tex = render_template(templates, "nonlinear.tex.j2", s=ctx, standalone=True, checks=True,
+                          system_tikz=tikz)
+    body = render_template(templates, "nonlinear.tex.j2", s=ctx, standalone=False, checks=True,
+                           system_tikz=tikz)
     if "tex" in formats:
         files[Path(outdir) / f"{stem}.tex"] = tex
     if "json" in formats:
         files.update(render_nonlinear(sol, "json", str(Path(outdir) / f"{stem}.json")))
+    system_file = system_name(stem)
     part_md = render_template(templates, "nonlinear.md.j2", s=ctx, figures="md" in formats,
                               sketch_files={o["name"]: f"{stem}-{o['name']}.svg"
-                                            for o in ctx["outputs"]}, h="##", checks=True)
+                                            for o in ctx["outputs"]}, h="##", checks=True,
+                              graph_file=f"{stem}-graph.svg",
+                              system_file=system_file if Path(outdir) / system_file in files
+                              else None)
     out = {"summary_md": None, "summary_tex": None}
     if "md" in formats:
         out["summary_md"] = render_template(templates, "summary_nonlinear.md.j2", s=ctx,

@@ -16,6 +16,7 @@ from ...model.elements import Passive
 from ..figures.sketch import finish_panel
 from ..text.latex import latex, name_latex
 from ..text.usertext import one_line
+from .content import graph_context
 from .heading import heading
 from ...nonlinear.linearize import tidy
 
@@ -127,7 +128,9 @@ def nonlinear_context(sol):
         "title": one_line(problem.title), "number": problem.number,
         "heading": heading(problem.number, one_line(problem.title)),
         "statement": problem.statement,
-        "given": [[f"${name_latex(name)}$", f"${latex(problem.values[name])}$"]
+        "graph": graph_context(lg, problem),
+        "given": [[f"${name_latex(name)}$",
+                   f"${problem.decimals.get(name) or latex(problem.values[name])}$"]
                   for name in problem.parameter_order if name in problem.values],
         "tree": {"tree": list(lg.tree), "links": list(lg.links), "states": xs,
                  "displacement_states": [x.name for x in model.states

@@ -73,7 +73,9 @@ def nonlinear_json(sol):
 def render_nonlinear(sol, fmt, output=None, templates=None, ctx=None):
     """``{path: data}`` of a nonlinear problem's sheet in ``fmt`` (``ctx``: its
     content, when the caller has it already, e.g. with a problem set's number)."""
-    from .render import _stem, compile_pdf, render_template
+    from ..figures.graph import graph_svg
+    from .render import (_stem, compile_pdf, graph_names, render_template, system_figure,
+                         system_name)
 
     if fmt == "json":
         text = json.dumps(nonlinear_json(sol), indent=2, ensure_ascii=False) + "\n"
@@ -84,14 +86,22 @@ def render_nonlinear(sol, fmt, output=None, templates=None, ctx=None):
         folder = Path(output).parent if output else None
         stem = _stem(output, sol)
         sketches = {o["name"]: f"{stem}-{o['name']}.svg" for o in ctx["outputs"]}
+        graph_file, system_file = f"{stem}-graph.svg", None
         if folder is not None:
+            svg = system_figure(sol.problem)
+            if svg is not None:
+                system_file = system_name(stem)
+                files[folder / system_file] = svg
+            files[folder / graph_file] = graph_svg(ctx["graph"]["layout"], graph_names(ctx))
             for o in ctx["outputs"]:
                 files[folder / sketches[o["name"]]] = sketch_svg(o["sketch"], f"${o['name']}$")
         text = render_template(templates, "nonlinear.md.j2", s=ctx, figures=folder is not None,
-                               sketch_files=sketches, h="#", checks=True)
+                               sketch_files=sketches, graph_file=graph_file,
+                               system_file=system_file, h="#", checks=True)
         files[Path(output) if output else None] = text
         return files
-    tex = render_template(templates, "nonlinear.tex.j2", s=ctx, standalone=True, checks=True)
+    tex = render_template(templates, "nonlinear.tex.j2", s=ctx, standalone=True, checks=True,
+                          system_tikz=system_figure(sol.problem, "tikz"))
     if fmt == "tex":
         return {Path(output) if output else None: tex}
     if fmt == "pdf":
