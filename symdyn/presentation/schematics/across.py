@@ -150,8 +150,8 @@ class AcrossLayout:
         used_right = {}
         for i, j, el in sorted(spans, key=lambda s: s[1] - s[0]):
             bi, bj = bodies[i], bodies[j]
-            top = max(b.h for b in bodies[i:j + 1])
-            level = max(level, w + top + TOP + 0.3)
+            top = max(b.h + max(TOP, self.top_room(b)) for b in bodies[i:j + 1])
+            level = max(level, w + top + 0.3)
             if lane_tops:
                 level = max([level] + [t + self.lane_half(el) + 0.2 for t in lane_tops[i + 1:j + 1]])
             ka = used_right.get(i, 0)
@@ -175,6 +175,21 @@ class AcrossLayout:
             self.text((ua + ub) / 2, level + half, self.label(el))
             _, ew = self.ext(self.label(el))
             level += 2 * half + ew + 0.2
+
+    def top_room(self, b):
+        """How high over a body what is drawn on it reaches (a disk's name, the
+        curved arrows of its base and its torques)."""
+        if self.domain_of.get(b.node) != "rotational":
+            return TOP
+        room = 0.1
+        name = self.body_label(b)
+        if name:
+            room += self.ext(name)[1] + 0.1
+        if b.base is not None:
+            room += 0.65 + self.ext(self.label(b.base))[1]
+        for el in b.tops:
+            room += max(0.7, self.ext(self.label(el))[1] + 0.2)
+        return room
 
     def draw_arrows(self, dom, bodies, arrow_lanes, w, entry, exit_):
         gap_arrows = self.gap_arrows

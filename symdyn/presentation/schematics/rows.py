@@ -344,13 +344,9 @@ class RowLayout:
             text = self.body_label(b)
             if text and dom != "rotational":
                 self.text((b.u0 + b.u1) / 2, w, text, side="c", owner=b.node)
-            elif text and any(b.span_ends):     # beside the leads of its spans
-                n_in, n_out = b.span_ends
+            elif text and any(b.span_ends):     # clear of the leads of its spans
                 ew = self.ext(text)[1]
-                if n_in:
-                    self.text(b.u0 + 0.25 + 0.3 * n_in, w + b.h + 0.1 + ew / 2, text, side="u")
-                else:
-                    self.text(b.u1 - 0.25 - 0.3 * n_out, w + b.h + 0.1 + ew / 2, text, side="-u")
+                self.text(b.u1 + 0.1, w + b.h + 0.1 + ew / 2, text, side="u")
             elif text:
                 self.text((b.u0 + b.u1) / 2, w + b.h + 0.1, text)
 
