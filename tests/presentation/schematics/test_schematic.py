@@ -385,7 +385,12 @@ def _without_figure(path):
     return problem_from_dict(raw, file=str(path))
 
 
-@pytest.mark.parametrize("path", EXAMPLES + MORE, ids=[p.stem for p in EXAMPLES + MORE])
+#: the nonlinear examples (not in EXAMPLE_FILES: tests/nonlinear solves them) draw too
+NONLINEAR = sorted((Path(__file__).resolve().parents[3] / "examples" / "nonlinear").glob("*.toml"))
+_ALL = EXAMPLES + MORE + NONLINEAR
+
+
+@pytest.mark.parametrize("path", _ALL, ids=[p.stem for p in _ALL])
 @pytest.mark.parametrize("values", [False, True])
 def test_every_example_draws_without_its_hints(path, values):
     problem = _without_figure(path)
