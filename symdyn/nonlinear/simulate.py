@@ -31,8 +31,14 @@ METHOD = "LSODA"
 RTOL = 1e-9
 ATOL = 1e-12
 BLOW_UP = 1e12
+#: the wall-clock seconds a simulation may take (a stiff or chattering model stops there)
+SECONDS = 60
 MAX_EVENTS = 2000
 SAMPLES = 401
+
+
+class _TooLong(Exception):
+    """The simulation ran past :data:`SECONDS`."""
 
 
 @dataclass
@@ -166,10 +172,14 @@ def simulate(model, t_end, x0=None, inputs=None, samples=SAMPLES):
     max_step = min([float(t_end) / max(samples - 1, 1)] + [T / 50 for T in periods if T > 0])
     t0 = 0.0
     scale = max(1.0, float(np.abs(x).max()))
+    import time
+    deadline = time.monotonic() + SECONDS
     while t0 < t_end and len(events) < MAX_EVENTS:
         active_mode, active_stuck = list(mode), set(stuck)
 
         def rhs(tt, z):
+            if time.monotonic() > deadline:
+                raise _TooLong(tt)
             phi = holding(tt, z, active_mode, active_stuck)
             r = rates(tt, z, phi)
             for i in active_stuck:        # held at rest: no drift off v = 0
@@ -207,9 +217,16 @@ def simulate(model, t_end, x0=None, inputs=None, samples=SAMPLES):
         evs.append(blow)
         t_eval = grid[(grid > t0) & (grid <= t_end)]
         first = len(ts) == 0
-        sol = solve_ivp(rhs, (t0, float(t_end)), x, method=METHOD, rtol=RTOL, atol=ATOL,
-                        events=evs, max_step=max_step, t_eval=np.concatenate([[t0], t_eval]) if first else t_eval,
-                        dense_output=False)
+        try:
+            sol = solve_ivp(rhs, (t0, float(t_end)), x, method=METHOD, rtol=RTOL, atol=ATOL,
+                            events=evs, max_step=max_step,
+                            t_eval=np.concatenate([[t0], t_eval]) if first else t_eval,
+                            dense_output=False)
+        except _TooLong as exc:
+            stopped = (f"the simulation took longer than {SECONDS} s (a stiff or chattering "
+                       f"model) and stops at t = {float(exc.args[0]):.6g}")
+            events.append((float(exc.args[0]), "stop: time limit"))
+            break
         for k, tt in enumerate(sol.t):
             z = sol.y[:, k]
             phi = holding(tt, z, active_mode, active_stuck)

@@ -347,3 +347,12 @@ def test_variants_of_a_nonlinear_problem(tmp_path):
         J, K = l * l, 9.81 * l
         assert coeffs[1] / coeffs[0] == pytest.approx(B / J)
         assert coeffs[2] / coeffs[0] == pytest.approx(K / J)
+
+
+def test_a_simulation_past_its_time_limit_stops_and_says_so(monkeypatch):
+    import symdyn.nonlinear.simulate as simulation
+
+    monkeypatch.setattr(simulation, "SECONDS", 0.0)
+    sim = simulate(nonlinear_model(_pendulum("pi/3")), 5.0)
+    assert sim.stopped and "took longer than" in sim.stopped
+    assert sim.events[-1][1] == "stop: time limit"

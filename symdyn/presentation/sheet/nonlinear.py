@@ -113,6 +113,13 @@ def nonlinear_context(sol):
     lin = sol.linearization
     xs = [x.name for x in model.states]
     jac = [[_plain(lin.A[i, j]) for j in range(lin.A.shape[1])] for i in range(lin.A.shape[0])]
+    # each entry: the derivative of f_i (in the symbols) and its value at the point
+    entries = []
+    for i, xi in enumerate(model.states):
+        for j, xj in enumerate(model.states):
+            d = sympy.diff(model.f[xi], xj)
+            entries.append({"row": xi.name, "column": xj.name, "derivative": _plain(d),
+                            "value": jac[i][j]})
     outputs = []
     for out in problem.outputs:
         res = sol.linear.outputs.get(out) if sol.linear is not None else None
@@ -142,7 +149,9 @@ def nonlinear_context(sol):
         "inputs": [(name, problem.operating_point.get(name)) for name in model.inputs],
         "points": points, "notes": list(sol.notes),
         "jacobian": {"states": xs, "A": sympy.Matrix(jac) if jac else None, "why": lin.why,
-                     "slopes": [{"element": k, "variable": str(v[0]), "at": tidy(v[1]), "slope": v[2]}
+                     "entries": entries,
+                     "slopes": [{"element": k, "variable": str(v[0]), "at": tidy(v[1]), "slope": v[2],
+                                 "through": problem.element(k).through}
                                 for k, v in lin.slopes.items()]},
         "frictions": frictions,
         "simulation": {"method": sol.simulation.method, "rtol": sol.simulation.rtol,
