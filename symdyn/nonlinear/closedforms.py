@@ -103,8 +103,14 @@ def _coulomb(model, passives):
     m, k = _num(model, M.value), _num(model, K.value)
     Fk, Fs = _num(model, fr.kinetic), _num(model, fr.static)
     x_name = f"x_{M.name}"
-    x0 = _num(model, problem.initial.get(x_name, problem.initial.get(K.through, 0) / K.value
-                                         if K.through in problem.initial else 0))
+    # the spring's force is K (x_a - x_b) on its nodes [a, b]: K x_M with the mass at a
+    side = 1 if K.nodes[0] == M.nodes[0] else -1
+    # x below is the spring's deflection (its force K x); the mass's displacement x_M
+    # starts at its own [initial] value (0 unless given) and moves with it
+    xm0 = _num(model, problem.initial.get(x_name, 0))
+    x0 = _num(model, side * problem.initial[K.through] / K.value) \
+        if K.through in problem.initial else xm0
+    off = xm0 - x0
     v0 = _num(model, problem.initial.get(M.across, 0))
     if abs(v0) > 0:
         return None                      # released with a velocity: the simulation alone
@@ -121,19 +127,20 @@ def _coulomb(model, passives):
             c = d if x > 0 else -d
             x1 = 2 * c - x
             expr = c + (x - c) * sympy.cos(wn * (TIME - t0))
-            pieces[x_name].append((t0, t0 + half, expr))
+            pieces[x_name].append((t0, t0 + half, off + expr))
             pieces[M.across].append((t0, t0 + half, sympy.diff(expr, TIME)))
             rows.append((n + 1, t0, t0 + half, x, c, x1))
             if (x1 - c) * (x - c) > 0 or abs(x1) >= abs(x):
                 break
             x, t0, n = x1, t0 + half, n + 1
         stop, rest = t0, x
-    pieces[x_name].append((stop, math.inf, sympy.Float(rest)))
+    pieces[x_name].append((stop, math.inf, sympy.Float(off + rest)))
     pieces[M.across].append((stop, math.inf, sympy.Integer(0)))
     return ClosedForm("coulomb", pieces, stop, "the mass stops",
                       {"decrement_per_cycle": 4 * d, "stop_time": stop, "rest_position": rest,
                        "half_cycles": rows, "wn": wn, "centre": d, "half_period": half,
-                       "stick_band": Fs / k, "K": k, "F_s": Fs, "x0": x0})
+                       "stick_band": Fs / k, "K": k, "F_s": Fs, "x0": x0,
+                       "rest_displacement": off + rest})
 
 
 def _kinetic(model, passives):

@@ -104,10 +104,10 @@ def solve_nonlinear(problem, **options):
     at_rest = all(abs(float(as_expr(problem.initial.get(x.name, 0)).xreplace(
         problem.substitutions)) - float(v)) <= 1e-9 * max(1.0, abs(float(v)))
         for x, v in point.values.items())
-    if not at_rest:
+    lin = linearize(model, point)
+    if not at_rest and lin.why is None:
         notes.append("the state at 0- is no equilibrium: the model is linearized about the "
                      "equilibrium nearest to it")
-    lin = linearize(model, point)
     linear = None
     if lin.problem is not None:
         options.pop("method", None)

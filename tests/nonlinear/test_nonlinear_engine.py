@@ -356,3 +356,16 @@ def test_a_simulation_past_its_time_limit_stops_and_says_so(monkeypatch):
     sim = simulate(nonlinear_model(_pendulum("pi/3")), 5.0)
     assert sim.stopped and "took longer than" in sim.stopped
     assert sim.events[-1][1] == "stop: time limit"
+
+
+def test_the_coulomb_closed_form_with_the_spring_written_the_other_way_round():
+    """Spring on ["g", "1"]: its force is -K x, so F_K(0-) = -K x0 (DESIGN's sign convention)."""
+    p = _problem({"M": 1, "K": 4},
+                 [{"kind": "mass", "name": "M", "nodes": ["1"]},
+                  {"kind": "spring", "name": "K", "nodes": ["g", "1"]},
+                  {"kind": "dry_friction", "name": "f", "nodes": ["1", "g"], "kinetic": 0.5,
+                   "static": 0.6}], {"F_K": -4}, ["x_M"])
+    sol = solve_nonlinear(p)
+    ref = coulomb_free_vibration(1, 4, 0.5, 0.6, 1.0)
+    assert sol.closed.values["stop_time"] == pytest.approx(ref["stop_time"])
+    assert sol.simulation.y["x_M"][0] == pytest.approx(0.0)    # x_M starts at 0 (not given)
