@@ -142,6 +142,8 @@ def _symbolic(eqs, xs):
             sols = sympy.solve(eqs, xs, dict=True)
     except (_TooLong, Exception):        # timed out, or sympy could not
         return None
+    if not sols:
+        return []                        # sympy's word: no solution
     real = []
     for s in sols:
         if set(s) != set(xs):

@@ -369,3 +369,11 @@ def test_the_coulomb_closed_form_with_the_spring_written_the_other_way_round():
     ref = coulomb_free_vibration(1, 4, 0.5, 0.6, 1.0)
     assert sol.closed.values["stop_time"] == pytest.approx(ref["stop_time"])
     assert sol.simulation.y["x_M"][0] == pytest.approx(0.0)    # x_M starts at 0 (not given)
+
+
+def test_no_equilibrium_names_the_equation_without_one():
+    p = _problem({"M": 1}, [{"kind": "mass", "name": "M", "nodes": ["1"]},
+                            {"kind": "spring", "name": "K", "nodes": ["1", "g"],
+                             "law": "exp(x)"}], {"x_K": 0.5}, ["x_K"])
+    with pytest.raises(ProblemError, match=r"no equilibrium.*-exp\(x_K\) = 0, has no solution"):
+        solve_nonlinear(p)
