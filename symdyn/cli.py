@@ -2,7 +2,8 @@
 
 ``symdyn solve PROBLEM.toml [--format md|tex|pdf|json] [-o PATH]``,
 ``symdyn check PROBLEM.toml [--output VAR] (--ode | --response | --transfer-function |
---initial | --state-equations | --order | --states) "..." [--hint]`` and
+--initial | --state-equations | --order | --states | --operating-point | --linearization)
+"..." [--hint]`` and
 ``symdyn build DIR -o OUTDIR``.
 
 Exit codes: 0 success; 1 a problem in the input or a file that cannot be
@@ -86,10 +87,11 @@ def _parser():
                    help="no line on stderr saying what was written")
     s.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
     c = sub.add_parser("check", help="check a hand-derived step: ODE, response, transfer "
-                       "function, initial values, state equations, order or states")
+                       "function, initial values, state equations, order or states; an "
+                       "operating point or a linearization")
     c.add_argument("problem")
     c.add_argument("--output", help="the output variable, e.g. v_M (not needed for --order, "
-                   "--states, --state-equations)")
+                   "--states, --state-equations, --operating-point, --linearization)")
     g = c.add_mutually_exclusive_group(required=True)
     g.add_argument("--ode", help="the hand-derived ODE, e.g. \"5*v_M' + 2*v_M = F\" or, in the "
                    "Laplace domain, \"(M*s + b)*V(s) = F(s)\"")
@@ -103,6 +105,14 @@ def _parser():
                    "from a file")
     g.add_argument("--order", help="the order of the system (a whole number)")
     g.add_argument("--states", help="the state variables, e.g. \"v_M, F_K\"")
+    g.add_argument("--operating-point", dest="operating_point",
+                   help="an equilibrium at the operating inputs, each state's value and "
+                   "optionally its stability, e.g. \"x_K = 0.4735, v_M = 0, marginal\"")
+    g.add_argument("--linearization", help="the linearization about the operating point: "
+                   "\"A = [[0, -4.67], [1, 0]]; B = [[1], [0]]\" (rows and columns in the "
+                   "model's state order, or give it: \"x = [x_K, v_M]; A = ...\"; \"at "
+                   "theta_K = pi; A = ...\" for another equilibrium), or the incremental state "
+                   "equations \"dx_K' = dv_M; dv_M' = -4.67*dx_K + dF\", or @FILE")
     c.add_argument("--input", help="the input of --transfer-function (default: the one it "
                    "names, else the problem's only source)")
     c.add_argument("--hint", action="store_true", help="say only which part is wrong, not "
@@ -250,16 +260,18 @@ def _check(args):
     from .model.problem import load_problem
 
     needs_output = ("ode", "response", "transfer_function", "initial")
-    kind = next(k for k in (*needs_output, "state_equations", "order", "states")
-                if getattr(args, k) is not None)
+    kind = next(k for k in (*needs_output, "state_equations", "order", "states",
+                            "operating_point", "linearization") if getattr(args, k) is not None)
     if kind in needs_output and not args.output:
         print(f"symdyn: error: --{kind.replace('_', '-')} needs --output VAR", file=sys.stderr)
         return 2
     text = getattr(args, kind)
-    if kind == "state_equations" and text.startswith("@"):
+    if kind in ("state_equations", "linearization") and text.startswith("@"):
         text = _read_text(text[1:])
     problem = load_problem(args.problem)
-    if kind == "ode":
+    if kind in ("operating_point", "linearization") or problem.nonlinear:
+        verdict = _check_nonlinear(problem, kind, text, args.output)
+    elif kind == "ode":
         verdict = check_ode(problem, args.output, text)
     elif kind == "response":
         verdict = check_response(problem, args.output, text)
@@ -286,6 +298,24 @@ def _check(args):
     else:
         print(verdict.text())
     return 0 if verdict.correct else 1
+
+
+def _check_nonlinear(problem, kind, text, output):
+    """The nonlinear checks (docs/checking.md, Nonlinear problems); --operating-point and
+    --linearization take a linear problem too (its model is x' = A x + B u)."""
+    if kind in ("operating_point", "linearization"):
+        from .checker.equilibrium import check_linearization, check_operating_point
+        return (check_operating_point if kind == "operating_point" else
+                check_linearization)(problem, text)
+    if kind not in ("ode", "state_equations"):
+        from .errors import ProblemError
+        raise ProblemError(f"--{kind.replace('_', '-')} is not checked for a nonlinear problem "
+                           "yet: check its --ode, --state-equations, --operating-point or "
+                           "--linearization", file=problem.file)
+    from .checker.nonlinear import check_nonlinear_ode, check_nonlinear_state_equations
+    if kind == "ode":
+        return check_nonlinear_ode(problem, output, text)
+    return check_nonlinear_state_equations(problem, text)
 
 
 #: The longest file of state equations read by ``--state-equations @FILE``.

@@ -72,7 +72,7 @@ class NonlinearVerdict(Verdict):
 
 # --- the model, its names, random points ----------------------------------------------
 
-def _cached(problem, what, make):
+def cached(problem, what, make):
     for key in [k for k, (ref, _) in _CACHE.items() if ref() is None]:
         del _CACHE[key]
     hit = _CACHE.get((id(problem), what))
@@ -83,7 +83,7 @@ def _cached(problem, what, make):
 
 def model_of(problem):
     """The problem's nonlinear model (its states only: no output added), made once."""
-    return _cached(problem, "model", lambda: nonlinear_model(replace(problem, outputs=())))
+    return cached(problem, "model", lambda: nonlinear_model(replace(problem, outputs=())))
 
 
 def equilibria_of(problem):
@@ -93,7 +93,7 @@ def equilibria_of(problem):
             return equilibria(model_of(problem))
         except (ArithmeticError, TypeError, ValueError):   # e.g. at a law's infinite slope
             return None
-    return _cached(problem, "equilibria", make)
+    return cached(problem, "equilibria", make)
 
 
 def _jet(name, k):
