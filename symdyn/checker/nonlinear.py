@@ -1,5 +1,5 @@
-"""Checking a nonlinear problem's hand derivations (a ``law`` or dry friction): its ODE,
-its state equations, an operating point and a linearization.
+"""Checking a nonlinear problem's hand derivations (a ``law`` or dry friction): its ODE
+and its state equations (an operating point and a linearization: :mod:`.equilibrium`).
 
 No input-output ODE is derived. y, y', y'', ... are written in the states and the
 inputs by differentiating along x' = f(x, u) again and again (Lie derivatives, each
@@ -12,7 +12,6 @@ highest derivative is nonzero there, and it must be of the order y needs (the ra
 the Jacobian of y, y', ... in the states). Dry friction is F_k sign(v) while it slides
 (every point keeps the slip velocity off 0). A wrong answer is compared term by term
 with the right one where y, y', ... give the states linearly; state equations with f.
-An operating point and a linearization are numbers, right to :data:`VALUE_RTOL`.
 """
 
 from __future__ import annotations
@@ -20,21 +19,19 @@ from __future__ import annotations
 import itertools
 import math
 import random
-import re
 import weakref
 from dataclasses import dataclass, replace
 
 import sympy
 from sympy.core.function import AppliedUndef
 
-from ..errors import ExpressionError, ProblemError, SymdynError
+from ..errors import ProblemError, SymdynError
 from ..model.domains import Role
 from ..model.elements import Passive
 from ..model.problem import output_names
 from ..nonlinear.equations import nonlinear_model
-from ..nonlinear.linearize import linearize
-from ..nonlinear.operating import equilibria, jacobians, operating_values, stability
-from ..parsing.expressions import TIME, linear_terms, parse_expression, parse_ode
+from ..nonlinear.operating import equilibria
+from ..parsing.expressions import TIME, parse_ode
 from .stateeq import read_equations
 from .verdict import (CHECKED, Finding, Verdict, as_number, check_numbers, read_answer,
                       unknown_findings, vocabulary)
@@ -47,8 +44,6 @@ IDENTITY_RTOL = 1e-9    #: an ODE's or a rate's residual, relative to the size o
 VALUE_RTOL = 5e-3       #: an operating point's or a linearization's numbers (3 figures)
 CHECKED.setdefault("operating_point", "operating point")
 CHECKED.setdefault("linearization", "linearization")
-_WORDS = {"stable": "stable", "asymptotically stable": "stable", "unstable": "unstable",
-          "marginal": "marginal", "marginally stable": "marginal"}
 _CACHE = {}
 
 
@@ -73,6 +68,7 @@ class NonlinearVerdict(Verdict):
 # --- the model, its names, random points ----------------------------------------------
 
 def cached(problem, what, make):
+    """``make()``, made once for each problem object (while it lives)."""
     for key in [k for k, (ref, _) in _CACHE.items() if ref() is None]:
         del _CACHE[key]
     hit = _CACHE.get((id(problem), what))
@@ -113,10 +109,10 @@ def _sliding(model):
 
 
 def _friction_notes(model):
-    return tuple(f"this holds while {fr.name} slides ({shown(slip_velocity(fr))} is not 0; its force "
-                 f"is then {shown(fr.kinetic)}*sign({shown(slip_velocity(fr))})); while it sticks, "
-                 f"{shown(slip_velocity(fr))} = 0 and it holds the body with what that takes, up to "
-                 f"{shown(fr.static)}" for fr in model.frictions)
+    return tuple(f"this holds while {fr.name} slides ({v} is not 0; its force is then "
+                 f"{shown(fr.kinetic)}*sign({v})); while it sticks, {v} = 0 and it holds the "
+                 f"body with what that takes, up to {shown(fr.static)}"
+                 for fr in model.frictions for v in [shown(slip_velocity(fr))])
 
 
 def _delivered(problem):
@@ -209,8 +205,7 @@ def _pairs(mine, right):
     rank = {"same": 0, "sign": 1, "switch": 2}
     used, pairs = (set(), set()), []
     for (i, j), k in sorted(((ij, k) for ij, k in kinds.items() if k is not None),
-                            key=lambda item: rank.get(item[1], 3) if isinstance(item[1], str)
-                            else 3):
+                            key=lambda item: rank.get(str(item[1]), 3)):
         if i not in used[0] and j not in used[1]:
             pairs.append((i, j, k))
             used[0].add(i)
@@ -241,14 +236,19 @@ _SAY = {     # what differs: (finding kind, message, hint)
 }
 
 
-def _term_findings(mine, right, mv, rv, place, params, symbolic=False, formulas=None):
-    """What differs between the student's terms and the right ones (their values ``mv``,
-    ``rv`` at the points); ``formulas``: the right ones in symbols, said too."""
+def _term_findings(mine, right, values, place, params, formulas=None):
+    """What differs between the student's terms and the right ones, paired by their values
+    at the points, ``values[0]``; with ``values[1]`` (random parameters) too, the pairs the
+    second set tells apart are the symbolic findings. ``formulas``: the right ones in symbols."""
+    (mv, rv), again = values[0], values[1:]
     im, jr = ([i for i, v in enumerate(vals) if any(x is None or abs(x) > 1e-30 for x in v)]
               for vals in (mv, rv))
     pairs, extra, missing = _pairs([mv[i] for i in im], [rv[j] for j in jr])
-    items = [("symbolic" if symbolic else k if isinstance(k, str) else "scale", im[i], jr[j])
-             for i, j, k in pairs if k != "same"]
+    items = [("scale" if not isinstance(k, str) else k, im[i], jr[j]) for i, j, k in pairs]
+    if again:
+        items = [("symbolic" if _kind(again[0][0][i], again[0][1][j]) != "same" else k, i, j)
+                 for k, i, j in items]
+    items = [item for item in items if item[0] != "same"]
     items += [("extra", im[i], None) for i in extra] + [("missing", None, jr[j]) for j in missing]
     out = []
     for what, i, j in items:
@@ -390,22 +390,19 @@ def check_nonlinear_ode(problem, output, text):
                                     f"its highest derivative, {shown(lead)}, is 0 on the motion.",
                                     term=output + "'" * n)])
         return verdict([], _friction_notes(model))
-    pts = formulas if holds[0] else numbers
     ref = _reference(output, lie, r, states)
-    found = []
-    params = set(problem.symbols.values())
+    found, params = [], set(problem.symbols.values())
     if ref is not None and not lead.free_symbols - params:
         right = sorted(_terms(ref), key=lambda q: not q.has(_jet(output, r)))
         unwritten = {s: v for s, v in problem.substitutions.items() if s not in written}
-        mine, mv = _terms(R), _values(terms, pts)
         show = [(lead * q).xreplace(unwritten) for q in right]
-        found = _term_findings(mine, show, mv, _values([(lead * q).xreplace(sub) for q in right],
-                                                       pts),
-                               "your ODE (every term on the left of =)", params, holds[0],
-                               [lead * q for q in right])
+        values = [(_values(terms, p), _values([(lead * q).xreplace(sub) for q in right], p))
+                  for p in ([numbers, formulas] if holds[0] else [numbers])]
+        found = _term_findings(_terms(R), show, values, "your ODE (every term on the left of =)",
+                               params, [lead * q for q in right])
     if not found:
-        p = next(p for p in pts if not _holds(Rs, terms, [p]))
-        at = ", ".join(f"{s} = {float(p[s]):.4g}" for s in syms[:len(states) + len(inputs)])
+        p = next(p for p in (formulas if holds[0] else numbers) if not _holds(Rs, terms, [p]))
+        at = ", ".join(f"{s} = {float(p[s]):.4g}" for s in [*states, *map(_jet, inputs, [0] * 9)])
         found = [Finding("symbolic" if holds[0] else "coefficient",
                          f"Your ODE does not hold along the motion{' in the symbols' * holds[0]}: "
                          f"at {at}, its two sides differ by {real_value(Rs, p):.4g}.",
@@ -485,10 +482,11 @@ def check_nonlinear_state_equations(problem, text):
     if findings:
         return verdict(findings)
     f = {z: model.f[states[z]].xreplace(_sliding(model)) for z in states}
-    written = set().union(*(r.free_symbols for r in rows.values())) & set(problem.symbols.values())
-    syms, drops = [*model.states, *(_jet(u, 0) for u in inputs)], [slip_velocity(r) for r in model.frictions]
-    numbers = _points(problem, syms, list(f.values()), set(), drops)
-    formulas = _points(problem, syms, list(f.values()), written, drops, seed=2) if written else numbers
+    written = set().union(*(r.free_symbols for r in rows.values())) & params
+    syms, drops = [*model.states, *map(_jet, inputs, [0] * len(inputs))], [
+        slip_velocity(r) for r in model.frictions]
+    numbers, formulas = (_points(problem, syms, list(f.values()), free, drops, seed=1 + bool(free))
+                         for free in (set(), written))
     unwritten = {s: v for s, v in problem.substitutions.items() if s not in written}
     for z in states:
         mine, right = _terms(rows[z]), _terms(f[z])
@@ -496,10 +494,10 @@ def check_nonlinear_state_equations(problem, text):
         ok = [exact or _holds(rows[z] - f[z], mine + right, pts) for pts in (numbers, formulas)]
         if all(ok):
             continue
-        pts = formulas if ok[0] else numbers
-        findings += _term_findings(mine, [q.xreplace(unwritten) for q in right],
-                                   _values(mine, pts), _values(right, pts),
-                                   f"the equation of {z}'", params, ok[0], right) or [Finding(
+        values = [(_values(mine, p), _values(right, p))
+                  for p in ([numbers, formulas] if ok[0] else [numbers])]
+        findings += _term_findings(mine, [q.xreplace(unwritten) for q in right], values,
+                                   f"the equation of {z}'", params, right) or [Finding(
             "symbolic" if ok[0] else "state_equation", f"The equation of {z}' is wrong: it "
             f"should be {z}' = {shown(f[z].xreplace(unwritten))}.", term=f"{z}'",
             expected=shown(f[z]), given=shown(rows[z]), hint=f"The equation of {z}' is wrong.")]
