@@ -22,10 +22,10 @@ import sympy
 
 from ..errors import ExpressionError, ProblemError
 from ..nonlinear.linearize import linearize
-from ..nonlinear.operating import jacobians, operating_values, stability
+from ..nonlinear.operating import equilibria, jacobians, operating_values, stability
 from ..parsing.expressions import linear_terms, parse_expression, parse_ode
-from .nonlinear import (VALUE_RTOL, NonlinearVerdict, cached, equilibria_of, model_of,
-                        real_value, shown, slip_velocity, spring_states)
+from .nonlinear import (VALUE_RTOL, NonlinearVerdict, cached, model_of, real_value, shown,
+                        slip_velocity, spring_states)
 from .verdict import Finding, check_numbers, read_answer
 
 __all__ = ["check_operating_point", "check_linearization"]
@@ -147,10 +147,20 @@ def _root(model, u, x):
     return {s: float(v) for s, v in zip(xs, res.x)} if res.success and resid < 1e-8 else None
 
 
+def _equilibria(problem):
+    """The engine's equilibria (the first is the sheet's operating point), or None."""
+    def make():
+        try:
+            return equilibria(model_of(problem))
+        except (ArithmeticError, TypeError, ValueError):   # e.g. at a law's infinite slope
+            return None
+    return cached(problem, "equilibria", make)
+
+
 def _listed(problem):
     """The engine's equilibria as {state: float}, the sheet's first (or [])."""
     return [{s: float(sympy.N(v)) for s, v in p.values.items()}
-            for p in equilibria_of(problem) or ()]
+            for p in _equilibria(problem) or ()]
 
 
 def check_operating_point(problem, text):
@@ -368,7 +378,7 @@ def check_linearization(problem, text):
                 f"equilibria the sheet lists ({'; '.join(map(_point, points))}).", term="at",
                 given=_point(x), hint="The point you linearize about is not an equilibrium.")])
     lins = cached(problem, "linearizations",
-                  lambda: [linearize(model, p) for p in equilibria_of(problem)[:6]])
+                  lambda: [linearize(model, p) for p in _equilibria(problem)[:6]])
     if lins[target].why:
         return verdict([Finding("coefficient", f"This system has no linearization about "
                                 f"{_point(points[target])}: {lins[target].why.replace('$', '')}.",

@@ -1,17 +1,15 @@
-"""Checking a nonlinear problem's hand derivations (a ``law`` or dry friction): its ODE
-and its state equations (an operating point and a linearization: :mod:`.equilibrium`).
+"""Checking a nonlinear problem's ODE and state equations (a ``law`` or dry friction; an
+operating point and a linearization: :mod:`.equilibrium`).
 
-No input-output ODE is derived. y, y', y'', ... are written in the states and the
-inputs by differentiating along x' = f(x, u) again and again (Lie derivatives, each
-input's derivatives free symbols) and put into the student's ``lhs - rhs``, which must
-then vanish identically: where sympy's expansion gives 0, else at :data:`SAMPLES`
-random points of the states, the inputs and the parameters the student wrote (the
-others at their values), to :data:`IDENTITY_RTOL` of the size of its terms. A
-vanishing residual is the right ODE times a nonzero factor when its coefficient of the
-highest derivative is nonzero there, and it must be of the order y needs (the rank of
-the Jacobian of y, y', ... in the states). Dry friction is F_k sign(v) while it slides
-(every point keeps the slip velocity off 0). A wrong answer is compared term by term
-with the right one where y, y', ... give the states linearly; state equations with f.
+No input-output ODE is derived: y, y', ... are written in the states and the inputs by
+differentiating along x' = f(x, u) (Lie derivatives; the inputs' derivatives free
+symbols) and put into the student's ``lhs - rhs``, which must vanish: where sympy's
+expansion gives 0, else at :data:`SAMPLES` random points of the states, the inputs and
+the parameters the student wrote (the others at their values), to :data:`IDENTITY_RTOL`
+of its terms' size; the right ODE times a nonzero constant, of the order y needs (the
+rank of the Jacobian of y, y', ... in the states). Dry friction is F_k sign(v) while it
+slides (the points keep the slip velocity off 0). A wrong answer is compared term by
+term with the right ODE where y, y', ... give the states linearly; state equations with f.
 """
 
 from __future__ import annotations
@@ -30,7 +28,6 @@ from ..model.domains import Role
 from ..model.elements import Passive
 from ..model.problem import output_names
 from ..nonlinear.equations import nonlinear_model
-from ..nonlinear.operating import equilibria
 from ..parsing.expressions import TIME, parse_ode
 from .stateeq import read_equations
 from .verdict import (CHECKED, Finding, Verdict, as_number, check_numbers, read_answer,
@@ -80,16 +77,6 @@ def cached(problem, what, make):
 def model_of(problem):
     """The problem's nonlinear model (its states only: no output added), made once."""
     return cached(problem, "model", lambda: nonlinear_model(replace(problem, outputs=())))
-
-
-def equilibria_of(problem):
-    """The engine's equilibria (the first is the sheet's operating point), or None."""
-    def make():
-        try:
-            return equilibria(model_of(problem))
-        except (ArithmeticError, TypeError, ValueError):   # e.g. at a law's infinite slope
-            return None
-    return cached(problem, "equilibria", make)
 
 
 def _jet(name, k):
@@ -167,7 +154,7 @@ def _points(problem, symbols, musts, free, drops=(), seed=1):
     raise ProblemError("the model is defined at too few random states to check the answer")
 
 
-def _terms(e):
+def _terms(e):      # the terms of a sum, products over sums multiplied out
     return [b for a in sympy.Add.make_args(e)
             for b in sympy.Add.make_args(sympy.expand_mul(a, deep=False)) if b != 0]
 
@@ -216,7 +203,7 @@ def _pairs(mine, right):
 
 def _var(e, params):
     part = sympy.Mul(*[f for f in sympy.Mul.make_args(e) if f.free_symbols - params])
-    return shown(part) if part != 1 else "the constant term"
+    return shown(part) if part != 1 else "a constant"
 
 
 _SAY = {     # what differs: (finding kind, message, hint)
@@ -385,10 +372,12 @@ def check_nonlinear_ode(problem, output, text):
                                 term=output + "'" * r, expected=str(r), given=str(n))])
     lead = sympy.diff(R, _jet(output, n))
     if all(holds):
-        if all(abs(real_value(lead.xreplace(sub), p) or 0) < 1e-12 for p in numbers):
-            return verdict([Finding("coefficient", f"Your ODE holds only because the factor of "
-                                    f"its highest derivative, {shown(lead)}, is 0 on the motion.",
-                                    term=output + "'" * n)])
+        c = [real_value(lead.xreplace(sub), p) for p in numbers]
+        if None in c or abs(c[0]) < 1e-12 or any(abs(x - c[0]) > 1e-9 * abs(c[0]) for x in c):
+            return verdict([Finding("coefficient", f"Your ODE holds only as the right one times "
+                                    f"{shown(lead)}, the factor of {output + chr(39) * n}, which "
+                                    "is not a nonzero constant.", term=output + "'" * n,
+                                    hint="Your ODE has a factor that is not a constant.")])
         return verdict([], _friction_notes(model))
     ref = _reference(output, lie, r, states)
     found, params = [], set(problem.symbols.values())
@@ -413,8 +402,8 @@ def check_nonlinear_ode(problem, output, text):
 def _wrong_output(problem, output, text, others):
     if len(others) != 1:
         return [Finding("missing_term", f"Your equation does not contain {output}"
-                        + f" but {', '.join(others)}." * bool(others) + "." * (not others),
-                        term=output, given=", ".join(others) or None)]
+                        f"{' but ' * bool(others)}{', '.join(others)}.", term=output,
+                        given=", ".join(others) or None)]
     try:
         right = check_nonlinear_ode(problem, others[0], text).correct
     except SymdynError:
@@ -454,7 +443,8 @@ def check_nonlinear_state_equations(problem, text):
         if d is None or d.variable_count[0][1] != 1 or c == 0 or c.has(lhs):
             findings.append(Finding("state_equation", f"State equation {i} is not in state form: "
                                     "it should give the first derivative of one state from the "
-                                    "states and the inputs.", term=f"equation {i}", given=eq))
+                                    "states and the inputs.", term=f"equation {i}", given=eq,
+                                    hint=f"State equation {i} is not in state form."))
             continue
         z = rename.get(d.expr.func.__name__, d.expr.func.__name__)
         if z in rows:
@@ -472,7 +462,7 @@ def check_nonlinear_state_equations(problem, text):
             elif n == z and n not in states:
                 wrong[n] = Finding("not_storage", f"{n} is not a state of this model: its states "
                                    f"are {', '.join(states)}.", term=n, given=n)
-            elif n not in states and n not in inputs:
+            elif n not in states and n not in inputs and n not in wrong:
                 wrong.setdefault(f"{z}: {n}", Finding(
                     "extra_term", f"The equation of {z}' holds {n}, which is no state and no "
                     "input: write it in the states and the inputs.", term=f"{z}': {n}", given=n))
