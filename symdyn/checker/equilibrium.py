@@ -179,16 +179,15 @@ def check_operating_point(problem, text):
                 for n, v in given.items() if not _near(v, float(u[model.inputs[n]]), 1.0)]
     rates, held = _rates(model, {**u, **x})
     listed = _listed(problem)
+    static = {fr.name: float(model.substituted(fr.static)) for fr in model.frictions}
     if model.frictions:
         sizes = {s: sum(abs(real_value(t, {}) or 0) for t in sympy.Add.make_args(sympy.expand(
             model.substituted(model.f[s]).xreplace({**u, **x, **{
                 fr.phi: held.get(fr.name, 0) for fr in model.frictions}}))))
                  for s in model.states}
         ok = all(r is not None and abs(r) <= 1e-9 * (1 + sizes[s]) for s, r in rates.items())
-        ok = ok and all(held.get(fr.name) is None and fr.name not in held or
-                        held[fr.name] is not None and abs(held[fr.name])
-                        <= float(model.substituted(fr.static)) * (1 + 1e-12)
-                        for fr in model.frictions)
+        ok = ok and all(v is not None and abs(v) <= static[n] * (1 + 1e-12)
+                        for n, v in held.items())
         eq, near = (x if ok else None), None
     else:
         near = _root(model, u, x)
@@ -196,10 +195,9 @@ def check_operating_point(problem, text):
         near = near or min(listed, key=lambda e: sum((x[s] - e[s]) ** 2 for s in e), default=None)
     if eq is None:
         moving = ", ".join(f"{s.name}' = {_fmt(r)}" for s, r in rates.items() if r is None or r)
-        slips = [f"{fr.name} would have to hold {_fmt(held[fr.name])}, more than its static "
-                 f"limit {_fmt(float(model.substituted(fr.static)))}, so it slides"
-                 for fr in model.frictions if held.get(fr.name) is not None
-                 and abs(held[fr.name]) > model.substituted(fr.static)]
+        slips = [f"{n} would have to hold {_fmt(v)}, more than its static limit "
+                 f"{_fmt(static[n])}, so it slides" for n, v in held.items()
+                 if v is not None and abs(v) > static[n]]
         why = "; ".join([f"there {moving}, not 0"] * bool(moving) + slips)
         off = [s.name for s in x if near is None or not _same({s: x[s]}, {s: near[s]})]
         return verdict(findings + [Finding(

@@ -342,7 +342,7 @@ def check_nonlinear_ode(problem, output, text):
     f = {**{x: model.f[x].xreplace(_sliding(model)) for x in model.states}, **added}
     states, R = list(f), _symbolize(expr, rename)
     n = max(k for k in range(11) if R.has(_jet(output, k)))
-    top = max(n, len(states))
+    top = max(min(n, len(states) + 1), len(states))     # past it: an order finding below
     lie = [h]
     for _ in range(top):
         lie.append(_lie(lie[-1], f, inputs, top))
@@ -358,7 +358,7 @@ def check_nonlinear_ode(problem, output, text):
     formulas = _points(problem, syms, lie, written, drops, seed=2) if written else numbers
     r = _needed(lie, states, numbers[0])
     Rs, terms = R.xreplace(sub), [t.xreplace(sub) for t in _terms(R)]
-    exact = sympy.expand(Rs) == 0
+    exact = sympy.count_ops(Rs) <= 300 and sympy.expand(Rs) == 0
     holds = [exact or _holds(Rs, terms, pts) for pts in (numbers, formulas)]
     names = ", ".join(x.name for x in states)
     if holds[0] and n > r:

@@ -166,6 +166,27 @@ def test_order_differentiated_and_wrong_output():
     assert _kinds(v) == ["wrong_output"] and "right ODE for theta_K" in v.findings[0].message
 
 
+def test_the_displacement_a_source_and_a_factor_that_is_no_constant():
+    # the mass moves with the spring's deflection (both from ground): x_M = x_K; F_F is F
+    assert check_nonlinear_ode(HARD, "x_M", "M*x'' + c2*x'*abs(x') + k*x + k3*x^3 = F").correct
+    assert check_nonlinear_ode(HARD, "x_K", "M*x'' + c2*x'*abs(x') + k*x + k3*x^3 = F_F").correct
+    # x_K times the right ODE holds along every motion, but only as the right one times x_K
+    v = check_nonlinear_ode(HARD, "x_K", "x_K*(M*x'' + c2*x'*abs(x') + k*x + k3*x^3 - F) = 0")
+    assert _kinds(v) == ["coefficient"] and "not a nonzero constant" in v.findings[0].message
+    # far past the order the states allow: an order finding (no tenth Lie derivative)
+    v = check_nonlinear_ode(PEND, "theta_K", "theta" + "'" * 10 + " = 0")
+    assert _kinds(v) == ["order"] and v.findings[0].expected == "2"
+
+
+def test_a_linear_problems_operating_point_and_linearization():
+    # examples/ps3/example2: M = 1, b = 3, K = 2 and a step F (0 before it): at rest v = 0
+    # and F_K = 0; in (v_M, F_K) A = [[-b/M, -1/M], [K, 0]], poles -1 and -2: stable
+    from symdyn.model.problem import load_problem
+    msd = load_problem(EXAMPLES / "ps3" / "example2_spring_mass_damper.toml")
+    assert check_operating_point(msd, "v_M = 0, F_K = 0, stable").correct
+    assert check_linearization(msd, "A = [[-3, -1], [2, 0]]; B = [[1], [0]]").correct
+
+
 def test_right_with_the_numbers_wrong_in_the_symbols():
     # M = 1: 4*M*x has the value of k*x, but not its formula
     v = check_nonlinear_ode(HARD, "x_K", "M*x'' + c2*x'*abs(x') + 4*M*x + k3*x^3 = F")
