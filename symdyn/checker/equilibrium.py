@@ -15,7 +15,6 @@ linearizes about (the one nearest the state at 0-), or the one the answer names
 from __future__ import annotations
 
 import itertools
-import math
 import re
 
 import sympy
