@@ -377,3 +377,17 @@ def test_no_equilibrium_names_the_equation_without_one():
                              "law": "exp(x)"}], {"x_K": 0.5}, ["x_K"])
     with pytest.raises(ProblemError, match=r"no equilibrium.*-exp\(x_K\) = 0, has no solution"):
         solve_nonlinear(p)
+
+
+def test_the_student_sheet_of_a_nonlinear_problem_gives_nothing_away(tmp_path):
+    from symdyn.cli import main
+
+    for fmt in ("md", "json"):
+        out = tmp_path / f"s.{fmt}"
+        assert main(["solve", str(EX_NL / "pendulum.toml"), "--audience", "student", "-o",
+                     str(out), "-q"]) == 0
+    md = (tmp_path / "s.md").read_text()
+    assert "nonlinear state equations" in md and "Jacobian" not in md and "Simulation" not in md
+    data = json.loads((tmp_path / "s.json").read_text())
+    assert data["audience"] == "student" and "simulation" not in data
+    assert [o["variable"] for o in data["outputs"]] == ["theta_K", "Omega_J"]

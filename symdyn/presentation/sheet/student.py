@@ -182,7 +182,6 @@ def student_json(ctx):
     data = {
         "symdyn_version": __version__,
         "audience": "student",
-        "nonlinear": nonlinear,
         "title": ctx["title"],
         "number": ctx["number"],
         "statement": ctx["statement"],
