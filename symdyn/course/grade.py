@@ -54,7 +54,8 @@ VERDICTS = {
     "not_checked": "the engine could not check the answer (the message says why)",
 }
 #: What an answer may be.
-KINDS = ("ode", "response")
+#: the kinds of answer a class hands in (the nonlinear ones: ``check``'s own flags)
+KINDS = ("ode", "response", "state_equations", "operating_point", "linearization")
 #: Longest answer checked, in characters (the safe parser's limit).
 MAX_ANSWER = MAX_LENGTH
 #: The columns of the answers file.
@@ -248,6 +249,25 @@ class Reference:
 
     def check(self, kind, output, text):
         """The checker's Verdict for one answer."""
+        if kind in ("state_equations", "operating_point", "linearization") or (
+                self.problem.nonlinear and kind == "ode"):
+            from ..checker.equilibrium import check_linearization, check_operating_point
+            from ..checker.nonlinear import check_nonlinear_ode, check_nonlinear_state_equations
+            if kind == "ode":
+                return check_nonlinear_ode(self.problem, output, text)
+            if kind == "state_equations":
+                if not self.problem.nonlinear:
+                    from ..checker.stateeq import check_state_equations
+                    return check_state_equations(self.problem, text)
+                return check_nonlinear_state_equations(self.problem, text)
+            if kind == "operating_point":
+                return check_operating_point(self.problem, text)
+            return check_linearization(self.problem, text)
+        if self.problem.nonlinear:
+            raise ProblemError("the response of a nonlinear problem is not graded (its sheet "
+                               "has the simulation, not a formula); hand in its ODE, state "
+                               "equations, operating point or linearization",
+                               file=self.problem.file)
         if kind == "ode":
             if output in self.names:
                 self._analyses.output(output)       # its fault, if any, is the answer's
@@ -259,13 +279,15 @@ def _check(ref, a):
     """``(verdict, findings, message)`` of one answer to a problem."""
     kind = a.kind.strip().lower()
     if kind not in KINDS:
-        return "unknown_kind", (), f"the kind {a.kind!r} is neither ode nor response"
+        return "unknown_kind", (), (f"the kind {a.kind!r} is none of "
+                                    f"{', '.join(KINDS)}")
     if len(a.answer) > MAX_ANSWER:
         return "too_large", (), (f"the answer has {len(a.answer)} characters, more than "
                                  f"{MAX_ANSWER}")
     if ref.error is not None:
         return "not_checked", (), f"the problem file cannot be read: {ref.error}"
-    if a.output not in ref.names:
+    if a.output not in ref.names and kind not in ("state_equations", "operating_point",
+                                                  "linearization"):
         return "unknown_output", (), (f"{a.output!r} is no variable of the problem (its "
                                       f"outputs are {', '.join(ref.problem.outputs)})")
     if not a.answer.strip():

@@ -391,3 +391,32 @@ def test_the_student_sheet_of_a_nonlinear_problem_gives_nothing_away(tmp_path):
     data = json.loads((tmp_path / "s.json").read_text())
     assert data["audience"] == "student" and "simulation" not in data
     assert [o["variable"] for o in data["outputs"]] == ["theta_K", "Omega_J"]
+
+
+def test_a_class_graded_on_a_nonlinear_problem(tmp_path):
+    """The ODE M x'' + c2 x'|x'| + k x + k3 x^3 = F (by hand, from the forces on the mass),
+    the equilibrium x* of k x + k3 x^3 = 2 and the Jacobian in (v_M, x_K)."""
+    import csv
+
+    from symdyn.cli import main
+
+    probs = tmp_path / "probs"
+    probs.mkdir()
+    (probs / "hs.toml").write_text((EX_NL / "hardening_spring.toml").read_text())
+    x_star = hardening_equilibrium(4, 1, 2)
+    rows = [("a", "hs", "x_K", "ode", "M*x_K'' + c2*x_K'*abs(x_K') + k*x_K + k3*x_K^3 = F", "right"),
+            ("b", "hs", "x_K", "ode", "M*x_K'' - c2*x_K'*abs(x_K') + k*x_K + k3*x_K^3 = F", "wrong"),
+            ("a", "hs", "", "operating_point", f"x_K = {x_star:.6f}, v_M = 0", "right"),
+            ("b", "hs", "", "operating_point", "x_K = 0.5, v_M = 0", "wrong"),
+            ("a", "hs", "", "linearization", f"A = [[0, {-(4 + 3 * x_star ** 2):.5f}], [1, 0]]",
+             "right"),
+            ("a", "hs", "x_K", "response", "0.1*t", "not_checked")]
+    with open(tmp_path / "answers.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["student", "problem", "output", "kind", "answer"])
+        w.writerows(r[:5] for r in rows)
+    assert main(["grade", str(tmp_path / "answers.csv"), "--problems", str(probs), "-o",
+                 str(tmp_path / "out"), "-q"]) == 0
+    with open(tmp_path / "out" / "grades.csv", newline="") as f:
+        got = [r["verdict"] for r in csv.DictReader(f)]
+    assert got == [r[5] for r in rows]
