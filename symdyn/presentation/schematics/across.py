@@ -47,6 +47,86 @@ class AcrossLayout:
         u1 = max(b.u1 for b in used) + 0.2
         self.ground_line((u0, w_ceil), (u1, w_ceil), (0, 1))
 
+    # -- dry friction to ground ------------------------------------------------
+    def rough_text(self, b):
+        """The name under a body's rough floor (or its brake)."""
+        return ("; " if self.values else ", ").join(self.label(e) for e in b.rough)
+
+    def rough_span(self, b, after_port, before_port):
+        """``(from, to)`` along the row, from the body's start, of the name under a
+        body's rough floor or brake: centred under it, but not beyond its side
+        that a two-port is on."""
+        eu = self.ext(self.rough_text(b))[0]
+        lo = (b.width - eu) / 2
+        if after_port and not before_port:
+            lo = max(lo, 0.0)
+        elif before_port and not after_port:
+            lo = min(lo, b.width - eu)
+        return lo, lo + eu
+
+    def rough_depth(self, dom, b):
+        """How far under its body a body's rough floor (or brake) and its name reach."""
+        if not b.rough:
+            return 0.0
+        reach = (sym.Brake.lining_depth() if dom == "rotational" else sym.LINING + 0.2)
+        return reach + 0.12 + self.ext(self.rough_text(b))[1]
+
+    def rough_over(self, b):
+        """``(left, right)``: how far beyond its sides a body's rough floor, brake or
+        name reach."""
+        if not b.rough:
+            return 0.0, 0.0
+        lo, hi = b.rough_at
+        return max(0.35, 0.1 - lo), max(0.35, hi - b.width + 0.1)
+
+    def draw_rough(self, dom, bodies, w, wall_left, wall_right, entry, exit_):
+        """Dry friction to ground: a mass resting on a rough floor (the friction
+        lining under it, the hatched floor joined to its neighbours' and to a wall
+        beside it), a disk on a brake (a shoe on its rim, on a stem to the frame);
+        the friction's name under it."""
+        n = len(bodies)
+        side = self.pt(0, -1)
+        for k, b in enumerate(bodies):
+            if not b.rough:
+                continue
+            top = w - b.h
+            uc = (b.u0 + b.u1) / 2
+            if dom == "rotational":
+                e = sym.Brake(self.pt(b.u0, top), self.pt(b.u1, top), side, color=self.color)
+                self.grounds.append(e.frame)
+                foot, low = e.foot, top - e.depth
+            else:
+                floor = top - sym.LINING
+                left = 0.0 if k == 0 and entry is not None else 0.2
+                right = 0.0 if k == n - 1 and exit_ is not None else 0.2
+                a, z = self.pt(b.u0 - left, floor), self.pt(b.u1 + right, floor)
+                e = sym.RoughSurface(self.pt(b.u0, top), self.pt(b.u1, top), a, z, side,
+                                     color=self.color)
+                self.grounds.append((a, z))
+                foot, low = self.pt(uc, floor), floor - 0.2
+            self.add("element", b.rough[0].name, e)
+            for el in b.rough:
+                self.ends[el.name] = [(b.node, self.pt(uc, top)), ("g", foot)]
+            text = self.rough_text(b)
+            lo, hi = b.rough_at
+            self.text(b.u0 + (lo + hi) / 2, low - 0.12 - self.ext(text)[1] / 2, text, side="c")
+        if dom != "translational":
+            return
+        for k in range(n + 1):          # one floor under neighbours, and to a wall
+            lb = bodies[k - 1] if k > 0 else None
+            rb = bodies[k] if k < n else None
+            if lb is not None and rb is not None and lb.rough and rb.rough:
+                ua, ub = lb.u1 + 0.2, rb.u0 - 0.2
+            elif k == 0 and wall_left is not None and rb.rough:
+                ua, ub = wall_left, rb.u0 - 0.2
+            elif k == n and wall_right is not None and lb.rough:
+                ua, ub = lb.u1 + 0.2, wall_right
+            else:
+                continue
+            floor = w - (lb or rb).h - sym.LINING
+            if ub > ua + 1e-9:
+                self.ground_line((ua, floor), (ub, floor), (0, -1))
+
     def draw_floor(self, dom, bodies, w, w_floor, entry, exit_, rail=None):
         elec = dom == "electrical"
         if w_floor is None:

@@ -78,6 +78,8 @@ class Body:
     span_ends: tuple = (0, 0)             # the spans that end on it, from the left and right
     sides: dict = field(default_factory=dict)      # side -> [(arrow's source, offset across)]
     tops: list = field(default_factory=list)       # the arrows drawn over it (rotational)
+    rough: list = field(default_factory=list)      # its dry friction to ground (under it)
+    rough_at: tuple = (0.0, 0.0)          # where the friction's name under it runs (from u0)
 
 
 @dataclass(frozen=True)
@@ -246,17 +248,32 @@ class LayoutBase:
             return self.label(el.twoport) + f", port {el.port}"
         user = self.fig.get("labels", {}).get(el.name)
         text = user or label_name(el.name)
+        law = getattr(el, "law_symbol", None)
+        if law is not None and getattr(el, "law", None) is not None and not user:
+            # a nonlinear element: its name as a function of its variable, k(x), b(v)
+            text = text[:-1] + "(" + label_name(str(law))[1:-1] + ")$"
         tail = ""
         if self.values:
             v = self._value(el)
             if v:
-                tail = f" = {v}"
+                tail = f": {v}" if getattr(el, "kinetic", None) is not None else f" = {v}"
         text, tail = text, tail + extra
         if user:
             self.tex[text + tail] = tex_rich(user) + _tex(tail)
         return text + tail
 
     def _value(self, el):
+        if isinstance(el, Passive) and el.kinetic is not None:      # dry friction
+            unit = el.domain.through_unit
+            out = []
+            f = "T" if el.domain.name == "rotational" else "F"      # a torque or a force
+            for key, v in ((f + "_k", el.kinetic), (f + "_s", el.static)):
+                if key.endswith("_s") and v == el.kinetic:
+                    continue
+                v = v.xreplace(self.subs) if isinstance(v, sympy.Basic) else v
+                if isinstance(v, sympy.Basic) and not v.free_symbols:
+                    out.append(f"{label_name(key)} = {number_text(v)} {unit}")
+            return ", ".join(out)
         if isinstance(el, Passive):
             v, unit = el.value, UNITS.get(el.kind, "")
         elif isinstance(el, Source):

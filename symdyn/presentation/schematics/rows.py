@@ -10,7 +10,7 @@ import functools
 
 from ...lazyimport import lazy
 from ...errors import DrawError
-from ...model.domains import Role
+from ...model.domains import FRICTION_KINDS, Role
 from ...model.elements import Passive
 from .parts import GAP, HALF, TOP, COLORS, Body, is_ground_name
 
@@ -58,6 +58,8 @@ class RowLayout:
             elif role == Role.THROUGH_SOURCE and dom in ("translational", "rotational",
                                                          "thermal"):
                 b.arrows.append(el)
+            elif el.kind in FRICTION_KINDS and dom in ("translational", "rotational"):
+                b.rough.append(el)      # the body on a rough floor, the disk on its brake
             elif elec or el.name in below:
                 b.floor.append(el)
             elif el.name in above:
@@ -85,6 +87,10 @@ class RowLayout:
             for b in bodies:            # spans run where a ceiling would: the ceiling's
                 b.floor.extend(b.ceiling)   # elements go to the floor instead
                 b.ceiling = []
+        for b in bodies:
+            if b.rough and b.floor:     # elements hang from its bottom to the floor: its
+                b.floor = b.rough + b.floor     # friction is drawn as one of them (a pad)
+                b.rough = []
         gaps[0] = list(bodies[0].left)
         gaps[len(order)] = list(bodies[-1].right)
         return self.place(dom, bodies, gaps, spans, arrow_lanes, u, w, entry, exit_)
@@ -201,7 +207,7 @@ class RowLayout:
                        len(gaps[k + 1]) + (k == n - 1 and exit_ is not None))
             side = max(thick[k], thick[k + 1])
             b.point = (dom in ("fluid", "thermal", "rotational") and not b.masses
-                       and b.base is None and not b.floor and not b.ceiling
+                       and b.base is None and not b.floor and not b.ceiling and not b.rough
                        and max(b.lanes) <= 1 and not b.arrows)
             if elec or b.point:
                 b.h = 0.0
@@ -223,7 +229,7 @@ class RowLayout:
             elif elec or b.point:
                 width = floor_w
             else:
-                width = max(0.16, floor_w)
+                width = max(0.6 if b.rough else 0.16, floor_w)     # a slider on its floor
             b.span_ends = (sum(1 for _, j, _ in spans if j == k),
                            sum(1 for i, _, _ in spans if i == k))
             if sum(b.span_ends) >= (1 if elec else 2):     # each span's lead on its own place
@@ -238,6 +244,20 @@ class RowLayout:
                 if (b.outputs or b.base) and dom != "rotational" else 0.0
             b.cslots, ceil_w = self.ceiling_slots(b, zone)
             b.width = max(width, ceil_w)
+            if b.rough and (k == 0 and entry is not None and k == n - 1 and exit_ is not None):
+                b.width = max(b.width, self.ext(self.rough_text(b))[0] + 0.2)
+            if b.rough:
+                b.rough_at = self.rough_span(b, k == 0 and entry is not None,
+                                             k == n - 1 and exit_ is not None)
+        if dom == "translational" and any(b.rough for b in bodies):
+            h = max(b.h for b in bodies if b.rough)     # the bodies on the floor on one level
+            for b in bodies:
+                if b.rough:
+                    b.h = h
+        for k in range(1, n):       # room between the names under two bodies
+            over = self.rough_over(bodies[k - 1])[1] + self.rough_over(bodies[k])[0]
+            if over:
+                length[k] = max(length[k], over + 0.3)
         if elec:            # a gap holds the name of the shunt before it
             for k in range(1, n):
                 if bodies[k - 1].slots:
@@ -281,7 +301,8 @@ class RowLayout:
             for e in b.floor:
                 depth = max(depth, self.ext(self.label(e))[1])
         hmax = max(b.h for b in bodies)
-        w_floor = w - (hmax + 2.2 + (depth if self.direction != "right" else 0.0)) \
+        w_floor = w - max([hmax + 2.2 + (depth if self.direction != "right" else 0.0)]
+                          + [b.h + self.rough_depth(dom, b) + 0.4 for b in bodies if b.rough]) \
             if (floor_bodies or elec) else None
         rail = None
         if elec:
@@ -294,6 +315,7 @@ class RowLayout:
         info = {"u_end": cur, "w": w, "bodies": bodies, "w_floor": w_floor, "dom": dom,
                 "exit_pad": exit_pad}
         self.draw_bodies(dom, bodies, w)
+        self.draw_rough(dom, bodies, w, wall_left, wall_right, entry, exit_)
         self.draw_gaps(dom, bodies, gaps, sizes, thick, w, wall_left, wall_right)
         self.draw_floor(dom, bodies, w, w_floor, entry, exit_, rail)
         self.draw_ceiling(dom, bodies, w, w_ceil)
@@ -365,6 +387,7 @@ class RowLayout:
                  "rotational_damper": sym.Dashpot, "fluid_resistor": sym.Valve,
                  "fluid_inertor": sym.Pipe, "flow_source": sym.Pump, "pressure_source": sym.Pump,
                  "thermal_resistor": sym.Spring, "fluid_capacitor": sym.Pipe,
+                 "dry_friction": sym.FrictionPad, "rotational_dry_friction": sym.Clutch,
                  "port_half": functools.partial(sym.Lump, fill="#f4f4f4")}
         if kind in table:
             return table[kind]
@@ -424,7 +447,11 @@ class RowLayout:
                 wall_u = ua if k == 0 else ub
                 half = thick[k] / 2 + 0.2
                 side = -1 if k == 0 else 1
-                self.ground_line((wall_u, w - half), (wall_u, w + half), (side, 0))
+                low = w - half
+                end = bodies[0] if k == 0 else bodies[-1]
+                if dom == "translational" and end.rough:       # down to the floor it is on
+                    low = min(low, w - end.h - sym.LINING)
+                self.ground_line((wall_u, low), (wall_u, w + half), (side, 0))
 
     def ground_line(self, a, b, side):
         pa, pb = self.pt(*a), self.pt(*b)
