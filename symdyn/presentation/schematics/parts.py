@@ -236,7 +236,8 @@ class LayoutBase:
             box = (u - eu / 2, w - ew / 2, u + eu / 2, w + ew / 2)
         r = self.rect(*box)
         cx, cy = (r[0] + r[2]) / 2, (r[1] + r[3]) / 2
-        self.add("label", text, sym.Text((cx, cy), text, color=self.color, size=FONT_SIZE))
+        self.add("label", text, sym.Text((cx, cy), text, color=self.color, size=FONT_SIZE,
+                                         box=r))
         self.labels.append((text, r, owner))
         self.tex.setdefault(text, _tex(text))
         return box

@@ -483,11 +483,23 @@ class PortBox(Shape):
 
 
 class Text(Element):
-    """A label at ``pos`` with its alignment; its box is computed by the layout."""
+    """A label at ``pos`` with its alignment; its box is computed by the layout.
+
+    ``box`` (the layout's box of it, wider than schemdraw's estimate: a viewer's
+    sans-serif runs wider than Arial) is in its bounding box, so the SVG's view
+    holds a label at the edge of the drawing whole."""
 
     def __init__(self, pos, text, halign="center", valign="center", color="black", size=12,
-                 **kwargs):
+                 box=None, **kwargs):
         super().__init__(**kwargs)
         self.at((0, 0)).theta(0)
+        self.box = box
         self.segments.append(SegmentText(tuple(map(float, pos)), text, align=(halign, valign),
                                          fontsize=size, color=color))
+
+    def get_bbox(self, transform=False, includetext=True):
+        b = super().get_bbox(transform, includetext)
+        if self.box is None or not includetext:
+            return b
+        x0, y0, x1, y1 = self.box
+        return type(b)(min(b.xmin, x0), min(b.ymin, y0), max(b.xmax, x1), max(b.ymax, y1))
