@@ -12,6 +12,10 @@ body), with
   bodies between, on a lane of its own with a lead down to each;
 * an element to ground on a hatched wall at either end of the row, or on a
   floor below its body (a circuit's shunts on its ground wire);
+* dry friction to ground as the body resting on a rough floor (the friction
+  lining under it), or a disk on a brake (a shoe on its rim); between two
+  bodies a pad sliding on a plate, or a clutch between two disks (on a body
+  with elements to the floor, its friction to ground is one of them);
 * a force, torque or heat source as an arrow on its body; a velocity source
   as the base it drives, with its arrow;
 * the displacement (or velocity) asked for as an arrow over its mass.
@@ -22,6 +26,8 @@ is between them. The ``[figure]`` table of the problem file gives what the
 layout cannot guess: the ``order`` of the bodies, ``below``/``above``
 (elements to ground drawn to a floor or a ceiling), ``direction`` (``right``,
 ``up``, ``down``: a vertical system) and ``labels`` (the text of a name).
+An element with a nonlinear ``law`` keeps its symbol, named as a function of
+its variable (``k(x)``, ``c(v)``, ``K(θ)``).
 
 Every valid problem is drawn without hints: a source's arrow goes where there
 is room (see :meth:`RowLayout.arrow_sides`), a node a two-port leaves is moved

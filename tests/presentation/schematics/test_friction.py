@@ -178,8 +178,7 @@ def test_friction_values():
     s = schematic(load_problem(DATA / "friction_ground.toml"), values=True)
     assert "$f$: $F_{k}$ = 4 N, $F_{s}$ = 6 N" in _labels(s)
     s = schematic(load_problem(DATA / "brake.toml"), values=True)
-    assert "$brake$: $T_{k}$ = 1 N m, $T_{s}$ = 1.5 N m" in _labels(s) or \
-        any(t.endswith(": $T_{k}$ = 1 N m, $T_{s}$ = 1.5 N m") for t in _labels(s))
+    assert "$brake$: $T_{k}$ = 1 N m, $T_{s}$ = 1.5 N m" in _labels(s)     # a torque
     p = _build([_e("mass", "M", ["1"]), _e("dry_friction", "f", ["1", "g"], kinetic=2)],
                parameters={"M": 1})
     assert "$f$: $F_{k}$ = 2 N" in _labels(schematic(p, values=True))    # F_s = F_k
@@ -230,32 +229,38 @@ def test_rotational_friction_everywhere():
     """A brake on a massless shaft end, a brake beside a damper to the floor (a
     clutch to the frame), a clutch carried over a disk, brakes on both sides of
     a gear pair."""
-    cases = [
-        [_e("torque_source", "T", ["g", "1"]), _e("inertia", "J", ["1"]),
+    cases = [               # (elements, the symbol of each friction)
+        ([_e("torque_source", "T", ["g", "1"]), _e("inertia", "J", ["1"]),
          _e("torsional_spring", "K", ["1", "2"]),
-         _e("rotational_dry_friction", "Fr", ["2", "g"], **FR)],
-        [_e("torque_source", "T", ["g", "1"]), _e("inertia", "J1", ["1"]),
+         _e("rotational_dry_friction", "Fr", ["2", "g"], **FR)], {"Fr": sym.Brake}),
+        ([_e("torque_source", "T", ["g", "1"]), _e("inertia", "J1", ["1"]),
          _e("torsional_spring", "K1", ["1", "2"]), _e("inertia", "J2", ["2"]),
          _e("torsional_spring", "K2", ["2", "3"]), _e("inertia", "J3", ["3"]),
          _e("rotational_dry_friction", "Fr", ["2", "g"], **FR),
          _e("rotational_damper", "B", ["2", "g"]),
          _e("rotational_dry_friction", "Fc", ["1", "3"], **FR)],
-        [_e("torque_source", "T", ["g", "a"]), _e("inertia", "J1", ["a"]),
+         {"Fr": sym.Clutch, "Fc": sym.Clutch}),
+        ([_e("torque_source", "T", ["g", "a"]), _e("inertia", "J1", ["a"]),
          _e("gear_pair", "G", ["a", "g", "b", "g"], n1=1, n2=2), _e("inertia", "J2", ["b"]),
          _e("rotational_dry_friction", "Fb", ["b", "g"], **FR),
          _e("rotational_dry_friction", "Fa", ["a", "g"], **FR)],
+         {"Fa": sym.Brake, "Fb": sym.Brake}),
     ]
-    for els in cases:
+    for els, symbols in cases:
         prm = {e["name"]: 1 for e in els if "kinetic" not in e and e["kind"] != "gear_pair"}
         p = _build(els, parameters=prm)
         for values in (False, True):
             s = _Layout(p, values).run()
             assert check_drawing(s, p) == [], els
             _matches_model(p, s)
-        for el in p.elements:
-            if el.kind == "rotational_dry_friction":
-                cls = sym.Brake if "g" in el.nodes else sym.Clutch
-                assert isinstance(_part(s, el.name), (cls, sym.Clutch))
+        for name, cls in symbols.items():
+            assert isinstance(_part(s, name), cls), name
+        for name in symbols:
+            if isinstance(_part(s, name), sym.Brake):       # under its disk, on its rim
+                (node,) = [n for n, _ in s.ends[name] if n != "g"]
+                x0, y0, x1, y1 = s.bodies[node]
+                bx0, by0, bx1, by1 = _box(s, name)
+                assert by1 == pytest.approx(y0) and bx0 <= x0 and bx1 >= x1
 
 
 def _random_friction_chain(rng, n):
