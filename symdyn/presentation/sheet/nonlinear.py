@@ -16,7 +16,7 @@ from ...model.elements import Passive
 from ..figures.sketch import finish_panel
 from ..text.latex import latex, name_latex
 from ..text.usertext import one_line
-from .content import graph_context
+from .content import graph_context, sheet_context
 from .heading import heading
 from ...nonlinear.linearize import tidy
 
@@ -120,6 +120,9 @@ def nonlinear_context(sol):
             d = sympy.diff(model.f[xi], xj)
             entries.append({"row": xi.name, "column": xj.name, "derivative": _plain(d),
                             "value": jac[i][j]})
+    linear = {}
+    if sol.linear is not None:               # the linear stages' own sheet of the linear model
+        linear = {o["name"]: o for o in sheet_context(sol.linear)["outputs"]}
     outputs = []
     for out in problem.outputs:
         res = sol.linear.outputs.get(out) if sol.linear is not None else None
@@ -128,7 +131,7 @@ def nonlinear_context(sol):
                         "linear_ode": None if res is None else {
                             "lhs": [sympy.nsimplify(c) for c in res.ode_lhs]},
                         "linear_response": None if res is None else res.response,
-                        "y_star": lin.y_star.get(out)})
+                        "y_star": lin.y_star.get(out), "linear": linear.get(out)})
     frictions = [{"name": f.name, "kinetic": f.kinetic, "static": f.static}
                  for f in model.frictions]
     return {
