@@ -45,6 +45,9 @@ class ClosedForm:
     stop: float | None = None
     what: str = ""
     values: dict = field(default_factory=dict)
+    #: {output: expression}: a model's formula over the whole span, where it is drawn
+    #: beside the true response (the seed's constant-force friction past t*)
+    model: dict = field(default_factory=dict)
 
     def at(self, output, times):
         """The closed form's output at ``times`` (None where it has none)."""
@@ -174,7 +177,7 @@ def _kinetic(model, passives):
             pieces[M.across].append((tstar, math.inf, sympy.Integer(0)))
         return ClosedForm("kinetic", pieces, tstar,
                           "the velocity reaches 0" + (" and the mass sticks" if stuck else ""),
-                          dict(common, t_star=tstar, stuck=stuck))
+                          dict(common, t_star=tstar, stuck=stuck), model={M.across: v})
     pieces[M.across].append((0.0, math.inf, v))
     return ClosedForm("kinetic", pieces, None, "", dict(common, t_star=None))
 

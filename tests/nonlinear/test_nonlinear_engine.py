@@ -420,3 +420,19 @@ def test_a_class_graded_on_a_nonlinear_problem(tmp_path):
     with open(tmp_path / "out" / "grades.csv", newline="") as f:
         got = [r["verdict"] for r in csv.DictReader(f)]
     assert got == [r[5] for r in rows]
+
+
+def test_the_seeds_model_is_drawn_beside_the_true_response():
+    """Seed friction example: M = 5, b = 2, F_k = 2, v0 = 3: the constant-force model
+    v = -1 + 4 e^{-t/2.5} (by hand) dotted over the whole span, the simulation at rest after t*."""
+    from symdyn.model.problem import load_problem
+    from symdyn.presentation.sheet.nonlinear import simulation_sketch
+
+    sol = solve_nonlinear(load_problem(EX_NL / "seed_kinetic_friction.toml"))
+    lines = simulation_sketch(sol, "v_M")["panels"][0]["lines"]
+    model = next(line for line in lines if line["style"] == "mark")
+    for t, y in model["pts"]:
+        assert y == pytest.approx(-1 + 4 * math.exp(-t / 2.5), abs=1e-12)
+    t_star = 2.5 * math.log(4)
+    true = next(line for line in lines if line["style"] == "curve")
+    assert all(abs(y) < 1e-9 for t, y in true["pts"] if t > t_star + 1e-6)

@@ -12,7 +12,7 @@ import sympy
 from ...nonlinear.equations import as_expr
 
 from ...model.domains import FRICTION_KINDS
-from ...model.elements import Passive
+from ...model.elements import Passive, t as TIME
 from ..figures.sketch import finish_panel
 from ..text.latex import latex, name_latex
 from ..text.usertext import one_line
@@ -79,6 +79,12 @@ def simulation_sketch(sol, output):
     if lin is not None:
         lines.append({"style": "final", "pts": [[a, b] for a, b in zip(t, lin)]})
         values += lin
+    model_curve = getattr(sol.closed, "model", {}).get(output) if sol.closed else None
+    if model_curve is not None:        # the seed's constant-force model, past where it holds
+        fn = sympy.lambdify(TIME, model_curve, "math")
+        pts = [[a, float(fn(a))] for a in t]
+        lines.append({"style": "mark", "pts": pts})
+        values += [b for _, b in pts]
     T = max(t) if t else sol.t_end
     panel = finish_panel(None, T, lines, [], [], [], values, True)
     return {"panels": [panel]}
