@@ -15,6 +15,7 @@ from .parts import HALF, TOP, is_ground_name, label_name
 
 elm = lazy("schemdraw.elements")
 sym = lazy("symdyn.presentation.schematics.symbols")
+fr = lazy("symdyn.presentation.schematics.friction")
 
 __all__ = ["AcrossLayout"]
 
@@ -68,7 +69,7 @@ class AcrossLayout:
         """How far under its body a body's rough floor (or brake) and its name reach."""
         if not b.rough:
             return 0.0
-        reach = (sym.Brake.lining_depth() if dom == "rotational" else sym.LINING + 0.2)
+        reach = (fr.Brake.lining_depth() if dom == "rotational" else fr.LINING + 0.2)
         return reach + 0.12 + self.ext(self.rough_text(b))[1]
 
     def rough_over(self, b):
@@ -92,15 +93,15 @@ class AcrossLayout:
             top = w - b.h
             uc = (b.u0 + b.u1) / 2
             if dom == "rotational":
-                e = sym.Brake(self.pt(b.u0, top), self.pt(b.u1, top), side, color=self.color)
+                e = fr.Brake(self.pt(b.u0, top), self.pt(b.u1, top), side, color=self.color)
                 self.grounds.append(e.frame)
                 foot, low = e.foot, top - e.depth
             else:
-                floor = top - sym.LINING
+                floor = top - fr.LINING
                 left = 0.0 if k == 0 and entry is not None else 0.2
                 right = 0.0 if k == n - 1 and exit_ is not None else 0.2
                 a, z = self.pt(b.u0 - left, floor), self.pt(b.u1 + right, floor)
-                e = sym.RoughSurface(self.pt(b.u0, top), self.pt(b.u1, top), a, z, side,
+                e = fr.RoughSurface(self.pt(b.u0, top), self.pt(b.u1, top), a, z, side,
                                      color=self.color)
                 self.grounds.append((a, z))
                 foot, low = self.pt(uc, floor), floor - 0.2
@@ -123,7 +124,7 @@ class AcrossLayout:
                 ua, ub = lb.u1 + 0.2, wall_right
             else:
                 continue
-            floor = w - (lb or rb).h - sym.LINING
+            floor = w - (lb or rb).h - fr.LINING
             if ub > ua + 1e-9:
                 self.ground_line((ua, floor), (ub, floor), (0, -1))
 

@@ -16,6 +16,7 @@ from .parts import GAP, HALF, TOP, COLORS, Body, is_ground_name
 
 elm = lazy("schemdraw.elements")
 sym = lazy("symdyn.presentation.schematics.symbols")
+fr = lazy("symdyn.presentation.schematics.friction")
 
 __all__ = ["RowLayout"]
 
@@ -387,7 +388,7 @@ class RowLayout:
                  "rotational_damper": sym.Dashpot, "fluid_resistor": sym.Valve,
                  "fluid_inertor": sym.Pipe, "flow_source": sym.Pump, "pressure_source": sym.Pump,
                  "thermal_resistor": sym.Spring, "fluid_capacitor": sym.Pipe,
-                 "dry_friction": sym.FrictionPad, "rotational_dry_friction": sym.Clutch,
+                 "dry_friction": fr.FrictionPad, "rotational_dry_friction": fr.Clutch,
                  "port_half": functools.partial(sym.Lump, fill="#f4f4f4")}
         if kind in table:
             return table[kind]
@@ -450,7 +451,7 @@ class RowLayout:
                 low = w - half
                 end = bodies[0] if k == 0 else bodies[-1]
                 if dom == "translational" and end.rough:       # down to the floor it is on
-                    low = min(low, w - end.h - sym.LINING)
+                    low = min(low, w - end.h - fr.LINING)
                 self.ground_line((wall_u, low), (wall_u, w + half), (side, 0))
 
     def ground_line(self, a, b, side):

@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from symdyn.model.problem import load_problem, problem_from_dict
-from symdyn.presentation.schematics import symbols as sym
+from symdyn.presentation.schematics import friction as sym
 from symdyn.presentation.schematics.checks import _on_segment
 from symdyn.presentation.schematics.drawing import (_Layout, check_drawing, schematic,
                                                     schematic_svg, schematic_tikz)
