@@ -27,7 +27,7 @@ from ..errors import ProblemError, SymdynError
 from ..model.domains import Role
 from ..model.elements import Passive
 from ..model.problem import output_names
-from ..nonlinear.equations import nonlinear_model
+from ..nonlinear.equations import as_expr, nonlinear_model
 from ..parsing.expressions import TIME, parse_ode
 from .stateeq import read_equations
 from .verdict import (CHECKED, Finding, Verdict, as_number, check_numbers, read_answer,
@@ -124,7 +124,7 @@ def spring_states(problem, model):
 def real_value(e, point):
     """A real number from ``e`` at ``point``, or None (undefined, complex, infinite)."""
     try:
-        z = as_number(sympy.sympify(e).xreplace(point))
+        z = as_number(as_expr(e).xreplace(point))
     except (TypeError, ValueError, ArithmeticError):
         return None
     ok = math.isfinite(z.real) and math.isfinite(z.imag)
