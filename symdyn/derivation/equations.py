@@ -106,8 +106,9 @@ def build_equations(lg, problem):
                 and b.element.nonlinear), None)
     if odd is not None:
         raise ProblemError(f"{odd.kind} {odd.name!r} is nonlinear: this step takes linear "
-                           "problems only (symdyn solve writes a nonlinear problem's sheet; "
-                           "check, build, variants and grade do not take one yet)",
+                           "problems only (a nonlinear problem's sheet, and check's --ode, "
+                           "--state-equations, --operating-point and --linearization, go by "
+                           "the nonlinear stage)",
                            file=problem.file, element=odd.name)
     functions = {}
     tree = set(lg.tree)
