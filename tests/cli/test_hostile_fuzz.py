@@ -530,7 +530,7 @@ def _audit_faults(events, folder):
                        "os.symlink", "os.link", "os.chmod", "os.chown", "os.utime",
                        "shutil.rmtree", "shutil.copyfile"):
             paths = [a for a in args[:2] if isinstance(a, (str, bytes, os.PathLike))]
-            if not all(_inside(p, here) for p in paths):
+            if not all(_inside(p, ours) for p in paths):
                 faults.append(f"{name} {paths}")
         else:
             faults.append(f"{name} {str(args)[:80]}")
