@@ -11,8 +11,7 @@ import sympy
 
 from ...nonlinear.equations import as_expr
 
-from ...model.domains import FRICTION_KINDS
-from ...model.elements import Passive, t as TIME
+from ...model.elements import t as TIME
 from ..figures.sketch import finish_panel
 from ..text.latex import latex, name_latex
 from ..text.usertext import one_line
@@ -171,7 +170,4 @@ def nonlinear_context(sol):
         "closed": None if sol.closed is None else {
             "kind": sol.closed.kind, "v": _closed_values(sol.closed), "what": sol.closed.what,
             "differences": [(o, d) for o, d in sol.closed_differences.items()]},
-        "nonlinear_elements": [e.name for e in problem.elements
-                               if isinstance(e, Passive) and e.nonlinear],
-        "friction_kinds": FRICTION_KINDS,
     }
