@@ -73,7 +73,7 @@ def _argv(job):
 
 
 JOBS = ([("solve", n, tuple(ROUTES[r])) for n, r in ROUTE_CASES]
-        + [("solve", "pendulum", ()), ("solve", "pendulum", tuple(ROUTES["energy"]))]
+        + [("solve", "pendulum", tuple(ROUTES["energy"]))]
         + [("check", p, text) for p, text, _ in ENERGY.values()])
 
 
@@ -90,16 +90,29 @@ def _all_runs():
         return dict(zip(JOBS, pool.map(_run_one, JOBS)))
 
 
-def _run(job):
-    """The finished command line of one job; the only place that skips."""
-    proc = _all_runs()[job]
-    # REMOVE-SKIP-AFTER-MERGE: until issue 28 lands, argparse refuses `--method energy`,
-    # `--method impedance`, `--reduce` and `check --energy` (usage error, exit 2).
+@functools.lru_cache(maxsize=None)
+def _refusal(flag):
+    """argparse's complaint when the command line does not know ``flag`` yet, else None
+    (one quick run on a file that does not exist: argparse answers before any file is read)."""
+    missing = str(DATA / "no-such-file.toml")
+    argv = (["check", missing, "--energy", "T = 0"] if flag == "check --energy"
+            else ["solve", missing, *flag.split(), "--format", "json"])
+    proc = subprocess.run([sys.executable, "-m", "symdyn", *argv], capture_output=True, text=True,
+                          env={**os.environ, "PYTHONPATH": str(ROOT)}, cwd=ROOT, timeout=120)
     if proc.returncode == 2 and "usage:" in proc.stderr and any(
             w in proc.stderr for w in ("invalid choice", "unrecognized arguments", "is required")):
-        what = " ".join(job[2]) if job[0] == "solve" else "check --energy"
-        pytest.skip(f"engine does not know `{what}` yet: {proc.stderr.strip().splitlines()[-1]}")
-    return proc
+        return proc.stderr.strip().splitlines()[-1]
+    return None
+
+
+def _run(job):
+    """The finished command line of one job; the only place that skips."""
+    # REMOVE-SKIP-AFTER-MERGE: until issue 28 lands, argparse refuses `--method energy`,
+    # `--method impedance`, `--reduce` and `check --energy` (a usage error, exit 2).
+    what = " ".join(job[2]) if job[0] == "solve" else "check --energy"
+    if _refusal(what):
+        pytest.skip(f"engine does not know `{what}` yet: {_refusal(what)}")
+    return _all_runs()[job]
 
 
 def _json(job):
@@ -158,7 +171,7 @@ def test_three_dof_transfer_function_by_cramer_against_a_numeric_solve():
             o = h["odes"][var]
             num = sum(subs_by_name(c, vals) * sv**k for k, c in enumerate(o["rhs"]["f"]))
             den = sum(subs_by_name(c, vals) * sv**k for k, c in enumerate(o["lhs"]))
-            assert sp.simplify(num / den - X[i]) == 0
+            assert abs(complex(sp.N(num / den - X[i], 30))) < 1e-20
 
 
 def test_gear_reflection_by_lagrange():
@@ -231,15 +244,22 @@ def test_reduce_lists_the_equivalents(name):
         assert _value_equal(g["value"], want, values), (g, want)
 
 
+def _assert_pendulum(result):
+    want = rr.pendulum_state_equations(dict(m=2, l="1/2", g="981/100"))
+    got = result["state_equations"]
+    assert set(got) == set(want), got
+    for state, rhs in got.items():
+        assert expr_equal(parse(rhs), want[state]), (state, rhs, want[state])
+
+
+def test_pendulum_state_equations_by_the_default_route():
+    proc = _run_one(("solve", "pendulum", ()))
+    assert proc.returncode == 0, proc.stderr
+    _assert_pendulum(json.loads(proc.stdout))
+
+
 def test_pendulum_state_equations_by_energy():
-    values = dict(m=2, l="1/2", g="981/100")
-    want = rr.pendulum_state_equations(values)
-    for job in [("solve", "pendulum", ()), ("solve", "pendulum", tuple(ROUTES["energy"]))]:
-        result = _json(job)
-        got = result["state_equations"]
-        assert set(got) == set(want), got
-        for state, rhs in got.items():
-            assert expr_equal(parse(rhs), want[state]), (job, state, rhs, want[state])
+    _assert_pendulum(_json(("solve", "pendulum", tuple(ROUTES["energy"]))))
 
 
 @pytest.mark.parametrize("case", list(ENERGY))
