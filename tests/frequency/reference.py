@@ -101,6 +101,24 @@ def lead_corners(R1: float, R2: float, C: float) -> tuple[float, float]:
     return 1.0 / (R2 * C), (R1 + R2) / (R1 * R2 * C)
 
 
+def lag_voltage(w, R1: float, R2: float, C: float):
+    """Voltage across R1 fed by a current source, R1 in parallel with (R2 in series with C).
+
+    Z = R1 (R2 + 1/(C s)) / (R1 + R2 + 1/(C s)) = R1 (1 + R2 C s)/(1 + (R1 + R2) C s):
+    a pole at 1/((R1 + R2) C) below a zero at 1/(R2 C), a lag network (Ogata §7-13,
+    lag compensators). DC gain R1, high-frequency gain R1 R2/(R1 + R2).
+    """
+    s = 1j * np.asarray(w)
+    return R1 * (1 + R2 * C * s) / (1 + (R1 + R2) * C * s)
+
+
+def lag_network_bandwidth(R1: float, R2: float, C: float) -> float:
+    """Where |Z| = R1/sqrt(2): 2 (1 + (a w)^2) = 1 + (c w)^2 with a = R2 C, c = (R1 + R2) C,
+    so w_B = 1/sqrt(c^2 - 2 a^2) (there is none when c^2 <= 2 a^2: |Z| stays above)."""
+    a, c = R2 * C, (R1 + R2) * C
+    return 1.0 / math.sqrt(c**2 - 2 * a**2)
+
+
 # -- quarter car ----------------------------------------------------------------
 
 def quarter_car_polys(m1, m2, k1, k2, b):

@@ -93,6 +93,29 @@ def _lead_case():
     }
 
 
+def _lag_network_case():
+    R1, R2, C = 9.0, 1.0, 0.1
+    G = lambda w: ref.lag_voltage(w, R1, R2, C)   # noqa: E731
+    return {
+        "G": G, "dc_gain": R1, "hf_slope": 0.0,
+        "corners": [{"w": 1 / ((R1 + R2) * C), "kind": "pole", "order": 1, "zeta": None,
+                     "slope_change": -20},
+                    {"w": 1 / (R2 * C), "kind": "zero", "order": 1, "zeta": None, "slope_change": 20}],
+        "resonance": None,
+        "bandwidth": ref.lag_network_bandwidth(R1, R2, C),
+        "segment_slopes": [0.0, -20.0, 0.0],
+    }
+
+
+def _quarter_car_displacement_case():
+    """x_m2 against the road's velocity: (V_m2/V)/s, a pole at the origin (no DC gain)."""
+    p = dict(m1=50.0, m2=250.0, k1=1e4, k2=1e5, b=1e3)
+    num, den = ref.quarter_car_polys(**p)
+    den = np.polymul(den, [1.0, 0.0])
+    return {"G": ref.rational(num, den), "dc_gain": None, "hf_slope": -80.0,
+            "resonances": ref.peaks(num, den, 0.1, 1000.0)}
+
+
 def _lag_case():
     M, b = 2.0, 4.0
     return {
@@ -111,7 +134,9 @@ CASES = {
     ("msd_zeta_0_5", "x_M"): lambda: _msd_case(10.0),
     ("msd_zeta_0_8", "x_M"): lambda: _msd_case(16.0),
     ("lead_network", "i_R1"): _lead_case,
+    ("lag_network", "v_R1"): _lag_network_case,
     ("quarter_car", "v_m2"): _quarter_car_case,
+    ("quarter_car", "x_m2"): _quarter_car_displacement_case,
     ("base_excited", "v_m"): _base_case,
     ("sinusoidal_oscillator", "x_M"): lambda: {"G": lambda w: ref.msd(w, 1.0, 4.0, 100.0)},
     ("sinusoidal_oscillator", "v_M"): lambda: {"G": lambda w: ref.msd_velocity(w, 1.0, 4.0, 100.0)},
@@ -190,6 +215,18 @@ def test_lag_corner_is_minus_3_db_and_minus_45_degrees():
                         rel_tol=1e-10)
     hi = ref.magnitude_db(ref.lag(np.array([1e4, 1e5]), K, tau))
     assert math.isclose(hi[1] - hi[0], -20.0, rel_tol=1e-6)
+
+
+def test_lag_network_by_its_formula():
+    R1, R2, C = 9.0, 1.0, 0.1
+    G = lambda w: ref.lag_voltage(w, R1, R2, C)   # noqa: E731
+    assert math.isclose(ref.lag_network_bandwidth(R1, R2, C), ref.bandwidth_numeric(G, 1e4),
+                        rel_tol=1e-10)
+    # Z as the parallel combination computed at one frequency, not from the formula
+    w = 3.0
+    zc = 1 / (1j * w * C)
+    assert abs(complex(G(w)) - R1 * (R2 + zc) / (R1 + R2 + zc)) < 1e-13
+    assert abs(complex(G(1e9))) == pytest.approx(R1 * R2 / (R1 + R2), rel=1e-6)
 
 
 def test_lead_corners_and_slopes():
@@ -278,13 +315,20 @@ def test_phase_is_unwrapped_from_its_low_frequency_value(key):
     assert np.allclose(got, want, rtol=0, atol=1e-6), "phase is not the unwrapped angle of G"
 
 
-GAIN_KEYS = [k for k in CASES if "dc_gain" in _case(k)]
+GAIN_KEYS = [k for k in CASES if _case(k).get("dc_gain") is not None]
 
 
-@pytest.mark.parametrize("key", GAIN_KEYS, ids=[f"{n}:{v}" for n, v in GAIN_KEYS])
+SLOPE_KEYS = [k for k in CASES if "dc_gain" in _case(k)]
+
+
+@pytest.mark.parametrize("key", SLOPE_KEYS, ids=[f"{n}:{v}" for n, v in SLOPE_KEYS])
 def test_dc_gain_and_high_frequency_slope(key):
     _, fr = _frequency_response(*key)
     case = _case(key)
+    if case["dc_gain"] is None:     # a pole at the origin: no finite DC gain
+        assert fr["dc_gain"] is None, fr["dc_gain"]
+        assert fr["hf_slope"] == pytest.approx(case["hf_slope"], rel=REL, abs=1e-9)
+        return
     assert _close(fr["dc_gain"], case["dc_gain"]), (fr["dc_gain"], case["dc_gain"])
     assert fr["hf_slope"] == pytest.approx(case["hf_slope"], rel=REL, abs=1e-9)
 
@@ -319,6 +363,18 @@ def test_resonance(key):
     assert _close(fr["resonance"]["w"], want[0]) and _close(fr["resonance"]["M"], want[1]), \
         (fr["resonance"], want)
     every = case.get("resonances", [want])
+    assert len(fr["resonances"]) == len(every), fr["resonances"]
+    for g, (w, M) in zip(fr["resonances"], every):
+        assert _close(g["w"], w) and _close(g["M"], M), (fr["resonances"], every)
+
+
+def test_every_peak_of_the_quarter_car_displacement():
+    """A pole at the origin: |G| grows without bound as w -> 0, and the peaks of
+    |G(jw)| = |V_m2/V|/w are not those of the velocity: the body's peak moves down
+    (to about 4.97 rad/s) and the wheel's is gone (the 1/w slope swamps it)."""
+    _, fr = _frequency_response("quarter_car", "x_m2")
+    every = _case(("quarter_car", "x_m2"))["resonances"]
+    assert len(every) == 1
     assert len(fr["resonances"]) == len(every), fr["resonances"]
     for g, (w, M) in zip(fr["resonances"], every):
         assert _close(g["w"], w) and _close(g["M"], M), (fr["resonances"], every)
