@@ -109,6 +109,7 @@ def _run(job):
     """The finished command line of one job; the only place that skips."""
     # REMOVE-SKIP-AFTER-MERGE: until issue 28 lands, argparse refuses `--method energy`,
     # `--method impedance`, `--reduce` and `check --energy` (a usage error, exit 2).
+    # Remove these three lines and the probe `_refusal` above with them.
     what = " ".join(job[2]) if job[0] == "solve" else "check --energy"
     if _refusal(what):
         pytest.skip(f"engine does not know `{what}` yet: {_refusal(what)}")

@@ -1,7 +1,7 @@
 """Issue 29: the engine's frequency response against answers derived by hand.
 
 Each case is a problem file in tests/data/frequency/ and a transfer function written
-here from the physics (tests/frequency/reference.py, each formula cited there). The
+here from the physics (tests/frequency/frequency_reference.py, each formula cited there). The
 engine is called only through its documented interface, ``symdyn.solve`` and
 ``symdyn.to_json`` (docs/python.md), and only the JSON fields fixed for issue 29 are
 read: per output ``frequency_response`` {dc_gain, hf_slope, corners, resonance,
@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import reference as ref  # noqa: E402
+import frequency_reference as ref  # noqa: E402
 from conftest import parse, value_at  # noqa: E402
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "frequency"
@@ -138,7 +138,7 @@ CASES = {
     ("quarter_car", "v_m2"): _quarter_car_case,
     ("quarter_car", "x_m2"): _quarter_car_displacement_case,
     ("base_excited", "v_m"): _base_case,
-    ("sinusoidal_oscillator", "x_M"): lambda: {"G": lambda w: ref.msd(w, 1.0, 4.0, 100.0)},
+    ("sinusoidal_oscillator", "x_M"): lambda: _msd_case(4.0),     # zeta = 0.2
     ("sinusoidal_oscillator", "v_M"): lambda: {"G": lambda w: ref.msd_velocity(w, 1.0, 4.0, 100.0)},
 }
 IDS = [f"{name}:{var}" for name, var in CASES]
@@ -156,10 +156,9 @@ def _solve(name: str):
     """The JSON result of tests/data/frequency/NAME.toml as a plain dict, or the
     error text when the engine refuses the file."""
     import symdyn
-    from symdyn.errors import SymdynError
     try:
         sol = symdyn.solve(symdyn.load_problem(str(DATA / f"{name}.toml")))
-    except SymdynError as err:
+    except symdyn.SymdynError as err:
         return str(err)
     return json.loads(json.dumps(symdyn.to_json(sol)))
 
