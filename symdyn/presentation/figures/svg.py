@@ -25,6 +25,8 @@ GREEK = GREEK_LETTERS          #: (the parser's table)
 ACCENTS = {"dot": "\u0307", "ddot": "\u0308", "dddot": "\u20db", "hat": "\u0302",
            "bar": "\u0304", "tilde": "\u0303"}
 SPACES = {",": "\u2009", ";": " ", " ": " ", "quad": "\u2003", ":": " ", "!": ""}
+SYMBOLS = {"angle": "\u2220", "circ": "\u2218", "infty": "\u221e", "cdot": "\u00b7",
+           "times": "\u00d7", "pm": "\u00b1", "approx": "\u2248"}
 FONT = "DejaVu Sans, Helvetica, Arial, sans-serif"
 SUB_SCALE = 0.72
 
@@ -100,6 +102,8 @@ def _runs(tokens, level, upright, out):
                 out.extend(inner)
             elif val in SPACES:
                 out.append(Run(SPACES[val], False, level))
+            elif val in SYMBOLS:
+                out.append(Run(SYMBOLS[val], False, level))
             else:
                 out.append(Run(val, False, level))
             continue
@@ -140,6 +144,11 @@ def _f(x):
     return "0" if s in ("-0", "") else s
 
 
+def _cls(name):
+    """`` class="name"`` (figures mark their parts for the tests), or nothing."""
+    return f' class="{name}"' if name else ""
+
+
 def text_width(runs, size):
     """An estimate of the width of runs in pixels (for margins)."""
     w = 0.0
@@ -161,10 +170,16 @@ class Canvas:
             s += f' stroke-dasharray="{" ".join(_f(d) for d in dash)}"'
         return s
 
-    def polyline(self, pts, color="#000", width=1.0, dash=None, cap="butt"):
+    def polyline(self, pts, color="#000", width=1.0, dash=None, cap="butt", cls=None):
         p = " ".join(f"{_f(x)},{_f(y)}" for x, y in pts)
-        self.items.append(f'<polyline points="{p}" fill="none" {self._stroke(color, width, dash)}'
+        self.items.append(f'<polyline{_cls(cls)} points="{p}" fill="none" '
+                          f'{self._stroke(color, width, dash)}'
                           f' stroke-linecap="{cap}" stroke-linejoin="round"/>')
+
+    def path(self, d, color="#000", width=1.0, dash=None, cls=None):
+        """A path of SVG path data ``d`` (pixel coordinates), not filled."""
+        self.items.append(f'<path{_cls(cls)} d="{d}" fill="none" '
+                          f'{self._stroke(color, width, dash)}/>')
 
     def quad(self, p0, c, p1, color="#000", width=1.0, dash=None):
         d = f"M{_f(p0[0])},{_f(p0[1])} Q{_f(c[0])},{_f(c[1])} {_f(p1[0])},{_f(p1[1])}"
@@ -175,9 +190,9 @@ class Canvas:
              f"{_f(p1[0])},{_f(p1[1])}")
         self.items.append(f'<path d="{d}" fill="none" {self._stroke(color, width, dash)}/>')
 
-    def circle(self, x, y, r, fill="#000", stroke=None, width=1.0):
+    def circle(self, x, y, r, fill="#000", stroke=None, width=1.0, cls=None):
         s = f' {self._stroke(stroke, width, None)}' if stroke else ""
-        self.items.append(f'<circle cx="{_f(x)}" cy="{_f(y)}" r="{_f(r)}" fill="{fill}"{s}/>')
+        self.items.append(f'<circle{_cls(cls)} cx="{_f(x)}" cy="{_f(y)}" r="{_f(r)}" fill="{fill}"{s}/>')
 
     def rect(self, x, y, w, h, fill="#fff", stroke="#000", width=1.0):
         self.items.append(f'<rect x="{_f(x)}" y="{_f(y)}" width="{_f(w)}" height="{_f(h)}" '
@@ -198,7 +213,7 @@ class Canvas:
                      fill)
 
     def text(self, x, y, runs, size=10.0, anchor="start", valign="baseline", color="#000",
-             rotate=None):
+             rotate=None, cls=None):
         """Runs of text at (x, y); ``valign`` is baseline, center, top or bottom."""
         shift = {"baseline": 0.0, "center": 0.35, "top": 0.78, "bottom": -0.22}[valign] * size
         if anchor not in ("start", "middle", "end"):
@@ -224,7 +239,7 @@ class Canvas:
             if r.italic:
                 a += ' font-style="italic"'
             spans.append(f"<tspan{a}>{_esc(r.text)}</tspan>" if a else _esc(r.text))
-        self.items.append(f'<text xml:space="preserve" {attrs}>{"".join(spans)}</text>')
+        self.items.append(f'<text{_cls(cls)} xml:space="preserve" {attrs}>{"".join(spans)}</text>')
 
     def svg(self):
         head = (f'<svg xmlns="http://www.w3.org/2000/svg" width="{_f(self.width)}pt" '
