@@ -12,6 +12,16 @@ oscillation runs more than :data:`MAX_CYCLES` cycles in the window (a solid
 smear if drawn), the window is drawn as the envelope of that oscillation,
 ``centre(t) +- |Q(t)| e^{sigma t}`` from the closed form, with the final
 value and the settling band, and a second panel draws the first cycles.
+
+An overlay (``sketch_data(res, overlay=y_ss)``: a sympy expression in t,
+such as the sinusoidal steady state, or a vectorised function of an array
+of times) is sampled the same way over each panel's window and drawn
+dashed over the response, labelled "steady state" (:data:`OVERLAY_LABEL`,
+a grey text at the panel's top right); the panels' y ranges then cover it
+too. A panel draws it as ``panel["overlay"]`` (``{"pts": [[t, y], ...]}``,
+its label one of ``panel["texts"]``); the envelope panel of a fast
+oscillation leaves out an overlay of more than :data:`MAX_CYCLES` cycles.
+Without an overlay nothing of the sketch changes.
 """
 
 from __future__ import annotations
@@ -21,136 +31,19 @@ import math
 import sympy
 
 from ...lazyimport import lazy
-from ...model.elements import t
-from ...solution.response import NumericResponse, numeric_exp_terms, sample
+from .sampling import CAP, PER_PERIOD, TOLERANCE, adaptive as _adaptive, amplitude as _amplitude, \
+    clean as _clean, evaluator as _evaluator, grid as _grid, oscillations as _oscillations, \
+    term as _term
 from .svg import Canvas, Run, axis_ticks, label_runs, nice_ticks, text_width
 
-__all__ = ["CAP", "MAX_CYCLES", "PER_PERIOD", "TOLERANCE", "sketch_data", "sketch_svg"]
+__all__ = ["CAP", "MAX_CYCLES", "OVERLAY_LABEL", "PER_PERIOD", "TOLERANCE", "sketch_data",
+           "sketch_svg"]
 
 np = lazy("numpy")
 
-TOLERANCE = 0.005    #: largest departure of the polyline from the response, of the plotted range
-PER_PERIOD = 20      #: least number of points per period of a visible oscillation
 MAX_CYCLES = 25      #: more visible cycles than this in the window: the envelope is drawn
-CAP = 4000           #: most points of a polyline
 ZOOM_PERIODS = 5     #: periods of the fast oscillation in the panel of the first cycles
-
-
-def _adaptive(f, a, b, grid, tol, cap=CAP):
-    """``(ts, values, met)``: samples of ``f`` (vectorised, one or more rows)
-    on [a, b], from the times ``grid``, each interval halved while the
-    values at its quarter points and midpoint depart from the chord by more
-    than ``tol``; ``met`` is False when the cap stopped the halving (the
-    worst intervals halved first)."""
-    ts = np.unique(np.clip(np.asarray(grid, dtype=float), a, b))
-    vs = np.atleast_2d(f(ts))
-    rows = vs.shape[0]
-    all_t, all_v = [ts], [vs]
-    lo, hi, vlo, vhi = ts[:-1], ts[1:], vs[:, :-1], vs[:, 1:]
-    frac = np.array([0.25, 0.5, 0.75])
-    count, met = len(ts), True
-    with np.errstate(all="ignore"):
-        while len(lo):
-            q = lo[:, None] + (hi - lo)[:, None] * frac
-            fq = np.atleast_2d(f(q.ravel())).reshape(rows, len(lo), 3)
-            chord = vlo[:, :, None] + (vhi - vlo)[:, :, None] * frac
-            err = np.abs(fq - chord).max(axis=(0, 2))
-            err[~np.isfinite(err)] = np.inf
-            bad = (err > tol) & ((hi - lo) > 1e-9 * (b - a))
-            n = int(bad.sum())
-            if not n:
-                break
-            if count + n > cap:
-                met = False
-                room = cap - count
-                if room <= 0:
-                    break
-                keep = np.argsort(-np.where(bad, err, -1.0), kind="stable")[:room]
-                bad = np.zeros_like(bad)
-                bad[keep] = True
-                n = room
-            mid, fm = q[bad, 1], fq[:, bad, 1]
-            all_t.append(mid)
-            all_v.append(fm)
-            count += n
-            lo, hi = np.concatenate([lo[bad], mid]), np.concatenate([mid, hi[bad]])
-            vlo = np.concatenate([vlo[:, bad], fm], axis=1)
-            vhi = np.concatenate([fm, vhi[:, bad]], axis=1)
-            if not met:
-                break
-    t_out = np.concatenate(all_t)
-    v_out = np.concatenate(all_v, axis=1)
-    order = np.argsort(t_out, kind="stable")
-    return t_out[order], v_out[:, order], met
-
-
-def _oscillations(y):
-    """``[(sigma, w, Q)]``: the oscillating terms of an exponential
-    polynomial, each ``Re(Q(t) e^{(sigma + i w) t})`` with Q a list of
-    complex coefficients of powers of t (conjugate rates merged); None when
-    y is not one."""
-    if isinstance(y, NumericResponse):
-        return None
-    try:
-        terms = numeric_exp_terms(y)
-    except Exception:          # noqa: BLE001 - any other form: no envelope, only samples
-        return None
-    groups = {}
-    for a, poly in terms.items():
-        a = complex(a)
-        if abs(a.imag) <= 1e-12 * max(1.0, abs(a)):
-            continue
-        key = (a.real, abs(a.imag))
-        q = groups.setdefault(key, {})
-        for k, c in poly.items():
-            c = complex(c)
-            q[k] = q.get(k, 0) + (c if a.imag > 0 else c.conjugate())
-    return [(s, w, [q.get(k, 0) for k in range(max(q) + 1)]) for (s, w), q in groups.items()]
-
-
-def _poly(Q, x):
-    p = np.zeros(np.shape(x), dtype=complex)
-    for c in reversed(Q):
-        p = p * x + c
-    return p
-
-
-def _term(o, x):
-    s, w, Q = o
-    return (_poly(Q, x) * np.exp(complex(s, w) * x)).real
-
-
-def _amplitude(o, x):
-    s, _, Q = o
-    return np.abs(_poly(Q, x)) * np.exp(s * x)
-
-
-def _evaluator(y, T):
-    """The response at an array of times: the engine's :func:`sample`, or for
-    a closed form outside the exponential polynomials (the engine evaluates
-    it point by point with mpmath), sympy's scipy code for it where it agrees
-    with :func:`sample` on a dozen times of the window."""
-    def engine(x):
-        return sample(y, x)
-    if isinstance(y, NumericResponse) or not isinstance(y, sympy.Expr):
-        return engine
-    if _oscillations(y) is not None:           # an exponential polynomial: vectorised already
-        return engine
-    probe = np.linspace(0.0, T, 13)[1:]
-    try:
-        g = sympy.lambdify(t, y, modules=["scipy", "numpy"])
-        with np.errstate(all="ignore"):
-            fast = np.real(np.broadcast_to(np.asarray(g(probe), dtype=complex), probe.shape))
-    except Exception:          # noqa: BLE001 - a function scipy lacks: the engine's way
-        return engine
-    want = engine(probe)
-    if not np.allclose(fast, want, rtol=1e-9, atol=1e-9 * float(np.max(np.abs(want)) or 1.0)):
-        return engine
-
-    def quick(x):
-        with np.errstate(all="ignore"):
-            return np.real(np.broadcast_to(np.asarray(g(x), dtype=complex), np.shape(x)))
-    return quick
+OVERLAY_LABEL = "steady state"   #: the label of an overlay curve
 
 
 def _before(res, fig):
@@ -162,10 +55,40 @@ def _before(res, fig):
     return float(before)
 
 
-def sketch_data(res):
+def _overlay(g, T, span):
+    """``(function, samples [t, y] on [0, w] for a window w, cycles in [0, T])``
+    of an overlay: a sympy expression in t or a vectorised function."""
+    if isinstance(g, sympy.Expr):
+        values = _evaluator(g, T)
+        osc = _oscillations(g) or []
+    else:
+        values, osc = g, []
+
+    def f(x):
+        v = np.real(np.asarray(values(np.asarray(x, dtype=float)), dtype=complex))
+        v = np.broadcast_to(v, np.shape(x)).astype(float)
+        return np.where(np.isfinite(v), v, np.nan)
+    visible = [(o, T, o[1] * T / (2 * math.pi)) for o in osc if o[1] > 0]
+
+    def samples(w):
+        ts, vs, _ = _adaptive(f, 0.0, w, _grid(0.0, w, visible, []), 0.5 * TOLERANCE * span)
+        return [[float(a), float(b)] for a, b in zip(ts, _clean(vs[0]))]
+    return samples, max([v[2] for v in visible] + [0.0])
+
+
+def _with_overlay(panel, pts):
+    panel["overlay"] = {"pts": pts}
+    panel["texts"].append({"t": panel["x1"], "y": panel["y1"], "text": OVERLAY_LABEL,
+                           "pos": "below left"})
+    return panel
+
+
+def sketch_data(res, overlay=None):
     """Samples of a response and its marks, as panels to draw (one, or the
     envelope of a fast oscillation over the window and its first cycles).
-    ``t``, ``y``: the response's samples drawn (from t = 0 to ``t_end``)."""
+    ``t``, ``y``: the response's samples drawn (from t = 0 to ``t_end``).
+    ``overlay``: a curve drawn dashed over the response (the module's
+    docstring says how)."""
     fig = res.figures
     T = float(fig.t_end)
     y = res.response
@@ -193,6 +116,9 @@ def sketch_data(res):
     if osc is None:       # not an exponential polynomial: the roots' frequencies
         visible = [(None, T, o.wd * T / (2 * math.pi)) for o in fig.oscillations if o.wd > 0]
     fast = [v for v in visible if v[2] > MAX_CYCLES and v[0] is not None]
+    over, over_cycles, extra = None, 0.0, {}
+    if overlay is not None:
+        over, over_cycles = _overlay(overlay, T, span)
     musts = [x for x in (fig.peak_time, fig.settling_time, _tau(fig)) if x is not None]
     tol = 0.5 * TOLERANCE * span
     panels = []
@@ -205,7 +131,12 @@ def sketch_data(res):
             peaks_only = [v for v in visible if v[2] > MAX_CYCLES]
     if not fast and not peaks_only:
         ys = _clean(ys[0])
-        panels.append(_response_panel(fig, ts, ys, before, T, None, f))
+        if over is None:
+            panels.append(_response_panel(fig, ts, ys, before, T, None, f))
+        else:
+            extra[T] = over(T)
+            panels.append(_with_overlay(_response_panel(
+                fig, ts, ys, before, T, None, f, [v for _, v in extra[T]]), extra[T]))
     else:
         cycles = max(v[2] for v in fast or peaks_only)
         w = max(v[2] / v[1] for v in fast or peaks_only) * 2 * math.pi
@@ -229,9 +160,18 @@ def sketch_data(res):
         zt, zv, _ = _adaptive(f, 0.0, zoom, _grid(0.0, zoom, visible, musts), tol)
         ts, ys = zt, _clean(zv[0])
         both = list(upper[1]) + list(lower[1]) + list(ys)    # one y axis for the two panels
+        if over is not None:
+            extra[zoom] = over(zoom)
+            if over_cycles <= MAX_CYCLES:
+                extra[T] = over(T)
+            both += [v for pts in extra.values() for _, v in pts]
         panels.append(_envelope_panel(fig, upper, lower, before, T, cycles, f, both,
                                       exact=bool(fast)))
         panels.append(_response_panel(fig, ts, ys, before, zoom, "first cycles", f, both))
+        if over is not None:
+            if T in extra:
+                _with_overlay(panels[0], extra[T])
+            _with_overlay(panels[1], extra[zoom])
     return {"t": [float(x) for x in ts], "y": [float(v) for v in ys], "t_end": float(ts[-1]),
             "before": before, "panels": panels, "envelope": len(panels) > 1}
 
@@ -255,26 +195,6 @@ def _tau(fig):
             fig.final_value is not None and taus[0] < fig.t_end:
         return float(taus[0])
     return None
-
-
-def _grid(a, b, visible, musts):
-    """A starting grid on [a, b]: 100 intervals, PER_PERIOD points per period
-    of each visible oscillation while it shows, and the marks' times."""
-    parts = [np.linspace(a, b, 101), [m for m in musts if a < m < b]]
-    for o, until, cycles in visible:
-        end = min(b, until)
-        if end > a and cycles:
-            n = math.ceil(PER_PERIOD * cycles * (end - a) / until) + 1
-            parts.append(np.linspace(a, end, min(n, CAP) + 1))
-    return np.concatenate(parts)
-
-
-def _clean(ys):
-    finite = np.isfinite(ys)
-    big = float(np.max(np.abs(ys[finite]))) if finite.any() else 0.0
-    ys = ys.copy()
-    ys[finite & (np.abs(ys) <= 1e-12 * big)] = 0.0    # round-off, not a value
-    return ys
 
 
 def _marks(fig, T, f_at, rising, with_peak=True, with_band=True):
@@ -370,6 +290,7 @@ STYLES = {   # SVG strokes of the line styles (the TikZ template has its own)
     "final": {"color": "#808080", "width": 0.9, "dash": (4, 2.5)},
     "mark": {"color": "#808080", "width": 0.9, "dash": (1.2, 2)},
     "envelope": {"width": 0.9},
+    "overlay": {"color": "#4d4d4d", "width": 1.1, "dash": (5, 3)},
 }
 LABELS = {"peak": "peak", "tau": r"$t=\tau$", "settling": "$t_s$"}   # and in _tex.j2
 FILLS = {"envelope": "#e4e4e4", "band": "#cfe0f0"}
@@ -437,6 +358,12 @@ def _draw_panel(cv, p, top0, W, ylabel, xlabel):
         cv.polygon([px(a, b) for a, b in fill["pts"]], fill=FILLS[fill["style"]])
     for line in p["lines"]:
         cv.polyline([px(a, b) for a, b in line["pts"]], **STYLES[line["style"]])
+    if "overlay" in p:
+        cv.polyline([px(a, b) for a, b in p["overlay"]["pts"]], **STYLES["overlay"],
+                    cls="overlay")
+        x, y = px(x1, y1)           # a legend's sample of the line, left of its label
+        x -= 2 + text_width(label_runs(OVERLAY_LABEL), 8) + 4
+        cv.polyline([(x - 20, y + 8.5), (x, y + 8.5)], **STYLES["overlay"])
     for m in p["texts"]:
         x, y = px(m["t"], m["y"])
         dx, dy, anchor, valign = ANCHORS[m["pos"]]

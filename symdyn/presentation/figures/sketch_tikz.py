@@ -23,7 +23,10 @@ def tikz_panel(p, width=TIKZ_WIDTH, height=TIKZ_HEIGHT):
     digits, never sees the data's values). ``lines`` and ``fills`` are TikZ
     paths (``(x,y) -- (x,y) ...``), a polyline split where the response is
     not finite; ``xticks``/``yticks`` ``[(cm, label)]``; ``texts`` and
-    ``points`` their positions ``(x,y)``."""
+    ``points`` their positions ``(x,y)``; ``overlay`` (only when the panel
+    has one, see :mod:`symdyn.presentation.figures.sketch`) its ``path`` and
+    ``key`` (a short line left of its label, as a legend), both drawn
+    dashed."""
     x0, x1, y0, y1 = p["x0"], p["x1"], p["y0"], p["y1"]
     sx, sy = width / (x1 - x0), height / (y1 - y0)
 
@@ -48,7 +51,14 @@ def tikz_panel(p, width=TIKZ_WIDTH, height=TIKZ_HEIGHT):
     # the y axis's label left of its widest tick label (\small: 10/11 of the
     # 11 pt estimate, which errs on the wide side), 0.12 cm + 3 pt from the axis
     widest = max([tex_width(s) for s in p["ylabels"]] + [0.0]) * 10 / 11
-    return {
+    extra = {}
+    if "overlay" in p:       # the curve, and a legend's sample of it left of its label
+        key = width - (tex_width(r"\mathrm{steady\ state}") * 8 / 10.95 + 9.0) / PT_PER_CM
+        yk = height - 0.25
+        extra = {"overlay": {"path": path(p["overlay"]["pts"]),
+                             "key": f"({key - 0.7:.{TIKZ_DIGITS}f},{yk:.{TIKZ_DIGITS}f}) -- "
+                                    f"({key:.{TIKZ_DIGITS}f},{yk:.{TIKZ_DIGITS}f})"}}
+    return extra | {
         "width": width, "height": height, "title": p["title"],
         "ylabel_x": f"{-(0.12 + (widest + 3.0) / PT_PER_CM):.{TIKZ_DIGITS}f}",
         "xticks": [(f"{(v - x0) * sx:.{TIKZ_DIGITS}f}", s) for v, s in zip(p["xticks"], p["xlabels"])],
