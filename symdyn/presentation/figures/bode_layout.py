@@ -111,7 +111,9 @@ def _seg_clip(p, q, box):
                 t1 = min(t1, r)
             if t0 > t1:
                 return None
-    return ((p[0] + t0 * dx, p[1] + t0 * dy), (p[0] + t1 * dx, p[1] + t1 * dy))
+    a = p if t0 == 0.0 else (p[0] + t0 * dx, p[1] + t0 * dy)
+    b = q if t1 == 1.0 else (p[0] + t1 * dx, p[1] + t1 * dy)
+    return a, b
 
 
 def clip_polyline(pts, box):

@@ -7,11 +7,11 @@ tick, the axes through the origin, ``Re s`` and ``Im s`` at their ends).
 R is chosen (:func:`pole_zero_range`) so that the most points are in
 range and apart from the origin (a point nearer the origin than
 :data:`RESOLVED` of R is drawn there, but cannot be told from it), the
-larger R on a tie: for 0.01 and 1000 that is R = 1200, with the point at
+larger R on a tie: for 0.01 and 1000 alone that is R = 1500, with the point at
 0.01 drawn at the origin. A point drawn less than :data:`RESOLVED` of R
 from the origin without being at it gets its value as a label; a point
-beyond R is drawn as an arrow at the frame, on the ray from the origin
-towards it, with its value. Equal points (within 1e-9 of the largest
+beyond R is drawn as an arrow to the frame, on the ray from the origin
+towards it, labelled "pole at -1000" (no symbol inside the frame). Equal points (within 1e-9 of the largest
 magnitude) are one symbol with their multiplicity beside it. With no
 point away from the origin R is 1.
 """
@@ -106,8 +106,12 @@ def pole_zero_points(poles, zeros):
             clipped = size > R * (1 + 1e-12)
             at = z * (R / size) if clipped else z
             tiny = 0 < abs(z) and size < RESOLVED * R
+            label = _value_text(z) if tiny else None
+            if clipped:
+                many = f"{count}\\ \\mathrm{{{kind}s}}" if count > 1 else f"\\mathrm{{{kind}}}"
+                label = f"{many}\\ \\mathrm{{at}}\\ {_value_text(z)}"
             out.append({"kind": kind, "z": z, "count": count, "at": at, "clipped": clipped,
-                        "label": _value_text(z) if clipped or tiny else None, "slot": 0})
+                        "label": label, "slot": 0})
     labelled = [p for p in out if p["label"]]
     for i, p in enumerate(labelled):       # labels of points drawn together: one under another
         p["slot"] = sum(1 for q in labelled[:i] if abs(q["at"] - p["at"]) < 0.08 * R)
@@ -184,15 +188,25 @@ def pole_zero_svg(poles, zeros, *, title=None):
             tail = (x - 16 * ux, y - 16 * uy)
             cv.polyline([tail, (x - 4 * ux, y - 4 * uy)], width=1.0)
             cv.arrowhead((x, y), (ux, uy), length=6, half=2.6)
-            x, y = tail
-        if p["kind"] == "pole":
+            runs = [Run(r.text.replace("-", "\u2212"), r.italic, r.level)
+                    for r in math_runs(p["label"])]
+            slot = 10 * p["slot"]
+            if abs(ux) >= abs(uy):       # at the left or right edge: the label under the arrow
+                cv.text(x + (3 if ux < 0 else -3), y + 6 + slot, runs, size=8,
+                        anchor="start" if ux < 0 else "end", valign="top", color="#555",
+                        cls="value")
+            else:                        # at the top or bottom: beside it
+                cv.text(x + 6, y + (4 + slot if uy < 0 else -4 - slot), runs, size=8,
+                        valign="top" if uy < 0 else "bottom", color="#555", cls="value")
+            continue
+        elif p["kind"] == "pole":
             s = SYMBOL
             cv.path(f"M{x - s:.2f},{y - s:.2f} L{x + s:.2f},{y + s:.2f} "
                     f"M{x - s:.2f},{y + s:.2f} L{x + s:.2f},{y - s:.2f}", width=1.5,
                     cls="pole")
         else:
             cv.circle(x, y, SYMBOL, fill="none", stroke="#000", width=1.3, cls="zero")
-        if p["count"] > 1:
+        if p["count"] > 1 and not p["clipped"]:
             cv.text(x + SYMBOL + 1.5, y - SYMBOL - 1, [Run(str(p["count"]), False, 0)], size=8,
                     anchor="start", valign="bottom", cls="multiplicity")
         if p["label"]:
@@ -264,14 +278,23 @@ def pole_zero_tikz(poles, zeros, *, title=None):
             ux, uy = p["z"].real / abs(p["z"]), p["z"].imag / abs(p["z"])
             tail = (x - 0.56 * ux, y - 0.56 * uy)
             out.append(f"\\draw[-{{Stealth[length=1.6mm]}}] {c(tail)} -- ({_c(x)},{_c(y)});")
-            x, y = tail
-        if p["kind"] == "pole":
+            slot = 0.3 * p["slot"]
+            if abs(ux) >= abs(uy):
+                pos = "below right" if ux < 0 else "below left"
+                where = (x + (0.1 if ux < 0 else -0.1), y - 0.2 - slot)
+            else:
+                pos = "below right" if uy > 0 else "above right"
+                where = (x + 0.2, y - 0.1 - slot if uy > 0 else y + 0.1 + slot)
+            out.append(f"\\node[{pos}, font=\\scriptsize, text=gray!60!black, inner sep=1pt] "
+                       f"at {c(where)} {{${p['label']}$}};")
+            continue
+        elif p["kind"] == "pole":
             out.append(f"\\draw[line width=1.1pt] ({_c(x - h)},{_c(y - h)}) -- "
                        f"({_c(x + h)},{_c(y + h)}) ({_c(x - h)},{_c(y + h)}) -- "
                        f"({_c(x + h)},{_c(y - h)});")
         else:
             out.append(f"\\draw[line width=0.9pt] ({_c(x)},{_c(y)}) circle ({_c(h)});")
-        if p["count"] > 1:
+        if p["count"] > 1 and not p["clipped"]:
             out.append(f"\\node[above right, font=\\scriptsize, inner sep=1pt] at "
                        f"({_c(x + h)},{_c(y + h)}) {{{p['count']}}};")
         if p["label"]:
