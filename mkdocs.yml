@@ -31,6 +31,7 @@ nav:
   - The JSON result: json.md
   - Running a course: course.md
   - Drawing the system: drawing.md
+  - The figures: figures.md
   - From Python: python.md
   - Limits and safety: limits.md
   - Performance: performance.md

@@ -251,7 +251,7 @@ def _svg_dot(cv, x, y, kind, cls):
 TIKZ_WIDTH = 11.5        #: cm, the plotting area's width in the LaTeX sheet
 TIKZ_MAG_H, TIKZ_PHASE_H, TIKZ_GAP = 4.0, 3.2, 1.1       # cm
 PT_PER_CM = 72.27 / 2.54
-FOOTNOTE = 8.0 / 10.95   # \footnotesize over the 11 pt estimate of tex_width
+FOOTNOTE = 9.0 / 10.95   # \footnotesize (9 pt in an 11 pt article) over tex_width's 11 pt
 
 
 def _c(v):
@@ -354,7 +354,7 @@ def bode_tikz(curves, *, magnitude_label=MAG_LABEL, phase_label=PHASE_LABEL, xla
         v = m["values"][0]
         xx, yy = at(0, m["x"], v if math.isfinite(v) else d["panels"][0]["y0"])
         wd = tex_width(m["latex"]) * FOOTNOTE / PT_PER_CM + 0.08
-        ht = 8.0 * 1.25 / PT_PER_CM + 0.08
+        ht = 9.0 * 1.25 / PT_PER_CM + 0.08
         items.append((xx, yy, wd, ht))
     b0, h0 = bottoms[0], heights[0]
     placed = place_labels(items, lines, dots, (0.03, b0 + 0.03, W - 0.03, b0 + h0 - 0.03), 0.1)

@@ -53,7 +53,7 @@ def tikz_panel(p, width=TIKZ_WIDTH, height=TIKZ_HEIGHT):
     widest = max([tex_width(s) for s in p["ylabels"]] + [0.0]) * 10 / 11
     extra = {}
     if "overlay" in p:       # the curve, and a legend's sample of it left of its label
-        key = width - (tex_width(r"\mathrm{steady\ state}") * 8 / 10.95 + 9.0) / PT_PER_CM
+        key = width - (tex_width(r"\mathrm{steady\ state}") * 9 / 10.95 + 9.0) / PT_PER_CM
         yk = height - 0.25
         extra = {"overlay": {"path": path(p["overlay"]["pts"]),
                              "key": f"({key - 0.7:.{TIKZ_DIGITS}f},{yk:.{TIKZ_DIGITS}f}) -- "
