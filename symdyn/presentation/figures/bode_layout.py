@@ -6,7 +6,7 @@ guides, the dots and one another (plain numbers; the drawings bring their
 own units and text widths).
 
 >>> mark_latex("ω_r = 3.16")
-'\\\\omega_{r} = 3.16'
+'\\\\omega_{r}=3.16'
 >>> db_ticks(-47.3, 2.0)
 [-60.0, -40.0, -20.0, 0.0, 20.0]
 >>> degree_ticks(-180.0, 0.0)
@@ -29,10 +29,13 @@ _MINUS = "\u2212"
 
 
 def step_ticks(lo, hi, steps, most=7):
-    """Ticks at multiples of the first step of ``steps`` that covers [lo, hi]
-    in at most ``most`` intervals, from the multiple at or below ``lo`` to the
-    one at or above ``hi`` (the axis ends on ticks)."""
-    for step in steps:
+    """Ticks at multiples of the first step of ``steps`` (then of twice the
+    last, four times, ...) that covers [lo, hi] in at most ``most`` intervals,
+    from the multiple at or below ``lo`` to the one at or above ``hi`` (the
+    axis ends on ticks)."""
+    steps = list(steps)
+    while True:          # the steps given, then doubling the last
+        step = steps.pop(0) if steps else step * 2
         a = math.floor(lo / step + 1e-3)      # a curve a thousandth of a step past a tick
         b = math.ceil(hi / step - 1e-3)       # ends there (clipped: no pixel of it)
         if b - a <= most:
