@@ -7,13 +7,14 @@ tick, the axes through the origin, ``Re s`` and ``Im s`` at their ends).
 R is chosen (:func:`pole_zero_range`) so that the most points are in
 range and apart from the origin (a point nearer the origin than
 :data:`RESOLVED` of R is drawn there, but cannot be told from it), the
-larger R on a tie: for 0.01 and 1000 alone that is R = 1500, with the point at
-0.01 drawn at the origin. A point drawn less than :data:`RESOLVED` of R
-from the origin without being at it gets its value as a label; a point
-beyond R is drawn as an arrow to the frame, on the ray from the origin
-towards it, labelled "pole at -1000" (no symbol inside the frame). Equal points (within 1e-9 of the largest
-magnitude) are one symbol with their multiplicity beside it. With no
-point away from the origin R is 1.
+larger R on a tie: for 0.01 and 1000 alone that is R = 1500, with the
+point at 0.01 drawn at the origin. A point drawn less than
+:data:`RESOLVED` of R from the origin without being at it gets its value
+as a label; a point beyond R is drawn as an arrow to the frame, on the ray
+from the origin towards it, labelled "pole at -1000" (no symbol inside the
+frame). Equal points (within 1e-9 of the largest magnitude) are one symbol
+with their multiplicity beside it. With no point away from the origin R
+is 1.
 """
 
 from __future__ import annotations
@@ -214,7 +215,8 @@ def pole_zero_svg(poles, zeros, *, title=None):
             dx = SYMBOL + 3 if anchor == "start" else -SYMBOL - 3
             runs = [Run(r.text.replace("-", "\u2212"), r.italic, r.level)
                     for r in math_runs(p["label"])]
-            cv.text(x + dx, y + SYMBOL + 2 + 10 * p["slot"], runs, size=8, anchor=anchor, valign="top",
+            cv.text(x + dx, y + SYMBOL + 2 + 10 * p["slot"], runs, size=8, anchor=anchor,
+                    valign="top",
                     color="#555", cls="value")
     return cv.svg()
 

@@ -192,7 +192,8 @@ class Canvas:
 
     def circle(self, x, y, r, fill="#000", stroke=None, width=1.0, cls=None):
         s = f' {self._stroke(stroke, width, None)}' if stroke else ""
-        self.items.append(f'<circle{_cls(cls)} cx="{_f(x)}" cy="{_f(y)}" r="{_f(r)}" fill="{fill}"{s}/>')
+        self.items.append(f'<circle{_cls(cls)} cx="{_f(x)}" cy="{_f(y)}" r="{_f(r)}" '
+                          f'fill="{fill}"{s}/>')
 
     def rect(self, x, y, w, h, fill="#fff", stroke="#000", width=1.0):
         self.items.append(f'<rect x="{_f(x)}" y="{_f(y)}" width="{_f(w)}" height="{_f(h)}" '
