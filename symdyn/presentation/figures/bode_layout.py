@@ -25,6 +25,9 @@ __all__ = ["db_ticks", "degree_ticks", "decades", "clip_polyline", "mark_latex",
            "place_labels", "step_ticks"]
 
 _UNICODE_GREEK = {v: k for k, v in GREEK_LETTERS.items() if not k.startswith("var")}
+_UNICODE_MATH = {"\u00b7": "\\cdot", "\u00d7": "\\times", "\u2248": "\\approx",
+                 "\u00b0": "^\\circ", "\u221a": "\\surd", "\u2264": "\\leq",
+                 "\u2265": "\\geq", "\u221e": "\\infty", "\u00b1": "\\pm"}
 _MINUS = "\u2212"
 
 
@@ -160,7 +163,9 @@ _TOKEN = re.compile(r"\s+|(?:[A-Za-z]+|[\u0370-\u03ff])(?:_[A-Za-z0-9]+)?|[0-9.]
 def mark_latex(label):
     """A mark's plain-text label as LaTeX math: Greek letters as commands,
     ``x_r`` as ``x_{r}``, words of two or more letters upright, spaces kept
-    only beside words, the minus sign as ``-``."""
+    only beside words, the minus sign as ``-``, a few signs (``·``, ``×``,
+    ``≈``, ``°``, ``√``, ``≤``, ``≥``, ``∞``, ``±``) as their commands;
+    another character beyond ASCII is a ValueError (it would not compile)."""
     out, prev_word, pending = [], False, False
     for tok in _TOKEN.findall(label.replace(_MINUS, "-")):
         if tok.isspace():
@@ -176,6 +181,10 @@ def mark_latex(label):
             tex, word = {"{": "\\{", "}": "\\}", "\\": "\\backslash ", "#": "\\#",
                          "$": "\\$", "%": "\\%", "&": "\\&", "~": "\\sim ",
                          "^": "\\hat{}"}[tok], False
+        elif tok in _UNICODE_MATH:
+            tex, word = _UNICODE_MATH[tok], False
+        elif not tok.isascii():
+            raise ValueError(f"a Bode mark's label {label!r}: no LaTeX for {tok!r}")
         else:
             tex, word = tok, False
         if pending and (word or prev_word):

@@ -55,9 +55,10 @@ def _before(res, fig):
     return float(before)
 
 
-def _overlay(g, T, span):
-    """``(function, samples [t, y] on [0, w] for a window w, cycles in [0, T])``
-    of an overlay: a sympy expression in t or a vectorised function."""
+def _overlay(g, T, span, shown):
+    """``(samples [t, y] on [0, w] for a window w, cycles in [0, T])`` of an
+    overlay: a sympy expression in t or a vectorised function (its grid holds
+    the response's visible oscillations ``shown`` too)."""
     if isinstance(g, sympy.Expr):
         values = _evaluator(g, T)
         osc = _oscillations(g) or []
@@ -71,7 +72,8 @@ def _overlay(g, T, span):
     visible = [(o, T, o[1] * T / (2 * math.pi)) for o in osc if o[1] > 0]
 
     def samples(w):
-        ts, vs, _ = _adaptive(f, 0.0, w, _grid(0.0, w, visible, []), 0.5 * TOLERANCE * span)
+        ts, vs, _ = _adaptive(f, 0.0, w, _grid(0.0, w, visible + shown, []),
+                              0.5 * TOLERANCE * span)
         return [[float(a), float(b)] for a, b in zip(ts, _clean(vs[0]))]
     return samples, max([v[2] for v in visible] + [0.0])
 
@@ -118,7 +120,7 @@ def sketch_data(res, overlay=None):
     fast = [v for v in visible if v[2] > MAX_CYCLES and v[0] is not None]
     over, over_cycles, extra = None, 0.0, {}
     if overlay is not None:
-        over, over_cycles = _overlay(overlay, T, span)
+        over, over_cycles = _overlay(overlay, T, span, visible)
     musts = [x for x in (fig.peak_time, fig.settling_time, _tau(fig)) if x is not None]
     tol = 0.5 * TOLERANCE * span
     panels = []

@@ -26,7 +26,8 @@ ACCENTS = {"dot": "\u0307", "ddot": "\u0308", "dddot": "\u20db", "hat": "\u0302"
            "bar": "\u0304", "tilde": "\u0303"}
 SPACES = {",": "\u2009", ";": " ", " ": " ", "quad": "\u2003", ":": " ", "!": ""}
 SYMBOLS = {"angle": "\u2220", "circ": "\u2218", "infty": "\u221e", "cdot": "\u00b7",
-           "times": "\u00d7", "pm": "\u00b1", "approx": "\u2248"}
+           "times": "\u00d7", "pm": "\u00b1", "approx": "\u2248", "surd": "\u221a",
+           "leq": "\u2264", "geq": "\u2265"}
 FONT = "DejaVu Sans, Helvetica, Arial, sans-serif"
 SUB_SCALE = 0.72
 

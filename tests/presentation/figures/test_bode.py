@@ -27,6 +27,7 @@ import numpy as np
 import pytest
 
 from symdyn.presentation.figures.bode import BodeCurves, BodeMark, bode_svg, bode_tikz
+from symdyn.presentation.figures.bode_layout import mark_latex
 from symdyn.presentation.figures.svg import Run, text_width
 
 NS = {"s": "http://www.w3.org/2000/svg"}
@@ -314,6 +315,15 @@ def test_ticks_are_round_and_the_ranges_cover_the_curves():
     assert texts[:8] == ["0.001", "0.01", "0.1", "1", "10", "100", "1000", "10000"]
 
 
+def test_mark_labels_in_latex():
+    assert mark_latex("ω_r = 3.16") == r"\omega_{r}=3.16"
+    assert mark_latex("ω_b = 4.2 rad/s") == r"\omega_{b}=4.2\ \mathrm{rad}/s"
+    assert mark_latex("M_r ≈ 2 × 3") == r"M_{r}\approx2\times3"
+    assert mark_latex("bandwidth −3 dB") == r"\mathrm{bandwidth}\ -3\ \mathrm{dB}"
+    with pytest.raises(ValueError):
+        mark_latex("ω → ∞ ⇒ 0")
+
+
 def test_a_notch_breaks_the_curve_and_wide_ranges_use_powers():
     w = tuple(np.logspace(-6, 6, 241))       # a zero on the jω axis at 1: -inf dB there
     g = [(1 - x * x) / (1 + 1j * x) ** 3 for x in w]
@@ -361,6 +371,10 @@ def test_tikz_compiles_with_the_sheet_preamble(tmp_path):
     import jinja2
     pre = jinja2.Template((ROOT / "templates" / "preamble.tex.j2").read_text()).render()
     body = "\n\\bigskip\n".join(bode_tikz(_case(n)[1], title=f"case {n}") for n in sorted(CASES))
+    signs = curves_of(first_order(1.0), -1, 1, [], [], [
+        BodeMark(0.3, "ω_r ≈ 0.3", "resonance"), BodeMark(1.0, "M_r = 5 × 2 dB", "corner"),
+        BodeMark(3.0, "ω = 2·√2 rad/s", "bandwidth")])
+    body += "\n\\bigskip\n" + bode_tikz(signs, magnitude_label=r"$|X/F|$ (dB)")
     (tmp_path / "b.tex").write_text(pre + "\\begin{document}\n" + body + "\\end{document}\n")
     r = subprocess.run(["pdflatex", "-interaction=nonstopmode", "-halt-on-error", "b.tex"],
                        cwd=tmp_path, capture_output=True, text=True, timeout=120)
