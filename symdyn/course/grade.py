@@ -25,9 +25,9 @@ from ..checker.ode import check_ode, check_response
 from ..derivation.analysis import analyze
 from ..errors import ExpressionError, ProblemError, SymdynError
 from ..interrupt import stop_pool, worker_init, worker_task
+from ..lazyimport import lazy
 from ..model.problem import load_problem, output_names, read_bytes
 from ..parsing.expressions import MAX_LENGTH
-from ..presentation.problemset.build import job_count
 from ..presentation.writers.files import check_folder, check_output, write_files
 from ..solution.solve import solve
 from .csvfile import read_table
@@ -35,10 +35,15 @@ from .report import grades_csv, report_json, report_md, students_csv
 from .roster import read_assignments
 from .rubric import Rubric, read_rubric
 
+#: the build's worker count (imported when a class is graded: an autograder grading one
+#: answer does not load the problem-set build)
+_build = lazy("symdyn.presentation.problemset.build")
+
 #: The largest variants.json read (a thousand variants take some 300 kB).
 MAX_VARIANTS_BYTES = 16_000_000
 
-__all__ = ["grade_class", "grade_rows", "read_answers", "Answer", "Grade", "Reference",
+__all__ = ["grade_class", "grade_rows", "read_answers", "check_answer", "Answer", "Grade",
+           "Reference",
            "ProblemFolder", "VERDICTS", "KINDS", "MAX_ANSWER", "ANSWER_COLUMNS"]
 
 #: Every verdict of a row: right, wrong, unreadable (the answer cannot be read),
@@ -236,6 +241,15 @@ class Reference:
             return
         self._analyses, self._solutions = _Analyses(self.problem, self.names), {}
 
+    @classmethod
+    def of_problem(cls, problem):
+        """The reference of a problem already read (the graders of ``symdyn export``)."""
+        ref = cls.__new__(cls)
+        ref.path, ref.error, ref.problem = str(problem.file), None, problem
+        ref.names = set(output_names(problem.elements))
+        ref._analyses, ref._solutions = _Analyses(problem, ref.names), {}
+        return ref
+
     def _solved(self, output):
         if output not in self._solutions:
             try:
@@ -275,8 +289,9 @@ class Reference:
         return check_response(self.problem, output, text, reference=self._solved(output))
 
 
-def _check(ref, a):
-    """``(verdict, findings, message)`` of one answer to a problem."""
+def check_answer(ref, a):
+    """``(verdict, findings, message)`` of one :class:`Answer` to the problem of
+    a :class:`Reference`."""
     kind = a.kind.strip().lower()
     if kind not in KINDS:
         return "unknown_kind", (), (f"the kind {a.kind!r} is none of "
@@ -310,7 +325,7 @@ def _grade_group(args):
     """Grade the answers to one problem file: ``[(index, verdict, findings, message)]``."""
     path, items = args
     ref = Reference(path)
-    return [(i, *_check(ref, a)) for i, a in items]
+    return [(i, *check_answer(ref, a)) for i, a in items]
 
 
 def _run_groups(groups, jobs):
@@ -343,7 +358,7 @@ def grade_rows(answers, folder, *, rubric=None, jobs=1):
         grades[i] = Grade("", problem=base, variant=vid, problem_file=shown, message=note)
         groups.setdefault(str(path), []).append((i, a))
     work = list(groups.items())
-    for i, verdict, findings, message in _run_groups(work, job_count(jobs, len(work))):
+    for i, verdict, findings, message in _run_groups(work, _build.job_count(jobs, len(work))):
         g = grades[i]
         g.verdict, g.findings = verdict, tuple(findings)
         g.message = " ".join(m for m in (message, g.message) if m)
