@@ -25,7 +25,7 @@ from pathlib import Path
 
 from .errors import SymdynError
 from .terminal import printable
-from .course.commands import course_parsers, run_grade, run_variants
+from .course.commands import course_parsers, run_export, run_grade, run_variants
 from .interrupt import Terminated, handle_signals
 from .presentation.writers.formats import AUDIENCES, FORMATS
 from .presentation.writers.files import check_output, write_atomic, write_files
@@ -411,6 +411,8 @@ def _run(args):
         return run_variants(args)
     if args.command == "grade":
         return run_grade(args)
+    if args.command == "export":
+        return run_export(args)
     if args.command == "draw":
         return _draw(args)
     return _build(args)

@@ -10,7 +10,11 @@ import sys
 from ..presentation.writers.formats import FORMATS
 from ..terminal import printable
 
-__all__ = ["course_parsers", "run_variants", "run_grade"]
+__all__ = ["course_parsers", "run_variants", "run_grade", "run_export", "EXPORT_PLATFORMS"]
+
+#: symdyn.course.export.platforms.PLATFORMS's keys (not imported here: the command line
+#: loads the export only when it runs)
+EXPORT_PLATFORMS = ("prairielearn", "gradescope", "moodle", "qti")
 
 
 def course_parsers(sub):
@@ -45,6 +49,28 @@ def course_parsers(sub):
     g.add_argument("-o", "--output", required=True, help="the output folder")
     g.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
     g.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
+    _export_parser(sub)
+
+
+def _export_parser(sub):
+    """``symdyn export`` (docs/export.md)."""
+    e = sub.add_parser("export", help="export problems, their variants, keys and checker to a "
+                       "course platform (PrairieLearn, Gradescope, Moodle, Canvas QTI)")
+    e.add_argument("problems", help="a problem folder (or one problem file)")
+    e.add_argument("--to", required=True, choices=EXPORT_PLATFORMS, help="the platform")
+    e.add_argument("--count", type=int, required=True, help="how many variants of each "
+                   "problem with a [variants] table")
+    e.add_argument("--seed", type=int, required=True, help="the seed (an integer): the same "
+                   "seed gives the same variants as symdyn variants")
+    e.add_argument("-o", "--output", required=True, help="the output folder (new, empty, or "
+                   "an earlier export, which is replaced)")
+    e.add_argument("--roster", help="a CSV with a student column: the assignments "
+                   "(gradescope: inside the autograder; others: assignments.csv)")
+    e.add_argument("--rubric", help="a TOML file of points and deductions per finding kind "
+                   "(prairielearn, gradescope; default: partial credit, docs/export.md)")
+    e.add_argument("--jobs", type=int, default=1, help="parallel processes")
+    e.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
+    e.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
 
 
 def _formats(text, always=()):
@@ -84,4 +110,21 @@ def run_grade(args):
         print(f"symdyn: graded {summary['answers']} answers ({counts}); wrote "
               f"{printable(str(args.output))}/grades.csv, students.csv, report.md and "
               "report.json", file=sys.stderr)
+    return 0
+
+
+def run_export(args):
+    from .export.platforms import export_course
+
+    if args.jobs < 1:
+        print("symdyn: error: --jobs must be at least 1", file=sys.stderr)
+        return 2
+    written = export_course(args.problems, args.to, args.output, count=args.count,
+                            seed=args.seed, roster=args.roster, rubric=args.rubric,
+                            jobs=args.jobs, warn=lambda m: print(f"symdyn: warning: "
+                                                                 f"{printable(m)}",
+                                                                 file=sys.stderr))
+    if not args.quiet:
+        print(f"symdyn: exported to {args.to}: {len(written)} files in "
+              f"{printable(str(args.output))}", file=sys.stderr)
     return 0

@@ -23,9 +23,9 @@ from ...model.problem import load_problem, problem_from_dict
 from ...presentation.problemset.build import job_count
 from ...presentation.problemset.order import problem_set
 from ..variants import draw_variants
-from .answers import variant_answers
+from .answers import SYMBOLIC_KINDS, variant_answers
 
-__all__ = ["Question", "Item", "collect", "problem_paths"]
+__all__ = ["Question", "Item", "collect", "problem_paths", "answer_fields"]
 
 
 @dataclass
@@ -140,3 +140,21 @@ def collect(source, *, count, seed, sheets=False, schematic=False, jobs=1, warn=
             it.title, it.statement = got["title"], got["statement"]
             it.answers, it.solution_md = got["answers"], got.get("sheet", {})
     return questions
+
+
+def answer_fields(question):
+    """``[{name, kind, output, input}]``: the answers a question asks, the same
+    for every variant (each output's ODE, response, transfer function from
+    each input)."""
+    first = question.items[0].answers
+    fields = []
+    for y in question.outputs:
+        for kind in SYMBOLIC_KINDS:
+            if kind == "transfer_function":
+                for tf in first[y]["transfer"]:
+                    fields.append({"name": f"tf_{y}_{tf['input']}", "kind": kind, "output": y,
+                                   "input": tf["input"]})
+            elif kind != "response" or first[y]["response"] is not None:
+                fields.append({"name": f"{kind}_{y}", "kind": kind, "output": y,
+                               "input": None})
+    return fields

@@ -22,6 +22,10 @@ printed:
 * :func:`xml_text` - SVG text: escaped, and characters XML 1.0 does not
   allow replaced.
 * :func:`md_url` - a link target (a file name), percent-encoded.
+* :func:`html_rich` / :func:`html_literal` - a statement or a name in HTML for a
+  learning platform (``symdyn export``): math as MathJax's ``\\(...\\)``, every
+  other ``$`` and backslash inside a span MathJax ignores, ``{`` and ``}`` as
+  character references (Moodle reads ``{1:NUMERICAL:...}`` in a question's text).
 
 Control characters never pass: U+FFFD in Markdown and SVG, ``?`` in TeX.
 
@@ -44,7 +48,9 @@ from ...parsing.expressions import DEFAULT_FUNCTIONS, parse_expression
 from .latex import GREEK_NAMES, latex, quantity_latex, text_math
 
 __all__ = ["tex_rich", "tex_literal", "md_rich", "md_literal", "md_block", "md_math_text",
-           "md_url", "prose_name", "xml_text", "one_line", "MAX_MATH", "MAX_MATH_SPANS"]
+           "md_url", "prose_name", "xml_text", "plain_text", "html_rich", "html_literal",
+           "html_text",
+           "MAX_MATH", "MAX_MATH_SPANS"]
 
 MAX_MATH = 200           #: longest ``$...$`` span read as math (longer is text)
 MAX_MATH_SPANS = 200     #: most spans read as math in one text (the rest is text)
@@ -275,3 +281,57 @@ def xml_text(text):
     text = _NOT_XML.sub("\ufffd", str(text))
     return (text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
             .replace('"', "&quot;"))
+
+
+# --- HTML (learning platforms) -------------------------------------------------
+
+#: MathJax 2 and 3 leave the text of an element of these classes alone
+IGNORED_BY_MATHJAX = '<span class="tex2jax_ignore mathjax_ignore">{}</span>'
+_HTML_TEXT = {"&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;",
+              "{": "&#123;", "}": "&#125;",
+              "$": IGNORED_BY_MATHJAX.format("&#36;"), "\\": IGNORED_BY_MATHJAX.format("&#92;")}
+
+
+def html_text(text):
+    """Plain text as HTML that no platform reads as markup: ``& < > " '``
+    escaped, ``{ }`` as references, ``$`` and backslashes in spans MathJax
+    ignores (no formula starts in it), controls replaced.
+
+    >>> html_text("$x$ <b>")
+    '<span class="tex2jax_ignore mathjax_ignore">&#36;</span>x<span \
+class="tex2jax_ignore mathjax_ignore">&#36;</span> &lt;b&gt;'
+    """
+    return "".join(_HTML_TEXT.get(c, c) for c in _NOT_XML.sub("\ufffd", str(text)))
+
+
+def plain_text(text):
+    """A name or title as one line of plain text for a writer that escapes it
+    itself (``xml.etree``): controls and what XML 1.0 does not allow replaced."""
+    return one_line(_NOT_XML.sub("\ufffd", _clean(text, "\ufffd")))
+
+
+def html_literal(text):
+    """A name as HTML text, on one line."""
+    return html_text(_clean(text, "\ufffd").replace("\n", " "))
+
+
+def _html_math(tex, display=False):
+    body = (tex.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;"))
+    return f"\\[{body}\\]" if display else f"\\({body}\\)"
+
+
+def html_rich(text):
+    r"""A statement as HTML paragraphs: ``$math$`` re-printed by the sheet's LaTeX
+    printer inside ``\(...\)``, the rest through :func:`html_text` (math that
+    does not parse shows as typed); a blank line starts a paragraph.
+
+    >>> print(html_rich("Find $k_1/m$."))
+    <p>Find \(\frac{k_{1}}{m}\).</p>
+    >>> "input" in html_rich(r"$\input{x}$") and "\\" not in html_rich(r"$\input{x}$")
+    True
+    """
+    marked = _rich(text, html_text, newlines=True, md=True)
+    # escaped text holds no "$": every "$...$" left is a formula of the printer
+    marked = re.sub(r"\$([^$]*)\$", lambda m: _html_math(m.group(1)), marked)
+    paragraphs = [p.strip() for p in re.split(r"\n\s*\n", marked) if p.strip()]
+    return "\n".join(f"<p>{' '.join(p.split(chr(10)))}</p>" for p in paragraphs)
