@@ -64,9 +64,7 @@ def problem_paths(source):
     source = Path(source)
     if source.is_dir():
         return problem_set(source).paths
-    if not source.exists():
-        raise ProblemError("no such problem file or folder", file=str(source))
-    return [source]
+    return [source]         # read as variants reads it: the same message when it is missing
 
 
 def _plain(v):

@@ -147,7 +147,7 @@ def prairielearn_files(questions, *, rubric, version):
                               for it in q.items]}
         files[f"{base}/server.py"] = _SERVER.format(
             version=version, seed=q.seed,
-            table=repr(json.dumps(table, indent=1, ensure_ascii=True)))
+            table=repr(json.dumps(table, ensure_ascii=True)))
         if q.schematic:
             files[f"{base}/clientFilesQuestion/system.svg"] = q.schematic
     return files
