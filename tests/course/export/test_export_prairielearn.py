@@ -16,6 +16,7 @@ in a fresh interpreter that sees only the exported copy of symdyn.
 
 from __future__ import annotations
 
+import ast
 import json
 import os
 import re
@@ -24,8 +25,11 @@ import sys
 from pathlib import Path
 
 import jsonschema
+import sympy as sp
 
-from export_helpers import ATTACK, COUNT, course, exported  # noqa: F401 (fixtures)
+from conftest import parse
+from export_helpers import (ATTACK, COUNT, close, course, exported,  # noqa: F401 (fixtures)
+                            solve_json, values_of)
 
 SCHEMA = Path(__file__).parent / "data" / "prairielearn-infoQuestion.schema.json"
 
@@ -149,3 +153,52 @@ def test_the_statement_stays_text(exported):
     assert maths and set(maths) <= {"y", "M = 5"}
     assert "\\(x" not in html and "\\input" not in html
     assert got["score"] == 1.0
+
+
+def _table(server_py):
+    """The QUESTION table of a server.py, read without running it."""
+    tree = ast.parse(server_py)
+    node = next(n for n in tree.body if isinstance(n, ast.Assign)
+                and getattr(n.targets[0], "id", "") == "QUESTION")
+    return json.loads(ast.literal_eval(node.value.args[0]))
+
+
+def _side(text):
+    """A side of an ODE in primes as sympy, y^(k) as the symbol y_d<k>."""
+    return parse(re.sub(r"([A-Za-z]\w*)('+)", lambda m: f"{m.group(1)}_d{len(m.group(2))}",
+                        text))
+
+
+def test_every_answer_is_solve_jsons(exported, tmp_path):
+    """Each variant's right answers (shown by PrairieLearn, the checker's
+    reference) against ``symdyn solve --format json`` of its problem file."""
+    root = exported("prairielearn")
+    for name in ("problem1", "hostile"):
+        table = _table((root / "questions" / "symdyn" / name / "server.py").read_text())
+        for v in table["variants"]:
+            result = solve_json(v["text"], tmp_path, v["file"])
+            at = {sp.Symbol(k): sp.nsimplify(x) for k, x in values_of(v["text"]).items()}
+            o = result["outputs"][0]
+            lhs = [parse(c).xreplace(at) for c in o["ode"]["lhs"]]
+            rhs = [parse(c).xreplace(at) for c in o["ode"]["rhs"]["F"]]
+            left, right = v["correct"]["ode_v_M"].split("=")
+            mine_l, mine_r = _side(left), _side(right)
+            sym = [sp.Symbol("v_M")] + [sp.Symbol(f"v_M_d{k}") for k in range(1, len(lhs))]
+            usym = [sp.Symbol("F")] + [sp.Symbol(f"F_d{k}") for k in range(1, len(rhs))]
+            scale = sp.expand(mine_l).coeff(sym[-1]) / lhs[-1]
+            for s, c in zip(sym, lhs):
+                assert sp.simplify(sp.expand(mine_l).coeff(s) - scale * c) == 0
+            for s, c in zip(usym, rhs):
+                assert sp.simplify(sp.expand(mine_r).coeff(s) - scale * c) == 0
+            mine = parse(v["correct"]["response_v_M"].split("=", 1)[1])
+            theirs = parse(o["response"])
+            for t in (0.1, 0.7, 2.0, 5.0):
+                assert close(float(mine.subs("t", t)), float(theirs.subs("t", t)), 1e-9)
+            tf = o["transfer_functions"][0]
+            g = parse(v["correct"]["tf_v_M_F"].split("=", 1)[1])
+            num = sum(parse(c).xreplace(at) * sp.Symbol("s") ** k
+                      for k, c in enumerate(tf["numerator"]))
+            den = sum(parse(c).xreplace(at) * sp.Symbol("s") ** k
+                      for k, c in enumerate(tf["denominator"]))
+            for s in (0.5, 1.5, 3.0):
+                assert close(float(g.subs("s", s)), float((num / den).subs("s", s)), 1e-9)
