@@ -85,6 +85,7 @@ def _assignments(questions, students):
 def _write(out, files):
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    old = None
     try:
         for rel, data in files.items():
             p = tmp / rel
@@ -92,13 +93,16 @@ def _write(out, files):
             p.write_bytes(data.encode("utf-8") if isinstance(data, str) else data)
         (tmp / MARKER).write_text(f"written by symdyn {__version__} export\n", encoding="utf-8")
         os.chmod(tmp, 0o777 & ~_umask())
-        old = None
-        if out.exists():
+        if out.exists():                # an earlier export: moved aside, put back on failure
             old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=out.parent))
             os.replace(out, old / "out")
         os.replace(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
+        if old is not None and (old / "out").exists() and not out.exists():
+            os.replace(old / "out", out)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
         raise
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
