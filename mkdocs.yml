@@ -30,6 +30,7 @@ nav:
   - Checking a hand derivation: checking.md
   - The JSON result: json.md
   - Running a course: course.md
+  - Exporting to a course platform: export.md
   - Drawing the system: drawing.md
   - The figures: figures.md
   - From Python: python.md
