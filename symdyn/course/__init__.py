@@ -6,6 +6,6 @@ variants (:mod:`.variants`, their TOML text in :mod:`.tomltext`), rosters and
 assignments (:mod:`.roster`, :mod:`.csvfile`), class grading with the
 checker (:mod:`.grade`, its rubric in :mod:`.rubric` and report in
 :mod:`.report`) and the command line's parsers for them (:mod:`.commands`).
-Export to learning platforms (PrairieLearn, Gradescope, Moodle, QTI) goes in
-a sub-package ``course/export`` of its own.
+The export to learning platforms (PrairieLearn, Gradescope, Moodle, QTI) is
+the sub-package :mod:`.export` (``symdyn export``).
 """
