@@ -103,7 +103,7 @@ def moodle_files(questions):
                            "symdyn export", "html")
         for it in q.items:
             el = ET.SubElement(quiz, "question", type="cloze")
-            name = f"{it.title} (variant {it.id})" if q.varied else it.title
+            name = it.title         # a variant's title names it: "... (variant 01)"
             _text(el, "name", plain_text(name))
             qt = _text(el, "questiontext", _question_text(q, it), "html")
             if q.schematic:

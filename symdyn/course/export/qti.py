@@ -86,7 +86,7 @@ def _xml(root):
 
 
 def _assessment(q, it, quiz):
-    title = f"{it.title} (variant {it.id})" if q.varied else it.title
+    title = it.title                # a variant's title names it: "... (variant 01)"
     root = ET.Element("questestinterop", {"xmlns": QTI_NS, "xmlns:xsi": _XSI,
                                           "xsi:schemaLocation": f"{QTI_NS} {QTI_XSD}"})
     a = ET.SubElement(root, "assessment", ident=quiz, title=plain_text(title))
