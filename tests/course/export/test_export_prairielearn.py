@@ -64,6 +64,8 @@ def _questions(root):
 
 
 def test_info_json_is_valid_against_prairielearns_schema(exported):
+    if not SCHEMA.is_file():        # the repository holds it; the sdist does not (AGPL-3.0)
+        pytest.skip("PrairieLearn's schema of info.json is not in this copy (see data/SOURCE.txt)")
     schema = json.loads(SCHEMA.read_text(encoding="utf-8"))
     validator = jsonschema.Draft7Validator(schema, format_checker=jsonschema.FormatChecker())
     dirs = _questions(exported("prairielearn"))
