@@ -25,6 +25,7 @@ import sys
 from pathlib import Path
 
 import jsonschema
+import pytest
 import sympy as sp
 
 from conftest import parse
