@@ -22,6 +22,7 @@ __all__ = [
     "SolveError",
     "UnknownOutputError",
     "VerificationError",
+    "RouteError",
     "RenderError", "DrawError",
     "LimitError",
     "FileError",
@@ -131,6 +132,11 @@ class SolveError(SymdynError, RuntimeError):
 
 class VerificationError(SolveError):
     """A response failed its own checks and is not printed."""
+
+
+class RouteError(SymdynError, ValueError):
+    """A route asked for (``--method impedance``, ``--reduce``) does not apply
+    to the problem; the message says why in one line."""
 
 
 class RenderError(SymdynError, RuntimeError):

@@ -3,12 +3,12 @@ one input-output equation, as a student would write it.
 
 Three routes, chosen automatically (:func:`elimination_route`):
 
-* **impedances** (Nise §2.6, "by inspection"): a translational system of
-  masses, springs and dampers driven by force sources, whose output is the
-  motion of a mass. ``[Z(s)] X(s) = F(s)`` with ``Z_ii`` the sum of the
-  impedances ``M s^2 + b s + k`` connected to motion i and ``Z_ij`` minus
-  those between motions i and j; ``X_i(s) = det Z_i / det Z``. Built from
-  the elements themselves, not from the engine's elimination;
+* **impedances** (Nise §2.6, "by inspection"; :func:`.impedance.nise_route`):
+  a translational system of masses, springs and dampers driven by force
+  sources, whose output is the motion of a mass. ``[Z(s)] X(s) = F(s)``,
+  ``X_i(s) = det Z_i / det Z``. Built from the elements themselves, not from
+  the engine's elimination (``--method impedance`` writes the general node
+  equations: :func:`.impedance.node_route`);
 * **substitution** (Rowell & Wormley): up to three primary unknowns, one
   variable eliminated at a time, each step naming the equation it uses;
 * **determinants**: otherwise, det Z(D) and det Z_y(D) expanded along a row
@@ -27,8 +27,7 @@ from dataclasses import dataclass
 import sympy
 
 from ..errors import VerificationError
-from ..model.domains import is_ground
-from ..model.elements import Passive, Source
+from .impedance import MAX_IMPEDANCE_MOTIONS, ImpedanceRoute, nise_route
 
 __all__ = ["SubstitutionStep", "SubstitutionRoute", "DeterminantRoute", "ImpedanceRoute",
            "elimination_route", "MAX_SUBSTITUTION_UNKNOWNS", "MAX_PRINTED_TERMS",
@@ -79,23 +78,8 @@ class DeterminantRoute:
     shown: bool               # both short enough to print in full
 
 
-@dataclass(frozen=True)
-class ImpedanceRoute:
-    kind = "impedances"
-    output: str
-    motions: tuple            # the displacement names, in the order of Z's rows
-    Z: sympy.Matrix           # in s
-    forces: sympy.Matrix      # F(s): each source's force on its motion
-    index: int                # the output's motion
-    numerator: object         # det Z_i (its column replaced by the forces)
-    denominator: object       # det Z
-    velocity: bool            # the output is the velocity s X_i
-
-
-#: The most motions an impedance matrix is shown for, and the most primary
-#: unknowns whose determinants are expanded (beyond them the sheet states
-#: Cramer's rule and its result: the expansion would not fit a page).
-MAX_IMPEDANCE_MOTIONS = 4
+#: The most primary unknowns whose determinants are expanded (beyond them the
+#: sheet states Cramer's rule and its result: the expansion would not fit a page).
 MAX_DETERMINANT_UNKNOWNS = 6
 
 
@@ -106,7 +90,7 @@ def elimination_route(analysis, name):
         return None
     out = analysis.output(name)
     n = len(analysis.system.unknowns)
-    route = _impedance_route(analysis, name)
+    route = nise_route(analysis, name)
     if route is None and n <= MAX_SUBSTITUTION_UNKNOWNS:
         route = _substitution_route(analysis, name)
     if route is None and n <= MAX_DETERMINANT_UNKNOWNS:
@@ -281,75 +265,6 @@ def _determinant_route(analysis, name):
     return DeterminantRoute(output=name, row=row, expansion=tuple(expansion), det=collected,
                             det_terms=dt, numerator=ncollected, numerator_terms=nt,
                             shown=dt <= MAX_PRINTED_TERMS and nt <= MAX_PRINTED_TERMS)
-
-
-def _impedance_route(analysis, name):
-    """Nise's impedance matrix, where the system is one translational
-    subgraph of masses, springs and dampers driven by force sources."""
-    lg = analysis.graph
-    for b in lg.branches:
-        el = b.element
-        if b.domain.name != "translational":
-            return None
-        if isinstance(el, Source):
-            if el.kind != "force_source":
-                return None
-        elif not isinstance(el, Passive) or el.kind not in ("mass", "spring", "damper"):
-            return None
-    s = sympy.Symbol("s")
-    nodes = []
-    for b in lg.branches:
-        for n in (b.tail, b.head):
-            if not is_ground(n) and n not in nodes:
-                nodes.append(n)
-    mass_at = {}
-    for b in lg.branches:
-        if b.element.kind == "mass":
-            n = b.tail if not is_ground(b.tail) else b.head
-            if n in mass_at:
-                return None                   # two masses on one motion: dependent storage
-            mass_at[n] = b.element
-    if set(mass_at) != set(nodes) or not 2 <= len(nodes) <= MAX_IMPEDANCE_MOTIONS:
-        return None                           # every motion a mass's (Nise's systems)
-    nodes.sort(key=lambda n: list(mass_at).index(n))
-    idx = {n: i for i, n in enumerate(nodes)}
-    m = len(nodes)
-    Z = sympy.zeros(m, m)
-    F = sympy.zeros(m, 1)
-    for b in lg.branches:
-        el = b.element
-        ends = [n for n in (b.tail, b.head) if not is_ground(n)]
-        if isinstance(el, Source):
-            f = sympy.Symbol(el.name)
-            # a force source from g to n pushes n positively; from n to g, negatively
-            if not is_ground(b.tail) and not is_ground(b.head):
-                return None
-            n = ends[0]
-            F[idx[n]] += f if n == b.head else -f
-            continue
-        z = {"mass": el.value * s ** 2, "spring": el.value, "damper": el.value * s}[el.kind]
-        for n in ends:
-            Z[idx[n], idx[n]] += z
-        if len(ends) == 2:
-            i, j = idx[ends[0]], idx[ends[1]]
-            Z[i, j] -= z
-            Z[j, i] -= z
-    target = None
-    velocity = False
-    for n, el in mass_at.items():
-        if name == f"x_{el.name}":
-            target = idx[n]
-        elif name == f"v_{el.name}":
-            target, velocity = idx[n], True
-    if target is None:
-        return None
-    Zi = Z.copy()
-    Zi[:, target] = F
-    num = sympy.factor(Zi.det(method="berkowitz"))
-    den = sympy.expand(Z.det(method="berkowitz"))
-    return ImpedanceRoute(output=name, motions=tuple(f"x_{mass_at[n].name}" for n in nodes),
-                          Z=Z, forces=F, index=target, numerator=num, denominator=den,
-                          velocity=velocity)
 
 
 # -- the check: a route must lead to the engine's ODE -------------------------
