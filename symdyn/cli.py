@@ -32,7 +32,7 @@ from .presentation.writers.files import check_output, write_atomic, write_files
 
 #: symdyn.solution.solve.METHODS (not imported here: the command line loads sympy only when
 #: it solves)
-METHODS = ("textbook", "dsolve")
+METHODS = ("textbook", "dsolve", "impedance")
 
 __all__ = ["main", "run", "write_atomic"]      # write_atomic: kept for callers of symdyn.cli
 
@@ -57,7 +57,11 @@ def _sheet_options(p):
 
 _METHOD_HELP = ("the route to each response: textbook (undetermined coefficients, the default) "
                 "or dsolve (sympy's dsolve, checked against the textbook route, which it "
-                "falls back to with a message where dsolve fails or takes too long)")
+                "falls back to with a message where dsolve fails or takes too long); "
+                "impedance: the input-output equations by impedances by inspection (node "
+                "equations, Cramer's rule), checked against the linear graph's")
+_REDUCE_HELP = ("reduce like elements in series and in parallel to equivalent elements first "
+                "(as [solve] reduce = true), then derive the smaller system")
 
 
 def _note(message):
@@ -82,6 +86,7 @@ def _parser():
     s.add_argument("-o", "--output", help="the output file (default: stdout; pdf needs -o)")
     s.add_argument("--templates", help="a folder of templates that override the shipped ones")
     s.add_argument("--method", choices=METHODS, default="textbook", help=_METHOD_HELP)
+    s.add_argument("--reduce", action="store_true", default=None, help=_REDUCE_HELP)
     _sheet_options(s)
     s.add_argument("-q", "--quiet", action="store_true",
                    help="no line on stderr saying what was written")
@@ -131,6 +136,7 @@ def _parser():
     b.add_argument("--templates", help="a folder of templates that override the shipped ones")
     b.add_argument("--title", default=None, help="the answer key's title")
     b.add_argument("--method", choices=METHODS, default="textbook", help=_METHOD_HELP)
+    b.add_argument("--reduce", action="store_true", default=None, help=_REDUCE_HELP)
     _sheet_options(b)
     b.add_argument("-q", "--quiet", action="store_true",
                    help="no progress and no summary on stderr")
@@ -211,7 +217,7 @@ def _solve(args):
     if problem.nonlinear:
         files = _solve_nonlinear(args, problem, fmt)
     else:
-        sol = solve(problem, method=args.method)
+        sol = solve(problem, method=args.method, reduce=args.reduce)
         for res in sol.outputs.values():
             if res.dsolve is not None and res.dsolve.status != "agreed":
                 _note(res.dsolve.message)
@@ -236,6 +242,10 @@ def _solve_nonlinear(args, problem, fmt):
     from .nonlinear.solve import solve_nonlinear
     from .presentation.writers.nonlinear import render_nonlinear
 
+    if args.method == "impedance" or args.reduce or problem.reduce:
+        from .errors import RouteError
+        raise RouteError("impedances by inspection and equivalent elements are routes for a "
+                         "linear problem (this one is nonlinear)", file=problem.file)
     if args.method != "textbook":
         _note("a nonlinear problem is solved by its own route (--method applies to the "
               "linearized model's textbook solution only)")
@@ -368,7 +378,8 @@ def _build(args):
 
     written = build_answer_key(args.folder, args.output, formats=formats, jobs=jobs,
                                templates=args.templates, title=args.title,
-                               method=args.method, warn=_note, progress=progress,
+                               method=args.method, reduce=args.reduce, warn=_note,
+                               progress=progress,
                                audience=args.audience, checks=args.checks,
                                warning=lambda w: print(f"symdyn: warning: {printable(w)}",
                                                        file=sys.stderr),

@@ -46,7 +46,7 @@ __all__ = ["Problem", "load_problem", "read_toml", "read_bytes", "problem_from_d
 
 TOP_KEYS = ("title", "statement", "notes", "parameters", "element", "initial", "solve",
             "variants", "figure", "number", "sheet", "operating_point")
-SOLVE_KEYS = ("outputs", "t_end")
+SOLVE_KEYS = ("outputs", "t_end", "reduce")
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
 #: Most faults listed (a line more says how many were left out).
@@ -91,6 +91,8 @@ class Problem:
     expressions: dict = field(default_factory=dict, repr=False)
     #: ``[operating_point]``: ``{source name: constant input}`` to linearize about (nonlinear)
     operating_point: dict = field(default_factory=dict)
+    #: ``[solve] reduce``: like elements in series and in parallel reduced first
+    reduce: bool = False
 
     @property
     def nonlinear(self):          # an element with a nonlinear law, or dry friction
@@ -266,7 +268,7 @@ class _ProblemReader(ElementReading, UnitReading):
                 self.file, lambda name: self.loc.key("parameters", name))),
             units=dict(self.units), expressions=dict(self._param_exprs),
             variants=variants, figure=figure, number=number, student_graph=student_graph,
-            operating_point=operating_point)
+            operating_point=operating_point, reduce=self._reduce(d.get("solve", {})))
         self._unit_faults(problem)          # a unit that does not fit its role
         if self.errors:
             if len(self.errors) == 1:
@@ -424,8 +426,13 @@ class _ProblemReader(ElementReading, UnitReading):
         return list(dict.fromkeys(good)), t_end
 
 
-
-
+    def _reduce(self, raw):
+        value = raw.get("reduce", False) if isinstance(raw, dict) else False
+        if not isinstance(value, bool):
+            self.fail("reduce must be true or false", key="solve.reduce",
+                      line=self.loc.key("solve", "reduce"))
+            return False
+        return value
 
 
 def problem_from_dict(data, *, file=None, text=None):

@@ -16,7 +16,9 @@ from .timebound import time_bound
 from ..lazyimport import lazy
 from ..derivation.analysis import analyze
 from ..derivation.operators import s_degree
-from ..errors import SolveError, UnknownOutputError
+from ..derivation.impedance import node_route, node_system
+from ..derivation.reduce import reduce_problem
+from ..errors import RouteError, SolveError, UnknownOutputError
 from ..model.elements import t
 from .response import (NUMERIC_DIGITS, NoClosedForm, char_roots, derivative_values,
                        solve_linear_ode, value_at_zero)
@@ -34,8 +36,10 @@ np = lazy("numpy")
 __all__ = ["Solution", "OutputSolution", "solve", "METHODS"]
 
 #: The routes to a response: the textbook's (undetermined coefficients, the
-#: constants from the 0+ values) or sympy's dsolve (checked against it).
-METHODS = ("textbook", "dsolve")
+#: constants from the 0+ values) or sympy's dsolve (checked against it); and
+#: "impedance", the textbook's with the input-output equations derived by
+#: impedances by inspection (node equations, Cramer's rule) on the sheet.
+METHODS = ("textbook", "dsolve", "impedance")
 
 #: Symbolic responses are attempted up to this order.
 MAX_SYMBOLIC_ORDER = 4
@@ -96,6 +100,12 @@ class Solution:
     analysis: object
     outputs: dict
     prestate: PreState
+    #: the route that derived the input-output equations on the sheet, beside the
+    #: linear graph's (checked against it): a Reduction (equivalent elements
+    #: reduced first) or, with method="impedance", {output: NodeRoute}
+    reduction: object = None
+    impedance: dict | None = None
+    method: str = "textbook"
 
     @property
     def order(self):
@@ -334,7 +344,7 @@ class _SymbolicTimeout(BaseException):
 
 
 def solve(problem, outputs=None, *, verify=True, symbolic=True, method="textbook",
-          dsolve_seconds=DSOLVE_SECONDS):
+          dsolve_seconds=DSOLVE_SECONDS, reduce=None):
     """Analyse ``problem`` and solve each output for t > 0, verified.
 
     Returns a :class:`Solution`; ``response`` is None for an output whose
@@ -342,11 +352,20 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True, method="textbook
     form was found. With ``method="dsolve"`` each response with numbers is
     also found by sympy's ``dsolve`` (within ``dsolve_seconds``) and, where
     it agrees with the textbook route, given as the response; elsewhere the
-    output's ``dsolve`` outcome says in one line why not.
+    output's ``dsolve`` outcome says in one line why not. With
+    ``method="impedance"`` each output's input-output equation is also
+    derived by impedances by inspection (:mod:`symdyn.derivation.impedance`),
+    and with ``reduce`` (default: the problem's ``[solve] reduce``) from the
+    system with like elements in series and in parallel reduced first
+    (:mod:`symdyn.derivation.reduce`); both are checked against the linear
+    graph's, and a route that does not apply raises
+    :class:`~symdyn.errors.RouteError`.
     """
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}: the methods are {', '.join(METHODS)}")
+    reduce = problem.reduce if reduce is None else reduce
     analysis = analyze(problem, outputs)
+    reduction, impedance = _routes(problem, analysis, method, reduce)
     ps = prestate(analysis)
     subs = problem.substitutions
     results = {}
@@ -425,7 +444,23 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True, method="textbook
         if numeric_ok:
             res.steps = solution_steps(res, problem, analysis.state_space.states)
         results[name] = res
-    return Solution(problem, analysis, results, ps)
+    return Solution(problem, analysis, results, ps, reduction=reduction, impedance=impedance,
+                    method=method)
+
+
+def _routes(problem, analysis, method, reduce):
+    """The Reduction and the impedance routes asked for (before any solving:
+    a route that does not apply stops the run at once)."""
+    if reduce and method == "impedance":
+        raise RouteError("--reduce and --method impedance are two routes to the equations: "
+                         "ask for one", file=problem.file)
+    reduction = impedance = None
+    if reduce:
+        reduction = reduce_problem(problem, analysis)
+    if method == "impedance":
+        system = node_system(analysis)
+        impedance = {name: node_route(analysis, name, system) for name in analysis.outputs}
+    return reduction, impedance
 
 
 __all__ += ["MAX_SYMBOLIC_ORDER", "NUMERIC_DIGITS"]

@@ -20,7 +20,7 @@ import os
 import sys
 from pathlib import Path
 
-from ...errors import FileError, ProblemError
+from ...errors import FileError, ProblemError, RouteError
 from ...model.problem import load_problem
 from ...solution.solve import solve
 from .cache import (CACHE_NAME, cache_text, inputs_digest, key_digest, load_cache,
@@ -53,7 +53,7 @@ MAX_JOBS = 64          #: most worker processes, whatever --jobs asks
 
 def _one(args):
     """Solve and render one problem; returns plain data (picklable)."""
-    path, outdir, formats, templates, method, number, audience, checks = args
+    path, outdir, formats, templates, method, number, audience, checks, reduce = args
     stem = Path(path).stem
     problem = load_problem(path)
     for w in problem.warnings:      # they stop nothing (the console entry's format)
@@ -62,7 +62,7 @@ def _one(args):
     if problem.nonlinear:
         return dict(_one_nonlinear(problem, stem, outdir, formats, templates, number, audience),
                     warnings=warnings)
-    sol = solve(problem, method=method)
+    sol, fallback = _solved(problem, method, reduce, stem)
     if audience == "student":
         return dict(_one_student(sol, stem, outdir, formats, templates, number),
                     warnings=warnings)
@@ -86,12 +86,27 @@ def _one(args):
         templates, "sheet.md.j2", s=ctx, figures="md" in formats, graph_file=graph_file,
         sketch_files=sketch_files, h="##", checks=checks,
         system_file=system_file if Path(outdir) / system_file in files else None)
-    notes = [f"{stem}: {res.dsolve.message}" for res in sol.outputs.values()
-             if res.dsolve is not None and res.dsolve.status != "agreed"]
+    notes = fallback + [f"{stem}: {res.dsolve.message}" for res in sol.outputs.values()
+                        if res.dsolve is not None and res.dsolve.status != "agreed"]
     summary = _summary_parts(ctx, templates, formats)
     return {"stem": stem, "title": ctx["title"], "heading": ctx["heading"], "files": files,
             "md": part_md, "tex": body, "notes": notes, "pages": None, "warnings": warnings,
             "pdf": _pdf_job(outdir, stem, tex, formats), **summary}
+
+
+def _solved(problem, method, reduce, stem):
+    """``(Solution, notes)``: a route the command line asks of every problem
+    (``--method impedance``, ``--reduce``) that does not apply to this one
+    gives way to the linear graph's with a note; one the problem's own
+    ``[solve] reduce`` asks for stops the build (RouteError)."""
+    try:
+        return solve(problem, method=method, reduce=reduce), []
+    except RouteError as exc:
+        if problem.reduce and reduce is None:
+            raise
+        note = f"{stem}: {exc.message}; derived by the linear graph alone"
+        return solve(problem, method="textbook" if method == "impedance" else method,
+                     reduce=False), [note]
 
 
 def _one_nonlinear(problem, stem, outdir, formats, templates, number, audience):
@@ -202,14 +217,17 @@ def job_count(jobs=None, problems=None):
 
 def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, templates=None,
                      title=None, method="textbook", warn=None, progress=None, audience="key",
-                     checks=True, warning=None, force=False):
+                     checks=True, warning=None, force=False, reduce=None):
     """Solve every problem of ``folder`` into ``outdir``; returns the paths written
     (a list with ``skipped``: the problems reused unchanged).
 
     The problems are read in the problem set's order
     (:func:`~symdyn.presentation.problemset.order.problem_set`: ``index.toml``,
     else the files' ``number`` keys, else their names). ``method`` is
-    :func:`~symdyn.solution.solve.solve`'s; ``warn``, when given, is called
+    :func:`~symdyn.solution.solve.solve`'s, and ``reduce`` (True: ``--reduce``;
+    None: each problem's ``[solve] reduce``); a route asked of every problem
+    that does not apply to one solves that one by the linear graph alone,
+    with a note to ``warn``. ``warn``, when given, is called
     with each one-line message of a dsolve route that fell back to the
     textbook one, ``warning`` with each warning about the set's order (a
     file the index does not list); ``progress(done, total, stem)`` as each
@@ -255,12 +273,13 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
     common = inputs_digest(templates)
     # what else a problem's outputs depend on: its number, the audience, the checks
     keys = [problem_key(e.path, common, formats,
-                        f"{method}\0{audience}\0{checks}\0{e.number}")
+                        f"{method}\0{audience}\0{checks}\0{e.number}"
+                        + ("\0reduce" if reduce else ""))
             for e in pset.entries]
     cache = load_cache(outdir) if not force else {"problems": {}, "key": None}
     kept = _reusable(cache, [e.path for e in pset.entries], keys, outdir, suffix)
     work = [(str(e.path), str(outdir), tuple(formats), templates, method, e.number, audience,
-             checks) for e, k in zip(pset.entries, kept) if k is None]
+             checks, reduce) for e, k in zip(pset.entries, kept) if k is None]
     title = one_line(title or _default_title(folder, pset, student))
     whole = key_digest(common, title, formats, keys)
     key_entry = cache["key"] if all(k is not None for k in kept) else None

@@ -158,7 +158,37 @@ def to_json(solution):
         "state_space": {"states": list(ss.states), "inputs": list(ss.inputs),
                         "A": mat(ss.A), "B": mat(ss.B), "E": mat(ss.E)},
         "given": given_values(solution.problem),
+        "equivalents": _equivalents(solution),
+        **({"impedance": _impedance(solution)} if solution.impedance else {}),
     }
+
+
+def _equivalents(solution):
+    """The groups the reduced route merged (docs/json.md), in order; [] without it."""
+    red = solution.reduction
+    if red is None:
+        return []
+    subs = solution.problem.substitutions
+    out = []
+    for g in red.groups:
+        lhs, rhs = g.formula
+        number = g.value.xreplace(subs) if subs else g.value
+        out.append({"how": g.how, "kind": g.kind, "elements": list(g.elements),
+                    "name": g.name, "nodes": list(g.nodes),
+                    "formula": f"{sympy.sstr(lhs)} = {sympy.sstr(rhs)}",
+                    "value": sympy.sstr(g.value),
+                    "number": None if number.free_symbols else sympy.sstr(number)})
+    return out
+
+
+def _impedance(solution):
+    """The node equations of --method impedance: ``Z(s) X(s) = R(s)``."""
+    system = next(iter(solution.impedance.values())).system
+    return {"form": "displacement" if system.mechanical else "across",
+            "unknowns": list(system.unknowns),
+            "Z": [[sympy.sstr(system.Z[i, j]) for j in range(system.Z.cols)]
+                  for i in range(system.Z.rows)],
+            "rhs": [sympy.sstr(system.rhs[i]) for i in range(system.rhs.rows)]}
 
 
 def dumps(solution):

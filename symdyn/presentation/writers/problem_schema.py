@@ -125,7 +125,10 @@ def problem_schema():
             "solve": {"type": "object", "additionalProperties": False,
                       "properties": {"outputs": {"type": ["array", "string"],
                                                  "items": {"type": "string"}},
-                                     "t_end": _VALUE}},
+                                     "t_end": _VALUE,
+                                     "reduce": {"type": "boolean",
+                                                "description": "reduce like elements in "
+                                                "series and in parallel first"}}},
             "variants": {
                 "type": "object",
                 "description": "per-student variants (symdyn variants): for each parameter a "
