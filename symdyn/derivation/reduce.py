@@ -65,16 +65,22 @@ class Group:
     reciprocal: bool
     signs: tuple
     eliminated: str | None = None
+    #: ``((variable, factor, of), ...)``: each member's through and across
+    #: variables from the equivalent's
+    relations: tuple = ()
+    #: the members' parameters as the formula writes them (an earlier
+    #: equivalent by its name)
+    shown: tuple = ()
 
     @property
     def formula(self):
-        """``(lhs, rhs)``: the rule as a textbook writes it (``1/K_eq`` = the
-        sum of the reciprocals, or ``K_eq`` = the sum)."""
+        """``(lhs, terms)``: the rule as a textbook writes it, ``1/K_eq`` (or
+        ``K_eq``) the sum of ``terms`` (the reciprocals, or the parameters)."""
         eq = sympy.Symbol(self.name)
+        terms = self.shown or self.values
         if self.reciprocal:
-            return (1 / eq, sympy.Add(*[sympy.Pow(v, -1) for v in self.values],
-                                      evaluate=False))
-        return (eq, sympy.Add(*self.values, evaluate=False))
+            return (1 / eq, tuple(1 / v for v in terms))
+        return (eq, terms)
 
 
 @dataclass(frozen=True)
@@ -124,7 +130,7 @@ def _ends(el):
 
 def _prefix(names):
     """The common letters of the members' names without their digits (K1, K2 -> K)."""
-    stems = [re.sub(r"[_\d]+$", "", n) or n for n in names]
+    stems = [re.sub(r"[_\d]+$", "", re.sub(r"_eq\d*$", "", n)) or n for n in names]
     common = stems[0]
     for s in stems[1:]:
         while not s.startswith(common):
@@ -173,7 +179,7 @@ def _series(elements, ok):
     return None
 
 
-def _group(how, els, node, taken):
+def _group(how, els, node, taken, made=()):
     first = els[0]
     a, b = _ends(first)
     if how == "parallel":
@@ -194,7 +200,12 @@ def _group(how, els, node, taken):
                   value=_combine(values, reciprocal), values=values, reciprocal=reciprocal,
                   signs=signs, eliminated=node)
     eq = dataclasses.replace(first, name=name, nodes=group.nodes, value=group.value)
-    return group, eq
+    relations = []
+    for k, e in enumerate(els):
+        through, across = _member_share(group, k, e)
+        relations += [(e.through, through, eq.through), (e.across, across, eq.across)]
+    shown = tuple(sympy.Symbol(e.name) if e.name in made else e.value for e in els)
+    return dataclasses.replace(group, relations=tuple(relations), shown=shown), eq
 
 
 def reduce_problem(problem, analysis):
@@ -219,16 +230,17 @@ def reduce_problem(problem, analysis):
         if found is None:
             break
         how, els, node = found
-        group, eq = _group(how, els, node, taken)
+        group, eq = _group(how, els, node, taken, made)
         at = min(elements.index(e) for e in els)
         elements = [e for e in elements if e not in els]
         elements.insert(at, eq)
         groups.append(group)
         made[group.name] = (group, els)
-    for e in problem.elements:      # like elements left whole because of [initial]
-        if isinstance(e, Passive) and not e.nonlinear and e.kind not in KEPT_KINDS and \
-                not reducible(e, problem):
-            skipped.append(((e.name,), "its value at 0- is given in [initial]"))
+    def linear(e):
+        return isinstance(e, Passive) and not e.nonlinear and e.kind not in KEPT_KINDS
+    left = _parallel(elements, linear) or _series(elements, linear)
+    if left is not None:            # like elements left whole because of [initial]
+        skipped.append((tuple(e.name for e in left[1]), "a value at 0- is given in [initial]"))
     if not groups:
         raise RouteError("there are no like elements in series or in parallel to reduce",
                          file=problem.file, key="solve.reduce")

@@ -19,6 +19,7 @@ from ...derivation.operators import coefficients, term_counts
 from ...solution.convolution import SPECIAL
 from ...solution.response import response_expr
 from .elimination import route_context
+from .routes import equivalent_record as _equivalent, impedance_context, reduction_context
 from .heading import given_rows, heading, with_number
 from ..figures.graph import graph_layout
 from ..text.pagefit import MAX_SET_TERMS, TooLong
@@ -239,16 +240,29 @@ def _output(sol, res):
     out = res.analysis
     ode = out.ode
     y = res.name
+    # the reduced route derives the equation of the reduced system's variable first
+    shown, w = (sol.reduction.analysis, sol.reduction.recoveries[y].of) if sol.reduction \
+        else (an, y)
+    wo = shown.output(w)
     d = {"name": y, "unit": _unit(problem, y, an.graph),
          "ode": _ode_record(y, ode),
          "displacement": out.displacement, "element": out.of_element,
-         "output_equation": _output_equation(out.output_equation, an.state_space, y)
-         if not out.displacement and y not in an.state_space.states else None,
-         "route": route_context(an, y),
+         "output_equation": _output_equation(wo.output_equation, shown.state_space, w)
+         if not wo.displacement and w not in shown.state_space.states else None,
+         "route": route_context(shown, w) if sol.impedance is None else None,
+         "reduced": None if sol.reduction is None else {
+             "name": w, "displacement": wo.displacement, "ode": _ode_record(w, wo.ode),
+             "factor": sol.reduction.recoveries[y].factor, "cancelled": None,
+             "steps": [{"variable": v, "factor": f, "of": o, "how": how}
+                       for v, f, o, how in sol.reduction.recoveries[y].steps],
+             "velocity": next((b.across for b in shown.graph.branches
+                               if b.element.name == wo.of_element), None)},
          "cancelled": None, "numeric_ode": None, "solution": None, "symbolic": None,
          "cancelled_zero": False,
          "figures": None, "checks": res.checks, "sketch": None, "note": res.note,
          "values_given": res.values_given}
+    if d["reduced"] is not None:
+        d["reduced"]["route"] = d["route"]
     if out.displacement:
         el = out.of_element
         b = next(b for b in an.graph.branches if b.element.name == el)
@@ -428,56 +442,62 @@ def _convolution_part(solved, n):
             "numeric": conv.closed is None}
 
 
-def _equivalent(e, problem):
-    value = e.value.xreplace(problem.substitutions)
-    return {"how": e.how, "kind": KINDS[e.kind].word + "s", "elements": list(e.elements),
-            "value": e.value, "number": value if value != e.value and
-            not value.free_symbols else None}
-
-
-def sheet_context(sol):
-    """Everything a sheet shows, as plain data: sympy objects, names, records."""
-    an = sol.analysis
-    lg = an.graph
-    se = an.equations
-    problem = sol.problem
+def _derivation(an, problem):
+    """The linear graph's derivation as the sheet shows it: graph, tree,
+    equations, the substituted and operator equations, the state equations."""
+    lg, se = an.graph, an.equations
     B, N, P = lg.counts()
-    n_src = len(problem.sources)
     eqs = {k: [{"number": e.number, "lhs": e.eq.lhs, "rhs": e.eq.rhs, "label": e.label}
                for e in se.by_kind(k)]
            for k in ("elemental", "two-port", "continuity", "compatibility")}
     names = {b.name: _ref(lg, b.name) for b in lg.branches}
     names.update({el.name: el.name for el in problem.elements if el.is_two_port})
-    subst = [{"element": s.element, "lhs": s.eq.lhs, "rhs": s.eq.rhs, "uses": list(s.uses)}
-             for s in an.steps.substituted]
-    ctx = {
-        "title": one_line(problem.title),
-        "number": problem.number,
-        "heading": heading(problem.number, one_line(problem.title)),
-        "statement": problem.statement,
-        "given": given_rows(problem),
+    return {
         "graph": graph_context(lg, problem),
         "tree": {"tree": [names[x] for x in lg.tree], "links": [names[x] for x in lg.links],
                  "states": list(lg.state_variables), "order": lg.order,
                  "dependent": _dependent(lg), "storage": sum(
                      1 for b in lg.branches if b.category.is_storage)},
         "equations": eqs,
-        "counts": {"branches": B, "nodes": N, "parts": P, "sources": n_src,
+        "counts": {"branches": B, "nodes": N, "parts": P, "sources": len(problem.sources),
                    "unknowns": se.unknowns, "elemental": len(eqs["elemental"]) +
                    len(eqs["two-port"]), "continuity": len(eqs["continuity"]),
                    "compatibility": len(eqs["compatibility"])},
-        "substituted": subst,
+        "substituted": [{"element": x.element, "lhs": x.eq.lhs, "rhs": x.eq.rhs,
+                         "uses": list(x.uses)} for x in an.steps.substituted],
         "operator": _operator(an.system),
         "numeric_elimination": an.numeric_elimination,
-        "default_outputs": an.default_outputs,
         "state_space": _state_space(an.state_space),
-        "outputs": [_output(sol, res) for res in sol.outputs.values()],
         "two_ports": [{"name": el.name, "kind": el.kind.replace("_", " "),
                        "law": el.law, "modulus": el.modulus,
                        "description": el.description}
                       for el in problem.elements if isinstance(el, TwoPort)],
         "passives": [el.name for el in problem.elements if isinstance(el, Passive)],
-        "equivalents": [_equivalent(e, problem) for e in an.equivalents],
+    }
+
+
+def sheet_context(sol):
+    """Everything a sheet shows, as plain data: sympy objects, names, records.
+    With the reduced route (``sol.reduction``) the derivation is the reduced
+    system's and ``reduction`` holds the groups and the full graph; with
+    impedances by inspection (``sol.impedance``) ``impedance`` holds the node
+    equations and each output's Cramer's rule."""
+    an = sol.analysis
+    problem = sol.problem
+    red = sol.reduction
+    ctx = {
+        "title": one_line(problem.title),
+        "number": problem.number,
+        "heading": heading(problem.number, one_line(problem.title)),
+        "statement": problem.statement,
+        "given": given_rows(problem),
+        **_derivation(red.analysis if red else an, red.problem if red else problem),
+        "default_outputs": an.default_outputs,
+        "outputs": [_output(sol, res) for res in sol.outputs.values()],
+        "equivalents": [] if red else [_equivalent(e, problem, an.graph)
+                                        for e in an.equivalents],
         "prestate": _prestate(an, sol.prestate, problem),
+        "reduction": reduction_context(sol, graph_context) if red else None,
+        "impedance": impedance_context(sol) if sol.impedance else None,
     }
     return ctx

@@ -11,7 +11,7 @@ import sympy
 from ...derivation.routes import (D, DeterminantRoute, ImpedanceRoute, MAX_PRINTED_TERMS,
                                  SubstitutionRoute, elimination_route)
 
-__all__ = ["route_context"]
+__all__ = ["route_context", "grouped_in_s"]
 
 
 def route_context(analysis, name):
@@ -79,19 +79,34 @@ def _impedance(route):
             "velocity": route.velocity, "size": n}
 
 
-def _grouped(e):
-    """An impedance sum ordered as Nise writes it: M s^2 + (b1 + b2) s + (k1 + k2)."""
+def grouped_in_s(e, factor=False):
+    """An impedance sum ordered as Nise writes it: M s^2 + (b1 + b2) s + (k1 + k2)
+    (the highest power of s first; an admittance's 1/(L s) last); ``factor``:
+    each coefficient factored."""
     s = sympy.Symbol("s")
     e = sympy.expand(e)
     if e != 0 and all(t.could_extract_minus_sign() for t in sympy.Add.make_args(e)):
-        return sympy.Mul(-1, _grouped(-e), evaluate=False)       # -(K2 + fv3 s)
-    p = sympy.Poly(e, s)
+        return sympy.Mul(-1, grouped_in_s(-e, factor), evaluate=False)   # -(K2 + fv3 s)
+    powers = {}
+    for t in sympy.Add.make_args(e):
+        c, k = t.as_independent(s, as_Add=False)
+        k = sympy.degree(k, s) if k.is_polynomial(s) else -sympy.degree(sympy.cancel(1 / k), s)
+        powers[k] = powers.get(k, 0) + c
     terms = []
-    for (k,), c in sorted(p.terms(), reverse=True):        # the highest power first
-        terms.append(c if k == 0 else sympy.Mul(c, s ** k, evaluate=False))
+    for k in sorted(powers, reverse=True):       # the highest power first
+        c = sympy.factor(powers[k]) if factor else powers[k]
+        if k == 0:
+            terms.append(c)
+        elif k > 0:
+            terms.append(sympy.Mul(c, s ** k, evaluate=False) if c != 1 else s ** k)
+        else:
+            terms.append(c * s ** k)
     if len(terms) == 1:
         return terms[0]
     return sympy.Add(*terms, evaluate=False)
+
+
+_grouped = grouped_in_s
 
 
 def _determinants(route: DeterminantRoute):

@@ -171,11 +171,11 @@ def _equivalents(solution):
     subs = solution.problem.substitutions
     out = []
     for g in red.groups:
-        lhs, rhs = g.formula
+        lhs, terms = g.formula
         number = g.value.xreplace(subs) if subs else g.value
         out.append({"how": g.how, "kind": g.kind, "elements": list(g.elements),
                     "name": g.name, "nodes": list(g.nodes),
-                    "formula": f"{sympy.sstr(lhs)} = {sympy.sstr(rhs)}",
+                    "formula": f"{sympy.sstr(lhs)} = " + " + ".join(map(sympy.sstr, terms)),
                     "value": sympy.sstr(g.value),
                     "number": None if number.free_symbols else sympy.sstr(number)})
     return out

@@ -202,7 +202,11 @@ def render_markdown(sol, output=None, templates=None, heading=1, ctx=None, prefi
         if svg is not None:
             system_file = system_name(stem)
             files[folder / system_file] = svg
-        files[folder / graph_name] = graph_svg(ctx["graph"]["layout"], graph_names(ctx))
+        full = ctx["reduction"]["original"] if ctx.get("reduction") else ctx
+        files[folder / graph_name] = graph_svg(full["graph"]["layout"], graph_names(full))
+        if ctx.get("reduction"):          # the reduced route's graph, beside the full one
+            files[folder / graph_name.replace("-graph.svg", "-reduced-graph.svg")] = \
+                graph_svg(ctx["graph"]["layout"], graph_names(ctx))
         for o in ctx["outputs"]:
             if o["name"] in sketches:
                 files[folder / sketches[o["name"]]] = sketch_svg(o["sketch"], _ylabel(o))

@@ -1,0 +1,195 @@
+"""The sheet's part of the two routes beside the linear graph's: equivalent
+elements reduced first (:mod:`symdyn.derivation.reduce`) and impedances by
+inspection (:mod:`symdyn.derivation.impedance`), as plain data the
+templates ``_reduce.j2`` and ``_impedance.j2`` lay out.
+
+What is decided here: which formula each group's kind follows, how each
+requested output of a reduced-away element is given back (its share), what
+the full graph's dependent storage has to do with a group, each node row's
+entries as the sum written by inspection, and how the determinant is
+expanded on the page.
+"""
+
+from __future__ import annotations
+
+import sympy
+
+from ...model.domains import KINDS, VARIABLE_WORDS, is_ground
+from .elimination import grouped_in_s
+
+__all__ = ["reduction_context", "impedance_context", "equivalent_record", "MAX_SHOWN_DET_TERMS"]
+
+#: A determinant collected in s is printed when it has at most this many terms.
+MAX_SHOWN_DET_TERMS = 40
+
+
+def equivalent_record(e, problem, lg):
+    """A group of like elements the full graph's sheet mentions in one sentence;
+    ``dependent``: its members that are dependent energy storage (the sheet's
+    note on them and this one state one another)."""
+    dependent = [lg.branch(name).through if kind == "T" else lg.branch(name).across
+                 for name, related, kind in lg.dependent
+                 if name in e.elements and set(related) & set(e.elements)]
+    return {"how": e.how, "kind": KINDS[e.kind].word + "s", "elements": list(e.elements),
+            "value": e.value, "number": _number(e.value, problem), "dependent": dependent}
+
+
+def _node(n):
+    return "g" if is_ground(n) else n
+
+
+def _number(value, problem):
+    subs = problem.substitutions
+    v = value.xreplace(subs) if subs else value
+    return v if v != value and not v.free_symbols else None
+
+
+def reduction_context(sol, graph_context):
+    """``{"original", "groups", "skipped", "dependent"}`` for ``_reduce.j2``.
+    ``graph_context`` builds a linear graph's part of a sheet (the caller's)."""
+    red = sol.reduction
+    an, problem = sol.analysis, sol.problem
+    lg = an.graph
+    groups = []
+    for g in red.groups:
+        lhs, terms = g.formula
+        word = KINDS[g.kind].word
+        groups.append({"how": g.how, "kind": word + "s", "word": word,
+                       "elements": list(g.elements), "name": g.name,
+                       "nodes": [_node(n) if n != "g" else "g" for n in g.nodes],
+                       "lhs": lhs, "terms": list(terms), "value": g.value,
+                       "number": _number(g.value, problem), "reciprocal": g.reciprocal,
+                       "eliminated": g.eliminated,
+                       "through_word": VARIABLE_WORDS[KINDS[g.kind].domain.name][0],
+                       "across_word": VARIABLE_WORDS[KINDS[g.kind].domain.name][1],
+                       "relations": [{"variable": v, "factor": f, "of": o}
+                                     for v, f, o in g.relations]})
+    members = {e for g in red.groups for e in g.elements}
+    dependent = []
+    for name, related, kind in lg.dependent:
+        if name in members and set(related) & members:
+            group = next(g for g in red.groups if name in g.elements)
+            b = lg.branch(name)
+            dependent.append({"element": name, "group": group.name,
+                              "into": "a link" if kind == "A" else "the tree",
+                              "variable": b.across if kind == "A" else b.through,
+                              "order": lg.order,
+                              "storage": sum(1 for x in lg.branches if x.category.is_storage)})
+    B, N, P = lg.counts()
+    rB, rN, _ = red.analysis.graph.counts()
+    recovered = []
+    for y, rec in red.recoveries.items():
+        if rec.steps:
+            recovered.append({"output": y, "of": rec.of, "factor": rec.factor,
+                              "steps": [{"variable": v, "factor": f, "of": o, "how": how}
+                                        for v, f, o, how in rec.steps]})
+    return {"original": {"graph": graph_context(lg, problem),
+                         "counts": {"branches": B, "nodes": N, "parts": P}},
+            "groups": groups, "dependent": dependent, "recovered": recovered,
+            "skipped": [{"elements": list(e), "why": why} for e, why in red.skipped],
+            "reduced_counts": {"branches": rB, "nodes": rN}, "order": lg.order}
+
+
+def _row(row, system):
+    diag = sympy.Add(*[z for _, z, _ in row.connected])
+    return {"node": row.node, "unknown": row.unknown,
+            "connected": [{"element": e, "z": grouped_in_s(z), "reflected": m}
+                          for e, z, m in row.connected],
+            "between": [{"unknown": u, "terms": [{"element": e, "z": grouped_in_s(z),
+                                                  "reflected": m} for e, z, m in terms],
+                         "sum": grouped_in_s(sympy.Add(*[z for _, z, _ in terms]))}
+                        for u, terms in row.between],
+            "sources": [{"value": v, "element": e} for v, e in row.sources],
+            "columns": [{"unknown": u, "coeff": grouped_in_s(system.Z[i, j]) if u != row.unknown
+                         else grouped_in_s(diag), "diagonal": u == row.unknown}
+                        for j, u in enumerate(system.unknowns)
+                        for i in [system.unknowns.index(row.unknown)]
+                        if system.Z[i, j] != 0],
+            "diagonal": grouped_in_s(diag),
+            "rhs": sympy.Add(*[v for v, _ in row.sources])}
+
+
+def impedance_context(sol):
+    """``{"system", "outputs": {name: ...}}`` for ``_impedance.j2``."""
+    routes = sol.impedance
+    system = next(iter(routes.values())).system
+    Z = system.Z.applyfunc(grouped_in_s)
+    ctx = {"mechanical": system.mechanical,
+           "letter": "Z" if system.mechanical else "Y",
+           "domains": sorted({b.domain.name for b in sol.analysis.graph.branches}),
+           "terms": [{"element": e, "kind": KINDS[k].word, "z": grouped_in_s(z)}
+                     for e, k, z in system.terms],
+           "rows": [_row(r, system) for r in system.rows],
+           "Z": Z, "unknowns": list(system.unknowns), "rhs": system.rhs,
+           "reflections": [{"element": r.element, "kind": r.kind.replace("_", " "),
+                            "modulus": r.modulus, "node": r.node, "onto": r.onto,
+                            "factor": r.factor, "square": sympy.factor(r.factor ** 2),
+                            "unknown_from": _unknown_name(system, r.node, r.onto),
+                            "unknown_onto": system.node_of[r.onto][0],
+                            "moved": [{"element": e, "z": grouped_in_s(z),
+                                       "reflected": grouped_in_s(sympy.expand(w))}
+                                      for e, z, w in r.moved]}
+                           for r in system.reflections],
+           "set_by": [{"node": n, "unknown": u, "value": v, "source": src}
+                      for n, u, v, src in system.set_by],
+           "size": len(system.unknowns)}
+    ctx["outputs"] = {name: _output(route, sol) for name, route in routes.items()}
+    return ctx
+
+
+def _unknown_name(system, node, onto):
+    base = system.node_of[onto][0] or ""
+    letter = base.split("_")[0] if base else "X"
+    return f"{letter}_{node}"
+
+
+def _output(route, sol):
+    system = route.system
+    det = route.det
+    n = len(system.unknowns)
+    terms = len(sympy.Add.make_args(det))
+    collected = _collected(det)
+    s = sympy.Symbol("s")
+    tfs = []
+    for u, (num, den) in route.tf.items():
+        tfs.append({"output": route.output, "input": u, "num": _ascending(num),
+                    "den": _ascending(den)})
+    single = len(route.combination) == 1 and not route.direct and route.combination[0][0] == 1
+    return {"output": route.output, "size": n,
+            "expansion": [_cofactor(sg, e, m) for sg, e, m in route.expansion],
+            "det": collected, "det_shown": terms <= MAX_SHOWN_DET_TERMS, "det_terms": terms,
+            "solved": [{"unknown": x, "column": system.unknowns.index(x) + 1,
+                        "numerator": num} for x, num in route.solved.items()],
+            "combination": [{"coeff": sympy.factor(c), "unknown": x}
+                            for c, x in route.combination],
+            "direct": [{"coeff": sympy.factor(c), "input": u} for c, u in route.direct],
+            "single": single, "tf": tfs, "s": s,
+            "cancelled": any(sympy.expand(den) != sympy.expand(det) for _, (_, den)
+                             in route.tf.items())}
+
+
+def _cofactor(sign, entry, minor):
+    """One term of det Z along its first row, its minus signs taken out front."""
+    entry, minor = sympy.expand(entry), sympy.expand(minor)
+    for part in (entry, minor):
+        if part.could_extract_minus_sign():
+            sign = -sign
+    entry = -entry if entry.could_extract_minus_sign() else entry
+    minor = -minor if minor.could_extract_minus_sign() else minor
+    return {"sign": sign, "entry": grouped_in_s(entry), "minor": _collected(minor),
+            "same": entry == minor}
+
+
+def _ascending(p):
+    """The coefficients of a polynomial in s, ascending, each factored."""
+    s = sympy.Symbol("s")
+    return [sympy.factor(c) for c in reversed(sympy.Poly(sympy.expand(p), s).all_coeffs())]
+
+
+def _collected(p):
+    """A polynomial in s, the highest power first, each coefficient factored."""
+    s = sympy.Symbol("s")
+    p = sympy.expand(p)
+    if not p.has(s):
+        return sympy.factor(p)
+    return grouped_in_s(p, factor=True)
