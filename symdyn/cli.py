@@ -55,7 +55,8 @@ def _sheet_options(p):
     p.add_argument("--no-checks", action="store_false", dest="checks", help=_NO_CHECKS_HELP)
 
 
-_METHOD_HELP = ("the route to each response: textbook (undetermined coefficients, the default) "
+_METHOD_HELP = ("the route to each response (default: the problem's [solve] method, else "
+                "textbook): textbook (undetermined coefficients) "
                 "or dsolve (sympy's dsolve, checked against the textbook route, which it "
                 "falls back to with a message where dsolve fails or takes too long); "
                 "impedance: the input-output equations by impedances by inspection (node "
@@ -85,7 +86,7 @@ def _parser():
                    help="output format (default: from -o's suffix, else md)")
     s.add_argument("-o", "--output", help="the output file (default: stdout; pdf needs -o)")
     s.add_argument("--templates", help="a folder of templates that override the shipped ones")
-    s.add_argument("--method", choices=METHODS, default="textbook", help=_METHOD_HELP)
+    s.add_argument("--method", choices=METHODS, default=None, help=_METHOD_HELP)
     s.add_argument("--reduce", action="store_true", default=None, help=_REDUCE_HELP)
     _sheet_options(s)
     s.add_argument("-q", "--quiet", action="store_true",
@@ -135,7 +136,7 @@ def _parser():
                    help="comma-separated formats (md, tex, pdf, json)")
     b.add_argument("--templates", help="a folder of templates that override the shipped ones")
     b.add_argument("--title", default=None, help="the answer key's title")
-    b.add_argument("--method", choices=METHODS, default="textbook", help=_METHOD_HELP)
+    b.add_argument("--method", choices=METHODS, default=None, help=_METHOD_HELP)
     b.add_argument("--reduce", action="store_true", default=None, help=_REDUCE_HELP)
     _sheet_options(b)
     b.add_argument("-q", "--quiet", action="store_true",
@@ -242,11 +243,11 @@ def _solve_nonlinear(args, problem, fmt):
     from .nonlinear.solve import solve_nonlinear
     from .presentation.writers.nonlinear import render_nonlinear
 
-    if args.method == "impedance" or args.reduce or problem.reduce:
+    if args.method == "impedance" or args.reduce:
         from .errors import RouteError
         raise RouteError("impedances by inspection and equivalent elements are routes for a "
                          "linear problem (this one is nonlinear)", file=problem.file)
-    if args.method != "textbook":
+    if args.method not in (None, "textbook"):
         _note("a nonlinear problem is solved by its own route (--method applies to the "
               "linearized model's textbook solution only)")
     sol = solve_nonlinear(problem)

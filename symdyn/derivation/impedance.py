@@ -278,8 +278,8 @@ def node_system(analysis):
             m = m * k
         return n, m
 
-    order = []
-    for b in lg.branches:
+    order = []          # the nodes as the elements name them (sources last)
+    for b in sorted(lg.branches, key=lambda b: isinstance(b.element, Source)):
         for n in (b.tail, b.head):
             if not is_ground(n) and n not in order:
                 order.append(n)

@@ -33,7 +33,7 @@ from ..errors import ExpressionError, ProblemError, ProblemErrors
 from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
 from .figure import read_figure
 from .locator import Locator
-from .sheetkeys import read_number, read_sheet
+from .sheetkeys import read_number, read_route, read_sheet
 from .units import UnitReading, is_quantity
 from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, out_of_range, tree_size
 from .variants import read_variants
@@ -46,7 +46,7 @@ __all__ = ["Problem", "load_problem", "read_toml", "read_bytes", "problem_from_d
 
 TOP_KEYS = ("title", "statement", "notes", "parameters", "element", "initial", "solve",
             "variants", "figure", "number", "sheet", "operating_point")
-SOLVE_KEYS = ("outputs", "t_end", "reduce")
+SOLVE_KEYS = ("outputs", "t_end", "reduce", "method")
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
 #: Most faults listed (a line more says how many were left out).
@@ -91,8 +91,10 @@ class Problem:
     expressions: dict = field(default_factory=dict, repr=False)
     #: ``[operating_point]``: ``{source name: constant input}`` to linearize about (nonlinear)
     operating_point: dict = field(default_factory=dict)
-    #: ``[solve] reduce``: like elements in series and in parallel reduced first
+    #: ``[solve] reduce``: like elements in series and in parallel reduced first;
+    #: ``[solve] method``: the route (one of SOLVE_METHODS)
     reduce: bool = False
+    method: str = "textbook"
 
     @property
     def nonlinear(self):          # an element with a nonlinear law, or dry friction
@@ -268,7 +270,7 @@ class _ProblemReader(ElementReading, UnitReading):
                 self.file, lambda name: self.loc.key("parameters", name))),
             units=dict(self.units), expressions=dict(self._param_exprs),
             variants=variants, figure=figure, number=number, student_graph=student_graph,
-            operating_point=operating_point, reduce=self._reduce(d.get("solve", {})))
+            operating_point=operating_point, **read_route(self, d.get("solve", {})))
         self._unit_faults(problem)          # a unit that does not fit its role
         if self.errors:
             if len(self.errors) == 1:
@@ -424,15 +426,6 @@ class _ProblemReader(ElementReading, UnitReading):
             t_end = self.number(t_end, "end time", positive=True, key="solve.t_end", line=line,
                                 symbolic=False)
         return list(dict.fromkeys(good)), t_end
-
-
-    def _reduce(self, raw):
-        value = raw.get("reduce", False) if isinstance(raw, dict) else False
-        if not isinstance(value, bool):
-            self.fail("reduce must be true or false", key="solve.reduce",
-                      line=self.loc.key("solve", "reduce"))
-            return False
-        return value
 
 
 def problem_from_dict(data, *, file=None, text=None):

@@ -1,5 +1,6 @@
 """The problem file's keys about its sheets: ``number`` (its place in a
-problem set) and the ``[sheet]`` table (what a student's sheet shows).
+problem set), the ``[sheet]`` table (what a student's sheet shows) and the
+route its derivation takes (``[solve] method`` and ``reduce``).
 
 >>> number_label(3), number_label(" Problem 3b ")
 (('Problem 3', None), ('Problem 3b', None))
@@ -11,7 +12,11 @@ from __future__ import annotations
 
 from .elements_reader import nearest
 
-__all__ = ["SHEET_KEYS", "MAX_NUMBER_LENGTH", "number_label", "read_number", "read_sheet"]
+__all__ = ["SHEET_KEYS", "MAX_NUMBER_LENGTH", "SOLVE_METHODS", "number_label", "read_number",
+           "read_sheet", "read_route"]
+
+#: ``[solve] method``: the problem's own route (the command line's --method overrides it)
+SOLVE_METHODS = ("textbook", "dsolve", "impedance")
 
 #: The keys of the ``[sheet]`` table.
 SHEET_KEYS = ("student_graph",)
@@ -64,3 +69,18 @@ def read_sheet(reader, raw):
                     line=reader.loc.key("sheet", "student_graph"))
         return False
     return graph
+
+
+def read_route(reader, raw):
+    """``{"reduce", "method"}`` of the ``[solve]`` table (a fault to ``reader.fail``)."""
+    raw = raw if isinstance(raw, dict) else {}
+    reduce, method = raw.get("reduce", False), raw.get("method", "textbook")
+    if not isinstance(reduce, bool):
+        reader.fail("reduce must be true or false", key="solve.reduce",
+                    line=reader.loc.key("solve", "reduce"))
+        reduce = False
+    if not isinstance(method, str) or method not in SOLVE_METHODS:
+        reader.fail(f"method must be one of {', '.join(SOLVE_METHODS)}", key="solve.method",
+                    line=reader.loc.key("solve", "method"))
+        method = "textbook"
+    return {"reduce": reduce, "method": method}

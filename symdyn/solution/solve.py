@@ -343,7 +343,7 @@ class _SymbolicTimeout(BaseException):
         super().__init__(f"its simplification took longer than {seconds:g} s")
 
 
-def solve(problem, outputs=None, *, verify=True, symbolic=True, method="textbook",
+def solve(problem, outputs=None, *, verify=True, symbolic=True, method=None,
           dsolve_seconds=DSOLVE_SECONDS, reduce=None):
     """Analyse ``problem`` and solve each output for t > 0, verified.
 
@@ -357,10 +357,12 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True, method="textbook
     derived by impedances by inspection (:mod:`symdyn.derivation.impedance`),
     and with ``reduce`` (default: the problem's ``[solve] reduce``) from the
     system with like elements in series and in parallel reduced first
-    (:mod:`symdyn.derivation.reduce`); both are checked against the linear
+    (:mod:`symdyn.derivation.reduce`); ``method`` None is the problem's
+    ``[solve] method`` ("textbook" unless it says); both are checked against the linear
     graph's, and a route that does not apply raises
     :class:`~symdyn.errors.RouteError`.
     """
+    method = problem.method if method is None else method
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}: the methods are {', '.join(METHODS)}")
     reduce = problem.reduce if reduce is None else reduce

@@ -98,15 +98,15 @@ def _solved(problem, method, reduce, stem):
     """``(Solution, notes)``: a route the command line asks of every problem
     (``--method impedance``, ``--reduce``) that does not apply to this one
     gives way to the linear graph's with a note; one the problem's own
-    ``[solve] reduce`` asks for stops the build (RouteError)."""
+    ``[solve] reduce`` or ``method`` asks for stops the build (RouteError)."""
     try:
         return solve(problem, method=method, reduce=reduce), []
     except RouteError as exc:
-        if problem.reduce and reduce is None:
-            raise
+        if method != "impedance" and not reduce:
+            raise                   # the problem's own [solve] route
         note = f"{stem}: {exc.message}; derived by the linear graph alone"
         return solve(problem, method="textbook" if method == "impedance" else method,
-                     reduce=False), [note]
+                     reduce=False if reduce else None), [note]
 
 
 def _one_nonlinear(problem, stem, outdir, formats, templates, number, audience):
@@ -216,7 +216,7 @@ def job_count(jobs=None, problems=None):
 
 
 def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, templates=None,
-                     title=None, method="textbook", warn=None, progress=None, audience="key",
+                     title=None, method=None, warn=None, progress=None, audience="key",
                      checks=True, warning=None, force=False, reduce=None):
     """Solve every problem of ``folder`` into ``outdir``; returns the paths written
     (a list with ``skipped``: the problems reused unchanged).

@@ -20,7 +20,7 @@ from .elimination import grouped_in_s
 __all__ = ["reduction_context", "impedance_context", "equivalent_record", "MAX_SHOWN_DET_TERMS"]
 
 #: A determinant collected in s is printed when it has at most this many terms.
-MAX_SHOWN_DET_TERMS = 40
+MAX_SHOWN_DET_TERMS = 80
 
 
 def equivalent_record(e, problem, lg):
@@ -90,6 +90,35 @@ def reduction_context(sol, graph_context):
             "reduced_counts": {"branches": rB, "nodes": rN}, "order": lg.order}
 
 
+def _power(z):
+    """``(c, k)`` with ``z = c s^k`` (one term of an impedance or admittance)."""
+    s = sympy.Symbol("s")
+    c, p = sympy.expand(z).as_independent(s, as_Add=False)
+    k = sympy.degree(p, s) if p.is_polynomial(s) else -sympy.degree(sympy.cancel(1 / p), s)
+    return c, k
+
+
+def _diagonal(row):
+    """A node's diagonal entry as written by inspection: per power of s the sum
+    of what is connected, a reflected one as ``(factor)^2`` times its own."""
+    s = sympy.Symbol("s")
+    powers = {}
+    for _, z, m in row.connected:
+        if m is None:
+            for t in sympy.Add.make_args(sympy.expand(z)):
+                c, k = _power(t)
+                powers.setdefault(k, []).append(c)
+        else:
+            c, k = _power(sympy.cancel(z / m ** 2))
+            powers.setdefault(k, []).append(sympy.Mul(sympy.factor(m ** 2), c, evaluate=False))
+    terms = []
+    for k in sorted(powers, reverse=True):
+        c = powers[k][0] if len(powers[k]) == 1 else sympy.Add(*powers[k], evaluate=False)
+        terms.append(c if k == 0 else c * s ** k if k < 0 else
+                     sympy.Mul(c, s ** k, evaluate=False) if c != 1 else s ** k)
+    return terms[0] if len(terms) == 1 else sympy.Add(*terms, evaluate=False)
+
+
 def _row(row, system):
     diag = sympy.Add(*[z for _, z, _ in row.connected])
     return {"node": row.node, "unknown": row.unknown,
@@ -100,8 +129,11 @@ def _row(row, system):
                          "sum": grouped_in_s(sympy.Add(*[z for _, z, _ in terms]))}
                         for u, terms in row.between],
             "sources": [{"value": v, "element": e} for v, e in row.sources],
-            "columns": [{"unknown": u, "coeff": grouped_in_s(system.Z[i, j]) if u != row.unknown
-                         else grouped_in_s(diag), "diagonal": u == row.unknown}
+            "columns": [{"unknown": u, "diagonal": u == row.unknown,
+                         "minus": u != row.unknown and _signed(-system.Z[i, j])[0] > 0,
+                         **_factors(1, [diag if u == row.unknown
+                                        else _signed(system.Z[i, j])[1]])["factors"][0],
+                         **({"e": _diagonal(row)} if u == row.unknown else {})}
                         for j, u in enumerate(system.unknowns)
                         for i in [system.unknowns.index(row.unknown)]
                         if system.Z[i, j] != 0],
@@ -127,13 +159,16 @@ def impedance_context(sol):
                             "unknown_from": _unknown_name(system, r.node, r.onto),
                             "unknown_onto": system.node_of[r.onto][0],
                             "moved": [{"element": e, "z": grouped_in_s(z),
-                                       "reflected": grouped_in_s(sympy.expand(w))}
+                                       "reflected": sympy.Mul(sympy.factor(r.factor ** 2),
+                                                              grouped_in_s(z),
+                                                              evaluate=False)}
                                       for e, z, w in r.moved]}
                            for r in system.reflections],
            "set_by": [{"node": n, "unknown": u, "value": v, "source": src}
                       for n, u, v, src in system.set_by],
            "size": len(system.unknowns)}
     ctx["outputs"] = {name: _output(route, sol) for name, route in routes.items()}
+    ctx["first"] = next(iter(routes))         # the output whose section expands det Z
     return ctx
 
 
@@ -156,28 +191,68 @@ def _output(route, sol):
                     "den": _ascending(den)})
     single = len(route.combination) == 1 and not route.direct and route.combination[0][0] == 1
     return {"output": route.output, "size": n,
-            "expansion": [_cofactor(sg, e, m) for sg, e, m in route.expansion],
+            "expansion": [_cofactor(sg, e, m, _minor(system.Z, e, k))
+                          for k, (sg, e, m) in enumerate(route.expansion)],
             "det": collected, "det_shown": terms <= MAX_SHOWN_DET_TERMS, "det_terms": terms,
+            "det_coeffs": _ascending(det) if sympy.expand(det).is_polynomial(s) else None,
             "solved": [{"unknown": x, "column": system.unknowns.index(x) + 1,
                         "numerator": num} for x, num in route.solved.items()],
-            "combination": [{"coeff": sympy.factor(c), "unknown": x}
+            "combination": [dict(_factors(1, [_signed(sympy.factor(c))[1]])["factors"][0],
+                                 minus=_signed(c)[0] < 0, unknown=x, one=_signed(c)[1] == 1)
                             for c, x in route.combination],
-            "direct": [{"coeff": sympy.factor(c), "input": u} for c, u in route.direct],
+            "direct": [dict(_factors(1, [_signed(sympy.factor(c))[1]])["factors"][0],
+                            minus=_signed(c)[0] < 0, input=u, one=_signed(c)[1] == 1)
+                       for c, u in route.direct],
             "single": single, "tf": tfs, "s": s,
-            "cancelled": any(sympy.expand(den) != sympy.expand(det) for _, (_, den)
+            "cancelled": any(sympy.cancel(den / det).has(s) for _, (_, den)
                              in route.tf.items())}
 
 
-def _cofactor(sign, entry, minor):
-    """One term of det Z along its first row, its minus signs taken out front."""
-    entry, minor = sympy.expand(entry), sympy.expand(minor)
-    for part in (entry, minor):
-        if part.could_extract_minus_sign():
-            sign = -sign
-    entry = -entry if entry.could_extract_minus_sign() else entry
-    minor = -minor if minor.could_extract_minus_sign() else minor
-    return {"sign": sign, "entry": grouped_in_s(entry), "minor": _collected(minor),
-            "same": entry == minor}
+def _minor(Z, entry, k):
+    """The submatrix of the k-th nonzero entry of Z's first row (None for 1 x 1)."""
+    if Z.rows == 1:
+        return None
+    cols = [j for j in range(Z.cols) if Z[0, j] != 0]
+    return Z.minor_submatrix(0, cols[k])
+
+
+def _signed(e):
+    """``(sign, |e|)``: a sum whose terms are all negative, its sign out front."""
+    e = sympy.expand(e)
+    return (-1, -e) if e.could_extract_minus_sign() else (1, e)
+
+
+def _factors(sign, parts):
+    """A product of grouped factors: ``{"sign", "factors": [{"e", "paren", "power"}]}``
+    (a factor repeated is squared)."""
+    out = []
+    for p in parts:
+        g = grouped_in_s(p)
+        if out and out[-1]["raw"] == p:
+            out[-1]["power"] += 1
+            continue
+        out.append({"e": g, "raw": p, "paren": isinstance(g, sympy.Add) or
+                    len(parts) > 1 and not p.is_Symbol and not p.is_Number, "power": 1})
+    return {"sign": sign, "factors": out}
+
+
+def _cofactor(sign, entry, minor, sub):
+    """One term of det Z along its first row, its minus signs taken out front;
+    a 2 x 2 minor as the difference of its two products (Nise's form)."""
+    se, entry = _signed(entry)
+    products = None
+    if sub is not None and sub.rows == 2:
+        products = []
+        for k, (p, q) in enumerate(((sub[0, 0], sub[1, 1]), (sub[0, 1], sub[1, 0]))):
+            if p != 0 and q != 0:
+                sp, p = _signed(p)
+                sq, q = _signed(q)
+                products.append(_factors((1 if k == 0 else -1) * sp * sq, [p, q]))
+        minor_sign = 1
+    else:
+        minor_sign, minor = _signed(minor)
+    return {"sign": sign * se * minor_sign, "entry": _factors(1, [entry])["factors"][0],
+            "minor": _collected(minor), "products": products}
 
 
 def _ascending(p):

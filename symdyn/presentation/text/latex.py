@@ -31,7 +31,7 @@ __all__ = ["SheetPrinter", "latex", "name_latex", "number", "dot_latex", "term_l
            "text_math", "GREEK_NAMES", "LINE", "FILTERS", "ode_latex", "ode_lines",
            "deriv_latex", "port_latex", "ref_latex", "sub_latex", "given_latex", "matrix_latex",
            "vector_latex", "terms_latex", "root_latex", "char_eq_lines", "response_lines",
-           "transfer_lines", "fitted_latex"]
+           "transfer_lines", "fitted_latex", "poly_lines"]
 
 
 def _needs_parens(c):
@@ -186,11 +186,12 @@ def quantity_latex(q):
     return f"{num}\\ {unit_latex(q.unit)}"
 
 
-def matrix_latex(M):
-    """A sympy Matrix as a ``bmatrix`` (``[\\ ]`` when empty)."""
+def matrix_latex(M, **settings):
+    """A sympy Matrix as a ``bmatrix`` (``[\\ ]`` when empty); ``settings``
+    as the printer's (``order="none"``: each entry's terms as they are)."""
     if M.rows == 0 or M.cols == 0:
         return "[\\ ]"
-    rows = [" & ".join(latex(x) for x in M.row(i)) for i in range(M.rows)]
+    rows = [" & ".join(latex(x, **settings) for x in M.row(i)) for i in range(M.rows)]
     return "\\begin{bmatrix} " + " \\\\ ".join(rows) + " \\end{bmatrix}"
 
 
@@ -258,6 +259,13 @@ def _powers(coeffs, var="s"):
             for k in range(len(coeffs) - 1, -1, -1)]
 
 
+def poly_lines(coeffs, width=LINE):
+    """A polynomial in s (``coeffs`` ascending), the highest power first, in
+    lines of ``width`` pt (one row of an aligned display each)."""
+    lines = term_list_latex(_powers(coeffs), width - QUAD - 2 * _EQ)
+    return [TOO_LONG] if lines is None else lines
+
+
 def char_eq_lines(coeffs, width=LINE):
     """The characteristic equation of ``coeffs`` (ascending powers of s), in lines."""
     lines = term_list_latex(_powers(coeffs), width - QUAD - 2 * _EQ)
@@ -322,4 +330,5 @@ FILTERS = {"latex": fitted_latex, "name": ref_latex, "sub": sub_latex, "dot": do
            "number": number, "given": given_latex, "matrix": matrix_latex,
            "vector": vector_latex, "terms": terms_latex, "root": root_latex,
            "ode_lines": ode_lines, "char_eq": char_eq_lines, "response_lines": response_lines,
-           "transfer_lines": transfer_lines, "unit": unit_latex, "quantity": quantity_latex}
+           "transfer_lines": transfer_lines, "unit": unit_latex, "quantity": quantity_latex,
+           "poly_lines": poly_lines, "flat": latex}

@@ -126,6 +126,9 @@ def problem_schema():
                       "properties": {"outputs": {"type": ["array", "string"],
                                                  "items": {"type": "string"}},
                                      "t_end": _VALUE,
+                                     "method": {"enum": ["textbook", "dsolve", "impedance"],
+                                                "description": "the route (--method "
+                                                "overrides it)"},
                                      "reduce": {"type": "boolean",
                                                 "description": "reduce like elements in "
                                                 "series and in parallel first"}}},
