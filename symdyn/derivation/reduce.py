@@ -87,7 +87,7 @@ class Group:
 class Recovery:
     """An original element's variable from the reduced system's:
     ``variable = factor * of`` (``steps``: the chain, one relation per group,
-    ``(variable, factor, of, how)``)."""
+    ``(variable, factor, of, how)``, each factor in the formula's terms)."""
 
     variable: str
     factor: sympy.Expr
@@ -143,7 +143,7 @@ def _name(names, taken):
     base = base if base == "eq" else base + "_eq"
     name, k = base, 2
     while name in taken:
-        name, k = f"{base}{k}", k + 1
+        name, k = f"{base}_{k}", k + 1
     taken.add(name)
     return name
 
@@ -200,12 +200,13 @@ def _group(how, els, node, taken, made=()):
                   value=_combine(values, reciprocal), values=values, reciprocal=reciprocal,
                   signs=signs, eliminated=node)
     eq = dataclasses.replace(first, name=name, nodes=group.nodes, value=group.value)
+    group = dataclasses.replace(group, shown=tuple(
+        sympy.Symbol(e.name) if e.name in made else e.value for e in els))
     relations = []
     for k, e in enumerate(els):
-        through, across = _member_share(group, k, e)
+        through, across = _member_share(group, k, e, shown=True)
         relations += [(e.through, through, eq.through), (e.across, across, eq.across)]
-    shown = tuple(sympy.Symbol(e.name) if e.name in made else e.value for e in els)
-    return dataclasses.replace(group, relations=tuple(relations), shown=shown), eq
+    return dataclasses.replace(group, relations=tuple(relations)), eq
 
 
 def reduce_problem(problem, analysis):
@@ -285,17 +286,22 @@ def _recover(y, problem, made):
         which = _variables(e)[current]
         through, across = _member_share(group, k, e)
         f = through if which == "through" else across
+        shown = _member_share(group, k, e, shown=True)[0 if which == "through" else 1]
         target = _rename(current, e.name, group.name)
-        steps.append((current, f, target, group.how))
+        steps.append((current, shown, target, group.how))
         factor = factor * f
         current = target
     return Recovery(variable=y, factor=sympy.factor(factor), of=current, steps=tuple(steps))
 
 
-def _member_share(group, k, e):
-    """``(through factor, across factor)``: member k's variables over the equivalent's."""
+def _member_share(group, k, e, shown=False):
+    """``(through factor, across factor)``: member k's variables over the
+    equivalent's (``shown``: in the formula's terms, an earlier equivalent by
+    its name, rather than in the parameters)."""
     sign = group.signs[k]
     own, eq = group.values[k], group.value
+    if shown:
+        own, eq = group.shown[k], _combine(group.shown, group.reciprocal)
     across_side = e.info.law.adds_in_parallel        # f = p (.) v: the conductance is p
     conductance_ratio = own / eq if across_side else eq / own     # G_k / G_eq
     if group.how == "parallel":

@@ -58,6 +58,7 @@ def reduction_context(sol, graph_context):
                        "elements": list(g.elements), "name": g.name,
                        "nodes": [_node(n) if n != "g" else "g" for n in g.nodes],
                        "lhs": lhs, "terms": list(terms), "value": g.value,
+                       "plain": not g.reciprocal and tuple(terms) == tuple(g.values),
                        "number": _number(g.value, problem), "reciprocal": g.reciprocal,
                        "eliminated": g.eliminated,
                        "through_word": VARIABLE_WORDS[KINDS[g.kind].domain.name][0],
