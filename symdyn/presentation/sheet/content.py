@@ -19,7 +19,8 @@ from ...derivation.operators import coefficients, term_counts
 from ...solution.convolution import SPECIAL
 from ...solution.response import response_expr
 from .elimination import route_context
-from .routes import equivalent_record as _equivalent, impedance_context, reduction_context
+from .routes import (equivalent_record as _equivalent, impedance_context, reduced_output,
+                     reduction_context)
 from .heading import given_rows, heading, with_number
 from ..figures.graph import graph_layout
 from ..text.pagefit import MAX_SET_TERMS, TooLong
@@ -250,13 +251,8 @@ def _output(sol, res):
          "output_equation": _output_equation(wo.output_equation, shown.state_space, w)
          if not wo.displacement and w not in shown.state_space.states else None,
          "route": route_context(shown, w) if sol.impedance is None else None,
-         "reduced": None if sol.reduction is None else {
-             "name": w, "displacement": wo.displacement, "ode": _ode_record(w, wo.ode),
-             "factor": sol.reduction.recoveries[y].factor, "cancelled": None,
-             "steps": [{"variable": v, "factor": f, "of": o, "how": how}
-                       for v, f, o, how in sol.reduction.recoveries[y].steps],
-             "velocity": next((b.across for b in shown.graph.branches
-                               if b.element.name == wo.of_element), None)},
+         "reduced": None if sol.reduction is None else reduced_output(
+             sol.reduction, y, wo, _ode_record(w, wo.ode)),
          "cancelled": None, "numeric_ode": None, "solution": None, "symbolic": None,
          "cancelled_zero": False,
          "figures": None, "checks": res.checks, "sketch": None, "note": res.note,

@@ -17,7 +17,8 @@ import sympy
 from ...model.domains import KINDS, VARIABLE_WORDS, is_ground
 from .elimination import grouped_in_s
 
-__all__ = ["reduction_context", "impedance_context", "equivalent_record", "MAX_SHOWN_DET_TERMS"]
+__all__ = ["reduction_context", "reduced_output", "impedance_context", "equivalent_record",
+           "MAX_SHOWN_DET_TERMS"]
 
 #: A determinant collected in s is printed when it has at most this many terms.
 MAX_SHOWN_DET_TERMS = 80
@@ -42,6 +43,19 @@ def _number(value, problem):
     subs = problem.substitutions
     v = value.xreplace(subs) if subs else value
     return v if v != value and not v.free_symbols else None
+
+
+def reduced_output(red, y, wo, ode_record):
+    """What an output's part of the sheet says on the reduced route: the reduced
+    system's variable ``wo.name`` whose equation ``ode_record`` is derived, and how
+    ``y`` follows from it (the recovery's factor and its steps)."""
+    rec = red.recoveries[y]
+    return {"name": rec.of, "displacement": wo.displacement, "ode": ode_record,
+            "factor": rec.factor, "cancelled": None,
+            "steps": [{"variable": v, "factor": f, "of": o, "how": how}
+                      for v, f, o, how in rec.steps],
+            "velocity": next((b.across for b in red.analysis.graph.branches
+                              if b.element.name == wo.of_element), None)}
 
 
 def reduction_context(sol, graph_context):
