@@ -202,3 +202,37 @@ def test_json_cli_round_trip(tmp_path, capsys):
     d = json.loads(capsys.readouterr().out)
     assert d["equivalents"][0]["value"] == "k1 + k2"
     assert [o["variable"] for o in d["outputs"]] == ["x_M", "F_k1", "F_k2"]
+
+
+def test_fluid_and_thermal_resistances():
+    """q = dT / R_t: thermal resistances in series add (one heat flow, the
+    temperature drops add); fluid resistances in parallel combine as
+    reciprocals (one pressure drop, the flows add)."""
+    p = _problem([_el("temperature_source", "Ts", ["g", "a"]),
+                  _el("thermal_resistor", "R1", ["a", "b"]),
+                  _el("thermal_resistor", "R2", ["b", "c"]),
+                  _el("thermal_capacitor", "C", ["c"])], ["T_C", "q_R1"])
+    R1, R2 = _sym(p, "R1", "R2")
+    (g,) = _reduced(p).groups
+    assert g.how == "series" and sympy.expand(g.value - (R1 + R2)) == 0
+    q = _problem([_el("pressure_source", "P", ["g", "a"]),
+                  _el("fluid_resistor", "Rf1", ["a", "b"]),
+                  _el("fluid_resistor", "Rf2", ["a", "b"]),
+                  _el("fluid_capacitor", "Cf", ["b"])], ["P_Cf", "Q_Rf1"])
+    r = _reduced(q)
+    Rf1, Rf2 = _sym(q, "Rf1", "Rf2")
+    (g,) = r.groups
+    assert g.how == "parallel" and sympy.simplify(g.value - Rf1 * Rf2 / (Rf1 + Rf2)) == 0
+    # the flow divides as the conductances: Q1 = (1/Rf1)/(1/Rf1 + 1/Rf2) Q = Rf2/(Rf1 + Rf2) Q
+    assert sympy.simplify(r.recoveries["Q_Rf1"].factor - Rf2 / (Rf1 + Rf2)) == 0
+
+
+def test_the_full_graph_and_the_reduced_route_give_one_ode_in_the_original_symbols():
+    """The parallel-then-series dampers of examples/routes/reduce_dampers.toml: the
+    reduced route's ODE is the full graph's (checked inside reduce_problem) and is
+    written in b1..b4, not in the equivalents' names."""
+    p = load_problem(EX / "routes" / "reduce_dampers.toml")
+    r = _reduced(p)
+    names = {str(x) for c in r.analysis.output(r.recoveries[p.outputs[0]].of).ode.lhs
+             for x in c.free_symbols}
+    assert not any("_eq" in n for n in names), names
