@@ -436,9 +436,11 @@ def _expansion(Z):
         method="berkowitz"))) for j in range(Z.cols) if Z[0, j] != 0)
 
 
-def node_route(analysis, name, system=None):
+def node_route(analysis, name, system=None, check=True):
     """The :class:`NodeRoute` of output ``name``, checked against the
-    engine's ODE (VerificationError when the transfer functions differ)."""
+    engine's ODE (VerificationError when the transfer functions differ;
+    ``check=False``: unchecked, for a comparison made elsewhere, as
+    benchmarks/routes.py makes it)."""
     system = system or node_system(analysis)
     terms, direct = _output_combination(analysis, system, name)
     Z, R = system.Z, system.rhs
@@ -461,7 +463,8 @@ def node_route(analysis, name, system=None):
                       combination=tuple((c, x) for x, c in terms.items() if c != 0),
                       direct=tuple((c, u) for u, c in direct.items() if c != 0),
                       solved=solved, det=det, expansion=_expansion(Z), tf=tf)
-    _agrees(route, analysis.output(name).ode, analysis.problem)
+    if check:
+        _agrees(route, analysis.output(name).ode, analysis.problem)
     return route
 
 

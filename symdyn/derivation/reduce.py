@@ -209,12 +209,12 @@ def _group(how, els, node, taken, made=()):
     return dataclasses.replace(group, relations=tuple(relations)), eq
 
 
-def reduce_problem(problem, analysis):
+def reduce_problem(problem, analysis, check=True):
     """The :class:`Reduction` of ``problem`` (whose outputs ``analysis``
     derived). Raises :class:`~symdyn.errors.RouteError` when there is
     nothing to reduce, and :class:`~symdyn.errors.VerificationError` when
     the reduced system's input-output equations disagree with the full
-    graph's."""
+    graph's (``check=False``: not compared, for benchmarks/routes.py)."""
     from .analysis import analyze
 
     elements = list(problem.elements)
@@ -250,7 +250,7 @@ def reduce_problem(problem, analysis):
     reduced = dataclasses.replace(problem, elements=tuple(elements), outputs=outputs,
                                   figure={}, variants=None)
     ran = analyze(reduced, list(outputs))
-    for y, rec in recoveries.items():
+    for y, rec in recoveries.items() if check else ():
         _check(y, rec, analysis.output(y).ode, ran.output(rec.of).ode, problem,
                bool(analysis.numeric_elimination or ran.numeric_elimination))
     return Reduction(groups=tuple(groups), skipped=tuple(skipped), problem=reduced,
