@@ -29,6 +29,7 @@ nav:
   - Commands: commands.md
   - Checking a hand derivation: checking.md
   - The JSON result: json.md
+  - Routes to the equations: routes.md
   - Running a course: course.md
   - Drawing the system: drawing.md
   - The figures: figures.md

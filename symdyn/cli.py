@@ -63,6 +63,7 @@ _METHOD_HELP = ("the route to each response (default: the problem's [solve] meth
                 "equations, Cramer's rule), checked against the linear graph's")
 _REDUCE_HELP = ("reduce like elements in series and in parallel to equivalent elements first "
                 "(as [solve] reduce = true), then derive the smaller system")
+_NO_REDUCE_HELP = "derive the whole system even where the problem says [solve] reduce = true"
 
 
 def _note(message):
@@ -88,6 +89,7 @@ def _parser():
     s.add_argument("--templates", help="a folder of templates that override the shipped ones")
     s.add_argument("--method", choices=METHODS, default=None, help=_METHOD_HELP)
     s.add_argument("--reduce", action="store_true", default=None, help=_REDUCE_HELP)
+    s.add_argument("--no-reduce", action="store_false", dest="reduce", help=_NO_REDUCE_HELP)
     _sheet_options(s)
     s.add_argument("-q", "--quiet", action="store_true",
                    help="no line on stderr saying what was written")
@@ -138,6 +140,7 @@ def _parser():
     b.add_argument("--title", default=None, help="the answer key's title")
     b.add_argument("--method", choices=METHODS, default=None, help=_METHOD_HELP)
     b.add_argument("--reduce", action="store_true", default=None, help=_REDUCE_HELP)
+    b.add_argument("--no-reduce", action="store_false", dest="reduce", help=_NO_REDUCE_HELP)
     _sheet_options(b)
     b.add_argument("-q", "--quiet", action="store_true",
                    help="no progress and no summary on stderr")

@@ -274,7 +274,7 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
     # what else a problem's outputs depend on: its number, the audience, the checks
     keys = [problem_key(e.path, common, formats,
                         f"{method}\0{audience}\0{checks}\0{e.number}"
-                        + ("\0reduce" if reduce else ""))
+                        + ({True: "\0reduce", False: "\0no-reduce"}.get(reduce, "")))
             for e in pset.entries]
     cache = load_cache(outdir) if not force else {"problems": {}, "key": None}
     kept = _reusable(cache, [e.path for e in pset.entries], keys, outdir, suffix)

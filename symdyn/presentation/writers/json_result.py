@@ -188,7 +188,9 @@ def _impedance(solution):
             "unknowns": list(system.unknowns),
             "Z": [[sympy.sstr(system.Z[i, j]) for j in range(system.Z.cols)]
                   for i in range(system.Z.rows)],
-            "rhs": [sympy.sstr(system.rhs[i]) for i in range(system.rhs.rows)]}
+            "rhs": [sympy.sstr(system.rhs[i]) for i in range(system.rhs.rows)],
+            "reflections": [{"element": r.element, "node": r.node, "onto": r.onto,
+                             "factor": sympy.sstr(r.factor)} for r in system.reflections]}
 
 
 def dumps(solution):
