@@ -191,3 +191,19 @@ def test_a_nonlinear_problem_is_refused(capsys):
     assert main(["solve", str(EX / "nonlinear" / "pendulum.toml"), "--method", "impedance",
                  "--no-checks"]) == 1
     assert "nonlinear" in capsys.readouterr().err
+
+
+def test_the_sheet_s_numerator_is_over_delta_itself():
+    """On the gear's sheet N(s)/Delta(s), Delta = det Z = J_eq s^2 + B_eq s + K_eq with
+    the reflected values (fractions in N1/N2): theta2 = -(N1/N2) Theta1 = -(N1/N2) T/Delta,
+    so N(s) = -N1/N2 (not -N1 N2, the numerator over Delta cleared of fractions). The RLC
+    network's transfer function is in lowest terms, over a D(s) of its own."""
+    from symdyn.presentation.sheet.content import sheet_context
+    N1, N2 = _sym("N1 N2")
+    ctx = sheet_context(solve(load_problem(EX / "routes" / "impedance_gear.toml")))
+    (tf,) = ctx["impedance"]["outputs"]["theta_J2"]["tf"]
+    (n,) = tf["num_over_det"]
+    assert sympy.simplify(_by_name(n) + N1 / N2) == 0
+    ctx = sheet_context(solve(load_problem(EX / "routes" / "impedance_electrical.toml")))
+    (tf,) = ctx["impedance"]["outputs"]["v_C2"]["tf"]
+    assert tf["num_over_det"] is None and tf["den_name"] == "D(s)"

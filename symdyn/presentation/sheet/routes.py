@@ -202,8 +202,13 @@ def _output(route, sol):
     s = sympy.Symbol("s")
     tfs = []
     for u, (num, den) in route.tf.items():
+        # over Delta(s) itself where the transfer function's denominator is Delta
+        # times a constant (a gear's N2^2), else in lowest terms over D(s)
+        over = sympy.cancel(den / det)
         tfs.append({"output": route.output, "input": u, "num": _ascending(num),
-                    "den": _ascending(den)})
+                    "den": _ascending(den), "den_name": "D(s)",
+                    "num_over_det": None if over.has(s) else
+                    _ascending(sympy.expand(sympy.cancel(num / over)))})
     single = len(route.combination) == 1 and not route.direct and route.combination[0][0] == 1
     return {"output": route.output, "size": n,
             "expansion": [_cofactor(sg, e, m, _minor(system.Z, e, k))
@@ -218,9 +223,7 @@ def _output(route, sol):
             "direct": [dict(_factors(1, [_signed(sympy.factor(c))[1]])["factors"][0],
                             minus=_signed(c)[0] < 0, input=u, one=_signed(c)[1] == 1)
                        for c, u in route.direct],
-            "single": single, "tf": tfs, "s": s,
-            "cancelled": any(sympy.cancel(den / det).has(s) for _, (_, den)
-                             in route.tf.items())}
+            "single": single, "tf": tfs, "s": s}
 
 
 def _minor(Z, entry, k):

@@ -311,7 +311,8 @@ def _textbook(expr):
 def transfer_lines(tf, width=LINE):
     """Aligned lines of a transfer function record (``output``, ``input``,
     ``num``, ``den``: coefficients in ascending powers of s): one fraction when
-    it fits ``width`` pt, else ``N(s)`` and ``\\Delta(s)`` on lines of their own."""
+    it fits ``width`` pt, else ``N(s)`` and ``\\Delta(s)`` (``tf["den_name"]``, where
+    the record names its denominator otherwise) on lines of their own."""
     ratio = f"\\frac{{{name_latex(tf['output'])}(s)}}{{{name_latex(tf['input'])}(s)}}"
     if not unsettable(list(tf["num"]) + list(tf["den"])):
         num = term_list_latex(_powers(tf["num"]))
@@ -320,9 +321,10 @@ def transfer_lines(tf, width=LINE):
         if fits(whole, width):
             return [whole.replace(" = ", " &= ", 1)]
     room = width - QUAD - _EQ - max(tex_width(ratio), 30)
-    return ([f"{ratio} &= \\frac{{N(s)}}{{\\Delta(s)}}"] +
+    den = tf.get("den_name", "\\Delta(s)")
+    return ([f"{ratio} &= \\frac{{N(s)}}{{{den}}}"] +
             _block("N(s)", term_list_latex(_powers(tf["num"]), room)) +
-            _block("\\Delta(s)", term_list_latex(_powers(tf["den"]), room)))
+            _block(den, term_list_latex(_powers(tf["den"]), room)))
 
 
 #: The printer's Jinja filters (registered by :func:`symdyn.presentation.writers.render.environment`).
