@@ -71,9 +71,17 @@ def examples(paths=()):
 
 
 def energy_accepted():
-    """True when the command line knows ``--method energy``."""
-    from symdyn.cli import METHODS
-    return "energy" in METHODS
+    """True when the command line knows ``--method energy`` (its parser is asked: an
+    unknown choice is argparse's usage error, a SystemExit)."""
+    import contextlib
+    import io
+    from symdyn.cli import _parser
+    try:
+        with contextlib.redirect_stderr(io.StringIO()):
+            _parser().parse_args(["solve", "p.toml", "--method", "energy"])
+    except SystemExit:
+        return False
+    return True
 
 
 # -- comparing two routes' equations --------------------------------------------------

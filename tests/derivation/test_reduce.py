@@ -171,7 +171,7 @@ def test_json_lists_the_groups_reduced():
     assert [e["number"] for e in eq] == ["5", "2", "7"]
     assert eq[1]["formula"] == "1/b_eq_2 = 1/b3 + 1/b4"
     assert {"how", "kind", "elements", "name", "formula", "value"} <= set(eq[0])
-    assert to_json(solve(load_problem(EX / "ps3" / "problem1.toml")))["equivalents"] == []
+    assert "equivalents" not in to_json(solve(load_problem(EX / "ps3" / "problem1.toml")))
 
 
 def test_the_dependent_storage_and_the_equivalent_state_one_another(tmp_path):

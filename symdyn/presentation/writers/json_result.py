@@ -158,16 +158,14 @@ def to_json(solution):
         "state_space": {"states": list(ss.states), "inputs": list(ss.inputs),
                         "A": mat(ss.A), "B": mat(ss.B), "E": mat(ss.E)},
         "given": given_values(solution.problem),
-        "equivalents": _equivalents(solution),
+        **({"equivalents": _equivalents(solution)} if solution.reduction else {}),
         **({"impedance": _impedance(solution)} if solution.impedance else {}),
     }
 
 
 def _equivalents(solution):
-    """The groups the reduced route merged (docs/json.md), in order; [] without it."""
+    """The groups the reduced route merged (docs/json.md), in order."""
     red = solution.reduction
-    if red is None:
-        return []
     subs = solution.problem.substitutions
     out = []
     for g in red.groups:
