@@ -275,8 +275,9 @@ def test_dsolve_agrees_with_the_textbook_route_on_every_example():
             except DsolveTimeout:
                 slow.append((path, name, time.perf_counter() - start))
                 continue
-            except NotImplementedError:
-                continue                 # sympy cannot solve it (quartic with no closed roots)
+            except (NotImplementedError, sp.polys.polyerrors.NotAlgebraic):
+                continue                 # sympy cannot solve it (no closed roots: a quartic,
+                #                          examples/routes/impedance_3dof's sextic)
             for x in (0.2, 0.7, 1.5, 3.0):
                 a = complex(sp.N(y.subs(t, x), 30))
                 b = complex(sp.N(by_name(res.response).subs(t, x), 30))
