@@ -125,7 +125,13 @@ def problem_schema():
             "solve": {"type": "object", "additionalProperties": False,
                       "properties": {"outputs": {"type": ["array", "string"],
                                                  "items": {"type": "string"}},
-                                     "t_end": _VALUE}},
+                                     "t_end": _VALUE,
+                                     "method": {"enum": ["textbook", "dsolve", "impedance"],
+                                                "description": "the route (--method "
+                                                "overrides it)"},
+                                     "reduce": {"type": "boolean",
+                                                "description": "reduce like elements in "
+                                                "series and in parallel first"}}},
             "variants": {
                 "type": "object",
                 "description": "per-student variants (symdyn variants): for each parameter a "
