@@ -22,6 +22,7 @@ __all__ = [
     "SolveError",
     "UnknownOutputError",
     "VerificationError",
+    "RouteError",
     "RenderError", "DrawError",
     "LimitError",
     "FileError",
@@ -131,6 +132,11 @@ class SolveError(SymdynError, RuntimeError):
 
 class VerificationError(SolveError):
     """A response failed its own checks and is not printed."""
+
+
+class RouteError(SymdynError, ValueError):
+    """A route of derivation (``--method energy``) that does not apply to the
+    problem: the message says in one line why not."""
 
 
 class RenderError(SymdynError, RuntimeError):
