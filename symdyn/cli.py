@@ -32,7 +32,7 @@ from .presentation.writers.files import check_output, write_atomic, write_files
 
 #: symdyn.solution.solve.METHODS (not imported here: the command line loads sympy only when
 #: it solves)
-METHODS = ("textbook", "dsolve")
+METHODS = ("textbook", "dsolve", "energy")
 
 __all__ = ["main", "run", "write_atomic"]      # write_atomic: kept for callers of symdyn.cli
 
@@ -57,7 +57,9 @@ def _sheet_options(p):
 
 _METHOD_HELP = ("the route to each response: textbook (undetermined coefficients, the default) "
                 "or dsolve (sympy's dsolve, checked against the textbook route, which it "
-                "falls back to with a message where dsolve fails or takes too long)")
+                "falls back to with a message where dsolve fails or takes too long); energy "
+                "derives the equations of motion by Lagrange's equations and each ODE from "
+                "them, checked against the linear-graph route")
 
 
 def _note(message):
@@ -236,10 +238,10 @@ def _solve_nonlinear(args, problem, fmt):
     from .nonlinear.solve import solve_nonlinear
     from .presentation.writers.nonlinear import render_nonlinear
 
-    if args.method != "textbook":
+    if args.method not in ("textbook", "energy"):
         _note("a nonlinear problem is solved by its own route (--method applies to the "
               "linearized model's textbook solution only)")
-    sol = solve_nonlinear(problem)
+    sol = solve_nonlinear(problem, method=args.method)
     if args.audience != "key":
         from .presentation.writers.render import render_solution
         return render_solution(sol, fmt, output=args.output, templates=args.templates,

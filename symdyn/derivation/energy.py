@@ -124,6 +124,7 @@ class EnergyRoute:
     nonlinear: bool = False
     outputs: dict = field(default_factory=dict)     # filled by lagrange.output_odes
     mechanics: str | None = None                    # how sympy.physics.mechanics agreed
+    agreement: str | None = None                    # nonlinear: how the state equations agreed
 
     @property
     def q(self):
@@ -204,7 +205,7 @@ def _energy(el, r, problem):
         if own.has(sympy.Integral):
             _refuse(problem, f"the law of {el.name} has no dissipation function in closed form",
                     el.name)
-        own = sympy.simplify(own)
+        own = _odd_power(sympy.simplify(own.xreplace({xi: el.law_symbol})), el.law_symbol)
         mine = sympy.Symbol(f"{el.law_symbol.name}_{el.name}")
         return ElementEnergy(el.name, el.kind, "D", word, own.xreplace({el.law_symbol: mine}),
                              own.xreplace({el.law_symbol: rdot}), nonlinear=True)
@@ -213,6 +214,19 @@ def _energy(el, r, problem):
         return ElementEnergy(el.name, el.kind, "D", word, HALF * p * v**2, HALF * p * rdot**2)
     f = sympy.Symbol(el.through)
     return ElementEnergy(el.name, el.kind, "D", word, HALF * p * f**2, rdot**2 / (2 * p))
+
+
+def _odd_power(expr, v):
+    """``Piecewise((-a v^n, v < 0), (a v^n, True))`` (n odd) as ``a |v|^n``: the
+    dissipation function of a law such as ``c v |v|``."""
+    if isinstance(expr, sympy.Piecewise) and len(expr.args) == 2:
+        (neg, cond), (pos, other) = expr.args
+        if other == sympy.true and sympy.expand(neg + pos) == 0 and cond in (v < 0, v <= 0):
+            a, n = sympy.Wild("a", exclude=[v]), sympy.Wild("n", exclude=[v])
+            m = pos.match(a * v**n)
+            if m and m[n].is_integer and m[n].is_odd:
+                return m[a] * sympy.Abs(v)**m[n]
+    return expr
 
 
 class _Nodes:
@@ -225,7 +239,7 @@ class _Nodes:
             for n in (b.tail, b.head):
                 if not is_ground(n) and n not in self.of:
                     letter = coordinate_letter(b.domain)
-                    self.of[n] = sympy.Function(f"{letter}_{n}")(t)
+                    self.of[n] = sympy.Function(f"{letter}_{n}", real=True)(t)
                     self.domain[n] = b.domain
 
     def __call__(self, n):
@@ -318,6 +332,32 @@ def _split(expr, qs):
     return sympy.Eq(left, right, evaluate=False)
 
 
+def partial(expr, var):
+    """``d expr / d var`` for a coordinate or its rate ``var``, taken as a real
+    variable (so that ``d|v|/dv`` is ``sign(v)``)."""
+    w = sympy.Dummy("w", real=True)
+    return _sign_tidy(sympy.expand(sympy.diff(expr.xreplace({var: w}), w))).xreplace({w: var})
+
+
+def _sign_tidy(expr):
+    """``sign(w) w^n`` (n >= 1) as ``|w| w^(n-1)``, term by term (the rate of
+    ``|w|^3``), like terms then collected."""
+    def one(term):
+        factors = sympy.Mul.make_args(term)
+        for f in factors:
+            if isinstance(f, sympy.sign):
+                a = f.args[0]
+                powers = {g: g.as_base_exp()[1] for g in factors if g.as_base_exp()[0] == a}
+                for g, n in powers.items():
+                    if n.is_integer and n >= 1:
+                        rest = [x for x in factors if x is not f and x is not g]
+                        return sympy.Mul(*rest) * sympy.Abs(a) * a**(n - 1)
+        return term
+    if not expr.has(sympy.sign):
+        return expr
+    return sympy.expand(sympy.Add(*[one(x) for x in sympy.Add.make_args(expr)]))
+
+
 def _substitute(expr, subs):
     return sympy.expand(expr.subs(subs).doit()) if subs else sympy.expand(expr)
 
@@ -333,12 +373,12 @@ def energy_route(problem, lg):
     """
     _check_applies(problem, lg)
     X = _Nodes(lg)
-    inputs = {src.name: sympy.Function(src.name)(t) for src in problem.sources}
+    inputs = {src.name: sympy.Function(src.name, real=True)(t) for src in problem.sources}
     prescribed = {}
     for b in lg.branches:
         if b.category == Role.ACROSS_SOURCE:
             prescribed[b.element.name] = sympy.Function(
-                f"{coordinate_letter(b.domain)}_{b.element.name}")(t)
+                f"{coordinate_letter(b.domain)}_{b.element.name}", real=True)(t)
     subs, constraints = _eliminate(problem, _constraints(problem, lg, X, prescribed), X)
     coords = []
     for n, sym in X.of.items():
@@ -376,10 +416,10 @@ def energy_route(problem, lg):
     equations = []
     for q in qs:
         qd = sympy.diff(q, t)
-        p = sympy.expand(sympy.diff(L, qd))
+        p = sympy.expand(partial(L, qd))
         rate = sympy.expand(route_stub.rates(sympy.diff(p, t)))
-        dLq = sympy.expand(sympy.diff(L, q))
-        dDq = sympy.expand(sympy.diff(D, qd))
+        dLq = sympy.expand(partial(L, q))
+        dDq = sympy.expand(partial(D, qd))
         motion = _split(rate - dLq + dDq - forces[q], qs)
         equations.append(LagrangeEquation(q, p, rate, dLq, dDq, forces[q], motion))
     nonlinear = any(e.nonlinear for e in energies)

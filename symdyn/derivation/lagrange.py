@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import sympy
 
 from ..errors import RouteError, VerificationError
+from .energy import partial
 from ..model.domains import Role, is_ground
 from ..model.elements import Passive, PortLaw, t
 
@@ -57,8 +58,8 @@ def _reaction(route, b, at_tail):
             return None
     x = route.node_of[n]
     xd = sympy.diff(x, t)
-    E = sympy.diff(sympy.diff(route.full_L, xd), t) - sympy.diff(route.full_L, x) + \
-        sympy.diff(route.full_D, xd)
+    E = sympy.diff(partial(route.full_L, xd), t) - partial(route.full_L, x) + \
+        partial(route.full_D, xd)
     Q = route.node_forces.get(x, sympy.Integer(0))
     f = (Q - E) if at_tail else (E - Q)
     return f
@@ -269,7 +270,7 @@ def mechanics_check(route):
     for j, q in enumerate(qs):
         P = O.locatenew(f"P{j}", q * N.x)
         P.set_vel(N, sympy.diff(q, t) * N.x)
-        Qj = route.forces[q] - sympy.diff(route.D, sympy.diff(q, t))
+        Qj = route.forces[q] - partial(route.D, sympy.diff(q, t))
         forces.append((P, Qj * N.x))
     lm = me.LagrangesMethod(route.L, qs, forcelist=forces, frame=N)
     eoms = lm.form_lagranges_equations()

@@ -51,6 +51,8 @@ class NonlinearSolution:
     #: largest difference from the simulation (the cross-check)
     closed: object = None
     closed_differences: dict = field(default_factory=dict)
+    #: the energy method's route (``method="energy"``), checked against the state equations
+    energy: object = None
 
     nonlinear = True
 
@@ -96,8 +98,15 @@ def _t_end(problem, eigenvalues):
 
 
 def solve_nonlinear(problem, **options):
-    """The :class:`NonlinearSolution` of a nonlinear problem."""
+    """The :class:`NonlinearSolution` of a nonlinear problem (``method="energy"``:
+    with the energy method's equations of motion, checked against the state
+    equations)."""
+    method = options.pop("method", None)
     model = nonlinear_model(problem)
+    route = None
+    if method == "energy":
+        from .energymatch import energy_for_nonlinear
+        route = energy_for_nonlinear(problem, model)
     points = equilibria(model)
     notes = []
     point = points[0]
@@ -110,7 +119,6 @@ def solve_nonlinear(problem, **options):
                      "equilibrium nearest to it")
     linear = None
     if lin.problem is not None:
-        options.pop("method", None)
         linear = solve_linear(lin.problem)
     eig = point.eigenvalues
     closed = closed_form(model)
@@ -119,6 +127,7 @@ def solve_nonlinear(problem, **options):
         t_end = 1.25 * closed.stop            # past the stop the closed form names
     sim = simulate(model, t_end)
     sol = NonlinearSolution(problem, model, points, point, lin, linear, sim, t_end, {}, notes)
+    sol.energy = route
     for out in problem.outputs:
         approx = sol.linearized(out, sim.t)
         if approx is not None:

@@ -34,8 +34,10 @@ np = lazy("numpy")
 __all__ = ["Solution", "OutputSolution", "solve", "METHODS"]
 
 #: The routes to a response: the textbook's (undetermined coefficients, the
-#: constants from the 0+ values) or sympy's dsolve (checked against it).
-METHODS = ("textbook", "dsolve")
+#: constants from the 0+ values) or sympy's dsolve (checked against it); the
+#: energy method (Lagrange's equations to each ODE, checked against the graph
+#: route's; the response is the textbook route's).
+METHODS = ("textbook", "dsolve", "energy")
 
 #: Symbolic responses are attempted up to this order.
 MAX_SYMBOLIC_ORDER = 4
@@ -96,6 +98,7 @@ class Solution:
     analysis: object
     outputs: dict
     prestate: PreState
+    energy: object = None          # the EnergyRoute (method="energy")
 
     @property
     def order(self):
@@ -342,11 +345,16 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True, method="textbook
     form was found. With ``method="dsolve"`` each response with numbers is
     also found by sympy's ``dsolve`` (within ``dsolve_seconds``) and, where
     it agrees with the textbook route, given as the response; elsewhere the
-    output's ``dsolve`` outcome says in one line why not.
+    output's ``dsolve`` outcome says in one line why not. With
+    ``method="energy"`` the ODEs are derived again by the energy method
+    (``Solution.energy``, an :class:`~symdyn.derivation.energy.EnergyRoute`)
+    and must agree with the graph route's; a problem the method does not
+    apply to raises :class:`~symdyn.errors.RouteError`.
     """
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}: the methods are {', '.join(METHODS)}")
     analysis = analyze(problem, outputs)
+    route = _energy(problem, analysis) if method == "energy" else None
     ps = prestate(analysis)
     subs = problem.substitutions
     results = {}
@@ -425,7 +433,18 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True, method="textbook
         if numeric_ok:
             res.steps = solution_steps(res, problem, analysis.state_space.states)
         results[name] = res
-    return Solution(problem, analysis, results, ps)
+    return Solution(problem, analysis, results, ps, route)
+
+
+def _energy(problem, analysis):
+    """The energy method's route, each output's ODE checked against the graph
+    route's (a :class:`~symdyn.errors.VerificationError` where they differ)."""
+    from ..derivation.energy import energy_route
+    from ..derivation.lagrange import mechanics_check, output_odes
+    route = energy_route(problem, analysis.graph)
+    route.mechanics = mechanics_check(route)
+    output_odes(route, analysis)
+    return route
 
 
 __all__ += ["MAX_SYMBOLIC_ORDER", "NUMERIC_DIGITS"]
