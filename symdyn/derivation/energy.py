@@ -125,6 +125,7 @@ class EnergyRoute:
     outputs: dict = field(default_factory=dict)     # filled by lagrange.output_odes
     mechanics: str | None = None                    # how sympy.physics.mechanics agreed
     agreement: str | None = None                    # nonlinear: how the state equations agreed
+    matrix: tuple | None = None                     # (M(s), {u: N_u(s)}, s): lagrange's
 
     @property
     def q(self):
@@ -359,7 +360,9 @@ def _sign_tidy(expr):
 
 
 def _substitute(expr, subs):
-    return sympy.expand(expr.subs(subs).doit()) if subs else sympy.expand(expr)
+    """``expr`` with the eliminated coordinates put in (not expanded: an energy
+    reads ``k (x_1 - x_2)^2 / 2``)."""
+    return expr.subs(subs).doit() if subs else expr
 
 
 def energy_route(problem, lg):

@@ -180,6 +180,7 @@ def output_odes(route, analysis):
     if delta == 0:
         raise RouteError("the energy method's equations of motion are singular (a coordinate "
                          "no element holds)", file=problem.file)
+    route.matrix = (M, N, s)
     numeric = analysis.numeric_elimination is not None
     values = problem.substitutions
     for name, out in analysis.outputs.items():

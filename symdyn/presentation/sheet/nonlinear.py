@@ -16,6 +16,7 @@ from ..figures.sketch import finish_panel
 from ..text.latex import latex, name_latex
 from ..text.usertext import one_line
 from .content import graph_context, sheet_context
+from .energy import energy_context
 from .heading import heading
 from ...nonlinear.linearize import tidy
 
@@ -167,6 +168,7 @@ def nonlinear_context(sol):
                        "events": [(round(t, 9), what) for t, what in sol.simulation.events],
                        "stopped": sol.simulation.stopped},
         "outputs": outputs,
+        "energy": energy_context(sol.energy) if getattr(sol, "energy", None) else None,
         "closed": None if sol.closed is None else {
             "kind": sol.closed.kind, "v": _closed_values(sol.closed), "what": sol.closed.what,
             "differences": [(o, d) for o, d in sol.closed_differences.items()]},

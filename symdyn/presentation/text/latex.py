@@ -204,7 +204,8 @@ def vector_latex(names, dot=False):
 
 def terms_latex(terms):
     """``[(coefficient, name, k)]`` joined with signs, ``k`` dots on the name."""
-    return term_list_latex([(c, dot_latex(y, k) if k else name_latex(y)) for c, y, k in terms])
+    return term_list_latex([(c, dot_latex(y, k) if k else (name_latex(y) if y else ""))
+                            for c, y, k in terms])
 
 
 def root_latex(root):

@@ -10,6 +10,7 @@ from ...derivation.operators import coefficients, s_degree
 from ...model.roles import given_values, variable_unit
 from ...solution.response import NumericResponse
 from ..figures.sketch import sketch_data
+from ..sheet.energy import energy_json
 
 __all__ = ["to_json", "dumps", "coefficient_strings"]
 
@@ -158,6 +159,8 @@ def to_json(solution):
         "state_space": {"states": list(ss.states), "inputs": list(ss.inputs),
                         "A": mat(ss.A), "B": mat(ss.B), "E": mat(ss.E)},
         "given": given_values(solution.problem),
+        **({"energy": energy_json(solution.energy)}
+           if getattr(solution, "energy", None) is not None else {}),
     }
 
 

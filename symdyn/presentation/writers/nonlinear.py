@@ -14,6 +14,7 @@ from ...errors import RenderError
 from ..figures.sketch import sketch_svg
 from ..sheet.nonlinear import nonlinear_context
 from .json_result import to_json
+from ..sheet.energy import energy_json
 
 __all__ = ["render_nonlinear", "nonlinear_json"]
 
@@ -67,6 +68,8 @@ def nonlinear_json(sol):
                        "stopped": sim.stopped},
         "outputs": outputs,
         "notes": list(sol.notes),
+        **({"energy": energy_json(sol.energy)} if getattr(sol, "energy", None) is not None
+           else {}),
     }
 
 
