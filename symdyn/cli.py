@@ -2,7 +2,8 @@
 
 ``symdyn solve PROBLEM.toml [--format md|tex|pdf|json] [-o PATH]``,
 ``symdyn check PROBLEM.toml [--output VAR] (--ode | --response | --transfer-function |
---initial | --state-equations | --order | --states | --operating-point | --linearization)
+--initial | --state-equations | --order | --states | --operating-point | --linearization |
+--energy)
 "..." [--hint]`` and
 ``symdyn build DIR -o OUTDIR``.
 
@@ -105,6 +106,9 @@ def _parser():
                    help="state equations separated by ';' or new lines, e.g. "
                    "\"v_M' = (F - b*v_M - F_K)/M; F_K' = K*v_M\", or @FILE to read them "
                    "from a file")
+    g.add_argument("--energy", help="the energies of the energy method, e.g. \"T = 1/2*M*v_M^2; "
+                   "V = 1/2*k*x_1^2; D = 1/2*b*x_1'^2\" (any of T, V, D; in the element "
+                   "variables or the node coordinates x_1, x_2 and their rates x_1')")
     g.add_argument("--order", help="the order of the system (a whole number)")
     g.add_argument("--states", help="the state variables, e.g. \"v_M, F_K\"")
     g.add_argument("--operating-point", dest="operating_point",
@@ -263,7 +267,8 @@ def _check(args):
 
     needs_output = ("ode", "response", "transfer_function", "initial")
     kind = next(k for k in (*needs_output, "state_equations", "order", "states",
-                            "operating_point", "linearization") if getattr(args, k) is not None)
+                            "operating_point", "linearization", "energy")
+                if getattr(args, k) is not None)
     if kind in needs_output and not args.output:
         print(f"symdyn: error: --{kind.replace('_', '-')} needs --output VAR", file=sys.stderr)
         return 2
@@ -271,7 +276,10 @@ def _check(args):
     if kind in ("state_equations", "linearization") and text.startswith("@"):
         text = _read_text(text[1:])
     problem = load_problem(args.problem)
-    if kind in ("operating_point", "linearization") or problem.nonlinear:
+    if kind == "energy":
+        from .checker.energy import check_energy
+        verdict = check_energy(problem, text)
+    elif kind in ("operating_point", "linearization") or problem.nonlinear:
         verdict = _check_nonlinear(problem, kind, text, args.output)
     elif kind == "ode":
         verdict = check_ode(problem, args.output, text)
