@@ -23,6 +23,7 @@ T has the mass M's kinetic energy with the wrong coefficient: M*x_1'**2 instead 
 
 from __future__ import annotations
 
+import itertools
 import re
 
 import sympy
@@ -177,11 +178,19 @@ def _part_findings(problem, route, part, given, subs):
                             f"{e.word} {_plain(e.coordinates)}, which belongs in {e.store} "
                             f"({PARTS[e.store]}).", term=e.element,
                             hint=f"{part} holds an energy that belongs elsewhere.")]
+    for size in range(2, min(3, len(terms)) + 1):    # several elements' terms left out
+        for left in itertools.combinations(terms, size):
+            if _equal(given, right - sympy.Add(*[c for _, c in left]), subs):
+                return [Finding("missing_term", f"{_who(problem, name)}'s {word[name]} "
+                                f"{_plain(term)} is missing from {part}.", term=name,
+                                expected=_plain(term),
+                                hint=f"{part} misses an element's energy.")
+                        for name, term in left]
     touched = []
     for name, term in terms:                         # one element's term of the wrong form
         mine = sympy.expand(given - (right - term))
         own = term.atoms(sympy.core.function.AppliedUndef)
-        if mine != 0 and mine.atoms(sympy.core.function.AppliedUndef) <= own:
+        if mine != 0 and mine.atoms(sympy.core.function.AppliedUndef) == own:
             touched.append((name, term, mine))
     if len(touched) == 1:
         name, term, mine = touched[0]
