@@ -144,7 +144,7 @@ def test_a_lever_is_a_constraint_and_the_ode_agrees():
 
 
 def test_the_shortcut_for_one_conservative_coordinate():
-    """J theta'' + K theta = tau from d/dt(J theta'^2/2 + K theta^2/2) = tau theta'."""
+    """J theta'' + K theta = Td from d/dt(J theta'^2/2 + K theta^2/2) = Td theta'."""
     p = load_problem(EX / "routes/energy_torsional_oscillator.toml")
     r = _route(p)
     J, K = _syms(p, "J K")
@@ -152,7 +152,7 @@ def test_the_shortcut_for_one_conservative_coordinate():
     sc = r.shortcut
     assert sc is not None
     assert sympy.expand(sc["motion"].lhs - sc["motion"].rhs
-                        - (J * sympy.diff(th, t, 2) + K * th - r.inputs["tau"])) == 0
+                        - (J * sympy.diff(th, t, 2) + K * th - r.inputs["Td"])) == 0
     assert _route(CHAIN).shortcut is None          # two coordinates and a damper
 
 

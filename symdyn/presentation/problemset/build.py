@@ -60,8 +60,8 @@ def _one(args):
         print(f"symdyn: warning: {w}", file=sys.stderr)
     warnings = [str(w) for w in problem.warnings]
     if problem.nonlinear:
-        return dict(_one_nonlinear(problem, stem, outdir, formats, templates, number, audience),
-                    warnings=warnings)
+        return dict(_one_nonlinear(problem, stem, outdir, formats, templates, number, audience,
+                                   method), warnings=warnings)
     sol = solve(problem, method=method)
     if audience == "student":
         return dict(_one_student(sol, stem, outdir, formats, templates, number),
@@ -94,9 +94,11 @@ def _one(args):
             "pdf": _pdf_job(outdir, stem, tex, formats), **summary}
 
 
-def _one_nonlinear(problem, stem, outdir, formats, templates, number, audience):
-    """A nonlinear problem's sheets and its parts of the key (the nonlinear stage)."""
-    sol = solve_nonlinear(problem)
+def _one_nonlinear(problem, stem, outdir, formats, templates, number, audience,
+                   method="textbook"):
+    """A nonlinear problem's sheets and its parts of the key (the nonlinear stage;
+    ``method="energy"`` adds the energy method's section)."""
+    sol = solve_nonlinear(problem, method=method)
     if audience == "student":
         return _one_student(sol, stem, outdir, formats, templates, number)
     ctx = nonlinear_context(sol)
