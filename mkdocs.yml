@@ -28,6 +28,7 @@ nav:
   - The problem file: problem-file.md
   - Commands: commands.md
   - Checking a hand derivation: checking.md
+  - The energy method: energy.md
   - The JSON result: json.md
   - Running a course: course.md
   - Drawing the system: drawing.md

@@ -203,7 +203,8 @@ def energy_json(route):
                                       "rhs": {u: [s(c) for c in cs] for u, cs in o.rhs.items()}},
                               "factor": s(o.factor), "agrees": True}
                        for name, o in route.outputs.items()}
-                      if not route.nonlinear else route.agreement),
+                      if not route.nonlinear else
+                      {"state_equations": {"agrees": True, "how": route.agreement}}),
         "mechanics": route.mechanics,
     }
 
