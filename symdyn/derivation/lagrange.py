@@ -35,7 +35,8 @@ class EnergyODE:
     """One output's ODE by the energy route: ``lhs``/``rhs`` coefficient lists
     (ascending powers of d/dt), as Cramer's rule gives them; ``factor`` is
     ``c`` with this ODE = ``c`` x the graph route's; ``expression`` the output
-    in the coordinates."""
+    in the node coordinates, ``independent`` the same in the independent (and
+    prescribed) ones."""
 
     output: str
     expression: sympy.Expr
@@ -43,6 +44,7 @@ class EnergyODE:
     rhs: dict
     factor: sympy.Expr
     order: int
+    independent: sympy.Expr | None = None   # the output in the independent coordinates
 
 
 def _reaction(route, b, at_tail):
@@ -188,7 +190,8 @@ def output_odes(route, analysis):
         if expr is None:
             raise RouteError(f"the energy method cannot express the output {name!r} in the "
                              "coordinates", file=problem.file, key="solve.outputs")
-        y = op.read(in_coordinates(route, expr), problem, f"output {name}")
+        in_q = in_coordinates(route, expr)
+        y = op.read(in_q, problem, f"output {name}")
         c = sympy.Matrix([[y.coeff(op.Q[q]) for q in qs]]) if n else sympy.zeros(1, 0)
         tfs = {}
         adj = M.adjugate(method="berkowitz") if n else sympy.zeros(0, 0)
@@ -209,7 +212,7 @@ def output_odes(route, analysis):
         route.outputs[name] = EnergyODE(name, sympy.expand(route.rates(expr)),
                                         _coeffs(lhs, s), {u: _coeffs(p, s)
                                                           for u, p in rhs.items()},
-                                        factor, sympy.degree(lhs, s))
+                                        factor, sympy.degree(lhs, s), in_q)
     return route.outputs
 
 

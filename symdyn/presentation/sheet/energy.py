@@ -101,9 +101,8 @@ def _operator(route):
     if getattr(route, "matrix", None) is None:
         return None
     M, N, s = route.matrix
-    D = sympy.Symbol("D")
-    Mm = M.applyfunc(lambda e: sympy.factor(e).xreplace({s: D}))
-    cols = [N[u].applyfunc(lambda e: sympy.factor(e).xreplace({s: D})) for u in route.inputs]
+    Mm = M.applyfunc(sympy.factor)
+    cols = [N[u].applyfunc(sympy.factor) for u in route.inputs]
     Nm = sympy.Matrix.hstack(*cols) if cols else None
     return {"M": Mm, "q": [_name(q) for q in route.q], "N": Nm, "u": list(route.inputs),
             "size": M.rows, "prescribed": bool(route.prescribed)}
@@ -143,7 +142,10 @@ def energy_context(route):
                     "lhs": _linear(sc["motion"].lhs, qs), "rhs": dotted(sc["motion"].rhs)}
     outputs = []
     for name, o in route.outputs.items():
-        outputs.append({"name": name, "expression": dotted(o.expression),
+        indep = None
+        if o.independent is not None and sympy.expand(o.independent - o.expression) != 0:
+            indep = dotted(sympy.factor(o.independent))
+        outputs.append({"name": name, "expression": dotted(o.expression), "independent": indep,
                         "ode": _ode_record(name, o), "factor": o.factor,
                         "identical": o.factor == 1})
     prescribed = [{"source": s_, "name": _name(w), "input": s_}
