@@ -4,12 +4,15 @@ equation, the equations of motion, the agreement); the JSON's ``energy`` object
 holds them; solutions/routes is what a build with --method energy writes."""
 
 import json
+
+import sympy
 from pathlib import Path
 
 from symdyn.model.problem import load_problem
 from symdyn.presentation.problemset.build import build_answer_key
 from symdyn.presentation.writers.render import render_solution
 from symdyn.solution.solve import solve
+from symdyn.model.elements import t
 
 ROOT = Path(__file__).resolve().parents[2]
 EX = ROOT / "examples"
@@ -23,7 +26,7 @@ def _sheet(example, fmt="md"):
 def test_the_sheet_shows_every_step():
     md = _sheet("routes/energy_two_mass_chain.toml")
     for words in ("Generalized coordinates.", "Energies.", "Generalized forces.",
-                  "Lagrange's equations.", "Equations of motion.", "L &= T - V",
+                  "Lagrange's equations.", "Equations of motion.", "\\mathcal{L} &= T - V",
                   "Input-output equations", "the two routes agree (checked symbolically)",
                   "LagrangesMethod"):
         assert words in md, words
@@ -72,3 +75,58 @@ def test_committed_energy_sheets_are_fresh(tmp_path):
     assert committed
     for p in committed:
         assert (tmp_path / p.name).read_bytes() == p.read_bytes(), p.name
+
+
+def test_an_eliminated_coordinate_s_output_is_shown_in_the_independent_one():
+    """The gear pair's theta_2 is eliminated: theta_J2 = theta_2 = -(n1/n2) theta_1
+    (an external mesh turns the other way, by the teeth ratio)."""
+    from symdyn.presentation.sheet.energy import energy_context
+    sol = solve(load_problem(ROOT / "tests/data/routes/gear_pair.toml"), method="energy")
+    ctx = energy_context(sol.energy)
+    (out,) = [o for o in ctx["outputs"] if o["name"] == "theta_J2"]
+    e = out["independent"]
+    e = e.xreplace({f: sympy.Symbol(f.func.__name__)
+                    for f in e.atoms(sympy.core.function.AppliedUndef)})
+    e = e.xreplace({x: sympy.Symbol(x.name) for x in e.free_symbols})
+    n1, n2, th1 = sympy.symbols("n1 n2 theta_1")
+    assert sympy.simplify(e - (-n1 / n2 * th1)) == 0
+    assert [o for o in ctx["outputs"] if o["name"] == "theta_J1"][0]["independent"] is None
+    md = render_solution(sol, "md")[None]
+    assert "the gear pair G ties its ports' motions" in md.replace("The gear", "the gear")
+    assert "each constraint between them is eliminated" in md
+
+
+def test_the_operator_letter_is_not_the_dissipation_function_s():
+    md = _sheet("routes/energy_two_mass_chain.toml")
+    assert "D = d/dt" not in md and "Read with $s = d/dt$" in md
+    assert "\\mathbf{Z}(s)" in md
+    assert "no constraint links them" in md          # no across source, no two-port
+
+
+def test_a_circuit_s_lagrangian_is_not_its_inductor():
+    """An inductor named L: the Lagrangian is written \\mathcal{L}, and an energy
+    over 2 L is a fraction, not `/ 2 L` (which reads as a product)."""
+    md = _sheet("domains/rlc_series.toml")
+    assert "\\mathcal{L} &= T - V" in md and "L &= T - V" not in md.replace("\\mathcal{L} &", "")
+    assert "/ 2 L" not in md and "/ 2 R" not in md
+    assert "prescribed motion in the energies" in md     # the voltage source drives node 1
+
+
+def test_the_pendulum_example_conserves_its_energy_and_numbers_its_sections():
+    """examples/routes/energy_pendulum.toml: V = m g l (1 - cos theta), no source,
+    no damper: d/dt(T + V) = 0; the energy method is section 4 of its sheet."""
+    from symdyn.nonlinear.solve import solve_nonlinear
+    from symdyn.presentation.writers.nonlinear import render_nonlinear
+    sol = solve_nonlinear(load_problem(EX / "routes/energy_pendulum.toml"), method="energy")
+    md = render_nonlinear(sol, "md")[None]
+    for head in ("## 3. Nonlinear state equations", "## 4. Energy method (Lagrange's equations)",
+                 "## 5. Operating points", "## 6. Linearization", "## 7. Simulation"):
+        assert head in md, head
+    assert "P_{in} = 0" in md and "the energy is conserved" in md
+    sc = sol.energy.shortcut
+    m, g, l, J = sympy.symbols("m g l J")
+    (th,) = sol.energy.q
+    want = J * sympy.diff(th, t, 2) + m * g * l * sympy.sin(th)
+    got = sc["motion"].lhs - sc["motion"].rhs
+    got = got.xreplace({s: sympy.Symbol(s.name) for s in got.free_symbols})
+    assert sympy.simplify(got - want) == 0

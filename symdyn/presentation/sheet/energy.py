@@ -84,6 +84,13 @@ def _linear(expr, qs, first=None):
     return {"terms": terms, "expr": dotted(expr)}
 
 
+def _foldable(expr):
+    """Whether ``expr`` prints unambiguously as ``a / n`` on one line: its
+    denominator a number (``k x^2 / 2``, but ``(x_1 - x_2)^2 / 2 L`` would read
+    as a product)."""
+    return sympy.fraction(sympy.together(expr))[1].is_number
+
+
 def _name(q):
     return q.func.__name__
 
@@ -125,6 +132,7 @@ def energy_context(route):
                      "removes": _name(c.removes)})
     energies = [{"element": e.element, "word": _word(e.kind), "store": e.store,
                  "what": e.word, "own": e.own, "coordinates": dotted(e.coordinates),
+                 "fold_own": _foldable(e.own), "fold": _foldable(e.coordinates),
                  "nonlinear": e.nonlinear} for e in route.energies]
     qs = route.q
     eqs = []
