@@ -73,8 +73,13 @@ def test_committed_energy_sheets_are_fresh(tmp_path):
     committed = sorted(p for p in (ROOT / "solutions/routes").glob("energy_*")
                        if p.suffix in (".md", ".tex", ".json", ".svg"))
     assert committed
+    fresh = sorted(p.name for p in tmp_path.glob("energy_*"))
+    assert fresh == [p.name for p in committed], "regenerate solutions/routes (docs/energy.md)"
     for p in committed:
         assert (tmp_path / p.name).read_bytes() == p.read_bytes(), p.name
+    # every energy example has its PDF, built from the committed .tex
+    for tex in (ROOT / "solutions/routes").glob("energy_*.tex"):
+        assert tex.with_suffix(".pdf").exists(), tex.name
 
 
 def test_an_eliminated_coordinate_s_output_is_shown_in_the_independent_one():
