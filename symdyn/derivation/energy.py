@@ -126,6 +126,7 @@ class EnergyRoute:
     mechanics: str | None = None                    # how sympy.physics.mechanics agreed
     agreement: str | None = None                    # nonlinear: how the state equations agreed
     matrix: tuple | None = None                     # (M(s), {u: N_u(s)}, s): lagrange's
+    compared_at_values: bool = False                # lagrange's: compared with the values in
 
     @property
     def q(self):

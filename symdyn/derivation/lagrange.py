@@ -184,6 +184,7 @@ def output_odes(route, analysis):
                          "no element holds)", file=problem.file)
     route.matrix = (M, N, s)
     numeric = analysis.numeric_elimination is not None
+    route.compared_at_values = numeric      # the graph route's ODE has numbers only
     values = problem.substitutions
     for name, out in analysis.outputs.items():
         expr = variable_expression(route, name)

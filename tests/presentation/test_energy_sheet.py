@@ -135,3 +135,16 @@ def test_the_pendulum_example_conserves_its_energy_and_numbers_its_sections():
     got = sc["motion"].lhs - sc["motion"].rhs
     got = got.xreplace({s: sympy.Symbol(s.name) for s in got.free_symbols})
     assert sympy.simplify(got - want) == 0
+
+
+def test_a_numeric_elimination_s_agreement_says_how_it_was_checked(monkeypatch):
+    """Past MAX_SHOWN_TERMS (forced here) the graph route eliminates in numbers:
+    the energy route's ODE is compared with the values put in, and the sheet
+    says so instead of "checked symbolically"."""
+    from symdyn.derivation import analysis
+    problem = load_problem(EX / "routes/energy_two_mass_chain.toml")
+    monkeypatch.setattr(analysis, "MAX_SHOWN_TERMS", 3)
+    sol = solve(problem, method="energy")
+    assert sol.analysis.numeric_elimination
+    md = render_solution(sol, "md")[None]
+    assert "with the given values put in" in md and "checked symbolically" not in md

@@ -178,6 +178,7 @@ def energy_context(route):
         "outputs": outputs,
         "mechanics": route.mechanics,
         "agreement": route.agreement,
+        "at_values": route.compared_at_values,
         "nonlinear": route.nonlinear,
     }
 
