@@ -133,6 +133,12 @@ class _Reader:
         return in_coordinates(self.route, expr)
 
 
+def _own(problem, name):
+    """The parameters of element ``name``'s own value (``{J2}``)."""
+    value = getattr(problem.element(name), "value", None)
+    return value.free_symbols if isinstance(value, sympy.Basic) else set()
+
+
 def _equal(a, b, subs):
     if sympy.expand(a - b) == 0:
         return True
@@ -161,16 +167,25 @@ def _part_findings(problem, route, part, given, subs):
             return [Finding("missing_term", f"{_who(problem, name)}'s {word[name]} "
                             f"{_plain(term)} is missing from {part}.", term=name,
                             expected=_plain(term), hint=f"{part} misses an element's energy.")]
+    wrong = []
     for name, term in terms:                         # one element's term wrong
         mine = sympy.expand(given - (right - term))
         r = _ratio(mine, term) or (_ratio(mine.xreplace(subs), term.xreplace(subs))
                                    if subs else None)
         if r is not None:
-            return [Finding("coefficient", f"{part} has {_who(problem, name)}'s {word[name]} "
-                            f"with the wrong coefficient: {_plain(mine)} instead of "
-                            f"{_plain(term)}.", term=name, expected=_plain(term),
-                            given=_plain(mine),
-                            hint=f"The coefficient of {name}'s energy in {part} is wrong.")]
+            wrong.append((name, term, mine))
+    if wrong:
+        # with one coordinate every term has the same form: the wrong element is
+        # the one whose own parameter the difference holds (J2 without the gear's
+        # ratio squared: J2 (1 - n1^2/n2^2) theta_1'^2 / 2 names J2, not J1)
+        extra = sympy.expand(given - right).free_symbols
+        owned = [w for w in wrong if _own(problem, w[0]) & extra]
+        name, term, mine = owned[0] if len(owned) == 1 else wrong[0]
+        return [Finding("coefficient", f"{part} has {_who(problem, name)}'s {word[name]} "
+                        f"with the wrong coefficient: {_plain(mine)} instead of "
+                        f"{_plain(term)}.", term=name, expected=_plain(term),
+                        given=_plain(mine),
+                        hint=f"The coefficient of {name}'s energy in {part} is wrong.")]
     extra = sympy.expand(given - right)
     for e in route.energies:                         # another function's term put here
         if e.store != part and _equal(extra, e.coordinates, subs):

@@ -104,3 +104,28 @@ def test_a_thermal_network_is_refused():
 
 def test_read_energies_splits_the_parts():
     assert read_energies("T = a; V = b\nD = c") == {"T": "a", "V": "b", "D": "c"}
+
+
+GEAR = load_problem(Path(__file__).resolve().parents[2] / "tests/data/routes/gear_pair.toml")
+
+
+@pytest.mark.parametrize("answer, element", [
+    # theta_2 = -(n1/n2) theta_1 behind the gears: J2's energy is J2 (n1/n2)^2 theta_1'^2/2
+    ("T = J1*theta_1'^2/2 + J2*theta_1'^2/2", "J2"),       # the ratio forgotten
+    ("T = J1*theta_1'^2/2 + J2*Omega_J2^2", "J2"),          # the 1/2 forgotten
+    ("T = J1*theta_1'^2 + J2*Omega_J2^2/2", "J1"),
+    ("D = B1*Omega_J1^2/2 + B2*Omega_J1^2/2", "B2"),
+])
+def test_one_coordinate_names_the_element_whose_coefficient_is_wrong(answer, element):
+    """With one coordinate every term of T has the same form, theta_1'^2: the
+    finding names the element whose own parameter the difference holds."""
+    v = check_energy(GEAR, answer)
+    assert [f.term for f in v.findings] == [element], v.text()
+    assert v.findings[0].kind == "coefficient"
+
+
+def test_the_gear_pair_s_energies_by_hand_are_right():
+    n = "n1^2/n2^2"
+    assert check_energy(GEAR, f"T = J1*theta_1'^2/2 + J2*{n}*theta_1'^2/2; "
+                              f"V = K2*{n}*theta_1^2/2; "
+                              f"D = B1*theta_1'^2/2 + B2*{n}*theta_1'^2/2").correct
