@@ -148,3 +148,26 @@ def test_a_numeric_elimination_s_agreement_says_how_it_was_checked(monkeypatch):
     assert sol.analysis.numeric_elimination
     md = render_solution(sol, "md")[None]
     assert "with the given values put in" in md and "checked symbolically" not in md
+
+
+def test_the_json_page_documents_every_field_of_the_energy_object():
+    """docs/json.md's table of the energy method names exactly the fields of
+    the ``energy`` object (a linear and a nonlinear problem)."""
+    import re
+    page = (ROOT / "docs/json.md").read_text()
+    section = page.split("## The energy method", 1)[1].split("\n## ", 1)[0]
+    documented = set()
+    for row in section.splitlines():
+        if row.startswith("| `"):
+            first = row.split("|")[1]
+            documented |= {m.split("[")[0] for m in re.findall(r"`([^`]+)`", first)}
+    linear = solve(load_problem(EX / "routes/energy_two_mass_chain.toml"), method="energy")
+    e = json.loads(render_solution(linear, "json")[None])["energy"]
+    assert set(e) == documented
+    assert set(e["coordinates"][0]) <= {"name", "node", "domain", "independent",
+                                        "eliminated_by"}
+    assert e["shortcut"] is None            # two coordinates and a damper
+    osc = solve(load_problem(EX / "routes/energy_torsional_oscillator.toml"), method="energy")
+    sc = json.loads(render_solution(osc, "json")[None])["energy"]["shortcut"]
+    assert sc.replace(" ", "") in ("J*Derivative(theta_1(t),(t,2))+K*theta_1(t)=Td(t)",
+                                   "K*theta_1(t)+J*Derivative(theta_1(t),(t,2))=Td(t)"), sc
