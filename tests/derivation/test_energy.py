@@ -228,3 +228,21 @@ def test_unknown_method_is_refused():
     with pytest.raises(ValueError):
         solve(CHAIN, method="lagrangian")
     assert issubclass(RouteError, SymdynError)
+
+
+def test_a_disagreement_fails_the_command_loudly_without_a_file(tmp_path, capsys, monkeypatch):
+    """`solve --method energy` where the routes' ODEs differ (the graph route's
+    forcing doubled here, as a bug would): exit 1, the message says the two
+    routes differ, and no sheet is written."""
+    from symdyn.derivation import lagrange
+    real = lagrange._agreement
+
+    def doubled(problem, name, e_lhs, e_rhs, g_lhs, g_rhs, s):
+        return real(problem, name, e_lhs, e_rhs, g_lhs, {u: 2 * p for u, p in g_rhs.items()}, s)
+    monkeypatch.setattr(lagrange, "_agreement", doubled)
+    out = tmp_path / "chain.md"
+    code = main(["solve", str(EX / "routes/energy_two_mass_chain.toml"), "--method", "energy",
+                 "-o", str(out)])
+    err = capsys.readouterr().err
+    assert code == 1 and "give different ODEs for x_M2" in err and "\n" not in err.strip()
+    assert not out.exists()
