@@ -40,12 +40,21 @@ from sympy.parsing.sympy_parser import parse_expr, standard_transformations
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
+def _is_nonlinear(path):
+    """Whether a problem file has a nonlinear law or dry friction (such as the
+    pendulum of examples/routes/, solved by the energy method)."""
+    import tomllib
+    data = tomllib.loads(path.read_text(encoding="utf-8"))
+    return any("law" in el or "friction" in str(el.get("kind", ""))
+               for el in data.get("element", []))
+
+
 #: every valid linear shipped example (examples/<folder>/<name>.toml; not invalid/, not an
-#: index; examples/nonlinear/ is tested by tests/nonlinear; examples/course/ is a roster,
-#: answers and a rubric)
+#: index; examples/nonlinear/ and a nonlinear problem elsewhere are tested by tests/nonlinear
+#: and tests/test_examples.py; examples/course/ is a roster, answers and a rubric)
 EXAMPLE_FILES = sorted(p for p in EXAMPLES.glob("*/*.toml")
                        if p.parent.name not in ("invalid", "nonlinear", "course")
-                       and p.name != "index.toml")
+                       and p.name != "index.toml" and not _is_nonlinear(p))
 #: their names as the tests write them: "<folder>/<name>"
 EXAMPLE_NAMES = [p.relative_to(EXAMPLES).with_suffix("").as_posix() for p in EXAMPLE_FILES]
 
