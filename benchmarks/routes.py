@@ -10,9 +10,9 @@ Routes (columns):
   textbook response (agree: every output's dsolve response agreed; refused: dsolve
   was skipped, failed or timed out, and the textbook route answered);
 * ``impedance``: ``--method impedance``: the node equations by inspection and
-  Cramer's rule (:func:`symdyn.derivation.impedance.node_route`, its own check off);
+  Cramer's rule (:func:`symdyn.derivation.methods.impedance.node_route`, its own check off);
 * ``reduce``: ``--reduce``: like elements reduced first, the smaller system derived,
-  each output given back by its share (:func:`symdyn.derivation.reduce.reduce_problem`,
+  each output given back by its share (:func:`symdyn.derivation.methods.reduce.reduce_problem`,
   its own check off);
 * ``energy``: ``--method energy``, whenever the command line accepts it (probed:
   the energy method lands from another branch), through ``symdyn solve FILE --method
@@ -165,7 +165,7 @@ def _graph(problem):
 
 
 def _impedance(analysis):
-    from symdyn.derivation.impedance import node_route, node_system
+    from symdyn.derivation.methods.impedance import node_route, node_system
     system = node_system(analysis)
     out = {}
     for y in analysis.outputs:
@@ -175,7 +175,7 @@ def _impedance(analysis):
 
 
 def _reduce(problem, analysis):
-    from symdyn.derivation.reduce import reduce_problem
+    from symdyn.derivation.methods.reduce import reduce_problem
     red = reduce_problem(problem, analysis, check=False)
     out = {}
     for y, rec in red.recoveries.items():

@@ -2,7 +2,8 @@
 
 ``symdyn solve PROBLEM.toml [--format md|tex|pdf|json] [-o PATH]``,
 ``symdyn check PROBLEM.toml [--output VAR] (--ode | --response | --transfer-function |
---initial | --state-equations | --order | --states | --operating-point | --linearization)
+--initial | --state-equations | --order | --states | --operating-point | --linearization |
+--energy)
 "..." [--hint]`` and
 ``symdyn build DIR -o OUTDIR``.
 
@@ -27,12 +28,13 @@ from .errors import SymdynError
 from .terminal import printable
 from .course.commands import course_parsers, run_export, run_grade, run_variants
 from .interrupt import Terminated, handle_signals
+from .presentation.writers.commands import draw_parser, run_draw, run_schema
 from .presentation.writers.formats import AUDIENCES, FORMATS
 from .presentation.writers.files import check_output, write_atomic, write_files
 
 #: symdyn.solution.solve.METHODS (not imported here: the command line loads sympy only when
 #: it solves)
-METHODS = ("textbook", "dsolve", "impedance")
+METHODS = ("textbook", "dsolve", "impedance", "energy")
 
 __all__ = ["main", "run", "write_atomic"]      # write_atomic: kept for callers of symdyn.cli
 
@@ -60,7 +62,9 @@ _METHOD_HELP = ("the route to each response (default: the problem's [solve] meth
                 "or dsolve (sympy's dsolve, checked against the textbook route, which it "
                 "falls back to with a message where dsolve fails or takes too long); "
                 "impedance: the input-output equations by impedances by inspection (node "
-                "equations, Cramer's rule), checked against the linear graph's")
+                "equations, Cramer's rule), checked against the linear graph's; energy: the "
+                "equations of motion by Lagrange's equations and each ODE from them, checked "
+                "against the linear graph's")
 _REDUCE_HELP = ("reduce like elements in series and in parallel to equivalent elements first "
                 "(as [solve] reduce = true), then derive the smaller system")
 _NO_REDUCE_HELP = "derive the whole system even where the problem says [solve] reduce = true"
@@ -111,6 +115,9 @@ def _parser():
                    help="state equations separated by ';' or new lines, e.g. "
                    "\"v_M' = (F - b*v_M - F_K)/M; F_K' = K*v_M\", or @FILE to read them "
                    "from a file")
+    g.add_argument("--energy", help="the energies of the energy method, e.g. \"T = 1/2*M*v_M^2; "
+                   "V = 1/2*k*x_1^2; D = 1/2*b*x_1'^2\" (any of T, V, D; in the element "
+                   "variables or the node coordinates x_1, x_2 and their rates x_1')")
     g.add_argument("--order", help="the order of the system (a whole number)")
     g.add_argument("--states", help="the state variables, e.g. \"v_M, F_K\"")
     g.add_argument("--operating-point", dest="operating_point",
@@ -149,50 +156,8 @@ def _parser():
     b.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
     sub.add_parser("schema", help="print the JSON Schema of problem files (for editors)")
     course_parsers(sub)
-    _draw_parser(sub)
+    draw_parser(sub)
     return p
-
-
-def _draw_parser(sub):
-    """``symdyn draw`` (README: Drawing the system)."""
-    dr = sub.add_parser("draw", help="draw the physical system of a problem (SVG)")
-    dr.add_argument("problem", help="the problem file (TOML)")
-    dr.add_argument("-o", "--output", help="the SVG file (default: stdout)")
-    dr.add_argument("--values", action="store_true",
-                    help="show the parameters' values on the figure (k = 50 N/m)")
-    dr.add_argument("--format", choices=("svg", "tikz"), default=None,
-                    help="svg (the default) or tikz (a tikzpicture for LaTeX; default for -o "
-                         "*.tex)")
-    dr.add_argument("-q", "--quiet", action="store_true", help="no line on stderr")
-    dr.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
-
-
-def _draw(args):
-    from .model.problem import load_problem
-    from .presentation.schematics.drawing import schematic_svg, schematic_tikz
-
-    fmt = args.format or ("tikz" if args.output and args.output.lower().endswith(".tex")
-                          else "svg")
-    if args.output is not None:
-        check_output(args.output, inputs=[args.problem])
-    problem = load_problem(args.problem)
-    _warn(problem)
-    text = (schematic_tikz if fmt == "tikz" else schematic_svg)(problem, values=args.values)
-    if args.output is None:
-        sys.stdout.write(text)
-        sys.stdout.flush()
-        return 0
-    write_atomic(args.output, text, inputs=[args.problem])
-    if not args.quiet:
-        print(f"symdyn: wrote {printable(str(args.output))}", file=sys.stderr)
-    return 0
-
-
-def _schema(args):
-    import json
-    from .presentation.writers.problem_schema import problem_schema
-    print(json.dumps(problem_schema(), indent=2))
-    return 0
 
 
 def _fmt(args):
@@ -250,10 +215,11 @@ def _solve_nonlinear(args, problem, fmt):
         from .errors import RouteError
         raise RouteError("impedances by inspection and equivalent elements are routes for a "
                          "linear problem (this one is nonlinear)", file=problem.file)
-    if args.method not in (None, "textbook"):
+    method = args.method or problem.method
+    if method not in ("textbook", "energy"):
         _note("a nonlinear problem is solved by its own route (--method applies to the "
               "linearized model's textbook solution only)")
-    sol = solve_nonlinear(problem)
+    sol = solve_nonlinear(problem, method=method)
     if args.audience != "key":
         from .presentation.writers.render import render_solution
         return render_solution(sol, fmt, output=args.output, templates=args.templates,
@@ -275,7 +241,8 @@ def _check(args):
 
     needs_output = ("ode", "response", "transfer_function", "initial")
     kind = next(k for k in (*needs_output, "state_equations", "order", "states",
-                            "operating_point", "linearization") if getattr(args, k) is not None)
+                            "operating_point", "linearization", "energy")
+                if getattr(args, k) is not None)
     if kind in needs_output and not args.output:
         print(f"symdyn: error: --{kind.replace('_', '-')} needs --output VAR", file=sys.stderr)
         return 2
@@ -283,7 +250,10 @@ def _check(args):
     if kind in ("state_equations", "linearization") and text.startswith("@"):
         text = _read_text(text[1:])
     problem = load_problem(args.problem)
-    if kind in ("operating_point", "linearization") or problem.nonlinear:
+    if kind == "energy":
+        from .checker.energy import check_energy
+        verdict = check_energy(problem, text)
+    elif kind in ("operating_point", "linearization") or problem.nonlinear:
         verdict = _check_nonlinear(problem, kind, text, args.output)
     elif kind == "ode":
         verdict = check_ode(problem, args.output, text)
@@ -421,7 +391,7 @@ def _run(args):
     if args.command == "check":
         return _check(args)
     if args.command == "schema":
-        return _schema(args)
+        return run_schema(args)
     if args.command == "variants":
         return run_variants(args)
     if args.command == "grade":
@@ -429,7 +399,7 @@ def _run(args):
     if args.command == "export":
         return run_export(args)
     if args.command == "draw":
-        return _draw(args)
+        return run_draw(args)
     return _build(args)
 
 

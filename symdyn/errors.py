@@ -135,8 +135,9 @@ class VerificationError(SolveError):
 
 
 class RouteError(SymdynError, ValueError):
-    """A route asked for (``--method impedance``, ``--reduce``) does not apply
-    to the problem; the message says why in one line."""
+    """A route asked for (``--method impedance``, ``--method energy``,
+    ``--reduce``) that does not apply to the problem; the message says in one
+    line why not."""
 
 
 class RenderError(SymdynError, RuntimeError):

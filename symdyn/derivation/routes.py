@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import sympy
 
 from ..errors import VerificationError
-from .impedance import MAX_IMPEDANCE_MOTIONS, ImpedanceRoute, nise_route
+from .methods.impedance import MAX_IMPEDANCE_MOTIONS, ImpedanceRoute, nise_route
 
 __all__ = ["SubstitutionStep", "SubstitutionRoute", "DeterminantRoute", "ImpedanceRoute",
            "elimination_route", "MAX_SUBSTITUTION_UNKNOWNS", "MAX_PRINTED_TERMS",

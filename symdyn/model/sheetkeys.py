@@ -16,7 +16,7 @@ __all__ = ["SHEET_KEYS", "MAX_NUMBER_LENGTH", "SOLVE_METHODS", "number_label", "
            "read_sheet", "read_route"]
 
 #: ``[solve] method``: the problem's own route (the command line's --method overrides it)
-SOLVE_METHODS = ("textbook", "dsolve", "impedance")
+SOLVE_METHODS = ("textbook", "dsolve", "impedance", "energy")
 
 #: The keys of the ``[sheet]`` table.
 SHEET_KEYS = ("student_graph",)

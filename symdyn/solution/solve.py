@@ -16,8 +16,8 @@ from .timebound import time_bound
 from ..lazyimport import lazy
 from ..derivation.analysis import analyze
 from ..derivation.operators import s_degree
-from ..derivation.impedance import node_route, node_system
-from ..derivation.reduce import reduce_problem
+from ..derivation.methods.impedance import node_route, node_system
+from ..derivation.methods.reduce import reduce_problem
 from ..errors import RouteError, SolveError, UnknownOutputError
 from ..model.elements import t
 from .response import (NUMERIC_DIGITS, NoClosedForm, char_roots, derivative_values,
@@ -36,10 +36,12 @@ np = lazy("numpy")
 __all__ = ["Solution", "OutputSolution", "solve", "METHODS"]
 
 #: The routes to a response: the textbook's (undetermined coefficients, the
-#: constants from the 0+ values) or sympy's dsolve (checked against it); and
+#: constants from the 0+ values) or sympy's dsolve (checked against it);
 #: "impedance", the textbook's with the input-output equations derived by
-#: impedances by inspection (node equations, Cramer's rule) on the sheet.
-METHODS = ("textbook", "dsolve", "impedance")
+#: impedances by inspection (node equations, Cramer's rule) on the sheet; and
+#: "energy", the energy method (Lagrange's equations to each ODE, checked
+#: against the graph route's; the response is the textbook route's).
+METHODS = ("textbook", "dsolve", "impedance", "energy")
 
 #: Symbolic responses are attempted up to this order.
 MAX_SYMBOLIC_ORDER = 4
@@ -106,6 +108,7 @@ class Solution:
     reduction: object = None
     impedance: dict | None = None
     method: str = "textbook"
+    energy: object = None          # the EnergyRoute (method="energy")
 
     @property
     def order(self):
@@ -354,12 +357,14 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True, method=None,
     it agrees with the textbook route, given as the response; elsewhere the
     output's ``dsolve`` outcome says in one line why not. With
     ``method="impedance"`` each output's input-output equation is also
-    derived by impedances by inspection (:mod:`symdyn.derivation.impedance`),
+    derived by impedances by inspection (:mod:`symdyn.derivation.methods.impedance`),
     and with ``reduce`` (default: the problem's ``[solve] reduce``) from the
     system with like elements in series and in parallel reduced first
-    (:mod:`symdyn.derivation.reduce`); ``method`` None is the problem's
-    ``[solve] method`` ("textbook" unless it says); both are checked against the linear
-    graph's, and a route that does not apply raises
+    (:mod:`symdyn.derivation.methods.reduce`); with ``method="energy"`` the ODEs are
+    derived again by the energy method (``Solution.energy``, an
+    :class:`~symdyn.derivation.methods.energy.EnergyRoute`). ``method`` None is the
+    problem's ``[solve] method`` ("textbook" unless it says); every route is
+    checked against the linear graph's, and a route that does not apply raises
     :class:`~symdyn.errors.RouteError`.
     """
     method = problem.method if method is None else method
@@ -368,6 +373,7 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True, method=None,
     reduce = problem.reduce if reduce is None else reduce
     analysis = analyze(problem, outputs)
     reduction, impedance = _routes(problem, analysis, method, reduce)
+    route = _energy(problem, analysis) if method == "energy" else None
     ps = prestate(analysis)
     subs = problem.substitutions
     results = {}
@@ -447,14 +453,14 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True, method=None,
             res.steps = solution_steps(res, problem, analysis.state_space.states)
         results[name] = res
     return Solution(problem, analysis, results, ps, reduction=reduction, impedance=impedance,
-                    method=method)
+                    method=method, energy=route)
 
 
 def _routes(problem, analysis, method, reduce):
     """The Reduction and the impedance routes asked for (before any solving:
     a route that does not apply stops the run at once)."""
-    if reduce and method == "impedance":
-        raise RouteError("--reduce and --method impedance are two routes to the equations: "
+    if reduce and method in ("impedance", "energy"):
+        raise RouteError(f"--reduce and --method {method} are two routes to the equations: "
                          "ask for one", file=problem.file)
     reduction = impedance = None
     if reduce:
@@ -463,6 +469,17 @@ def _routes(problem, analysis, method, reduce):
         system = node_system(analysis)
         impedance = {name: node_route(analysis, name, system) for name in analysis.outputs}
     return reduction, impedance
+
+
+def _energy(problem, analysis):
+    """The energy method's route, each output's ODE checked against the graph
+    route's (a :class:`~symdyn.errors.VerificationError` where they differ)."""
+    from ..derivation.methods.energy import energy_route
+    from ..derivation.methods.lagrange import mechanics_check, output_odes
+    route = energy_route(problem, analysis.graph)
+    route.mechanics = mechanics_check(route)
+    output_odes(route, analysis)
+    return route
 
 
 __all__ += ["MAX_SYMBOLIC_ORDER", "NUMERIC_DIGITS"]

@@ -14,7 +14,7 @@ import sympy
 
 from symdyn.cli import main
 from symdyn.derivation.analysis import analyze
-from symdyn.derivation.impedance import node_route, node_system
+from symdyn.derivation.methods.impedance import node_route, node_system
 from symdyn.errors import RouteError
 from symdyn.model.problem import load_problem, problem_from_dict
 from symdyn.solution.solve import solve

@@ -11,7 +11,7 @@ import sympy
 
 from symdyn.cli import main
 from symdyn.derivation.analysis import analyze
-from symdyn.derivation.reduce import reduce_problem
+from symdyn.derivation.methods.reduce import reduce_problem
 from symdyn.errors import RouteError
 from symdyn.model.problem import load_problem, problem_from_dict
 from symdyn.presentation.writers.json_result import to_json

@@ -90,29 +90,8 @@ def _all_runs():
         return dict(zip(JOBS, pool.map(_run_one, JOBS)))
 
 
-@functools.lru_cache(maxsize=None)
-def _refusal(flag):
-    """argparse's complaint when the command line does not know ``flag`` yet, else None
-    (one quick run on a file that does not exist: argparse answers before any file is read)."""
-    missing = str(DATA / "no-such-file.toml")
-    argv = (["check", missing, "--energy", "T = 0"] if flag == "check --energy"
-            else ["solve", missing, *flag.split(), "--format", "json"])
-    proc = subprocess.run([sys.executable, "-m", "symdyn", *argv], capture_output=True, text=True,
-                          env={**os.environ, "PYTHONPATH": str(ROOT)}, cwd=ROOT, timeout=120)
-    if proc.returncode == 2 and "usage:" in proc.stderr and any(
-            w in proc.stderr for w in ("invalid choice", "unrecognized arguments", "is required")):
-        return proc.stderr.strip().splitlines()[-1]
-    return None
-
-
 def _run(job):
-    """The finished command line of one job; the only place that skips."""
-    # REMOVE-SKIP-AFTER-MERGE: until issue 28 lands, argparse refuses `--method energy`,
-    # `--method impedance`, `--reduce` and `check --energy` (a usage error, exit 2).
-    # Remove these three lines and the probe `_refusal` above with them.
-    what = " ".join(job[2]) if job[0] == "solve" else "check --energy"
-    if _refusal(what):
-        pytest.skip(f"engine does not know `{what}` yet: {_refusal(what)}")
+    """The finished command line of one job."""
     return _all_runs()[job]
 
 

@@ -60,8 +60,8 @@ def _one(args):
         print(f"symdyn: warning: {w}", file=sys.stderr)
     warnings = [str(w) for w in problem.warnings]
     if problem.nonlinear:
-        return dict(_one_nonlinear(problem, stem, outdir, formats, templates, number, audience),
-                    warnings=warnings)
+        return dict(_one_nonlinear(problem, stem, outdir, formats, templates, number, audience,
+                                   method or problem.method), warnings=warnings)
     sol, fallback = _solved(problem, method, reduce, stem)
     if audience == "student":
         return dict(_one_student(sol, stem, outdir, formats, templates, number),
@@ -96,22 +96,25 @@ def _one(args):
 
 def _solved(problem, method, reduce, stem):
     """``(Solution, notes)``: a route the command line asks of every problem
-    (``--method impedance``, ``--reduce``) that does not apply to this one
-    gives way to the linear graph's with a note; one the problem's own
-    ``[solve] reduce`` or ``method`` asks for stops the build (RouteError)."""
+    (``--method impedance``, ``--method energy``, ``--reduce``) that does not
+    apply to this one gives way to the linear graph's with a note; one the
+    problem's own ``[solve] reduce`` or ``method`` asks for stops the build
+    (RouteError)."""
     try:
         return solve(problem, method=method, reduce=reduce), []
     except RouteError as exc:
-        if method != "impedance" and not reduce:
+        if method not in ("impedance", "energy") and not reduce:
             raise                   # the problem's own [solve] route
         note = f"{stem}: {exc.message}; derived by the linear graph alone"
-        return solve(problem, method="textbook" if method == "impedance" else method,
+        return solve(problem, method="textbook" if method in ("impedance", "energy") else method,
                      reduce=False if reduce else None), [note]
 
 
-def _one_nonlinear(problem, stem, outdir, formats, templates, number, audience):
-    """A nonlinear problem's sheets and its parts of the key (the nonlinear stage)."""
-    sol = solve_nonlinear(problem)
+def _one_nonlinear(problem, stem, outdir, formats, templates, number, audience,
+                   method="textbook"):
+    """A nonlinear problem's sheets and its parts of the key (the nonlinear stage;
+    ``method="energy"`` adds the energy method's section)."""
+    sol = solve_nonlinear(problem, method=method)
     if audience == "student":
         return _one_student(sol, stem, outdir, formats, templates, number)
     ctx = nonlinear_context(sol)

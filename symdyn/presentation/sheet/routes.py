@@ -1,6 +1,6 @@
 """The sheet's part of the two routes beside the linear graph's: equivalent
-elements reduced first (:mod:`symdyn.derivation.reduce`) and impedances by
-inspection (:mod:`symdyn.derivation.impedance`), as plain data the
+elements reduced first (:mod:`symdyn.derivation.methods.reduce`) and impedances by
+inspection (:mod:`symdyn.derivation.methods.impedance`), as plain data the
 templates ``_reduce.j2`` and ``_impedance.j2`` lay out.
 
 What is decided here: which formula each group's kind follows, how each

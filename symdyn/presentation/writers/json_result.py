@@ -10,6 +10,7 @@ from ...derivation.operators import coefficients, s_degree
 from ...model.roles import given_values, variable_unit
 from ...solution.response import NumericResponse
 from ..figures.sketch import sketch_data
+from ..sheet.energy import energy_json
 
 __all__ = ["to_json", "dumps", "coefficient_strings"]
 
@@ -160,6 +161,8 @@ def to_json(solution):
         "given": given_values(solution.problem),
         **({"equivalents": _equivalents(solution)} if solution.reduction else {}),
         **({"impedance": _impedance(solution)} if solution.impedance else {}),
+        **({"energy": energy_json(solution.energy)}
+           if getattr(solution, "energy", None) is not None else {}),
     }
 
 

@@ -35,9 +35,9 @@ from dataclasses import dataclass
 
 import sympy
 
-from ..errors import RouteError, VerificationError
-from ..model.domains import Role, is_ground
-from ..model.elements import Passive, PortLaw, Source, TwoPort
+from ...errors import RouteError, VerificationError
+from ...model.domains import Role, is_ground
+from ...model.elements import Passive, PortLaw, Source, TwoPort
 
 __all__ = ["ImpedanceRoute", "nise_route", "NodeRow", "Reflection", "NodeSystem", "NodeRoute",
            "node_system", "node_route", "MAX_IMPEDANCE_MOTIONS", "MAX_NODES"]
