@@ -24,7 +24,9 @@ _WHERE = {"analyze": "symdyn.derivation.analysis",
           "check_ode": "symdyn.checker.ode",
           "check_response": "symdyn.checker.response",
           "render_solution": "symdyn.presentation.writers.render",
-          "to_json": "symdyn.presentation.writers.json_result"}
+          "to_json": "symdyn.presentation.writers.json_result",
+          "to_control": "symdyn.frequency.interop",
+          "to_scipy": "symdyn.frequency.interop"}
 
 
 def _register_display():
@@ -47,5 +49,5 @@ if "IPython" in sys.modules:      # in a notebook: every record displays, howeve
 
 __all__ = ["load_problem", "problem_from_dict", "Problem", "ProblemBuilder", "analyze",
            "solve", "check_ode", "check_response", "render_solution", "to_json",
-           "SymdynError", "__version__"]
+           "to_control", "to_scipy", "SymdynError", "__version__"]
 from .version import __version__  # noqa: E402

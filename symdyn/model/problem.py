@@ -46,7 +46,7 @@ __all__ = ["Problem", "load_problem", "read_toml", "read_bytes", "problem_from_d
 
 TOP_KEYS = ("title", "statement", "notes", "parameters", "element", "initial", "solve",
             "variants", "figure", "number", "sheet", "operating_point")
-SOLVE_KEYS = ("outputs", "t_end")
+SOLVE_KEYS = ("outputs", "t_end", "frequency_response")
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
 #: Most faults listed (a line more says how many were left out).
@@ -91,6 +91,9 @@ class Problem:
     expressions: dict = field(default_factory=dict, repr=False)
     #: ``[operating_point]``: ``{source name: constant input}`` to linearize about (nonlinear)
     operating_point: dict = field(default_factory=dict)
+    #: ``[solve] frequency_response``: the sheet's frequency-response section (on anyway
+    #: for a sin/cos input)
+    frequency_response: bool = False
 
     @property
     def nonlinear(self):          # an element with a nonlinear law, or dry friction
@@ -249,6 +252,7 @@ class _ProblemReader(ElementReading, UnitReading):
         elements = self._check_nodes(elements, raw_elements)
         initial = self._initial(d.get("initial", {}), elements)
         outputs, t_end = self._solve(d.get("solve", {}), elements)
+        frequency = self._flag(d.get("solve", {}), "frequency_response")
         variants = read_variants(
             d.get("variants"), symbols={k: self.symbols[k] for k in params if k in self.symbols},
             params=params, outputs=outputs, fail=self.fail,
@@ -266,7 +270,7 @@ class _ProblemReader(ElementReading, UnitReading):
                 self.file, lambda name: self.loc.key("parameters", name))),
             units=dict(self.units), expressions=dict(self._param_exprs),
             variants=variants, figure=figure, number=number, student_graph=student_graph,
-            operating_point=operating_point)
+            operating_point=operating_point, frequency_response=frequency)
         self._unit_faults(problem)          # a unit that does not fit its role
         if self.errors:
             if len(self.errors) == 1:
@@ -390,6 +394,15 @@ class _ProblemReader(ElementReading, UnitReading):
                 out[var] = v
         return out
 
+    def _flag(self, raw, key):
+        """A true/false key of [solve] (False when absent or not a table)."""
+        value = raw.get(key, False) if isinstance(raw, dict) else False
+        if not isinstance(value, bool):
+            self.fail(f"{key} must be true or false", key=f"solve.{key}",
+                      line=self.loc.key("solve", key))
+            return False
+        return value
+
     def _solve(self, raw, elements):
         if not isinstance(raw, dict):
             self.fail("expected a [solve] table", key="solve")
@@ -422,10 +435,6 @@ class _ProblemReader(ElementReading, UnitReading):
             t_end = self.number(t_end, "end time", positive=True, key="solve.t_end", line=line,
                                 symbolic=False)
         return list(dict.fromkeys(good)), t_end
-
-
-
-
 
 
 def problem_from_dict(data, *, file=None, text=None):

@@ -125,7 +125,12 @@ def problem_schema():
             "solve": {"type": "object", "additionalProperties": False,
                       "properties": {"outputs": {"type": ["array", "string"],
                                                  "items": {"type": "string"}},
-                                     "t_end": _VALUE}},
+                                     "t_end": _VALUE,
+                                     "frequency_response": {
+                                         "type": "boolean",
+                                         "description": "the sheet's frequency-response "
+                                                        "section (on anyway for a sin or cos "
+                                                        "input)"}}},
             "variants": {
                 "type": "object",
                 "description": "per-student variants (symdyn variants): for each parameter a "
