@@ -121,6 +121,9 @@ def transfer_response(num, den, *, output="y", input="u", numeric=True):
            isinstance(c, int) else c for c in num]
     den = [sympy.nsimplify(c) if isinstance(c, float) else sympy.sympify(c) if
            isinstance(c, int) else c for c in den]
+    if numeric:                    # the denominator monic: G(jw) as G(s) is written
+        lead = next((c for c in reversed(den) if c != 0), 1)
+        num, den = [c / lead for c in num], [c / lead for c in den]
     w = OMEGA
     K, n0, factors, zeros, poles = bode_factors(num, den, S, numeric)
     nr, ni = _parts(num, w)

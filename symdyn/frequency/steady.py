@@ -106,6 +106,8 @@ def steady_state(solution, name, responses):
         error = max(error, max(abs(_value(transient + ss - y, at)) for at in times) / scale)
     else:
         transient = sympy.expand(y - sympy.expand(sympy.expand_trig(ss)))
+    if not error < 1e-9:           # never printed unverified
+        return None
     stable = all(sympy.re(p) < 0 for fr in responses for p in fr.poles)
     return SteadyState(output=name, terms=tuple(terms), steady=ss, transient=transient,
                        error=float(error), stable=bool(stable))

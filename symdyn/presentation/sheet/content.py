@@ -19,6 +19,7 @@ from ...derivation.operators import coefficients, term_counts
 from ...solution.convolution import SPECIAL
 from ...solution.response import response_expr
 from .elimination import route_context
+from .frequency import frequency_context
 from .heading import given_rows, heading, with_number
 from ..figures.graph import graph_layout
 from ..text.pagefit import MAX_SET_TERMS, TooLong
@@ -479,5 +480,6 @@ def sheet_context(sol):
         "passives": [el.name for el in problem.elements if isinstance(el, Passive)],
         "equivalents": [_equivalent(e, problem) for e in an.equivalents],
         "prestate": _prestate(an, sol.prestate, problem),
+        "frequency": frequency_context(sol),
     }
     return ctx

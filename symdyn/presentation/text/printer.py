@@ -172,6 +172,16 @@ class SheetPrinter(LatexPrinter):
     def _print_Heaviside(self, expr, exp=None):
         return "1"
 
+    def _print_atan2(self, expr, exp=None):
+        # atan2(y, x) is the angle of x + i y: written as that angle, arg(x + i y)
+        y, x = expr.args
+        sign, y = ("-", -y) if y.could_extract_minus_sign() else ("+", y)
+        im = self._print(y)
+        if isinstance(y, sympy.Add):
+            im = f"\\left({im}\\right)"
+        out = f"\\arg\\left({self._print(x)} {sign} i\\,{im}\\right)"
+        return out if exp is None else f"{out}^{{{exp}}}"
+
 
 def latex(expr, **settings):
     """LaTeX of a sympy object (or a plain number or string) for a sheet."""

@@ -10,6 +10,7 @@ from ...derivation.operators import coefficients, s_degree
 from ...model.roles import given_values, variable_unit
 from ...solution.response import NumericResponse
 from ..figures.sketch import sketch_data
+from .frequency import frequency_fields
 
 __all__ = ["to_json", "dumps", "coefficient_strings"]
 
@@ -141,7 +142,8 @@ def to_json(solution):
                      "ode_form": "numeric" if an.numeric_elimination else "symbolic",
                      "response": _str(res.response),
                      "response_symbolic": _str(res.response_symbolic),
-                     **_extended(res, coefficients_of, variable_unit(solution.problem, name))})
+                     **_extended(res, coefficients_of, variable_unit(solution.problem, name)),
+                     **frequency_fields(solution, name)})
     ss = an.state_space
 
     def mat(M):
