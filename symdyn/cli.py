@@ -1,7 +1,7 @@
 """The ``symdyn`` command line (DESIGN §3).
 
 ``symdyn solve PROBLEM.toml [--format md|tex|pdf|json] [-o PATH]``,
-``symdyn check PROBLEM.toml [--output VAR] (--ode | --response | --transfer-function |
+``symdyn check PROBLEM.toml [--output VAR] (--ode | --response | --transfer-function | --frequency |
 --initial | --state-equations | --order | --states | --operating-point | --linearization)
 "..." [--hint]`` and
 ``symdyn build DIR -o OUTDIR``.
@@ -98,6 +98,10 @@ def _parser():
     g.add_argument("--response", help="the hand-solved response y(t) for t > 0")
     g.add_argument("--transfer-function", dest="transfer_function",
                    help="the transfer function, e.g. \"X(s)/F(s) = 1/(M*s^2 + b*s + k)\"")
+    g.add_argument("--frequency", help="the frequency response: the magnitude "
+                   "\"|G(jw)| = 1/sqrt((k - M*w^2)^2 + (b*w)^2)\", the corners \"corners: 2, 10\", "
+                   "the resonance \"w_r = 3.1\", the bandwidth \"w_B = 5\" or the DC gain "
+                   "\"G(0) = 0.5\"")
     g.add_argument("--initial", help="values at 0+, e.g. \"v_M(0+) = 0, v_M'(0+) = F/M\"")
     g.add_argument("--state-equations", dest="state_equations",
                    help="state equations separated by ';' or new lines, e.g. "
@@ -113,8 +117,9 @@ def _parser():
                    "model's state order, or give it: \"x = [x_K, v_M]; A = ...\"; \"at "
                    "theta_K = pi; A = ...\" for another equilibrium), or the incremental state "
                    "equations \"dx_K' = dv_M; dv_M' = -4.67*dx_K + dF\", or @FILE")
-    c.add_argument("--input", help="the input of --transfer-function (default: the one it "
-                   "names, else the problem's only source)")
+    c.add_argument("--input", help="the input of --transfer-function or --frequency "
+                   "(default: the one it names, else the problem's only source; --frequency: "
+                   "the sinusoidal one, else the first)")
     c.add_argument("--hint", action="store_true", help="say only which part is wrong, not "
                    "the right form (for homework)")
     c.add_argument("--format", choices=("text", "json"), default="text")
@@ -259,7 +264,7 @@ def _check(args):
     from .checker.ode import check_ode, check_response
     from .model.problem import load_problem
 
-    needs_output = ("ode", "response", "transfer_function", "initial")
+    needs_output = ("ode", "response", "transfer_function", "frequency", "initial")
     kind = next(k for k in (*needs_output, "state_equations", "order", "states",
                             "operating_point", "linearization") if getattr(args, k) is not None)
     if kind in needs_output and not args.output:
@@ -278,6 +283,9 @@ def _check(args):
     elif kind == "transfer_function":
         from .checker.transfer import check_transfer_function
         verdict = check_transfer_function(problem, args.output, text, source=args.input)
+    elif kind == "frequency":
+        from .checker.frequency import check_frequency
+        verdict = check_frequency(problem, args.output, text, source=args.input)
     elif kind == "initial":
         from .checker.initial import check_initial
         verdict = check_initial(problem, args.output, text)

@@ -62,11 +62,16 @@ FINDING_KINDS = {
     "gain": "the transfer function has the wrong gain",
     "jump": "a variable jumps (or not) at t = 0 other than the answer says",
     "initial_derivative": "a higher derivative at 0+ is wrong",
+    "magnitude": "the magnitude |G(jw)| is wrong",
+    "corner": "a corner frequency is wrong or missing",
+    "resonance": "the resonance frequency is wrong",
+    "bandwidth": "the bandwidth is wrong",
+    "dc_gain": "the DC gain is wrong",
 }
 #: What each kind of check is about, as the verdict's first line names it.
 CHECKED = {"ode": "ODE", "response": "response", "order": "order", "states": "state variables",
            "state_equations": "state equations", "transfer_function": "transfer function",
-           "initial": "initial values"}
+           "initial": "initial values", "frequency": "frequency response"}
 _MAX_UNKNOWN = 20
 _EXACT_TERMS = 200      # same_function cancels exactly only up to this size
 _EXACT_BITS = 256
