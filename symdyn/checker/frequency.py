@@ -62,7 +62,8 @@ def _read(text, problem, vocab, what):
     if strange:
         return None, strange
     check_numbers(expr, problem, f"the {what}")
-    return expr.xreplace(vocab.definitions), []
+    # the parameters' values put in, as they are in the right answer
+    return expr.xreplace(vocab.definitions).xreplace(problem.substitutions), []
 
 
 def _tolerance(text):

@@ -21,6 +21,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..checker.frequency import check_frequency
 from ..checker.ode import check_ode, check_response
 from ..derivation.analysis import analyze
 from ..errors import ExpressionError, ProblemError, SymdynError
@@ -55,7 +56,7 @@ VERDICTS = {
 }
 #: What an answer may be.
 #: the kinds of answer a class hands in (the nonlinear ones: ``check``'s own flags)
-KINDS = ("ode", "response", "state_equations", "operating_point", "linearization")
+KINDS = ("ode", "response", "state_equations", "operating_point", "linearization", "frequency")
 #: Longest answer checked, in characters (the safe parser's limit).
 MAX_ANSWER = MAX_LENGTH
 #: The columns of the answers file.
@@ -263,8 +264,10 @@ class Reference:
             if kind == "operating_point":
                 return check_operating_point(self.problem, text)
             return check_linearization(self.problem, text)
+        if kind == "frequency" and not self.problem.nonlinear:
+            return check_frequency(self.problem, output, text)
         if self.problem.nonlinear:
-            raise ProblemError("the response of a nonlinear problem is not graded (its sheet "
+            raise ProblemError("the response or frequency response of a nonlinear problem is not graded (its sheet "
                                "has the simulation, not a formula); hand in its ODE, state "
                                "equations, operating point or linearization",
                                file=self.problem.file)

@@ -36,7 +36,8 @@ import sympy
 from ..errors import ProblemError
 from ..interrupt import stop_pool, worker_init, worker_task
 from ..model.problem import problem_from_dict
-from ..model.variants import KEY_FIGURES, Choices, fill_statement, two_figures
+from ..frequency.outputs import frequency_figure
+from ..model.variants import FREQUENCY_FIGURES, KEY_FIGURES, Choices, fill_statement, two_figures
 from ..presentation.problemset.build import job_count
 from ..presentation.writers.files import check_folder, check_output, write_files
 from ..presentation.writers.render import render_solution
@@ -192,7 +193,8 @@ def _condition_holds(cond, values, sol):
     """``(True, None)``, or ``(False, why)`` for a condition and a solved variant."""
     subs = {}
     for sym, (fig, out) in cond.figures.items():
-        v = key_figure(sol.output(out), fig)
+        v = frequency_figure(sol, out, fig) if fig in FREQUENCY_FIGURES else \
+            key_figure(sol.output(out), fig)
         if v is None or not math.isfinite(v):
             return False, f"{fig}({out}) does not apply"
         subs[sym] = sympy.Float(v, 30)

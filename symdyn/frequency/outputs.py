@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from .response import frequency_on, output_responses
 from .steady import steady_state
 
-__all__ = ["OutputFrequency", "frequency_of"]
+__all__ = ["OutputFrequency", "frequency_of", "frequency_figure"]
 
 
 @dataclass(frozen=True)
@@ -56,3 +56,21 @@ def frequency_of(solution):
     _KEPT[key] = (weakref.ref(solution), out)
     weakref.finalize(solution, _forget, key)
     return out
+
+
+def frequency_figure(solution, output, name):
+    """``bandwidth``, ``resonance`` (the highest peak's frequency) or
+    ``dc_gain`` (``|G(0)|``) of an output's transfer function from the
+    sinusoidal input (else the first declared), whether or not the sheet
+    shows its frequency response; None where it does not apply."""
+    responses = output_responses(solution, output)
+    if not responses or not responses[0].numeric:
+        return None
+    fr = responses[0]
+    if name == "bandwidth":
+        return fr.bandwidth
+    if name == "resonance":
+        return None if fr.resonance is None else fr.resonance.w
+    if name == "dc_gain":
+        return None if fr.dc_gain_value is None else abs(fr.dc_gain_value)
+    raise ValueError(name)

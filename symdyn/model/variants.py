@@ -31,7 +31,7 @@ import sympy
 from ..errors import ExpressionError
 from ..parsing.expressions import DEFAULT_FUNCTIONS, UnknownNameError, parse_expression
 
-__all__ = ["KEY_FIGURES", "VARIANT_KEYS", "Range", "Choices", "Condition", "VariantSpec",
+__all__ = ["KEY_FIGURES", "FREQUENCY_FIGURES", "VARIANT_KEYS", "Range", "Choices", "Condition", "VariantSpec",
            "parse_condition", "read_variants", "ConditionError", "fill_statement",
            "two_figures"]
 
@@ -47,6 +47,15 @@ KEY_FIGURES = {
     "peak_time": "the time of the peak, s",
     "settling_time": "the 2 % settling time, s",
 }
+#: The frequency-response figures a condition can name too (symdyn.frequency; not columns
+#: of the variants' summary): of the output's transfer function from the sinusoidal input,
+#: else the first declared.
+FREQUENCY_FIGURES = {
+    "bandwidth": "the -3 dB bandwidth, rad/s",
+    "resonance": "the frequency of the highest peak of |G(jw)|, rad/s",
+    "dc_gain": "the gain at w = 0, |G(0)|",
+}
+_FIGURES = {**KEY_FIGURES, **FREQUENCY_FIGURES}
 #: The keys of ``[variants]`` that are not parameters.
 VARIANT_KEYS = ("require", "statement")
 #: Most choices of one parameter, and most conditions.
@@ -175,7 +184,7 @@ def parse_condition(text, symbols, outputs):
 
     def place(m):
         fig, out = m.group(1), m.group(2)
-        if fig not in KEY_FIGURES:
+        if fig not in _FIGURES:
             return m.group(0)
         if out not in outputs:
             raise ConditionError(f"{text!r}: {fig}({out}) names no output of the problem (the "
@@ -195,19 +204,19 @@ def parse_condition(text, symbols, outputs):
         replaced = _CALL.sub(place, operand)
         for m in _OPEN.finditer(replaced):
             name = m.group(1)
-            if name in KEY_FIGURES:
+            if name in _FIGURES:
                 raise ConditionError(f"{text!r}: write {name}(OUTPUT) with one output of the "
                                      f"problem ({', '.join(outputs) or 'none'})")
             if name not in DEFAULT_FUNCTIONS:
                 raise ConditionError(f"{text!r}: unknown key figure or function {name!r} (the "
-                                     f"key figures are {', '.join(KEY_FIGURES)})")
+                                     f"key figures are {', '.join(_FIGURES)})")
         names = {**symbols, **syms}
         try:
             e = parse_expression(replaced, names)
         except UnknownNameError as exc:
             raise ConditionError(f"{text!r}: unknown name {exc.name!r} (a condition may use "
                                  f"numbers, the parameters {', '.join(symbols) or '(none)'} "
-                                 f"and the key figures {', '.join(KEY_FIGURES)} of an "
+                                 f"and the key figures {', '.join(_FIGURES)} of an "
                                  "output)") from None
         except ExpressionError as exc:
             raise ConditionError(f"{text!r}: {exc.message}") from None
