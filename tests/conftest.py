@@ -54,6 +54,7 @@ EXAMPLE_NAMES = [p.relative_to(EXAMPLES).with_suffix("").as_posix() for p in EXA
 FUNCTIONS = {
     "exp": sp.exp, "sin": sp.sin, "cos": sp.cos, "sinh": sp.sinh, "cosh": sp.cosh,
     "sqrt": sp.sqrt, "log": sp.log, "pi": sp.pi, "Heaviside": sp.Heaviside,
+    "atan": sp.atan, "atan2": sp.atan2,     # a sinusoid's phase (a steady state's)
     "DiracDelta": sp.DiracDelta,
 }
 

@@ -166,14 +166,9 @@ def _solve(name: str):
 def _frequency_response(name: str, variable: str):
     """(output, its frequency_response) of one case; the only place that skips."""
     result = _solve(name)
-    # REMOVE-SKIP-AFTER-MERGE: the two skips below keep main green until issue 29 lands
-    # (the engine refuses the key `[solve] frequency_response`, or writes no such field).
-    if isinstance(result, str) and "frequency_response" in result:
-        pytest.skip(f"engine has no frequency response yet: {result}")
     assert not isinstance(result, str), result
     out = next(o for o in result["outputs"] if o["variable"] == variable)
-    if "frequency_response" not in out:
-        pytest.skip("engine has no frequency response yet (no `frequency_response` in the JSON)")
+    assert "frequency_response" in out, "no `frequency_response` in the JSON"
     return out, out["frequency_response"]
 
 
