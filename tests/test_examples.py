@@ -191,7 +191,8 @@ def test_the_statement_prints_as_math_in_markdown_and_latex(path):
 
 def test_every_example_is_checked():
     assert len(FILES) >= 20 and all(p.parent.name in {"ps3", "mechanical", "two-ports",
-                                                      "domains", "nonlinear"} for p in FILES)
+                                                      "domains", "nonlinear", "frequency"}
+                                    for p in FILES)
 
 
 # --- the checker catches a bad statement -------------------------------------------------

@@ -212,7 +212,7 @@ def test_the_regenerate_command_writes_solutions_per_folder(page_runs):
         pytest.skip(done)
     for suffix in (".md", ".json", ".pdf", "-v_M.svg"):
         assert (work / "solutions" / "nonlinear" / f"seed_kinetic_friction{suffix}").is_file()
-    for folder in ("ps3", "mechanical", "two-ports", "domains", "nonlinear"):
+    for folder in ("ps3", "mechanical", "two-ports", "domains", "nonlinear", "frequency"):
         sheets = {p.stem for p in (work / "examples" / folder).glob("*.toml")} - {"index"}
         out = work / "solutions" / folder
         assert (out / "answer-key.md").is_file() and (out / "answer-key.pdf").is_file()

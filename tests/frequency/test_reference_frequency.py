@@ -164,7 +164,7 @@ def _solve(name: str):
 
 
 def _frequency_response(name: str, variable: str):
-    """(output, its frequency_response) of one case; the only place that skips."""
+    """(output, its frequency_response) of one case, from the JSON result."""
     result = _solve(name)
     assert not isinstance(result, str), result
     out = next(o for o in result["outputs"] if o["variable"] == variable)

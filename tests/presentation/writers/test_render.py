@@ -81,7 +81,8 @@ def test_pdf_compiles_without_overfull_boxes(name):
     assert "Overfull \\hbox" not in log, re.findall(r"Overfull \\hbox.*", log)[:3]
 
 
-@pytest.mark.parametrize("folder", ["ps3", "mechanical", "two-ports", "domains", "nonlinear"])
+@pytest.mark.parametrize("folder", ["ps3", "mechanical", "two-ports", "domains", "nonlinear",
+                                    "frequency"])
 def test_committed_solutions_are_fresh(tmp_path, folder):
     """solutions/FOLDER is what `symdyn build examples/FOLDER -o solutions/FOLDER` writes."""
     from symdyn.presentation.problemset.cache import CACHE_NAME
