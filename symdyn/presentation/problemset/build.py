@@ -29,6 +29,7 @@ from ..writers.files import check_folder, check_output, write_files
 from .order import problem_set
 from .jobs import run_tasks
 from .key_pdf import key_parts, key_tex
+from ..writers.frequency_figures import frequency_names
 from ..writers.render import (AUDIENCES, FORMATS, anchor, figure_names, render_latex,
                      render_markdown, render_solution, render_student_latex,
                      render_student_markdown, render_template, system_figure,
@@ -85,6 +86,7 @@ def _one(args):
     part_md = render_template(
         templates, "sheet.md.j2", s=ctx, figures="md" in formats, graph_file=graph_file,
         sketch_files=sketch_files, h="##", checks=checks,
+        frequency_files=frequency_names(stem, ctx),
         system_file=system_file if Path(outdir) / system_file in files else None)
     notes = [f"{stem}: {res.dsolve.message}" for res in sol.outputs.values()
              if res.dsolve is not None and res.dsolve.status != "agreed"]

@@ -19,7 +19,7 @@ from ...derivation.operators import coefficients, term_counts
 from ...solution.convolution import SPECIAL
 from ...solution.response import response_expr
 from .elimination import route_context
-from .frequency import frequency_context
+from .frequency import frequency_context, steady_overlay
 from .heading import given_rows, heading, with_number
 from ..figures.graph import graph_layout
 from ..text.pagefit import MAX_SET_TERMS, TooLong
@@ -281,7 +281,7 @@ def _output(sol, res):
         d["figures"] = [dict(r, unit=d["unit"]) if r["key"] in ("initial", "final", "peak")
                         else r for r in _figure_rows(res.figures)]     # in the output's SI unit
         d["classification"] = res.figures.classification
-        d["sketch"] = sketch_data(res)
+        d["sketch"] = sketch_data(res, overlay=steady_overlay(sol, y))
     return d
 
 

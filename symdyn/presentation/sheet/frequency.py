@@ -4,7 +4,11 @@ Takes the frequency stage's records (:func:`symdyn.frequency.outputs.frequency_o
 and decides what the sheet says: the Bode form of G, the rows of the
 factors', asymptotes' and pole-zero tables, which resonance sentence
 applies, why there is no bandwidth, and the steps of the sinusoidal steady
-state. Sympy objects and numbers, never LaTeX.
+state, and the numbers of its figures: the Bode figure's curves, asymptotes
+and marks (a :class:`~symdyn.presentation.figures.bode.BodeCurves`, the
+corners, the resonances and the bandwidth at their solved frequencies) and
+the poles and zeros of the pole-zero map. Sympy objects and numbers, never
+LaTeX.
 """
 
 from __future__ import annotations
@@ -14,8 +18,9 @@ import math
 import sympy
 
 from ...frequency.outputs import frequency_of
+from ..figures.bode import BodeCurves, BodeMark
 
-__all__ = ["frequency_context"]
+__all__ = ["frequency_context", "bode_curves", "bode_marks", "steady_overlay"]
 
 
 def _exact(x):
@@ -67,6 +72,58 @@ def _root_rows(roots):
     return rows
 
 
+def _label(x):
+    """A mark's number: three significant figures (``0.0316``, ``4.9``, ``12``)."""
+    text = f"{x:.3g}"
+    if "e" in text:
+        mant, exp = text.split("e")
+        return f"{mant} × 10^{int(exp)}" if mant != "1" else f"10^{int(exp)}"
+    return text
+
+
+def bode_marks(fr):
+    """The marks of a numeric record's Bode figure: each corner (``ω_c`` of a
+    first-order factor, ``ω_n`` of a second-order one; one mark per
+    frequency), each peak of |G(jω)| (``ω_r``; ``ω_r1``, ``ω_r2``, ... when
+    there are several) and the -3 dB bandwidth (``ω_B``), at their solved
+    frequencies, those inside the samples' range."""
+    w = fr.samples["w"]
+    inside = (lambda x: w[0] <= x <= w[-1])
+    marks, seen = [], set()
+    for f in fr.corners:
+        if f.w is None or not inside(f.w) or any(math.isclose(f.w, x) for x in seen):
+            continue
+        seen.add(f.w)
+        marks.append(BodeMark(f.w, f"{'ω_n' if f.kind == 'second' else 'ω_c'} = {_label(f.w)}",
+                              "corner"))
+    for i, p in enumerate(fr.peaks):
+        if inside(p.w):
+            tag = "" if len(fr.peaks) == 1 else str(i + 1)
+            marks.append(BodeMark(p.w, f"ω_r{tag} = {_label(p.w)}", "resonance"))
+    if fr.bandwidth is not None and inside(fr.bandwidth):
+        marks.append(BodeMark(fr.bandwidth, f"ω_B = {_label(fr.bandwidth)}", "bandwidth"))
+    return tuple(marks)
+
+
+def bode_curves(fr):
+    """The :class:`BodeCurves` of a numeric record: its samples of the exact
+    magnitude and phase, its straight-line break points and its marks."""
+    sm = fr.samples
+    return BodeCurves(w=tuple(sm["w"]), magnitude_db=tuple(sm["magnitude_db"]),
+                      phase_deg=tuple(sm["phase_deg"]),
+                      asymptote_magnitude=tuple(fr.asymptote_magnitude),
+                      asymptote_phase=tuple(fr.asymptote_phase), marks=bode_marks(fr))
+
+
+def steady_overlay(sol, name):
+    """The sinusoidal steady state of an output (a sympy expression in t) to
+    draw over its response sketch, or None."""
+    found = frequency_of(sol)
+    if found is None or name not in found or found[name].steady is None:
+        return None
+    return found[name].steady.steady
+
+
 def _response(fr):
     d = {"input": fr.input, "G": fr.G, "G_jw": fr.G_jw, "magnitude": fr.magnitude,
          "phase": fr.phase, "numeric": fr.numeric, "gain": fr.gain, "origin": fr.origin,
@@ -75,7 +132,8 @@ def _response(fr):
          "dc_db": fr.dc_gain_db, "hf_slope": fr.hf_slope, "second": _second(fr),
          "segments": [], "peaks": [], "bandwidth": fr.bandwidth,
          "bandwidth_note": fr.bandwidth_note, "poles": [], "zeros": [],
-         "has_higher": any(f.kind == "higher" for f in fr.factors)}
+         "has_higher": any(f.kind == "higher" for f in fr.factors),
+         "bode": None, "pole_zero": None}
     if fr.numeric:
         d["segments"] = [{"from": s.w_from, "to": s.w_to, "slope": s.slope, "db": s.db_from,
                           "phase_from": s.phase_from, "phase_to": s.phase_to}
@@ -83,6 +141,9 @@ def _response(fr):
         d["peaks"] = [{"w": p.w, "M": p.M, "db": 20 * math.log10(p.M)} for p in fr.peaks]
         d["poles"] = _root_rows(fr.poles)
         d["zeros"] = _root_rows(fr.zeros)
+        d["bode"] = bode_curves(fr)
+        d["pole_zero"] = {"poles": [complex(p) for p in fr.poles],
+                          "zeros": [complex(z) for z in fr.zeros]}
     return d
 
 

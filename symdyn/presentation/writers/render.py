@@ -21,6 +21,7 @@ from ..figures.graph import graph_svg
 from ..schematics.drawing import schematic_svg, schematic_tikz
 from ..figures.sketch import sketch_svg
 from ..figures.sketch_tikz import tikz_panel
+from .frequency_figures import bode_filter, frequency_names, frequency_svgs, pole_zero_filter
 from .json_result import dumps
 from ..text.latex import FILTERS, name_latex, number, ref_latex
 from ..sheet.content import sheet_context
@@ -92,6 +93,8 @@ def _environment(templates):
     env.filters["fixed"] = lambda x, d=3: f"{float(x):.{d}f}"
     env.filters["coord"] = lambda x: f"{float(x):.6g}"
     env.filters["tikz_panel"] = tikz_panel      # a sketch's panel in its picture's cm
+    env.filters["bode_tikz"] = bode_filter      # a transfer function's Bode figure
+    env.filters["pole_zero_tikz"] = pole_zero_filter     # and its pole-zero map
     env.filters["point"] = lambda p: f"({float(p[0]):.3f},{float(p[1]):.3f})"
     # compiled templates kept between runs (keyed by these options and filters' names)
     env.bytecode_cache = bytecode_cache(f"{sorted(options.items(), key=str)}"
@@ -206,8 +209,11 @@ def render_markdown(sol, output=None, templates=None, heading=1, ctx=None, prefi
         for o in ctx["outputs"]:
             if o["name"] in sketches:
                 files[folder / sketches[o["name"]]] = sketch_svg(o["sketch"], _ylabel(o))
+        for name, svg in frequency_svgs(stem, ctx).items():
+            files[folder / name] = svg
     text = render_template(templates, "sheet.md.j2", s=ctx, figures=folder is not None,
                            graph_file=graph_name, sketch_files=sketches, h="#" * heading,
+                           frequency_files=frequency_names(stem, ctx),
                            system_file=system_file, checks=checks)
     files[Path(output) if output else None] = text
     return files
