@@ -73,8 +73,11 @@ def _root_rows(roots):
 
 
 def _label(x):
-    """A mark's number: three significant figures (``0.0316``, ``4.9``, ``12``)."""
-    text = f"{x:.3g}"
+    """A mark's number as the sheet's text prints it: four significant figures
+    (``0.03162``, ``4.796``, ``12``)."""
+    if x == int(x) and abs(x) < 1e6:
+        return str(int(x))
+    text = f"{x:.4g}"
     if "e" in text:
         mant, exp = text.split("e")
         return f"{mant} × 10^{int(exp)}" if mant != "1" else f"10^{int(exp)}"
