@@ -30,8 +30,10 @@ _WHERE = {"analyze": "symdyn.derivation.analysis",
 
 
 def _register_display():
-    """The records' notebook display (:mod:`symdyn.presentation.writers.notebook`)."""
+    """The records' notebook display (:mod:`symdyn.presentation.writers.notebook`)
+    and a solution's ``to_control()`` and ``to_scipy()`` (:mod:`symdyn.frequency.interop`)."""
     importlib.import_module("symdyn.presentation.writers.notebook").register()
+    importlib.import_module("symdyn.frequency.interop").register()
 
 
 def __getattr__(name):

@@ -10,6 +10,10 @@ an input-derivative term ``E u'`` the state is shifted,
 An output that needs ``u'`` itself, or a displacement output (the integral
 of a state), has no row. python-control is an optional extra
 (``pip install 'symdyn[control]'``); scipy is a dependency.
+
+:func:`register` gives :class:`~symdyn.solution.solve.Solution` the two as
+methods, ``sol.to_control()`` and ``sol.to_scipy()`` (``import symdyn``'s
+API does it on first use).
 """
 
 from __future__ import annotations
@@ -20,9 +24,10 @@ from dataclasses import dataclass, field
 import sympy
 
 from ..errors import SymdynError
+from ..solution.solve import Solution
 from .response import sides
 
-__all__ = ["Models", "to_control", "to_scipy", "numeric_model"]
+__all__ = ["Models", "to_control", "to_scipy", "numeric_model", "register"]
 
 
 @dataclass(frozen=True)
@@ -134,3 +139,9 @@ def to_scipy(solution):
            for y, by in transfers.items()}
     sys = None if abcd is None else signal.StateSpace(*abcd)
     return Models(tfs, sys, states, inputs, outputs)
+
+
+def register():
+    """``Solution.to_control()`` and ``Solution.to_scipy()``: the functions as methods."""
+    Solution.to_control = to_control
+    Solution.to_scipy = to_scipy

@@ -58,3 +58,12 @@ def test_symbolic_parameters_are_refused_clearly():
     sol = symdyn.solve(symdyn.load_problem(ROOT / "examples/mechanical/mass_spring_damper_tf.toml"))
     with pytest.raises(symdyn.SymdynError, match="every parameter's value"):
         symdyn.to_scipy(sol)
+
+
+def test_a_solution_hands_itself_on_as_methods():
+    from scipy import signal
+    sol = symdyn.solve(symdyn.load_problem(ROOT / "examples/frequency/forced_oscillator.toml"))
+    tf = sol.to_control().tf("x_M")            # 1/(s^2 + 2 s + 25), M = 1, b = 2, k = 25
+    assert isinstance(tf, control.TransferFunction)
+    assert complex(tf(5j)) == pytest.approx(1 / (25 - 25 + 10j), rel=1e-12)
+    assert isinstance(sol.to_scipy().tf("x_M"), signal.TransferFunction)
