@@ -179,3 +179,42 @@ def test_the_sketch_overlay_is_the_steady_state_by_hand(sheets):
     assert len(pts) > 50 and pts[-1][0] == pytest.approx(o["sketch"]["t_end"])
     for t_, y in pts:
         assert y == pytest.approx(amp * math.sin(4 * t_ + phase), abs=1e-9)
+
+
+def _box(el):
+    """A label's box: its width estimated at its size (svg.text_width of its
+    runs); from 0.75 em above the baseline (the digits' and letters' tops) to
+    0.25 em below it, and a subscript's drop lower (the labels hold no
+    letter with a descender)."""
+    from symdyn.presentation.figures.svg import Run, text_width
+    size = float(el.get("font-size"))
+    runs, drop = [Run(el.text or "", False, 0)], 0.0      # the subscript's bottom
+    for sp in el.findall("s:tspan", NS):
+        dy = float(sp.get("dy", "0"))
+        runs.append(Run(sp.text or "", False, -1 if dy > 0 else 0))
+        runs.append(Run(sp.tail or "", False, 0))
+        drop = max(drop, dy + 0.2 * 0.72 * size if dy > 0 else 0.0)
+    w = text_width(runs, size)
+    x, y = float(el.get("x")), float(el.get("y"))
+    x0 = {"start": x, "middle": x - w / 2, "end": x - w}[el.get("text-anchor")]
+    return (x0, y - 0.75 * size, x0 + w, y + max(0.2 * size, drop))
+
+
+@pytest.mark.parametrize("name, output", [("forced_oscillator", "x_M"),
+                                          ("base_excited", "v_M"), ("base_excited", "x_M")])
+def test_the_mark_labels_of_the_sheets_figures_collide_with_nothing(sheets, name, output):
+    _, folder, _ = sheets[name]
+    root = ET.fromstring((folder / f"p-{output}-bode.svg").read_text())
+    labels = list(root.iterfind(".//s:text[@class='mark-label']", NS))
+    assert labels
+    others = [t for t in root.iterfind(".//s:text", NS) if t.get("class") != "mark-label"]
+    boxes = [_box(t) for t in labels]
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1:] + [_box(t) for t in others]:
+            assert not (a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3])
+        for c in root.iterfind(".//s:circle", NS):
+            x, y, r = (float(c.get(k)) for k in ("cx", "cy", "r"))
+            assert not (a[0] < x + r and x - r < a[2] and a[1] < y + r and y - r < a[3])
+        for el in root.iterfind(".//s:polyline[@class='magnitude']", NS):
+            pts = [tuple(map(float, p.split(","))) for p in el.get("points").split()]
+            assert not any(a[0] < x < a[2] and a[1] < y < a[3] for x, y in pts)
