@@ -15,7 +15,8 @@ The text is one of:
 
 A number is right within half a unit of its last written digit (or 0.5 %,
 whichever is larger): ``3.1`` stands for 3.05 to 3.15. A formula in the
-symbols is compared with the engine's formula.
+symbols is compared with the engine's formula. ``w`` and ``omega`` are always
+the frequency variable, also in a problem with a parameter of that name.
 """
 
 from __future__ import annotations
@@ -45,9 +46,12 @@ _MAX_ITEMS = 20
 
 
 def _symbols(problem):
+    """The names an answer may use: the problem's, with ``w`` and ``omega`` the
+    frequency variable even where the problem has a parameter of that name
+    (a sinusoidal source's frequency, which an answer writes as a number)."""
     names = dict(problem.symbols)
-    names.setdefault("omega", OMEGA)
-    names.setdefault("w", OMEGA)
+    names["omega"] = OMEGA
+    names["w"] = OMEGA
     return names
 
 
@@ -195,15 +199,15 @@ def _check_magnitude(fr, expr, text, output):
     freqs = sorted({w * k for w in ws for k in (0.3, 1.0, 3.7)} | {1.0})
     rng = random.Random(3)
     syms = sorted((expr.free_symbols | right.free_symbols) - {OMEGA}, key=str)
-    worst = None
+    worst, err = None, 1e-9          # the probe where the two differ the most, relatively
     for w in freqs:
         vals = {s: sympy.Rational(rng.randint(50, 300), 100) for s in syms}
         vals[OMEGA] = sympy.nsimplify(w)
         a = complex(sympy.N(expr.xreplace(vals), 20))
         b = complex(sympy.N(right.xreplace(vals), 20))
-        if not abs(a - b) <= 1e-9 * max(abs(b), 1e-300):
-            worst = (w, a, b)
-            break
+        rel = abs(a - b) / max(abs(b), 1e-300)
+        if not rel <= err:
+            worst, err = (w, a, b), rel
     if worst is None:
         return Verdict(output, "frequency", [])
     w, a, b = worst

@@ -36,6 +36,8 @@ def base():
     "w_r = 19.2", "w_r = 19.3", "resonance: 20*sqrt(23/25)",
     "|G(jw)| = sqrt((400)^2 + (8*omega)^2)/sqrt((400 - omega^2)^2 + (8*omega)^2)",
     "|V_M(jw)/V(jw)| = sqrt(k^2 + (b*omega)^2)/sqrt((k - M*omega^2)^2 + (b*omega)^2)",
+    # w is the frequency variable, though the problem's parameter w (the floor's 30 rad/s)
+    "|G(jw)| = sqrt(k^2 + (b*w)^2)/sqrt((k - M*w^2)^2 + (b*w)^2)",
     "G(0) = 1",
 ])
 def test_right_answers(base, text):
@@ -54,6 +56,18 @@ def test_right_answers(base, text):
 def test_wrong_answers_are_named(base, text, kind):
     v = check_frequency(base, "v_M", text)
     assert not v.correct and v.findings[0].kind == kind, v.text()
+
+
+def test_a_wrong_magnitude_is_shown_where_it_differs_most(base):
+    # k/|k - M w^2 + j b w| left the zero out: 400/|400 - w^2 + 8jw| by hand, 1.5 % off
+    # at w = 1 (nothing to see there), 4 times too small at 185 rad/s, the farthest probe
+    v = check_frequency(base, "v_M", "|G(jw)| = k/sqrt((k - M*w^2)^2 + (b*w)^2)")
+    assert not v.correct
+    msg = v.findings[0].message
+    w = 185.0
+    mine = 400 / abs(400 - w * w + 8j * w)
+    right = abs(8j * w + 400) / abs(400 - w * w + 8j * w)
+    assert f"at w = {w:.4g} it gives {mine:.4g}, the right one {right:.4g}" in msg
 
 
 def test_unreadable_answer_exits_2(base, capsys):
