@@ -171,3 +171,18 @@ def test_grade_carries_the_frequency_kind(tmp_path):
     assert [r["verdict"] for r in rows] == ["right", "wrong", "unreadable"]
     assert "resonance" in rows[1]["findings"]
     assert math.isclose(20 * math.sqrt(1 - 2 * 0.2 ** 2), 19.18, rel_tol=1e-3)
+
+
+def test_variants_require_the_issues_bandwidth_of_x_m(tmp_path):
+    # the forced oscillator 1/(s^2 + 2 s + k): |G|^2 = |G(0)|^2/2 where, with x = w^2,
+    # (k - x)^2 + 4 x = 2 k^2, x = k - 2 + sqrt((k - 2)^2 + k^2): w_B = 2.54, 4.29, 5.94
+    # and 7.55 rad/s for k = 4, 9, 16, 25, so "bandwidth(x_M) >= 5" keeps k = 16 and 25
+    def w_b(k):
+        return math.sqrt(k - 2 + math.sqrt((k - 2) ** 2 + k ** 2))
+    assert [round(w_b(k), 2) for k in (4, 9, 16, 25)] == [2.54, 4.29, 5.94, 7.55]
+    text = (ROOT / "examples" / "frequency" / "forced_oscillator.toml").read_text(encoding="utf-8")
+    text += '\n[variants]\nk = [4, 9, 16, 25]\nrequire = ["bandwidth(x_M) >= 5"]\n'
+    path = tmp_path / "forced.toml"
+    path.write_text(text, encoding="utf-8")
+    ks = {float(v.values["k"]) for v in draw_variants(load_problem(path), 8, 5)}
+    assert ks == {16.0, 25.0}
