@@ -29,6 +29,7 @@ nav:
   - Commands: commands.md
   - Checking a hand derivation: checking.md
   - The JSON result: json.md
+  - The frequency response: frequency.md
   - Running a course: course.md
   - Drawing the system: drawing.md
   - The figures: figures.md

@@ -352,3 +352,20 @@ def test_the_json_page_has_every_field():
     assert sorted(_fields("json.md", "Each output")) == sorted(key["outputs"][0])
     student = json.loads(symdyn.render_solution(sol, "json", audience="student")[None])
     assert sorted(_fields("json.md", "The student's JSON")) == sorted(student)
+
+
+def test_the_json_page_has_every_frequency_field():
+    """The tables under "The frequency response" name exactly the fields of a
+    sinusoidally forced output's frequency_response, and the two beside it."""
+    import symdyn
+
+    sol = symdyn.solve(symdyn.load_problem(ROOT / "examples" / "frequency" /
+                                           "forced_oscillator.toml"))
+    out = symdyn.to_json(sol)["outputs"][0]
+    names = _fields("json.md", "The frequency response")
+    assert sorted(names) == sorted(list(out["frequency_response"]) +
+                                   ["steady_state", "transient"])
+    ps3 = symdyn.to_json(symdyn.solve(symdyn.load_problem(ROOT / "examples" / "ps3" /
+                                                          "problem1.toml")))
+    assert set(out) - set(ps3["outputs"][0]) == {"frequency_response", "steady_state",
+                                                 "transient"}
