@@ -130,6 +130,7 @@ class SheetPrinter(LatexPrinter):
         self._dstyle = settings.pop("derivative", "frac")
         settings.setdefault("mul_symbol", None)
         settings.setdefault("ln_notation", False)
+        settings.setdefault("imaginary_unit", "j")      # the engineer's j, as s = jw is written
         super().__init__(settings)
 
     def _print_Symbol(self, expr, style="plain"):
@@ -173,13 +174,13 @@ class SheetPrinter(LatexPrinter):
         return "1"
 
     def _print_atan2(self, expr, exp=None):
-        # atan2(y, x) is the angle of x + i y: written as that angle, arg(x + i y)
+        # atan2(y, x) is the angle of x + j y: written as that angle, arg(x + j y)
         y, x = expr.args
         sign, y = ("-", -y) if y.could_extract_minus_sign() else ("+", y)
         im = self._print(y)
         if isinstance(y, sympy.Add):
             im = f"\\left({im}\\right)"
-        out = f"\\arg\\left({self._print(x)} {sign} i\\,{im}\\right)"
+        out = f"\\arg\\left({self._print(x)} {sign} j\\,{im}\\right)"
         return out if exp is None else f"{out}^{{{exp}}}"
 
 

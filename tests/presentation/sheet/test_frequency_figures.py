@@ -166,6 +166,9 @@ def test_the_latex_sheet_has_both_figures_and_the_steady_state_curve(sheets):
     assert tex.count("% magnitude asymptote") == 1 and "% phase\n" in tex
     assert r"\omega_{r}=4.796" in tex and r"\omega_{B}=7.548" in tex
     assert r"\draw[dashed, black!70]" in tex and "steady state" in tex
+    # G(jw) = 1/(25 - w^2 + 2 j w), its phase the angle of 1 - w^2/25 + j 2w/25: j, never i
+    assert r"2 j \omega" in tex and r"\arg\left(1 - \frac{\omega^{2}}{25} + j\," in tex
+    assert not re.search(r"[0-9}] i\b|i\\,", tex)
     _, _, tex = sheets["base_excited"]
     assert tex.count("% magnitude asymptote") == 2         # v_M and x_M
 

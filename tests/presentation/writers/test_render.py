@@ -74,7 +74,8 @@ def test_output_is_deterministic():
 
 @needs_tex
 @pytest.mark.parametrize("name", ["ps3/problem2", "mechanical/quarter_car", "mechanical/nise_2dof",
-                                  "mechanical/dependent_series_springs", "domains/rlc_series"])
+                                  "mechanical/dependent_series_springs", "domains/rlc_series",
+                                  "frequency/base_excited"])
 def test_pdf_compiles_without_overfull_boxes(name):
     pdf, log = compile_pdf(render_latex(_sol(name)), name, with_log=True)
     assert pdf.startswith(b"%PDF")
