@@ -56,7 +56,8 @@ def _resonance(role, order, wn, zeta, numeric):
     z = _float(zeta) if numeric else None
     if numeric and z is not None:
         if not 0 < z < 2 ** -0.5:
-            return FactorResonance(exists=False)
+            why = "undamped" if z == 0 else "unstable" if z < 0 else "no_peak"
+            return FactorResonance(exists=False, why=why)
         w_r = sympy.radsimp(wn * sympy.sqrt(1 - 2 * zeta**2))
         M_r = sympy.radsimp(1 / (2 * zeta * sympy.sqrt(1 - zeta**2)))
         return FactorResonance(exists=True, w_r=w_r, M_r=M_r, w_value=float(w_r),

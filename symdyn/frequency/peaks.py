@@ -4,7 +4,8 @@ With numbers, ``|G(jw)|^2 = P(x)/Q(x)`` with ``x = w^2``, ``P`` and ``Q``
 polynomials with exact (rational) coefficients. Its stationary points at
 w > 0 are the positive real roots of ``R = P' Q - P Q'`` (``d|G|^2/dw =
 2 w R / Q^2``); a peak is one where R changes from + to -, found from the
-sign of R between the isolated roots (sympy's ``real_roots``, exact). The
+sign of R between the isolated roots (sympy's ``real_roots``, exact); a
+root of Q too (a pole on the jw axis, where |G| is infinite) is none. The
 -3 dB bandwidth is the lowest positive root of ``2 P - |G(0)|^2 Q``.
 """
 
@@ -76,8 +77,12 @@ def peaks(P, Q, x):
     tests += [_between(a, b) for a, b in zip(values, values[1:])]
     tests.append(sympy.Rational(_value(values[-1]) * 2))
     signs = [sympy.sign(R.eval(t_)) for t_ in tests]
+    # a pole on the jw axis (Q = 0: |G| infinite there) is no peak of a finite height
+    axis = [_value(r) for r, _ in positive_roots(Q)]
     out = []
     for i, (r, m) in enumerate(roots):
+        if any(abs(_value(r) - a) <= 1e-25 * abs(a) for a in axis):
+            continue
         if signs[i] > 0 and signs[i + 1] < 0:
             v = _value(r)
             M = sympy.sqrt(P.eval(v) / Q.eval(v))

@@ -17,13 +17,16 @@ class FactorResonance:
     """The resonance of one underdamped second-order pole factor, from the
     formulas ``w_r = w_n sqrt(1 - 2 zeta^2)``, ``M_r = 1/(2 zeta sqrt(1 - zeta^2))``
     (``M_r`` relative to the factor's value at w = 0); ``exists`` False when
-    ``zeta >= 1/sqrt(2)`` (then ``w_r`` and ``M_r`` are None)."""
+    ``zeta >= 1/sqrt(2)`` (then ``w_r`` and ``M_r`` are None). ``why``, when
+    there is none: ``"no_peak"`` (zeta >= 1/sqrt(2)), ``"undamped"`` (zeta = 0:
+    poles on the jw axis, |G| infinite at w_n) or ``"unstable"`` (zeta < 0)."""
 
     exists: bool
     w_r: object = None
     M_r: object = None
     w_value: float | None = None
     M_value: float | None = None
+    why: str | None = None
 
 
 @dataclass(frozen=True)

@@ -101,7 +101,8 @@ def magnitude_values(num, den, w):
     jw = 1j * np.asarray(w, dtype=float)
     n = np.polyval([complex(c) for c in reversed(num)], jw)
     d = np.polyval([complex(c) for c in reversed(den)], jw)
-    return np.abs(n / d)
+    with np.errstate(divide="ignore", invalid="ignore"):   # a pole on the jw axis: infinite
+        return np.where(d == 0, np.inf, np.abs(n / np.where(d == 0, 1, d)))
 
 
 def _samples(fr, num, den, extra):
@@ -109,7 +110,8 @@ def _samples(fr, num, den, extra):
     grid = np.logspace(math.log10(lo), math.log10(hi), SAMPLES)
     marks = [x for x in extra if x is not None and lo < x < hi]
     w = np.unique(np.concatenate([grid, np.asarray(marks, dtype=float)]))
-    mag = 20 * np.log10(magnitude_values(num, den, w))
+    with np.errstate(divide="ignore"):       # a zero on the jw axis: -inf dB
+        mag = 20 * np.log10(magnitude_values(num, den, w))
     return {"w": [float(x) for x in w], "magnitude_db": [float(x) for x in mag],
             "phase_deg": [float(x) for x in phase_degrees(fr, w)]}
 

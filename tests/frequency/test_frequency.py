@@ -182,3 +182,52 @@ def test_the_problem_key_and_its_validation():
     base["solve"]["frequency_response"] = "yes"
     with pytest.raises(symdyn.SymdynError, match="solve.frequency_response"):
         problem_from_dict(base)
+
+
+def test_an_undamped_factor_is_infinite_at_w_n_and_no_finite_peak():
+    # G = 1/(s^2 + 4): |G| = 1/|4 - w^2|, infinite at w_n = 2 (zeta = 0); half the DC power
+    # where |4 - w^2| = 4 sqrt(2), w^2 = 4 + 4 sqrt(2)
+    fr = transfer_response([4], [4, 0, 1])
+    (f,) = fr.factors
+    assert (f.kind, f.corner, f.zeta) == ("second", 2, 0)
+    assert not f.resonance.exists and f.resonance.why == "undamped"
+    assert fr.peaks == () and fr.resonance is None
+    assert fr.bandwidth == pytest.approx(math.sqrt(4 + 4 * math.sqrt(2)), rel=1e-12)
+    mag = np.array(fr.samples["magnitude_db"])
+    assert np.isinf(mag[np.array(fr.samples["w"]) == 2.0]).all()
+    assert np.isfinite(mag).sum() == len(mag) - 1
+    assert transfer_response([1], [1, 0, -1]).factors     # zeta < 0 (a pole at +1): no error
+
+
+def test_an_undamped_problem_has_strict_json(tmp_path):
+    import json
+    text = """title = "Undamped torsion"
+[parameters]
+J = 1
+K = 4
+T = 2
+w = 2
+[[element]]
+kind = "torque_source"
+name = "T"
+nodes = ["g", "1"]
+input = "cos"
+frequency = "w"
+[[element]]
+kind = "inertia"
+name = "J"
+nodes = ["1"]
+[[element]]
+kind = "torsional_spring"
+name = "K"
+nodes = ["1", "g"]
+[solve]
+outputs = ["theta_J"]
+"""
+    path = tmp_path / "u.toml"
+    path.write_text(text, encoding="utf-8")
+    out = symdyn.to_json(symdyn.solve(symdyn.load_problem(path)))["outputs"][0]
+    json.dumps(out, allow_nan=False)             # no NaN or Infinity: null where infinite
+    fr = out["frequency_response"]
+    assert fr["resonance"] is None and None in fr["samples"]["magnitude_db"]
+    assert "steady_state" not in out             # the input at w_n: t sin(2t) grows, no steady state

@@ -55,7 +55,8 @@ def _second(fr):
         if f.kind == "second" and f.role == "pole" and f.resonance is not None:
             r = f.resonance
             out.append({"wn": _exact(f.corner), "zeta": _exact(f.zeta),
-                        "exists": r.exists, "w_r": _exact(r.w_r), "M_r": _exact(r.M_r),
+                        "exists": r.exists, "why": r.why,
+                        "w_r": _exact(r.w_r), "M_r": _exact(r.M_r),
                         "M_r_db": None if r.M_value is None else 20 * math.log10(r.M_value),
                         "multiplicity": f.multiplicity})
     return out

@@ -5,6 +5,8 @@ the same for each other input) and, for a sinusoidal input, ``steady_state``."""
 
 from __future__ import annotations
 
+import math
+
 import sympy
 
 from ...frequency.outputs import frequency_of
@@ -18,6 +20,13 @@ def _str(e):
 
 def _num(x):
     return None if x is None else float(x)
+
+
+def _finite(samples):
+    """The samples with an infinite magnitude (a pole or zero on the jw axis) as null."""
+    if samples is None:
+        return None
+    return {k: [v if math.isfinite(v) else None for v in vs] for k, vs in samples.items()}
 
 
 def _corner(f):
@@ -48,7 +57,7 @@ def _response(fr):
         "zeros": [sympy.sstr(sympy.N(z, 15)) for z in fr.zeros] if fr.numeric else None,
         "asymptotes": {"magnitude": [list(p) for p in fr.asymptote_magnitude],
                        "phase": [list(p) for p in fr.asymptote_phase]},
-        "samples": fr.samples,
+        "samples": _finite(fr.samples),
     }
 
 
