@@ -116,13 +116,22 @@ def _samples(fr, num, den, extra):
             "phase_deg": [float(x) for x in phase_degrees(fr, w)]}
 
 
+def _exact_number(c):
+    """A coefficient as sympy: a float as the rational it prints as, an int exact."""
+    if isinstance(c, bool):
+        return sympy.Integer(int(c))
+    if isinstance(c, float):
+        return sympy.nsimplify(c)
+    if isinstance(c, int):
+        return sympy.Integer(c)
+    return c
+
+
 def transfer_response(num, den, *, output="y", input="u", numeric=True):
     """The :class:`~.records.FrequencyResponse` of ``G = sum num_k s^k /
     sum den_k s^k``; ``numeric``: every coefficient a number (exact)."""
-    num = [sympy.nsimplify(c) if isinstance(c, float) else sympy.sympify(c) if
-           isinstance(c, int) else c for c in num]
-    den = [sympy.nsimplify(c) if isinstance(c, float) else sympy.sympify(c) if
-           isinstance(c, int) else c for c in den]
+    num = [_exact_number(c) for c in num]
+    den = [_exact_number(c) for c in den]
     if numeric:                    # the denominator monic: G(jw) as G(s) is written
         lead = next((c for c in reversed(den) if c != 0), 1)
         num, den = [c / lead for c in num], [c / lead for c in den]
