@@ -76,7 +76,7 @@ def peaks(P, Q, x):
     tests = [sympy.Rational(_value(values[0]) / 2)]
     tests += [_between(a, b) for a, b in zip(values, values[1:])]
     tests.append(sympy.Rational(_value(values[-1]) * 2))
-    signs = [sympy.sign(R.eval(t_)) for t_ in tests]
+    signs = [sympy.sign(R(t_)) for t_ in tests]
     # a pole on the jw axis (Q = 0: |G| infinite there) is no peak of a finite height
     axis = [_value(r) for r, _ in positive_roots(Q)]
     out = []
@@ -85,7 +85,7 @@ def peaks(P, Q, x):
             continue
         if signs[i] > 0 and signs[i + 1] < 0:
             v = _value(r)
-            M = sympy.sqrt(P.eval(v) / Q.eval(v))
+            M = sympy.sqrt(P(v) / Q(v))
             out.append(Peak(w=float(sympy.sqrt(v)), M=float(M)))
     return tuple(out)
 
@@ -93,7 +93,7 @@ def peaks(P, Q, x):
 def bandwidth(P, Q, x):
     """The lowest w > 0 where |G(jw)|^2 = |G(0)|^2 / 2, or None (no finite
     nonzero gain at w = 0, or it never falls to half its square)."""
-    p0, q0 = P.eval(0), Q.eval(0)
+    p0, q0 = P(0), Q(0)
     if q0 == 0 or p0 == 0:
         return None
     S = 2 * P * q0 - Q * p0
