@@ -31,6 +31,7 @@ nav:
   - The energy method: energy.md
   - The JSON result: json.md
   - Routes to the equations: routes.md
+  - The frequency response: frequency.md
   - Running a course: course.md
   - Exporting to a course platform: export.md
   - Drawing the system: drawing.md

@@ -24,12 +24,16 @@ _WHERE = {"analyze": "symdyn.derivation.analysis",
           "check_ode": "symdyn.checker.ode",
           "check_response": "symdyn.checker.response",
           "render_solution": "symdyn.presentation.writers.render",
-          "to_json": "symdyn.presentation.writers.json_result"}
+          "to_json": "symdyn.presentation.writers.json_result",
+          "to_control": "symdyn.frequency.interop",
+          "to_scipy": "symdyn.frequency.interop"}
 
 
 def _register_display():
-    """The records' notebook display (:mod:`symdyn.presentation.writers.notebook`)."""
+    """The records' notebook display (:mod:`symdyn.presentation.writers.notebook`)
+    and a solution's ``to_control()`` and ``to_scipy()`` (:mod:`symdyn.frequency.interop`)."""
     importlib.import_module("symdyn.presentation.writers.notebook").register()
+    importlib.import_module("symdyn.frequency.interop").register()
 
 
 def __getattr__(name):
@@ -47,5 +51,5 @@ if "IPython" in sys.modules:      # in a notebook: every record displays, howeve
 
 __all__ = ["load_problem", "problem_from_dict", "Problem", "ProblemBuilder", "analyze",
            "solve", "check_ode", "check_response", "render_solution", "to_json",
-           "SymdynError", "__version__"]
+           "to_control", "to_scipy", "SymdynError", "__version__"]
 from .version import __version__  # noqa: E402

@@ -46,7 +46,7 @@ __all__ = ["Problem", "load_problem", "read_toml", "read_bytes", "problem_from_d
 
 TOP_KEYS = ("title", "statement", "notes", "parameters", "element", "initial", "solve",
             "variants", "figure", "number", "sheet", "operating_point")
-SOLVE_KEYS = ("outputs", "t_end", "reduce", "method")
+SOLVE_KEYS = ("outputs", "t_end", "reduce", "method", "frequency_response")
 MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
 #: Most faults listed (a line more says how many were left out).
@@ -95,6 +95,9 @@ class Problem:
     #: ``[solve] method``: the route (one of SOLVE_METHODS)
     reduce: bool = False
     method: str = "textbook"
+    #: ``[solve] frequency_response``: the sheet's frequency-response section (on anyway
+    #: for a sin/cos input)
+    frequency_response: bool = False
 
     @property
     def nonlinear(self):          # an element with a nonlinear law, or dry friction
@@ -253,6 +256,7 @@ class _ProblemReader(ElementReading, UnitReading):
         elements = self._check_nodes(elements, raw_elements)
         initial = self._initial(d.get("initial", {}), elements)
         outputs, t_end = self._solve(d.get("solve", {}), elements)
+        frequency = self._flag(d.get("solve", {}), "frequency_response")
         variants = read_variants(
             d.get("variants"), symbols={k: self.symbols[k] for k in params if k in self.symbols},
             params=params, outputs=outputs, fail=self.fail,
@@ -270,7 +274,8 @@ class _ProblemReader(ElementReading, UnitReading):
                 self.file, lambda name: self.loc.key("parameters", name))),
             units=dict(self.units), expressions=dict(self._param_exprs),
             variants=variants, figure=figure, number=number, student_graph=student_graph,
-            operating_point=operating_point, **read_route(self, d.get("solve", {})))
+            operating_point=operating_point, frequency_response=frequency,
+            **read_route(self, d.get("solve", {})))
         self._unit_faults(problem)          # a unit that does not fit its role
         if self.errors:
             if len(self.errors) == 1:
@@ -393,6 +398,15 @@ class _ProblemReader(ElementReading, UnitReading):
             if self.number(v, "initial value", key=f"initial.{var}", line=line) is not None:
                 out[var] = v
         return out
+
+    def _flag(self, raw, key):
+        """A true/false key of [solve] (False when absent or not a table)."""
+        value = raw.get(key, False) if isinstance(raw, dict) else False
+        if not isinstance(value, bool):
+            self.fail(f"{key} must be true or false", key=f"solve.{key}",
+                      line=self.loc.key("solve", key))
+            return False
+        return value
 
     def _solve(self, raw, elements):
         if not isinstance(raw, dict):

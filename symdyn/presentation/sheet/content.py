@@ -22,6 +22,7 @@ from .elimination import route_context
 from .energy import energy_context
 from .routes import (equivalent_record as _equivalent, impedance_context, reduced_output,
                      reduction_context)
+from .frequency import frequency_context, steady_overlay
 from .heading import given_rows, heading, with_number
 from .keyrows import figure_rows as _figure_rows, root_records as _roots
 from ..figures.graph import graph_layout
@@ -229,7 +230,7 @@ def _output(sol, res):
         d["figures"] = [dict(r, unit=d["unit"]) if r["key"] in ("initial", "final", "peak")
                         else r for r in _figure_rows(res.figures)]     # in the output's SI unit
         d["classification"] = res.figures.classification
-        d["sketch"] = sketch_data(res)
+        d["sketch"] = sketch_data(res, overlay=steady_overlay(sol, y))
     return d
 
 
@@ -435,5 +436,6 @@ def sheet_context(sol):
         "reduction": reduction_context(sol, graph_context) if red else None,
         "impedance": impedance_context(sol) if sol.impedance else None,
         "energy": energy_context(sol.energy) if getattr(sol, "energy", None) else None,
+        "frequency": frequency_context(sol),
     }
     return ctx

@@ -11,6 +11,7 @@ from ...model.roles import given_values, variable_unit
 from ...solution.response import NumericResponse
 from ..figures.sketch import sketch_data
 from ..sheet.energy import energy_json
+from .frequency import frequency_fields
 
 __all__ = ["to_json", "dumps", "coefficient_strings"]
 
@@ -142,7 +143,8 @@ def to_json(solution):
                      "ode_form": "numeric" if an.numeric_elimination else "symbolic",
                      "response": _str(res.response),
                      "response_symbolic": _str(res.response_symbolic),
-                     **_extended(res, coefficients_of, variable_unit(solution.problem, name))})
+                     **_extended(res, coefficients_of, variable_unit(solution.problem, name)),
+                     **frequency_fields(solution, name)})
     ss = an.state_space
 
     def mat(M):

@@ -126,12 +126,18 @@ def problem_schema():
                       "properties": {"outputs": {"type": ["array", "string"],
                                                  "items": {"type": "string"}},
                                      "t_end": _VALUE,
-                                     "method": {"enum": ["textbook", "dsolve", "impedance"],
+                                     "method": {"enum": ["textbook", "dsolve", "impedance",
+                                                         "energy"],
                                                 "description": "the route (--method "
                                                 "overrides it)"},
                                      "reduce": {"type": "boolean",
                                                 "description": "reduce like elements in "
-                                                "series and in parallel first"}}},
+                                                "series and in parallel first"},
+                                     "frequency_response": {
+                                         "type": "boolean",
+                                         "description": "the sheet's frequency-response "
+                                                        "section (on anyway for a sin or cos "
+                                                        "input)"}}},
             "variants": {
                 "type": "object",
                 "description": "per-student variants (symdyn variants): for each parameter a "
