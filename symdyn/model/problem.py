@@ -256,7 +256,6 @@ class _ProblemReader(ElementReading, UnitReading):
         elements = self._check_nodes(elements, raw_elements)
         initial = self._initial(d.get("initial", {}), elements)
         outputs, t_end = self._solve(d.get("solve", {}), elements)
-        frequency = self._flag(d.get("solve", {}), "frequency_response")
         variants = read_variants(
             d.get("variants"), symbols={k: self.symbols[k] for k in params if k in self.symbols},
             params=params, outputs=outputs, fail=self.fail,
@@ -274,8 +273,7 @@ class _ProblemReader(ElementReading, UnitReading):
                 self.file, lambda name: self.loc.key("parameters", name))),
             units=dict(self.units), expressions=dict(self._param_exprs),
             variants=variants, figure=figure, number=number, student_graph=student_graph,
-            operating_point=operating_point, frequency_response=frequency,
-            **read_route(self, d.get("solve", {})))
+            operating_point=operating_point, **read_route(self, d.get("solve", {})))
         self._unit_faults(problem)          # a unit that does not fit its role
         if self.errors:
             if len(self.errors) == 1:
@@ -398,15 +396,6 @@ class _ProblemReader(ElementReading, UnitReading):
             if self.number(v, "initial value", key=f"initial.{var}", line=line) is not None:
                 out[var] = v
         return out
-
-    def _flag(self, raw, key):
-        """A true/false key of [solve] (False when absent or not a table)."""
-        value = raw.get(key, False) if isinstance(raw, dict) else False
-        if not isinstance(value, bool):
-            self.fail(f"{key} must be true or false", key=f"solve.{key}",
-                      line=self.loc.key("solve", key))
-            return False
-        return value
 
     def _solve(self, raw, elements):
         if not isinstance(raw, dict):

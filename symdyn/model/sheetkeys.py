@@ -72,15 +72,19 @@ def read_sheet(reader, raw):
 
 
 def read_route(reader, raw):
-    """``{"reduce", "method"}`` of the ``[solve]`` table (a fault to ``reader.fail``)."""
+    """``{"reduce", "method", "frequency_response"}`` of the ``[solve]`` table
+    (a fault to ``reader.fail``)."""
     raw = raw if isinstance(raw, dict) else {}
-    reduce, method = raw.get("reduce", False), raw.get("method", "textbook")
-    if not isinstance(reduce, bool):
-        reader.fail("reduce must be true or false", key="solve.reduce",
-                    line=reader.loc.key("solve", "reduce"))
-        reduce = False
+    flags = {}
+    for key in ("reduce", "frequency_response"):
+        flags[key] = raw.get(key, False)
+        if not isinstance(flags[key], bool):
+            reader.fail(f"{key} must be true or false", key=f"solve.{key}",
+                        line=reader.loc.key("solve", key))
+            flags[key] = False
+    method = raw.get("method", "textbook")
     if not isinstance(method, str) or method not in SOLVE_METHODS:
         reader.fail(f"method must be one of {', '.join(SOLVE_METHODS)}", key="solve.method",
                     line=reader.loc.key("solve", "method"))
         method = "textbook"
-    return {"reduce": reduce, "method": method}
+    return {**flags, "method": method}
