@@ -191,7 +191,7 @@ def _separable(model, x):
     f = sympy.nsimplify(f)
     fX = f.xreplace({x: X})
     try:
-        with time_bound(SECONDS, _TooLong, strict=False):
+        with time_bound(SECONDS, _TooLong):
             integral = sympy.integrate(1 / fX, (X, x0, X))
             sols = sympy.solve(sympy.Eq(integral, TIME), X)
     except (_TooLong, Exception):

@@ -138,7 +138,7 @@ def _symbolic(eqs, xs):
     if not eqs:
         return [{}]
     try:
-        with time_bound(SYMBOLIC_SECONDS, _TooLong, strict=False):
+        with time_bound(SYMBOLIC_SECONDS, _TooLong):
             sols = sympy.solve(eqs, xs, dict=True)
     except (_TooLong, Exception):        # timed out, or sympy could not
         return None

@@ -1,7 +1,7 @@
 """A second route to a response: sympy's ``dsolve`` with its ``ics``.
 
-``dsolve`` is run under a time bound (a real-time alarm in the main
-thread; elsewhere it is not run, as it could not be stopped), since it can
+``dsolve`` is run under a time bound (``timebound``: it holds in every
+thread), since it can
 take minutes on an ODE the textbook route solves at once. Its answer is
 compared with the textbook route's at several times before it is used;
 where it fails, runs out of time or disagrees, the outcome says so in one
@@ -44,8 +44,6 @@ class DsolveOutcome:
 
 
 def _timeout(seconds):
-    if seconds is None:
-        return DsolveTimeout("was not run (no time bound can be set outside the main thread)")
     return DsolveTimeout(f"gave no answer within {seconds:g} s")
 
 

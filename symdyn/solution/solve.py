@@ -378,7 +378,7 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True, method="textbook
             try:
                 # bounded: simplifying constants in several symbols can take
                 # sympy minutes (the response is then in numbers only)
-                with time_bound(SYMBOLIC_SECONDS, _SymbolicTimeout, strict=False):
+                with time_bound(SYMBOLIC_SECONDS, _SymbolicTimeout):
                     done = _solve_one(analysis, ps, out, {}, True)
             except _SymbolicTimeout as exc:
                 if not numeric_ok and res.note is None:

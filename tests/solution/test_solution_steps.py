@@ -315,17 +315,25 @@ def test_cli_method_flag():
     assert bad.returncode == 2 and "--method" in bad.stderr
 
 
-def test_dsolve_is_not_run_without_a_time_bound():
-    """Outside the main thread no alarm can stop dsolve: it is not run."""
+def test_dsolve_is_bounded_outside_the_main_thread():
+    """In a worker thread (a library user's, a notebook's, a web server's)
+    dsolve runs under its bound as in the main thread: it answers, and past
+    a bound too small for it the textbook route stands."""
     import threading
     p = mechanical({"M": 1, "b": 2, "K": 1, "F": 1}, {"input": "step"})
     box = {}
-    worker = threading.Thread(target=lambda: box.update(sol=symdyn.solve(p, method="dsolve")))
+
+    def work():
+        box["free"] = symdyn.solve(p, method="dsolve")
+        box["tight"] = symdyn.solve(p, method="dsolve", dsolve_seconds=1e-6)
+    worker = threading.Thread(target=work)
     worker.start()
-    worker.join(60)
-    res = box["sol"].outputs["x_M"]
-    assert res.dsolve.status == "timeout" and "main thread" in res.dsolve.message
-    assert same(res.response, "1 - exp(-t) - t*exp(-t)")
+    worker.join(120)
+    free, tight = box["free"].outputs["x_M"], box["tight"].outputs["x_M"]
+    assert free.dsolve.status == "agreed"
+    assert tight.dsolve.status == "timeout" and "within" in tight.dsolve.message
+    for res in (free, tight):
+        assert same(res.response, "1 - exp(-t) - t*exp(-t)")
 
 
 def test_numeric_roots_steps():
