@@ -1,8 +1,9 @@
 """Initial conditions at 0+ from the state at 0- (DESIGN §4).
 
 An energy-storage variable is continuous at t = 0 unless the input forces
-a jump: an impulse (through ``B``) or a step reaching dependent storage
-through an input-derivative term (``E``). The output's own derivatives at
+a jump: an impulse (through ``B``, and through ``A E`` when it reaches
+dependent storage: the state then also holds the impulse itself) or a step
+reaching dependent storage through an input-derivative term (``E``). The output's own derivatives at
 0+ then follow from the state equations for t > 0, where every input is
 smooth; the output itself may jump through its direct terms ``D u + F u'``.
 """
@@ -13,7 +14,6 @@ from dataclasses import dataclass
 
 import sympy
 
-from ..errors import SolveError
 from ..model.elements import t
 from .exppoly import at_zero_plus
 from .records import Jump
@@ -82,10 +82,10 @@ def initial_values(ns, order):
         area = ns.impulses[k]
         if n == 0:
             continue
-        if area != 0 and any(e != 0 for e in ns.E[:, k]):
-            raise SolveError(f"the impulse of {name} reaches dependent storage through an "
-                             "input derivative: the state would hold an impulse")
-        dx = ns.B[:, k] * area + ns.E[:, k] * du
+        # x = z + E u with z' = A z + (A E + B) u regular: an impulse moves z
+        # by (A E + B) a, the state holds E a delta(t) (the output's
+        # distribution part, see impulsive.py) and a step moves x by E du
+        dx = (ns.B[:, k] + ns.A * ns.E[:, k]) * area + ns.E[:, k] * du
         for i in range(n):
             if dx[i] != 0:
                 cause = "impulse" if area != 0 else "input_derivative"

@@ -20,6 +20,7 @@ from ..errors import SolveError, UnknownOutputError
 from ..model.elements import t
 from .response import (NUMERIC_DIGITS, NoClosedForm, char_roots, derivative_values,
                        solve_linear_ode, value_at_zero)
+from .impulsive import impulsive_from_states
 from .initial import initial_values, numeric_system
 from .prestate import PreState, prestate
 from .keyfigures import key_figures
@@ -61,6 +62,8 @@ class OutputSolution:
     symbolic: object | None = None            # OdeSolution with symbols
     response: sympy.Expr | None = None
     response_symbolic: sympy.Expr | None = None
+    impulsive: sympy.Expr | None = None       # the distribution part at t = 0 (numbers)
+    impulsive_symbolic: sympy.Expr | None = None   # the same in the symbols
     figures: KeyFigures | None = None
     checks: list = field(default_factory=list)    # Check records
     note: str | None = None
@@ -86,6 +89,7 @@ class _Solved:
     jumps: list
     forcing: sympy.Expr
     solution: object
+    impulsive: sympy.Expr
 
 
 @dataclass
@@ -188,7 +192,7 @@ def _solve_one(analysis, ps, out, subs, symbolic):
                               cause="output")]
     return _Solved(lhs=lhs, rhs=rhs, full=full, initial=y0,
                    before=_values_before(ns, sympy.expand(before), order), jumps=jumps,
-                   forcing=g, solution=sol)
+                   forcing=g, solution=sol, impulsive=impulsive_from_states(ns))
 
 
 def _root_estimates(ns, order):
@@ -280,7 +284,7 @@ def _take(res, done):
 
 
 def _drop_symbolic(res, why):
-    res.symbolic = res.response_symbolic = None
+    res.symbolic = res.response_symbolic = res.impulsive_symbolic = None
     res.note = why
 
 
@@ -371,6 +375,7 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True, method="textbook
                 _take(res, done)
                 res.solution = done.solution
                 res.response = done.solution.response
+                res.impulsive = done.impulsive
         if ps.values_only and res.note is None:
             res.note = ("no response in the symbols (the values in [initial] hold together "
                         "only with the given values of the parameters)")
@@ -396,6 +401,7 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True, method="textbook
             else:
                 res.symbolic = done.solution
                 res.response_symbolic = done.solution.response
+                res.impulsive_symbolic = done.impulsive
                 if not numeric_ok:
                     _take(res, done)
                     res.ode_lhs, res.ode_rhs = list(out.ode.lhs), dict(out.ode.rhs)

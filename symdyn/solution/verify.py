@@ -33,6 +33,7 @@ from .keyfigures import response_span
 from .roots import fit_digits
 from ..derivation.specialise import evaluate
 from .prestate import column
+from .impulsive import impulsive_from_ode
 from .records import Check
 from .response import derivative_values, numeric_exp_terms
 
@@ -50,6 +51,25 @@ def _check(res, name, passed, value, tol, detail=""):
         raise VerificationError(f"output {res.name}: the {name.replace('_', ' ')} check failed "
                                 f"({value:.3g} > {tol:g}) {detail}".rstrip())
     return Check(name=name, passed=True, value=float(value), tolerance=tol, detail=detail)
+
+
+def _impulsive_check(analysis, ps, res, subs, numeric_ok):
+    """The distribution part at t = 0 from the state equations against the
+    one from the ODE by the Laplace transform (exact; None when both are 0)."""
+    numeric = numeric_ok and res.solution is not None
+    given = res.impulsive if numeric else res.impulsive_symbolic
+    if given is None or not res.ode_lhs:
+        return None
+    ns = numeric_system(analysis, ps, res.analysis, subs if numeric else {})
+    other = impulsive_from_ode(res.ode_lhs, res.ode_rhs, ns)
+    if given == 0 and other == 0:
+        return None
+    wrong = sympy.simplify(given - other) != 0
+    if numeric and res.impulsive_symbolic is not None:
+        wrong = wrong or sympy.simplify(res.impulsive_symbolic.xreplace(subs) - given) != 0
+    return _check(res, "impulsive_part", not wrong, 1.0 if wrong else 0.0, 0,
+                  "(the impulses at t = 0 from the state equations, against the ODE's "
+                  "Laplace transform)")
 
 
 def probe_values(symbols):
@@ -205,6 +225,9 @@ def verify_output(analysis, ps, res, subs, numeric_ok, prestate_check=None):
     """
     checks = [prestate_check or _prestate_check(analysis, ps, res, subs),
               _transfer_check(analysis, res, subs)]
+    imp = _impulsive_check(analysis, ps, res, subs, numeric_ok)
+    if imp is not None:
+        checks.append(imp)
     if not numeric_ok or res.solution is None:
         return checks, True
     y = res.response

@@ -17,6 +17,7 @@ from ...model.domains import KINDS, is_ground
 from ...model.elements import Passive, TwoPort
 from ...derivation.operators import coefficients, term_counts
 from ...solution.convolution import SPECIAL
+from ...solution.impulsive import delta_terms
 from ...solution.response import response_expr
 from .elimination import route_context
 from .heading import given_rows, heading, with_number
@@ -368,6 +369,8 @@ def _solution_part(res, solved, problem):
             "no_forcing": _no_forcing_reasons(res, problem)
             if res.forcing is None or res.forcing == 0 else None,
             "convolution": _convolution_part(solved, n) if solved.convolution else None}
+    imp = res.impulsive if part["numeric"] else res.impulsive_symbolic
+    part["impulsive"] = delta_terms(imp) if imp is not None and imp != 0 else None
     part.update(_steps_part(res))
     if problem.decimals and part["numeric"]:
         part["response"] = _decimals(part["response"])

@@ -30,7 +30,7 @@ from .printer import GREEK_NAMES, SheetPrinter, dot_latex, latex, name_latex, nu
 __all__ = ["SheetPrinter", "latex", "name_latex", "number", "dot_latex", "term_list_latex",
            "text_math", "GREEK_NAMES", "LINE", "FILTERS", "ode_latex", "ode_lines",
            "deriv_latex", "port_latex", "ref_latex", "sub_latex", "given_latex", "matrix_latex",
-           "vector_latex", "terms_latex", "root_latex", "char_eq_lines", "response_lines",
+           "vector_latex", "terms_latex", "impulses_latex", "root_latex", "char_eq_lines", "response_lines",
            "transfer_lines", "fitted_latex"]
 
 
@@ -207,6 +207,14 @@ def terms_latex(terms):
     return term_list_latex([(c, dot_latex(y, k) if k else name_latex(y)) for c, y, k in terms])
 
 
+def impulses_latex(terms):
+    """``[(j, weight)]`` of ``sum weight delta^(j)(t)`` joined with signs:
+    ``\\frac{5}{3} \\delta(t) + 2 \\delta'(t)``."""
+    def op(j):
+        return "\\delta" + ("'" * j if j <= 2 else f"^{{({j})}}") + "(t)"
+    return term_list_latex([(w, op(j)) for j, w in terms])
+
+
 def root_latex(root):
     """A root record: ``{"value": a, "imag": b}`` prints ``a \\pm b\\ j`` (b None: real)."""
     if root.get("imag") is None:
@@ -320,6 +328,6 @@ def transfer_lines(tf, width=LINE):
 #: The printer's Jinja filters (registered by :func:`symdyn.presentation.writers.render.environment`).
 FILTERS = {"latex": fitted_latex, "name": ref_latex, "sub": sub_latex, "dot": dot_latex,
            "number": number, "given": given_latex, "matrix": matrix_latex,
-           "vector": vector_latex, "terms": terms_latex, "root": root_latex,
+           "vector": vector_latex, "terms": terms_latex, "impulses": impulses_latex, "root": root_latex,
            "ode_lines": ode_lines, "char_eq": char_eq_lines, "response_lines": response_lines,
            "transfer_lines": transfer_lines, "unit": unit_latex, "quantity": quantity_latex}

@@ -172,6 +172,11 @@ class SheetPrinter(LatexPrinter):
     def _print_Heaviside(self, expr, exp=None):
         return "1"
 
+    def _print_DiracDelta(self, expr, exp=None):
+        j = int(expr.args[1]) if len(expr.args) > 1 else 0
+        mark = "'" * j if j <= 2 else f"^{{({j})}}"
+        return f"\\delta{mark}\\left({self._print(expr.args[0])}\\right)"
+
 
 def latex(expr, **settings):
     """LaTeX of a sympy object (or a plain number or string) for a sheet."""

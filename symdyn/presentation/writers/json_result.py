@@ -141,6 +141,8 @@ def to_json(solution):
                      "ode_form": "numeric" if an.numeric_elimination else "symbolic",
                      "response": _str(res.response),
                      "response_symbolic": _str(res.response_symbolic),
+                     "impulsive": _str(res.impulsive or None),
+                     "impulsive_symbolic": _str(res.impulsive_symbolic or None),
                      **_extended(res, coefficients_of, variable_unit(solution.problem, name))})
     ss = an.state_space
 
