@@ -31,9 +31,11 @@ import math
 import sympy
 
 from ...lazyimport import lazy
+from ...solution.impulsive import delta_terms
 from .sampling import CAP, PER_PERIOD, TOLERANCE, adaptive as _adaptive, amplitude as _amplitude, \
     clean as _clean, evaluator as _evaluator, grid as _grid, oscillations as _oscillations, \
     term as _term
+from ..text.latex import impulses_latex
 from .svg import Canvas, Run, axis_ticks, label_runs, nice_ticks, text_width
 
 __all__ = ["CAP", "MAX_CYCLES", "OVERLAY_LABEL", "PER_PERIOD", "TOLERANCE", "sketch_data",
@@ -174,8 +176,44 @@ def sketch_data(res, overlay=None):
             if T in extra:
                 _with_overlay(panels[0], extra[T])
             _with_overlay(panels[1], extra[zoom])
+    marks = _impulse_marks(res.impulsive)
+    for p in panels:
+        if marks and p["x0"] <= 0.0 <= p["x1"]:
+            p["impulses"] = [_impulse_arrow(p, m) for m in marks]
     return {"t": [float(x) for x in ts], "y": [float(v) for v in ys], "t_end": float(ts[-1]),
             "before": before, "panels": panels, "envelope": len(panels) > 1}
+
+
+def _impulse_marks(impulsive):
+    """``[(j, weight, label)]`` of the output's impulses at t = 0 (numbers)."""
+    if impulsive is None or impulsive == 0:
+        return []
+    out = []
+    for j, w in delta_terms(impulsive):
+        try:
+            value = float(w)
+        except TypeError:
+            return []                 # a weight in the symbols: not drawn
+        exact = isinstance(w, sympy.Rational) and w.q <= 1000
+        text = sympy.sstr(w) if exact else f"{value:.4g}"
+        out.append((j, value, text.replace("-", "\u2212") + " \u03b4" + "\u2032" * j + "(t)",
+                    impulses_latex([(j, w)])))
+    return out
+
+
+def _impulse_arrow(p, mark):
+    """An impulse drawn as an arrow at t = 0 from y = 0 (its area is its label,
+    not its height); a derivative of one as a pair of arrows, up and down."""
+    j, value, label, tex = mark
+    y0, y1 = p["y0"], p["y1"]
+    base = min(max(0.0, y0), y1)
+    up, down = base + 0.8 * (y1 - base), base - 0.8 * (base - y0)
+    if j == 0:
+        tips = [up if value > 0 else down]
+    else:
+        tips = [up, down] if value > 0 else [down, up]
+    return {"t": 0.0, "base": base, "tips": tips, "order": j, "weight": value, "label": label,
+            "latex": tex}
 
 
 def _through_peaks(ts, ys):
@@ -366,6 +404,19 @@ def _draw_panel(cv, p, top0, W, ylabel, xlabel):
         x, y = px(x1, y1)           # a legend's sample of the line, left of its label
         x -= 2 + text_width(label_runs(OVERLAY_LABEL), 8) + 4
         cv.polyline([(x - 20, y + 8.5), (x, y + 8.5)], **STYLES["overlay"])
+    for k, m in enumerate(p.get("impulses", [])):
+        x, yb = px(0.0, m["base"])
+        x += 3.0 * k                  # side by side when there are several
+        for tip in m["tips"]:
+            _, yt = px(0.0, tip)
+            cv.polyline([(x, yb), (x, yt + (6 if yt < yb else -6))], width=1.6, cls="impulse")
+            cv.arrowhead((x, yt), (0.0, yt - yb), length=7.0, half=3.0)
+        _, ylab = px(0.0, m["tips"][0])
+        runs = label_runs(m["label"])
+        if x - left > text_width(runs, 9) + 10:     # left of the arrow, over t < 0, where
+            cv.text(x - 5, ylab, runs, size=9, anchor="end", valign="center")  # it is flat
+        else:
+            cv.text(x + 5, ylab, runs, size=9, anchor="start", valign="center")
     for m in p["texts"]:
         x, y = px(m["t"], m["y"])
         dx, dy, anchor, valign = ANCHORS[m["pos"]]

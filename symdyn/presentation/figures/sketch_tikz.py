@@ -69,4 +69,6 @@ def tikz_panel(p, width=TIKZ_WIDTH, height=TIKZ_HEIGHT):
                   if len(ln["pts"]) > 1],
         "texts": [dict(m, at=at(m["t"], m["y"])) for m in p["texts"]],
         "points": [dict(m, at=at(m["t"], m["y"])) for m in p["points"]],
+        "impulses": [{"base": at(0.0, m["base"]), "tips": [at(0.0, y) for y in m["tips"]],
+                      "latex": m["latex"]} for m in p.get("impulses", [])],
     }
