@@ -87,6 +87,7 @@ def check_response(problem, output, text, *, reference=None):
     if unknown:
         return Verdict(output, "response", unknown_findings(unknown, vocab))
     y = y.xreplace({} if "e" in vocab.symbols else {e: sympy.E}).xreplace(vocab.definitions)
+    impulses, y = _split_impulses(y)
     y = y.xreplace({sympy.Heaviside(t): sympy.S.One, sympy.DiracDelta(t): sympy.S.Zero})
     check_numbers(y, problem, "the response")
     dimensions = response_dimension_findings(problem, output, y)     # reported first, by term
@@ -94,7 +95,42 @@ def check_response(problem, output, text, *, reference=None):
         res = reference.output(output)
     else:
         res = solve(problem, outputs=[output]).output(output)
-    return Verdict(output, "response", dimensions + _compare_response(problem, output, y, res))
+    return Verdict(output, "response", dimensions + _compare_response(problem, output, y, res)
+                   + _compare_impulses(problem, output, impulses, res))
+
+
+def _split_impulses(y):
+    """``(impulses, rest)``: the terms ``w delta^(j)(t)`` of ``y`` (w free of t)
+    and the others (the response for t > 0)."""
+    imp, rest = sympy.Integer(0), sympy.Integer(0)
+    for term in sympy.Add.make_args(sympy.expand(y)):
+        ds = [f for f in sympy.Mul.make_args(term) if isinstance(f, sympy.DiracDelta)
+              and f.args[0] == t]
+        if len(ds) == 1 and not (term / ds[0]).has(t):
+            imp += term
+        else:
+            rest += term
+    return imp, rest
+
+
+def _compare_impulses(problem, output, given, res):
+    """A finding when the impulses at t = 0 the student wrote differ from the
+    engine's. A response without any is one for t > 0 (as asked): not faulted."""
+    if given == 0:
+        return []
+    want = res.impulsive if res.impulsive is not None else res.impulsive_symbolic
+    if want is None:
+        return []
+    values = problem.substitutions
+    diff = sympy.expand(given.xreplace(values) - want.xreplace(values))
+    if diff == 0 or sympy.simplify(diff) == 0:
+        return []
+    if want == 0:
+        return [Finding("impulse", f"Your response holds {given} at t = 0, but {output} holds no "
+                        "impulse there: the input reaches it only through storage.",
+                        term=f"{output}(0)", expected="0", given=str(given))]
+    return [Finding("impulse", f"Your impulse at t = 0 is {given}; {output} holds {want} "
+                    "there.", term=f"{output}(0)", expected=str(want), given=str(given))]
 
 
 def _solved_for(expr, output, text):

@@ -62,6 +62,7 @@ FINDING_KINDS = {
     "gain": "the transfer function has the wrong gain",
     "jump": "a variable jumps (or not) at t = 0 other than the answer says",
     "initial_derivative": "a higher derivative at 0+ is wrong",
+    "impulse": "the impulses at t = 0 the response holds are wrong",
 }
 #: What each kind of check is about, as the verdict's first line names it.
 CHECKED = {"ode": "ODE", "response": "response", "order": "order", "states": "state variables",
@@ -120,6 +121,7 @@ _HINTS = {
     "gain": "The gain is wrong.",
     "jump": "{term} is wrong: think about what happens at t = 0.",
     "initial_derivative": "{term} is wrong.",
+    "impulse": "The impulse at t = 0 is wrong: what reaches the output without storage?",
 }
 
 

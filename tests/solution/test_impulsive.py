@@ -151,3 +151,24 @@ def test_json_sheet_and_figure_show_the_impulse(tmp_path):
     assert xa == pytest.approx(x0, abs=0.01)
     labels = ["".join(e.itertext()) for e in svg.iter() if e.tag.endswith("text")]
     assert any(re.fullmatch(r"2\s*δ\(t\)", s.replace("\u2009", " ")) for s in labels), labels
+
+
+def test_check_response_compares_the_impulses_written(tmp_path):
+    """v_b = 2 delta(t) (F = 2 delta, b = 1): an answer for t > 0 alone (0) is
+    right, one with the right impulse is right, one with a wrong one is not,
+    and an impulse where there is none is faulted."""
+    from symdyn.checker.response import check_response
+    p = problem(tmp_path, {"F": 2, "b": 1},
+                [("force_source", "F", ["g", "n1"], 'input = "impulse"'),
+                 ("damper", "b", ["n1", "g"], "")], ["v_b"])
+    assert check_response(p, "v_b", "0").text() == "correct"
+    assert check_response(p, "v_b", "2*DiracDelta(t)").text() == "correct"
+    assert check_response(p, "v_b", "F/b*DiracDelta(t)").text() == "correct"
+    wrong = check_response(p, "v_b", "3*DiracDelta(t)")
+    assert [f.kind for f in wrong.findings] == ["impulse"]
+    assert wrong.findings[0].expected == "2*DiracDelta(t)"
+    q = problem(tmp_path, {"F": 10, "M": 5, "b": 2},
+                [("force_source", "F", ["g", "n1"], 'input = "step"'),
+                 ("mass", "M", ["n1"], ""), ("damper", "b", ["n1", "g"], "")], ["v_M"])
+    extra = check_response(q, "v_M", "5 - 5*exp(-2*t/5) + DiracDelta(t)")
+    assert [f.kind for f in extra.findings] == ["impulse"]
