@@ -116,7 +116,7 @@ Mi = np.diag([1.0 / x for x in m])
 A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, -Mi @ B]])
 u = np.zeros(2 * n); u[n] = 1.0 / m[0]
 w, V = scipy.linalg.eig(A)
-c = np.linalg.solve(V, np.linalg.solve(A, u))       # x(t) = x_ss + V e^{wt} c, x(0) = 0
+c = np.linalg.solve(V, np.linalg.solve(A, u))       # x(t) = x_ss + V e^(wt) c, x(0) = 0
 xss = -np.linalg.solve(A, u)
 ts = np.linspace(0, 50, 400)
 y = [(xss + (V @ (np.exp(w * s) * c)).real)[n - 1] for s in ts]

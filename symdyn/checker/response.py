@@ -102,6 +102,8 @@ def check_response(problem, output, text, *, reference=None):
 def _split_impulses(y):
     """``(impulses, rest)``: the terms ``w delta^(j)(t)`` of ``y`` (w free of t)
     and the others (the response for t > 0)."""
+    if not y.has(sympy.DiracDelta):
+        return sympy.Integer(0), y          # as written: its terms are the student's
     imp, rest = sympy.Integer(0), sympy.Integer(0)
     for term in sympy.Add.make_args(sympy.expand(y)):
         ds = [f for f in sympy.Mul.make_args(term) if isinstance(f, sympy.DiracDelta)
