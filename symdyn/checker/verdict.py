@@ -68,6 +68,7 @@ FINDING_KINDS = {
     "resonance": "the resonance frequency is wrong",
     "bandwidth": "the bandwidth is wrong",
     "dc_gain": "the DC gain is wrong",
+    "impulse": "the impulses at t = 0 the response holds are wrong",
 }
 #: What each kind of check is about, as the verdict's first line names it.
 CHECKED = {"ode": "ODE", "response": "response", "order": "order", "states": "state variables",
@@ -126,6 +127,7 @@ _HINTS = {
     "gain": "The gain is wrong.",
     "jump": "{term} is wrong: think about what happens at t = 0.",
     "initial_derivative": "{term} is wrong.",
+    "impulse": "The impulse at t = 0 is wrong: what reaches the output without storage?",
 }
 
 
