@@ -182,6 +182,7 @@ class SheetPrinter(LatexPrinter):
             im = f"\\left({im}\\right)"
         out = f"\\arg\\left({self._print(x)} {sign} j\\,{im}\\right)"
         return out if exp is None else f"{out}^{{{exp}}}"
+
     def _print_DiracDelta(self, expr, exp=None):
         j = int(expr.args[1]) if len(expr.args) > 1 else 0
         mark = "'" * j if j <= 2 else f"^{{({j})}}"
