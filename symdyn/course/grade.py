@@ -17,19 +17,20 @@ from __future__ import annotations
 
 import functools
 import json
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..checker.ode import check_ode, check_response
+from ..checker.verdict import Finding
 from ..derivation.analysis import analyze
 from ..errors import ExpressionError, ProblemError, SymdynError
-from ..interrupt import stop_pool, worker_init, worker_task
+from ..interrupt import stop_pool, worker_pool, worker_task
 from ..model.problem import load_problem, output_names, read_bytes
 from ..parsing.expressions import MAX_LENGTH
 from ..presentation.problemset.build import job_count
 from ..presentation.writers.files import check_folder, check_output, write_files
 from ..solution.solve import solve
+from .bounded import MEMORY_BOUND, TIME_BOUND, Bounded
 from .csvfile import read_table
 from .report import grades_csv, report_json, report_md, students_csv
 from .roster import read_assignments
@@ -298,6 +299,8 @@ def _check(ref, a):
         return "unreadable", (), str(exc)
     except SymdynError as exc:
         return "not_checked", (), str(exc)
+    except MemoryError:             # past the answer's bound (course/bounded.py says so)
+        raise
     except Exception as exc:        # a fault of the checker on one answer: the batch goes on
         return "not_checked", (), f"internal error ({type(exc).__name__}: {exc})"
     if v.correct:
@@ -307,16 +310,53 @@ def _check(ref, a):
 
 
 def _grade_group(args):
-    """Grade the answers to one problem file: ``[(index, verdict, findings, message)]``."""
+    """Grade the answers to one problem file: ``[(index, verdict, findings, message)]``;
+    each answer within its own time and memory (:mod:`~symdyn.course.bounded`)."""
     path, items = args
     ref = Reference(path)
-    return [(i, *_check(ref, a)) for i, a in items]
+    _derive(ref, items)
+    out = []
+    with Bounded(functools.partial(_check, ref)) as bounded:
+        for i, a in items:
+            status, got = bounded(a)
+            out.append((i, *(got if status == "ok" else _past_bound(status, bounded))))
+    return out
+
+
+def _derive(ref, items):
+    """Derive and solve in the grader what the answers to ``ref`` will reuse
+    (the problem's own work, within the problem's budgets), so that no
+    answer's bound pays for it and a fresh checking child inherits it."""
+    if ref.error is not None or ref.problem.nonlinear:
+        return
+    for kind, output in sorted({(a.kind.strip().lower(), a.output) for _, a in items}):
+        if output not in ref.names:
+            continue
+        try:
+            if kind == "ode":
+                ref._analyses.output(output)
+            elif kind == "response":
+                ref._solved(output)
+        except Exception:       # the answer's check reports it
+            pass
+
+
+def _past_bound(status, bounded):
+    """``(verdict, findings, message)`` of an answer whose check passed a bound."""
+    if status == "time":
+        kind, why = TIME_BOUND, (f"checking this answer took longer than {bounded.seconds:g} s "
+                                 "(the time bound per answer) and was stopped")
+    else:
+        kind, why = MEMORY_BOUND, (f"checking this answer needed more than "
+                                   f"{bounded.memory / 2**20:,.0f} MB (the memory bound per "
+                                   "answer) and was stopped")
+    return "unreadable", (Finding(kind, why),), why
 
 
 def _run_groups(groups, jobs):
     if jobs <= 1 or len(groups) <= 1:
         return [r for g in groups for r in _grade_group(g)]
-    pool = ProcessPoolExecutor(max_workers=jobs, initializer=worker_init)
+    pool = worker_pool(jobs)
     try:
         out = [r for rs in pool.map(functools.partial(worker_task, _grade_group), groups)
                for r in rs]

@@ -26,7 +26,6 @@ import io
 import json
 import math
 import tomllib
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
@@ -34,7 +33,7 @@ from pathlib import Path
 import sympy
 
 from ..errors import ProblemError
-from ..interrupt import stop_pool, worker_init, worker_task
+from ..interrupt import stop_pool, worker_pool, worker_task
 from ..model.problem import problem_from_dict
 from ..model.variants import KEY_FIGURES, Choices, fill_statement, two_figures
 from ..presentation.problemset.build import job_count
@@ -374,7 +373,7 @@ def _solve_nonlinear_variant(problem, text, name, outdir, formats, templates, au
 def _solve_all(work, jobs):
     if jobs <= 1:
         return [_solve_variant(w) for w in work]
-    pool = ProcessPoolExecutor(max_workers=jobs, initializer=worker_init)
+    pool = worker_pool(jobs)
     try:
         results = list(pool.map(functools.partial(worker_task, _solve_variant), work))
     except BaseException:

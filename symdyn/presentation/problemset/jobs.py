@@ -17,10 +17,10 @@ before every task has succeeded (the caller writes).
 from __future__ import annotations
 
 from collections import deque
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, wait
 from pathlib import Path
 
-from ...interrupt import stop_pool, worker_init, worker_task
+from ...interrupt import stop_pool, worker_pool, worker_task
 from .key_pdf import assemble, body_tex, compile_job, key_tex
 
 __all__ = ["run_tasks"]
@@ -36,7 +36,7 @@ def run_tasks(jobs, work, solve, templates, parts_of, progress=None):
     with ``key`` ``(the key's one-file LaTeX, its PDF)`` or None."""
     if jobs <= 1:
         return _in_turn(work, solve, templates, parts_of, progress)
-    pool = ProcessPoolExecutor(max_workers=jobs, initializer=worker_init)
+    pool = worker_pool(jobs)
     try:
         out = _Pooled(pool, jobs, work, solve, templates, parts_of, progress).run()
     except BaseException:

@@ -13,8 +13,10 @@ The LaTeX of a sheet holds no raw text from the problem file (see
   only when TeX's log asks for it (a cross-reference or label changed; at
   most :data:`MAX_PASSES`);
 * in its own process group, killed whole (``os.killpg``) when it takes more
-  than :data:`TEX_TIMEOUT` seconds or when symdyn is interrupted; the
-  scratch folder is removed in every case;
+  than :data:`TEX_TIMEOUT` seconds or when symdyn is interrupted, and
+  killed by the kernel when the process running it dies, even by SIGKILL
+  (:func:`~symdyn.interrupt.die_with_parent`, Linux); the scratch folder
+  is removed in every case;
 * a failure is reported by TeX's first ``!`` line, cut to one short line;
   nothing else TeX printed (which could quote a file) is shown.
 """
@@ -31,6 +33,7 @@ import time
 from pathlib import Path
 
 from ...errors import LimitError, RenderError
+from ...interrupt import die_with_parent
 
 __all__ = ["MAX_PASSES", "TEX_TIMEOUT", "run_latex", "first_error", "needs_rerun"]
 
@@ -137,7 +140,7 @@ def _one_pass(cmd, tmp, env, deadline, timeout):
     """One pdflatex run in its own process group; its exit status."""
     proc = subprocess.Popen(cmd, cwd=tmp, env=env, stdin=subprocess.DEVNULL,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=die_with_parent)
     try:
         return proc.wait(timeout=max(0.0, deadline - time.monotonic()))
     except subprocess.TimeoutExpired:
