@@ -452,6 +452,10 @@ def main(argv=None):
         where = exc.filename or "a file"
         print(f"symdyn: {printable(str(where))}: {exc.strerror or exc}", file=sys.stderr)
         return failed
+    except MemoryError:                  # the platform's own limit (ulimit -v), not ours
+        print("symdyn: out of memory (the process's memory limit was reached; see "
+              "docs/limits.md)", file=sys.stderr)
+        return failed
     except Exception as exc:             # a bug, not bad input: say so briefly
         if debug:
             traceback.print_exc()

@@ -42,6 +42,10 @@ def course_parsers(sub):
                    "given once per variants folder")
     g.add_argument("--rubric", help="a TOML file of points and deductions per finding kind")
     g.add_argument("--jobs", type=int, default=1, help="parallel processes")
+    g.add_argument("--answer-seconds", type=float, default=None, metavar="S",
+                   help="seconds one answer's check may take (default 20)")
+    g.add_argument("--answer-memory", type=int, default=None, metavar="MB",
+                   help="megabytes one answer's check may add (default 1024)")
     g.add_argument("-o", "--output", required=True, help="the output folder")
     g.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
     g.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
@@ -74,11 +78,18 @@ def run_variants(args):
 def run_grade(args):
     from .grade import grade_class
 
-    if args.jobs < 1:
-        print("symdyn: error: --jobs must be at least 1", file=sys.stderr)
+    bad = ("--jobs must be at least 1" if args.jobs < 1 else
+           "--answer-seconds must be positive" if args.answer_seconds is not None
+           and not 0 < args.answer_seconds < float("inf") else
+           "--answer-memory must be at least 1 (MB)" if args.answer_memory is not None
+           and args.answer_memory < 1 else None)
+    if bad:
+        print(f"symdyn: error: {bad}", file=sys.stderr)
         return 2
+    memory = None if args.answer_memory is None else args.answer_memory << 20
     summary = grade_class(args.answers, args.problems, args.output,
-                          assignments=args.assignments, rubric=args.rubric, jobs=args.jobs)
+                          assignments=args.assignments, rubric=args.rubric, jobs=args.jobs,
+                          bounds=(args.answer_seconds, memory))
     if not args.quiet:
         counts = ", ".join(f"{n} {v}" for v, n in summary["verdicts"].items())
         print(f"symdyn: graded {summary['answers']} answers ({counts}); wrote "

@@ -312,11 +312,11 @@ def _check(ref, a):
 def _grade_group(args):
     """Grade the answers to one problem file: ``[(index, verdict, findings, message)]``;
     each answer within its own time and memory (:mod:`~symdyn.course.bounded`)."""
-    path, items = args
+    path, items, (seconds, memory) = args
     ref = Reference(path)
     _derive(ref, items)
     out = []
-    with Bounded(functools.partial(_check, ref)) as bounded:
+    with Bounded(functools.partial(_check, ref), seconds, memory) as bounded:
         for i, a in items:
             status, got = bounded(a)
             out.append((i, *(got if status == "ok" else _past_bound(status, bounded))))
@@ -367,8 +367,10 @@ def _run_groups(groups, jobs):
     return out
 
 
-def grade_rows(answers, folder, *, rubric=None, jobs=1):
-    """A :class:`Grade` per answer, in order; ``folder`` a :class:`ProblemFolder`."""
+def grade_rows(answers, folder, *, rubric=None, jobs=1, bounds=(None, None)):
+    """A :class:`Grade` per answer, in order; ``folder`` a :class:`ProblemFolder`;
+    ``bounds``: (seconds, bytes) one answer's check may take (None: the defaults
+    of :mod:`~symdyn.course.bounded`)."""
     rubric = rubric or Rubric()
     grades, groups = [None] * len(answers), {}
     for i, a in enumerate(answers):
@@ -382,7 +384,7 @@ def grade_rows(answers, folder, *, rubric=None, jobs=1):
             shown = str(path)
         grades[i] = Grade("", problem=base, variant=vid, problem_file=shown, message=note)
         groups.setdefault(str(path), []).append((i, a))
-    work = list(groups.items())
+    work = [(path, items, tuple(bounds)) for path, items in groups.items()]
     for i, verdict, findings, message in _run_groups(work, job_count(jobs, len(work))):
         g = grades[i]
         g.verdict, g.findings = verdict, tuple(findings)
@@ -392,7 +394,8 @@ def grade_rows(answers, folder, *, rubric=None, jobs=1):
     return grades
 
 
-def grade_class(answers_path, problems, outdir, *, assignments=None, rubric=None, jobs=1):
+def grade_class(answers_path, problems, outdir, *, assignments=None, rubric=None, jobs=1,
+                bounds=(None, None)):
     """Grade an answers file into ``outdir`` (grades.csv, students.csv,
     report.md, report.json); returns a short summary dict. Nothing is
     written when a file given cannot be read."""
@@ -405,7 +408,7 @@ def grade_class(answers_path, problems, outdir, *, assignments=None, rubric=None
     rub = read_rubric(rubric) if rubric else Rubric()
     answers = read_answers(answers_path)
     folder = ProblemFolder(problems, assignments)
-    grades = grade_rows(answers, folder, rubric=rub, jobs=jobs)
+    grades = grade_rows(answers, folder, rubric=rub, jobs=jobs, bounds=bounds)
     files = {outdir / "grades.csv": grades_csv(answers, grades),
              outdir / "students.csv": students_csv(answers, grades, rub),
              outdir / "report.md": report_md(answers, grades, rub),

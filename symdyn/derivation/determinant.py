@@ -14,6 +14,7 @@ from __future__ import annotations
 import time
 
 from ..errors import LimitError
+from ..memory import check_memory, memory_bound
 
 __all__ = ["sparse_det", "Budget", "MAX_DET_STATES", "MAX_PARTIAL_TERMS", "MAX_TOTAL_TERMS",
            "MAX_SECONDS"]
@@ -31,18 +32,26 @@ MAX_PARTIAL_TERMS = 500_000
 MAX_TOTAL_TERMS = 2_000_000
 #: The elimination of one analysis, in seconds of wall time.
 MAX_SECONDS = 60.0
+#: Seconds between two looks at the process's memory (the memory bound is
+#: :func:`symdyn.memory.memory_bound`: 1,536 MB unless ``SYMDYN_MEMORY_MB``).
+MEMORY_PERIOD = 0.02
 
 
 class Budget:
     """The work one analysis may spend on its determinants: terms in the
     partial sums of one determinant, terms of all the determinants kept, and
-    wall time. Exceeding any raises :class:`~symdyn.errors.LimitError` naming
-    which (``exc.budget`` is ``"terms"`` or ``"time"``)."""
+    wall time, and the process's memory (``memory`` bytes, by default
+    :func:`~symdyn.memory.memory_bound`; None: unbounded). Exceeding any
+    raises :class:`~symdyn.errors.LimitError` naming which (``exc.budget``
+    is ``"terms"``, ``"time"`` or ``"memory"``)."""
 
-    def __init__(self, terms=MAX_PARTIAL_TERMS, total=MAX_TOTAL_TERMS, seconds=MAX_SECONDS):
+    def __init__(self, terms=MAX_PARTIAL_TERMS, total=MAX_TOTAL_TERMS, seconds=MAX_SECONDS,
+                 memory=...):
         self.terms, self.total, self.seconds = terms, total, seconds
+        self.memory = memory_bound() if memory is ... else memory
         self.kept = 0
         self.deadline = time.monotonic() + seconds
+        self._look = 0.0
 
     def _fail(self, what, why):
         exc = LimitError(why, hint="give numbers for the parameters, or ask for fewer outputs"
@@ -55,8 +64,13 @@ class Budget:
         if n > self.terms:
             self._fail("terms", f"the symbolic elimination grew past {self.terms:,} terms "
                        "in one determinant")
-        if time.monotonic() > self.deadline:
+        now = time.monotonic()
+        if now > self.deadline:
             self._fail("time", f"the elimination took longer than {self.seconds:g} s")
+        if self.memory is not None and now >= self._look:
+            self._look = now + MEMORY_PERIOD
+            check_memory(self.memory, "the symbolic elimination",
+                         "give numbers for the parameters, or ask for fewer outputs")
 
     def keep(self, p):
         """A determinant computed (its terms count towards the total)."""
