@@ -14,7 +14,7 @@ from __future__ import annotations
 import time
 
 from ..errors import LimitError
-from ..memory import check_memory, memory_bound
+from .memory import check_memory, memory_bound
 
 __all__ = ["sparse_det", "Budget", "MAX_DET_STATES", "MAX_PARTIAL_TERMS", "MAX_TOTAL_TERMS",
            "MAX_SECONDS"]
@@ -33,7 +33,7 @@ MAX_TOTAL_TERMS = 2_000_000
 #: The elimination of one analysis, in seconds of wall time.
 MAX_SECONDS = 60.0
 #: Seconds between two looks at the process's memory (the memory bound is
-#: :func:`symdyn.memory.memory_bound`: 1,536 MB unless ``SYMDYN_MEMORY_MB``).
+#: :func:`symdyn.derivation.memory.memory_bound`: 1,536 MB unless ``SYMDYN_MEMORY_MB``).
 MEMORY_PERIOD = 0.02
 
 
@@ -41,7 +41,7 @@ class Budget:
     """The work one analysis may spend on its determinants: terms in the
     partial sums of one determinant, terms of all the determinants kept, and
     wall time, and the process's memory (``memory`` bytes, by default
-    :func:`~symdyn.memory.memory_bound`; None: unbounded). Exceeding any
+    :func:`~symdyn.derivation.memory.memory_bound`; None: unbounded). Exceeding any
     raises :class:`~symdyn.errors.LimitError` naming which (``exc.budget``
     is ``"terms"``, ``"time"`` or ``"memory"``)."""
 

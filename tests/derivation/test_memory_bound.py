@@ -1,4 +1,4 @@
-"""The memory bound of the symbolic stage (symdyn/memory.py, issue 34): the
+"""The memory bound of the symbolic stage (symdyn.derivation.memory.py, issue 34): the
 elimination of a problem that would grow the process past the bound is
 refused, with the figure, before a container's limit kills it silently.
 
@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 
 from symdyn.errors import LimitError
-from symdyn.memory import ENV, MEMORY_MB, check_memory, memory_bound, resident
+from symdyn.derivation.memory import ENV, MEMORY_MB, check_memory, memory_bound, resident
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "benchmarks"))

@@ -15,7 +15,7 @@ from __future__ import annotations
 import os
 import sys
 
-from .errors import LimitError
+from ..errors import LimitError
 
 __all__ = ["MEMORY_MB", "ENV", "memory_bound", "resident", "check_memory"]
 
