@@ -35,10 +35,16 @@ from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence
 
 import pytest
+from hypothesis import settings
 import sympy as sp
 from sympy.parsing.sympy_parser import parse_expr, standard_transformations
 
 ROOT = Path(__file__).resolve().parent.parent
+
+# ``pytest --hypothesis-profile long`` (before a release): many more drawn
+# examples for the property tests (tests/strategies.py), from random seeds.
+settings.register_profile("long", max_examples=1000, deadline=None, derandomize=False,
+                          print_blob=True)
 EXAMPLES = ROOT / "examples"
 #: every valid linear shipped example (examples/<folder>/<name>.toml; not invalid/, not an
 #: index; examples/nonlinear/ is tested by tests/nonlinear; examples/course/ is a roster,
