@@ -78,3 +78,26 @@ def test_a_bounded_answer_checked_after_a_stopped_one_reuses_nothing_broken(patc
     mixed = grade_rows(rows, ProblemFolder(PS3))
     assert [(g.verdict, [f.kind for f in g.findings]) for g in alone] == \
         [(g.verdict, [f.kind for f in g.findings]) for g in (mixed[0], mixed[2], mixed[4])]
+
+
+def test_the_bounds_are_given_per_run(patched):
+    """``grade --answer-seconds S --answer-memory MB`` (grade_rows' ``bounds``)
+    override the defaults for that run."""
+    rows = answers()[:2]
+    grades = grade_rows(rows, ProblemFolder(PS3), bounds=(1.5, 200 << 20))
+    assert [g.verdict for g in grades] == ["right", "unreadable"]
+    assert "longer than 1.5 s" in grades[1].message
+
+
+@pytest.mark.parametrize("flag, value, why", [
+    ("--answer-seconds", "0", "--answer-seconds must be positive"),
+    ("--answer-seconds", "inf", "--answer-seconds must be positive"),
+    ("--answer-memory", "0", "--answer-memory must be at least 1"),
+])
+def test_bad_bounds_are_refused(flag, value, why, tmp_path, capsys):
+    from symdyn import cli
+    code = cli.main(["grade", str(ROOT / "examples" / "course" / "answers.csv"), "--problems",
+                     str(PS3), "-o", str(tmp_path / "g"), flag, value])
+    assert code == 2
+    assert why in capsys.readouterr().err
+    assert not (tmp_path / "g").exists()
