@@ -506,7 +506,7 @@ def _inside(path, roots):
 
 def _audit_faults(events, folder):
     """What the run did outside its folder (reads of the templates and of
-    Python's library, imports, are fine)."""
+    Python's library, imports, and of the process's own memory figure are fine)."""
     from symdyn.presentation.writers.template_cache import cache_folder
     cache = cache_folder()            # the compiled templates: symdyn's own, documented
     here = [os.path.realpath(folder)]
@@ -514,6 +514,8 @@ def _audit_faults(events, folder):
     readable = ours + [os.path.realpath(p) for p in
                        [ROOT / "templates", ROOT / "symdyn", sys.prefix, sys.base_prefix,
                         *[p for p in sys.path if p]]]
+    # the memory bound reads the process's own resident memory (symdyn/derivation/memory.py)
+    readable.append(os.path.realpath("/proc/self/statm"))
     faults = []
     for name, args in events:
         if name == "open":
