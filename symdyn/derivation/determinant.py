@@ -14,7 +14,7 @@ from __future__ import annotations
 import time
 
 from ..errors import LimitError
-from .memory import check_memory, memory_bound
+from .memory import check_memory, memory_bound, resident
 
 __all__ = ["sparse_det", "Budget", "MAX_DET_STATES", "MAX_PARTIAL_TERMS", "MAX_TOTAL_TERMS",
            "MAX_SECONDS"]
@@ -49,6 +49,7 @@ class Budget:
                  memory=...):
         self.terms, self.total, self.seconds = terms, total, seconds
         self.memory = memory_bound() if memory is ... else memory
+        self.base = (resident() or 0) if self.memory is not None else 0
         self.kept = 0
         self.deadline = time.monotonic() + seconds
         self._look = 0.0
@@ -70,7 +71,7 @@ class Budget:
         if self.memory is not None and now >= self._look:
             self._look = now + MEMORY_PERIOD
             check_memory(self.memory, "the symbolic elimination",
-                         "give numbers for the parameters, or ask for fewer outputs")
+                         "give numbers for the parameters, or ask for fewer outputs", self.base)
 
     def keep(self, p):
         """A determinant computed (its terms count towards the total)."""

@@ -1,7 +1,9 @@
 """The memory bound of a run: how much memory the symbolic work may hold.
 
 Reads the process's resident memory (``/proc/self/statm`` on Linux, else
-the peak from ``getrusage``) and the bound, :data:`MEMORY_MB` megabytes
+the peak from ``getrusage``) and the bound on what the work may add to it
+(so a long-lived process, a Python session or ``grade``, is not held to what
+earlier work left), :data:`MEMORY_MB` megabytes
 unless the environment variable ``SYMDYN_MEMORY_MB`` sets another (``0``:
 no bound); writes nothing. The symbolic elimination checks it as it checks
 its time (:class:`~symdyn.derivation.determinant.Budget`): a problem whose
@@ -19,8 +21,8 @@ from ..errors import LimitError
 
 __all__ = ["MEMORY_MB", "ENV", "memory_bound", "resident", "check_memory"]
 
-#: Megabytes the process may hold while it derives (resident memory): room
-#: for the interpreter and sympy (about 150 MB) inside a 2 GB container.
+#: Megabytes of resident memory one elimination may add to the process's: with
+#: the interpreter and sympy (about 150 MB) inside a 2 GB container.
 MEMORY_MB = 1536
 #: The environment variable that sets another bound, in megabytes (0: none).
 ENV = "SYMDYN_MEMORY_MB"
@@ -67,13 +69,14 @@ def resident():
     return peak if sys.platform == "darwin" else peak * 1024
 
 
-def check_memory(bound, what, hint=None):
+def check_memory(bound, what, hint=None, base=0):
     """Raise a LimitError when the process holds more than ``bound`` bytes
-    (None: never): "``what`` needed more than N MB of memory"."""
+    beyond ``base`` (what it held before the work began; None: never):
+    "``what`` needed more than N MB of memory"."""
     if bound is None:
         return
     used = resident()
-    if used is not None and used > bound:
+    if used is not None and used - base > bound:
         exc = LimitError(f"{what} needed more than {bound >> 20:,} MB of memory (the memory "
                          f"bound; {ENV} sets it)", hint=hint)
         exc.budget = "memory"

@@ -4,7 +4,8 @@ refused, with the figure, before a container's limit kills it silently.
 
 A symbolic chain of 9 masses (its characteristic polynomial about 175,000
 terms, well inside the term budget) peaks near 215 MB when solved; with
-``SYMDYN_MEMORY_MB=150`` it must be refused in one line that gives 150 MB,
+``SYMDYN_MEMORY_MB=50`` (what the elimination may add to the ~110 MB of the
+interpreter and sympy) it must be refused in one line that gives 50 MB,
 write nothing, and stop near the bound (measured by the kernel: the child's
 peak resident memory from ``wait4``), while the same problem solves with no
 bound (``0``). The default bound leaves a 2 GB container room: the process
@@ -44,13 +45,13 @@ def test_a_problem_past_the_memory_bound_is_refused_with_the_figure(tmp_path):
     src = tmp_path / "chain9.toml"
     src.write_text(chain_toml(9, numeric=False))
     out = tmp_path / "out.json"
-    code, stderr, peak = _solve(src, out, 150, tmp_path)
+    code, stderr, peak = _solve(src, out, 50, tmp_path)
     assert code == 1, stderr
     line, = stderr.strip().splitlines()
-    assert "the symbolic elimination needed more than 150 MB of memory" in line, line
+    assert "the symbolic elimination needed more than 50 MB of memory" in line, line
     assert ENV in line and "give numbers for the parameters" in line
     assert not out.exists()
-    assert peak < (150 + 50) << 20, peak / 2**20      # stopped near the bound
+    assert peak < 200 << 20, peak / 2**20      # stopped near the bound (~110 MB + 50 MB)
     code, stderr, peak = _solve(src, out, 0, tmp_path)             # no bound: it solves
     assert code == 0, stderr
     assert out.exists()
