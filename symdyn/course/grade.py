@@ -17,20 +17,21 @@ from __future__ import annotations
 
 import functools
 import json
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..checker.frequency import check_frequency
 from ..checker.ode import check_ode, check_response
+from ..checker.verdict import Finding
 from ..derivation.analysis import analyze
 from ..errors import ExpressionError, ProblemError, SymdynError
-from ..interrupt import stop_pool, worker_init, worker_task
+from ..interrupt import stop_pool, worker_pool, worker_task
 from ..lazyimport import lazy
 from ..model.problem import load_problem, output_names, read_bytes
 from ..parsing.expressions import MAX_LENGTH
 from ..presentation.writers.files import check_folder, check_output, write_files
 from ..solution.solve import solve
+from .bounded import MEMORY_BOUND, TIME_BOUND, Bounded
 from .csvfile import read_table
 from .report import grades_csv, report_json, report_md, students_csv
 from .roster import read_assignments
@@ -316,6 +317,8 @@ def check_answer(ref, a):
         return "unreadable", (), str(exc)
     except SymdynError as exc:
         return "not_checked", (), str(exc)
+    except MemoryError:             # past the answer's bound (course/bounded.py says so)
+        raise
     except Exception as exc:        # a fault of the checker on one answer: the batch goes on
         return "not_checked", (), f"internal error ({type(exc).__name__}: {exc})"
     if v.correct:
@@ -325,16 +328,53 @@ def check_answer(ref, a):
 
 
 def _grade_group(args):
-    """Grade the answers to one problem file: ``[(index, verdict, findings, message)]``."""
-    path, items = args
+    """Grade the answers to one problem file: ``[(index, verdict, findings, message)]``;
+    each answer within its own time and memory (:mod:`~symdyn.course.bounded`)."""
+    path, items, (seconds, memory) = args
     ref = Reference(path)
-    return [(i, *check_answer(ref, a)) for i, a in items]
+    _derive(ref, items)
+    out = []
+    with Bounded(functools.partial(check_answer, ref), seconds, memory) as bounded:
+        for i, a in items:
+            status, got = bounded(a)
+            out.append((i, *(got if status == "ok" else _past_bound(status, bounded))))
+    return out
+
+
+def _derive(ref, items):
+    """Derive and solve in the grader what the answers to ``ref`` will reuse
+    (the problem's own work, within the problem's budgets), so that no
+    answer's bound pays for it and a fresh checking child inherits it."""
+    if ref.error is not None or ref.problem.nonlinear:
+        return
+    for kind, output in sorted({(a.kind.strip().lower(), a.output) for _, a in items}):
+        if output not in ref.names:
+            continue
+        try:
+            if kind == "ode":
+                ref._analyses.output(output)
+            elif kind == "response":
+                ref._solved(output)
+        except Exception:       # the answer's check reports it
+            pass
+
+
+def _past_bound(status, bounded):
+    """``(verdict, findings, message)`` of an answer whose check passed a bound."""
+    if status == "time":
+        kind, why = TIME_BOUND, (f"checking this answer took longer than {bounded.seconds:g} s "
+                                 "(the time bound per answer) and was stopped")
+    else:
+        kind, why = MEMORY_BOUND, (f"checking this answer needed more than "
+                                   f"{bounded.memory / 2**20:,.0f} MB (the memory bound per "
+                                   "answer) and was stopped")
+    return "unreadable", (Finding(kind, why),), why
 
 
 def _run_groups(groups, jobs):
     if jobs <= 1 or len(groups) <= 1:
         return [r for g in groups for r in _grade_group(g)]
-    pool = ProcessPoolExecutor(max_workers=jobs, initializer=worker_init)
+    pool = worker_pool(jobs)
     try:
         out = [r for rs in pool.map(functools.partial(worker_task, _grade_group), groups)
                for r in rs]
@@ -345,8 +385,10 @@ def _run_groups(groups, jobs):
     return out
 
 
-def grade_rows(answers, folder, *, rubric=None, jobs=1):
-    """A :class:`Grade` per answer, in order; ``folder`` a :class:`ProblemFolder`."""
+def grade_rows(answers, folder, *, rubric=None, jobs=1, bounds=(None, None)):
+    """A :class:`Grade` per answer, in order; ``folder`` a :class:`ProblemFolder`;
+    ``bounds``: (seconds, bytes) one answer's check may take (None: the defaults
+    of :mod:`~symdyn.course.bounded`)."""
     rubric = rubric or Rubric()
     grades, groups = [None] * len(answers), {}
     for i, a in enumerate(answers):
@@ -360,7 +402,7 @@ def grade_rows(answers, folder, *, rubric=None, jobs=1):
             shown = str(path)
         grades[i] = Grade("", problem=base, variant=vid, problem_file=shown, message=note)
         groups.setdefault(str(path), []).append((i, a))
-    work = list(groups.items())
+    work = [(path, items, tuple(bounds)) for path, items in groups.items()]
     for i, verdict, findings, message in _run_groups(work, _build.job_count(jobs, len(work))):
         g = grades[i]
         g.verdict, g.findings = verdict, tuple(findings)
@@ -370,7 +412,8 @@ def grade_rows(answers, folder, *, rubric=None, jobs=1):
     return grades
 
 
-def grade_class(answers_path, problems, outdir, *, assignments=None, rubric=None, jobs=1):
+def grade_class(answers_path, problems, outdir, *, assignments=None, rubric=None, jobs=1,
+                bounds=(None, None)):
     """Grade an answers file into ``outdir`` (grades.csv, students.csv,
     report.md, report.json); returns a short summary dict. Nothing is
     written when a file given cannot be read."""
@@ -383,7 +426,7 @@ def grade_class(answers_path, problems, outdir, *, assignments=None, rubric=None
     rub = read_rubric(rubric) if rubric else Rubric()
     answers = read_answers(answers_path)
     folder = ProblemFolder(problems, assignments)
-    grades = grade_rows(answers, folder, rubric=rub, jobs=jobs)
+    grades = grade_rows(answers, folder, rubric=rub, jobs=jobs, bounds=bounds)
     files = {outdir / "grades.csv": grades_csv(answers, grades),
              outdir / "students.csv": students_csv(answers, grades, rub),
              outdir / "report.md": report_md(answers, grades, rub),
