@@ -22,7 +22,7 @@ from ..errors import RouteError, SolveError, UnknownOutputError
 from ..model.elements import t
 from .response import (NUMERIC_DIGITS, NoClosedForm, char_roots, derivative_values,
                        solve_linear_ode, value_at_zero)
-from .impulsive import impulsive_from_states
+from .initial import impulsive_from_states
 from .initial import initial_values, numeric_system
 from .prestate import PreState, prestate
 from .keyfigures import key_figures

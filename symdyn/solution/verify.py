@@ -33,7 +33,7 @@ from .keyfigures import response_span
 from .roots import fit_digits
 from ..derivation.specialise import evaluate
 from .prestate import column
-from .impulsive import impulsive_from_ode
+from .initial import impulsive_from_ode
 from .records import Check
 from .response import derivative_values, numeric_exp_terms
 

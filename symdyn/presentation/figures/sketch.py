@@ -31,7 +31,7 @@ import math
 import sympy
 
 from ...lazyimport import lazy
-from ...solution.impulsive import delta_terms
+from ...solution.initial import delta_terms
 from .sampling import CAP, PER_PERIOD, TOLERANCE, adaptive as _adaptive, amplitude as _amplitude, \
     clean as _clean, evaluator as _evaluator, grid as _grid, oscillations as _oscillations, \
     term as _term

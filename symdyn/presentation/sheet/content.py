@@ -17,7 +17,7 @@ from ...model.domains import KINDS, is_ground
 from ...model.elements import Passive, TwoPort
 from ...derivation.operators import coefficients, term_counts
 from ...solution.convolution import SPECIAL
-from ...solution.impulsive import delta_terms
+from ...solution.initial import delta_terms
 from ...solution.response import response_expr
 from .elimination import route_context
 from .energy import energy_context
