@@ -1,6 +1,6 @@
 """The ``symdyn`` command line (DESIGN §3).
 
-``symdyn solve PROBLEM.toml [--format md|tex|pdf|json] [-o PATH]``,
+``symdyn solve PROBLEM.toml [--format md|tex|pdf|json|html] [-o PATH]``,
 ``symdyn check PROBLEM.toml [--output VAR] (--ode | --response | --transfer-function |
 --initial | --state-equations | --order | --states | --operating-point | --linearization)
 "..." [--hint]`` and
@@ -127,7 +127,7 @@ def _parser():
     b.add_argument("--force", action="store_true",
                    help="rebuild every problem, even one unchanged since its outputs were written")
     b.add_argument("--formats", default="md,tex,pdf",
-                   help="comma-separated formats (md, tex, pdf, json)")
+                   help="comma-separated formats (md, tex, pdf, json, html)")
     b.add_argument("--templates", help="a folder of templates that override the shipped ones")
     b.add_argument("--title", default=None, help="the answer key's title")
     b.add_argument("--method", choices=METHODS, default="textbook", help=_METHOD_HELP)
@@ -215,8 +215,13 @@ def _solve(args):
         for res in sol.outputs.values():
             if res.dsolve is not None and res.dsolve.status != "agreed":
                 _note(res.dsolve.message)
-        files = render_solution(sol, fmt, output=args.output, templates=args.templates,
-                                audience=args.audience, checks=args.checks)
+        if fmt == "html":
+            from .presentation.writers.html_sheet import render_html
+            files = render_html(sol, args.output, args.templates, audience=args.audience,
+                                checks=args.checks)
+        else:
+            files = render_solution(sol, fmt, output=args.output, templates=args.templates,
+                                    audience=args.audience, checks=args.checks)
     if args.output is None:
         sys.stdout.write(files[None])
         sys.stdout.flush()
@@ -240,6 +245,14 @@ def _solve_nonlinear(args, problem, fmt):
         _note("a nonlinear problem is solved by its own route (--method applies to the "
               "linearized model's textbook solution only)")
     sol = solve_nonlinear(problem)
+    if fmt == "html":
+        from .presentation.writers import html_sheet
+        if args.audience != "key":
+            return html_sheet.render_html(sol, args.output, args.templates,
+                                          audience=args.audience)
+        if sol.simulation.stopped:
+            _note(sol.simulation.stopped)
+        return html_sheet.render_nonlinear_html(sol, args.output, args.templates)
     if args.audience != "key":
         from .presentation.writers.render import render_solution
         return render_solution(sol, fmt, output=args.output, templates=args.templates,

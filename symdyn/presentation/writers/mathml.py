@@ -1,0 +1,108 @@
+"""The sheet's LaTeX as MathML, for the HTML writer.
+
+Reads the LaTeX the printer writes (:mod:`symdyn.presentation.text.latex`,
+the same formulas the PDF sets) and returns MathML through ``latex2mathml``.
+That converter does not lay out ``aligned``: it would leave each ``&`` as a
+stray ``<mi>&amp;</mi>``, so an aligned display is split here into its rows and
+columns (at the top level only: a matrix inside keeps its own) and set as an
+``<mtable>``, its columns aligned right, left as amsmath aligns them; the
+tag column (after ``&&``) is set apart at the right. The few macros the
+Markdown dialect writes that the converter does not know are rewritten
+first (``\\_`` inside ``\\text``).
+
+>>> "mtable" in tex_mathml(r"\\begin{aligned}a &= b \\\\ c &= d\\end{aligned}", True)
+True
+>>> "merror" in tex_mathml(r"\\frac{1}{s + 1}")
+False
+"""
+
+from __future__ import annotations
+
+import re
+
+__all__ = ["tex_mathml", "split_top", "MATHML_NS"]
+
+MATHML_NS = "http://www.w3.org/1998/Math/MathML"
+_ALIGNED = re.compile(r"^\s*\\begin\{aligned\}(.*)\\end\{aligned\}\s*$", re.S)
+_TEXT = re.compile(r"\\text\{([^{}]*)\}")
+_OUTER = re.compile(r"^<math[^>]*>(.*)</math>$", re.S)
+
+
+def _prepare(tex):
+    """The macros the converter does not read, rewritten: ``\\_`` in ``\\text``."""
+    return _TEXT.sub(lambda m: "\\text{" + m.group(1).replace("\\_", "_") + "}", tex)
+
+
+def split_top(tex, sep):
+    """``tex`` split at each ``sep`` (``\\\\`` or ``&``) outside braces and
+    environments.
+
+    >>> split_top(r"a & \\begin{bmatrix} 1 & 2 \\end{bmatrix} & {x & y}", "&")
+    ['a ', ' \\\\begin{bmatrix} 1 & 2 \\\\end{bmatrix} ', ' {x & y}']
+    """
+    parts, depth, env, start, i = [], 0, 0, 0, 0
+    while i < len(tex):
+        c = tex[i]
+        if c == "\\":
+            if tex.startswith("\\begin{", i):
+                env += 1
+            elif tex.startswith("\\end{", i):
+                env -= 1
+            elif depth == 0 and env == 0 and tex.startswith(sep, i):
+                parts.append(tex[start:i])
+                i += len(sep)
+                start = i
+                continue
+            i += 2
+            continue
+        if c == "{":
+            depth += 1
+        elif c == "}":
+            depth -= 1
+        elif c == sep and depth == 0 and env == 0:
+            parts.append(tex[start:i])
+            start = i + 1
+        i += 1
+    parts.append(tex[start:])
+    return parts
+
+
+def _inner(tex):
+    """The MathML of ``tex`` without its ``<math>`` element."""
+    from latex2mathml.converter import convert
+
+    tex = tex.strip()
+    if not tex:
+        return "<mrow></mrow>"
+    out = convert(_prepare(tex))
+    m = _OUTER.match(out)
+    return m.group(1) if m else out
+
+
+def _aligned(body):
+    """The rows of an aligned display as an ``<mtable>``."""
+    rows = [split_top(r, "&") for r in split_top(body, "\\\\") if r.strip()]
+    width = max(len(r) for r in rows)
+    tagged = width >= 4
+    cols = 2 if tagged else width
+    out = []
+    for cells in rows:
+        main, tag = (cells[:2], cells[3:]) if tagged else (cells, [])
+        tds = [f'<mtd columnalign="{"right" if k % 2 == 0 else "left"}">{_inner(c)}</mtd>'
+               for k, c in enumerate(main + [""] * (cols - len(main)))]
+        if tagged:
+            tds.append(f'<mtd columnalign="left" class="tag">{_inner("&".join(tag))}</mtd>')
+        out.append("<mtr>" + "".join(tds) + "</mtr>")
+    align = " ".join("right" if k % 2 == 0 else "left" for k in range(cols))
+    if tagged:
+        align += " left"
+    return (f'<mtable displaystyle="true" columnalign="{align}" columnspacing="0 2em" '
+            f'rowspacing="0.5em">{"".join(out)}</mtable>')
+
+
+def tex_mathml(tex, display=False):
+    """``tex`` (one formula, or an ``aligned`` display) as a ``<math>`` element."""
+    m = _ALIGNED.match(tex)
+    inner = _aligned(m.group(1)) if m else _inner(tex)
+    mode = "block" if display else "inline"
+    return f'<math xmlns="{MATHML_NS}" display="{mode}">{inner}</math>'
