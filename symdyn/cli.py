@@ -392,8 +392,9 @@ def _build(args):
     if not args.quiet:
         student = args.audience == "student"
         names = [Path(p) for p in written if Path(p).name != CACHE_NAME]
-        sheets = len({p.stem for p in names if p.suffix in (".md", ".tex", ".pdf", ".json")
+        sheets = len({p.stem for p in names if p.suffix in (".md", ".tex", ".pdf", ".json", ".html")
                       and p.stem not in ("answer-key", "problem-sheet")
+                      and not (p.suffix == ".html" and p.stem == "index")
                       and (not student or p.stem.endswith(STUDENT_SUFFIX))})
         combined = "problem-sheet" if student else "answer-key"
         what = ([f"the {combined.replace('-', ' ')}"] if any(p.stem == combined for p in names)

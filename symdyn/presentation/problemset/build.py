@@ -29,6 +29,8 @@ from ..writers.files import check_folder, check_output, write_files
 from .order import problem_set
 from .jobs import run_tasks
 from .key_pdf import key_parts, key_tex
+from .key_html import INDEX_NAME, html_documents, html_parts
+from ..writers.html_sheet import sheet_page
 from ..writers.render import (AUDIENCES, FORMATS, anchor, figure_names, render_latex,
                      render_markdown, render_solution, render_student_latex,
                      render_student_markdown, render_template, system_figure,
@@ -70,9 +72,14 @@ def _one(args):
     if number is not None:
         ctx = with_number(ctx, number)
     files = {}
+    md_path = Path(outdir) / f"{stem}.md"
+    md_files = render_markdown(sol, str(md_path), templates, ctx=ctx, checks=checks) \
+        if "md" in formats or "html" in formats else {}
     if "md" in formats:
-        files.update(render_markdown(sol, str(Path(outdir) / f"{stem}.md"), templates,
-                                     ctx=ctx, checks=checks))
+        files.update(md_files)
+    if "html" in formats:
+        files[Path(outdir) / f"{stem}.html"] = sheet_page(md_files, md_path, ctx["title"],
+                                                          templates)
     body = render_latex(sol, templates, standalone=False, ctx=ctx, checks=checks)  # key's part
     tex = render_template(templates, "sheet.tex.j2", s=ctx, standalone=True, body=body)
     if "tex" in formats:
@@ -83,15 +90,23 @@ def _one(args):
     graph_file, sketch_files = figure_names(stem, ctx)
     system_file = system_name(stem)
     part_md = render_template(
-        templates, "sheet.md.j2", s=ctx, figures="md" in formats, graph_file=graph_file,
+        templates, "sheet.md.j2", s=ctx, figures=bool(md_files), graph_file=graph_file,
         sketch_files=sketch_files, h="##", checks=checks,
-        system_file=system_file if Path(outdir) / system_file in files else None)
+        system_file=system_file if Path(outdir) / system_file in md_files else None)
     notes = [f"{stem}: {res.dsolve.message}" for res in sol.outputs.values()
              if res.dsolve is not None and res.dsolve.status != "agreed"]
     summary = _summary_parts(ctx, templates, formats)
     return {"stem": stem, "title": ctx["title"], "heading": ctx["heading"], "files": files,
             "md": part_md, "tex": body, "notes": notes, "pages": None, "warnings": warnings,
-            "pdf": _pdf_job(outdir, stem, tex, formats), **summary}
+            "pdf": _pdf_job(outdir, stem, tex, formats), **summary,
+            **_html(stem, part_md, summary["summary_md"], md_files, formats)}
+
+
+def _html(stem, part_md, summary_md, md_files, formats):
+    """A problem's parts of the HTML key (none without html in ``formats``)."""
+    if "html" not in formats:
+        return {"html": None, "html_headings": [], "summary_html": None}
+    return html_parts(stem, part_md, summary_md, md_files)
 
 
 def _one_nonlinear(problem, stem, outdir, formats, templates, number, audience):
@@ -103,9 +118,14 @@ def _one_nonlinear(problem, stem, outdir, formats, templates, number, audience):
     if number is not None:
         ctx = with_number(ctx, number)
     files = {}
+    md_path = Path(outdir) / f"{stem}.md"
+    md_files = render_nonlinear(sol, "md", str(md_path), templates, ctx=ctx) \
+        if "md" in formats or "html" in formats else {}
     if "md" in formats:
-        files.update(render_nonlinear(sol, "md", str(Path(outdir) / f"{stem}.md"), templates,
-                                      ctx=ctx))
+        files.update(md_files)
+    if "html" in formats:
+        files[Path(outdir) / f"{stem}.html"] = sheet_page(md_files, md_path, ctx["title"],
+                                                          templates)
     tikz = system_figure(problem, "tikz")
     tex = render_template(templates, "nonlinear.tex.j2", s=ctx, standalone=True, checks=True,
                           system_tikz=tikz)
@@ -116,14 +136,14 @@ def _one_nonlinear(problem, stem, outdir, formats, templates, number, audience):
     if "json" in formats:
         files.update(render_nonlinear(sol, "json", str(Path(outdir) / f"{stem}.json")))
     system_file = system_name(stem)
-    part_md = render_template(templates, "nonlinear.md.j2", s=ctx, figures="md" in formats,
+    part_md = render_template(templates, "nonlinear.md.j2", s=ctx, figures=bool(md_files),
                               sketch_files={o["name"]: f"{stem}-{o['name']}.svg"
                                             for o in ctx["outputs"]}, h="##", checks=True,
                               graph_file=f"{stem}-graph.svg",
-                              system_file=system_file if Path(outdir) / system_file in files
+                              system_file=system_file if Path(outdir) / system_file in md_files
                               else None)
     out = {"summary_md": None, "summary_tex": None}
-    if "md" in formats:
+    if "md" in formats or "html" in formats:
         out["summary_md"] = render_template(templates, "summary_nonlinear.md.j2", s=ctx,
                                             heading=ctx["heading"], h="###")
     if "tex" in formats or "pdf" in formats:
@@ -132,7 +152,8 @@ def _one_nonlinear(problem, stem, outdir, formats, templates, number, audience):
     notes = [f"{stem}: {sol.simulation.stopped}"] if sol.simulation.stopped else []
     return {"stem": stem, "title": ctx["title"], "heading": ctx["heading"], "files": files,
             "md": part_md, "tex": body, "notes": notes, "pages": None,
-            "pdf": _pdf_job(outdir, stem, tex, formats), **out}
+            "pdf": _pdf_job(outdir, stem, tex, formats), **out,
+            **_html(stem, part_md, out["summary_md"], md_files, formats)}
 
 
 def _pdf_job(outdir, name, tex, formats):
@@ -145,7 +166,7 @@ def _summary_parts(ctx, templates, formats):
     the given values and its key figures: the sheet's own context, printed
     by the templates summary.md.j2 and summary.tex.j2)."""
     out = {"summary_md": None, "summary_tex": None}
-    if "md" in formats:
+    if "md" in formats or "html" in formats:
         out["summary_md"] = render_template(templates, "summary.md.j2", s=ctx,
                                             heading=ctx["heading"], h="###")
     if "tex" in formats or "pdf" in formats:
@@ -160,9 +181,14 @@ def _one_student(sol, stem, outdir, formats, templates, number):
     ctx = student_context(sol, number=number)
     name = f"{stem}{STUDENT_SUFFIX}"
     files = {}
+    md_path = Path(outdir) / f"{name}.md"
+    md_files = render_student_markdown(sol, str(md_path), templates, ctx=ctx) \
+        if "md" in formats or "html" in formats else {}
     if "md" in formats:
-        files.update(render_student_markdown(sol, str(Path(outdir) / f"{name}.md"), templates,
-                                             ctx=ctx))
+        files.update(md_files)
+    if "html" in formats:
+        files[Path(outdir) / f"{name}.html"] = sheet_page(md_files, md_path, ctx["title"],
+                                                          templates)
     if "tex" in formats:
         files[Path(outdir) / f"{name}.tex"] = render_student_latex(sol, templates, ctx=ctx)
     pdf = _pdf_job(outdir, name, render_student_latex(sol, templates, ctx=ctx, pdf=True),
@@ -171,8 +197,8 @@ def _one_student(sol, stem, outdir, formats, templates, number):
         files[Path(outdir) / f"{name}.json"] = student_json(ctx)
     # the combined document shows the figures the sheets wrote beside it
     fig = ctx["figure"]
-    md_figure = fig.for_markdown(name) if fig is not None and "md" in formats else None
-    part_md = render_template(templates, "student.md.j2", s=ctx, figures="md" in formats,
+    md_figure = fig.for_markdown(name) if fig is not None and md_files else None
+    part_md = render_template(templates, "student.md.j2", s=ctx, figures=bool(md_files),
                               graph_file=f"{name}-graph.svg",
                               figure_file=md_figure[0] if md_figure else None, h="##")
     body = render_template(templates, "student.tex.j2", s=ctx, standalone=False,
@@ -180,7 +206,8 @@ def _one_student(sol, stem, outdir, formats, templates, number):
                            else None)
     return {"stem": stem, "title": ctx["title"], "heading": ctx["heading"], "files": files,
             "md": part_md, "tex": body, "notes": [], "pages": None, "pdf": pdf,
-            "summary_md": None, "summary_tex": None}
+            "summary_md": None, "summary_tex": None,
+            **_html(name, part_md, None, md_files, formats)}
 
 
 def processors():
@@ -247,10 +274,14 @@ def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, te
             raise ProblemError(f"its sheet would be written over the "
                                f"{'problem sheet' if student else 'answer key'} "
                                f"({combined}.md); rename the problem file", file=str(p))
+        if "html" in formats and not student and p.stem == INDEX_NAME:
+            raise ProblemError(f"its sheet would be written over the set's index "
+                               f"({INDEX_NAME}.html); rename the problem file", file=str(p))
     inputs = paths + ([pset.index] if pset.index is not None else [])
     key_formats = [f for f in formats if f in FORMATS and f != "json"]
     for out in [outdir / f"{p.stem}{suffix}.{f}" for p in paths for f in formats] + \
-            [outdir / f"{combined}.{f}" for f in key_formats] + [outdir / CACHE_NAME]:
+            [outdir / f"{combined}.{f}" for f in key_formats] + [outdir / CACHE_NAME] + \
+            ([outdir / f"{INDEX_NAME}.html"] if "html" in formats and not student else []):
         check_output(out, inputs=inputs)          # refused before anything is solved
     common = inputs_digest(templates)
     # what else a problem's outputs depend on: its number, the audience, the checks
@@ -302,7 +333,7 @@ class _Written(list):
 
 
 _PARTS = frozenset({"title", "heading", "md", "tex", "pages", "notes", "warnings", "outputs",
-                    "summary_md", "summary_tex"})
+                    "summary_md", "summary_tex", "html", "html_headings", "summary_html"})
 
 
 def _reusable(cache, paths, keys, outdir, suffix=""):
@@ -320,7 +351,8 @@ def _entry(key, r):
     """A freshly built problem's record (its outputs' hashes and key parts)."""
     return record(key, r["files"], title=r["title"], heading=r["heading"], md=r["md"],
                   tex=r["tex"], pages=r["pages"], notes=r["notes"], warnings=r["warnings"],
-                  summary_md=r["summary_md"], summary_tex=r["summary_tex"])
+                  summary_md=r["summary_md"], summary_tex=r["summary_tex"], html=r["html"],
+                  html_headings=r["html_headings"], summary_html=r["summary_html"])
 
 
 def _default_title(folder, pset, student):
@@ -365,4 +397,6 @@ def _combined_documents(outdir, results, title, templates, formats, student, key
         tex = key_tex(templates, key_parts(results, title, student), None)
     if "tex" in formats:
         files[outdir / f"{name}.tex"] = tex
+    if "html" in formats:
+        files.update(html_documents(outdir, results, title, templates, name, student))
     return files

@@ -24,7 +24,7 @@ from .mathml import tex_mathml
 from .render import render_template
 from .svg_inline import inline_svg
 
-__all__ = ["markdown_html", "html_document", "slug", "markdown_page"]
+__all__ = ["markdown_html", "html_document", "slug", "markdown_page", "svg_files"]
 
 
 def slug(text):
@@ -58,7 +58,8 @@ def _plain(inline):
 class _Renderer:
     """The page's parts from the Markdown's tokens."""
 
-    def __init__(self, figures, links):
+    def __init__(self, figures, links, prefix=""):
+        self.prefix = prefix            # of every id (a part of a page of many)
         self.figures = figures          # {file name: SVG text}
         self.links = links              # the hrefs allowed besides in-page ones
         self.count = 0
@@ -106,7 +107,7 @@ class _Renderer:
         if svg is None:
             return f'<span class="missing">[{html.escape(alt, quote=False)}]</span>'
         self.count += 1
-        return f'<span class="fig">{inline_svg(svg, alt, f"f{self.count}")}</span>'
+        return f'<span class="fig">{inline_svg(svg, alt, f"{self.prefix}f{self.count}")}</span>'
 
     def render(self, tokens):
         out, ids, i = [], {}, 0
@@ -115,7 +116,7 @@ class _Renderer:
             kind = t.type
             if kind == "heading_open":
                 inline = tokens[i + 1]
-                base = slug(_plain(inline))
+                base = self.prefix + slug(_plain(inline))
                 n = ids.get(base, 0)
                 ids[base] = n + 1
                 hid = base if n == 0 else f"{base}-{n}"
@@ -152,11 +153,12 @@ class _Renderer:
         return "".join(out)
 
 
-def markdown_html(text, figures=None, links=()):
+def markdown_html(text, figures=None, links=(), prefix=""):
     """``(body HTML, headings)`` of a sheet's Markdown ``text``; ``figures``:
     ``{file name: SVG text}`` of the images it shows; ``links``: the hrefs it
-    may link to besides its own headings. ``headings``: ``(level, id, HTML)``."""
-    r = _Renderer(figures or {}, frozenset(links))
+    may link to besides its own headings; ``prefix``: of every id (a part of a
+    page of many). ``headings``: ``(level, id, HTML)``."""
+    r = _Renderer(figures or {}, frozenset(links), prefix)
     body = r.render(_parser().parse(text))
     return body, r.headings
 
@@ -171,11 +173,15 @@ def html_document(title, body, contents=(), templates=None, note=None):
                            contents=list(contents), note=note)
 
 
+def svg_files(files):
+    """``{file name: SVG text}`` of a writer's ``{path: text}``."""
+    return {Path(p).name: t for p, t in files.items()
+            if p is not None and str(p).endswith(".svg")}
+
+
 def markdown_page(files, md_path, title, templates=None, links=(), contents=True):
     """One page from a Markdown writer's ``{path: text}`` (its sheet under
     ``md_path``, its SVG figures beside it)."""
-    figures = {Path(p).name: t for p, t in files.items()
-               if p is not None and str(p).endswith(".svg")}
-    body, headings = markdown_html(files[md_path], figures, links)
+    body, headings = markdown_html(files[md_path], svg_files(files), links)
     toc = [h for h in headings if h[0] in (2, 3)] if contents else []
     return html_document(title, body, toc, templates)
