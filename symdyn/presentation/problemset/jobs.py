@@ -52,9 +52,9 @@ def _sheet(r, compiled):
 
 
 def _key(templates, parts, body):
-    body_pdf, pages = body
+    body_pdf, pages, anchors = body
     whole = key_tex(templates, parts, pages)
-    return whole, assemble(templates, parts, pages, body_pdf, whole)
+    return whole, assemble(templates, parts, pages, body_pdf, whole, anchors)
 
 
 def _body_job(templates, parts):

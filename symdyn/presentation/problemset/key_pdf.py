@@ -12,9 +12,12 @@ that ``build --jobs N`` spreads the TeX runs over its workers:
 * the *front* (part "front"): the title, the contents list typeset from
   those pages, the summary (pages i, ii, ...), then the body's pages
   included with pdfpages (``\\includepdf[link, linkname=body]``: the body's
-  page P is the named destination ``body.P``, where the contents links and
-  the PDF outline point), numbered 1, 2, ... as printed on them. One
-  pdflatex pass in the main process, once the body is there.
+  page P is the named destination ``body.P``), numbered 1, 2, ... as printed
+  on them; on each problem's first page the destination ``problem.I`` is
+  put where its heading is (its height on the page, the body log's
+  ``symdyn-problem-y`` lines), so that the contents links and the PDF outline
+  land on the heading, not on the top of the page. One pdflatex pass in the
+  main process, once the body is there.
 
 The key's PDF is stamped with the digest of the whole key's LaTeX
 (:func:`~symdyn.presentation.writers.render.tex_digest`), the ``.tex`` beside it.
@@ -29,7 +32,7 @@ from ..writers.render import compile_pdf, render_template, tex_digest
 from ..writers.tex import run_latex
 
 __all__ = ["key_parts", "key_tex", "body_tex", "front_tex", "problem_pages", "compile_job",
-           "assemble", "BODY_FILE"]
+           "assemble", "BODY_FILE", "problem_heights"]
 
 #: The body's file name in the front's scratch folder.
 BODY_FILE = "body.pdf"
@@ -56,10 +59,29 @@ def body_tex(templates, parts):
     return render_template(templates, "key.tex.j2", part="body", pages=None, **parts)
 
 
-def front_tex(templates, parts, pages):
-    """The front document: title, contents, summary, then the body's pages."""
+def front_tex(templates, parts, pages, anchors=None):
+    """The front document: title, contents, summary, then the body's pages
+    (``anchors``: ``heights``, each problem's heading's height on its first
+    page in pt, and ``total``, the body's pages)."""
+    anchors = anchors or {}
+    heights = anchors.get("heights") or [None] * len(pages)
+    if not anchors.get("total"):
+        heights = [None] * len(pages)
     return render_template(templates, "key.tex.j2", part="front", pages=pages,
+                           heights=heights, total=anchors.get("total"),
                            body_pdf=BODY_FILE, **dict(parts, bodies=[]))
+
+
+def problem_heights(log, count):
+    """The height (pt, from the page's foot) of each problem's heading on its
+    first page, from the body's log (its ``symdyn-problem-y:I:SP`` lines);
+    None for a problem the log does not place.
+
+    >>> problem_heights("symdyn-problem-y:1:45875200", 2)
+    [700.0, None]
+    """
+    found = dict((int(i), int(y)) for i, y in re.findall(r"symdyn-problem-y:(\d+):(-?\d+)", log))
+    return [round(found[i] / 65536, 2) if i in found else None for i in range(1, count + 1)]
 
 
 def problem_pages(log, count):
@@ -86,19 +108,21 @@ def compile_job(job):
     """One TeX run of a build (a worker's task; plain data in and out):
     ``("sheet", tex, count)`` -> ``(pdf, its pages)`` (``tex`` compiled
     as :func:`~symdyn.presentation.writers.render.compile_pdf` does); ``("body",
-    tex, count)`` -> ``(pdf, the first page of each of its count problems)``."""
+    tex, count)`` -> ``(pdf, the first page of each of its count problems,
+    {"heights": each one's heading's height on it, "total": the pages})``."""
     kind, tex, count = job
     if kind == "sheet":
         pdf, log = compile_pdf(tex, with_log=True)
         return pdf, page_count(log)
     pdf, log = run_latex(tex)
-    return pdf, problem_pages(log, count)
+    return pdf, problem_pages(log, count), {"heights": problem_heights(log, count),
+                                            "total": page_count(log)}
 
 
-def assemble(templates, parts, pages, body_pdf, whole):
+def assemble(templates, parts, pages, body_pdf, whole, anchors=None):
     """The key's PDF: the front document over ``body_pdf`` (one pass),
     stamped with the digest of ``whole`` (the key's one-file LaTeX)."""
-    tex = front_tex(templates, parts, pages)
+    tex = front_tex(templates, parts, pages, anchors)
     stamp = f"\\pdfinfo{{/Keywords (symdyn-tex-sha256:{tex_digest(whole)})}}\n"
     tex = tex.replace("\\begin{document}", stamp + "\\begin{document}", 1)
     pdf, _ = run_latex(tex, files={BODY_FILE: body_pdf})

@@ -26,11 +26,15 @@ MATHML_NS = "http://www.w3.org/1998/Math/MathML"
 _ALIGNED = re.compile(r"^\s*\\begin\{aligned\}(.*)\\end\{aligned\}\s*$", re.S)
 _TEXT = re.compile(r"\\text\{([^{}]*)\}")
 _OUTER = re.compile(r"^<math[^>]*>(.*)</math>$", re.S)
+_ROMAN_LETTER = re.compile(r"\\mathrm\{([A-Za-z])\}")
 
 
 def _prepare(tex):
-    """The macros the converter does not read, rewritten: ``\\_`` in ``\\text``."""
-    return _TEXT.sub(lambda m: "\\text{" + m.group(1).replace("\\_", "_") + "}", tex)
+    """What the converter does not read (or reads wrongly), rewritten:
+    ``\\_`` in ``\\text``; ``\\mathrm{s}`` (one letter, which it sets
+    italic) as text."""
+    tex = _TEXT.sub(lambda m: "\\text{" + m.group(1).replace("\\_", "_") + "}", tex)
+    return _ROMAN_LETTER.sub(r"\\text{\1}", tex)
 
 
 def split_top(tex, sep):
