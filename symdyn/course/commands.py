@@ -24,7 +24,7 @@ def course_parsers(sub):
     v.add_argument("-o", "--output", required=True, help="the output folder")
     v.add_argument("--roster", help="a CSV with a student column: writes assignments.csv")
     v.add_argument("--formats", default="md",
-                   help="comma-separated formats of the sheets (md, tex, pdf, json; md always)")
+                   help="comma-separated formats of the sheets (md, tex, pdf, json, html; md always)")
     v.add_argument("--audience", choices=("key", "student"), default=None,
                    help="write only the worked solutions (key) or only the student sheets "
                    "(student); default: both")
@@ -82,6 +82,6 @@ def run_grade(args):
     if not args.quiet:
         counts = ", ".join(f"{n} {v}" for v, n in summary["verdicts"].items())
         print(f"symdyn: graded {summary['answers']} answers ({counts}); wrote "
-              f"{printable(str(args.output))}/grades.csv, students.csv, report.md and "
-              "report.json", file=sys.stderr)
+              f"{printable(str(args.output))}/grades.csv, students.csv, report.md, "
+              "report.html and report.json", file=sys.stderr)
     return 0

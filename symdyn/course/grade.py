@@ -31,7 +31,7 @@ from ..presentation.problemset.build import job_count
 from ..presentation.writers.files import check_folder, check_output, write_files
 from ..solution.solve import solve
 from .csvfile import read_table
-from .report import grades_csv, report_json, report_md, students_csv
+from .report import grades_csv, report_html, report_json, report_md, students_csv
 from .roster import read_assignments
 from .rubric import Rubric, read_rubric
 
@@ -354,11 +354,11 @@ def grade_rows(answers, folder, *, rubric=None, jobs=1):
 
 def grade_class(answers_path, problems, outdir, *, assignments=None, rubric=None, jobs=1):
     """Grade an answers file into ``outdir`` (grades.csv, students.csv,
-    report.md, report.json); returns a short summary dict. Nothing is
+    report.md, report.html, report.json); returns a short summary dict. Nothing is
     written when a file given cannot be read."""
     outdir = Path(outdir)
     check_folder(outdir)
-    names = ("grades.csv", "students.csv", "report.md", "report.json")
+    names = ("grades.csv", "students.csv", "report.md", "report.html", "report.json")
     inputs = [answers_path, *(assignments or ())] + ([rubric] if rubric else [])
     for n in names:
         check_output(outdir / n, inputs=inputs)
@@ -369,6 +369,7 @@ def grade_class(answers_path, problems, outdir, *, assignments=None, rubric=None
     files = {outdir / "grades.csv": grades_csv(answers, grades),
              outdir / "students.csv": students_csv(answers, grades, rub),
              outdir / "report.md": report_md(answers, grades, rub),
+             outdir / "report.html": report_html(report_md(answers, grades, rub)),
              outdir / "report.json": report_json(answers, grades, rub)}
     write_files(files, inputs=inputs)
     counts = {}

@@ -1,5 +1,5 @@
 """The files ``symdyn grade`` writes: grades.csv, students.csv and the class
-report (report.md, report.json).
+report (report.md, report.html, report.json).
 
 The report counts, per problem, output and kind of answer (ODE or response), the answers right, wrong and
 unreadable (and those that could not be graded), and the most common findings,
@@ -13,7 +13,7 @@ import csv
 import io
 import json
 
-__all__ = ["grades_csv", "students_csv", "report_md", "report_json", "report_data",
+__all__ = ["grades_csv", "students_csv", "report_md", "report_html", "report_json", "report_data",
            "PHRASES", "TOP_FINDINGS"]
 
 #: Most findings listed per problem and output.
@@ -174,3 +174,12 @@ def report_md(answers, grades, rubric):
                              f"{_code(ex['answer'])}: {_cell(ex['message'])}")
             lines.append("")
     return "\n".join(lines).rstrip("\n") + "\n"
+
+
+def report_html(markdown):
+    """The class report as one self-contained HTML page, from its Markdown
+    (every student's answer and message escaped: raw HTML shows as text)."""
+    from ..presentation.writers.html_page import html_document, markdown_html
+
+    body, headings = markdown_html(markdown)
+    return html_document("Class report", body, [h for h in headings if h[0] == 2])

@@ -39,7 +39,7 @@ from ..model.problem import problem_from_dict
 from ..model.variants import KEY_FIGURES, Choices, fill_statement, two_figures
 from ..presentation.problemset.build import job_count
 from ..presentation.writers.files import check_folder, check_output, write_files
-from ..presentation.writers.render import render_solution
+from ..presentation.writers.html_sheet import render_format as render_solution
 from ..solution.solve import solve
 from .tomltext import literal, number_literal, variant_text
 
@@ -342,15 +342,14 @@ def _solve_nonlinear_variant(problem, text, name, outdir, formats, templates, au
     """A nonlinear variant: its sheet by the nonlinear stage, the summary's row from the
     linearized model where there is one."""
     from ..nonlinear.solve import solve_nonlinear
-    from ..presentation.writers.nonlinear import render_nonlinear
 
     sol = solve_nonlinear(problem)
     stem = Path(name).stem
     order = ["md", *[f for f in formats if f != "md"]]
     solution, student = {}, {}
     for fmt in order if audience != "student" else ():
-        solution.update(render_nonlinear(sol, fmt, output=str(outdir / f"{stem}.{fmt}"),
-                                         templates=templates))
+        solution.update(render_solution(sol, fmt, output=str(outdir / f"{stem}.{fmt}"),
+                                        templates=templates))
     for fmt in order if audience != "key" else ():
         student.update(render_solution(sol, fmt, output=str(outdir / f"{stem}-student.{fmt}"),
                                        templates=templates, audience="student"))

@@ -349,7 +349,7 @@ def test_grade_command(course, tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "graded 1 answers (1 right)" in proc.stderr
     assert {p.name for p in out.iterdir()} == {"grades.csv", "students.csv", "report.md",
-                                               "report.json"}
+                                               "report.html", "report.json"}
     bad = tmp_path / "bad.csv"
     bad.write_text('student,problem,output,kind,answer\na,b,c,ode,"x\n', encoding="utf-8")
     proc = subprocess.run([sys.executable, "-P", "-m", "symdyn", "grade", str(bad),

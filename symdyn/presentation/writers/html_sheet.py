@@ -18,7 +18,7 @@ from .html_page import markdown_page
 from .nonlinear import render_nonlinear
 from .render import AUDIENCES, render_markdown, render_student_markdown
 
-__all__ = ["render_html", "render_nonlinear_html", "sheet_page"]
+__all__ = ["render_html", "render_nonlinear_html", "sheet_page", "render_format"]
 
 
 def _md_path(output):
@@ -54,3 +54,19 @@ def render_nonlinear_html(sol, output=None, templates=None, ctx=None):
     files = render_nonlinear(sol, "md", str(md), templates, ctx=ctx)
     return {Path(output) if output else None: sheet_page(files, md, sol.problem.title,
                                                          templates)}
+
+
+def render_format(sol, fmt, output=None, templates=None, audience="key"):
+    """``{path: data}`` of a linear or nonlinear problem's sheet in any format,
+    HTML included (:func:`~symdyn.presentation.writers.render.render_solution`
+    and :func:`~symdyn.presentation.writers.nonlinear.render_nonlinear` for the others)."""
+    from .render import render_solution
+
+    nonlinear = type(sol).__name__ == "NonlinearSolution"
+    if fmt == "html":
+        if nonlinear and audience == "key":
+            return render_nonlinear_html(sol, output, templates)
+        return render_html(sol, output, templates, audience=audience)
+    if nonlinear and audience == "key":
+        return render_nonlinear(sol, fmt, output=output, templates=templates)
+    return render_solution(sol, fmt, output=output, templates=templates, audience=audience)
