@@ -71,20 +71,49 @@ def split_top(tex, sep):
     return parts
 
 
+_NESTED = re.compile(r"\\begin\{aligned\}(\[[tcb]\])?")
+_SLOT = "symdynslot"
+
+
+def _nested(tex):
+    """``tex`` with each ``aligned`` inside it (a long factor broken in its
+    parentheses, ``\\begin{aligned}[t]``) taken out: ``(tex, [bodies])``, each
+    body's place marked ``\\text{symdynslotN}``."""
+    bodies, out, pos = [], [], 0
+    while (m := _NESTED.search(tex, pos)) is not None:
+        depth, i = 1, m.end()
+        while depth and i < len(tex):
+            if tex.startswith("\\begin{aligned}", i):
+                depth, i = depth + 1, i + len("\\begin{aligned}")
+            elif tex.startswith("\\end{aligned}", i):
+                depth, i = depth - 1, i + len("\\end{aligned}")
+            else:
+                i += 1
+        out.append(tex[pos:m.start()] + f"\\text{{{_SLOT}{len(bodies)}}}")
+        bodies.append(tex[m.end():i - len("\\end{aligned}")])
+        pos = i
+    out.append(tex[pos:])
+    return "".join(out), bodies
+
+
 def _inner(tex):
     """The MathML of ``tex`` without its ``<math>`` element."""
     from latex2mathml.converter import convert
 
-    tex = tex.strip()
+    tex, bodies = _nested(tex.strip())
     if not tex:
         return "<mrow></mrow>"
     out = convert(_prepare(tex))
     m = _OUTER.match(out)
-    return m.group(1) if m else out
+    out = m.group(1) if m else out
+    for k, body in enumerate(bodies):
+        out = out.replace(f"<mtext>{_SLOT}{k}</mtext>", _aligned(body, inner=True))
+    return out
 
 
-def _aligned(body):
-    """The rows of an aligned display as an ``<mtable>``."""
+def _aligned(body, inner=False):
+    """The rows of an aligned display as an ``<mtable>`` (``inner``: inside a
+    formula, its rows closer)."""
     rows = [split_top(r, "&") for r in split_top(body, "\\\\") if r.strip()]
     width = max(len(r) for r in rows)
     tagged = width >= 4
@@ -100,8 +129,9 @@ def _aligned(body):
     align = " ".join("right" if k % 2 == 0 else "left" for k in range(cols))
     if tagged:
         align += " left"
+    spacing = "0.2em" if inner else "0.5em"
     return (f'<mtable displaystyle="true" columnalign="{align}" columnspacing="0 2em" '
-            f'rowspacing="0.5em">{"".join(out)}</mtable>')
+            f'rowspacing="{spacing}">{"".join(out)}</mtable>')
 
 
 def tex_mathml(tex, display=False):
