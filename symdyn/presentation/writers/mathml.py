@@ -5,8 +5,10 @@ the same formulas the PDF sets) and returns MathML through ``latex2mathml``.
 That converter does not lay out ``aligned``: it would leave each ``&`` as a
 stray ``<mi>&amp;</mi>``, so an aligned display is split here into its rows and
 columns (at the top level only: a matrix inside keeps its own) and set as an
-``<mtable>``, its columns aligned right, left as amsmath aligns them; the
-tag column (after ``&&``) is set apart at the right. The few macros the
+``<mtable>``, its columns aligned right, left as amsmath aligns them (the
+attributes for MathML's renderers, the classes ``r`` and ``l`` for the
+page's style: MathML Core, as Chromium has it, aligns by CSS); the tag
+column (after ``&&``) is set apart at the right. The few macros the
 Markdown dialect writes that the converter does not know are rewritten
 first (``\\_`` inside ``\\text``).
 
@@ -121,8 +123,9 @@ def _aligned(body, inner=False):
     out = []
     for cells in rows:
         main, tag = (cells[:2], cells[3:]) if tagged else (cells, [])
-        tds = [f'<mtd columnalign="{"right" if k % 2 == 0 else "left"}">{_inner(c)}</mtd>'
-               for k, c in enumerate(main + [""] * (cols - len(main)))]
+        tds = [f'<mtd columnalign="{side}" class="{side[0]}">{_inner(c)}</mtd>'
+               for k, c in enumerate(main + [""] * (cols - len(main)))
+               for side in ["right" if k % 2 == 0 else "left"]]
         if tagged:
             tds.append(f'<mtd columnalign="left" class="tag">{_inner("&".join(tag))}</mtd>')
         out.append("<mtr>" + "".join(tds) + "</mtr>")
@@ -130,8 +133,9 @@ def _aligned(body, inner=False):
     if tagged:
         align += " left"
     spacing = "0.2em" if inner else "0.5em"
-    return (f'<mtable displaystyle="true" columnalign="{align}" columnspacing="0 2em" '
-            f'rowspacing="{spacing}">{"".join(out)}</mtable>')
+    kind = "inner" if inner else "aligned"
+    return (f'<mtable class="{kind}" displaystyle="true" columnalign="{align}" '
+            f'columnspacing="0 2em" rowspacing="{spacing}">{"".join(out)}</mtable>')
 
 
 def tex_mathml(tex, display=False):

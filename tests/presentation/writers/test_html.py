@@ -33,6 +33,7 @@ def test_a_fraction_and_an_aligned_display_in_mathml():
     m = tex_mathml(r"\begin{aligned}a &= b && \text{(1, M)} \\ c &= d && \text{(2, b)}"
                    r"\end{aligned}", True)
     assert m.count("<mtr>") == 2 and m.count("<mtd") == 6 and m.count('class="tag"') == 2
+    assert m.count('class="r"') == 2 and m.count('class="l"') == 2
     assert "&amp;" not in m and 'display="block"' in m
     # a matrix inside a row keeps its own & and \\
     assert split_top(r"x &= \begin{bmatrix} 1 & 2 \\ 3 & 4 \end{bmatrix}", "&") == \
