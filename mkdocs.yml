@@ -27,6 +27,7 @@ nav:
   - Home: index.md
   - The problem file: problem-file.md
   - Commands: commands.md
+  - The sheet on the web and in a notebook: html.md
   - Checking a hand derivation: checking.md
   - The JSON result: json.md
   - Running a course: course.md
