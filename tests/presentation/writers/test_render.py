@@ -20,6 +20,8 @@ SOLUTIONS = ROOT / "solutions"
 #: the title solutions/ is built with (README: how to regenerate solutions/)
 KEY_TITLE = "symdyn worked examples: answer key"
 needs_tex = pytest.mark.skipif(shutil.which("pdflatex") is None, reason="TeX Live missing")
+#: the solutions/ folders that hold the HTML pages beside the PDF (the seed set's)
+HTML_FOLDERS = ("ps3",)
 
 
 def _sol(name):
@@ -85,11 +87,14 @@ def test_pdf_compiles_without_overfull_boxes(name):
 def test_committed_solutions_are_fresh(tmp_path, folder):
     """solutions/FOLDER is what `symdyn build examples/FOLDER -o solutions/FOLDER` writes."""
     from symdyn.presentation.problemset.cache import CACHE_NAME
-    build_answer_key(EXAMPLES / folder, tmp_path, formats=("md", "tex", "json"))
+    # the seed set's key is committed as HTML too (issue #30)
+    html = ("html",) if folder in HTML_FOLDERS else ()
+    build_answer_key(EXAMPLES / folder, tmp_path, formats=("md", "tex", "json") + html)
     # the rebuild record (.symdyn-build.json) is the build's own, not a sheet: not committed
     fresh = {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.name != CACHE_NAME}
+    suffixes = (".md", ".tex", ".svg", ".json") + tuple(f".{f}" for f in html)
     committed = {p.name: p.read_bytes() for p in (SOLUTIONS / folder).iterdir()
-                 if p.suffix in (".md", ".tex", ".svg", ".json") and p.name != CACHE_NAME}
+                 if p.suffix in suffixes and p.name != CACHE_NAME}
     assert sorted(fresh) == sorted(committed), "regenerate solutions/ (see the README)"
     # the key's contents list is typeset from its sheets' page counts when the
     # PDFs are built (solutions/ has them; this build, for speed, has not), else
