@@ -73,6 +73,8 @@ def split_top(tex, sep):
     return parts
 
 
+_FUNCTION = re.compile(r"(?<!^)<mi>(sin|cos|tan|cot|sec|csc|sinh|cosh|tanh|arcsin|arccos|arctan|"
+                       r"exp|log|ln)</mi>")
 _NESTED = re.compile(r"\\begin\{aligned\}(\[[tcb]\])?")
 _SLOT = "symdynslot"
 
@@ -108,6 +110,8 @@ def _inner(tex):
     out = convert(_prepare(tex))
     m = _OUTER.match(out)
     out = m.group(1) if m else out
+    # a function's name set apart from a factor before it by a thin space, as TeX sets it
+    out = _FUNCTION.sub(r'<mspace width="0.1667em"></mspace><mi>\1</mi>', out)
     for k, body in enumerate(bodies):
         out = out.replace(f"<mtext>{_SLOT}{k}</mtext>", _aligned(body, inner=True))
     return out

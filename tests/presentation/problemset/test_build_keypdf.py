@@ -261,11 +261,19 @@ def test_contents_follow_the_body_s_pages(tmp_path):
     parts = {"title": "T", "problems": [{"title": f"Part {i}", "heading": f"Part {i}"}
                                         for i in range(3)],
              "bodies": bodies, "summaries": []}
-    body, pages = keypdf.compile_job(("body", keypdf.body_tex(None, parts), 3))
-    assert pages == [1, 3, 6]
+    body, pages, anchors = keypdf.compile_job(("body", keypdf.body_tex(None, parts), 3))
+    assert pages == [1, 3, 6] and anchors["total"] == 9
+    # each part's heading is the first line of its page: its height (pt from the foot)
+    # is in the page's top fifth, and the front puts the contents links' target there
+    # (issue #30: the links land on the heading, not on the top of the page)
+    assert all(600 < h < 842 for h in anchors["heights"]), anchors
+    front = keypdf.front_tex(None, parts, pages, anchors)
+    for i, h in enumerate(anchors["heights"], 1):
+        assert f"\\put(0,{h}){{\\pdfdest name{{problem.{i}}} xyz" in front
+        assert f"}}{{problem.{i}}}" in front           # the contents line's target
     whole = keypdf.key_tex(None, parts, pages)
     path = tmp_path / "k.pdf"
-    path.write_bytes(keypdf.assemble(None, parts, pages, body, whole))
+    path.write_bytes(keypdf.assemble(None, parts, pages, body, whole, anchors))
     text = _pages(path)
     for i, start in enumerate(pages):
         assert re.search(rf"Part {i}\s*\.*\s*{start}\b", text[0])
