@@ -14,9 +14,9 @@ before it (``tests/test_architecture.py`` and the import-linter contracts in
 * :mod:`.sheet`: a worked sheet's content as plain data for the templates
   (steps, elimination, heading, the student's sheet);
 * :mod:`.writers`: the formats, as thin writers over one sheet body:
-  Markdown, LaTeX and PDF (through TeX), JSON, the notebook display, safe
-  file writing (an HTML writer goes here);
+  Markdown, LaTeX and PDF (through TeX), HTML (one self-contained page:
+  MathML, inline SVG), JSON, the notebook display, safe file writing;
 * :mod:`.problemset`: a folder of problems into one answer key: its order,
   the build's record of what it wrote, its worker processes, the combined
-  key and its PDF.
+  key, its PDF and its HTML (``answer-key.html``, ``index.html``).
 """

@@ -6,5 +6,8 @@ and compiles the PDF with TeX through :mod:`.tex` (sandboxed, time-limited);
 :mod:`.json_result` writes the JSON result; :mod:`.notebook` the Jupyter
 display; :mod:`.files` writes atomically with the user's umask;
 :mod:`.formats` names the formats and audiences; :mod:`.template_cache`
-keeps compiled templates between runs. The HTML writer goes here.
+keeps compiled templates between runs. HTML: :mod:`.html_sheet` writes a
+sheet as one self-contained page, made by :mod:`.html_page` from the
+Markdown sheet (math as MathML by :mod:`.mathml`, figures inline SVG by
+:mod:`.svg_inline`).
 """
