@@ -28,8 +28,7 @@ from .errors import SymdynError
 from .terminal import printable
 from .course.commands import course_parsers, run_export, run_grade, run_variants
 from .interrupt import Terminated, handle_signals
-from .presentation.writers.commands import draw_parser, run_draw, run_schema
-from .presentation.writers.formats import AUDIENCES, FORMATS
+from .presentation.writers.commands import AUDIENCES, FORMATS, draw_parser, run_draw, run_schema
 from .presentation.writers.files import check_output, write_atomic, write_files
 
 #: symdyn.solution.solve.METHODS (not imported here: the command line loads sympy only when

@@ -7,7 +7,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..presentation.writers.formats import FORMATS
+from ..presentation.writers.commands import FORMATS
 from ..terminal import printable
 
 __all__ = ["course_parsers", "run_variants", "run_grade", "run_export", "EXPORT_PLATFORMS"]

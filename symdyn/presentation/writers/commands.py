@@ -1,6 +1,8 @@
-"""The command line's commands that write a problem's figure or the schema
-without solving anything: ``symdyn draw`` (the drawing of the system, SVG or
-TikZ) and ``symdyn schema`` (the JSON Schema of problem files).
+"""What the command line reads before anything heavy is imported: the names
+of what a sheet can be written as and for whom, and the commands that write
+a problem's figure or the schema without solving anything: ``symdyn draw``
+(the drawing of the system, SVG or TikZ) and ``symdyn schema`` (the JSON
+Schema of problem files).
 
 Reads the parsed arguments; writes the file (atomically) or stdout, and
 returns the exit code, as the rest of the command line (``symdyn/cli.py``)."""
@@ -14,7 +16,13 @@ import sys
 from ...terminal import printable
 from .files import check_output, write_atomic
 
-__all__ = ["draw_parser", "run_draw", "run_schema"]
+__all__ = ["FORMATS", "AUDIENCES", "draw_parser", "run_draw", "run_schema"]
+
+#: The output formats of a sheet.
+FORMATS = ("md", "tex", "pdf", "json", "html")
+#: Who a sheet is for: ``key`` (the worked solution) or ``student`` (the
+#: problem alone: :mod:`symdyn.presentation.sheet.student`).
+AUDIENCES = ("key", "student")
 
 
 def draw_parser(sub):

@@ -13,7 +13,7 @@ import hashlib
 import re
 from pathlib import Path
 
-from .formats import AUDIENCES, FORMATS
+from .commands import AUDIENCES, FORMATS
 from .template_cache import bytecode_cache
 from ...errors import RenderError
 from ...errors import DrawError
