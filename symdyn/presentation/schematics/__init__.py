@@ -9,3 +9,22 @@ between subsystems (:mod:`.ports`), on the shared coordinates and labels of
 :mod:`.friction`); :mod:`.checks` finds what is wrong with a drawing
 (overlaps, labels off their parts); :mod:`.tikz` turns it into TikZ.
 """
+
+import sys as _sys
+
+
+def _schemdraw_without_matplotlib():
+    """Import schemdraw with its matplotlib backend left out: the drawing is
+    SVG, and where matplotlib is installed (python-control depends on it)
+    schemdraw would import it (a third of a second) and write its font cache
+    under the user's home on the first run."""
+    if "schemdraw" in _sys.modules or "matplotlib" in _sys.modules:
+        return                  # already there: nothing to save
+    _sys.modules["matplotlib"] = None       # an ImportError for schemdraw's try
+    try:
+        import schemdraw.elements  # noqa: F401
+    finally:
+        del _sys.modules["matplotlib"]
+
+
+_schemdraw_without_matplotlib()
