@@ -145,7 +145,7 @@ def _parser():
                    help="parallel processes (default: the processors here)")
     b.add_argument("--force", action="store_true",
                    help="rebuild every problem, even one unchanged since its outputs were written")
-    b.add_argument("--formats", default="md,tex,pdf",
+    b.add_argument("--formats", default="md,tex,pdf,html",
                    help="comma-separated formats (md, tex, pdf, json, html)")
     b.add_argument("--templates", help="a folder of templates that override the shipped ones")
     b.add_argument("--title", default=None, help="the answer key's title")
