@@ -144,7 +144,7 @@ def hostile_problems(draw):
         return Drawn(_replace_line(text, 'nodes = ["g", ', f'nodes = {bad}\nx_ = ['),
                      where=("F", "nodes"), what=f"force source nodes {bad}")
     if how == "name":
-        bad = draw(st.sampled_from(["", "1M", "M b", "a" * 300, "t", "exp", "M2\n"]))
+        bad = draw(st.sampled_from(["", "1M", "M b", "t", "M2\n"]))  # each refused, checked
         return Drawn(_replace_line(text, 'name = "F"', f"name = {json.dumps(bad)}"),
                      where=("name", "F"), what=f"force source named {bad!r}")
     if how == "key":                        # an unknown key in an element

@@ -7,7 +7,7 @@ terms, well inside the term budget) peaks near 215 MB when solved; with
 ``SYMDYN_MEMORY_MB=50`` (what the elimination may add to the ~110 MB of the
 interpreter and sympy) it must be refused in one line that gives 50 MB,
 write nothing, and stop near the bound (measured by the kernel: the child's
-peak resident memory from ``wait4``), while the same problem solves with no
+own high-water mark, VmHWM), while the same problem solves with no
 bound (``0``). The default bound leaves a 2 GB container room: the process
 that hits it has not passed 2 GB."""
 
@@ -28,17 +28,33 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from chain import chain_toml  # noqa: E402  (the benchmark's generator of chains)
 
 
+#: ``symdyn`` run in a fresh interpreter that writes its own peak resident memory (VmHWM,
+#: the kernel's high-water mark of this process's memory after exec) to a file at exit: the
+#: child's ``ru_maxrss`` from ``wait4`` would count the pages of the test process it was
+#: forked from (1.5 GB late in the suite)
+DRIVER = """
+import runpy, sys
+peak_file, sys.argv = sys.argv[1], ["symdyn", *sys.argv[2:]]
+try:
+    runpy.run_module("symdyn", run_name="__main__", alter_sys=True)
+finally:
+    with open("/proc/self/status") as fh:
+        hwm = next(line.split()[1] for line in fh if line.startswith("VmHWM:"))
+    with open(peak_file, "w") as fh:
+        fh.write(hwm)
+"""
+
+
 def _solve(src, out, mb, tmp):
     """(exit code, stderr, peak resident bytes) of ``symdyn solve`` under the bound."""
     env = dict(os.environ, PYTHONPATH=str(ROOT), **{ENV: str(mb)})
+    peak = tmp / "peak"
     with open(tmp / "stderr", "w+") as err:
-        proc = subprocess.Popen([sys.executable, "-m", "symdyn", "solve", str(src), "--format",
-                                 "json", "-o", str(out)], env=env, stdout=subprocess.DEVNULL,
-                                stderr=err)
-        _, status, usage = os.wait4(proc.pid, 0)
-        proc.returncode = os.waitstatus_to_exitcode(status)
+        proc = subprocess.run([sys.executable, "-c", DRIVER, str(peak), "solve", str(src),
+                               "--format", "json", "-o", str(out)], env=env,
+                              stdout=subprocess.DEVNULL, stderr=err, timeout=600)
         err.seek(0)
-        return proc.returncode, err.read(), usage.ru_maxrss * 1024
+        return proc.returncode, err.read(), int(peak.read_text()) * 1024
 
 
 def test_a_problem_past_the_memory_bound_is_refused_with_the_figure(tmp_path):

@@ -53,8 +53,8 @@ def test_the_json_energy_object():
     assert {x["element"] for x in e["energies"]} == {"M1", "k1", "k2", "M2", "b"}
     assert e["agreement"]["x_M2"]["agrees"] is True
     assert len(e["equations_of_motion"]) == 2 and e["lagrangian"]
-    assert "energy" not in json.loads(render_solution(solve(load_problem(
-        EX / "routes/energy_two_mass_chain.toml")), "json")[None])
+    assert "energy" not in json.loads(render_solution(solve(load_problem(   # another route's
+        EX / "routes/energy_two_mass_chain.toml"), method="textbook"), "json")[None])
 
 
 def test_the_nonlinear_sheet_has_the_energy_section():
