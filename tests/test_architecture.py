@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import ast
 import os
+import sys
 import tomllib
 from pathlib import Path
 
@@ -90,3 +91,14 @@ def test_solving_leaves_no_global_state():
         symdyn.solve(symdyn.load_problem(root / name))
     assert mpmath.mp.dps == before
     assert gc.isenabled() and gc.get_freeze_count() == 0
+
+
+def test_no_script_on_a_test_path_shadows_a_standard_module():
+    """Tests put benchmarks/ and test folders on sys.path to import their helpers;
+    a script there named as a standard module (benchmarks/html.py once did) makes
+    a later ``import html.entities`` (networkx's) fail in whatever test runs next."""
+    stdlib = set(sys.stdlib_module_names)
+    folders = [ROOT / "benchmarks", *(p for p in (ROOT / "tests").rglob("*") if p.is_dir())]
+    shadows = [str(p.relative_to(ROOT)) for folder in folders for p in folder.glob("*.py")
+               if p.stem in stdlib]
+    assert shadows == []

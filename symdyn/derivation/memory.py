@@ -19,7 +19,7 @@ import sys
 
 from ..errors import LimitError
 
-__all__ = ["MEMORY_MB", "ENV", "memory_bound", "resident", "check_memory"]
+__all__ = ["MEMORY_MB", "ENV", "memory_bound", "resident", "check_memory", "over_memory"]
 
 #: Megabytes of resident memory one elimination may add to the process's: with
 #: the interpreter and sympy (about 150 MB) inside a 2 GB container.
@@ -77,7 +77,13 @@ def check_memory(bound, what, hint=None, base=0):
         return
     used = resident()
     if used is not None and used - base > bound:
-        exc = LimitError(f"{what} needed more than {bound >> 20:,} MB of memory (the memory "
-                         f"bound; {ENV} sets it)", hint=hint)
-        exc.budget = "memory"
-        raise exc
+        raise over_memory(bound, what, hint)
+
+
+def over_memory(bound, what, hint=None):
+    """The LimitError of work that needed more than ``bound`` bytes: "``what``
+    needed more than N MB of memory" (its ``budget`` is ``"memory"``)."""
+    exc = LimitError(f"{what} needed more than {bound >> 20:,} MB of memory (the memory "
+                     f"bound; {ENV} sets it)", hint=hint)
+    exc.budget = "memory"
+    return exc

@@ -48,7 +48,7 @@ def _timeout(seconds):
 
 
 def _bound(seconds):
-    return time_bound(seconds, _timeout)
+    return time_bound(seconds, _timeout, "sympy's dsolve")
 
 
 def dsolve_response(coeffs, forcing, initial, seconds=DSOLVE_SECONDS):

@@ -18,7 +18,7 @@ from ..derivation.analysis import analyze
 from ..derivation.operators import s_degree
 from ..derivation.methods.impedance import node_route, node_system
 from ..derivation.methods.reduce import reduce_problem
-from ..errors import RouteError, SolveError, UnknownOutputError
+from ..errors import LimitError, RouteError, SolveError, UnknownOutputError
 from ..model.elements import t
 from .response import (NUMERIC_DIGITS, NoClosedForm, char_roots, derivative_values,
                        solve_linear_ode, value_at_zero)
@@ -410,8 +410,17 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True, method=None,
             try:
                 # bounded: simplifying constants in several symbols can take
                 # sympy minutes (the response is then in numbers only)
-                with time_bound(SYMBOLIC_SECONDS, _SymbolicTimeout):
+                with time_bound(SYMBOLIC_SECONDS, _SymbolicTimeout,
+                                "the response in the symbols"):
                     done = _solve_one(analysis, ps, out, {}, True)
+            except LimitError as exc:
+                # past the memory bound: the response is in numbers only
+                if getattr(exc, "budget", None) != "memory":
+                    raise
+                if not numeric_ok and res.note is None:
+                    res.note = f"no closed form in the symbols: {exc.message}"
+                elif res.note is None:
+                    res.note = f"no response in the symbols ({exc.message})"
             except _SymbolicTimeout as exc:
                 if not numeric_ok and res.note is None:
                     res.note = f"no closed form in the symbols: {exc}"

@@ -12,16 +12,33 @@ interpreter raises it in the working thread at its next bytecode, which is
 where sympy spends its time (pure Python). Neither can cut one long C call
 short; a child process could, but would pay for its own imports of sympy
 (0.3 s) and a copy of the problem for every bound, on every run, to cover a
-case neither the symbolic routes nor the checker reach."""
+case neither the symbolic routes nor the checker reach.
+
+The same block is bounded in memory as the elimination is
+(:mod:`symdyn.derivation.memory`: 1,536 MB beyond what the process held
+when the block began, unless ``SYMDYN_MEMORY_MB``): a watch thread looks at
+the process's resident memory every :data:`MEMORY_LOOK` seconds (one
+thread for every open bound of the process) and, past
+the bound, delivers the same kind of asynchronous exception to the working
+thread (main or not), which leaves the block as a
+:class:`~symdyn.errors.LimitError` that gives the figure (``budget`` is
+``"memory"``)."""
 
 from __future__ import annotations
 
 import ctypes
+import os
 import signal
 import threading
+import time
 from contextlib import contextmanager
 
-__all__ = ["time_bound"]
+from ..derivation.memory import memory_bound, over_memory, resident
+
+__all__ = ["time_bound", "MEMORY_LOOK"]
+
+#: Seconds between two looks at the process's memory inside a bound.
+MEMORY_LOOK = 0.05
 
 
 class _Deadline(BaseException):
@@ -35,15 +52,100 @@ def _deliver(thread_id, exc):
 
 
 @contextmanager
-def time_bound(seconds, timeout):
+def time_bound(seconds, timeout, what="the symbolic work", memory=...):
     """Run the block within ``seconds``; past them raise ``timeout(seconds)``.
-    An alarm already set in the main thread is restored after."""
-    if threading.current_thread() is threading.main_thread():
-        with _alarm(seconds, timeout):
+    An alarm already set in the main thread is restored after. The block may
+    add at most ``memory`` bytes to the process (by default
+    :func:`~symdyn.derivation.memory.memory_bound`; None: unbounded); past
+    them it is stopped with a LimitError naming ``what`` and the bound."""
+    bound = memory_bound() if memory is ... else memory
+    with _memory_watch(bound, what):
+        if threading.current_thread() is threading.main_thread():
+            with _alarm(seconds, timeout):
+                yield
+        else:
+            with _async_deadline(seconds, timeout):
+                yield
+
+
+class _Watch:
+    """One bounded block's memory watch: its thread, its base and bound."""
+
+    def __init__(self, bound):
+        self.target = threading.get_ident()
+        self.base = resident()
+        self.bound = bound
+        self.over = type("_Deadline", (_Deadline,), {})    # this block's own
+        self.open = True
+        self.fired = False
+
+
+#: The open watches, looked at by one watch thread for the whole process
+#: (started at the first bound; it sleeps while there is none).
+_watches: set[_Watch] = set()
+_watch_lock = threading.Lock()
+_watch_wake = threading.Event()
+_watcher: list[threading.Thread] = []
+
+
+def _watch_all():
+    while True:
+        _watch_wake.wait()
+        time.sleep(MEMORY_LOOK)
+        used = resident()
+        with _watch_lock:
+            if not _watches:
+                _watch_wake.clear()
+                continue
+            for w in list(_watches):
+                if used is not None and w.open and used - w.base > w.bound:
+                    w.fired, w.open = True, False
+                    _watches.discard(w)
+                    _deliver(w.target, w.over)
+
+
+def _after_fork():
+    """A forked child (a build's or grade's worker) has no watch thread: its
+    first bound starts its own."""
+    global _watch_lock
+    _watch_lock = threading.Lock()
+    _watches.clear()
+    _watcher.clear()
+    _watch_wake.clear()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_after_fork)
+
+
+@contextmanager
+def _memory_watch(bound, what):
+    w = _Watch(bound) if bound is not None else None
+    if w is None or w.base is None:         # unbounded, or no figure to be had here
+        yield
+        return
+    with _watch_lock:
+        _watches.add(w)
+        _watch_wake.set()
+        if not _watcher:
+            _watcher.append(threading.Thread(target=_watch_all, daemon=True,
+                                             name="symdyn-memory-watch"))
+            _watcher[0].start()
+    try:
+        try:
             yield
-    else:
-        with _async_deadline(seconds, timeout):
-            yield
+        finally:
+            with _watch_lock:
+                w.open = False
+                _watches.discard(w)
+    except w.over:
+        raise over_memory(bound, what) from None
+    finally:
+        if w.fired:
+            try:
+                _deliver(w.target, None)    # fired as the block ended: taken back
+            except w.over:
+                pass
 
 
 @contextmanager

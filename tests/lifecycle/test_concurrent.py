@@ -9,7 +9,7 @@ of a wrong one (exit 1, the same findings every time), ``solve`` to a file
 of its own, and ``solve`` to one file that every such run replaces (written
 atomically: the last one stands, whole). ``SYMDYN_CONCURRENT=50`` runs the
 issue's 50 (about a minute of two cores); by default 8, to keep the suite
-fast; ``python benchmarks/concurrent.py`` prints the times for 10 to 50.
+fast; ``python benchmarks/concurrent_runs.py`` prints the times for 10 to 50.
 """
 
 from __future__ import annotations

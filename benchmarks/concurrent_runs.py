@@ -1,6 +1,6 @@
 """Started by the dozen, as an autograder starts it: prints a Markdown table.
 
-    python benchmarks/concurrent.py [--counts 10,25,50]
+    python benchmarks/concurrent_runs.py [--counts 10,25,50]
 
 For each count N, N processes are started at once in one fresh working
 folder against PS3 problem 1, cycling through ``check`` of a right ODE,

@@ -1,6 +1,6 @@
 """The HTML key next to the Markdown key (#30): prints a Markdown table.
 
-    python benchmarks/html.py [--rounds N]
+    python benchmarks/html_key.py [--rounds N]
 
 The seed problem set's key, ``symdyn build examples/ps3 --formats md`` next
 to ``--formats html`` (each sheet a page, answer-key.html and index.html)
