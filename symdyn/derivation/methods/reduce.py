@@ -39,6 +39,7 @@ import sympy
 from ...errors import RouteError, VerificationError
 from ...model.domains import GROUND_NAMES
 from ...model.elements import Passive
+from ..analysis import analyze
 
 __all__ = ["Group", "Recovery", "Reduction", "reduce_problem", "reducible", "KEPT_KINDS"]
 
@@ -215,8 +216,6 @@ def reduce_problem(problem, analysis, check=True):
     nothing to reduce, and :class:`~symdyn.errors.VerificationError` when
     the reduced system's input-output equations disagree with the full
     graph's (``check=False``: not compared, for benchmarks/routes.py)."""
-    from ..analysis import analyze
-
     elements = list(problem.elements)
     skipped = []
     taken = set(problem.symbols) | {e.name for e in elements}

@@ -129,6 +129,11 @@ class _Renderer:
                 out.append(self.inline(t.children or []))
             elif kind == "math_block":
                 out.append(f'<div class="math">{tex_mathml(t.content, True)}</div>\n')
+            elif kind == "thead_open" and _blank_head(tokens, i):
+                # a table without a header row (Markdown needs one, blank): none
+                # in HTML, where a blank header cell is a fault to a screen reader
+                while tokens[i].type != "thead_close":
+                    i += 1
             elif kind == "table_open":
                 out.append('<div class="table"><table>\n')
             elif kind == "table_close":
@@ -151,6 +156,16 @@ class _Renderer:
                     out.append(f"</{t.tag}>\n")
             i += 1
         return "".join(out)
+
+
+def _blank_head(tokens, i):
+    """Whether the table head opened at ``tokens[i]`` has only blank cells."""
+    for t in tokens[i + 1:]:
+        if t.type == "thead_close":
+            return True
+        if t.type == "inline" and t.content.strip():
+            return False
+    return False
 
 
 def markdown_html(text, figures=None, links=(), prefix=""):

@@ -81,6 +81,9 @@ def check_page(text, allowed_links=()):
     assert page.headings and page.headings[0] == 1 and page.headings.count(1) == 1
     for a, b in zip(page.headings, page.headings[1:]):
         assert b <= a + 1, f"heading h{b} after h{a}"
+    # no blank header cell (axe-core's empty-table-header: a screen reader reads
+    # a column by its header; a table without one has no thead)
+    assert not re.search(r"<th[^>]*>\s*</th>", text), "a blank table header cell"
     # every figure labelled
     for tag, attrs in page.elements:
         if tag == "svg":
