@@ -174,18 +174,29 @@ def _fmt(args):
     return "md"
 
 
-def _solve(args):
-    from .model.problem import load_problem
-    from .presentation.writers.render import render_solution
-    from .solution.solve import solve
+def _load(path):
+    """The problem file read: a malformed one refused before sympy is imported
+    (:func:`~symdyn.model.structure.check_structure`, where its faults are all of
+    the file's), then validated in full."""
+    from .model.structure import check_structure, read_toml
 
+    text, data = read_toml(path)
+    check_structure(data, file=str(path), text=text)
+    from .model.problem import problem_from_dict
+    return problem_from_dict(data, file=str(path), text=text)
+
+
+def _solve(args):
     fmt = _fmt(args)
     if fmt == "pdf" and not args.output:
         print("symdyn: error: --format pdf needs -o PATH", file=sys.stderr)
         return 2
     if args.output is not None:
         check_output(args.output, inputs=[args.problem])   # before any work
-    problem = load_problem(args.problem)
+    problem = _load(args.problem)
+    from .presentation.writers.render import render_solution
+    from .solution.solve import solve
+
     _warn(problem)
     if problem.nonlinear:
         files = _solve_nonlinear(args, problem, fmt)
@@ -253,9 +264,6 @@ def _warn(problem):
 
 
 def _check(args):
-    from .checker.ode import check_ode, check_response
-    from .model.problem import load_problem
-
     needs_output = ("ode", "response", "transfer_function", "frequency", "initial")
     kind = next(k for k in (*needs_output, "state_equations", "order", "states",
                             "operating_point", "linearization", "energy")
@@ -266,7 +274,9 @@ def _check(args):
     text = getattr(args, kind)
     if kind in ("state_equations", "linearization") and text.startswith("@"):
         text = _read_text(text[1:])
-    problem = load_problem(args.problem)
+    problem = _load(args.problem)
+    from .checker.ode import check_ode, check_response
+
     if kind == "energy":
         from .checker.energy import check_energy
         verdict = check_energy(problem, text)
@@ -331,7 +341,7 @@ def _read_text(path):
     device is refused unopened, never waited on), bounded, UTF-8; a clear
     error otherwise."""
     from .errors import FileError, ProblemError
-    from .model.problem import read_bytes
+    from .model.structure import read_bytes
     try:
         data = read_bytes(path, MAX_ANSWER_BYTES, "answer file")
     except ProblemError as exc:

@@ -27,15 +27,20 @@ TeX the same (SIGKILL, in ``preexec_fn``).
 from __future__ import annotations
 
 import contextlib
-import ctypes
-import ctypes.util
-import multiprocessing
 import os
 import select
 import signal
 import sys
 import threading
 import time
+
+from .lazyimport import lazy
+
+#: imported on first use (a pool of workers, a child's death signal): the command
+#: line's start, and a bad-input error above all, do not pay for them
+ctypes = lazy("ctypes")
+ctypes_util = lazy("ctypes.util")
+multiprocessing = lazy("multiprocessing")
 
 __all__ = ["Terminated", "handle_signals", "worker_init", "worker_task", "stop_pool", "GRACE",
            "worker_pool", "die_with_parent", "WATCH_PERIOD"]
@@ -89,7 +94,7 @@ def _load_prctl():
     if not sys.platform.startswith("linux"):
         return None
     try:
-        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+        libc = ctypes.CDLL(ctypes_util.find_library("c") or "libc.so.6", use_errno=True)
         fn = libc.prctl
     except (OSError, AttributeError):     # pragma: no cover - no libc to be had
         return None

@@ -16,7 +16,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import StrEnum
 
-import sympy
+from ..lazyimport import lazy
+
+#: sympy, imported on first use: the table is read before any mathematics (the
+#: checks of a file's structure, :mod:`symdyn.model.structure`, need no sympy)
+sympy = lazy("sympy")
 
 __all__ = ["Domain", "Kind", "Role", "Law", "DOMAINS", "KINDS", "GROUND_NAMES", "ground_node", "is_ground",
            "VARIABLE_WORDS", "FRICTION_KINDS", "LAW_LETTERS"]

@@ -7,8 +7,6 @@ because it is most of it.
 
 from __future__ import annotations
 
-import difflib
-import re
 from dataclasses import replace
 
 import sympy
@@ -19,80 +17,25 @@ from ..errors import ExpressionError, ProblemError
 from ..parsing.bounds import input_cost
 from ..parsing.expressions import TIME, parse_expression
 from .numbers import constants, out_of_range
+from .structure import (COMMON_KEYS, ELEMENT_KEYS, FRICTION_KEYS, IDENT, KIND_SYNONYMS, LAW_KEYS,
+                        RESERVED_NAMES, SOURCE_KEYS, StructureReading, kind_hint, nearest,
+                        reserved_name)
 from .twoports import FLAG_KEYS, TWO_PORTS, two_port_law
 
 __all__ = ["ElementReading", "INPUT_SHAPES", "COMMON_KEYS", "SOURCE_KEYS", "IDENT",
-           "RESERVED_NAMES", "nearest", "canonical_node", "reserved_name"]
+           "RESERVED_NAMES", "nearest", "canonical_node", "reserved_name", "kind_hint",
+           "LAW_KEYS", "FRICTION_KEYS", "ELEMENT_KEYS", "KIND_SYNONYMS"]
 
 
 
 INPUT_SHAPES = ("step", "impulse", "ramp", "sin", "cos", "exp", "constant", "expression")
-
-COMMON_KEYS = ("kind", "name", "nodes", "value", "description")
-#: The keys of a T- or D-type: its value, or a ``law``.
-LAW_KEYS = COMMON_KEYS + ("law",)
-#: The keys of Coulomb friction (its forces instead of a value).
-FRICTION_KEYS = ("kind", "name", "nodes", "kinetic", "static", "description")
-
-SOURCE_KEYS = ("kind", "name", "nodes", "input", "amplitude", "frequency", "rate",
-               "expression", "description")
-
-#: Every key an element table may hold (a kind has its own subset).
-ELEMENT_KEYS = frozenset(COMMON_KEYS) | frozenset(SOURCE_KEYS) | frozenset(FLAG_KEYS) | {
-    "law", "kinetic", "static",
-    "ratio", "modulus", "n1", "n2", "l1", "l2", "r", "radius", "area", "Km"}
-
-IDENT = re.compile(r"[A-Za-z][A-Za-z0-9_]*")      # fullmatch: no "M\n"
-
-#: Names no problem may declare: ``t`` is the time of every expression.
-RESERVED_NAMES = ("t",)
-
-def nearest(word, choices, reader=None):
-    if reader is not None and reader.full:      # only counted: no hint looked for
-        return None
-    m = difflib.get_close_matches(str(word), list(choices), n=1, cutoff=0.6)
-    return f"did you mean {m[0]!r}?" if m else None
-
-#: What authors write for a kind (textbooks' names and other tools'), and the kind it is.
-KIND_SYNONYMS = {
-    "dashpot": "damper", "viscous_damper": "damper", "friction": "damper",
-    "viscous_friction": "damper", "inertance": "fluid_inertor", "inerter": "mass",
-    "flywheel": "inertia", "rotational_inertia": "inertia", "moment_of_inertia": "inertia",
-    "torsion_spring": "torsional_spring", "rotational_spring": "torsional_spring",
-    "torsional_damper": "rotational_damper", "force": "force_source",
-    "velocity": "velocity_source", "torque": "torque_source",
-    "capacitance": "capacitor", "inductance": "inductor", "resistance": "resistor",
-    "voltage": "voltage_source", "battery": "voltage_source", "current": "current_source",
-    "tank": "fluid_capacitor", "valve": "fluid_resistor", "pipe": "fluid_inertor",
-    "pump": "flow_source", "heater": "heat_source", "thermal_mass": "thermal_capacitor",
-    "gear": "gear_pair", "gears": "gear_pair", "motor": "dc_motor", "rack": "rack_pinion",
-    "rack_and_pinion": "rack_pinion", "ideal_transformer": "transformer",
-}
-
-
-def kind_hint(kind, reader=None):
-    """'did you mean ...' for an unknown kind: a known synonym, else the
-    nearest spelling, else the list of kinds."""
-    known = list(KINDS) + list(TWO_PORTS)
-    word = str(kind).strip().lower().replace(" ", "_").replace("-", "_")
-    if word in known and word != kind:
-        return f"did you mean {word!r}?"
-    syn = KIND_SYNONYMS.get(word)
-    if syn in known:
-        return f"did you mean {syn!r}? a {word.replace('_', ' ')} is a {syn.replace('_', ' ')}"
-    return nearest(kind, known, reader) or "the kinds are " + ", ".join(known)
-
-
-def reserved_name(name, what):
-    return (f"the name {name!r} is reserved for time (t is the time variable of every "
-            f"expression); give the {what} another name")
 
 def canonical_node(name):
     """A node name with the ground aliases read as g."""
     return "g" if name in GROUND_NAMES else name
 
 
-class ElementReading:
+class ElementReading(StructureReading):
     """The element-reading methods of the problem reader (a mixin: they use
     the reader's ``fail``, ``expr``, ``number``, ``loc`` and ``symbols``)."""
 
@@ -100,62 +43,10 @@ class ElementReading:
         elements = []
         seen = {}
         for i, e in enumerate(raw_elements):
-            name = e.get("name")
-            label = name if isinstance(name, str) and IDENT.fullmatch(name) else f"#{i + 1}"
-            kind = e.get("kind")
-            if not isinstance(name, str) or not IDENT.fullmatch(name):
-                self.fail(f"the name {name!r} is not an identifier (letters, digits, "
-                          "underscore, starting with a letter)" if name is not None else
-                          "the element has no name", element=label, key="name",
-                          line=self.loc.element(i, "name"))
+            head = self.element_head(i, e, seen)     # name, kind and nodes (StructureReading)
+            if head is None:
                 continue
-            if name in RESERVED_NAMES:
-                self.fail(reserved_name(name, "element"), element=name, key="name",
-                          line=self.loc.element(i, "name"))
-                continue
-            if name in seen:
-                self.fail(f"the name {name!r} is used twice (also element {seen[name]})",
-                          element=name, key="name", line=self.loc.element(i, "name"))
-                continue
-            seen[name] = f"#{i + 1}"
-            if kind is None:
-                stray = [k for k in e if isinstance(k, str) and k not in ELEMENT_KEYS]
-                self.fail("the element has no key 'kind'", element=name, key="kind",
-                          line=self.loc.element(i),
-                          hint=(f"the key {stray[0]!r} is no key of an element; write kind = "
-                                f"\"{e[stray[0]]}\"" if stray and isinstance(e[stray[0]], str)
-                                and (e[stray[0]] in KINDS or e[stray[0]] in TWO_PORTS)
-                                else "give kind = \"mass\", \"spring\", ... (see the "
-                                "README's table of element kinds)"))
-                continue
-            if not isinstance(kind, str) or (kind not in KINDS and kind not in TWO_PORTS):
-                self.fail(f"unknown kind {kind!r}", element=name, key="kind",
-                          line=self.loc.element(i, "kind"), hint=kind_hint(kind, self))
-                continue
-            nodes = e.get("nodes")
-            nnodes = 4 if kind in TWO_PORTS else ((1, 2) if KINDS[kind].role == Role.A else 2)
-            if nodes is None:
-                self.fail("the element has no nodes", element=name, key="nodes",
-                          line=self.loc.element(i), hint='give nodes = ["1", "g"]')
-                continue
-            if not (isinstance(nodes, list) and all(isinstance(n, (str, int)) and
-                                                    not isinstance(n, bool) for n in nodes)):
-                self.fail("nodes must be a list of node names", element=name, key="nodes",
-                          line=self.loc.element(i, "nodes"))
-                continue
-            nodes = tuple(str(n) for n in nodes)
-            bad = next((n for n in nodes if is_ground(n)), None)
-            if bad is not None:     # g:translational and the like are the grounds' own
-                self.fail(f"the node name {bad!r} begins with 'g:', which is kept for the "
-                          "grounds of the domains (write g for the ground)", element=name,
-                          key="nodes", line=self.loc.element(i, "nodes"))
-                continue
-            ok = len(nodes) in nnodes if isinstance(nnodes, tuple) else len(nodes) == nnodes
-            if not ok:
-                want = "1 or 2" if isinstance(nnodes, tuple) else str(nnodes)
-                self.fail(f"a {kind} takes {want} nodes, not {len(nodes)}", element=name,
-                          key="nodes", line=self.loc.element(i, "nodes"))
-                continue
+            name, kind, nodes = head
             if kind in TWO_PORTS:
                 el = self._two_port(i, name, kind, nodes, e)
             elif KINDS[kind].is_source:

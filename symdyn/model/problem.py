@@ -18,10 +18,6 @@ and what is wrong.
 from __future__ import annotations
 
 import math
-import os
-import re
-import stat
-import tomllib
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -29,28 +25,21 @@ from pathlib import Path
 import sympy
 
 from .elements import Passive, Source, output_names
-from ..errors import ExpressionError, ProblemError, ProblemErrors
+from ..errors import ExpressionError, ProblemError
 from ..parsing.expressions import MAX_NODES, parse_expression, plain_index
 from .figure import read_figure
-from .locator import Locator
 from .sheetkeys import read_number, read_route, read_sheet
 from .units import UnitReading, is_quantity
 from .numbers import MAX_MAGNITUDE, MIN_MAGNITUDE, brief, out_of_range, tree_size
 from .variants import read_variants
 from .usage import output_hint, typed_decimals, unused_parameters
-from .elements_reader import (IDENT, INPUT_SHAPES, RESERVED_NAMES, ElementReading, nearest, reserved_name)
+from .elements_reader import INPUT_SHAPES, ElementReading
+from .structure import (IDENT, MAX_ELEMENTS, MAX_FAULTS, MAX_FILE_SIZE, RESERVED_NAMES,
+                        check_structure, nearest, read_bytes, read_toml)
 
 __all__ = ["Problem", "load_problem", "read_toml", "read_bytes", "problem_from_dict",
            "INPUT_SHAPES", "MAX_FILE_SIZE", "MAX_ELEMENTS", "MAX_FAULTS", "MIN_MAGNITUDE",
            "MAX_MAGNITUDE", "RESERVED_NAMES"]
-
-TOP_KEYS = ("title", "statement", "notes", "parameters", "element", "initial", "solve",
-            "variants", "figure", "number", "sheet", "operating_point")
-SOLVE_KEYS = ("outputs", "t_end", "reduce", "method", "frequency_response")
-MAX_FILE_SIZE = 1_000_000
-MAX_ELEMENTS = 400
-#: Most faults listed (a line more says how many were left out).
-MAX_FAULTS = 50
 
 
 @dataclass(frozen=True)
@@ -132,27 +121,9 @@ class _ProblemReader(ElementReading, UnitReading):
     """Turns the raw dict of a problem file into a Problem, collecting faults."""
 
     def __init__(self, data, file=None, text=None):
-        self.data = data
-        self.file = file
-        self.text = text
-        self.loc = Locator(text)
-        self.errors = []
-        self.faults = 0         # every fault found; the first MAX_FAULTS are kept
+        super().__init__(data, file=file, text=text)    # the faults (StructureReading)
         self._subs = {}         # parameter symbol -> value
-        self.skipped = False    # values left unread once MAX_FAULTS faults were found
         self.units = {}         # (element, key) -> Quantity of a value typed with a unit
-
-    def fail(self, message, *, element=None, key=None, line=None, hint=None):
-        self.faults += 1
-        if len(self.errors) < MAX_FAULTS:
-            self.errors.append(ProblemError(message, file=self.file, element=element, key=key,
-                                            line=line, hint=hint))
-
-    @property
-    def full(self):
-        """True once MAX_FAULTS faults are kept: the rest are only counted
-        (their lines and hints are not looked for)."""
-        return len(self.errors) >= MAX_FAULTS
 
     # -- expressions --------------------------------------------------------
     def expr(self, raw, *, element=None, key=None, line=None, allow_t=False):
@@ -211,42 +182,14 @@ class _ProblemReader(ElementReading, UnitReading):
 
     # -- the whole file -----------------------------------------------------
     def build(self):
-        d = self.data
-        if not isinstance(d, dict):
-            raise ProblemError("the problem is not a table", file=self.file)
-        for k in d:
-            if k not in TOP_KEYS:
-                self.fail(f"unknown key {k!r}", key=k,
-                          line=self.loc.key(None, k) or self.loc.key(k),
-                          hint=nearest(k, TOP_KEYS, self))
-        title = d.get("title", "")
-        statement = d.get("statement", "")
-        for key, val in (("title", title), ("statement", statement),
-                         ("notes", d.get("notes", ""))):     # notes: for authors, never printed
-            if not isinstance(val, str):
-                self.fail("expected a string", key=key, line=self.loc.key(None, key))
-        title = title if isinstance(title, str) else ""
-        statement = statement if isinstance(statement, str) else ""
+        d = self.table()                      # the checks of structure: StructureReading
+        title, statement = self.texts(d)
         if not title:
             title = Path(self.file).stem if self.file else "Problem"
         number = read_number(self, d.get("number"))
         student_graph = read_sheet(self, d.get("sheet", {}))
-
-        raw_elements = d.get("element", [])
-        if not isinstance(raw_elements, list) or not all(isinstance(e, dict) for e in raw_elements):
-            self.fail("expected [[element]] tables", key="element")
-            raw_elements = []
-        if not raw_elements:
-            self.fail("the problem has no elements", key="element",
-                      hint="add [[element]] tables with kind, name and nodes")
-        if len(raw_elements) > MAX_ELEMENTS:
-            raise ProblemError(f"{len(raw_elements)} elements is more than the limit of "
-                               f"{MAX_ELEMENTS}", file=self.file, key="element")
-
-        params = d.get("parameters", {})
-        if not isinstance(params, dict):
-            self.fail("expected a table of parameters", key="parameters")
-            params = {}
+        raw_elements = self.raw_elements(d)
+        params = self.parameters(d)
         self._symbols(params, raw_elements)
         self._param_exprs = {}
         values = self._values(params)
@@ -275,14 +218,7 @@ class _ProblemReader(ElementReading, UnitReading):
             variants=variants, figure=figure, number=number, student_graph=student_graph,
             operating_point=operating_point, **read_route(self, d.get("solve", {})))
         self._unit_faults(problem)          # a unit that does not fit its role
-        if self.errors:
-            if len(self.errors) == 1:
-                raise self.errors[0]
-            errors = list(self.errors)
-            if self.faults > len(errors) or self.skipped:
-                errors.append(ProblemError(f"only the first {MAX_FAULTS} faults are listed",
-                                           file=self.file))
-            raise ProblemErrors(errors, file=self.file)
+        self.raise_faults()
         return problem
 
 
@@ -290,13 +226,7 @@ class _ProblemReader(ElementReading, UnitReading):
         """Every declared name becomes a plain symbol (never a built-in meaning)."""
         self.symbols = {}
         for name, val in params.items():
-            if not IDENT.fullmatch(str(name)):
-                self.fail(f"{name!r} is not a name (letters, digits, underscore, starting "
-                          "with a letter)", key=str(name), line=self.loc.key("parameters", name))
-                continue
-            if name in RESERVED_NAMES:
-                self.fail(reserved_name(name, "parameter"), key=f"parameters.{name}",
-                          line=self.loc.key("parameters", name))
+            if not self.parameter_name(name):
                 continue
             positive = not (isinstance(val, (int, float)) and not isinstance(val, bool)
                             and val <= 0) and not (is_quantity(val) and val.strip()[0] in "-0")
@@ -398,13 +328,8 @@ class _ProblemReader(ElementReading, UnitReading):
         return out
 
     def _solve(self, raw, elements):
-        if not isinstance(raw, dict):
-            self.fail("expected a [solve] table", key="solve")
+        if not self.solve_keys(raw):
             return [], None
-        for k in raw:
-            if k not in SOLVE_KEYS:
-                self.fail(f"unknown key {k!r}", key=f"solve.{k}", line=self.loc.key("solve", k),
-                          hint=nearest(k, SOLVE_KEYS, self))
         outs = raw.get("outputs", [])
         if isinstance(outs, str):
             outs = [outs]
@@ -432,7 +357,9 @@ class _ProblemReader(ElementReading, UnitReading):
 
 
 def problem_from_dict(data, *, file=None, text=None):
-    """Validate a problem given as a dict (the parsed TOML) into a Problem."""
+    """Validate a problem given as a dict (the parsed TOML) into a Problem: its
+    structure first (:func:`~symdyn.model.structure.check_structure`), then its values."""
+    check_structure(data, file=file, text=text)
     return _ProblemReader(data, file=file, text=text).build()
 
 
@@ -447,47 +374,3 @@ def load_problem(path):
     name = str(path)
     text, data = read_toml(path)
     return problem_from_dict(data, file=name, text=text)
-
-
-def read_bytes(path, limit, what="file"):
-    """The bytes of a file a user names, at most ``limit`` of them: a regular
-    file, refused unopened when it is a folder, device or FIFO (a FIFO would
-    block); else a ProblemError naming the file, ``what`` it is in the message."""
-    name = str(path)
-    not_regular = ProblemError("not a regular file (a folder, device or FIFO)", file=name)
-    try:
-        if not stat.S_ISREG(os.stat(path).st_mode):
-            raise not_regular
-        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0))
-        with os.fdopen(fd, "rb") as fh:
-            if not stat.S_ISREG(os.fstat(fd).st_mode):
-                raise not_regular
-            raw = fh.read(limit + 1)      # never more than the limit
-    except OSError as exc:
-        raise ProblemError(f"cannot read the {what}: {exc.strerror}", file=name) from None
-    if len(raw) > limit:
-        raise ProblemError(f"the {what} is larger than {limit} bytes", file=name)
-    return raw
-
-
-def read_toml(path, what="file"):
-    """``(text, data)`` of a TOML file of symdyn's (a problem file, an index
-    file): a regular file of at most :data:`MAX_FILE_SIZE` bytes, UTF-8, TOML;
-    else a ProblemError naming the file (and the line of a syntax error),
-    ``what`` it is in the message ("the index file is larger than ...")."""
-    name = str(path)
-    raw = read_bytes(path, MAX_FILE_SIZE, what)
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ProblemError(f"the {what} is not UTF-8 text (byte {exc.start})",
-                           file=name) from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        msg = str(exc)
-        m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
-        line = int(m.group(1)) if m else None
-        msg = re.sub(r"\s*\(at line \d+, column \d+\)", "", msg)
-        raise ProblemError(f"TOML syntax error: {msg}", file=name, line=line) from None
-    return text, data
