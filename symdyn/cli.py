@@ -21,10 +21,10 @@ import argparse
 import gc
 import os
 import sys
-import traceback
 from pathlib import Path
 
 from .errors import SymdynError
+from .lazyimport import lazy
 from .terminal import printable
 from .course.commands import course_parsers, run_export, run_grade, run_variants
 from .interrupt import Terminated, handle_signals
@@ -34,6 +34,8 @@ from .presentation.writers.files import check_output, write_atomic, write_files
 #: symdyn.solution.solve.METHODS (not imported here: the command line loads sympy only when
 #: it solves)
 METHODS = ("textbook", "dsolve", "impedance", "energy")
+#: for --debug only (imported on first use: a run without it does not pay for it)
+traceback = lazy("traceback")
 
 __all__ = ["main", "run", "write_atomic"]      # write_atomic: kept for callers of symdyn.cli
 
@@ -175,9 +177,8 @@ def _fmt(args):
 
 
 def _load(path):
-    """The problem file read: a malformed one refused before sympy is imported
-    (:func:`~symdyn.model.structure.check_structure`, where its faults are all of
-    the file's), then validated in full."""
+    """The problem file read, refused before sympy is imported where it can be
+    (:func:`~symdyn.model.structure.check_structure`), then validated in full."""
     from .model.structure import check_structure, read_toml
 
     text, data = read_toml(path)
@@ -273,7 +274,8 @@ def _check(args):
         return 2
     text = getattr(args, kind)
     if kind in ("state_equations", "linearization") and text.startswith("@"):
-        text = _read_text(text[1:])
+        from .model.structure import read_answer
+        text = read_answer(text[1:])
     problem = _load(args.problem)
     from .checker.ode import check_ode, check_response
 
@@ -330,26 +332,6 @@ def _check_nonlinear(problem, kind, text, output):
     if kind == "ode":
         return check_nonlinear_ode(problem, output, text)
     return check_nonlinear_state_equations(problem, text)
-
-
-#: The longest file of state equations read by ``--state-equations @FILE``.
-MAX_ANSWER_BYTES = 20_000
-
-
-def _read_text(path):
-    """The text of an answer file (``@FILE``): a regular file (a FIFO or a
-    device is refused unopened, never waited on), bounded, UTF-8; a clear
-    error otherwise."""
-    from .errors import FileError, ProblemError
-    from .model.structure import read_bytes
-    try:
-        data = read_bytes(path, MAX_ANSWER_BYTES, "answer file")
-    except ProblemError as exc:
-        raise FileError(exc.message, file=path) from None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError:
-        raise FileError("not UTF-8 text", file=path) from None
 
 
 def _build(args):

@@ -39,7 +39,6 @@ from .lazyimport import lazy
 #: imported on first use (a pool of workers, a child's death signal): the command
 #: line's start, and a bad-input error above all, do not pay for them
 ctypes = lazy("ctypes")
-ctypes_util = lazy("ctypes.util")
 multiprocessing = lazy("multiprocessing")
 
 __all__ = ["Terminated", "handle_signals", "worker_init", "worker_task", "stop_pool", "GRACE",
@@ -93,10 +92,14 @@ def _load_prctl():
     """libc's ``prctl`` (Linux), or None."""
     if not sys.platform.startswith("linux"):
         return None
-    try:
-        libc = ctypes.CDLL(ctypes_util.find_library("c") or "libc.so.6", use_errno=True)
-        fn = libc.prctl
-    except (OSError, AttributeError):     # pragma: no cover - no libc to be had
+    fn = None
+    for lib in (None, "libc.so.6"):      # the process's own symbols first (no ldconfig run)
+        try:
+            fn = ctypes.CDLL(lib, use_errno=True).prctl
+            break
+        except (OSError, AttributeError):     # pragma: no cover - no libc to be had
+            continue
+    if fn is None:                            # pragma: no cover
         return None
     fn.argtypes = [ctypes.c_int, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong,
                    ctypes.c_ulong]

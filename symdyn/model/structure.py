@@ -33,13 +33,13 @@ import stat
 import tomllib
 
 from .domains import GROUND_NAMES, KINDS, Role, is_ground
-from ..errors import ProblemError, ProblemErrors
+from ..errors import FileError, ProblemError, ProblemErrors
 
 __all__ = ["Locator", "StructureReading", "check_structure", "read_bytes", "read_toml",
            "nearest", "kind_hint", "reserved_name", "TOP_KEYS", "SOLVE_KEYS", "IDENT",
            "RESERVED_NAMES", "COMMON_KEYS", "LAW_KEYS", "FRICTION_KEYS", "SOURCE_KEYS",
            "FLAG_KEYS", "ELEMENT_KEYS", "TWO_PORT_KINDS", "KIND_SYNONYMS", "MAX_FILE_SIZE",
-           "MAX_ELEMENTS", "MAX_FAULTS", "GROUND_NAMES"]
+           "MAX_ELEMENTS", "MAX_FAULTS", "GROUND_NAMES", "read_answer", "MAX_ANSWER_BYTES"]
 
 TOP_KEYS = ("title", "statement", "notes", "parameters", "element", "initial", "solve",
             "variants", "figure", "number", "sheet", "operating_point")
@@ -48,6 +48,8 @@ MAX_FILE_SIZE = 1_000_000
 MAX_ELEMENTS = 400
 #: Most faults listed (a line more says how many were left out).
 MAX_FAULTS = 50
+#: The longest answer file read by ``check --state-equations @FILE`` (or ``--linearization``).
+MAX_ANSWER_BYTES = 20_000
 
 IDENT = re.compile(r"[A-Za-z][A-Za-z0-9_]*")      # fullmatch: no "M\n"
 #: Names no problem may declare: ``t`` is the time of every expression.
@@ -418,3 +420,17 @@ def read_toml(path, what="file"):
         msg = re.sub(r"\s*\(at line \d+, column \d+\)", "", msg)
         raise ProblemError(f"TOML syntax error: {msg}", file=name, line=line) from None
     return text, data
+
+
+def read_answer(path):
+    """The text of an answer file (``@FILE`` of ``symdyn check``): a regular file
+    (a FIFO or a device is refused unopened, never waited on), bounded, UTF-8;
+    a FileError otherwise."""
+    try:
+        data = read_bytes(path, MAX_ANSWER_BYTES, "answer file")
+    except ProblemError as exc:
+        raise FileError(exc.message, file=path) from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise FileError("not UTF-8 text", file=path) from None
