@@ -27,12 +27,16 @@ from ..parsing.bounds import input_cost
 from ..parsing.expressions import (KNOWN_FUNCTIONS, TIME, UnknownNameError, linear_terms,
                                    parse_expression, parse_ode)
 from ..solution.response import NumericResponse, exp_poly_terms
-from ..solution.solve import solve
+from ..lazyimport import lazy
 from .dimensions import response_dimension_findings
 from .verdict import (Finding, Verdict, as_number, as_text, check_numbers, read_answer,
                       same_function, unknown_findings, vocabulary)
 
 __all__ = ["check_response", "RESPONSE_TOLERANCE"]
+
+#: the solve stage, imported on first use: an ODE checked (check_ode imports this module)
+#: does not load it
+_solution = lazy("symdyn.solution.solve")
 
 t = TIME
 #: Relative tolerance of a response's values (hand-rounded decimals pass).
@@ -94,7 +98,7 @@ def check_response(problem, output, text, *, reference=None):
     if reference is not None and output in reference.outputs:
         res = reference.output(output)
     else:
-        res = solve(problem, outputs=[output]).output(output)
+        res = _solution.solve(problem, outputs=[output]).output(output)
     return Verdict(output, "response", dimensions + _compare_response(problem, output, y, res)
                    + _compare_impulses(problem, output, impulses, res))
 
