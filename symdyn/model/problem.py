@@ -35,7 +35,7 @@ from .variants import read_variants
 from .usage import output_hint, typed_decimals, unused_parameters
 from .elements_reader import INPUT_SHAPES, ElementReading
 from .structure import (IDENT, MAX_ELEMENTS, MAX_FAULTS, MAX_FILE_SIZE, RESERVED_NAMES,
-                        check_structure, nearest, read_bytes, read_toml)
+                        SOLVE_KEYS, TOP_KEYS, check_structure, nearest, read_bytes, read_toml)
 
 __all__ = ["Problem", "load_problem", "read_toml", "read_bytes", "problem_from_dict",
            "INPUT_SHAPES", "MAX_FILE_SIZE", "MAX_ELEMENTS", "MAX_FAULTS", "MIN_MAGNITUDE",

@@ -4,9 +4,9 @@ The file itself (a regular file of bounded size, UTF-8, TOML:
 :func:`read_bytes`, :func:`read_toml`), where each key is in it
 (:class:`Locator`, for messages), and every fault that needs no sympy:
 unknown tables and keys, title and statement that are not strings, the
-shape of the ``[[element]]`` list and of ``[parameters]``, names that are not identifiers, elements without a
-kind or nodes, unknown kinds, node lists of the wrong shape or length, and
-the ``[solve]`` table's keys. The problem reader (:mod:`symdyn.model.problem`)
+shape of the ``[[element]]`` list and of ``[parameters]``, names that are
+not identifiers, elements without a kind or nodes, unknown kinds, node
+lists of the wrong shape or length, and the ``[solve]`` table's keys. The problem reader (:mod:`symdyn.model.problem`)
 runs the same methods, so a fault reads the same whichever finds it.
 :func:`check_structure` runs them before sympy is imported: a file whose
 faults are all found so, nothing else in it being left for the checks of
