@@ -21,10 +21,10 @@ import argparse
 import gc
 import os
 import sys
-import traceback
 from pathlib import Path
 
 from .errors import SymdynError
+from .lazyimport import lazy
 from .terminal import printable
 from .course.commands import course_parsers, run_export, run_grade, run_variants
 from .interrupt import Terminated, handle_signals
@@ -34,6 +34,8 @@ from .presentation.writers.files import check_output, write_atomic, write_files
 #: symdyn.solution.solve.METHODS (not imported here: the command line loads sympy only when
 #: it solves)
 METHODS = ("textbook", "dsolve", "impedance", "energy")
+#: for --debug only (imported on first use: a run without it does not pay for it)
+traceback = lazy("traceback")
 
 __all__ = ["main", "run", "write_atomic"]      # write_atomic: kept for callers of symdyn.cli
 
@@ -174,18 +176,28 @@ def _fmt(args):
     return "md"
 
 
-def _solve(args):
-    from .model.problem import load_problem
-    from .presentation.writers.render import render_solution
-    from .solution.solve import solve
+def _load(path):
+    """The problem file read, refused before sympy is imported where it can be
+    (:func:`~symdyn.model.structure.check_structure`), then validated in full."""
+    from .model.structure import check_structure, read_toml
 
+    text, data = read_toml(path)
+    check_structure(data, file=str(path), text=text)
+    from .model.problem import problem_from_dict
+    return problem_from_dict(data, file=str(path), text=text)
+
+
+def _solve(args):
     fmt = _fmt(args)
     if fmt == "pdf" and not args.output:
         print("symdyn: error: --format pdf needs -o PATH", file=sys.stderr)
         return 2
     if args.output is not None:
         check_output(args.output, inputs=[args.problem])   # before any work
-    problem = load_problem(args.problem)
+    problem = _load(args.problem)
+    from .presentation.writers.render import render_solution
+    from .solution.solve import solve
+
     _warn(problem)
     if problem.nonlinear:
         files = _solve_nonlinear(args, problem, fmt)
@@ -253,9 +265,6 @@ def _warn(problem):
 
 
 def _check(args):
-    from .checker.ode import check_ode, check_response
-    from .model.problem import load_problem
-
     needs_output = ("ode", "response", "transfer_function", "frequency", "initial")
     kind = next(k for k in (*needs_output, "state_equations", "order", "states",
                             "operating_point", "linearization", "energy")
@@ -265,8 +274,11 @@ def _check(args):
         return 2
     text = getattr(args, kind)
     if kind in ("state_equations", "linearization") and text.startswith("@"):
-        text = _read_text(text[1:])
-    problem = load_problem(args.problem)
+        from .model.structure import read_answer
+        text = read_answer(text[1:])
+    problem = _load(args.problem)
+    from .checker.ode import check_ode, check_response
+
     if kind == "energy":
         from .checker.energy import check_energy
         verdict = check_energy(problem, text)
@@ -320,26 +332,6 @@ def _check_nonlinear(problem, kind, text, output):
     if kind == "ode":
         return check_nonlinear_ode(problem, output, text)
     return check_nonlinear_state_equations(problem, text)
-
-
-#: The longest file of state equations read by ``--state-equations @FILE``.
-MAX_ANSWER_BYTES = 20_000
-
-
-def _read_text(path):
-    """The text of an answer file (``@FILE``): a regular file (a FIFO or a
-    device is refused unopened, never waited on), bounded, UTF-8; a clear
-    error otherwise."""
-    from .errors import FileError, ProblemError
-    from .model.problem import read_bytes
-    try:
-        data = read_bytes(path, MAX_ANSWER_BYTES, "answer file")
-    except ProblemError as exc:
-        raise FileError(exc.message, file=path) from None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError:
-        raise FileError("not UTF-8 text", file=path) from None
 
 
 def _build(args):
