@@ -18,6 +18,7 @@ from ..lazyimport import lazy
 from ..errors import SolveError
 from ..model.elements import t
 from .exppoly import _mp, _NotFast
+from .ratroots import rational_roots
 
 __all__ = ["Roots", "char_roots", "NUMERIC_DIGITS", "ZERO_ROOT", "fit_digits", "kept_digits"]
 
@@ -209,6 +210,11 @@ def char_roots(coeffs, *, symbolic=False, hint=None, estimates=None):
                 _classify(sympy.nsimplify(r) if r.is_Float else r, m * mult, real, pairs)
         else:
             exact = False
+            if d > MAX_FACTORED_DEGREE:
+                f, found = _rational_part(f, s)
+                real += [(x, m) for x in found]
+                if f.degree() <= 0:
+                    continue
             found = _polished_roots(f, estimates)
             if found is None:              # clustered roots: mpmath's own iteration
                 rs = f.nroots(n=NUMERIC_DIGITS, maxsteps=500)
@@ -222,6 +228,25 @@ def char_roots(coeffs, *, symbolic=False, hint=None, estimates=None):
     real.sort(key=lambda x: (-sympy.re(x[0]).evalf(), ))
     pairs.sort(key=lambda x: (-sympy.N(x[0][0]), sympy.N(x[0][1])))
     return Roots(real, pairs, exact, False)
+
+
+def _rational_part(f, s):
+    """``(cofactor, roots)``: the rational roots of the square-free ``f``
+    (found modulo a prime and checked exactly, :mod:`.ratroots`), as
+    NUMERIC_DIGITS-digit Floats like the numeric roots beside them, and ``f``
+    divided by their linear factors."""
+    _, prim = f.clear_denoms()
+    prim = prim.primitive()[1]
+    found = rational_roots(prim.all_coeffs())
+    if not found:
+        return f, []
+    div = sympy.Poly(1, s)
+    for q in found:
+        div *= sympy.Poly(q.denominator * s - q.numerator, s)
+    cof, rem = prim.div(div)
+    if not rem.is_zero:             # cannot happen: each root was checked exactly
+        return f, []
+    return cof, [_snap(sympy.Rational(q.numerator, q.denominator), 1) for q in found]
 
 
 def _polished_roots(f, estimates=None):
