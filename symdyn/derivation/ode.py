@@ -74,7 +74,9 @@ class ODE:
         lhs_p = self.full_lhs_poly if full else self.lhs_poly
         rhs_p = self.full_rhs_poly if full else self.rhs_poly
         exact = all(v.is_Rational for v in vals) and self.system.ring.domain == ZZ
-        if self.specialised is not None and exact:
+        # a ring in s alone (the numeric elimination's) holds the numbers
+        # already: its determinants are not computed again
+        if self.specialised is not None and exact and vals:
             U, _ = poly_ring("x", QQ)
             qv = [QQ(int(v.p), int(v.q)) for v in vals]
             q, r = self.specialised(U, qv)

@@ -42,7 +42,7 @@ from ..model.elements import t
 from .exppoly import at_zero_plus
 from .records import Jump
 
-__all__ = ["NumericSystem", "numeric_system", "initial_values", "impulsive_from_states",
+__all__ = ["NumericSystem", "numeric_system", "as_array", "initial_values", "impulsive_from_states",
            "impulsive_from_ode", "delta_terms", "tidy"]
 
 
@@ -62,6 +62,19 @@ class NumericSystem:
     u: list                      # smooth input functions for t > 0
     u_before: list               # u(0-)
     impulses: list               # impulse areas at t = 0
+
+
+def as_array(M, digits=20, np=None):
+    """A numeric sympy matrix as a complex numpy array: each nonzero entry
+    evaluated to ``digits`` digits, then rounded (the same numbers as
+    ``M.evalf(digits)``, without evaluating every zero of a large, sparse
+    state matrix: 1.5 s at 128 states)."""
+    if np is None:
+        import numpy as np
+    out = np.zeros(M.shape, dtype=complex)
+    for (i, j), x in M.todok().items():
+        out[i, j] = complex(x.evalf(digits))
+    return out
 
 
 def numeric_system(analysis, prestate, out, subs):

@@ -318,8 +318,7 @@ def _newton(cs, ds, r0):
     z = mpmath.mpc(complex(r0).real, complex(r0).imag)
     best, stalled = None, 0
     for _ in range(80):
-        p = mpmath.polyval(cs, z)
-        dp = mpmath.polyval(ds, z)
+        p, dp = mpmath.polyval(cs, z, derivative=True)
         if dp == 0:
             return None
         step = p / dp

@@ -23,7 +23,7 @@ from ..model.elements import t
 from .response import (NUMERIC_DIGITS, NoClosedForm, char_roots, derivative_values,
                        solve_linear_ode, value_at_zero)
 from .initial import impulsive_from_states
-from .initial import initial_values, numeric_system
+from .initial import as_array, initial_values, numeric_system
 from .prestate import PreState, prestate
 from .keyfigures import key_figures
 from .records import Check, Jump, KeyFigures, TransferFunction
@@ -214,12 +214,14 @@ def _root_estimates(ns, order):
     if order <= 8 or not ns.states:
         return None
     try:
-        A = np.array([[complex(x) for x in row] for row in ns.A.evalf(17).tolist()])
+        A = as_array(ns.A, 17, np)
     except (TypeError, ValueError):
         return None
     if not np.all(np.isfinite(A)):
         return None
-    return list(np.linalg.eigvals(A))
+    # a real matrix by the real eigensolver (its pairs exact conjugates; the
+    # complex one took 20 times as long at 128 states)
+    return list(np.linalg.eigvals(A.real if not A.imag.any() else A))
 
 
 def _values_before(ns, y, order):

@@ -28,7 +28,7 @@ from ..errors import SolveError, VerificationError
 from ..model.domains import Role
 from ..model.elements import t
 from .exppoly import at_zero_plus, is_exp_poly
-from .initial import initial_values, numeric_system
+from .initial import as_array, initial_values, numeric_system
 from .keyfigures import response_span
 from .roots import fit_digits
 from ..derivation.specialise import evaluate
@@ -335,8 +335,7 @@ def _simulate(analysis, ps, res, subs, times, response_values):
         return 0.0
 
     def fl(M):
-        return np.array(M.evalf(20).tolist(), dtype=complex) if M.shape[0] * M.shape[1] else \
-            np.zeros(M.shape, dtype=complex)
+        return as_array(M, 20, np)
 
     A, B, E, C, D, F = (fl(M) for M in (ns.A, ns.B, ns.E, ns.C, ns.D, ns.F))
     if m and not all(is_exp_poly(u) for u in ns.u):
