@@ -61,12 +61,18 @@ class StateSpace:
                 C += c * P
                 D += c * Q
                 F += c * R
-        return OutputEquation(name, C.applyfunc(sympy.cancel), D.applyfunc(sympy.cancel),
-                              F.applyfunc(sympy.cancel))
+        return OutputEquation(name, C.applyfunc(_cancel), D.applyfunc(_cancel),
+                              F.applyfunc(_cancel))
 
     @property
     def has_input_derivative(self):
         return any(x != 0 for x in self.E)
+
+
+def _cancel(x):
+    """``sympy.cancel``, skipping the zeros (most entries of a large state
+    matrix: 29,000 calls for a chain of 64 masses)."""
+    return x if x == 0 else sympy.cancel(x)
 
 
 def _split(expr, s):
@@ -184,5 +190,5 @@ def _solve(eqs, unk, known, wanted, problem):
         if any(rows[i, f] != 0 for f in free):
             raise TopologyError(f"the variable {key[1]} is not determined by the equations",
                                 file=problem.file)
-        out[key] = [sympy.cancel(rows[i, nu + k]) for k in range(nk)]
+        out[key] = [_cancel(rows[i, nu + k]) for k in range(nk)]
     return out

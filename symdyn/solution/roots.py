@@ -264,7 +264,10 @@ def _polished_roots(f, estimates=None):
     # tried before mpmath's iteration (which took 35 s there)
     tries = [digits] if n <= MAX_FACTORED_DEGREE else [digits + n, digits + 3 * n]
     for given in ((True, False) if estimates is not None and len(estimates) >= n else (False,)):
-        for d in tries:
+        # from the state matrix's eigenvalues (good to about 10 digits),
+        # Newton's steps converge at the base precision first (a chain of 64
+        # masses: 4.6 s at 109 digits against 7.2 s at 237, the same roots)
+        for d in ([digits] + tries if given and n > MAX_FACTORED_DEGREE else tries):
             found = _polished_at(coeffs, n, d, estimates if given else None)
             if found is not None:
                 return found
@@ -283,8 +286,7 @@ def _polished_at(coeffs, n, digits, estimates):
             return None
         ds = [c * (n - i) for i, c in enumerate(cs[:-1])]
         if estimates is not None:
-            roots = _distinct([z for z in (_newton(cs, ds, r0) for r0 in estimates)
-                               if z is not None])
+            roots = _distinct([z for z in _newton_all(cs, ds, estimates) if z is not None])
             return _split_roots(roots) if len(roots) == n else None
         approx = _numpy_estimates(coeffs, n)
         if approx is None:
@@ -309,6 +311,31 @@ def _numpy_estimates(coeffs, n):
     if len(approx) != n or not np.all(np.isfinite(approx)):
         return None
     return approx
+
+
+def _newton_all(cs, ds, estimates):
+    """Newton's method from each estimate in turn. The coefficients are real,
+    so from the conjugate of an estimate it takes the conjugate steps: an
+    estimate below the real axis whose conjugate is also an estimate gets
+    the conjugate of that one's root, without iterating again (half the
+    work for a state matrix's eigenvalues, which come in exact pairs)."""
+    given = {complex(r) for r in estimates}
+    done = {}
+
+    def run(r0):
+        if r0 not in done:
+            done[r0] = _newton(cs, ds, r0)
+        return done[r0]
+
+    out = []
+    for r in estimates:
+        r0 = complex(r)
+        if r0.imag < 0 and r0.conjugate() in given:
+            z = run(r0.conjugate())
+            out.append(None if z is None else mpmath.conj(z))
+        else:
+            out.append(run(r0))
+    return out
 
 
 def _newton(cs, ds, r0):
