@@ -21,7 +21,7 @@ np = lazy("numpy")
 
 __all__ = ["NoClosedForm", "MAX_SYMBOLIC_EXPONENTIALS", "MAX_SYMBOLIC_FORCING",
            "symbolic_cost_refused", "exp_poly_terms", "numeric_exp_terms", "exp_poly_derivatives",
-           "exp_poly_sample", "is_exp_poly", "at_zero_plus"]
+           "exp_poly_ode_table", "exp_poly_sample", "is_exp_poly", "at_zero_plus"]
 
 
 #: A response in the parameters' symbols is attempted only for a forcing of
@@ -287,6 +287,55 @@ def _exp_poly_derivatives(expr, kmax, times, digits):
                 row[n] += v
         out.append([complex(v) for v in row])
     return out
+
+
+def exp_poly_ode_table(expr, lhs, times, digits):
+    """What the checks of a high-order response need, without its n
+    derivatives at every time: for ``y = sum_a c_a e^{a t}`` (no powers of
+    t; else None) and the ODE ``sum_k lhs[k] y^(k) = g``, returns
+    ``(at_zero, values, sides, scales)``: ``y^(k)(0)`` for k <= n, ``y(x)``
+    and the left side ``sum_k lhs[k] y^(k)(x) = sum_a c_a q(a) e^{a x}``
+    (q the characteristic polynomial) at each time, in ``digits``-digit
+    arithmetic, and each time's largest term ``|lhs[k] y^(k)(x)|`` in double
+    precision (the scale of the residual). O(n) per term and time, not
+    O(n^2): 7 times the derivatives up to order 128 took 1.6 s."""
+    with mpmath.workdps(digits):
+        groups = numeric_exp_terms(expr, digits)
+        if any(set(p) != {0} for p in groups.values() if p):
+            return None
+        n = len(lhs) - 1
+        qs = [_mp(c, digits) for c in lhs]
+        terms = [(a, p[0]) for a, p in groups.items() if p]
+        at_zero = [mpmath.mpc(0)] * (n + 1)
+        side = []
+        for a, c in terms:
+            v, q = c, mpmath.mpc(0)
+            for k in range(n + 1):
+                at_zero[k] += v
+                q += qs[k] * v
+                v *= a
+            side.append(q)                        # c q(a)
+        values, sides = [], []
+        for x in times:
+            xt = mpmath.mpf(x)
+            es = [mpmath.exp(a * xt) for a, _ in terms]
+            values.append(complex(sum((c * e for (_, c), e in zip(terms, es)), mpmath.mpc(0))))
+            sides.append(complex(sum((q * e for q, e in zip(side, es)), mpmath.mpc(0))))
+        at_zero = [complex(v) for v in at_zero]
+        a = np.array([complex(a) for a, _ in terms])
+        c = np.array([complex(c) for _, c in terms])
+    lhs_d = np.array([float(v) for v in lhs])
+    scales = []
+    with np.errstate(over="ignore", invalid="ignore"):
+        powers = a[None, :] ** np.arange(n + 1)[:, None]       # a^k, (n+1) x terms
+    if not np.all(np.isfinite(powers)):
+        return None                       # past double precision's range: the long way
+    with np.errstate(over="ignore", invalid="ignore"):
+        for x in times:
+            col = powers @ (c * np.exp(a * float(x)))        # y^(k)(x), k = 0..n
+            big = np.abs(lhs_d * col)
+            scales.append(float(big[np.isfinite(big)].max(initial=0.0)))
+    return at_zero, values, sides, scales
 
 
 def exp_poly_sample(expr, ts):

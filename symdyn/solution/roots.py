@@ -18,7 +18,7 @@ from ..lazyimport import lazy
 from ..errors import SolveError
 from ..model.elements import t
 from .exppoly import _mp, _NotFast
-from .ratroots import rational_roots
+from ..derivation.ratroots import rational_roots
 
 __all__ = ["Roots", "char_roots", "NUMERIC_DIGITS", "ZERO_ROOT", "fit_digits", "kept_digits"]
 
@@ -232,7 +232,7 @@ def char_roots(coeffs, *, symbolic=False, hint=None, estimates=None):
 
 def _rational_part(f, s):
     """``(cofactor, roots)``: the rational roots of the square-free ``f``
-    (found modulo a prime and checked exactly, :mod:`.ratroots`), as
+    (found modulo a prime and checked exactly, :mod:`symdyn.derivation.ratroots`), as
     NUMERIC_DIGITS-digit Floats like the numeric roots beside them, and ``f``
     divided by their linear factors."""
     _, prim = f.clear_denoms()

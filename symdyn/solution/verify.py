@@ -27,7 +27,7 @@ from ..lazyimport import lazy
 from ..errors import SolveError, VerificationError
 from ..model.domains import Role
 from ..model.elements import t
-from .exppoly import at_zero_plus, is_exp_poly
+from .exppoly import _NotFast, at_zero_plus, exp_poly_ode_table, is_exp_poly
 from .initial import as_array, initial_values, numeric_system
 from .keyfigures import response_span
 from .roots import fit_digits
@@ -236,13 +236,18 @@ def verify_output(analysis, ps, res, subs, numeric_ok, prestate_check=None):
     lhs = res.ode_lhs
     # 1. ODE residual, with the derivatives in closed form
     n = len(lhs) - 1
-    table = derivative_values(y, n, [0.0] + times, fit_digits(n) if n > 20 else 30)
+    fast = _high_order_table(y, lhs, times)
+    table = fast[0] if fast else derivative_values(y, n, [0.0] + times,
+                                                   fit_digits(n) if n > 20 else 30)
     worst = 0.0
-    for x, row in zip(times, table[1:]):
-        vals = [complex(sympy.N(c, 30)) * row[k] for k, c in enumerate(lhs) if c != 0]
+    for i, (x, row) in enumerate(zip(times, table[1:])):
         g = complex(res.forcing.subs(t, sympy.Float(x, 30)).evalf(30))
-        scale = max([abs(v) for v in vals] + [abs(g), 1e-30])
-        worst = max(worst, abs(sum(vals) - g) / scale)
+        if fast:
+            side, scale = fast[1][i], max(fast[2][i], abs(g), 1e-30)
+        else:
+            vals = [complex(sympy.N(c, 30)) * row[k] for k, c in enumerate(lhs) if c != 0]
+            side, scale = sum(vals), max([abs(v) for v in vals] + [abs(g), 1e-30])
+        worst = max(worst, abs(side - g) / scale)
     checks.append(_check(res, "ode_residual", worst < RESIDUAL_TOL, worst, RESIDUAL_TOL))
     # 2. 0+ values
     worst = 0.0
@@ -275,6 +280,24 @@ def verify_output(analysis, ps, res, subs, numeric_ok, prestate_check=None):
             return checks, False
         checks.append(_check(res, "symbolic_response", True, worst, 1e-8))
     return checks, True
+
+
+def _high_order_table(y, lhs, times):
+    """Past order LARGE_SYSTEM, for a sum of exponentials: ``(table, sides,
+    scales)``, the table holding the derivatives at 0 and the values at the
+    times only, the ODE's left side at each time by ``c q(a) e^{a t}``
+    (:func:`~symdyn.solution.exppoly.exp_poly_ode_table`); else None."""
+    n = len(lhs) - 1
+    if n <= LARGE_SYSTEM or not isinstance(y, sympy.Expr):
+        return None
+    try:
+        got = exp_poly_ode_table(y, lhs, times, fit_digits(n))
+    except (SolveError, sympy.PolynomialError, _NotFast):
+        return None
+    if got is None:
+        return None
+    at_zero, values, sides, scales = got
+    return [at_zero] + [[v] for v in values], sides, scales
 
 
 def _expm(M):
@@ -368,14 +391,45 @@ def _simulate(analysis, ps, res, subs, times, response_values):
         Cj[:, n:] = C @ E @ Cu + D @ Cu + F @ Cu @ S
     gain = float(np.abs(Cj).sum())
     sim, parts = [], 0.0
-    for x in times:
-        X = _expm(M * float(x)) @ X0
+    for X in _trajectory(M, X0, times):
         # the round-off of the simulated output: its gains times the largest
         # part of the joint vector (the matrix exponential mixes them all)
         parts = max(parts, gain * float(np.abs(X).max(initial=0.0)))
         yv = (Cj @ X)[0]
         sim.append(yv.real)
     return _relative_error(res, response_values, sim, parts)
+
+
+#: Past this many joint states the simulation steps from one time to the
+#: next, in real arithmetic where the system is real (smaller systems: each
+#: time's matrix exponential from 0, as always).
+LARGE_SYSTEM = 25
+
+
+def _trajectory(M, X0, times):
+    """The joint vector e^{M t} X0 at each of ``times`` (increasing). A
+    large system steps from one time to the next, ``X(t_i) = e^{M (t_i -
+    t_(i-1))} X(t_(i-1))``, one matrix exponential per distinct step (the
+    check's times are 0.05, 0.2, ..., 1.0 of the span: two), in real
+    arithmetic when M and X0 are real: a chain of 64 masses took 1.9 s in
+    eight complex exponentials from 0."""
+    if M.shape[0] <= LARGE_SYSTEM:
+        for x in times:
+            yield _expm(M * float(x)) @ X0
+        return
+    if not M.imag.any() and not np.asarray(X0).imag.any():
+        M, X0 = M.real, np.asarray(X0).real
+    span = max(abs(float(x)) for x in times) or 1.0
+    steps = {}
+    X, at = X0, 0.0
+    for x in times:
+        h = float(x) - at
+        key = round(h / span, 12)
+        if key not in steps:
+            steps[key] = _expm(M * h)
+        X = steps[key] @ X
+        at = float(x)
+        yield X
 
 
 def _relative_error(res, response_values, sim, parts):

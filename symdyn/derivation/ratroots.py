@@ -5,7 +5,9 @@ reconstruction, then checked exactly. A polynomial that is a product of
 many linear factors (the numerator of a chain's transfer function, whose
 roots stand a few units apart like Wilkinson's) defeats the numeric root
 finders, and factoring over the rationals an irreducible one of degree 128
-takes sympy 14 s; this takes a fraction of a second either way.
+takes sympy 14 s; this takes a fraction of a second either way. (Exact
+polynomial algebra modulo primes, beside :mod:`.cancel`; the characteristic
+roots of :mod:`symdyn.solution.roots` use it.)
 
 >>> rational_roots([2, -3, -3, 2])            # 2 s^3 - 3 s^2 - 3 s + 2
 [Fraction(-1, 1), Fraction(1, 2), Fraction(2, 1)]
