@@ -48,21 +48,22 @@ class StateSpace:
     def output(self, name, form):
         """The output equation of a variable given as a LinearForm."""
         n, m = len(self.states), len(self.inputs)
-        C, D, F = sympy.zeros(1, n), sympy.zeros(1, m), sympy.zeros(1, m)
+        zero = sympy.Integer(0)
+        C, D, F = [zero] * n, [zero] * m, [zero] * m
         sidx = {x: i for i, x in enumerate(self.states)}
         uidx = {u: i for i, u in enumerate(self.inputs)}
         for (tag, v), c in form.items():
             if tag == "u":
-                D[0, uidx[v]] += c
+                D[uidx[v]] += c
             elif v in sidx:
-                C[0, sidx[v]] += c
+                C[sidx[v]] += c
             else:
-                P, Q, R = self.algebraic[v]
-                C += c * P
-                D += c * Q
-                F += c * R
-        return OutputEquation(name, C.applyfunc(_cancel), D.applyfunc(_cancel),
-                              F.applyfunc(_cancel))
+                # c times the nonzero entries of the rows (adding c * 0 changes nothing)
+                for row, out in zip(self.algebraic[v], (C, D, F)):
+                    for (_, j), x in row.todok().items():
+                        out[j] += c * x
+        return OutputEquation(name, *(sympy.Matrix(1, len(v), [_cancel(x) for x in v])
+                                      for v in (C, D, F)))
 
     @property
     def has_input_derivative(self):

@@ -312,7 +312,8 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None, est
     if len(basis) != n:
         raise SolveError(f"found {len(basis)} characteristic roots for an order-{n} ODE")
     consts = sympy.symbols(f"C1:{n + 1}")
-    yh = sum((c * f for c, f in zip(consts, basis)), sympy.Integer(0))
+    # one Add of n terms (sum() re-flattens a growing Add n times: O(n^2))
+    yh = sympy.Add(*[c * f for c, f in zip(consts, basis)])
     rows = _rows_once(roots, n)
     rhs = []
     d = yp
@@ -323,7 +324,7 @@ def solve_linear_ode(coeffs, forcing, initial, *, symbolic=False, hint=None, est
     if not roots.exact:
         yp = _clean(yp, kept_digits(n))     # (the basis functions are rounded with y below)
     constants = dict(zip(consts, sol))
-    y = yp + sum((c * f for c, f in zip(sol, basis)), sympy.Integer(0))
+    y = yp + sympy.Add(*[c * f for c, f in zip(sol, basis)])
     if not roots.exact:
         y = _clean(sympy.expand(y), kept_digits(n))
     if symbolic:
