@@ -235,6 +235,8 @@ def _rational_part(f, s):
     (found modulo a prime and checked exactly, :mod:`symdyn.derivation.ratroots`), as
     NUMERIC_DIGITS-digit Floats like the numeric roots beside them, and ``f``
     divided by their linear factors."""
+    if not (f.domain.is_ZZ or f.domain.is_QQ):
+        return f, []                # irrational or floating coefficients: numeric roots
     _, prim = f.clear_denoms()
     prim = prim.primitive()[1]
     found = rational_roots(prim.all_coeffs())
