@@ -48,25 +48,32 @@ class StateSpace:
     def output(self, name, form):
         """The output equation of a variable given as a LinearForm."""
         n, m = len(self.states), len(self.inputs)
-        C, D, F = sympy.zeros(1, n), sympy.zeros(1, m), sympy.zeros(1, m)
+        zero = sympy.Integer(0)
+        C, D, F = [zero] * n, [zero] * m, [zero] * m
         sidx = {x: i for i, x in enumerate(self.states)}
         uidx = {u: i for i, u in enumerate(self.inputs)}
         for (tag, v), c in form.items():
             if tag == "u":
-                D[0, uidx[v]] += c
+                D[uidx[v]] += c
             elif v in sidx:
-                C[0, sidx[v]] += c
+                C[sidx[v]] += c
             else:
-                P, Q, R = self.algebraic[v]
-                C += c * P
-                D += c * Q
-                F += c * R
-        return OutputEquation(name, C.applyfunc(sympy.cancel), D.applyfunc(sympy.cancel),
-                              F.applyfunc(sympy.cancel))
+                # c times the nonzero entries of the rows (adding c * 0 changes nothing)
+                for row, out in zip(self.algebraic[v], (C, D, F)):
+                    for (_, j), x in row.todok().items():
+                        out[j] += c * x
+        return OutputEquation(name, *(sympy.Matrix(1, len(v), [_cancel(x) for x in v])
+                                      for v in (C, D, F)))
 
     @property
     def has_input_derivative(self):
         return any(x != 0 for x in self.E)
+
+
+def _cancel(x):
+    """``sympy.cancel``, skipping the zeros (most entries of a large state
+    matrix: 29,000 calls for a chain of 64 masses)."""
+    return x if x == 0 else sympy.cancel(x)
 
 
 def _split(expr, s):
@@ -184,5 +191,5 @@ def _solve(eqs, unk, known, wanted, problem):
         if any(rows[i, f] != 0 for f in free):
             raise TopologyError(f"the variable {key[1]} is not determined by the equations",
                                 file=problem.file)
-        out[key] = [sympy.cancel(rows[i, nu + k]) for k in range(nk)]
+        out[key] = [_cancel(rows[i, nu + k]) for k in range(nk)]
     return out

@@ -18,6 +18,7 @@ from ..lazyimport import lazy
 from ..errors import SolveError
 from ..model.elements import t
 from .exppoly import _mp, _NotFast
+from ..derivation.ratroots import rational_roots
 
 __all__ = ["Roots", "char_roots", "NUMERIC_DIGITS", "ZERO_ROOT", "fit_digits", "kept_digits"]
 
@@ -209,6 +210,11 @@ def char_roots(coeffs, *, symbolic=False, hint=None, estimates=None):
                 _classify(sympy.nsimplify(r) if r.is_Float else r, m * mult, real, pairs)
         else:
             exact = False
+            if d > MAX_FACTORED_DEGREE:
+                f, found = _rational_part(f, s)
+                real += [(x, m) for x in found]
+                if f.degree() <= 0:
+                    continue
             found = _polished_roots(f, estimates)
             if found is None:              # clustered roots: mpmath's own iteration
                 rs = f.nroots(n=NUMERIC_DIGITS, maxsteps=500)
@@ -222,6 +228,27 @@ def char_roots(coeffs, *, symbolic=False, hint=None, estimates=None):
     real.sort(key=lambda x: (-sympy.re(x[0]).evalf(), ))
     pairs.sort(key=lambda x: (-sympy.N(x[0][0]), sympy.N(x[0][1])))
     return Roots(real, pairs, exact, False)
+
+
+def _rational_part(f, s):
+    """``(cofactor, roots)``: the rational roots of the square-free ``f``
+    (found modulo a prime and checked exactly, :mod:`symdyn.derivation.ratroots`), as
+    NUMERIC_DIGITS-digit Floats like the numeric roots beside them, and ``f``
+    divided by their linear factors."""
+    if not (f.domain.is_ZZ or f.domain.is_QQ):
+        return f, []                # irrational or floating coefficients: numeric roots
+    _, prim = f.clear_denoms()
+    prim = prim.primitive()[1]
+    found = rational_roots(prim.all_coeffs())
+    if not found:
+        return f, []
+    div = sympy.Poly(1, s)
+    for q in found:
+        div *= sympy.Poly(q.denominator * s - q.numerator, s)
+    cof, rem = prim.div(div)
+    if not rem.is_zero:             # cannot happen: each root was checked exactly
+        return f, []
+    return cof, [_snap(sympy.Rational(q.numerator, q.denominator), 1) for q in found]
 
 
 def _polished_roots(f, estimates=None):
@@ -239,7 +266,10 @@ def _polished_roots(f, estimates=None):
     # tried before mpmath's iteration (which took 35 s there)
     tries = [digits] if n <= MAX_FACTORED_DEGREE else [digits + n, digits + 3 * n]
     for given in ((True, False) if estimates is not None and len(estimates) >= n else (False,)):
-        for d in tries:
+        # from the state matrix's eigenvalues (good to about 10 digits),
+        # Newton's steps converge at the base precision first (a chain of 64
+        # masses: 4.6 s at 109 digits against 7.2 s at 237, the same roots)
+        for d in ([digits] + tries if given and n > MAX_FACTORED_DEGREE else tries):
             found = _polished_at(coeffs, n, d, estimates if given else None)
             if found is not None:
                 return found
@@ -258,8 +288,7 @@ def _polished_at(coeffs, n, digits, estimates):
             return None
         ds = [c * (n - i) for i, c in enumerate(cs[:-1])]
         if estimates is not None:
-            roots = _distinct([z for z in (_newton(cs, ds, r0) for r0 in estimates)
-                               if z is not None])
+            roots = _distinct([z for z in _newton_all(cs, ds, estimates) if z is not None])
             return _split_roots(roots) if len(roots) == n else None
         approx = _numpy_estimates(coeffs, n)
         if approx is None:
@@ -286,6 +315,31 @@ def _numpy_estimates(coeffs, n):
     return approx
 
 
+def _newton_all(cs, ds, estimates):
+    """Newton's method from each estimate in turn. The coefficients are real,
+    so from the conjugate of an estimate it takes the conjugate steps: an
+    estimate below the real axis whose conjugate is also an estimate gets
+    the conjugate of that one's root, without iterating again (half the
+    work for a state matrix's eigenvalues, which come in exact pairs)."""
+    given = {complex(r) for r in estimates}
+    done = {}
+
+    def run(r0):
+        if r0 not in done:
+            done[r0] = _newton(cs, ds, r0)
+        return done[r0]
+
+    out = []
+    for r in estimates:
+        r0 = complex(r)
+        if r0.imag < 0 and r0.conjugate() in given:
+            z = run(r0.conjugate())
+            out.append(None if z is None else mpmath.conj(z))
+        else:
+            out.append(run(r0))
+    return out
+
+
 def _newton(cs, ds, r0):
     """Newton's method from ``r0`` on the polynomial ``cs`` (derivative
     ``ds``), at the working precision; None when it does not converge."""
@@ -293,8 +347,7 @@ def _newton(cs, ds, r0):
     z = mpmath.mpc(complex(r0).real, complex(r0).imag)
     best, stalled = None, 0
     for _ in range(80):
-        p = mpmath.polyval(cs, z)
-        dp = mpmath.polyval(ds, z)
+        p, dp = mpmath.polyval(cs, z, derivative=True)
         if dp == 0:
             return None
         step = p / dp
