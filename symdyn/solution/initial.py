@@ -43,7 +43,7 @@ from .exppoly import at_zero_plus
 from .records import Jump
 
 __all__ = ["NumericSystem", "numeric_system", "as_array", "initial_values", "impulsive_from_states",
-           "impulsive_from_ode", "delta_terms", "tidy"]
+           "impulsive_from_ode", "delta_terms", "tidy", "is_zero"]
 
 
 @dataclass
@@ -217,3 +217,9 @@ def delta_terms(expr):
         j = int(d.args[1]) if len(d.args) > 1 else 0
         out[j] = out.get(j, 0) + term / d
     return [(j, sympy.expand(w)) for j, w in sorted(out.items()) if sympy.expand(w) != 0]
+
+
+def is_zero(expr):
+    """Whether ``expr`` (a sum of impulses, say) is 0: expanded, cancelled, only
+    then simplified (slow)."""
+    return any(f(expr) == 0 for f in (sympy.expand, sympy.cancel, sympy.simplify))

@@ -415,19 +415,14 @@ def solve(problem, outputs=None, *, verify=True, symbolic=True, method=None,
                 with time_bound(SYMBOLIC_SECONDS, _SymbolicTimeout,
                                 "the response in the symbols"):
                     done = _solve_one(analysis, ps, out, {}, True)
-            except LimitError as exc:
-                # past the memory bound: the response is in numbers only
-                if getattr(exc, "budget", None) != "memory":
-                    raise
+            except (_SymbolicTimeout, LimitError) as exc:
+                if getattr(exc, "budget", "memory") != "memory":
+                    raise                   # past the memory bound: in numbers only
+                why = getattr(exc, "message", exc)
                 if not numeric_ok and res.note is None:
-                    res.note = f"no closed form in the symbols: {exc.message}"
+                    res.note = f"no closed form in the symbols: {why}"
                 elif res.note is None:
-                    res.note = f"no response in the symbols ({exc.message})"
-            except _SymbolicTimeout as exc:
-                if not numeric_ok and res.note is None:
-                    res.note = f"no closed form in the symbols: {exc}"
-                elif res.note is None:
-                    res.note = f"no response in the symbols ({exc})"
+                    res.note = f"no response in the symbols ({why})"
             except NoClosedForm as exc:
                 if not numeric_ok and res.note is None:
                     res.note = f"no closed form in the symbols: {exc.message}"

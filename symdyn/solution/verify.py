@@ -33,7 +33,7 @@ from .keyfigures import response_span
 from .roots import fit_digits
 from ..derivation.specialise import evaluate
 from .prestate import column
-from .initial import impulsive_from_ode
+from .initial import impulsive_from_ode, is_zero
 from .records import Check
 from .response import derivative_values, numeric_exp_terms
 
@@ -64,19 +64,12 @@ def _impulsive_check(analysis, ps, res, subs, numeric_ok):
     other = impulsive_from_ode(res.ode_lhs, res.ode_rhs, ns)
     if given == 0 and other == 0:
         return None
-    wrong = not _zero(given - other)
+    wrong = not is_zero(given - other)
     if numeric and res.impulsive_symbolic is not None:
-        wrong = wrong or not _zero(res.impulsive_symbolic.xreplace(subs) - given)
+        wrong = wrong or not is_zero(res.impulsive_symbolic.xreplace(subs) - given)
     return _check(res, "impulsive_part", not wrong, 1.0 if wrong else 0.0, 0,
                   "(the impulses at t = 0 from the state equations, against the ODE's "
                   "Laplace transform)")
-
-
-def _zero(expr):
-    """Whether ``expr`` is 0: by expansion, by cancelling a rational function in
-    the symbols, and only then by sympy's simplify (slow)."""
-    return (expr == 0 or sympy.expand(expr) == 0 or sympy.cancel(sympy.together(expr)) == 0
-            or sympy.simplify(expr) == 0)
 
 
 def probe_values(symbols):
