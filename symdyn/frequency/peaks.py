@@ -66,6 +66,17 @@ def _between(a, b):
     return sympy.Rational((_value(a) + _value(b)) / 2)
 
 
+def _above_zero(Q, v):
+    """Q(v) > 0 beyond rounding: Q = |den(jw)|^2 is never negative, and a pole on the
+    axis of float coefficients (a linearized model's) can leave Q's double root a pair
+    of complex roots, Q(v) a rounding's size, zero or below."""
+    q = Q(v)
+    if Q.domain.is_Exact:
+        return q > 0
+    size = sum(abs(c) * abs(v) ** k for (k,), c in Q.terms())
+    return q > 1e-9 * size
+
+
 def peaks(P, Q, x):
     """The local maxima of |G(jw)| at w > 0, ascending in w."""
     R = P.diff(x) * Q - P * Q.diff(x)
@@ -85,6 +96,8 @@ def peaks(P, Q, x):
             continue
         if signs[i] > 0 and signs[i + 1] < 0:
             v = _value(r)
+            if not _above_zero(Q, v):      # a pole on the axis its float roots missed
+                continue
             M = sympy.sqrt(P(v) / Q(v))
             out.append(Peak(w=float(sympy.sqrt(v)), M=float(M)))
     return tuple(out)

@@ -86,6 +86,17 @@ def state_symbol(name):
     return sympy.Symbol(name, real=True)
 
 
+def _input_symbol(name, sym, var, problem):
+    """A source's input: never the symbol of its amplitude, the parameter of the same
+    name (one of no sign, a negative or zero value, is a real symbol as the input is:
+    putting the values in would then turn the input into its amplitude, a sine into a
+    constant)."""
+    s = var(name)
+    if s in problem.substitutions:
+        s = sym[name] = sympy.Symbol(name, extended_real=True)
+    return s
+
+
 def _law_letter(el):
     return LAW_LETTERS[(el.domain.name, el.role)]
 
@@ -122,7 +133,7 @@ def nonlinear_model(problem):
             sym[name] = state_symbol(name)
         return sym[name]
 
-    inputs = {s.name: var(s.name) for s in problem.sources}
+    inputs = {s.name: _input_symbol(s.name, sym, var, problem) for s in problem.sources}
     states, deriv, eqs, laws = [], {}, [], []
     phis, frictions_raw = {}, []
 
