@@ -163,13 +163,23 @@ def _numeric(model, eqs, xs):
     fn = sympy.lambdify(xs, eqs, "numpy")
     start = np.array([float(model.substituted(as_expr(model.problem.initial.get(x.name, 0))))
                       for x in xs], dtype=float)
-    res = root(lambda z: np.array(fn(*z), dtype=float), start + 1e-3, tol=1e-12)
-    resid = float(np.max(np.abs(fn(*res.x)))) if xs else 0.0
-    if not res.success or resid > 1e-8:
+    def rates(z):
+        return np.array(fn(*z), dtype=float)
+
+    def residual(z):
+        return float(np.max(np.abs(rates(z)))) if xs else 0.0
+    # a root is a root whatever the solver's flag says (hybr may call a step that lands
+    # on it "not making good progress"); Levenberg-Marquardt where the Jacobian is
+    # singular (a continuum of equilibria: a loop of T-types)
+    z = root(rates, start + 1e-3, tol=1e-12).x
+    if not residual(z) <= 1e-8:
+        z = root(rates, start + 1e-3, method="lm", tol=1e-12).x
+    resid = residual(z)
+    if not np.all(np.isfinite(z)) or not resid <= 1e-8:
         raise ProblemError("the numeric solver found no equilibrium from the state at 0- "
                            f"(residual {resid:.3g}): give [operating_point] inputs or [initial] "
                            "values near one", file=model.problem.file, key="operating_point")
-    return [{x: sympy.Float(v) for x, v in zip(xs, res.x)}]
+    return [{x: sympy.Float(v) for x, v in zip(xs, z)}]
 
 
 def _no_solution(eqs, xs):

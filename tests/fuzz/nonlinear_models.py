@@ -380,22 +380,43 @@ def residual(net: Net, v, s, u):
     return np.concatenate([dv, ds])
 
 
-def jacobian(net: Net, v, s, u, h=1e-6):
-    """The Jacobians A = df/dz and B = df/du of (v, s) by central differences of the
-    test's own equations (each law differentiable there)."""
-    z = np.concatenate([np.asarray(v, float), np.asarray(s, float)])
-    n = len(net.stores)
+def slope_of(net: Net, br: Branch, arg: float) -> float:
+    """d(through)/d(its argument) of a branch (see :func:`through_of`), from the law's
+    derivative written with it."""
+    if br.law is None:
+        return 1.0 if br.kind == "T" else _stiffness(net, br)
+    p = {k: float(v) for k, v in br.params.items()}
+    return LAWS[br.law][3](p, arg)
 
-    def f(z, u):
-        return residual(net, z[:n], z[n:], u)
-    A = np.zeros((len(z), len(z)))
-    for j in range(len(z)):
-        e = np.zeros(len(z))
-        e[j] = h * max(1.0, abs(z[j]))
-        A[:, j] = (f(z + e, u) - f(z - e, u)) / (2 * e[j])
-    B = np.zeros((len(z), len(u)))
-    for j in range(len(u)):
-        e = np.zeros(len(u))
-        e[j] = h * max(1.0, abs(u[j]))
-        B[:, j] = (f(z, np.asarray(u, float) + e) - f(z, np.asarray(u, float) - e)) / (2 * e[j])
+
+def jacobian(net: Net, v, s, u=None):
+    """The Jacobians A = df/dz and B = df/du of z = (v per node, T states), by hand: a
+    branch's through variable enters its nodes' balances with its slope, each store's
+    row divided by its capacity; a T-type's rate is its drop (times k when linear)."""
+    n, tees = len(net.stores), net.tees()
+    k = n + len(tees)
+    A, B = np.zeros((k, k)), np.zeros((k, len(net.sources)))
+    for br in net.branches:
+        ia, ib = net.index(br.a), net.index(br.b)
+        if br.kind == "T":
+            j = n + tees.index(br)
+            cols, dfs = [j], [slope_of(net, br, s[j - n])]
+            rate = _stiffness(net, br) if br.law is None else 1.0
+            for i, sign in ((ia, 1.0), (ib, -1.0)):
+                if i is not None:
+                    A[j, i] += sign * rate
+        else:
+            g = slope_of(net, br, _drops(net, v, br))
+            cols, dfs = [c for c in (ia, ib) if c is not None], \
+                [g if c == ia else -g for c in (ia, ib) if c is not None]
+        for c, df in zip(cols, dfs):          # f leaves node a, enters node b
+            if ia is not None:
+                A[ia, c] -= df
+            if ib is not None:
+                A[ib, c] += df
+    for j, src in enumerate(net.sources):
+        B[net.index(src.node), j] = 1.0
+    C = np.array([float(c) for c in net.stores])
+    A[:n] /= C[:, None]
+    B[:n] /= C[:, None]
     return A, B

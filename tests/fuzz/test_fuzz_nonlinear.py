@@ -289,10 +289,13 @@ def check_operating_points(net, data):
         mine = np.linalg.eigvals(A)
         theirs = np.array([complex(re, im) for re, im in p["eigenvalues"]])
         assert len(theirs) == len(mine)
-        key = lambda z: (round(z.real, 6), round(z.imag, 6))  # noqa: E731
         scale = 1.0 + float(np.max(np.abs(mine), initial=0.0))
-        for a, b in zip(sorted(theirs, key=key), sorted(mine, key=key)):
-            assert abs(a - b) <= 1e-6 * scale, (sorted(theirs, key=key), sorted(mine, key=key))
+        left = list(mine)
+        for a in theirs:             # each of symdyn's eigenvalues is one of the test's
+            j = int(np.argmin([abs(a - b) for b in left]))
+            assert abs(a - left[j]) <= 1e-6 * scale, (
+                f"eigenvalue {a} at {p['values']}: the test's are {list(mine)}")
+            left.pop(j)
         if p["stable"] is True:
             assert max(z.real for z in mine) < 0
         if p["stable"] is False:
@@ -370,7 +373,34 @@ UNDAMPED_SINE = Net("rotational", [Q(16, 5)],
                     ["theta_J1"], Q(1))
 
 
+#: found by this test (fixed): a loop of T-types (L1, L3, L2 through ground) makes the
+#: equilibria a continuum and the Jacobian singular: the numeric search from the state
+#: at 0- failed ("found no equilibrium ... (residual 1.5)") though v = 0, lambda = 0 is
+#: one; and a root the solver landed on (residual 4.9e-324) was refused for its flag
+T_LOOP = Net("electrical", [Q(1), Q(1)],
+             [Branch("T", "L1", "1", "g", "hardening", dict(k=Q(1), k3=Q(1))),
+              Branch("T", "L2", "2", "g", "sine", dict(k=Q(11, 5))),
+              Branch("T", "L3", "1", "2", "sine", dict(k=Q(13, 4))),
+              Branch("D", "R1", "1", "2", None, value=Q(4))], {},
+             [Source("U1", "1", "cos", Q(-4, 3), Q(5, 2))], [Q(-2, 5), Q(-3, 2)],
+             ["v_C2", "lambda_L1", "i_L3"], Q(5))
+
+ROOT_NOT_FLAGGED = Net("electrical", [Q(1)] * 4,
+                       [Branch("T", "L1", "1", "g", None, value=Q(8), initial=Q(1)),
+                        Branch("T", "L2", "2", "g", "sine", dict(k=Q(10))),
+                        Branch("D", "R1", "2", "g", "cubic", dict(c=Q(4, 3), c3=Q(1))),
+                        Branch("D", "R2", "4", "g", "cubic", dict(c=Q(5, 4), c3=Q(9, 10))),
+                        Branch("D", "R3", "1", "2", None, value=Q(22, 3)),
+                        Branch("D", "R4", "1", "2", "cubic", dict(c=Q(2), c3=Q(1, 2))),
+                        Branch("D", "R5", "2", "3", None, value=Q(3)),
+                        Branch("T", "L3", "3", "4", "hardening", dict(k=Q(22, 5), k3=Q(3))),
+                        Branch("D", "R6", "3", "4", "cubic", dict(c=Q(1), c3=Q(1)))], {}, [],
+                       [Q(3, 5), Q(-1, 5), Q(0), Q(-1, 10)], ["v_C4", "v_C1", "lambda_L2"], Q(1))
+
+
 @_settings()
+@example(ROOT_NOT_FLAGGED)
+@example(T_LOOP)
 @example(NEGATIVE_SINE)
 @example(ZERO_STEP)
 @example(UNDAMPED_SINE)
