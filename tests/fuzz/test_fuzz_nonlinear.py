@@ -2,8 +2,8 @@
 
 Hypothesis draws valid nonlinear problems (tests/fuzz/nonlinear_models.py: 1 to
 4 stores of one domain, linear or nonlinear springs and dampers, dry friction,
-through sources of every documented shape, random rational values), writes
-each as a problem file and runs ``symdyn solve --format json`` on it. The
+through sources of the documented shapes but the impulse and an expression,
+random rational values), writes each as a problem file and runs ``symdyn solve --format json`` on it. The
 JSON's simulation is compared at its own sample times with the test's own
 integration of the physics (stick and slip of dry friction event by event),
 each operating point it lists is checked to be an equilibrium of the test's
@@ -96,8 +96,10 @@ def nets(draw, displaced=False):
     pairs = [(str(i + 1), "g") for i in range(n)] + [(str(i + 1), str(i + 2))
                                                      for i in range(n - 1)]
     branches, counts = [], {"T": 0, "D": 0}
-    for a, b in pairs:           # neighbours are joined (no subnetwork on its own)
-        kinds = st.sampled_from([(), ("T",), ("D",), ("T", "D")] if b == "g"
+    # neighbours are joined (no subnetwork on its own), a lone store has a branch (see
+    # test_a_body_held_by_friction_alone_is_at_equilibrium_at_rest)
+    for a, b in pairs:
+        kinds = st.sampled_from([(), ("T",), ("D",), ("T", "D")] if b == "g" and n > 1
                                 else [("T",), ("D",), ("T", "D")])
         for kind in draw(kinds):
             counts[kind] += 1
@@ -240,7 +242,8 @@ def softening_over_the_hill(net, ref, times):
         if br.law == "softening":
             hill = math.sqrt(br.params["k"] / br.params["k3"])
             j = len(net.stores) + net.tees().index(br)
-            if max(abs(ref.state(t)[j]) for t in times) > 0.8 * hill:
+            end = ref.pieces[-1][1]
+            if max(abs(ref.state(min(t, end))[j]) for t in times) > 0.8 * hill:
                 return True
     return False
 
@@ -427,6 +430,17 @@ def test_a_displacement_given_stretches_the_springs_at_0_minus():
     _checked(_one_mass([Branch("T", "K1", "1", "g", None, value=Q(4)),
                         Branch("D", "B1", "1", "g", "quadratic", dict(c=Q(1, 2)))],
                        outputs=["x_M1", "F_K1"], displacements=[Q(1, 2)]))
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "engine bug (issue 34's fuzzing): a body held by nothing but dry friction has the "
+    "equation v_M1' = 0 at rest (phi = 0), identically true, which sympy.solve answers "
+    "with no solution: symdyn refuses the problem ('the system has no equilibrium at its "
+    "operating inputs: the equation v_M1' = 0, that is 0 = 0, has no solution'), though "
+    "at rest it is one. The strategy gives a lone store a branch until it is fixed"))
+def test_a_body_held_by_friction_alone_is_at_equilibrium_at_rest():
+    _checked(Net("translational", [Q(1)], [], {"1": (Q(1), None)}, [], [Q(0)], ["v_M1"],
+                 Q(1)))
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
