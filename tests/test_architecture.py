@@ -17,7 +17,7 @@ PACKAGE = ROOT / "symdyn"
 
 #: The modules the package's top may hold beside its stage packages.
 TOP = {"__init__.py", "__main__.py", "cli.py", "errors.py", "interrupt.py", "lazyimport.py",
-       "terminal.py", "version.py"}
+       "terminal.py", "usercache.py", "version.py"}
 MAX_MODULES = 15
 MAX_LINES = 500
 

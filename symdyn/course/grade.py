@@ -26,9 +26,9 @@ from ..checker.verdict import Finding
 from ..derivation.analysis import analyze
 from ..errors import ExpressionError, ProblemError, SymdynError
 from ..interrupt import stop_pool, worker_pool, worker_task
-from ..lazyimport import lazy
 from ..model.problem import load_problem, output_names, read_bytes
 from ..parsing.expressions import MAX_LENGTH
+from ..presentation.problemset.workers import job_count
 from ..presentation.writers.files import check_folder, check_output, write_files
 from ..solution.solve import solve
 from .bounded import MEMORY_BOUND, TIME_BOUND, Bounded
@@ -37,9 +37,6 @@ from .report import grades_csv, report_html, report_json, report_md, students_cs
 from .roster import read_assignments
 from .rubric import Rubric, read_rubric
 
-#: the build's worker count (imported when a class is graded: an autograder grading one
-#: answer does not load the problem-set build)
-_build = lazy("symdyn.presentation.problemset.build")
 
 #: The largest variants.json read (a thousand variants take some 300 kB).
 MAX_VARIANTS_BYTES = 16_000_000
@@ -252,6 +249,21 @@ class Reference:
         ref._analyses, ref._solutions = _Analyses(problem, ref.names), {}
         return ref
 
+    def warm(self, kind, output):
+        """Derive (``kind`` "ode") or solve ("response") what the answers of
+        that kind for ``output`` will reuse, now; an error is kept for the
+        answer's check to report (never raised here). Other kinds, a
+        nonlinear problem and an unknown output need nothing in advance."""
+        if self.error is not None or self.problem.nonlinear or output not in self.names:
+            return
+        try:
+            if kind == "ode":
+                self._analyses.output(output)
+            elif kind == "response":
+                self._solved(output)
+        except Exception:       # the answer's check reports it
+            pass
+
     def _solved(self, output):
         if output not in self._solutions:
             try:
@@ -329,15 +341,21 @@ def check_answer(ref, a):
 
 def _grade_group(args):
     """Grade the answers to one problem file: ``[(index, verdict, findings, message)]``;
-    each answer within its own time and memory (:mod:`~symdyn.course.bounded`)."""
+    each answer within its own time and memory (:mod:`~symdyn.course.bounded`).
+    An answer the same as one already checked (kind, output and text, character
+    for character) gets that one's verdict without a second check: a class hands
+    in the same few answers many times."""
     path, items, (seconds, memory) = args
     ref = Reference(path)
     _derive(ref, items)
-    out = []
+    out, seen = [], {}
     with Bounded(functools.partial(check_answer, ref), seconds, memory) as bounded:
         for i, a in items:
-            status, got = bounded(a)
-            out.append((i, *(got if status == "ok" else _past_bound(status, bounded))))
+            key = (a.kind.strip().lower(), a.output, a.answer)
+            if key not in seen:
+                status, got = bounded(a)
+                seen[key] = got if status == "ok" else _past_bound(status, bounded)
+            out.append((i, *seen[key]))
     return out
 
 
@@ -345,18 +363,8 @@ def _derive(ref, items):
     """Derive and solve in the grader what the answers to ``ref`` will reuse
     (the problem's own work, within the problem's budgets), so that no
     answer's bound pays for it and a fresh checking child inherits it."""
-    if ref.error is not None or ref.problem.nonlinear:
-        return
     for kind, output in sorted({(a.kind.strip().lower(), a.output) for _, a in items}):
-        if output not in ref.names:
-            continue
-        try:
-            if kind == "ode":
-                ref._analyses.output(output)
-            elif kind == "response":
-                ref._solved(output)
-        except Exception:       # the answer's check reports it
-            pass
+        ref.warm(kind, output)
 
 
 def _past_bound(status, bounded):
@@ -403,7 +411,7 @@ def grade_rows(answers, folder, *, rubric=None, jobs=1, bounds=(None, None)):
         grades[i] = Grade("", problem=base, variant=vid, problem_file=shown, message=note)
         groups.setdefault(str(path), []).append((i, a))
     work = [(path, items, tuple(bounds)) for path, items in groups.items()]
-    for i, verdict, findings, message in _run_groups(work, _build.job_count(jobs, len(work))):
+    for i, verdict, findings, message in _run_groups(work, job_count(jobs, len(work))):
         g = grades[i]
         g.verdict, g.findings = verdict, tuple(findings)
         g.message = " ".join(m for m in (message, g.message) if m)

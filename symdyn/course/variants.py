@@ -37,7 +37,7 @@ from ..interrupt import stop_pool, worker_pool, worker_task
 from ..model.problem import problem_from_dict
 from ..frequency.outputs import frequency_figure
 from ..model.variants import FREQUENCY_FIGURES, KEY_FIGURES, Choices, fill_statement, two_figures
-from ..presentation.problemset.build import job_count
+from ..presentation.problemset.workers import job_count
 from ..presentation.writers.files import check_folder, check_output, write_files
 from ..presentation.writers.html_sheet import render_format as render_solution
 from ..solution.solve import solve

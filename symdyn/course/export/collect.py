@@ -20,7 +20,7 @@ from pathlib import Path
 from ...errors import ProblemError
 from ...interrupt import stop_pool, worker_init, worker_task
 from ...model.problem import load_problem, problem_from_dict
-from ...presentation.problemset.build import job_count
+from ...presentation.problemset.workers import job_count
 from ...presentation.problemset.order import problem_set
 from ..variants import draw_variants
 from .answers import SYMBOLIC_KINDS, variant_answers

@@ -27,6 +27,7 @@ from .cache import (CACHE_NAME, cache_text, inputs_digest, key_digest, load_cach
                          problem_key, record, reuse, cache_changed)
 from ..writers.files import check_folder, check_output, write_files
 from .order import problem_set
+from .workers import MAX_JOBS, job_count, processors  # noqa: F401  (build's names)
 from .jobs import run_tasks
 from .key_pdf import key_parts, key_tex
 from ..writers.frequency_figures import frequency_names
@@ -51,7 +52,6 @@ KEY_NAME = "answer-key"
 STUDENT_NAME = "problem-sheet"
 #: A student's sheet of ``STEM.toml`` is ``STEM-student.md`` (beside a key's ``STEM.md``).
 STUDENT_SUFFIX = "-student"
-MAX_JOBS = 64          #: most worker processes, whatever --jobs asks
 
 
 def _one(args):
@@ -228,23 +228,6 @@ def _one_student(sol, stem, outdir, formats, templates, number):
             "md": part_md, "tex": body, "notes": [], "pages": None, "pdf": pdf,
             "summary_md": None, "summary_tex": None,
             **_html(name, part_md, None, md_files, formats)}
-
-
-def processors():
-    """The processors this process may run on (its CPU affinity, else the machine's)."""
-    try:
-        return len(os.sched_getaffinity(0)) or 1
-    except (AttributeError, OSError):     # pragma: no cover - not on Linux
-        return os.cpu_count() or 1
-
-
-def job_count(jobs=None, problems=None):
-    """The worker processes ``jobs`` asks for (None: one per processor), at
-    most the processors here (and :data:`MAX_JOBS`), at most one per
-    problem; at least 1."""
-    cap = min(processors(), MAX_JOBS)
-    n = cap if jobs is None else max(1, min(int(jobs), cap))
-    return min(n, problems) if problems else n
 
 
 def build_answer_key(folder, outdir, *, formats=("md", "tex", "pdf"), jobs=1, templates=None,

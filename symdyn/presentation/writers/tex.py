@@ -23,6 +23,9 @@ The LaTeX of a sheet holds no raw text from the problem file (see
 
 from __future__ import annotations
 
+import contextlib
+import functools
+import hashlib
 import os
 import re
 import shutil
@@ -34,14 +37,26 @@ from pathlib import Path
 
 from ...errors import LimitError, RenderError
 from ...interrupt import die_with_parent
+from ...usercache import cache_folder, entry_key, read_entry, write_entry
 
-__all__ = ["MAX_PASSES", "TEX_TIMEOUT", "run_latex", "first_error", "needs_rerun"]
+__all__ = ["MAX_PASSES", "TEX_TIMEOUT", "run_latex", "first_error", "needs_rerun", "PREAMBLE_END",
+           "tex_identity"]
 
 TEX_TIMEOUT = 60         #: seconds one PDF may take (every pdflatex pass together)
 MAX_PASSES = 4           #: most pdflatex passes over one document
 _JOB = "sheet"
 _MAX_MESSAGE = 160
 _SCRATCH_NAME = re.compile(r"[a-z][a-z0-9-]*\.[a-z]+")
+#: The last line of the sheets' common preamble (templates/preamble.tex.j2):
+#: everything up to it is dumped into a format file, once per preamble.
+PREAMBLE_END = "\\ifdefined\\pdftrailerid\\pdftrailerid{}\\fi\n"
+#: mylatexformat's mark: the format holds what precedes it (pdfTeX's trailer ID,
+#: which no format keeps, set again after it).
+_MARK = "\\csname endofdump\\endcsname\n" + PREAMBLE_END
+#: The cache's folders: TeX's outputs, the format files.
+OUTPUTS, FORMATS = "tex", "tex-formats"
+#: Most format files kept (each some 7 MB).
+MAX_FORMATS = 6
 
 
 def first_error(log):
@@ -98,6 +113,13 @@ def run_latex(tex, timeout=None, files=None):
     ``{name: bytes}``: files the LaTeX reads, put beside it in the scratch
     folder (plain names of symdyn's own choosing, e.g. ``body.pdf``).
 
+    A document compiled before (the same LaTeX, files, TeX and symdyn) is
+    not compiled again: its PDF and log come from the user's cache
+    (:mod:`symdyn.usercache`; TeX's output is
+    deterministic, so they are the bytes a run would give). Otherwise the
+    preamble comes from a format file dumped once per preamble where that
+    can be had.
+
     Raises
     ------
     RenderError
@@ -110,18 +132,47 @@ def run_latex(tex, timeout=None, files=None):
         raise RenderError("PDF needs pdflatex (TeX Live); install it, e.g. "
                           "apt-get install texlive-latex-base texlive-latex-extra "
                           "texlive-pictures lmodern")
+    for name in files or {}:
+        if not _SCRATCH_NAME.fullmatch(name) or name.startswith(_JOB + "."):
+            raise ValueError(f"not a scratch file name: {name!r}")
     timeout = TEX_TIMEOUT if timeout is None else timeout
     deadline = time.monotonic() + timeout
+    key = _output_key(exe, tex, files)
+    got = _read_output(key)
+    if got is not None:
+        return got
+    fmt = _format(exe, tex, deadline, timeout)
+    try:
+        out = _compile(exe, _with_marker(tex) if fmt else tex, files, deadline, timeout, fmt)
+    except RenderError:
+        if fmt is None:
+            raise
+        out = _compile(exe, tex, files, deadline, timeout)   # plain: TeX's own error if any
+        _drop_format(fmt)           # the document compiles without it: the format is at fault
+    _write_output(key, *out)
+    return out
+
+
+def _env(tmp, formats=None):
+    """pdflatex's environment: deterministic dates, no file outside ``tmp``
+    (``formats``: the folder of symdyn's format files, searched first)."""
+    env = dict(os.environ, SOURCE_DATE_EPOCH="0", FORCE_SOURCE_DATE="1",
+               openin_any="p", openout_any="p", shell_escape="f", TEXMFOUTPUT=str(tmp))
+    if formats is not None:
+        env["TEXFORMATS"] = f"{formats}:"       # then TeX's own (the trailing colon)
+    return env
+
+
+def _compile(exe, tex, files, deadline, timeout, fmt=None):
+    """The passes of one document in a fresh scratch folder (``fmt``:
+    ``(folder, name)`` of the format file its preamble is in)."""
     with tempfile.TemporaryDirectory(prefix="symdyn-") as tmp:
         (Path(tmp) / f"{_JOB}.tex").write_text(tex, encoding="utf-8")
         for name, data in (files or {}).items():
-            if not _SCRATCH_NAME.fullmatch(name) or name.startswith(_JOB + "."):
-                raise ValueError(f"not a scratch file name: {name!r}")
             (Path(tmp) / name).write_bytes(data)
-        env = dict(os.environ, SOURCE_DATE_EPOCH="0", FORCE_SOURCE_DATE="1",
-                   openin_any="p", openout_any="p", shell_escape="f", TEXMFOUTPUT=tmp)
+        env = _env(tmp, fmt[0] if fmt else None)
         cmd = [exe, "-interaction=nonstopmode", "-halt-on-error", "-no-shell-escape",
-               f"{_JOB}.tex"]
+               *([f"&{fmt[1]}"] if fmt else []), f"{_JOB}.tex"]
         log_file, pdf = Path(tmp) / f"{_JOB}.log", Path(tmp) / f"{_JOB}.pdf"
         for _ in range(MAX_PASSES):
             code = _one_pass(cmd, tmp, env, deadline, timeout)
@@ -150,3 +201,118 @@ def _one_pass(cmd, tmp, env, deadline, timeout):
     except BaseException:           # interrupted: TeX must not outlive us
         _kill_group(proc)
         raise
+
+
+# --- what TeX made before: the outputs and the format files (the user's cache) ----------
+
+@functools.lru_cache(maxsize=4)
+def tex_identity(exe):
+    """A string naming this TeX: pdflatex's file, its own format file and
+    mylatexformat's (their sizes and times: an upgrade of TeX Live remakes
+    the format), and the TEX* variables of the environment; None when
+    kpsewhich cannot say (then nothing is cached)."""
+    try:
+        found = subprocess.run(["kpsewhich", "-engine=pdftex", "pdflatex.fmt",
+                                "mylatexformat.ltx"], capture_output=True, text=True,
+                               timeout=10, stdin=subprocess.DEVNULL).stdout.split("\n")
+        parts = [exe]
+        for f in [exe, *[f for f in found if f]]:
+            st = os.stat(f)
+            parts.append(f"{os.path.realpath(f)}:{st.st_size}:{st.st_mtime_ns}")
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if not any(f.endswith("pdflatex.fmt") for f in found):
+        return None
+    parts += sorted(f"{k}={v}" for k, v in os.environ.items() if k.startswith("TEX")
+                    and k != "TEXMFOUTPUT")
+    return "\0".join(parts) + ("\0mylatexformat" if any(f.endswith("mylatexformat.ltx")
+                                                      for f in found) else "")
+
+
+def _output_key(exe, tex, files):
+    ident = tex_identity(exe)
+    if ident is None or cache_folder(OUTPUTS) is None:
+        return None
+    named = [f"{n}:{hashlib.sha256(d).hexdigest()}" for n, d in sorted((files or {}).items())]
+    return entry_key("pdflatex output", ident, tex, *named)
+
+
+def _read_output(key):
+    """``(pdf, log)`` cached under ``key``, or None."""
+    raw = read_entry(OUTPUTS, key) if key else None
+    if raw is None or len(raw) < 8:
+        return None
+    n = int.from_bytes(raw[:8], "big")
+    pdf = raw[8:8 + n]
+    if len(pdf) != n or not pdf.startswith(b"%PDF"):
+        return None
+    return pdf, raw[8 + n:].decode("utf-8", errors="replace")
+
+
+def _write_output(key, pdf, log):
+    if key:
+        write_entry(OUTPUTS, key, len(pdf).to_bytes(8, "big") + pdf + log.encode("utf-8"))
+
+
+def _with_marker(tex):
+    """``tex`` with mylatexformat's mark after its common preamble."""
+    return tex.replace(PREAMBLE_END, PREAMBLE_END + _MARK, 1)
+
+
+def _format(exe, tex, deadline, timeout):
+    """``(folder, name)`` of the format file holding ``tex``'s common preamble,
+    dumped now when there is none yet; None when there is no common preamble
+    (a template of the user's), no mylatexformat, no cache, or the dump failed."""
+    ident = tex_identity(exe)
+    if ident is None or not ident.endswith("mylatexformat") or PREAMBLE_END not in tex \
+            or _MARK in tex:
+        return None
+    folder = cache_folder(FORMATS)
+    if folder is None:
+        return None
+    preamble = tex[:tex.index(PREAMBLE_END) + len(PREAMBLE_END)]
+    name = "symdyn-" + entry_key("pdflatex format", ident, preamble)[:32]
+    if (folder / f"{name}.fmt").is_file():
+        return folder, name
+    if (folder / f"{name}.failed").is_file():
+        return None
+    with tempfile.TemporaryDirectory(prefix="symdyn-") as tmp:
+        (Path(tmp) / f"{name}.tex").write_text(
+            preamble + _MARK + "\\begin{document}\\end{document}\n", encoding="utf-8")
+        cmd = [exe, "-ini", "-interaction=batchmode", "-halt-on-error", "-no-shell-escape",
+               f"-jobname={name}", "&pdflatex", "mylatexformat.ltx", f"{name}.tex"]
+        made = Path(tmp) / f"{name}.fmt"
+        try:
+            code = _one_pass(cmd, tmp, _env(tmp), deadline, timeout)
+        except LimitError:
+            return None
+        scratch = folder / f".{name}.{os.getpid()}.tmp"
+        try:
+            if code != 0 or not made.is_file():
+                (folder / f"{name}.failed").touch()
+                return None
+            shutil.copyfile(made, scratch)
+            os.replace(scratch, folder / f"{name}.fmt")
+        except OSError:
+            with contextlib.suppress(OSError):
+                scratch.unlink()
+            return None
+    _prune_formats(folder)
+    return folder, name
+
+
+def _drop_format(fmt):
+    folder, name = fmt
+    with contextlib.suppress(OSError):
+        (folder / f"{name}.fmt").unlink()
+    with contextlib.suppress(OSError):
+        (folder / f"{name}.failed").touch()
+
+
+def _prune_formats(folder):
+    try:
+        fmts = sorted(folder.glob("symdyn-*.fmt"), key=lambda f: f.stat().st_mtime_ns)
+        for f in fmts[:max(0, len(fmts) - MAX_FORMATS)]:
+            f.unlink()
+    except OSError:
+        pass
