@@ -40,6 +40,10 @@ import sympy as sp
 from sympy.parsing.sympy_parser import parse_expr, standard_transformations
 
 ROOT = Path(__file__).resolve().parent.parent
+# symdyn's cache of TeX outputs and derivations (symdyn/usercache.py) off for the suite,
+# and for the commands it runs: every test sees TeX run and the engine derive (the
+# cache's own tests turn it on in a folder of their own).
+os.environ["SYMDYN_CACHE"] = "off"
 
 # ``pytest --hypothesis-profile long`` (before a release): many more drawn
 # examples for the property tests (tests/strategies.py), from random seeds.

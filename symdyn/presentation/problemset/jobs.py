@@ -21,7 +21,7 @@ from concurrent.futures import FIRST_COMPLETED, wait
 from pathlib import Path
 
 from ...interrupt import stop_pool, worker_pool, worker_task
-from .key_pdf import assemble, body_tex, compile_job, key_tex
+from .key_pdf import assemble, body_tex, compile_job, key_tex, part_tex, parts_alone
 
 __all__ = ["run_tasks"]
 
@@ -51,14 +51,25 @@ def _sheet(r, compiled):
     r["files"][Path(r["pdf"][0])] = pdf
 
 
-def _key(templates, parts, body):
-    body_pdf, pages, anchors = body
+def _key(templates, parts, compiled):
+    """``(the key's one-file LaTeX, its PDF)`` from each problem's part compiled
+    alone (the whole body compiled here instead when a part carries a counter
+    over to the next)."""
+    alone = parts_alone(templates, parts, compiled)
+    if alone is None:
+        body_pdf, pages, anchors = compile_job(_body_job(templates, parts))
+    else:
+        body_pdf, pages, anchors = alone
     whole = key_tex(templates, parts, pages)
     return whole, assemble(templates, parts, pages, body_pdf, whole, anchors)
 
 
 def _body_job(templates, parts):
     return ("body", body_tex(templates, parts), len(parts["bodies"]))
+
+
+def _part_jobs(templates, parts):
+    return [("part", part_tex(templates, parts, i), 1) for i in range(len(parts["bodies"]))]
 
 
 def _in_turn(work, solve, templates, parts_of, progress):
@@ -69,7 +80,7 @@ def _in_turn(work, solve, templates, parts_of, progress):
             progress(len(results), len(work), results[-1]["stem"])
     parts = parts_of(results)
     key = None if parts is None else _key(templates, parts,
-                                          compile_job(_body_job(templates, parts)))
+                                          [compile_job(j) for j in _part_jobs(templates, parts)])
     for r in results:
         if r.get("pdf"):
             _sheet(r, compile_job(("sheet", r["pdf"][1], 0)))
@@ -90,6 +101,7 @@ class _Pooled:
         self.pending = {}                       # future -> (kind, index)
         self.told = 0
         self.parts = self.key = None
+        self.compiled = []                      # each problem's part, compiled alone
 
     def submit(self, func, arg, tag):
         self.pending[self.pool.submit(worker_task, func, arg)] = tag
@@ -101,7 +113,12 @@ class _Pooled:
     def all_solved(self):
         self.parts = self.parts_of(self.results)
         if self.parts is not None:          # ahead of every sheet not yet handed out
-            self.submit(compile_job, _body_job(self.templates, self.parts), ("body", None))
+            jobs = _part_jobs(self.templates, self.parts)
+            self.compiled = [None] * len(jobs)
+            for i, job in enumerate(jobs):
+                self.submit(compile_job, job, ("part", i))
+            if not jobs:
+                self.key = _key(self.templates, self.parts, [])
 
     def run(self):
         if not self.work:
@@ -131,9 +148,11 @@ class _Pooled:
                 self.sheets.append(i)
             if self.told == len(self.work) and not self.todo:
                 self.all_solved()
-        elif kind == "body":
-            while self.sheets:              # nothing else waits: all to the workers,
-                self.submit_sheet()
-            self.key = _key(self.templates, self.parts, result)     # and the front here
+        elif kind == "part":
+            self.compiled[i] = result
+            if all(c is not None for c in self.compiled):
+                while self.sheets:          # nothing else waits: all to the workers,
+                    self.submit_sheet()
+                self.key = _key(self.templates, self.parts, self.compiled)  # the front here
         else:
             _sheet(self.results[i], result)

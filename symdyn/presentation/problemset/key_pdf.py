@@ -31,8 +31,8 @@ from ...errors import RenderError
 from ..writers.render import compile_pdf, render_template, tex_digest
 from ..writers.tex import run_latex
 
-__all__ = ["key_parts", "key_tex", "body_tex", "front_tex", "problem_pages", "compile_job",
-           "assemble", "BODY_FILE", "problem_heights"]
+__all__ = ["key_parts", "key_tex", "body_tex", "part_tex", "front_tex", "problem_pages",
+           "compile_job", "parts_alone", "assemble", "BODY_FILE", "problem_heights"]
 
 #: The body's file name in the front's scratch folder.
 BODY_FILE = "body.pdf"
@@ -59,6 +59,15 @@ def body_tex(templates, parts):
     return render_template(templates, "key.tex.j2", part="body", pages=None, **parts)
 
 
+def part_tex(templates, parts, i):
+    """Problem ``i``'s part as a document of its own (the body of that problem
+    alone, its pages without numbers: the front prints them), so that each
+    part is compiled by itself, in parallel, and again only when it changed."""
+    one = dict(parts, problems=[parts["problems"][i]], bodies=[parts["bodies"][i]],
+               summaries=[])
+    return render_template(templates, "key.tex.j2", part="body", pages=None, alone=True, **one)
+
+
 def front_tex(templates, parts, pages, anchors=None):
     """The front document: title, contents, summary, then the body's pages
     (``anchors``: ``heights``, each problem's heading's height on its first
@@ -69,6 +78,7 @@ def front_tex(templates, parts, pages, anchors=None):
         heights = [None] * len(pages)
     return render_template(templates, "key.tex.j2", part="front", pages=pages,
                            heights=heights, total=anchors.get("total"),
+                           part_pages=anchors.get("part_pages"),
                            body_pdf=BODY_FILE, **dict(parts, bodies=[]))
 
 
@@ -115,8 +125,28 @@ def compile_job(job):
         pdf, log = compile_pdf(tex, with_log=True)
         return pdf, page_count(log)
     pdf, log = run_latex(tex)
-    return pdf, problem_pages(log, count), {"heights": problem_heights(log, count),
-                                            "total": page_count(log)}
+    out = {"heights": problem_heights(log, count), "total": page_count(log)}
+    if kind == "part":              # ("part", tex, 1): what it would carry to the next part
+        found = re.search(r"symdyn-part-counters:([\d,]+)", log)
+        out["carried"] = found is None or found.group(1).strip(",0") != ""
+    return pdf, problem_pages(log, count), out
+
+
+def parts_alone(templates, parts, compiled):
+    """The body as parts of their own: ``compiled`` is each problem's
+    :func:`compile_job` of its :func:`part_tex`; ``(part PDFs, each problem's
+    first page in the key's numbering, anchors)`` for :func:`assemble`, or
+    None when a part carries a counter over to the next (then the body is
+    compiled whole: its numbering runs through)."""
+    if any(c[2].get("carried") or not c[2].get("total") for c in compiled):
+        return None
+    pages, first = [], 1
+    for c in compiled:
+        pages.append(first)
+        first += c[2]["total"]
+    anchors = {"heights": [c[2]["heights"][0] for c in compiled], "total": first - 1,
+               "part_pages": [c[2]["total"] for c in compiled]}
+    return [c[0] for c in compiled], pages, anchors
 
 
 def assemble(templates, parts, pages, body_pdf, whole, anchors=None):
@@ -125,5 +155,7 @@ def assemble(templates, parts, pages, body_pdf, whole, anchors=None):
     tex = front_tex(templates, parts, pages, anchors)
     stamp = f"\\pdfinfo{{/Keywords (symdyn-tex-sha256:{tex_digest(whole)})}}\n"
     tex = tex.replace("\\begin{document}", stamp + "\\begin{document}", 1)
-    pdf, _ = run_latex(tex, files={BODY_FILE: body_pdf})
+    files = ({f"part-{i}.pdf": b for i, b in enumerate(body_pdf, 1)}
+             if isinstance(body_pdf, list) else {BODY_FILE: body_pdf})
+    pdf, _ = run_latex(tex, files=files)
     return pdf
