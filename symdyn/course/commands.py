@@ -33,7 +33,8 @@ def course_parsers(sub):
                    help="write only the worked solutions (key) or only the student sheets "
                    "(student); default: both")
     v.add_argument("--templates", help="a folder of templates that override the shipped ones")
-    v.add_argument("--jobs", type=int, default=1, help="parallel processes")
+    v.add_argument("--jobs", type=int, default=None,
+                   help="parallel processes (default: the processors here, as for build)")
     v.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
     v.add_argument("--debug", action="store_true", dest="debug_here", help=argparse.SUPPRESS)
     g = sub.add_parser("grade", help="grade a class's answers (ANSWERS.csv) against their "
@@ -87,7 +88,7 @@ def run_variants(args):
     from .variants import make_variants
 
     formats, bad = _formats(args.formats, always=("md",))
-    if bad or args.jobs < 1:
+    if bad or (args.jobs is not None and args.jobs < 1):
         print(f"symdyn: error: {bad or '--jobs must be at least 1'}", file=sys.stderr)
         return 2
     written = make_variants(args.problem, args.output, count=args.count, seed=args.seed,
