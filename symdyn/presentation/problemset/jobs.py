@@ -2,16 +2,16 @@
 processes, the most urgent first.
 
 A build's tasks: each problem solved and rendered (no TeX), then TeX runs:
-every problem's sheet, the key's body once every problem is rendered
-(:mod:`symdyn.presentation.problemset.key_pdf`), and the key's front pass here once
-the body is there. With workers, a free worker takes the next problem to
-solve; with none left, the key's body as soon as it can be made, else a
-rendered problem's sheet (so the workers that finish solving first are not
-idle while the last problems are solved). The body, the longest run, goes
-to the first free worker; while the front pass runs here, the workers
-compile the sheets left. An error or a signal stops the workers at once and
-kills their TeX (:func:`~symdyn.interrupt.stop_pool`); nothing is written
-before every task has succeeded (the caller writes).
+every problem's sheet, each problem's part of the key's body once every
+problem is rendered (:mod:`symdyn.presentation.problemset.key_pdf`), and
+the key's front pass here once the parts are there. With workers, a free
+worker takes the next problem to solve; with none left, the key's parts as
+soon as they can be made, else a rendered problem's sheet (so the workers
+that finish solving first are not idle while the last problems are
+solved). While the front pass runs here, the workers compile the sheets
+left. An error or a signal stops the workers at once and kills their TeX
+(:func:`~symdyn.interrupt.stop_pool`); nothing is written before every task
+has succeeded (the caller writes).
 """
 
 from __future__ import annotations

@@ -1,23 +1,26 @@
-"""The combined document's LaTeX and its PDF, built in two TeX documents.
+"""The combined document's LaTeX and its PDF, built from several TeX documents.
 
 The ``.tex`` written is the whole key in one file (``key.tex.j2``, part
-"whole"): it compiles alone. Its PDF is made of two documents instead, so
-that ``build --jobs N`` spreads the TeX runs over its workers:
+"whole"): it compiles alone. Its PDF is made of documents of its parts
+instead, so that ``build --jobs N`` spreads the TeX runs over its workers
+and an edit recompiles only what changed (each run is kept in the TeX
+cache, :mod:`symdyn.presentation.writers.tex`):
 
-* the *body* (part "body"): the key's preamble and every problem's part,
-  each on pages of its own numbered from 1, set page for page as in the
-  whole key; it needs nothing but the problems' LaTeX, so a worker compiles
-  it beside the sheets. Its log's ``symdyn-problem-page`` lines give each
-  problem's first page;
+* each problem's *part* (part "body" with ``alone``, :func:`part_tex`): the
+  key's preamble and that problem's part, set page for page as in the whole
+  key, without page numbers; it needs nothing but the problem's LaTeX, so
+  a worker compiles it beside the sheets. Its log gives its pages and the
+  height of its heading on its first page (``symdyn-problem-y``), and the
+  counters it would carry over to the next part (none in the shipped
+  templates; when one does, the body is compiled as one document, part
+  "body", so that the numbering runs through);
 * the *front* (part "front"): the title, the contents list typeset from
-  those pages, the summary (pages i, ii, ...), then the body's pages
-  included with pdfpages (``\\includepdf[link, linkname=body]``: the body's
-  page P is the named destination ``body.P``), numbered 1, 2, ... as printed
-  on them; on each problem's first page the destination ``problem.I`` is
-  put where its heading is (its height on the page, the body log's
-  ``symdyn-problem-y`` lines), so that the contents links and the PDF outline
-  land on the heading, not on the top of the page. One pdflatex pass in the
-  main process, once the body is there.
+  the parts' pages, the summary (pages i, ii, ...), then the parts' pages
+  included with pdfpages (``\\includepdf[link, linkname=partI]``), their
+  numbers 1, 2, ... printed by the front; on each problem's first page the
+  destination ``problem.I`` is put where its heading is, so that the
+  contents links and the PDF outline land on the heading, not on the top of
+  the page. One pdflatex pass in the main process, once the parts are there.
 
 The key's PDF is stamped with the digest of the whole key's LaTeX
 (:func:`~symdyn.presentation.writers.render.tex_digest`), the ``.tex`` beside it.

@@ -19,6 +19,15 @@ The LaTeX of a sheet holds no raw text from the problem file (see
   is removed in every case;
 * a failure is reported by TeX's first ``!`` line, cut to one short line;
   nothing else TeX printed (which could quote a file) is shown.
+
+What TeX made is kept in the user's cache (:mod:`symdyn.usercache`, off with
+``SYMDYN_CACHE=off``): each document's PDF and log, named by a digest of
+its LaTeX, the files beside it, TeX (:func:`tex_identity`) and symdyn's
+version, so that a document compiled before is not compiled again (TeX's
+output is deterministic: the cached bytes are a run's); and the sheets'
+common preamble (up to :data:`PREAMBLE_END`), dumped once into a format
+file with mylatexformat, from which each run starts. A format TeX refuses
+is removed and the document compiled without it.
 """
 
 from __future__ import annotations
@@ -207,13 +216,14 @@ def _one_pass(cmd, tmp, env, deadline, timeout):
 
 @functools.lru_cache(maxsize=4)
 def tex_identity(exe):
-    """A string naming this TeX: pdflatex's file, its own format file and
-    mylatexformat's (their sizes and times: an upgrade of TeX Live remakes
-    the format), and the TEX* variables of the environment; None when
-    kpsewhich cannot say (then nothing is cached)."""
+    """A string naming this TeX: pdflatex's file, its own format file,
+    mylatexformat's and the trees' file lists (``ls-R``: their sizes and
+    times change when TeX Live or a package is installed or upgraded), and
+    the TEX* variables of the environment; None when kpsewhich cannot say
+    (then nothing is cached)."""
     try:
-        found = subprocess.run(["kpsewhich", "-engine=pdftex", "pdflatex.fmt",
-                                "mylatexformat.ltx"], capture_output=True, text=True,
+        found = subprocess.run(["kpsewhich", "-all", "-engine=pdftex", "pdflatex.fmt",
+                                "mylatexformat.ltx", "ls-R"], capture_output=True, text=True,
                                timeout=10, stdin=subprocess.DEVNULL).stdout.split("\n")
         parts = [exe]
         for f in [exe, *[f for f in found if f]]:
