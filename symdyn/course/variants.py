@@ -20,7 +20,6 @@ True
 from __future__ import annotations
 
 import csv
-import functools
 import hashlib
 import io
 import json
@@ -233,6 +232,11 @@ def draw_variants(problem, count, seed, *, stem=None):
         the conditions is not found within :data:`MAX_TRIES` draws: the message
         says which condition failed how often.
     """
+    return list(_drawn(problem, count, seed, stem))
+
+
+def _drawn(problem, count, seed, stem=None):
+    """:func:`draw_variants`, one variant at a time (each as soon as it is drawn)."""
     spec = problem.variants
     if spec is None:
         raise ProblemError("the problem has no [variants] table", file=problem.file,
@@ -248,7 +252,7 @@ def draw_variants(problem, count, seed, *, stem=None):
     for p in spec.parameters:
         n = len(p.values) if isinstance(p, Choices) else p.count()
         space = None if n is None or space is None else space * n
-    out, seen = [], set()
+    seen = set()
     for i in range(1, count + 1):
         vid = str(i).zfill(width)
         failed = {}             # condition text -> times failed
@@ -298,8 +302,7 @@ def draw_variants(problem, count, seed, *, stem=None):
                                " (widen the ranges or loosen the conditions)",
                                file=problem.file, key="variants.require")
         seen.add(tuple(literal(found.values[n]) for n in spec.names))
-        out.append(found)
-    return out
+        yield found
 
 
 # --- solving and rendering -----------------------------------------------------------
@@ -371,17 +374,28 @@ def _solve_nonlinear_variant(problem, text, name, outdir, formats, templates, au
                                     if Path(p).stem == f"{stem}-student")}
 
 
-def _solve_all(work, jobs):
+def _solve_all(drawn, job, jobs, check):
+    """``(variants, results)``: each variant of ``drawn`` (an iterator) checked
+    with ``check`` and solved; with workers, each is solved as soon as it is
+    drawn, while the next ones are drawn here."""
+    variants, results = [], []
     if jobs <= 1:
-        return [_solve_variant(w) for w in work]
+        for v in drawn:
+            check(v)
+            variants.append(v)
+        return variants, [_solve_variant(job(v)) for v in variants]
     pool = worker_pool(jobs)
     try:
-        results = list(pool.map(functools.partial(worker_task, _solve_variant), work))
+        for v in drawn:
+            check(v)
+            variants.append(v)
+            results.append(pool.submit(worker_task, _solve_variant, job(v)))
+        results = [f.result() for f in results]
     except BaseException:
         stop_pool(pool)
         raise
     pool.shutdown()
-    return results
+    return variants, results
 
 
 def make_variants(path, outdir, *, count, seed, formats=("md",), templates=None, roster=None,
@@ -400,14 +414,14 @@ def make_variants(path, outdir, *, count, seed, formats=("md",), templates=None,
     students = read_roster(roster) if roster is not None else None
     check_folder(outdir)
     stem = path.stem
-    variants = draw_variants(problem, count, seed, stem=stem)
     if audience not in (None, "key", "student"):
         raise ProblemError(f"unknown audience {audience!r} (key or student)")
-    work = [(v.text, v.problem_file, str(outdir), tuple(formats), templates, audience)
-            for v in variants]
-    for v in variants:
-        check_output(outdir / v.problem_file, inputs=[path])
-    results = _solve_all(work, job_count(jobs, len(work)))
+    drawn = _drawn(problem, count, seed, stem)
+    variants, results = _solve_all(
+        drawn, lambda v: (v.text, v.problem_file, str(outdir), tuple(formats), templates,
+                          audience),
+        job_count(jobs, count if 1 <= count <= MAX_VARIANTS else 1),
+        lambda v: check_output(outdir / v.problem_file, inputs=[path]))
     files = {}
     rows = []
     for v, r in zip(variants, results):
