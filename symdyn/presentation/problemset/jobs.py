@@ -21,6 +21,7 @@ from concurrent.futures import FIRST_COMPLETED, wait
 from pathlib import Path
 
 from ...interrupt import stop_pool, worker_pool, worker_task
+from ..writers.tex import keeps_outputs
 from .key_pdf import assemble, body_tex, compile_job, key_tex, part_tex, parts_alone
 
 __all__ = ["run_tasks"]
@@ -51,15 +52,16 @@ def _sheet(r, compiled):
     r["files"][Path(r["pdf"][0])] = pdf
 
 
-def _key(templates, parts, compiled):
-    """``(the key's one-file LaTeX, its PDF)`` from each problem's part compiled
-    alone (the whole body compiled here instead when a part carries a counter
-    over to the next)."""
-    alone = parts_alone(templates, parts, compiled)
-    if alone is None:
-        body_pdf, pages, anchors = compile_job(_body_job(templates, parts))
-    else:
+def _key(templates, parts, jobs, compiled):
+    """``(the key's one-file LaTeX, its PDF)`` from the body's TeX runs
+    (:func:`_body_jobs`): each problem's part compiled alone, else the whole
+    body (compiled here when a part carries a counter over to the next)."""
+    alone = None if jobs and jobs[0][0] == "body" else parts_alone(templates, parts, compiled)
+    if alone is not None:
         body_pdf, pages, anchors = alone
+    else:
+        body_pdf, pages, anchors = compiled[0] if jobs and jobs[0][0] == "body" else \
+            compile_job(_body_job(templates, parts))
     whole = key_tex(templates, parts, pages)
     return whole, assemble(templates, parts, pages, body_pdf, whole, anchors)
 
@@ -68,7 +70,12 @@ def _body_job(templates, parts):
     return ("body", body_tex(templates, parts), len(parts["bodies"]))
 
 
-def _part_jobs(templates, parts):
+def _body_jobs(templates, parts):
+    """The TeX runs of the key's body: a part per problem where TeX's outputs
+    are kept (an edit then compiles its part alone, the others come from the
+    cache), else the whole body in one run (each run pays the preamble)."""
+    if not keeps_outputs() or not parts["bodies"]:
+        return [_body_job(templates, parts)]
     return [("part", part_tex(templates, parts, i), 1) for i in range(len(parts["bodies"]))]
 
 
@@ -79,8 +86,9 @@ def _in_turn(work, solve, templates, parts_of, progress):
         if progress is not None:
             progress(len(results), len(work), results[-1]["stem"])
     parts = parts_of(results)
-    key = None if parts is None else _key(templates, parts,
-                                          [compile_job(j) for j in _part_jobs(templates, parts)])
+    jobs = None if parts is None else _body_jobs(templates, parts)
+    key = None if parts is None else _key(templates, parts, jobs,
+                                          [compile_job(j) for j in jobs])
     for r in results:
         if r.get("pdf"):
             _sheet(r, compile_job(("sheet", r["pdf"][1], 0)))
@@ -101,7 +109,7 @@ class _Pooled:
         self.pending = {}                       # future -> (kind, index)
         self.told = 0
         self.parts = self.key = None
-        self.compiled = []                      # each problem's part, compiled alone
+        self.body_jobs, self.compiled = [], []  # the body's TeX runs, and what they gave
 
     def submit(self, func, arg, tag):
         self.pending[self.pool.submit(worker_task, func, arg)] = tag
@@ -113,12 +121,10 @@ class _Pooled:
     def all_solved(self):
         self.parts = self.parts_of(self.results)
         if self.parts is not None:          # ahead of every sheet not yet handed out
-            jobs = _part_jobs(self.templates, self.parts)
-            self.compiled = [None] * len(jobs)
-            for i, job in enumerate(jobs):
+            self.body_jobs = _body_jobs(self.templates, self.parts)
+            self.compiled = [None] * len(self.body_jobs)
+            for i, job in enumerate(self.body_jobs):
                 self.submit(compile_job, job, ("part", i))
-            if not jobs:
-                self.key = _key(self.templates, self.parts, [])
 
     def run(self):
         if not self.work:
@@ -153,6 +159,7 @@ class _Pooled:
             if all(c is not None for c in self.compiled):
                 while self.sheets:          # nothing else waits: all to the workers,
                     self.submit_sheet()
-                self.key = _key(self.templates, self.parts, self.compiled)  # the front here
+                self.key = _key(self.templates, self.parts, self.body_jobs,   # the front
+                                self.compiled)                                # here
         else:
             _sheet(self.results[i], result)

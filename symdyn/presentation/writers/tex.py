@@ -49,7 +49,7 @@ from ...interrupt import die_with_parent
 from ...usercache import cache_folder, entry_key, read_entry, write_entry
 
 __all__ = ["MAX_PASSES", "TEX_TIMEOUT", "run_latex", "first_error", "needs_rerun", "PREAMBLE_END",
-           "tex_identity"]
+           "tex_identity", "keeps_outputs"]
 
 TEX_TIMEOUT = 60         #: seconds one PDF may take (every pdflatex pass together)
 MAX_PASSES = 4           #: most pdflatex passes over one document
@@ -237,6 +237,14 @@ def tex_identity(exe):
                     and k != "TEXMFOUTPUT")
     return "\0".join(parts) + ("\0mylatexformat" if any(f.endswith("mylatexformat.ltx")
                                                       for f in found) else "")
+
+
+def keeps_outputs():
+    """Whether TeX's outputs are kept in the user's cache (pdflatex there,
+    the cache not off, its folder to be had)."""
+    exe = shutil.which("pdflatex")
+    return exe is not None and tex_identity(exe) is not None and \
+        cache_folder(OUTPUTS) is not None
 
 
 def _output_key(exe, tex, files):

@@ -178,9 +178,9 @@ def test_the_written_tex_compiles_alone_to_the_same_pages(built):
 
 def test_every_tex_run_is_one_pass_and_jobs_2_gives_the_same_bytes(built, tmp_path,
                                                                    monkeypatch):
-    """The TeX runs of a PDF key: one pass per sheet, one per problem's part
-    of the body (each compiled alone), one for the front; --jobs 2 writes the
-    same files."""
+    """The TeX runs of a PDF key (TeX's cache off, as in the suite): one pass
+    per sheet, one for the body, one for the front; --jobs 2 writes the same
+    files (with the cache, a part per problem: test_build_texcache.py)."""
     src, out = built
     runs = []
 
@@ -195,7 +195,7 @@ def test_every_tex_run_is_one_pass_and_jobs_2_gives_the_same_bytes(built, tmp_pa
     monkeypatch.setattr(render, "run_latex", counted(render.run_latex))
     again = tmp_path / "again"
     build_answer_key(src, again, formats=("md", "tex", "pdf"), jobs=1)
-    assert sorted(runs) == sorted([("body", 1)] * 3 + [("front", 1)] + [("sheet", 1)] * 3)
+    assert sorted(runs) == sorted([("body", 1), ("front", 1)] + [("sheet", 1)] * 3)
     monkeypatch.undo()
     two = tmp_path / "two"
     build_answer_key(src, two, formats=("md", "tex", "pdf"), jobs=2)
