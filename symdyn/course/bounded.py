@@ -48,10 +48,28 @@ def _address_space():
         return None
 
 
-def _child(conn, func, memory, parent):
+#: The signals that stop symdyn (:mod:`symdyn.interrupt`).
+_STOPPING = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
+
+
+def _block(signals):
+    """Block ``signals`` in this thread; the mask before (None: not POSIX)."""
+    try:
+        return signal.pthread_sigmask(signal.SIG_BLOCK, signals)
+    except (AttributeError, OSError, ValueError):     # pragma: no cover - not POSIX
+        return None
+
+
+def _unblock(masked):
+    if masked is not None:
+        signal.pthread_sigmask(signal.SIG_SETMASK, masked)
+
+
+def _child(conn, func, memory, parent, masked=None):
     """The checking child's loop: a request in, ``("ok", result)`` or
     ``("memory", None)`` out, until the pipe closes."""
     worker_init(parent, main_thread=threading.current_thread() is threading.main_thread())
+    _unblock(masked)
     used = _address_space()
     if used is not None and resource is not None:
         with contextlib.suppress(ValueError, OSError):
@@ -89,16 +107,24 @@ class Bounded:
     def _start(self):
         ours, theirs = Pipe()
         parent = os.getpid()
-        pid = os.fork()
+        # no stopping signal inside fork's own hooks (where Python could only print
+        # it as ignored): one that comes meanwhile is taken once the fork is done
+        masked = _block(_STOPPING)
+        try:
+            pid = os.fork()
+        except BaseException:
+            _unblock(masked)
+            raise
         if pid == 0:                # the child: never returns into the grader's code
             code = 0
             try:
                 ours.close()
-                _child(theirs, self.func, self.memory, parent)
+                _child(theirs, self.func, self.memory, parent, masked)
             except BaseException:
                 code = 1
             finally:
                 os._exit(code)
+        _unblock(masked)
         theirs.close()
         self.pid, self.conn = pid, ours
 
