@@ -52,15 +52,18 @@ def _address_space():
 _STOPPING = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
 
 
-def _block(signals):
-    """Block ``signals`` in this thread; the mask before (None: not POSIX)."""
+def block_stopping(signals=None):
+    """Block the stopping signals (or ``signals``) in this thread around a
+    fork, so that one that comes meanwhile is taken after it (inside fork's
+    own hooks Python could only print it as ignored); the mask before (None:
+    not POSIX), for :func:`unblock`."""
     try:
-        return signal.pthread_sigmask(signal.SIG_BLOCK, signals)
+        return signal.pthread_sigmask(signal.SIG_BLOCK, _STOPPING if signals is None else signals)
     except (AttributeError, OSError, ValueError):     # pragma: no cover - not POSIX
         return None
 
 
-def _unblock(masked):
+def unblock(masked):
     if masked is not None:
         signal.pthread_sigmask(signal.SIG_SETMASK, masked)
 
@@ -69,7 +72,7 @@ def _child(conn, func, memory, parent, masked=None):
     """The checking child's loop: a request in, ``("ok", result)`` or
     ``("memory", None)`` out, until the pipe closes."""
     worker_init(parent, main_thread=threading.current_thread() is threading.main_thread())
-    _unblock(masked)
+    unblock(masked)
     used = _address_space()
     if used is not None and resource is not None:
         with contextlib.suppress(ValueError, OSError):
@@ -109,11 +112,11 @@ class Bounded:
         parent = os.getpid()
         # no stopping signal inside fork's own hooks (where Python could only print
         # it as ignored): one that comes meanwhile is taken once the fork is done
-        masked = _block(_STOPPING)
+        masked = block_stopping()
         try:
             pid = os.fork()
         except BaseException:
-            _unblock(masked)
+            unblock(masked)
             raise
         if pid == 0:                # the child: never returns into the grader's code
             code = 0
@@ -124,7 +127,7 @@ class Bounded:
                 code = 1
             finally:
                 os._exit(code)
-        _unblock(masked)
+        unblock(masked)
         theirs.close()
         self.pid, self.conn = pid, ours
 

@@ -40,6 +40,7 @@ from ..presentation.problemset.workers import job_count
 from ..presentation.writers.files import check_folder, check_output, write_files
 from ..presentation.writers.html_sheet import render_format as render_solution
 from ..solution.solve import solve
+from .bounded import block_stopping, unblock
 from .tomltext import literal, number_literal, variant_text
 
 __all__ = ["draw_variants", "make_variants", "key_figure", "key_figure_values", "ode_text",
@@ -389,7 +390,11 @@ def _solve_all(drawn, job, jobs, check):
         for v in drawn:
             check(v)
             variants.append(v)
-            results.append(pool.submit(worker_task, _solve_variant, job(v)))
+            masked = block_stopping()   # a submit may fork a worker: no signal in fork's hooks
+            try:
+                results.append(pool.submit(worker_task, _solve_variant, job(v)))
+            finally:
+                unblock(masked)
         results = [f.result() for f in results]
     except BaseException:
         stop_pool(pool)
