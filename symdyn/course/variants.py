@@ -20,7 +20,6 @@ True
 from __future__ import annotations
 
 import csv
-import functools
 import hashlib
 import io
 import json
@@ -37,10 +36,11 @@ from ..interrupt import stop_pool, worker_pool, worker_task
 from ..model.problem import problem_from_dict
 from ..frequency.outputs import frequency_figure
 from ..model.variants import FREQUENCY_FIGURES, KEY_FIGURES, Choices, fill_statement, two_figures
-from ..presentation.problemset.build import job_count
+from ..presentation.problemset.workers import job_count
 from ..presentation.writers.files import check_folder, check_output, write_files
 from ..presentation.writers.html_sheet import render_format as render_solution
 from ..solution.solve import solve
+from .bounded import block_stopping, unblock
 from .tomltext import literal, number_literal, variant_text
 
 __all__ = ["draw_variants", "make_variants", "key_figure", "key_figure_values", "ode_text",
@@ -233,6 +233,11 @@ def draw_variants(problem, count, seed, *, stem=None):
         the conditions is not found within :data:`MAX_TRIES` draws: the message
         says which condition failed how often.
     """
+    return list(_drawn(problem, count, seed, stem))
+
+
+def _drawn(problem, count, seed, stem=None):
+    """:func:`draw_variants`, one variant at a time (each as soon as it is drawn)."""
     spec = problem.variants
     if spec is None:
         raise ProblemError("the problem has no [variants] table", file=problem.file,
@@ -248,7 +253,7 @@ def draw_variants(problem, count, seed, *, stem=None):
     for p in spec.parameters:
         n = len(p.values) if isinstance(p, Choices) else p.count()
         space = None if n is None or space is None else space * n
-    out, seen = [], set()
+    seen = set()
     for i in range(1, count + 1):
         vid = str(i).zfill(width)
         failed = {}             # condition text -> times failed
@@ -298,8 +303,7 @@ def draw_variants(problem, count, seed, *, stem=None):
                                " (widen the ranges or loosen the conditions)",
                                file=problem.file, key="variants.require")
         seen.add(tuple(literal(found.values[n]) for n in spec.names))
-        out.append(found)
-    return out
+        yield found
 
 
 # --- solving and rendering -----------------------------------------------------------
@@ -371,17 +375,32 @@ def _solve_nonlinear_variant(problem, text, name, outdir, formats, templates, au
                                     if Path(p).stem == f"{stem}-student")}
 
 
-def _solve_all(work, jobs):
+def _solve_all(drawn, job, jobs, check):
+    """``(variants, results)``: each variant of ``drawn`` (an iterator) checked
+    with ``check`` and solved; with workers, each is solved as soon as it is
+    drawn, while the next ones are drawn here."""
+    variants, results = [], []
     if jobs <= 1:
-        return [_solve_variant(w) for w in work]
+        for v in drawn:
+            check(v)
+            variants.append(v)
+        return variants, [_solve_variant(job(v)) for v in variants]
     pool = worker_pool(jobs)
     try:
-        results = list(pool.map(functools.partial(worker_task, _solve_variant), work))
+        for v in drawn:
+            check(v)
+            variants.append(v)
+            masked = block_stopping()   # a submit may fork a worker: no signal in fork's hooks
+            try:
+                results.append(pool.submit(worker_task, _solve_variant, job(v)))
+            finally:
+                unblock(masked)
+        results = [f.result() for f in results]
     except BaseException:
         stop_pool(pool)
         raise
     pool.shutdown()
-    return results
+    return variants, results
 
 
 def make_variants(path, outdir, *, count, seed, formats=("md",), templates=None, roster=None,
@@ -400,14 +419,14 @@ def make_variants(path, outdir, *, count, seed, formats=("md",), templates=None,
     students = read_roster(roster) if roster is not None else None
     check_folder(outdir)
     stem = path.stem
-    variants = draw_variants(problem, count, seed, stem=stem)
     if audience not in (None, "key", "student"):
         raise ProblemError(f"unknown audience {audience!r} (key or student)")
-    work = [(v.text, v.problem_file, str(outdir), tuple(formats), templates, audience)
-            for v in variants]
-    for v in variants:
-        check_output(outdir / v.problem_file, inputs=[path])
-    results = _solve_all(work, job_count(jobs, len(work)))
+    drawn = _drawn(problem, count, seed, stem)
+    variants, results = _solve_all(
+        drawn, lambda v: (v.text, v.problem_file, str(outdir), tuple(formats), templates,
+                          audience),
+        job_count(jobs, count if 1 <= count <= MAX_VARIANTS else 1),
+        lambda v: check_output(outdir / v.problem_file, inputs=[path]))
     files = {}
     rows = []
     for v, r in zip(variants, results):

@@ -2,16 +2,16 @@
 processes, the most urgent first.
 
 A build's tasks: each problem solved and rendered (no TeX), then TeX runs:
-every problem's sheet, the key's body once every problem is rendered
-(:mod:`symdyn.presentation.problemset.key_pdf`), and the key's front pass here once
-the body is there. With workers, a free worker takes the next problem to
-solve; with none left, the key's body as soon as it can be made, else a
-rendered problem's sheet (so the workers that finish solving first are not
-idle while the last problems are solved). The body, the longest run, goes
-to the first free worker; while the front pass runs here, the workers
-compile the sheets left. An error or a signal stops the workers at once and
-kills their TeX (:func:`~symdyn.interrupt.stop_pool`); nothing is written
-before every task has succeeded (the caller writes).
+every problem's sheet, each problem's part of the key's body once every
+problem is rendered (:mod:`symdyn.presentation.problemset.key_pdf`), and
+the key's front pass here once the parts are there. With workers, a free
+worker takes the next problem to solve; with none left, the key's parts as
+soon as they can be made, else a rendered problem's sheet (so the workers
+that finish solving first are not idle while the last problems are
+solved). While the front pass runs here, the workers compile the sheets
+left. An error or a signal stops the workers at once and kills their TeX
+(:func:`~symdyn.interrupt.stop_pool`); nothing is written before every task
+has succeeded (the caller writes).
 """
 
 from __future__ import annotations
@@ -21,7 +21,8 @@ from concurrent.futures import FIRST_COMPLETED, wait
 from pathlib import Path
 
 from ...interrupt import stop_pool, worker_pool, worker_task
-from .key_pdf import assemble, body_tex, compile_job, key_tex
+from ..writers.tex import keeps_outputs
+from .key_pdf import assemble, body_tex, compile_job, key_tex, part_tex, parts_alone
 
 __all__ = ["run_tasks"]
 
@@ -51,14 +52,31 @@ def _sheet(r, compiled):
     r["files"][Path(r["pdf"][0])] = pdf
 
 
-def _key(templates, parts, body):
-    body_pdf, pages, anchors = body
+def _key(templates, parts, jobs, compiled):
+    """``(the key's one-file LaTeX, its PDF)`` from the body's TeX runs
+    (:func:`_body_jobs`): each problem's part compiled alone, else the whole
+    body (compiled here when a part carries a counter over to the next)."""
+    alone = None if jobs and jobs[0][0] == "body" else parts_alone(templates, parts, compiled)
+    if alone is not None:
+        body_pdf, pages, anchors = alone
+    else:
+        body_pdf, pages, anchors = compiled[0] if jobs and jobs[0][0] == "body" else \
+            compile_job(_body_job(templates, parts))
     whole = key_tex(templates, parts, pages)
     return whole, assemble(templates, parts, pages, body_pdf, whole, anchors)
 
 
 def _body_job(templates, parts):
     return ("body", body_tex(templates, parts), len(parts["bodies"]))
+
+
+def _body_jobs(templates, parts):
+    """The TeX runs of the key's body: a part per problem where TeX's outputs
+    are kept (an edit then compiles its part alone, the others come from the
+    cache), else the whole body in one run (each run pays the preamble)."""
+    if not keeps_outputs() or not parts["bodies"]:
+        return [_body_job(templates, parts)]
+    return [("part", part_tex(templates, parts, i), 1) for i in range(len(parts["bodies"]))]
 
 
 def _in_turn(work, solve, templates, parts_of, progress):
@@ -68,8 +86,9 @@ def _in_turn(work, solve, templates, parts_of, progress):
         if progress is not None:
             progress(len(results), len(work), results[-1]["stem"])
     parts = parts_of(results)
-    key = None if parts is None else _key(templates, parts,
-                                          compile_job(_body_job(templates, parts)))
+    jobs = None if parts is None else _body_jobs(templates, parts)
+    key = None if parts is None else _key(templates, parts, jobs,
+                                          [compile_job(j) for j in jobs])
     for r in results:
         if r.get("pdf"):
             _sheet(r, compile_job(("sheet", r["pdf"][1], 0)))
@@ -90,6 +109,7 @@ class _Pooled:
         self.pending = {}                       # future -> (kind, index)
         self.told = 0
         self.parts = self.key = None
+        self.body_jobs, self.compiled = [], []  # the body's TeX runs, and what they gave
 
     def submit(self, func, arg, tag):
         self.pending[self.pool.submit(worker_task, func, arg)] = tag
@@ -101,7 +121,10 @@ class _Pooled:
     def all_solved(self):
         self.parts = self.parts_of(self.results)
         if self.parts is not None:          # ahead of every sheet not yet handed out
-            self.submit(compile_job, _body_job(self.templates, self.parts), ("body", None))
+            self.body_jobs = _body_jobs(self.templates, self.parts)
+            self.compiled = [None] * len(self.body_jobs)
+            for i, job in enumerate(self.body_jobs):
+                self.submit(compile_job, job, ("part", i))
 
     def run(self):
         if not self.work:
@@ -131,9 +154,12 @@ class _Pooled:
                 self.sheets.append(i)
             if self.told == len(self.work) and not self.todo:
                 self.all_solved()
-        elif kind == "body":
-            while self.sheets:              # nothing else waits: all to the workers,
-                self.submit_sheet()
-            self.key = _key(self.templates, self.parts, result)     # and the front here
+        elif kind == "part":
+            self.compiled[i] = result
+            if all(c is not None for c in self.compiled):
+                while self.sheets:          # nothing else waits: all to the workers,
+                    self.submit_sheet()
+                self.key = _key(self.templates, self.parts, self.body_jobs,   # the front
+                                self.compiled)                                # here
         else:
             _sheet(self.results[i], result)
