@@ -61,10 +61,10 @@ def symdyn(*args):
     return [PY, "-P", "-m", "symdyn", *map(str, args)]
 
 
-def timed(cmd, ok=(0,), cwd=None, timeout=1800):
+def timed(cmd, ok=(0,), cwd=None, timeout=1800, env=None):
     start = time.perf_counter()
-    done = subprocess.run(cmd, capture_output=True, text=True, env=ENV, cwd=cwd,
-                          timeout=timeout)
+    done = subprocess.run(cmd, capture_output=True, text=True, env={**ENV, **(env or {})},
+                          cwd=cwd, timeout=timeout)
     took = time.perf_counter() - start
     if done.returncode not in ok:
         raise SystemExit(f"{' '.join(map(str, cmd))} failed ({done.returncode}):\n"
@@ -188,9 +188,14 @@ def rows(rounds, quick, tmp):
                 "one `symdyn solve` of that problem", 3.0))
 
     if shutil.which("pdflatex"):
+        scratch = [0]
+
         def key_pdf():
+            # from scratch: an empty cache each round (no PDF, no format file kept)
+            scratch[0] += 1
             return timed(symdyn("build", PS3, "-o", tmp / "key-pdf", "--formats", "md,tex,pdf",
-                                "--force", "-q"))
+                                "--force", "-q"),
+                         env={"SYMDYN_CACHE": str(tmp / f"scratch-cache-{scratch[0]}")})
 
         def key_floor():
             shutil.rmtree(tmp / "key-tex", ignore_errors=True)
@@ -206,16 +211,26 @@ def rows(rounds, quick, tmp):
         timed(symdyn("build", edited, "-o", tmp / "key-edit", "--formats", "md,tex,pdf", "-q"))
         count = [0]
 
+        source = (edited / "problem2.toml").read_text(encoding="utf-8")
+        assert "\nV = 10\n" in source
+
         def rebuild():
+            # a real edit: the source's value changes, so its sheet, its part of
+            # the key and the key's front are new LaTeX (no cached PDF fits)
             count[0] += 1
-            with (edited / "problem2.toml").open("a", encoding="utf-8") as fh:
-                fh.write(f"# edit {count[0]}\n")
+            (edited / "problem2.toml").write_text(
+                source.replace("\nV = 10\n", f"\nV = {10 + count[0]}\n"), encoding="utf-8")
             return timed(symdyn("build", edited, "-o", tmp / "key-edit", "--formats",
                                 "md,tex,pdf", "-q"))
-        out.append(("the PDF key after one problem's edit",
-                    *side_by_side(rounds, rebuild,
-                                  lambda: timed(symdyn("solve", edited / "problem2.toml", "-o",
-                                                       tmp / "p2.pdf", "-q"))),
+
+        def solve_edited():
+            # the same edited file solved to PDF, with a cache of its own (its
+            # format file kept from round to round, as a user's would be; the
+            # build's PDFs not in it)
+            return timed(symdyn("solve", edited / "problem2.toml", "-o", tmp / "p2.pdf", "-q"),
+                         env={"SYMDYN_CACHE": str(tmp / "solve-cache")})
+        out.append(("the PDF key after one problem's edit (a value changed)",
+                    *side_by_side(rounds, rebuild, solve_edited),
                     "`solve` of that problem to PDF", 1.5))
 
     sizes = [16] if quick else [16, 64]
