@@ -45,6 +45,12 @@ ROOT = Path(__file__).resolve().parent.parent
 # examples for the property tests (tests/strategies.py), from random seeds.
 settings.register_profile("long", max_examples=1000, deadline=None, derandomize=False,
                           print_blob=True)
+# The default (CI) profile: every property test reproducible (derandomized: the same
+# examples on every run and machine, no example database), no deadline (a drawn
+# network's solve takes a second on a loaded machine); the fuzz tests (tests/fuzz) run a
+# fixed number of examples each under it (tests/fuzz/networks.fuzz_examples).
+settings.register_profile("ci", deadline=None, derandomize=True, database=None, print_blob=True)
+settings.load_profile("ci")
 EXAMPLES = ROOT / "examples"
 def _is_nonlinear(path):
     """Whether a problem file has a nonlinear law or dry friction (such as the
