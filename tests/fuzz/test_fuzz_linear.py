@@ -7,7 +7,7 @@ and its problem file is printed (``note``)."""
 from __future__ import annotations
 
 import pytest
-from hypothesis import HealthCheck, given, note, settings
+from hypothesis import HealthCheck, event, given, note, settings
 
 import symdyn
 from symdyn.errors import SymdynError
@@ -23,6 +23,7 @@ SLOW = [HealthCheck.too_slow, HealthCheck.filter_too_much, HealthCheck.function_
 def test_drawn_network_against_the_laplace_model(sy, tmp_path):
     text = sy.toml()
     note(text)
+    event(f"{sy.mode}, {len(sy.twoports)} two-ports, {'named' if sy.symbolic else 'numbers'}")
     check_against_model(sy, f"drawn ({sy.mode})", tmp_path)
 
 

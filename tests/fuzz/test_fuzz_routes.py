@@ -14,7 +14,7 @@ import json
 from pathlib import Path
 
 import sympy
-from hypothesis import HealthCheck, given, note, settings
+from hypothesis import HealthCheck, event, given, note, settings
 
 import symdyn
 from checks import check_against_model
@@ -50,6 +50,7 @@ def solve_by(sy, tmp_path, route):
     try:
         sol = symdyn.solve(symdyn.load_problem(str(path)), **kw)
     except RouteError as err:
+        event(f"{route}: refused ({err.message[:70]})")
         if route == "energy" and {d for d, _ in sy.subnets} == {"therm"}:
             assert err.message == THERMAL, (err.message, text)
         assert err.message.startswith(REFUSALS[route]), f"undocumented refusal: {err}\n{text}"
@@ -57,6 +58,7 @@ def solve_by(sy, tmp_path, route):
         return None, None
     assert not (route == "energy" and {d for d, _ in sy.subnets} == {"therm"}), \
         f"the energy method took a thermal network\n{text}"
+    event(f"{route}: solved")
     return sol, json.loads(json.dumps(symdyn.to_json(sol)))
 
 
