@@ -1,39 +1,32 @@
-"""A randomized cross-check of symdyn's responses against an independent model.
+"""A randomized cross-check of symdyn's mechanical responses against an
+independent model, where the state at 0- has displacements (README, the state at
+0-, rule 4), and hand-derived cases of dependent storage.
 
 Seeded random systems are written as problem files from the README's format only
-(sign conventions, `[initial]`, inputs), solved through the documented Python API
-(`symdyn.load_problem`, `symdyn.solve`, `symdyn.to_json`), and each output's
-JSON `response` (and its `initial_values`, `transfer_functions` poles and
-`key_figures.final_value`) is compared with a model written here from the physics:
+and solved through the documented Python API (`symdyn.load_problem`, `symdyn.solve`,
+`symdyn.to_json`); each output's JSON `response` (and its `initial_values`,
+`transfer_functions` poles) is compared with a model written here from the physics:
 
-* electrical networks: modified nodal analysis in the Laplace domain, from 0-
-  (a capacitor is `i = C s V - C v(0-)`, an inductor `V = L s I - L i(0-)`), solved
-  exactly by Cramer's rule in rationals; the time response is `C e^{At} B` of a
-  realisation of Y(s);
-* translational systems: Newton's second law on every mass and the spring laws
-  `F_k' = k (v_a - v_b)`, as first-order equations in (v, F_k) assembled here,
-  the response by the matrix exponential of the system augmented with the input's
-  own generator (exact, no step-size error).
-
+* translational systems with displacements given at 0- (every spring's force at
+  0- is k times its deflection): Newton's second law on every mass and the spring
+  laws `F_k' = k (v_a - v_b)`, as first-order equations in (v, F_k, x), by the
+  matrix exponential of the system augmented with the input's own generator;
+  under a constant force, the steady state of x' = A x + B u;
 * nodes without a mass (springs in series, a spring and a damper in series):
   `(M s^2 + B s + K) X = F(s) + M (s x(0-) + v(0-)) + B x(0-)` in rationals, with the
   README's rule 4 for the displacements at 0-.
 
-Covered: networks of 3-6 nodes and order up to 6 with voltage or current sources
-(on ground either way round, or between two nodes); step, impulse, ramp, sin, cos,
-exp and constant inputs; outputs a capacitor voltage, an inductor current and a
-resistor's current or voltage (which may jump), a mass velocity, a displacement, a
-spring force and a damper force; states at rest, given in full or in part at 0-,
-displacements from the unstretched configuration, a constant input's steady state;
-capacitor loops and inductor cut sets, from rest and charged consistently; a third of
-the cases written with named parameters (the symbolic derivation), whose
-`response_symbolic` is checked with the values put in. Besides the response (at 31
-times and at 40 of the sketch's samples, to 1e-6 of its scale) each output's 0- and 0+
-values, its ODE's transfer function (exactly for networks), its poles and the final
-value of a step response are compared.
+By hand: a step into a capacitor loop and into an inductor cut set (the jumps at
+0), the Laplace model of tests/fuzz on the capacitor loop, inconsistent loop values
+refused.
 
-Nothing here reads symdyn's derivation or solution code. Each assertion names the
-generator's seed and the problem file's text.
+The seeded electrical networks (RLC, one source on ground or between nodes, every
+input shape, at rest, given in full or in part, capacitor loops and inductor cut
+sets from rest and charged, constant inputs given in full or from their steady
+state, a third in named parameters) and the mechanical ones at rest or given in
+full are drawn by the hypothesis strategy of tests/fuzz/networks.py now
+(tests/fuzz/test_fuzz_linear.py, in every domain), which shrinks a failure to the
+smallest network. Nothing here reads symdyn's derivation or solution code.
 """
 
 from __future__ import annotations
@@ -41,7 +34,9 @@ from __future__ import annotations
 import json
 import math
 import random
+import sys
 from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -49,6 +44,9 @@ import sympy
 from scipy.linalg import expm
 
 import symdyn
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fuzz"))
+from laplace_model import Element, System  # noqa: E402
 
 s = sympy.Symbol("s")
 T = sympy.Symbol("t")
@@ -119,210 +117,6 @@ def poly_det(M):
 
     ring = sympy.QQ[s]
     return ring.to_sympy(DomainMatrix.from_Matrix(M).convert_to(ring).det())
-
-
-class Electrical:
-    """A random RLC network with one source, built as edges (kind, name, a, b, value)."""
-
-    def __init__(self, seed: int, shape: str, initial: str, degenerate: bool = False):
-        rng = random.Random(seed)
-        self.seed = seed
-        while True:
-            n = rng.randint(3, 6)
-            nodes = ["g"] + [str(k) for k in range(1, n + 1)]
-            order = nodes[:]
-            rng.shuffle(order)
-            pairs = []
-            for k in range(1, len(order)):  # a random spanning tree
-                pairs.append((order[k], order[rng.randrange(k)]))
-            for _ in range(rng.randint(1, 3)):
-                a, b = rng.sample(nodes, 2)
-                if (a, b) not in pairs and (b, a) not in pairs:
-                    pairs.append((a, b))
-            # the degenerate cases lean to capacitor loops (even seeds) or inductor cut sets
-            pool = ("RCCCL" if seed % 2 == 0 else "RCLLL") if degenerate else "RCL"
-            kinds = [rng.choice(pool) for _ in pairs]
-            storage = sum(k in "CL" for k in kinds)
-            if "C" not in kinds or "L" not in kinds or storage > 6:
-                continue
-            src_kind = rng.choice(["voltage_source", "current_source"])
-            # the source on ["g", node] mostly; reversed, or between two nodes, otherwise
-            src_a, src_b = "g", rng.choice(nodes[1:])
-            if rng.random() < 0.4:
-                src_a, src_b = rng.sample(nodes, 2)
-            edges = []
-            count = {"R": 0, "C": 0, "L": 0}
-            for (a, b), k in zip(pairs, kinds):
-                count[k] += 1
-                a, b = (a, b) if rng.random() < 0.5 else (b, a)
-                edges.append((k, f"{k}{count[k]}", a, b, rng.choice(VALUES)))
-            edges.append(("V" if src_kind == "voltage_source" else "I", "U", src_a, src_b, None))
-            kind_of = self.degenerate(nodes, edges)
-            if bool(kind_of) != bool(degenerate) or (degenerate in ("cloop", "lcut") and kind_of != degenerate):
-                continue
-            break
-        self.nodes, self.edges, self.src_kind = nodes, edges, src_kind
-        self.shape = shape
-        self.amp = rng.choice(AMPLITUDES)
-        self.w = rng.choice([Fraction(1, 2), Fraction(2), Fraction(3)]) if shape in PARAMETRIC else None
-        caps = [e for e in edges if e[0] == "C"]
-        inds = [e for e in edges if e[0] == "L"]
-        self.outputs = [f"v_{rng.choice(caps)[1]}", f"i_{rng.choice(inds)[1]}"]
-        # every other case also a resistor's current or voltage: no storage, it may jump
-        # at 0 (its own generator, so that the systems above stay as they were)
-        extra = random.Random(seed * 7 + 1)
-        resistors = [e for e in edges if e[0] == "R"]
-        if resistors and extra.random() < 0.5:
-            self.outputs.append(extra.choice(["i_", "v_"]) + extra.choice(resistors)[1])
-        # the state at 0-: "all" gives every capacitor voltage and inductor current
-        self.init = {}
-        storage = caps + inds
-        if initial == "some":  # the others start at rest (README, rule 3)
-            storage = rng.sample(storage, rng.randint(1, len(storage) - 1))
-        if initial in ("all", "some"):
-            for e in storage:
-                self.init[("v_" if e[0] == "C" else "i_") + e[1]] = rng.choice(INITIALS)
-        if initial == "circulation":
-            # inductor currents from loop currents around the passive elements' cycles:
-            # Kirchhoff's current law holds at 0- at every node, so around an inductor cut
-            # set too (the source is zero before 0); the capacitors start at rest
-            import networkx as nx
-
-            graph = nx.Graph()
-            graph.add_edges_from((e[2], e[3]) for e in edges if e[0] in "RCL")
-            flow = {}
-            for cycle in nx.cycle_basis(graph):
-                amount = rng.choice(INITIALS)
-                for u, v in zip(cycle, cycle[1:] + cycle[:1]):
-                    flow[(u, v)] = flow.get((u, v), 0) + amount
-                    flow[(v, u)] = flow.get((v, u), 0) - amount
-            for e in inds:
-                self.init[f"i_{e[1]}"] = Fraction(flow.get((e[2], e[3]), 0))
-        if initial == "potentials":
-            # every capacitor charged from node potentials at 0- (the source, zero before
-            # 0, joins equal potentials): consistent around a capacitor loop (README rule 2);
-            # the inductors start at rest
-            phi = {v: Fraction(0) if v == "g" else rng.choice(INITIALS) for v in nodes}
-            src = edges[-1]
-            if src[0] == "V":
-                phi[src[3]] = phi[src[2]]
-            for e in caps:
-                self.init[f"v_{e[1]}"] = phi[e[2]] - phi[e[3]]
-
-    @staticmethod
-    def degenerate(nodes, edges):
-        """A loop of capacitors and the voltage source, or a cut set of inductors and
-        the current source (dependent storage): excluded from the random cases."""
-        parent = {v: v for v in nodes}
-
-        def find(v):
-            while parent[v] != v:
-                v = parent[v]
-            return v
-
-        for k, _, a, b, _ in edges:
-            if k in "CV":
-                ra, rb = find(a), find(b)
-                if ra == rb:
-                    return "cloop"
-                parent[ra] = rb
-        parent = {v: v for v in nodes}
-        for k, _, a, b, _ in edges:
-            if k in "RCV":
-                parent[find(a)] = find(b)
-        return "lcut" if len({find(v) for v in nodes}) > 1 else None
-
-    def toml(self) -> str:
-        kind = {"R": "resistor", "C": "capacitor", "L": "inductor"}
-        lines = [f'title = "crosscheck electrical seed {self.seed}"', ""]
-        for k, name, a, b, val in self.edges:
-            lines.append("[[element]]")
-            if k in "VI":
-                lines += [f'kind = "{self.src_kind}"', f'name = "{name}"', f'nodes = ["{a}", "{b}"]',
-                          f'input = "{self.shape}"', f"amplitude = {toml_value(self.amp)}"]
-                if self.w is not None:
-                    lines.append(f"{PARAMETRIC[self.shape]} = {toml_value(self.w)}")
-            else:
-                # a capacitor to ground written on its one node, [a] (every other seed)
-                where = f'["{a}"]' if (k == "C" and b == "g" and self.seed % 2) else f'["{a}", "{b}"]'
-                lines += [f'kind = "{kind[k]}"', f'name = "{name}"', f'nodes = {where}',
-                          f"value = {toml_value(val)}"]
-            lines.append("")
-        if self.init:
-            lines.append("[initial]")
-            lines += [f"{k} = {toml_value(v)}" for k, v in self.init.items()]
-            lines.append("")
-        lines += ["[solve]", "outputs = [" + ", ".join(f'"{o}"' for o in self.outputs) + "]", ""]
-        return "\n".join(lines)
-
-    def laplace(self, with_input=True, with_initial=True):
-        """Y(s) of each output by modified nodal analysis from 0-."""
-        idx = {v: k for k, v in enumerate(self.nodes[1:])}
-        extra = [e for e in self.edges if e[0] in "LV"]
-        size = len(idx) + len(extra)
-        M = sympy.zeros(size, size)
-        rhs = sympy.zeros(size, 1)
-        U, _ = input_laplace(self.shape, self.amp, self.w)
-        U = U if with_input else 0
-        row = {e[1]: len(idx) + k for k, e in enumerate(extra)}
-
-        def stamp_current(a, b, col_coeffs, const):
-            # a current a -> b, sum(coeff * unknown) + const, leaves a and enters b
-            for node, sign in ((a, 1), (b, -1)):
-                if node == "g":
-                    continue
-                for col, c in col_coeffs:
-                    M[idx[node], col] += sign * c
-                rhs[idx[node]] -= sign * const
-
-        def across(a, b):  # (column, coefficient) pairs of v_a - v_b
-            return [(idx[n], sgn) for n, sgn in ((a, 1), (b, -1)) if n != "g"]
-
-        for k, name, a, b, val in self.edges:
-            v = sympy.Rational(val.numerator, val.denominator) if val is not None else None
-            if k == "R":
-                stamp_current(a, b, [(c, g / v) for c, g in across(a, b)], 0)
-            elif k == "C":
-                v0 = self.init.get(f"v_{name}", 0) if with_initial else 0
-                v0 = sympy.Rational(v0.numerator, v0.denominator) if v0 else 0
-                stamp_current(a, b, [(c, g * v * s) for c, g in across(a, b)], -v * v0)
-            elif k == "L":
-                i0 = self.init.get(f"i_{name}", 0) if with_initial else 0
-                i0 = sympy.Rational(i0.numerator, i0.denominator) if i0 else 0
-                r = row[name]
-                stamp_current(a, b, [(r, 1)], 0)
-                for c, g in across(a, b):  # v_a - v_b - L s I = -L i0
-                    M[r, c] += g
-                M[r, r] += -v * s
-                rhs[r] = -v * i0
-            elif k == "I":  # delivers U from a into b
-                stamp_current(a, b, [], U)
-            else:  # V: v_b - v_a = U, its current a -> b through it
-                r = row[name]
-                stamp_current(a, b, [(r, 1)], 0)
-                for c, g in across(a, b):
-                    M[r, c] -= g
-                rhs[r] = U
-        det = poly_det(M)
-        assert det != 0, "a singular network"
-        q = sympy.fraction(sympy.together(U))[1] if with_input else sympy.Integer(1)
-        rhs = rhs.applyfunc(lambda e: sympy.cancel(e * q))  # polynomials in s
-        out = {}
-        for o in self.outputs:
-            name = o.split("_", 1)[1]
-            e = next(e for e in self.edges if e[1] == name)
-            c = sympy.zeros(1, size)
-            if e[0] == "C" or (e[0] == "R" and o.startswith("v_")):
-                for col, g in across(e[2], e[3]):
-                    c[0, col] += g
-            elif e[0] == "R":  # i_R = (v_a - v_b)/R
-                for col, g in across(e[2], e[3]):
-                    c[0, col] += g / sympy.Rational(e[4].numerator, e[4].denominator)
-            else:
-                c[0, row[name]] = 1
-            bordered = M.row_join(rhs).col_join(c.row_join(sympy.zeros(1, 1)))
-            out[o] = sympy.cancel(-poly_det(bordered) / (det * q))
-        return out, det
 
 
 class Mechanical:
@@ -555,28 +349,8 @@ def compare(tag, text, name, mine, theirs, times):
             f"symdyn {theirs[k]:.10g}, independent {mine[k]:.10g}\n--- problem file ---\n{text}")
 
 
-def poly_roots(expr):
-    """The distinct roots of a polynomial in s (numbers, to 30 digits)."""
-    poly = sympy.Poly(expr, s)
-    if poly.degree() <= 0:
-        return []
-    return [complex(r) for r in poly.sqf_part().nroots(n=30, maxsteps=500)]
-
-
 def as_complex(text):
     return complex(sympy.N(sympy.sympify(text)))
-
-
-def assert_poles(tag, text, name, symdyn_poles, required, allowed):
-    """Every pole of the minimal transfer function is one of symdyn's, and every one
-    of symdyn's is a natural frequency of the system."""
-    got = [as_complex(p) for p in symdyn_poles]
-    for r in required:
-        assert any(abs(g - r) < 1e-7 * max(1, abs(r)) for g in got), (
-            f"{tag}: {name}: pole {r} missing from symdyn's {got}\n{text}")
-    for g in got:
-        assert any(abs(g - r) < 1e-7 * max(1, abs(r)) for r in allowed), (
-            f"{tag}: {name}: symdyn's pole {g} is no natural frequency {list(allowed)}\n{text}")
 
 
 def sample_times(poles, w):
@@ -592,138 +366,17 @@ SHAPES = ["step", "impulse", "step", "ramp", "sin", "exp", "step", "cos"]
 PARAMETRIC = {"sin": "frequency", "cos": "frequency", "exp": "rate"}
 
 
-def electrical_cases():
-    cases = []
-    for k in range(13):
-        seed = 1000 + k
-        shape = SHAPES[k % len(SHAPES)]
-        initial = ["rest", "all", "some"][k % 3]
-        cases.append(pytest.param(seed, shape, initial, id=f"elec-{seed}-{shape}-{initial}"))
-    return cases
-
-
 def mechanical_cases():
+    """The displacements given at 0- (rule 4: the unstretched configuration); the
+    rest and the whole state given are drawn by tests/fuzz/networks.py now."""
     cases = []
     for k in range(10):
         seed = 2000 + k
         shape = SHAPES[k % len(SHAPES)]
         initial = ["rest", "all", "disp"][k % 3]
-        cases.append(pytest.param(seed, shape, initial, id=f"mech-{seed}-{shape}-{initial}"))
+        if initial == "disp":
+            cases.append(pytest.param(seed, shape, initial, id=f"mech-{seed}-{shape}-{initial}"))
     return cases
-
-
-def degenerate_cases():
-    # capacitor loops (a source across a capacitor included) and inductor cut sets, from
-    # rest: dependent storage, whose variables may jump at 0 under a step; the README
-    # (Correctness rules, DESIGN 4) treats inputs as distributions from 0-, as the
-    # Laplace model here does
-    rest = [pytest.param(3000 + k, "step", "rest", True, id=f"elec-degenerate-{3000 + k}")
-            for k in range(4)]
-    # capacitor loops charged consistently at 0-
-    charged = [pytest.param(3100 + k, shape, "potentials", "cloop", id=f"elec-cloop-{3100 + k}-{shape}-charged")
-               for k, shape in enumerate(["step", "impulse", "sin"])]
-    # inductor cut sets with currents at 0- that satisfy the current law
-    charged += [pytest.param(3200 + k, shape, "circulation", "lcut", id=f"elec-lcut-{3200 + k}-{shape}-charged")
-                for k, shape in enumerate(["step", "ramp"])]
-    return rest + charged
-
-
-def constant_cases():
-    """A `constant` input with every storage value given at 0-: for t > 0 the input is
-    the step's, and with no dependent storage nothing jumps, so the response is the
-    step's from that state. (The steady-state start is tested below.)"""
-    return [pytest.param(5000 + k, "constant", "all", False, id=f"elec-{5000 + k}-constant-all")
-            for k in range(2)]
-
-
-def steady_constant_seeds(count=2):
-    """Seeds whose network has a unique DC state (det M(0) != 0)."""
-    seeds, seed = [], 6000
-    while len(seeds) < count:
-        net = Electrical(seed, "constant", "rest")
-        if net.laplace()[1].subs(s, 0) != 0:
-            seeds.append(seed)
-        seed += 1
-    return seeds
-
-
-@pytest.mark.parametrize("seed", steady_constant_seeds())
-def test_random_electrical_constant_input_starts_in_steady_state(seed, tmp_path):
-    """README, the state at 0-, rules 1 and 3: a constant input has its amplitude before
-    0 and the storage starts in its steady state, so every output stays at its DC value
-    A H(0) (capacitors open, inductors shorted) for all t."""
-    net = Electrical(seed, "constant", "rest")
-    text = net.toml()
-    tag = f"electrical seed {seed} (constant, steady state)"
-    result = run_symdyn(text, tmp_path, "c")
-    H, _ = net.laplace(with_initial=False)
-    U, _ = input_laplace("constant", net.amp, None)
-    times = np.linspace(0, 10, 21)
-    for out in result["outputs"]:
-        name = out["variable"]
-        dc = float(sympy.cancel(H[name] / U).subs(s, 0) * U * s)
-        theirs, _ = symdyn_curve(out, times)
-        compare(tag, text, name, np.full(len(times), dc), theirs, times)
-        for v in out["initial_values"]["0-"][:1]:
-            assert abs(float(sympy.sympify(v)) - dc) < 1e-9 * max(1, abs(dc)), f"{tag}: {name}(0-) {v} != {dc}\n{text}"
-
-
-@pytest.mark.parametrize("seed,shape,initial,degenerate",
-                         [pytest.param(*p.values, False, id=p.id) for p in electrical_cases()]
-                         + degenerate_cases() + constant_cases())
-def test_random_electrical(seed, shape, initial, degenerate, tmp_path):
-    net = Electrical(seed, shape, initial, degenerate)
-    text, values = net.toml(), {}
-    if seed % 3 == 0:
-        text, values = named_parameters(text)
-    tag = f"electrical seed {seed} ({shape}, {initial}{', degenerate' if degenerate else ''})"
-    result = run_symdyn(text, tmp_path, "e")
-    Ys, det = net.laplace()
-    Hs, _ = net.laplace(with_input=True, with_initial=False)
-    U, _ = input_laplace(shape, net.amp, net.w)
-    natural = poly_roots(det)
-    times = sample_times(natural, net.w if shape in ("sin", "cos") else None)
-    for out in result["outputs"]:
-        name = out["variable"]
-        Y = Ys[name]
-        mine = rational_time_response(Y, times)
-        theirs, _ = symdyn_curve(out, times)
-        compare(tag, text, name, mine, theirs, times)
-        assert_symbolic_agrees(tag, text, out, values, times)
-        sk_t, sk_y = sketch_samples(out)
-        compare(tag + " sketch", text, name, rational_time_response(Y, sk_t), sk_y, sk_t)
-        # y(0+) = lim s Y(s), y(0-) the given initial value (an ODE of order 0, y = c u,
-        # lists no initial values)
-        if not out["initial_values"]["0+"]:
-            assert len(out["ode"]["lhs"]) == 1, f"{tag}: {name}: no 0+ values\n{text}"
-        else:
-            y0p = float(sympy.limit(s * strictly_proper(Y), s, sympy.oo))
-            got0p = float(sympy.sympify(out["initial_values"]["0+"][0]))
-            assert abs(got0p - y0p) < 1e-9 * max(1, abs(y0p)), f"{tag}: {name}(0+) {got0p} != {y0p}\n{text}"
-            y0m = float(net.init.get(name, 0))
-            got0m = float(sympy.sympify(out["initial_values"]["0-"][0]))
-            # a resistor's value at 0- follows from the state (at rest: 0), not checked here
-            assert (name.split("_", 1)[1].startswith("R") and net.init) or abs(got0m - y0m) < 1e-12, f"{tag}: {name}(0-) {got0m} != {y0m}\n{text}"
-        # the poles of the transfer function from the source
-        H = sympy.cancel(Hs[name] / U)
-        assert sympy.cancel(ode_transfer_function(out, values) - H) == 0, (
-            f"{tag}: {name}: the ODE's transfer function {ode_transfer_function(out, values)} != {H}\n{text}")
-        hden = sympy.fraction(H)[1]
-        required = poly_roots(hden) if H != 0 else []
-        tfs = out["transfer_functions"]
-        assert len(tfs) == 1, f"{tag}: {name}: {len(tfs)} transfer functions"
-        if H == 0:
-            assert all(sympy.sympify(c) == 0 for c in tfs[0]["numerator"]), f"{tag}: {name}: H(s) = 0\n{text}"
-        else:
-            assert_poles(tag, text, name, tfs[0]["poles"], required, natural)
-        # the final value of a step response when the response settles
-        fv = out["key_figures"]["final_value"] if out["key_figures"] else None
-        sY = sympy.cancel(s * Y)
-        poles_sY = poly_roots(sympy.fraction(sY)[1])
-        if shape in ("step", "constant") and all(p.real < -1e-9 for p in poles_sY):
-            want = float(sY.subs(s, 0))
-            assert fv is not None, f"{tag}: {name}: no final value, expected {want}\n{text}"
-            assert abs(float(fv) - want) < 1e-7 * max(1, abs(want)), f"{tag}: {name}: final {fv} != {want}\n{text}"
 
 
 def col_of(sysm, name):
@@ -855,15 +508,16 @@ def test_dependent_storage_jump_by_hand(text, expected, tmp_path):
 
 
 def test_capacitor_loop_laplace_agrees_with_hand():
-    """The Laplace model of this file on the hand-derived capacitor loop."""
-    net = Electrical.__new__(Electrical)
-    net.nodes = ["g", "1", "2"]
-    net.edges = [("V", "U", "g", "1", None), ("C", "C1", "1", "2", Fraction(1)),
-                 ("C", "C2", "2", "g", Fraction(2)), ("R", "R", "2", "g", Fraction(1))]
-    net.src_kind, net.shape, net.amp, net.w = "voltage_source", "step", Fraction(3), None
-    net.outputs, net.init = ["v_C2"], {}
-    Y, _ = net.laplace()
-    assert sympy.simplify(Y["v_C2"] - 1 / (s + sympy.Rational(1, 3))) == 0
+    """The Laplace model of tests/fuzz (which the strategy's networks are checked
+    against) on the hand-derived capacitor loop."""
+    sy = System(0, "capacitor loop")
+    sy.elements += [Element("V", "elec", "U", "g", "1", shape="step", amp=Fraction(3)),
+                    Element("A", "elec", "C1", "1", "2", Fraction(1)),
+                    Element("A", "elec", "C2", "2", "g", Fraction(2)),
+                    Element("D", "elec", "R", "2", "g", Fraction(1))]
+    sy.outputs = ["v_C2"]
+    parts, _, _ = sy.laplace()[0]["v_C2"]
+    assert sympy.simplify(sum(parts) - 1 / (s + sympy.Rational(1, 3))) == 0
 
 
 def test_inconsistent_capacitor_loop_initial_values_are_an_error(tmp_path):

@@ -517,11 +517,3 @@ def values_at_0plus(Y, count):
         out.append(v)
         F = sympy.cancel(s * F - v)
     return out
-
-
-def value_at_0minus(free):
-    """y(0-) of the free response (inputs zero before 0): where a consistent state
-    puts it (it does not jump without an input)."""
-    num, den = sympy.fraction(sympy.cancel(s * free))
-    assert sympy.Poly(num, s).degree() <= sympy.Poly(den, s).degree(), "an inconsistent state at 0-"
-    return sympy.limit(s * free, s, sympy.oo)
