@@ -24,13 +24,19 @@ solved(name)                     -> cached symdyn.solve(symdyn.load_problem(exam
 
 from __future__ import annotations
 
-import ast
-import builtins
-import functools
 import os
-import random
-import re
-import subprocess
+
+# One BLAS thread (before anything imports numpy): the tests' matrices are small, and
+# OpenBLAS's threads on two shared cores made a scipy expm of an 8 x 8 matrix 300
+# times slower (6 ms against 0.02 ms of CPU; measured for tests/fuzz).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import ast  # noqa: E402
+import builtins  # noqa: E402
+import functools  # noqa: E402
+import random  # noqa: E402
+import re  # noqa: E402
+import subprocess  # noqa: E402
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence
 

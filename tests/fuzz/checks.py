@@ -22,11 +22,53 @@ import math
 
 import numpy as np
 import sympy
+from scipy.linalg import expm
 
 import symdyn
-from laplace_model import s, time_response, values_at_0plus
+
+from laplace_model import s
 
 T = sympy.Symbol("t")
+
+
+def strictly_proper(Y):
+    num, den = sympy.fraction(sympy.cancel(sympy.together(Y)))
+    return sympy.Poly(num, s).rem(sympy.Poly(den, s)).as_expr() / den
+
+
+def time_response(Y, times):
+    """y(t), t > 0, of Y(s) (rational coefficients): the matrix exponential of the
+    controllable companion realisation of its strictly proper part."""
+    num, den = sympy.fraction(sympy.cancel(strictly_proper(Y)))
+    num_p, den_p = sympy.Poly(num, s), sympy.Poly(den, s)
+    if num_p.is_zero:
+        return np.zeros(len(times))
+    lead = den_p.LC()
+    dc = [c / lead for c in reversed(den_p.all_coeffs())]
+    nc = [c / lead for c in reversed(num_p.all_coeffs())]
+    n = den_p.degree()
+    A = np.zeros((n, n))
+    A[:-1, 1:] = np.eye(n - 1)
+    A[-1, :] = [-float(c) for c in dc[:-1]]
+    B = np.zeros(n)
+    B[-1] = 1.0
+    C = np.zeros(n)
+    C[: len(nc)] = [float(c) for c in nc]
+    return np.array([C @ (expm(A * t) @ B) for t in np.asarray(times, float)])  # (a batched expm is slower)
+
+
+def values_at_0plus(Y, count):
+    """y(0+), y'(0+), ... by the initial value theorem on the strictly proper part
+    F = N/D: y(0+) = lim s F (N's leading coefficient over D's when deg N = deg D - 1,
+    else 0), then the same on s F - y(0+)."""
+    num, den = sympy.fraction(sympy.cancel(strictly_proper(Y)))
+    N, D = sympy.Poly(num, s), sympy.Poly(den, s)
+    out = []
+    for _ in range(count):
+        v = N.LC() / D.LC() if not N.is_zero and N.degree() == D.degree() - 1 else sympy.Integer(0)
+        out.append(v)
+        N = N * sympy.Poly(s, s) - D * v
+    return out
 
 
 def run_symdyn(text, tmp_path, tag="p", **kw):
@@ -88,6 +130,7 @@ def check_against_model(sysm, tag, tmp_path, result=None):
     natural = roots_of(num)
     times = np.linspace(0.0, sample_span(num * den, sysm.sources()), 31)
     names = {e.name for e in sysm.sources()}
+    unknown = sysm.matrix()[1]
     values = getattr(sysm, "parameter_values", {})
     syms = {k: sympy.Symbol(k) for k in values}
     minus_want = sysm.values_at_0minus(getattr(sysm, "state_at_0minus", None) or sysm.init)
@@ -102,7 +145,8 @@ def check_against_model(sysm, tag, tmp_path, result=None):
     for out in result["outputs"]:
         name = out["variable"]
         parts, H, free = model[name]
-        mine = sum(time_response(p, times) for p in parts)
+        Y = sympy.cancel(sum(parts))
+        mine = time_response(Y, times)
         compare(tag, text, name, mine, symdyn_curve(out, times), times)
         if values and out.get("response_symbolic"):
             expr = sympy.sympify(out["response_symbolic"], locals=syms | {"t": T})
@@ -111,9 +155,8 @@ def check_against_model(sysm, tag, tmp_path, result=None):
                     np.array([complex(f(x)).real for x in times]), times)
         st, sy = np.asarray(out["sketch"]["t"], float), np.asarray(out["sketch"]["y"], float)
         pick = np.unique(np.linspace(0, len(st) - 1, min(40, len(st))).astype(int))
-        compare(tag + " sketch", text, name, sum(time_response(p, st[pick]) for p in parts), sy[pick], st[pick])
+        compare(tag + " sketch", text, name, time_response(Y, st[pick]), sy[pick], st[pick])
         # 0- and 0+ values (and the derivatives at 0+ symdyn lists)
-        Y = sum(parts)
         plus = out["initial_values"]["0+"]
         for k, (g, w) in enumerate(zip(plus, values_at_0plus(Y, len(plus)))):
             g = complex(sympy.N(sympy.sympify(g))).real
@@ -146,7 +189,7 @@ def check_against_model(sysm, tag, tmp_path, result=None):
                 fail(f"{name}: transfer_functions from {src}: symdyn {g}, independent {sympy.cancel(h)}")
             if h != 0 and tf.get("poles") is not None:
                 poles = [complex(sympy.N(sympy.sympify(p))) for p in tf["poles"]]
-                allowed = natural + ([0j] if sysm.variable(name, sysm.matrix()[1])[1] else [])
+                allowed = natural + ([0j] if sysm.variable(name, unknown)[1] else [])
                 for r in roots_of(sympy.fraction(sympy.cancel(h))[1]):
                     if not _near(r, poles):
                         fail(f"{name}: pole {r} from {src} missing from symdyn's {poles}")

@@ -21,17 +21,15 @@ the solution space of the same balances at 0- (a `constant` input at its
 amplitude, every other input zero: README, the state at 0-, rule 1), so
 dependent storage gets values that agree; the steady state of a constant input
 is the DC solution of the balances where it is unique; the time response is the
-matrix exponential of a realisation of each rational Y(s). Nothing here imports
-symdyn.
+time response (tests/fuzz/checks.py) the matrix exponential of a realisation of
+each rational Y(s). Nothing here imports symdyn.
 """
 
 from __future__ import annotations
 
 from fractions import Fraction
 
-import numpy as np
 import sympy
-from scipy.linalg import expm
 from sympy.polys.matrices import DomainMatrix
 
 s = sympy.Symbol("s")
@@ -448,20 +446,23 @@ class System:
         cases = [({e.name: (1 if e is u else 0) for e in srcs}, {}) for u in srcs]
         state = self.init if self.state_at_0minus is None else self.state_at_0minus
         cases.append(({e.name: 0 for e in srcs}, {k: q(v) for k, v in state.items()}))
-        M, unknown = self.matrix()
-        size = len(unknown)
-        assert M.shape == (size, size), M.shape
-        rhs = sympy.zeros(size, len(cases))
-        for j, (inp, ini) in enumerate(cases):
-            rows, _ = self.equations(True, inp, ini)
-            for r, (_, b) in enumerate(rows):
-                rhs[r, j] = b
-        field = sympy.QQ.frac_field(s)
-        Md = DomainMatrix.from_Matrix(M).convert_to(field)
-        det = Md.det()
-        assert det != 0, "a singular system"
-        det = field.to_sympy(det)
-        X = Md.lu_solve(DomainMatrix.from_Matrix(rhs).convert_to(field)).to_Matrix()
+        key = (tuple(e.name for e in srcs), tuple(sorted(cases[-1][1].items())))
+        if getattr(self, "_solved", (None,))[0] != key:   # solved once per state
+            M, unknown = self.matrix()
+            size = len(unknown)
+            assert M.shape == (size, size), M.shape
+            rhs = sympy.zeros(size, len(cases))
+            for j, (inp, ini) in enumerate(cases):
+                rows, _ = self.equations(True, inp, ini)
+                for r, (_, b) in enumerate(rows):
+                    rhs[r, j] = b
+            ring, field = sympy.QQ[s], sympy.QQ.frac_field(s)
+            det = ring.to_sympy(DomainMatrix.from_Matrix(M).convert_to(ring).det())
+            assert det != 0, "a singular system"
+            X = DomainMatrix.from_Matrix(M).convert_to(field).lu_solve(
+                DomainMatrix.from_Matrix(rhs).convert_to(field)).to_Matrix()
+            self._solved = (key, X, det, unknown)
+        _, X, det, unknown = self._solved
         U = {e.name: input_laplace(e.shape, e.amp, e.w) for e in srcs}
         out = {}
         for o in self.outputs:
@@ -475,45 +476,3 @@ class System:
             parts = [sympy.cancel(H[k] * U[k]) for k in H] + [free]
             out[o] = (parts, H, free)
         return out, det
-
-
-# ---------------------------------------------------------------------------
-# time responses of rational Y(s)
-# ---------------------------------------------------------------------------
-
-
-def strictly_proper(Y):
-    num, den = sympy.fraction(sympy.cancel(sympy.together(Y)))
-    return sympy.Poly(num, s).rem(sympy.Poly(den, s)).as_expr() / den
-
-
-def time_response(Y, times):
-    """y(t), t > 0, of Y(s) (rational coefficients): the matrix exponential of the
-    controllable companion realisation of its strictly proper part."""
-    num, den = sympy.fraction(sympy.cancel(strictly_proper(Y)))
-    num_p, den_p = sympy.Poly(num, s), sympy.Poly(den, s)
-    if num_p.is_zero:
-        return np.zeros(len(times))
-    lead = den_p.LC()
-    dc = [c / lead for c in reversed(den_p.all_coeffs())]
-    nc = [c / lead for c in reversed(num_p.all_coeffs())]
-    n = den_p.degree()
-    A = np.zeros((n, n))
-    A[:-1, 1:] = np.eye(n - 1)
-    A[-1, :] = [-float(c) for c in dc[:-1]]
-    B = np.zeros(n)
-    B[-1] = 1.0
-    C = np.zeros(n)
-    C[: len(nc)] = [float(c) for c in nc]
-    return expm(A[None] * np.asarray(times, float)[:, None, None]) @ B @ C
-
-
-def values_at_0plus(Y, count):
-    """y(0+), y'(0+), ... by the initial value theorem on the strictly proper part."""
-    F = strictly_proper(Y)
-    out = []
-    for _ in range(count):
-        v = sympy.limit(s * F, s, sympy.oo)
-        out.append(v)
-        F = sympy.cancel(s * F - v)
-    return out

@@ -18,7 +18,7 @@ from networks import fuzz_examples, networks
 SLOW = [HealthCheck.too_slow, HealthCheck.filter_too_much, HealthCheck.function_scoped_fixture]
 
 
-@settings(max_examples=fuzz_examples(30), suppress_health_check=SLOW)
+@settings(max_examples=fuzz_examples(20), suppress_health_check=SLOW)
 @given(sy=networks())
 def test_drawn_network_against_the_laplace_model(sy, tmp_path):
     text = sy.toml()

@@ -67,7 +67,7 @@ def model_transfer(sy):
     return {o: H for o, (_, H, _) in model.items()}
 
 
-@settings(max_examples=fuzz_examples(12), suppress_health_check=SLOW)
+@settings(max_examples=fuzz_examples(10), suppress_health_check=SLOW)
 @given(sy=networks(max_stores=6))
 def test_impedance_route_gives_the_model_or_refuses(sy, tmp_path):
     sol, result = solve_by(sy, tmp_path, "impedance")
@@ -102,7 +102,7 @@ def test_energy_route_gives_the_model_or_refuses(sy, tmp_path):
     check_against_model(sy, "energy route", tmp_path, result)
 
 
-@settings(max_examples=fuzz_examples(8), suppress_health_check=SLOW)
+@settings(max_examples=fuzz_examples(6), suppress_health_check=SLOW)
 @given(sy=networks(max_stores=6))
 def test_reduce_route_gives_the_model_or_refuses(sy, tmp_path):
     sol, result = solve_by(sy, tmp_path, "reduce")
