@@ -24,13 +24,19 @@ solved(name)                     -> cached symdyn.solve(symdyn.load_problem(exam
 
 from __future__ import annotations
 
-import ast
-import builtins
-import functools
 import os
-import random
-import re
-import subprocess
+
+# One BLAS thread (before anything imports numpy): the tests' matrices are small, and
+# OpenBLAS's threads on two shared cores made a scipy expm of an 8 x 8 matrix 300
+# times slower (6 ms against 0.02 ms of CPU; measured for tests/fuzz).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import ast  # noqa: E402
+import builtins  # noqa: E402
+import functools  # noqa: E402
+import random  # noqa: E402
+import re  # noqa: E402
+import subprocess  # noqa: E402
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence
 
@@ -49,6 +55,12 @@ os.environ["SYMDYN_CACHE"] = "off"
 # examples for the property tests (tests/strategies.py), from random seeds.
 settings.register_profile("long", max_examples=1000, deadline=None, derandomize=False,
                           print_blob=True)
+# The default (CI) profile: every property test reproducible (derandomized: the same
+# examples on every run and machine, no example database), no deadline (a drawn
+# network's solve takes a second on a loaded machine); the fuzz tests (tests/fuzz) run a
+# fixed number of examples each under it (tests/fuzz/networks.fuzz_examples).
+settings.register_profile("ci", deadline=None, derandomize=True, database=None, print_blob=True)
+settings.load_profile("ci")
 EXAMPLES = ROOT / "examples"
 def _is_nonlinear(path):
     """Whether a problem file has a nonlinear law or dry friction (such as the
