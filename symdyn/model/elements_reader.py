@@ -369,6 +369,15 @@ class ElementReading(StructureReading):
                 for n in port:
                     if n not in GROUND_NAMES:
                         node_domain.setdefault(n, (doms[k].name, el.name))
+            thermal = [k + 1 for k, d in enumerate(doms) if d is not None and d.name == "thermal"]
+            if thermal:
+                self.fail(f"port {thermal[0]} of a {el.kind} is thermal: a two-port conserves "
+                          "power (through times across), and a thermal port's heat flow is a "
+                          "power by itself, so no two-port joins a thermal port",
+                          element=el.name, key="nodes",
+                          hint="join the thermal network through its elements, or model the "
+                               "coupling as a source driven by the other domain")
+                continue
             if None not in doms and el.domains is None:
                 inferred[el.name] = replace(el, domains=tuple(doms))
         return [inferred.get(el.name, el) for el in given]

@@ -67,19 +67,18 @@ outputs = ["T_Ct1"]
 """
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="bug found by the fuzz strategy: a bare transformer with a thermal port, in "
-                          "named parameters is an internal error (DimensionBug: F_TP1_2 = -q_TP1_1/n "
-                          "has N against N*K) instead of a solution or a one-line refusal; with "
-                          "the values written as numbers it solves")
-def test_thermal_port_of_a_named_transformer(tmp_path):
-    """The smallest network the strategy found (shrunk by hand from its draw): the
-    README's two-ports are power-conserving, and q T is no power, so either symdyn
-    refuses a thermal port in one line (a SymdynError) or solves it; never an
-    internal error."""
+@pytest.mark.parametrize("modulus", ['"n"', "2"])
+def test_thermal_port_of_a_transformer_is_refused_in_one_line(tmp_path, modulus):
+    """The smallest network the strategy found (shrunk by hand from its draw; it was
+    an internal error, DimensionBug: F_TP1_2 = -q_TP1_1/n has N against N*K, in
+    named parameters, and solved in numbers): the README's two-ports conserve
+    power, and a thermal port's q is a power by itself (q T is none), so a thermal
+    port is refused in one line, naming the element, whether the modulus is a
+    name or a number."""
     path = tmp_path / "p.toml"
-    path.write_text(THERMAL_TRANSFORMER)
-    try:
+    path.write_text(THERMAL_TRANSFORMER.replace('modulus = "n"', f"modulus = {modulus}"))
+    with pytest.raises(SymdynError) as info:
         symdyn.solve(symdyn.load_problem(str(path)))
-    except SymdynError:
-        pass
+    text = str(info.value)
+    assert "TP1" in text and "port 1 of a transformer is thermal" in text
+    assert "\n" not in text.split("hint")[0].strip()

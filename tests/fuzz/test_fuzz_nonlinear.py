@@ -37,6 +37,7 @@ from sympy.parsing.sympy_parser import parse_expr
 
 sys.path.insert(0, str(Path(__file__).parent))
 
+from networks import fuzz_examples  # noqa: E402
 from nonlinear_models import (DOMAINS, MECHANICAL, Branch, Net, RejectExample, Source,  # noqa: E402
                               jacobian, residual, simulate, through_of)
 
@@ -45,12 +46,10 @@ CI_EXAMPLES = 12
 
 
 def _settings(n=CI_EXAMPLES):
-    """The loaded profile's settings; in the default profile, ``n`` derandomized examples."""
+    """The loaded profile's settings; in the suite's (CI) profile, ``n`` examples."""
     extra = dict(deadline=None, database=None, print_blob=True,
                  suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
-    if settings.get_current_profile_name() == "default":
-        extra.update(max_examples=n, derandomize=True)
-    return settings(parent=settings.default, **extra)
+    return settings(parent=settings.default, max_examples=fuzz_examples(n), **extra)
 
 
 # -- drawing -------------------------------------------------------------------------
