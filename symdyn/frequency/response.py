@@ -98,11 +98,28 @@ def phase_degrees(fr, w):
 
 def magnitude_values(num, den, w):
     """|G(jw)| at the frequencies ``w`` from the two sides' coefficients."""
-    jw = 1j * np.asarray(w, dtype=float)
-    n = np.polyval([complex(c) for c in reversed(num)], jw)
-    d = np.polyval([complex(c) for c in reversed(den)], jw)
+    w = np.asarray(w, dtype=float)
+    jw = 1j * w
+    n, n_scale = _value_and_scale(num, jw)
+    d, d_scale = _value_and_scale(den, jw)
+    # a value of round-off size against its terms is a zero (a pole or zero on
+    # the jw axis at an irrational frequency is sampled at its float, where the
+    # polynomial is 1e-16 of its terms, not 0: |G| infinite, or 0)
+    pole = np.abs(d) <= ROUND_OFF * d_scale
+    zero = np.abs(n) <= ROUND_OFF * n_scale
     with np.errstate(divide="ignore", invalid="ignore"):   # a pole on the jw axis: infinite
-        return np.where(d == 0, np.inf, np.abs(n / np.where(d == 0, 1, d)))
+        mag = np.abs(n / np.where(pole, 1, d))
+    return np.where(pole, np.inf, np.where(zero, 0.0, mag))
+
+
+#: A polynomial's value at jw below this part of its terms' sum is 0.
+ROUND_OFF = 1e-12
+
+
+def _value_and_scale(coeffs, jw):
+    """The polynomial ``sum coeffs[k] s^k`` at ``jw`` and the sum of its terms' moduli."""
+    c = [complex(x) for x in reversed(coeffs)]
+    return np.polyval(c, jw), np.polyval(np.abs(c), np.abs(jw))
 
 
 def _samples(fr, num, den, extra):

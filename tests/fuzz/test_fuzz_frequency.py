@@ -183,7 +183,7 @@ def test_frequency_response_against_g_of_j_omega(sy, tmp_path):
     check_frequency(sy, tmp_path)
 
 
-def check_frequency(sy, tmp_path, figure_on_axis_poles=False):
+def check_frequency(sy, tmp_path):
     text = sy.toml()
     note(text)
     path = tmp_path / "p.toml"
@@ -199,10 +199,8 @@ def check_frequency(sy, tmp_path, figure_on_axis_poles=False):
         assert fr["input"] == src.name and fr["numeric"], (fr["input"], text)
         G = Model(model[name][1][src.name])
         marks = check_json(fr, G, text, name)
-        event(f"peaks {len(marks) - len(G.corners())}, the figure "
-              f"{'skipped' if G.axis_poles() and not figure_on_axis_poles else 'read back'}")
-        if G.axis_poles() and not figure_on_axis_poles:
-            continue    # the bug of test_undamped_bode_figure_draws_its_curve
+        event(f"peaks {len(marks) - len(G.corners())}, poles on the jw axis "
+              f"{len(G.axis_poles())}")
         check_svg(svgs[f"p-{name}-bode.svg"], G, marks, text, name)
 
 
@@ -216,13 +214,12 @@ def undamped_mass_spring():
     return sy
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "bug found by the fuzz strategy: a pole on the jw axis at an irrational frequency (M = 1, "
-    "k = 2: w_n = sqrt(2)) is sampled at float(w_n) as a finite 310 dB (docs/json.md: null "
-    "where the magnitude is infinite), which sets the Bode figure's magnitude axis: the SVG "
-    "draws the curve as a 3-point spike at w_n (with k = 4, w_n = 2, it draws the curve)"))
 @settings(phases=[Phase.explicit], suppress_health_check=SLOW)
 @example(sy=undamped_mass_spring())
 @given(sy=networks(max_stores=5, max_sources=1, symbolic=False, extra_solve=("frequency_response = true",)))
 def test_undamped_bode_figure_draws_its_curve(sy, tmp_path):
-    check_frequency(sy, tmp_path, figure_on_axis_poles=True)
+    """Found by the strategy: a pole on the jw axis at an irrational frequency
+    (M = 1, k = 2: w_n = sqrt(2)) was sampled at float(w_n) as a finite 310 dB
+    (docs/json.md: null where the magnitude is infinite), which set the Bode
+    figure's axis: the SVG drew a 3-point spike."""
+    check_frequency(sy, tmp_path)
