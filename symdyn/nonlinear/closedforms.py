@@ -184,7 +184,7 @@ def _kinetic(model, passives):
 
 def _separable(model, x):
     f = model.substituted(model.f[x])
-    x0 = sympy.nsimplify(model.substituted(model.problem.initial.get(x.name, 0)))
+    x0 = sympy.nsimplify(model.substituted(model.before[x]))
     if f.xreplace({x: x0}) == 0:
         return None
     X = sympy.Symbol(x.name, positive=True) if x0 > 0 else sympy.Symbol(x.name, real=True)

@@ -63,6 +63,8 @@ class NonlinearModel:
     frictions: list = field(default_factory=list)
     integrals: list = field(default_factory=list)
     variables: dict = field(default_factory=dict)
+    #: {state symbol: value at 0-} (symdyn/nonlinear/prestate.py: the rules of the state at 0-)
+    before: dict = field(default_factory=dict)
 
     @property
     def state_names(self):
@@ -261,6 +263,8 @@ def nonlinear_model(problem):
     model = NonlinearModel(problem, lg, states, inputs, f, {}, laws, frictions, [], variables)
     for out in problem.outputs:
         model.outputs[out] = _output(model, out)
+    from .prestate import state_before
+    model.before = state_before(model)
     return model
 
 

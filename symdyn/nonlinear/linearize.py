@@ -94,7 +94,7 @@ def linearize(model, point):
     at = dict(u)
     at.update(point.values)
     for x in model.integrals:
-        at[x] = as_expr(model.problem.initial.get(x.name, 0))
+        at[x] = model.before[x]
     for fr in model.frictions:
         at[fr.phi] = 0
     A, B = (M.applyfunc(tidy) for M in jacobians(model, at))
@@ -143,7 +143,7 @@ def _linear_problem(model, lin, at):
     for x in model.states:
         if x in model.integrals:
             continue
-        x0 = as_expr(problem.initial.get(x.name, 0))
+        x0 = model.before[x]
         dx = tidy(model.substituted(x0 - at[x]))
         el = problem.element(x.name.partition("_")[2])
         if isinstance(el, Passive) and el.name in lin.slopes and el.role == Role.T:

@@ -113,7 +113,7 @@ def equilibria(model, linear_states=()):
         raise ProblemError("the system has no equilibrium at its operating inputs: "
                            f"{_no_solution(eqs, free)}", file=model.problem.file,
                            key="operating_point")
-    x0 = {x: float(model.substituted(as_expr(model.problem.initial.get(x.name, 0))))
+    x0 = {x: float(model.substituted(model.before[x]))
           for x in free}
     found.sort(key=lambda sol: sum((float(sol[x]) - x0[x]) ** 2 for x in free))
     out = []
@@ -121,7 +121,7 @@ def equilibria(model, linear_states=()):
         at = dict(u)
         at.update(sol)
         for x in model.integrals:
-            at[x] = as_expr(model.problem.initial.get(x.name, 0))
+            at[x] = model.before[x]
         for fr in model.frictions:
             at[fr.phi] = 0
         A, _ = jacobians(model, at)
@@ -161,7 +161,7 @@ def _numeric(model, eqs, xs):
     from scipy.optimize import root
 
     fn = sympy.lambdify(xs, eqs, "numpy")
-    start = np.array([float(model.substituted(as_expr(model.problem.initial.get(x.name, 0))))
+    start = np.array([float(model.substituted(model.before[x]))
                       for x in xs], dtype=float)
     def rates(z):
         return np.array(fn(*z), dtype=float)

@@ -78,7 +78,7 @@ def _singular_arguments(exprs):
 def simulate(model, t_end, x0=None, inputs=None, samples=SAMPLES):
     """Integrate the model from its state at 0- over [0, t_end].
 
-    ``x0`` {state symbol: value} (default: the problem's [initial], else 0);
+    ``x0`` {state symbol: value} (default: the state at 0-, ``model.before``);
     ``inputs`` {input symbol: expression in t} (default: the sources' inputs,
     plus their operating values when ``[operating_point]`` gives them)."""
     import numpy as np
@@ -92,7 +92,7 @@ def simulate(model, t_end, x0=None, inputs=None, samples=SAMPLES):
                               + problem.element(name).input.smooth_part())
                   for name, s in model.inputs.items()}
     if x0 is None:
-        x0 = {x: float(_numeric(model, as_expr(problem.initial.get(x.name, 0)))) for x in xs}
+        x0 = {x: float(_numeric(model, model.before[x])) for x in xs}
     phis = [fr.phi for fr in model.frictions]
     args = [t, *xs, *phis]
     f_exprs = [_numeric(model, model.f[x]).xreplace(inputs) for x in xs]

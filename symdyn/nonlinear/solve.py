@@ -110,8 +110,7 @@ def solve_nonlinear(problem, **options):
     points = equilibria(model)
     notes = []
     point = points[0]
-    at_rest = all(abs(float(as_expr(problem.initial.get(x.name, 0)).xreplace(
-        problem.substitutions)) - float(v)) <= 1e-9 * max(1.0, abs(float(v)))
+    at_rest = all(abs(float(model.substituted(model.before[x])) - float(v)) <= 1e-9 * max(1.0, abs(float(v)))
         for x, v in point.values.items())
     lin = linearize(model, point)
     if not at_rest and lin.why is None:

@@ -407,7 +407,7 @@ ROOT_NOT_FLAGGED = Net("electrical", [Q(1)] * 4,
 @example(NEGATIVE_SINE)
 @example(ZERO_STEP)
 @example(UNDAMPED_SINE)
-@given(nets())
+@given(st.booleans().flatmap(lambda displaced: nets(displaced=displaced)))
 def test_the_nonlinear_simulation_agrees_with_the_tests_own_integration(net):
     data = solved(net)
     check_simulation(net, data["simulation"])
@@ -420,12 +420,10 @@ def _checked(net):
     check_operating_points(net, data)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "engine bug (issue 34's fuzzing): the nonlinear route starts its simulation from the "
-    "[initial] values read as its states, 0 for the rest; with a displacement given, "
-    "docs/problem-file.md's rule 4 makes each spring's force at 0- K times its deflection "
-    "(F_K1 = 4*(1/2) = 2 here, as the linear route has it), but the simulation starts "
-    "with F_K1 = 0, so x_M1 stays at 1/2"))
+#: found by this test (fixed): the nonlinear route started its simulation from the
+#: [initial] values read as its states, 0 for the rest; with a displacement given,
+#: docs/problem-file.md's rule 4 makes each spring's force at 0- K times its deflection
+#: (F_K1 = 4*(1/2) = 2 here, as the linear route has it), not 0
 def test_a_displacement_given_stretches_the_springs_at_0_minus():
     _checked(_one_mass([Branch("T", "K1", "1", "g", None, value=Q(4)),
                         Branch("D", "B1", "1", "g", "quadratic", dict(c=Q(1, 2)))],
