@@ -41,6 +41,8 @@ class Linearization:
     problem: object = None
     why: str | None = None
     dropped: tuple = ()
+    #: the elements of slope 0 whose linear element is an open circuit (left out)
+    opened: tuple = ()
 
 
 #: an exact slope or deviation longer than this (nested radicals of a cubic's root) is
@@ -131,17 +133,23 @@ def _linear_problem(model, lin, at):
     """The linear incremental problem: each nonlinear element by its slope,
     the [initial] values as deviations from the point."""
     problem = model.problem
-    elements = []
+    elements, opened = [], set()
     for el in problem.elements:
         if isinstance(el, Passive) and el.name in lin.slopes:
             slope = lin.slopes[el.name][2]
+            if el.info.law.parameter_on != "across" and slope == 0:
+                # no through variable for any small drop (i = c v|v| at v = 0): the
+                # element of slope 0 is an open circuit, left out of the linear problem
+                opened.add(el.name)
+                continue
             value = slope if el.info.law.parameter_on == "across" else 1 / slope
             elements.append(replace(el, value=value, law=None, law_symbol=None))
         else:
             elements.append(el)
+    lin.opened = tuple(sorted(opened))
     initial = {}
     for x in model.states:
-        if x in model.integrals:
+        if x in model.integrals or x.name.partition("_")[2] in opened:
             continue
         x0 = model.before[x]
         dx = tidy(model.substituted(x0 - at[x]))
@@ -157,7 +165,7 @@ def _linear_problem(model, lin, at):
     for o in problem.outputs:
         letter, _, name = o.partition("_")
         el = problem.element(name) if name in {e.name for e in problem.elements} else None
-        if isinstance(el, Passive) and el.kind in FRICTION_KINDS:
+        if isinstance(el, Passive) and (el.kind in FRICTION_KINDS or el.name in opened):
             dropped.append(o)
         elif letter in ("lambda", "Gamma"):
             dropped.append(o)            # no linear output of that name

@@ -116,6 +116,10 @@ def solve_nonlinear(problem, **options):
     if not at_rest and lin.why is None:
         notes.append("the state at 0- is no equilibrium: the model is linearized about the "
                      "equilibrium nearest to it")
+    for name in lin.opened:
+        notes.append(f"the slope of the law of {name} is 0 at the operating point: in the "
+                     f"linear incremental problem {name} carries no through variable (an open "
+                     "circuit) and is left out")
     linear = None
     if lin.problem is not None:
         linear = solve_linear(lin.problem)

@@ -79,8 +79,6 @@ def _law(draw, kind, domain, to_ground):
     laws = dict(T_LAWS) if kind == "T" else dict(D_LAWS)
     if not (domain == "fluid" and to_ground):
         laws.pop("orifice", None)
-    if domain not in MECHANICAL:   # see test_a_quadratic_resistor_at_rest_is_linearized
-        laws.pop("quadratic", None)
     name = draw(st.sampled_from(sorted(laws)))
     return name, {k: draw(rationals(*r)) for k, r in laws[name].items()}
 
@@ -441,11 +439,9 @@ def test_a_body_held_by_friction_alone_is_at_equilibrium_at_rest():
                  Q(1)))
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "engine bug (issue 34's fuzzing): a resistor's law i = c*v*abs(v) has slope 0 at "
-    "v = 0, and the linearized problem gives the resistor R = 1/0 = zoo (not an open "
-    "circuit): 'internal error (ValueError: not a polynomial in (_s, C1): zoo)'. The "
-    "strategy draws the quadratic law in the mechanical domains only until it is fixed"))
+#: found by this test (fixed): a resistor's law i = c*v*abs(v) has slope 0 at v = 0, and
+#: the linearized problem gave the resistor R = 1/0 = zoo, an internal error; its linear
+#: element is an open circuit, left out of the linear incremental problem
 def test_a_quadratic_resistor_at_rest_is_linearized():
     _checked(Net("electrical", [Q(1)], [Branch("D", "R1", "1", "g", "quadratic",
                                                dict(c=Q(1, 2)))], {}, [], [Q(1)],
