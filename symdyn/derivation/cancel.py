@@ -3,12 +3,15 @@
 A factor in ``s`` shared by every determinant of an output (the modes the
 input does not excite in it) is found from the determinants of the
 matrices specialised modulo a prime, then divided out exactly; the content
-in the parameters is cancelled smallest first.
+in the parameters is cancelled smallest first. With floating coefficients,
+where a gcd cannot tell zero, only the power of ``s`` is cancelled: the ODE
+stays true, of higher order where a mode is unexcited.
 """
 
 from __future__ import annotations
 
 from sympy.polys.domains import GF, ZZ
+from sympy.polys.polyerrors import BasePolynomialError
 from sympy.polys.rings import ring as poly_ring
 
 from .operators import s_degree
@@ -35,11 +38,20 @@ def cancel_common(R, lhs, rhs, specialised, extra=0):
     """
     if not lhs:
         return lhs, rhs, R.one
+    if _floating(R):
+        done = _rationalized(R, lhs, rhs, specialised, extra)
+        if done is not None:
+            return done
     nonzero = [p for p in rhs.values() if p]
     if not nonzero:
         if extra:
             lhs = shift(R, lhs, -extra)
-        g = _content_only(R, lhs)
+        try:
+            g = _content_only(R, lhs)
+        except BasePolynomialError:
+            if not _floating(R):
+                raise
+            g = R.one
     else:
         k = min([_s_low(lhs) + extra] + [_s_low(p) for p in nonzero])
         if k != extra:
@@ -48,10 +60,18 @@ def cancel_common(R, lhs, rhs, specialised, extra=0):
             rhs = {u: shift(R, p, k) for u, p in rhs.items()}
         polys = [lhs] + [p for p in rhs.values() if p]
         keys = [u for u, p in rhs.items() if p]
-        if _share_s_factor(R, polys, specialised, k, keys):
-            c = _gcd_all(polys)
-        else:
-            c = _common_content(R, polys)
+        try:
+            if _share_s_factor(R, polys, specialised, k, keys):
+                c = _gcd_all(polys)
+            else:
+                c = _common_content(R, polys)
+        except BasePolynomialError:
+            if not _floating(R):
+                raise
+            # floating coefficients (a linearized model's slopes, in sympy's EX domain),
+            # where the gcd cannot tell zero: no factor but the power of s is cancelled,
+            # which leaves a true ODE, of higher order where a mode is unexcited
+            c = R.one
         if c != R.one and c:
             lhs = lhs.exquo(c)
             rhs = {u: (p.exquo(c) if p else p) for u, p in rhs.items()}
@@ -63,6 +83,47 @@ def cancel_common(R, lhs, rhs, specialised, extra=0):
         rhs = {u: -p for u, p in rhs.items()}
         g = -g
     return lhs, rhs, g
+
+
+def _rationalized(R, lhs, rhs, specialised, extra):
+    """The cancellation of floating coefficients (sympy's EX domain, where a gcd
+    cannot tell zero) done over the rationals: each float taken as the rational it
+    is, the sides divided there and taken back, or None when a coefficient is no
+    number (a symbol in the domain) or nothing but a power of s is shared."""
+    import sympy
+    from sympy.polys.domains import QQ
+
+    Q = R.clone(domain=QQ)
+
+    def to_q(p):
+        out = {}
+        for m, c in p.iterterms():
+            e = R.domain.to_sympy(c)
+            if not e.is_number:
+                raise ValueError(e)
+            out[m] = QQ.from_sympy(sympy.nsimplify(e, rational=True))
+        return Q.from_dict(out)
+
+    def back(p):
+        out = {}
+        for m, c in p.iterterms():
+            r = sympy.Rational(int(c.numerator), int(c.denominator))
+            out[m] = R.domain.from_sympy(r if r.q <= 10 ** 4 else sympy.Float(r, 12))
+        return R.from_dict(out)
+
+    try:
+        lq, rq = to_q(lhs), {u: to_q(p) for u, p in rhs.items()}
+    except (ValueError, TypeError, BasePolynomialError):
+        return None
+    low, low_rhs, g = cancel_common(Q, lq, rq, lambda *a: None, extra)
+    if s_degree(g) == 0 and len(g.terms()) == 1:
+        return None                      # only a constant: the floats' own route below
+    return back(low), {u: back(p) for u, p in low_rhs.items()}, back(g)
+
+
+def _floating(R):
+    """True for a ring whose coefficients may be floats (sympy's EX or RR domain)."""
+    return bool(getattr(R.domain, "is_EX", False) or getattr(R.domain, "is_RR", False))
 
 
 def shift(R, p, k):

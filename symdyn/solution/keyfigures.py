@@ -240,6 +240,7 @@ def _modes(roots):
     slow = [-1 / r for r, _ in real if r < -1e-12]
     osc = []
     for (a, b), _ in pairs:
+        a = 0.0 if abs(a) < 1e-12 else a     # undamped, as classify has it (round-off)
         wn = math.hypot(a, b)
         osc.append(Oscillation(wn=wn, zeta=-a / wn, wd=b, sigma=a))
         if a < -1e-12:

@@ -448,12 +448,11 @@ def test_a_quadratic_resistor_at_rest_is_linearized():
                  ["v_C1"], Q(2)))
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "engine bug (issue 34's fuzzing): the linearized problem's float coefficients "
-    "(1.74470099131, the slope of L2's law at its equilibrium) put its polynomials in "
-    "sympy's EX domain, where the common factor's gcd (symdyn/derivation/cancel.py) "
-    "fails: 'internal error (PolynomialDivisionFailed ...)'. Node 1 is a network of its "
-    "own (the strategy joins neighbours, so it draws this rarely)"))
+#: found by this test (fixed): the linearized problem's float coefficients
+#: (1.74470099131, the slope of L2's law at its equilibrium) put its polynomials in
+#: sympy's EX domain, where the common factor's gcd (symdyn/derivation/cancel.py)
+#: failed: 'internal error (PolynomialDivisionFailed ...)'. Node 1 is a network of its
+#: own (the strategy joins neighbours, so it draws this rarely)
 def test_a_linearized_model_with_a_mode_of_its_own_solves():
     _checked(Net("electrical", [Q(1), Q(5, 3), Q(3, 5)],
                  [Branch("T", "L1", "1", "g", None, value=Q(10, 3), initial=Q(1, 2)),
