@@ -100,6 +100,13 @@ def equilibria(model, linear_states=()):
     eqs = [sympy.expand(model.substituted(model.f[x]).xreplace(u)) for x in free]
     for fr in model.frictions:           # at rest friction holds what it must (|phi| <= F_s)
         eqs = [e.xreplace({fr.phi: 0}) for e in eqs]
+    if model.frictions:
+        # and the body is at rest: each friction's velocity drop 0 (a body held by friction
+        # alone has v' = 0, that is 0 = 0, at rest: it is the rest that says v = 0)
+        rest = [sympy.expand(model.substituted(sum((c * x for x, c in fr.drop.items()),
+                                                   sympy.Integer(0))))
+                for fr in model.frictions]
+        eqs = [e for e in eqs if e != 0] + [r for r in rest if r != 0 and r not in eqs]
     if model.problem.values is None or any(e.free_symbols - set(free) for e in eqs):
         missing = sorted({str(s) for e in eqs for s in e.free_symbols} - {x.name for x in free})
         raise ProblemError("the operating point needs the values of " + ", ".join(missing),
@@ -164,14 +171,16 @@ def _numeric(model, eqs, xs):
     start = np.array([float(model.substituted(model.before[x]))
                       for x in xs], dtype=float)
     def rates(z):
-        return np.array(fn(*z), dtype=float)
+        r = np.array(fn(*z), dtype=float).reshape(-1)
+        return np.concatenate([r, np.zeros(max(len(xs) - len(r), 0))])
 
     def residual(z):
         return float(np.max(np.abs(rates(z)))) if xs else 0.0
     # a root is a root whatever the solver's flag says (hybr may call a step that lands
     # on it "not making good progress"); Levenberg-Marquardt where the Jacobian is
     # singular (a continuum of equilibria: a loop of T-types)
-    z = root(rates, start + 1e-3, tol=1e-12).x
+    square = len(eqs) == len(xs)
+    z = root(rates, start + 1e-3, method="hybr" if square else "lm", tol=1e-12).x
     if not residual(z) <= 1e-8:
         z = root(rates, start + 1e-3, method="lm", tol=1e-12).x
     resid = residual(z)

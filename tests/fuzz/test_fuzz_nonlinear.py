@@ -94,10 +94,10 @@ def nets(draw, displaced=False):
     pairs = [(str(i + 1), "g") for i in range(n)] + [(str(i + 1), str(i + 2))
                                                      for i in range(n - 1)]
     branches, counts = [], {"T": 0, "D": 0}
-    # neighbours are joined (no subnetwork on its own), a lone store has a branch (see
-    # test_a_body_held_by_friction_alone_is_at_equilibrium_at_rest)
+    # neighbours are joined (no subnetwork on its own); a lone store without a branch
+    # is held by friction alone, or gets a nonlinear branch below
     for a, b in pairs:
-        kinds = st.sampled_from([(), ("T",), ("D",), ("T", "D")] if b == "g" and n > 1
+        kinds = st.sampled_from([(), ("T",), ("D",), ("T", "D")] if b == "g"
                                 else [("T",), ("D",), ("T", "D")])
         for kind in draw(kinds):
             counts[kind] += 1
@@ -428,12 +428,9 @@ def test_a_displacement_given_stretches_the_springs_at_0_minus():
                        outputs=["x_M1", "F_K1"], displacements=[Q(1, 2)]))
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "engine bug (issue 34's fuzzing): a body held by nothing but dry friction has the "
-    "equation v_M1' = 0 at rest (phi = 0), identically true, which sympy.solve answers "
-    "with no solution: symdyn refuses the problem ('the system has no equilibrium at its "
-    "operating inputs: the equation v_M1' = 0, that is 0 = 0, has no solution'), though "
-    "at rest it is one. The strategy gives a lone store a branch until it is fixed"))
+#: found by this test (fixed): a body held by nothing but dry friction has the equation
+#: v_M1' = 0 at rest (phi = 0), identically true, which sympy.solve answered with no
+#: solution, and the problem was refused; at rest (its friction's drop 0) it is one
 def test_a_body_held_by_friction_alone_is_at_equilibrium_at_rest():
     _checked(Net("translational", [Q(1)], [], {"1": (Q(1), None)}, [], [Q(0)], ["v_M1"],
                  Q(1)))
