@@ -115,31 +115,35 @@ def state_before(model):
 
 
 def _steady(model, free, fixed, before):
-    """The free states in the steady state of the inputs before t = 0 (nearest rest)."""
+    """The free states in the steady state of the inputs before t = 0: every rate zero,
+    the equilibrium nearest rest (as the linear route has it, the given values apart:
+    they hold over it)."""
     problem = model.problem
-    eqs = [sympy.expand(model.substituted(model.f[x].xreplace(fixed).xreplace(before)))
-           for x in free]
-    eqs = [model.substituted(e) for e in eqs]
+    xs = [x for x in model.states if x not in model.integrals]
+    eqs = [sympy.expand(model.substituted(model.f[x].xreplace(before))) for x in xs]
+    eqs = [e for e in eqs if e != 0]
     found = None
     try:
         with time_bound(SECONDS, _TooLong):
-            sols = sympy.solve(eqs, free, dict=True)
-        found = [s for s in sols if set(s) == set(free) and all(
+            sols = sympy.solve(eqs, xs, dict=True) if eqs else [{x: sympy.Integer(0) for x in xs}]
+        found = [s for s in sols if set(s) == set(xs) and all(
             v.is_number and abs(sympy.im(sympy.N(v))) < 1e-12 for v in s.values())]
     except (_TooLong, Exception):
         found = None
     if found:
         best = min(found, key=lambda s: sum(float(sympy.re(sympy.N(v))) ** 2
                                             for v in s.values()))
-        return {x: sympy.nsimplify(sympy.re(best[x])) if best[x].is_number else best[x]
-                for x in free}
+        return {x: sympy.nsimplify(sympy.re(best[x])) for x in free}
     import numpy as np
     from scipy.optimize import root
-    fn = sympy.lambdify(free, eqs, "numpy")
+    fn = sympy.lambdify(xs, eqs, "numpy")
+
+    def rates(z):
+        r = np.array(fn(*z), dtype=float).reshape(-1)
+        return np.concatenate([r, np.zeros(max(len(xs) - len(r), 0))])
     try:
-        z = root(lambda z: np.array(fn(*z), dtype=float), np.zeros(len(free)) + 1e-3,
-                 tol=1e-12).x
-        ok = np.all(np.isfinite(z)) and float(np.max(np.abs(np.array(fn(*z), dtype=float)))) <= 1e-8
+        z = root(rates, np.zeros(len(xs)) + 1e-3, method="lm", tol=1e-12).x
+        ok = bool(np.all(np.isfinite(z)) and float(np.max(np.abs(rates(z)), initial=0.0)) <= 1e-8)
     except (TypeError, ValueError, ZeroDivisionError, FloatingPointError):
         ok = False
     if not ok:
@@ -148,4 +152,4 @@ def _steady(model, free, fixed, before):
             f"the constant inputs ({names}) hold no steady state before t = 0, so the value "
             f"of {free[0].name} at 0- does not follow: give it in [initial]",
             file=problem.file, key="initial", hint=f"[initial] {free[0].name} = ...")
-    return {x: sympy.Float(v) for x, v in zip(free, z)}
+    return {x: sympy.Float(v) for x, v in zip(xs, z) if x in free}
