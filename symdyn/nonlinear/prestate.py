@@ -64,6 +64,10 @@ def _geometry(model):
                 and b.through in given:
             hard.append((b.through, el.value * drop(b) - given[b.through]))
     family = _solve_affine([e for _, e in hard], unknowns)
+    if family is None and problem.substitutions:
+        # values that hold only with the parameters' values (x_M = 1, F_K = 4 with K = 4)
+        hard = [(var, e.xreplace(problem.substitutions)) for var, e in hard]
+        family = _solve_affine([e for _, e in hard], unknowns)
     if family is None:
         _report_conflict(problem, hard, [], unknowns)
     zp, N = family
