@@ -38,10 +38,21 @@ def cancel_common(R, lhs, rhs, specialised, extra=0):
     """
     if not lhs:
         return lhs, rhs, R.one
-    if _floating(R):
+    if not _floating(R):
+        return _cancel(R, lhs, rhs, specialised, extra)
+    try:
+        return _cancel(R, lhs, rhs, specialised, extra, strict=True)
+    except BasePolynomialError:
+        # floating coefficients (a linearized model's slopes, in sympy's EX domain),
+        # where the gcd could not tell zero: over the rationals, else no factor but the
+        # power of s (a true ODE, of higher order where a mode is unexcited)
         done = _rationalized(R, lhs, rhs, specialised, extra)
-        if done is not None:
-            return done
+        return done if done is not None else _cancel(R, lhs, rhs, specialised, extra)
+
+
+def _cancel(R, lhs, rhs, specialised, extra, strict=False):
+    """:func:`cancel_common`'s work; ``strict``: a failing gcd raises (else, with
+    floating coefficients, nothing but the power of s is cancelled)."""
     nonzero = [p for p in rhs.values() if p]
     if not nonzero:
         if extra:
@@ -49,7 +60,7 @@ def cancel_common(R, lhs, rhs, specialised, extra=0):
         try:
             g = _content_only(R, lhs)
         except BasePolynomialError:
-            if not _floating(R):
+            if strict or not _floating(R):
                 raise
             g = R.one
     else:
@@ -66,11 +77,8 @@ def cancel_common(R, lhs, rhs, specialised, extra=0):
             else:
                 c = _common_content(R, polys)
         except BasePolynomialError:
-            if not _floating(R):
+            if strict or not _floating(R):
                 raise
-            # floating coefficients (a linearized model's slopes, in sympy's EX domain),
-            # where the gcd cannot tell zero: no factor but the power of s is cancelled,
-            # which leaves a true ODE, of higher order where a mode is unexcited
             c = R.one
         if c != R.one and c:
             lhs = lhs.exquo(c)
@@ -115,7 +123,7 @@ def _rationalized(R, lhs, rhs, specialised, extra):
         lq, rq = to_q(lhs), {u: to_q(p) for u, p in rhs.items()}
     except (ValueError, TypeError, BasePolynomialError):
         return None
-    low, low_rhs, g = cancel_common(Q, lq, rq, lambda *a: None, extra)
+    low, low_rhs, g = _cancel(Q, lq, rq, specialised, extra)
     if s_degree(g) == 0 and len(g.terms()) == 1:
         return None                      # only a constant: the floats' own route below
     return back(low), {u: back(p) for u, p in low_rhs.items()}, back(g)

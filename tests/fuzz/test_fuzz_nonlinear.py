@@ -142,7 +142,7 @@ def nets(draw, displaced=False):
     outputs = draw(st.lists(st.sampled_from(names), min_size=1, max_size=3, unique=True))
     t_end = draw(st.sampled_from([Fraction(1), Fraction(2), Fraction(3), Fraction(5)]))
     net = Net(domain, stores, branches, frictions, sources, across0, outputs, t_end)
-    if displaced:
+    if displaced and domain in MECHANICAL:
         net.displacements = [draw(rationals(0, 1, signed=True)) for _ in range(n)]
     return net
 
