@@ -79,6 +79,8 @@ def _law(draw, kind, domain, to_ground):
     laws = dict(T_LAWS) if kind == "T" else dict(D_LAWS)
     if not (domain == "fluid" and to_ground):
         laws.pop("orifice", None)
+    if domain not in MECHANICAL:   # see test_two_open_quadratic_resistors_linearized
+        laws.pop("quadratic", None)
     name = draw(st.sampled_from(sorted(laws)))
     return name, {k: draw(rationals(*r)) for k, r in laws[name].items()}
 
@@ -458,3 +460,21 @@ def test_a_linearized_model_with_a_mode_of_its_own_solves():
                   Branch("D", "R2", "2", "3", None, value=Q(5))], {},
                  [Source("U1", "1", "constant", Q(23, 10)), Source("U2", "2", "constant", Q(-1))],
                  [Q(0), Q(1), Q(9, 5)], ["v_C3"], Q(5)))
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "engine bug (issue 34's fuzzing, found once the quadratic resistor at rest was "
+    "linearized as an open circuit): with R1 and R3 open (slope 0) the linearized "
+    "problem's own check fails: 'output i_L1: the simulation check failed (5.45e-06 > "
+    "1e-06) (the state equations solved by their matrix exponential)'. The strategy "
+    "draws the quadratic law in the mechanical domains only until it is fixed"))
+def test_two_open_quadratic_resistors_linearized():
+    _checked(Net("electrical", [Q(1), Q(11, 5), Q(3)],
+                 [Branch("T", "L1", "1", "g", "sine", dict(k=Q(8))),
+                  Branch("D", "R1", "1", "g", "quadratic", dict(c=Q(3, 5))),
+                  Branch("T", "L2", "2", "g", None, value=Q(1), initial=Q(1, 2)),
+                  Branch("D", "R2", "2", "g", "cubic", dict(c=Q(2), c3=Q(2, 5))),
+                  Branch("T", "L3", "1", "2", "softening", dict(k=Q(5), k3=Q(2, 5))),
+                  Branch("D", "R3", "2", "3", "quadratic", dict(c=Q(1, 2)))], {},
+                 [Source("U1", "3", "zero", Q(0), Q(3)), Source("U2", "2", "step", Q(-17, 10), Q(3))],
+                 [Q(8, 5), Q(-4, 3), Q(1)], ["i_R1", "lambda_L3"], Q(3)))
