@@ -20,8 +20,6 @@ from __future__ import annotations
 
 import sympy
 
-from .equations import as_expr
-
 from ..errors import ProblemError
 from ..model.domains import Role
 from ..solution.prestate import (_displacement_branches, _mechanical_nodes, _nearest,
@@ -36,6 +34,14 @@ SECONDS = 10
 
 class _TooLong(BaseException):
     """sympy's steady state took longer than :data:`SECONDS`."""
+
+
+def as_expr(x):
+    """A number or sympy object as a sympy expression (equations.as_expr's rule; that
+    module imports this one)."""
+    if isinstance(x, sympy.Basic):
+        return x
+    return sympy.Integer(x) if isinstance(x, int) else sympy.Float(x)
 
 
 def _geometry(model):
