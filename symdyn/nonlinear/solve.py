@@ -110,13 +110,16 @@ def solve_nonlinear(problem, **options):
     points = equilibria(model)
     notes = []
     point = points[0]
-    at_rest = all(abs(float(as_expr(problem.initial.get(x.name, 0)).xreplace(
-        problem.substitutions)) - float(v)) <= 1e-9 * max(1.0, abs(float(v)))
+    at_rest = all(abs(float(model.substituted(model.before[x])) - float(v)) <= 1e-9 * max(1.0, abs(float(v)))
         for x, v in point.values.items())
     lin = linearize(model, point)
     if not at_rest and lin.why is None:
         notes.append("the state at 0- is no equilibrium: the model is linearized about the "
                      "equilibrium nearest to it")
+    for name in lin.opened:
+        notes.append(f"the slope of the law of {name} is 0 at the operating point: in the "
+                     f"linear incremental problem {name} carries no through variable (an open "
+                     "circuit) and is left out")
     linear = None
     if lin.problem is not None:
         linear = solve_linear(lin.problem)

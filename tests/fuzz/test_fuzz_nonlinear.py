@@ -78,7 +78,7 @@ def _law(draw, kind, domain, to_ground):
     laws = dict(T_LAWS) if kind == "T" else dict(D_LAWS)
     if not (domain == "fluid" and to_ground):
         laws.pop("orifice", None)
-    if domain not in MECHANICAL:   # see test_a_quadratic_resistor_at_rest_is_linearized
+    if domain not in MECHANICAL:   # see test_two_open_quadratic_resistors_linearized
         laws.pop("quadratic", None)
     name = draw(st.sampled_from(sorted(laws)))
     return name, {k: draw(rationals(*r)) for k, r in laws[name].items()}
@@ -95,10 +95,10 @@ def nets(draw, displaced=False):
     pairs = [(str(i + 1), "g") for i in range(n)] + [(str(i + 1), str(i + 2))
                                                      for i in range(n - 1)]
     branches, counts = [], {"T": 0, "D": 0}
-    # neighbours are joined (no subnetwork on its own), a lone store has a branch (see
-    # test_a_body_held_by_friction_alone_is_at_equilibrium_at_rest)
+    # neighbours are joined (no subnetwork on its own); a lone store without a branch
+    # is held by friction alone, or gets a nonlinear branch below
     for a, b in pairs:
-        kinds = st.sampled_from([(), ("T",), ("D",), ("T", "D")] if b == "g" and n > 1
+        kinds = st.sampled_from([(), ("T",), ("D",), ("T", "D")] if b == "g"
                                 else [("T",), ("D",), ("T", "D")])
         for kind in draw(kinds):
             counts[kind] += 1
@@ -143,7 +143,7 @@ def nets(draw, displaced=False):
     outputs = draw(st.lists(st.sampled_from(names), min_size=1, max_size=3, unique=True))
     t_end = draw(st.sampled_from([Fraction(1), Fraction(2), Fraction(3), Fraction(5)]))
     net = Net(domain, stores, branches, frictions, sources, across0, outputs, t_end)
-    if displaced:
+    if displaced and domain in MECHANICAL:
         net.displacements = [draw(rationals(0, 1, signed=True)) for _ in range(n)]
     return net
 
@@ -406,7 +406,7 @@ ROOT_NOT_FLAGGED = Net("electrical", [Q(1)] * 4,
 @example(NEGATIVE_SINE)
 @example(ZERO_STEP)
 @example(UNDAMPED_SINE)
-@given(nets())
+@given(st.booleans().flatmap(lambda displaced: nets(displaced=displaced)))
 def test_the_nonlinear_simulation_agrees_with_the_tests_own_integration(net):
     data = solved(net)
     check_simulation(net, data["simulation"])
@@ -419,46 +419,38 @@ def _checked(net):
     check_operating_points(net, data)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "engine bug (issue 34's fuzzing): the nonlinear route starts its simulation from the "
-    "[initial] values read as its states, 0 for the rest; with a displacement given, "
-    "docs/problem-file.md's rule 4 makes each spring's force at 0- K times its deflection "
-    "(F_K1 = 4*(1/2) = 2 here, as the linear route has it), but the simulation starts "
-    "with F_K1 = 0, so x_M1 stays at 1/2"))
+#: found by this test (fixed): the nonlinear route started its simulation from the
+#: [initial] values read as its states, 0 for the rest; with a displacement given,
+#: docs/problem-file.md's rule 4 makes each spring's force at 0- K times its deflection
+#: (F_K1 = 4*(1/2) = 2 here, as the linear route has it), not 0
 def test_a_displacement_given_stretches_the_springs_at_0_minus():
     _checked(_one_mass([Branch("T", "K1", "1", "g", None, value=Q(4)),
                         Branch("D", "B1", "1", "g", "quadratic", dict(c=Q(1, 2)))],
                        outputs=["x_M1", "F_K1"], displacements=[Q(1, 2)]))
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "engine bug (issue 34's fuzzing): a body held by nothing but dry friction has the "
-    "equation v_M1' = 0 at rest (phi = 0), identically true, which sympy.solve answers "
-    "with no solution: symdyn refuses the problem ('the system has no equilibrium at its "
-    "operating inputs: the equation v_M1' = 0, that is 0 = 0, has no solution'), though "
-    "at rest it is one. The strategy gives a lone store a branch until it is fixed"))
+#: found by this test (fixed): a body held by nothing but dry friction has the equation
+#: v_M1' = 0 at rest (phi = 0), identically true, which sympy.solve answered with no
+#: solution, and the problem was refused; at rest (its friction's drop 0) it is one
 def test_a_body_held_by_friction_alone_is_at_equilibrium_at_rest():
     _checked(Net("translational", [Q(1)], [], {"1": (Q(1), None)}, [], [Q(0)], ["v_M1"],
                  Q(1)))
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "engine bug (issue 34's fuzzing): a resistor's law i = c*v*abs(v) has slope 0 at "
-    "v = 0, and the linearized problem gives the resistor R = 1/0 = zoo (not an open "
-    "circuit): 'internal error (ValueError: not a polynomial in (_s, C1): zoo)'. The "
-    "strategy draws the quadratic law in the mechanical domains only until it is fixed"))
+#: found by this test (fixed): a resistor's law i = c*v*abs(v) has slope 0 at v = 0, and
+#: the linearized problem gave the resistor R = 1/0 = zoo, an internal error; its linear
+#: element is an open circuit, left out of the linear incremental problem
 def test_a_quadratic_resistor_at_rest_is_linearized():
     _checked(Net("electrical", [Q(1)], [Branch("D", "R1", "1", "g", "quadratic",
                                                dict(c=Q(1, 2)))], {}, [], [Q(1)],
                  ["v_C1"], Q(2)))
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "engine bug (issue 34's fuzzing): the linearized problem's float coefficients "
-    "(1.74470099131, the slope of L2's law at its equilibrium) put its polynomials in "
-    "sympy's EX domain, where the common factor's gcd (symdyn/derivation/cancel.py) "
-    "fails: 'internal error (PolynomialDivisionFailed ...)'. Node 1 is a network of its "
-    "own (the strategy joins neighbours, so it draws this rarely)"))
+#: found by this test (fixed): the linearized problem's float coefficients
+#: (1.74470099131, the slope of L2's law at its equilibrium) put its polynomials in
+#: sympy's EX domain, where the common factor's gcd (symdyn/derivation/cancel.py)
+#: failed: 'internal error (PolynomialDivisionFailed ...)'. Node 1 is a network of its
+#: own (the strategy joins neighbours, so it draws this rarely)
 def test_a_linearized_model_with_a_mode_of_its_own_solves():
     _checked(Net("electrical", [Q(1), Q(5, 3), Q(3, 5)],
                  [Branch("T", "L1", "1", "g", None, value=Q(10, 3), initial=Q(1, 2)),
@@ -467,3 +459,21 @@ def test_a_linearized_model_with_a_mode_of_its_own_solves():
                   Branch("D", "R2", "2", "3", None, value=Q(5))], {},
                  [Source("U1", "1", "constant", Q(23, 10)), Source("U2", "2", "constant", Q(-1))],
                  [Q(0), Q(1), Q(9, 5)], ["v_C3"], Q(5)))
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "engine bug (issue 34's fuzzing, found once the quadratic resistor at rest was "
+    "linearized as an open circuit): with R1 and R3 open (slope 0) the linearized "
+    "problem's own check fails: 'output i_L1: the simulation check failed (5.45e-06 > "
+    "1e-06) (the state equations solved by their matrix exponential)'. The strategy "
+    "draws the quadratic law in the mechanical domains only until it is fixed"))
+def test_two_open_quadratic_resistors_linearized():
+    _checked(Net("electrical", [Q(1), Q(11, 5), Q(3)],
+                 [Branch("T", "L1", "1", "g", "sine", dict(k=Q(8))),
+                  Branch("D", "R1", "1", "g", "quadratic", dict(c=Q(3, 5))),
+                  Branch("T", "L2", "2", "g", None, value=Q(1), initial=Q(1, 2)),
+                  Branch("D", "R2", "2", "g", "cubic", dict(c=Q(2), c3=Q(2, 5))),
+                  Branch("T", "L3", "1", "2", "softening", dict(k=Q(5), k3=Q(2, 5))),
+                  Branch("D", "R3", "2", "3", "quadratic", dict(c=Q(1, 2)))], {},
+                 [Source("U1", "3", "zero", Q(0), Q(3)), Source("U2", "2", "step", Q(-17, 10), Q(3))],
+                 [Q(8, 5), Q(-4, 3), Q(1)], ["i_R1", "lambda_L3"], Q(3)))
