@@ -51,11 +51,20 @@ def _env():
     return dict(os.environ, PYTHONPATH=str(ROOT), PYTHONDONTWRITEBYTECODE="1")
 
 
+def _interruptible():
+    """In the child: SIGINT at its default, as a terminal's command has it. A
+    test run started in the background by a shell without job control (``cmd
+    &`` in a script, as CI may start it) ignores SIGINT, the child inherits
+    that, and Python (as every Unix tool) then leaves an ignored SIGINT ignored."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(args, cwd):
     """``python -m symdyn ARGS`` in a new session, and its :class:`Run`."""
     proc = subprocess.Popen([sys.executable, "-m", "symdyn", *map(str, args)], cwd=cwd,
                             env=_env(), start_new_session=True, stdin=subprocess.DEVNULL,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            preexec_fn=_interruptible)
     return proc, Run(proc.pid)
 
 

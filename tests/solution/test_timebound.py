@@ -92,8 +92,10 @@ def test_many_threads_each_keep_their_own_bound():
 
     def job(i):
         try:
+            # the bounded ones work 15 times their bound: a loaded machine's
+            # scheduler may let the timer wait a while for the interpreter
             with time_bound(0.1 if i % 2 else 5, TooLong):
-                spin(0.4)
+                spin(1.5 if i % 2 else 0.4)
             results[i] = "finished"
         except TooLong:
             results[i] = "stopped"
