@@ -27,7 +27,7 @@ from pathlib import Path
 
 from .version import __version__
 
-__all__ = ["cache_root", "cache_folder", "entry_key", "read_entry", "write_entry",
+__all__ = ["cache_root", "cache_folder", "private_folder", "entry_key", "read_entry", "write_entry",
            "MAX_ENTRIES", "OFF_VALUES"]
 
 #: Most entries one folder keeps.
@@ -56,13 +56,16 @@ def cache_folder(name):
     """The folder ``name`` of the cache, created private to the user; None
     when there is none to be had (the cache off, no home, not the user's)."""
     root = cache_root()
-    if root is None:
-        return None
-    folder = root / name
+    return None if root is None else private_folder(root / name)
+
+
+def private_folder(folder):
+    """``folder``, created private to the user (0700); None when it cannot be
+    made or is not a private folder of this user's."""
     try:
         folder.mkdir(parents=True, mode=0o700, exist_ok=True)
         st = os.lstat(folder)
-    except OSError:
+    except (OSError, RuntimeError):
         return None
     if not stat.S_ISDIR(st.st_mode) or st.st_uid != os.getuid() or \
             stat.S_IMODE(st.st_mode) & 0o077:

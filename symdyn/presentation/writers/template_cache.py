@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import hashlib
 import os
-import stat
 from pathlib import Path
+
+from ...usercache import private_folder
 
 __all__ = ["bytecode_cache", "cache_folder"]
 
@@ -25,15 +26,9 @@ def cache_folder():
     base = os.environ.get("XDG_CACHE_HOME") or ""
     try:
         root = Path(base) if os.path.isabs(base) else Path.home() / ".cache"
-        folder = root / "symdyn" / "templates"
-        folder.mkdir(parents=True, mode=0o700, exist_ok=True)
-        st = os.lstat(folder)
-    except (OSError, RuntimeError):
+    except RuntimeError:                # no home to be had
         return None
-    if not stat.S_ISDIR(st.st_mode) or st.st_uid != os.getuid() or \
-            stat.S_IMODE(st.st_mode) & 0o077:
-        return None                     # not a private folder of this user's
-    return folder
+    return private_folder(root / "symdyn" / "templates")
 
 
 def bytecode_cache(options):
